@@ -1,0 +1,69 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+project(gearcore VERSION 0.1.0 DESCRIPTION "Gear-train vibration simulation core" LANGUAGES CXX)
+
+option(GEARCORE_PYTHON "Build the Python extension module gearcore._core" ON)
+option(GEARCORE_TESTS "Build the C++ tests (ctest)" OFF)
+option(GEARCORE_WERROR "Treat compiler warnings as errors" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+# Dependencies come from the system (Debian: libeigen3-dev, libsundials-dev) through
+# find_package only. Imported targets' include directories are SYSTEM includes, so the
+# warnings below apply to gearcore's code alone.
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SUNDIALS 6 CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+
+add_library(gearcore_warnings INTERFACE)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(gearcore_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+    -Wno-sign-conversion $<$<BOOL:${GEARCORE_WERROR}>:-Werror>)
+endif()
+
+# The core: no Python in it, embeddable.
+add_library(gearcore_core STATIC
+  cpp/src/cvode_solver.cpp
+  cpp/src/defaults.cpp
+  cpp/src/drag.cpp
+  cpp/src/element.cpp
+  cpp/src/linearization.cpp
+  cpp/src/model.cpp
+  cpp/src/network.cpp
+  cpp/src/solution.cpp
+  cpp/src/spring_damper.cpp
+)
+add_library(gearcore::core ALIAS gearcore_core)
+set_target_properties(gearcore_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_include_directories(gearcore_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
+target_link_libraries(gearcore_core
+  PUBLIC Eigen3::Eigen
+  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
+          SUNDIALS::sunmatrixdense $<BUILD_INTERFACE:gearcore_warnings>)
+
+if(GEARCORE_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE
+    cpp/bindings/module.cpp
+    cpp/bindings/bind_model.cpp
+    cpp/bindings/bind_simulate.cpp
+    cpp/bindings/bind_linear.cpp
+  )
+  target_link_libraries(_core PRIVATE gearcore::core gearcore_warnings)
+  install(TARGETS _core LIBRARY DESTINATION gearcore)
+endif()
+
+if(GEARCORE_TESTS)
+  enable_testing()
+  find_package(doctest REQUIRED)
+  add_executable(gearcore_cpp_tests
+    cpp/tests/main.cpp
+    cpp/tests/test_elements.cpp
+    cpp/tests/test_linearization.cpp
+    cpp/tests/test_simulate.cpp
+  )
+  target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core doctest::doctest gearcore_warnings)
+  add_test(NAME gearcore_cpp_tests COMMAND gearcore_cpp_tests)
+endif()

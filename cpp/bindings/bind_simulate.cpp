@@ -1,0 +1,139 @@
+// simulate() and the Solution it returns. Signals are exposed as read-only numpy views
+// into the C++ Solution (no copy); the views keep the Solution alive.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "gearcore/simulate.hpp"
+
+namespace py = pybind11;
+using gearcore::Solution;
+
+namespace {
+
+// A (channels, filled) view of a channel-major buffer with row stride `capacity`.
+py::array channel_view(const Solution& sol, const std::vector<double>& data, size_t channels,
+                       py::handle owner) {
+    const auto rows = static_cast<py::ssize_t>(channels);
+    const auto cols = static_cast<py::ssize_t>(sol.filled);
+    py::array out(py::dtype::of<double>(), {rows, cols},
+                  {static_cast<py::ssize_t>(sol.capacity * sizeof(double)),
+                   static_cast<py::ssize_t>(sizeof(double))},
+                  data.empty() ? nullptr : data.data(), owner);
+    out.attr("flags").attr("writeable") = false;
+    return out;
+}
+
+py::array time_view(const Solution& sol, py::handle owner) {
+    py::array out(py::dtype::of<double>(), {static_cast<py::ssize_t>(sol.filled)},
+                  {static_cast<py::ssize_t>(sizeof(double))}, sol.t.data(), owner);
+    out.attr("flags").attr("writeable") = false;
+    return out;
+}
+
+gearcore::Method parse_method(const std::string& method) {
+    if (method == "bdf") return gearcore::Method::bdf;
+    if (method == "adams") return gearcore::Method::adams;
+    throw std::invalid_argument("simulate: method must be 'bdf' or 'adams', got '" + method + "'");
+}
+
+}  // namespace
+
+void bind_simulate(py::module_& m) {
+    py::class_<gearcore::SolverStats>(m, "SolverStats")
+        .def("as_dict", [](const gearcore::SolverStats& s) {
+            py::dict d;
+            d["steps"] = s.steps;
+            d["rhs_evals"] = s.rhs_evals;
+            d["jac_evals"] = s.jac_evals;
+            d["root_evals"] = s.root_evals;
+            d["events"] = s.events;
+            d["error_test_failures"] = s.error_test_failures;
+            d["nonlinear_convergence_failures"] = s.nonlinear_convergence_failures;
+            d["reinitializations"] = s.reinitializations;
+            return d;
+        });
+
+    py::class_<Solution>(m, "Solution")
+        .def_readonly("dof_names", &Solution::dof_names)
+        .def_readonly("element_names", &Solution::element_names)
+        .def_readonly("prescribed", &Solution::prescribed)
+        .def_readonly("status", &Solution::status)
+        .def_readonly("flag_name", &Solution::flag_name)
+        .def_readonly("message", &Solution::message)
+        .def_readonly("t_reached", &Solution::t_reached)
+        .def_readonly("final_state", &Solution::final_state)
+        .def_readonly("stats", &Solution::stats)
+        .def_readonly("filled", &Solution::filled)
+        .def_readonly("capacity", &Solution::capacity)
+        .def_property_readonly("t",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   return time_view(s, self);
+                               })
+        .def_property_readonly("position",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   return channel_view(s, s.position, s.dof_names.size(), self);
+                               })
+        .def_property_readonly("velocity",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   return channel_view(s, s.velocity, s.dof_names.size(), self);
+                               })
+        .def_property_readonly("acceleration",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   return channel_view(s, s.acceleration, s.dof_names.size(), self);
+                               })
+        .def_property_readonly("reaction",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   return channel_view(s, s.reaction, s.dof_names.size(), self);
+                               })
+        .def_property_readonly("force", [](py::object self) {
+            const auto& s = self.cast<const Solution&>();
+            return channel_view(s, s.force, s.element_names.size(), self);
+        });
+
+    m.attr("INTERRUPTED") = gearcore::kInterrupted;
+
+    m.def(
+        "simulate",
+        [](const gearcore::Model& model, double t0, double t_end, double dt, double rtol,
+           std::vector<double> atol, const std::string& method, double max_step, long max_steps,
+           std::vector<double> initial_state) {
+            gearcore::SimulationOptions opt;
+            opt.t0 = t0;
+            opt.t_end = t_end;
+            opt.dt = dt;
+            opt.rtol = rtol;
+            opt.atol = std::move(atol);
+            opt.method = parse_method(method);
+            opt.max_step = max_step;
+            opt.max_steps = max_steps;
+            opt.initial_state = std::move(initial_state);
+            // Ctrl-C: poll Python's signal handlers now and then, holding the GIL briefly.
+            opt.interrupted = [] {
+                py::gil_scoped_acquire gil;
+                return PyErr_CheckSignals() != 0;
+            };
+            const gearcore::Model snapshot(model);  // copied under the GIL: no race with edits
+            Solution sol;
+            {
+                // The integration is pure C++ on data owned by this call: other Python
+                // threads (and other simulations) run meanwhile.
+                py::gil_scoped_release release;
+                sol = gearcore::simulate(snapshot, opt);
+            }
+            if (sol.status == gearcore::kInterrupted) {
+                if (PyErr_Occurred()) throw py::error_already_set();
+                PyErr_SetNone(PyExc_KeyboardInterrupt);
+                throw py::error_already_set();
+            }
+            return sol;
+        },
+        py::arg("model"), py::arg("t0"), py::arg("t_end"), py::arg("dt"), py::arg("rtol"),
+        py::arg("atol"), py::arg("method"), py::arg("max_step"), py::arg("max_steps"),
+        py::arg("initial_state"));
+}

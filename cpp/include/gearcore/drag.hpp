@@ -1,0 +1,29 @@
+// Drag: f = c_v*delta' + T_c*tanh(delta'/v_c). Churning and bearing losses of a loose gear.
+#pragma once
+
+#include "gearcore/element.hpp"
+
+namespace gearcore {
+
+class Drag final : public Element {
+public:
+    // viscous in N m s/rad (or N s/m), coulomb in N m (or N), coulomb_speed in rad/s (or m/s):
+    // the speed over which the Coulomb part is regularized by tanh.
+    Drag(std::string name, std::vector<Term> terms, double viscous, double coulomb,
+         double coulomb_speed);
+
+    std::unique_ptr<Element> clone() const override;
+    const char* kind() const override { return "drag"; }
+    LawOutput evaluate(const LawInput& in) const override;
+
+    double viscous() const { return viscous_; }
+    double coulomb() const { return coulomb_; }
+    double coulomb_speed() const { return coulomb_speed_; }
+
+private:
+    double viscous_;
+    double coulomb_;
+    double coulomb_speed_;
+};
+
+}  // namespace gearcore

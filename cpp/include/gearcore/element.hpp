@@ -1,0 +1,69 @@
+// The element interface: a constitutive law acting on a linear combination of DOFs.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gearcore {
+
+// One DOF of an element's deflection delta = sum(coef * q[dof]).
+struct Term {
+    int dof = -1;
+    double coef = 1.0;
+};
+
+// What a law reads. delta and rate are absolute (nominal motion included).
+// mode is the element's discrete state (contact side, clutch stage), owned by the
+// solver so an Element stays immutable and shareable between threads.
+struct LawInput {
+    double t = 0.0;
+    double delta = 0.0;
+    double rate = 0.0;
+    int mode = 0;
+};
+
+// The law's force f and its partial derivatives; generalized force on DOF i is -coef_i*f.
+struct LawOutput {
+    double force = 0.0;
+    double d_delta = 0.0;
+    double d_rate = 0.0;
+};
+
+class Element {
+public:
+    Element(std::string name, std::vector<Term> terms);
+    virtual ~Element() = default;
+
+    virtual std::unique_ptr<Element> clone() const = 0;
+    // Short kind name used in messages and introspection ("spring", "drag", ...).
+    virtual const char* kind() const = 0;
+    virtual LawOutput evaluate(const LawInput& in) const = 0;
+
+    // Stiffness df/ddelta of the linearization at rest (delta = rate = 0, contacts closed).
+    virtual double rest_stiffness() const;
+    // Viscous coefficient df/drate of the same linearization.
+    virtual double rest_damping() const;
+
+    // Characteristic deflection of the law (a clearance's backlash), 0 if it has none;
+    // sets the default absolute tolerance of the DOFs it acts on.
+    virtual double deflection_scale() const { return 0.0; }
+
+    // Switching surfaces (events). An element with none keeps mode 0 throughout.
+    virtual int num_surfaces() const { return 0; }
+    virtual void surfaces(const LawInput& /*in*/, double* /*g*/) const {}
+    // Mode implied by the state; `crossing` gives, per surface, the direction CVODE
+    // reported (+1 rising, -1 falling, 0 not crossed), which decides ties at g == 0.
+    virtual int mode_for(const LawInput& in, const int* crossing) const;
+
+    const std::string& name() const { return name_; }
+    const std::vector<Term>& terms() const { return terms_; }
+
+private:
+    std::string name_;
+    std::vector<Term> terms_;
+};
+
+using ElementPtr = std::unique_ptr<Element>;
+
+}  // namespace gearcore

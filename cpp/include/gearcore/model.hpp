@@ -1,0 +1,91 @@
+// The lumped-parameter network: DOFs, elements acting on combinations of DOFs, loads.
+// Everything in SI units (rad, m, kg m^2, kg, N m, N).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gearcore/element.hpp"
+#include "gearcore/motion.hpp"
+
+namespace gearcore {
+
+enum class DofKind { rotational, translational };
+
+struct Dof {
+    std::string name;
+    DofKind kind = DofKind::rotational;
+    double inertia = 1.0;  // kg m^2 (rotational) or kg (translational)
+    bool prescribed = false;
+    // Nominal motion; for a prescribed DOF its motion is nominal + harmonics.
+    NominalMotion nominal;
+    std::vector<Harmonic> harmonics;  // prescribed DOFs only
+    // Absolute initial state; unset means "on the nominal motion".
+    std::optional<double> initial_position;
+    std::optional<double> initial_velocity;
+};
+
+struct Load {
+    std::string name;
+    int dof = -1;
+    double mean = 0.0;  // N m or N
+    std::vector<Harmonic> harmonics;
+};
+
+// The engine's model. Every add_* validates its arguments and throws
+// std::invalid_argument naming the argument and its value.
+class Model {
+public:
+    Model() = default;
+    Model(const Model& other);
+    Model& operator=(const Model& other);
+    Model(Model&&) noexcept = default;
+    Model& operator=(Model&&) noexcept = default;
+
+    int add_inertia(const std::string& name, double inertia);
+    int add_mass(const std::string& name, double mass);
+
+    // Impose q(t) = position + speed*t + sum A cos(omega t + phase).
+    void prescribe(const std::string& dof, double position, double speed,
+                   const std::vector<Harmonic>& harmonics);
+    // Nominal motion of a free DOF: position + speed*t + acceleration*t^2/2.
+    void set_speed(const std::string& dof, double speed, double acceleration = 0.0,
+                   double position = 0.0);
+    // Absolute initial position/velocity at the start time; unset keeps the nominal value.
+    void set_initial(const std::string& dof, std::optional<double> position,
+                     std::optional<double> velocity);
+
+    // b empty: the element acts between a and ground. delta = arm_a*q_a - arm_b*q_b.
+    void add_spring(const std::string& name, const std::string& a, const std::string& b,
+                    double stiffness, double damping, double arm_a = 1.0, double arm_b = 1.0);
+    void add_drag(const std::string& name, const std::string& a, const std::string& b,
+                  double viscous, double coulomb, double coulomb_speed, double arm_a = 1.0,
+                  double arm_b = 1.0);
+    // An element built elsewhere (its terms must reference this model's DOFs).
+    void add_element(ElementPtr element);
+    void add_load(const std::string& name, const std::string& dof, double mean,
+                  const std::vector<Harmonic>& harmonics);
+
+    int dof_index(const std::string& name) const;  // throws for an unknown name
+    int element_index(const std::string& name) const;
+    const std::vector<Dof>& dofs() const { return dofs_; }
+    const std::vector<ElementPtr>& elements() const { return elements_; }
+    const std::vector<Load>& loads() const { return loads_; }
+    int num_free() const;
+
+    // Throws std::invalid_argument when the model cannot be simulated (no free DOF).
+    void check_complete() const;
+
+private:
+    int add_dof(const std::string& name, DofKind kind, double inertia, const char* what);
+    std::vector<Term> two_point_terms(const std::string& element, const std::string& a,
+                                      const std::string& b, double arm_a, double arm_b) const;
+    void check_new_name(const std::string& name, const char* what) const;
+
+    std::vector<Dof> dofs_;
+    std::vector<ElementPtr> elements_;
+    std::vector<Load> loads_;
+};
+
+}  // namespace gearcore

@@ -1,0 +1,82 @@
+// The assembled equations of motion in deviation coordinates, evaluated for the solver.
+//
+// State y = [d_free..., v_free...]: deviations of the free DOFs from their nominal motion
+// and of their velocities. Each element's delta = (nominal part, analytic polynomial in t)
+// + sum(coef * deviation), so a rigidly spinning DOF or a kinematically consistent mesh
+// contributes exactly nothing and rtol never scales with an absolute angle.
+#pragma once
+
+#include <vector>
+
+#include "gearcore/model.hpp"
+
+namespace gearcore {
+
+struct Solution;
+
+class Network {
+public:
+    explicit Network(const Model& model);
+
+    int num_free() const { return num_free_; }
+    int num_states() const { return 2 * num_free_; }
+    int num_dofs() const { return static_cast<int>(dofs_.size()); }
+    int num_elements() const { return static_cast<int>(elements_.size()); }
+
+    // Deviation state at t0 from the model's initial conditions.
+    std::vector<double> initial_state(double t0) const;
+
+    // dy/dt. Returns false when the model produced a non-finite value.
+    bool derivatives(double t, const double* y, double* ydot);
+    // d(ydot)/dy, column-major with leading dimension ld (>= num_states()).
+    void jacobian(double t, const double* y, double* jac, int ld);
+
+    // Absolute positions, velocities, accelerations of every DOF, element forces and
+    // reactions of prescribed DOFs at (t, y), written to sample k of `out`.
+    void record(double t, const double* y, Solution& out, long k);
+
+    // Switching surfaces of all elements, concatenated (size num_surfaces()).
+    int num_surfaces() const { return num_surfaces_; }
+    void surfaces(double t, const double* y, double* g);
+    // Re-derive every element's mode at (t, y); `crossing` holds CVODE's root directions
+    // per surface (0 where none). Returns the number of elements whose mode changed.
+    int update_modes(double t, const double* y, const int* crossing);
+
+    // Element modes (contact side, stage); set by the solver at events.
+    std::vector<int>& modes() { return modes_; }
+    const std::vector<int>& modes() const { return modes_; }
+
+private:
+    struct ElementSlot {
+        const Element* law;
+        std::vector<Term> terms;
+        std::vector<int> state;  // state index of each term's DOF, -1 if prescribed
+        double nominal0, nominal1, nominal2;  // delta_nom = n0 + n1 t + n2 t^2 / 2
+        int surface_offset;
+    };
+    struct DofSlot {
+        int state;  // -1 if prescribed
+        double inv_inertia;
+        double inertia;
+        NominalMotion nominal;
+        const std::vector<Harmonic>* harmonics;  // prescribed only
+    };
+
+    void fill_kinematics(double t, const double* y);
+    void evaluate_elements(double t);
+    LawInput law_input(size_t e, double t) const;
+
+    Model model_;  // owned copy: a Network outlives the caller's edits
+    std::vector<DofSlot> dofs_;
+    std::vector<ElementSlot> elements_;
+    std::vector<int> free_dofs_;
+    int num_free_ = 0;
+    int num_surfaces_ = 0;
+
+    // Scratch, one Network per simulation: no shared mutable state between threads.
+    std::vector<double> dev_pos_, dev_vel_, dev_acc_, gen_force_;
+    std::vector<LawOutput> law_out_;
+    std::vector<int> modes_;
+};
+
+}  // namespace gearcore

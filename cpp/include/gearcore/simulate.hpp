@@ -1,0 +1,59 @@
+// Time integration of a Model with SUNDIALS CVODE (the only place that touches CVODE).
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "gearcore/model.hpp"
+#include "gearcore/solution.hpp"
+
+namespace gearcore {
+
+enum class Method { bdf, adams };
+
+struct SimulationOptions {
+    double t0 = 0.0;
+    double t_end = 1.0;
+    double dt = 1e-4;  // output interval; samples t0 + k*dt, k = 0..round((t_end-t0)/dt)
+    double rtol = 1e-8;
+    // Absolute tolerance per state (size 2*num_free: positions then velocities);
+    // empty: default_absolute_tolerances().
+    std::vector<double> atol;
+    Method method = Method::bdf;
+    double max_step = 0.0;  // 0: default_max_step()
+    long max_steps = 500000;
+    // Deviation state at t0 (layout of Network); empty: the model's initial conditions.
+    std::vector<double> initial_state;
+    // Polled every `interrupt_interval` steps; returning true stops the run
+    // (status kInterrupted, partial solution kept).
+    std::function<bool()> interrupted;
+    long interrupt_interval = 200;
+};
+
+// Status codes beyond CVODE's own flags.
+constexpr int kInterrupted = -1001;
+constexpr int kTooManySteps = -1002;  // reported with flag name CV_TOO_MUCH_WORK
+constexpr int kModelError = -1003;    // an exception or non-finite value from the model
+
+// Throws std::invalid_argument for bad options; solver failures are reported in
+// Solution::status with the partial solution, never thrown.
+Solution simulate(const Model& model, const SimulationOptions& options);
+
+// Default absolute tolerances: rtol times each state's physical scale.
+//   position scale L_i: the smallest clearance acting on the DOF (backlash / |coef|),
+//                       else 1e-6 (1 um or 1 urad);
+//   velocity scale: L_i * max(omega_i, 1 rad/s), omega_i = sqrt(sum(coef^2 k) / J_i) the
+//                       DOF's own stiffest connection at rest.
+std::vector<double> default_absolute_tolerances(const Model& model, double rtol);
+
+// Default step cap for a model with switching surfaces (contacts, stages): one eighth of
+// the period of the fastest undamped mode of the linearization at rest (contacts
+// closed), so a contact, which lasts about half that period, spans several steps.
+// Infinity (no cap) for a model without switching surfaces or without stiffness.
+double default_max_step(const Model& model);
+
+// Number of output samples for (t0, t_end, dt); throws if t_end - t0 is not a multiple
+// of dt within 1e-9 relative.
+long output_samples(double t0, double t_end, double dt);
+
+}  // namespace gearcore

@@ -1,0 +1,48 @@
+// What a simulation returns: signals on the uniform output grid, statistics, status.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace gearcore {
+
+struct SolverStats {
+    long steps = 0;
+    long rhs_evals = 0;
+    long jac_evals = 0;
+    long root_evals = 0;
+    long events = 0;
+    long error_test_failures = 0;
+    long nonlinear_convergence_failures = 0;
+    long reinitializations = 0;
+};
+
+struct Solution {
+    std::vector<std::string> dof_names;
+    std::vector<std::string> element_names;
+    std::vector<bool> prescribed;
+
+    // Output grid and signals. Signals are stored per channel: channel c of sample k is
+    // at [c * capacity + k], so one DOF's history is contiguous.
+    std::vector<double> t;
+    long capacity = 0;  // samples requested
+    long filled = 0;    // samples computed (less than capacity after a failure)
+    std::vector<double> position, velocity, acceleration;  // [dof][sample], absolute
+    std::vector<double> force;                             // [element][sample]
+    std::vector<double> reaction;                          // [dof][sample], 0 if free
+
+    SolverStats stats;
+
+    // 0 on success, else the CVODE flag (negative) or a gearcore failure code.
+    int status = 0;
+    std::string flag_name = "CV_SUCCESS";
+    std::string message;
+    double t_reached = 0.0;
+    // Deviation state at t_reached (the layout of Network), to continue a run.
+    std::vector<double> final_state;
+
+    void allocate(long samples, int dofs, int elements);
+    bool ok() const { return status == 0; }
+};
+
+}  // namespace gearcore

@@ -1,0 +1,279 @@
+// The one place that talks to SUNDIALS CVODE.
+//
+// CVODE steps in CV_ONE_STEP mode; output samples are interpolated from its dense output
+// (CVodeGetDky), never by stopping at each sample. Element switching surfaces are CVODE
+// root functions; at a root the element modes are re-derived and, if one changed, CVODE
+// is re-initialized so no step straddles a kink or jump of the law. C++ exceptions from
+// the model are caught in the callbacks (they must not unwind through CVODE's C frames)
+// and rethrown after CVODE has returned.
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sundials/sundials_version.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include "gearcore/network.hpp"
+#include "gearcore/simulate.hpp"
+#include "gearcore/validate.hpp"
+
+namespace gearcore {
+
+namespace {
+
+struct Callbacks {
+    Network* network = nullptr;
+    std::exception_ptr error;
+    bool non_finite = false;
+    std::string cvode_message;
+};
+
+int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* data) {
+    auto* cb = static_cast<Callbacks*>(data);
+    try {
+        if (!cb->network->derivatives(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot))) {
+            cb->non_finite = true;
+            return 1;  // recoverable: CVODE retries with a smaller step, then fails
+        }
+        return 0;
+    } catch (...) {
+        cb->error = std::current_exception();
+        return -1;
+    }
+}
+
+int jacobian(sunrealtype t, N_Vector y, N_Vector /*fy*/, SUNMatrix jac, void* data,
+             N_Vector /*tmp1*/, N_Vector /*tmp2*/, N_Vector /*tmp3*/) {
+    auto* cb = static_cast<Callbacks*>(data);
+    try {
+        cb->network->jacobian(t, N_VGetArrayPointer(y), SUNDenseMatrix_Data(jac),
+                              static_cast<int>(SUNDenseMatrix_Rows(jac)));
+        return 0;
+    } catch (...) {
+        cb->error = std::current_exception();
+        return -1;
+    }
+}
+
+int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* data) {
+    auto* cb = static_cast<Callbacks*>(data);
+    try {
+        cb->network->surfaces(t, N_VGetArrayPointer(y), g);
+        return 0;
+    } catch (...) {
+        cb->error = std::current_exception();
+        return -1;
+    }
+}
+
+#if SUNDIALS_VERSION_MAJOR < 7
+void error_handler(int /*code*/, const char* /*module*/, const char* function, char* msg,
+                   void* data) {
+    auto* cb = static_cast<Callbacks*>(data);
+    cb->cvode_message = std::string(function) + ": " + msg;
+}
+#endif
+
+// Owns every SUNDIALS object of one run; one SUNContext per run, nothing shared.
+struct CvodeHandles {
+    SUNContext context = nullptr;
+    void* memory = nullptr;
+    N_Vector y = nullptr;
+    N_Vector work = nullptr;
+    SUNMatrix matrix = nullptr;
+    SUNLinearSolver linear_solver = nullptr;
+
+    CvodeHandles() {
+#if SUNDIALS_VERSION_MAJOR >= 7
+        if (SUNContext_Create(SUN_COMM_NULL, &context) != 0) throw std::bad_alloc();
+#else
+        if (SUNContext_Create(nullptr, &context) != 0) throw std::bad_alloc();
+#endif
+    }
+    ~CvodeHandles() {
+        if (memory) CVodeFree(&memory);
+        if (linear_solver) SUNLinSolFree(linear_solver);
+        if (matrix) SUNMatDestroy(matrix);
+        if (y) N_VDestroy(y);
+        if (work) N_VDestroy(work);
+        if (context) SUNContext_Free(&context);
+    }
+    CvodeHandles(const CvodeHandles&) = delete;
+    CvodeHandles& operator=(const CvodeHandles&) = delete;
+};
+
+void check_setup(int flag, const char* call) {
+    if (flag != CV_SUCCESS)
+        throw std::runtime_error(std::string("CVODE setup failed in ") + call + ": " +
+                                 CVodeGetReturnFlagName(flag));
+}
+
+// CVodeReInit resets CVODE's counters, so they are added up at every re-initialization.
+void accumulate_stats(void* mem, SolverStats& total) {
+    long v = 0;
+    CVodeGetNumSteps(mem, &v);
+    total.steps += v;
+    CVodeGetNumRhsEvals(mem, &v);
+    total.rhs_evals += v;
+    CVodeGetNumJacEvals(mem, &v);
+    total.jac_evals += v;
+    CVodeGetNumGEvals(mem, &v);
+    total.root_evals += v;
+    CVodeGetNumErrTestFails(mem, &v);
+    total.error_test_failures += v;
+    CVodeGetNumNonlinSolvConvFails(mem, &v);
+    total.nonlinear_convergence_failures += v;
+}
+
+long steps_so_far(void* mem, const SolverStats& before) {
+    long v = 0;
+    CVodeGetNumSteps(mem, &v);
+    return before.steps + v;
+}
+
+}  // namespace
+
+Solution simulate(const Model& model, const SimulationOptions& opt) {
+    const long samples = output_samples(opt.t0, opt.t_end, opt.dt);
+    require_positive(opt.rtol, "rtol", "simulate");
+    if (opt.rtol < 1e-15 || opt.rtol > 1.0)
+        invalid("simulate: rtol must lie in [1e-15, 1], got " + format_value(opt.rtol));
+    if (!(opt.max_step >= 0.0))  // NaN fails too
+        invalid("simulate: max_step must be positive (0 for the default), got " +
+                format_value(opt.max_step));
+    if (opt.max_steps <= 0)
+        invalid("simulate: max_steps must be positive, got " + std::to_string(opt.max_steps));
+    if (opt.interrupt_interval <= 0)
+        invalid("simulate: interrupt_interval must be positive, got " +
+                std::to_string(opt.interrupt_interval));
+
+    Network network(model);
+    const int n = network.num_states();
+    std::vector<double> atol = opt.atol.empty() ? default_absolute_tolerances(model, opt.rtol)
+                                                : opt.atol;
+    if (static_cast<int>(atol.size()) != n)
+        invalid("simulate: atol must have " + std::to_string(n) + " entries (one per state), got " +
+                std::to_string(atol.size()));
+    for (size_t i = 0; i < atol.size(); ++i)
+        require_positive(atol[i], "atol", "simulate, state " + std::to_string(i));
+    std::vector<double> y0 = opt.initial_state.empty() ? network.initial_state(opt.t0)
+                                                       : opt.initial_state;
+    if (static_cast<int>(y0.size()) != n)
+        invalid("simulate: initial_state must have " + std::to_string(n) + " entries, got " +
+                std::to_string(y0.size()));
+    for (size_t i = 0; i < y0.size(); ++i)
+        require_finite(y0[i], "initial_state", "simulate, state " + std::to_string(i));
+    const double max_step = opt.max_step > 0.0 ? opt.max_step : default_max_step(model);
+
+    Solution sol;
+    for (const Dof& d : model.dofs()) {
+        sol.dof_names.push_back(d.name);
+        sol.prescribed.push_back(d.prescribed);
+    }
+    for (const ElementPtr& e : model.elements()) sol.element_names.push_back(e->name());
+    sol.allocate(samples, network.num_dofs(), network.num_elements());
+
+    const int n_roots = network.num_surfaces();
+    std::vector<int> crossing(n_roots, 0);
+    network.update_modes(opt.t0, y0.data(), crossing.data());
+    network.record(opt.t0, y0.data(), sol, 0);
+    sol.filled = 1;
+    sol.t_reached = opt.t0;
+    sol.final_state = y0;
+    if (samples == 1) return sol;
+
+    Callbacks cb;
+    cb.network = &network;
+    CvodeHandles h;
+    h.y = N_VNew_Serial(n, h.context);
+    h.work = N_VNew_Serial(n, h.context);
+    if (!h.y || !h.work) throw std::bad_alloc();
+    std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(h.y));
+    std::copy(atol.begin(), atol.end(), N_VGetArrayPointer(h.work));
+    h.memory = CVodeCreate(opt.method == Method::bdf ? CV_BDF : CV_ADAMS, h.context);
+    if (!h.memory) throw std::bad_alloc();
+#if SUNDIALS_VERSION_MAJOR < 7
+    check_setup(CVodeSetErrHandlerFn(h.memory, error_handler, &cb), "CVodeSetErrHandlerFn");
+#endif
+    check_setup(CVodeInit(h.memory, rhs, opt.t0, h.y), "CVodeInit");
+    check_setup(CVodeSVtolerances(h.memory, opt.rtol, h.work), "CVodeSVtolerances");
+    check_setup(CVodeSetUserData(h.memory, &cb), "CVodeSetUserData");
+    h.matrix = SUNDenseMatrix(n, n, h.context);
+    h.linear_solver = SUNLinSol_Dense(h.y, h.matrix, h.context);
+    if (!h.matrix || !h.linear_solver) throw std::bad_alloc();
+    check_setup(CVodeSetLinearSolver(h.memory, h.linear_solver, h.matrix), "CVodeSetLinearSolver");
+    check_setup(CVodeSetJacFn(h.memory, jacobian), "CVodeSetJacFn");
+    if (std::isfinite(max_step)) check_setup(CVodeSetMaxStep(h.memory, max_step), "CVodeSetMaxStep");
+    check_setup(CVodeSetStopTime(h.memory, opt.t_end), "CVodeSetStopTime");
+    if (n_roots > 0) {
+        check_setup(CVodeRootInit(h.memory, n_roots, roots), "CVodeRootInit");
+        check_setup(CVodeSetNoInactiveRootWarn(h.memory), "CVodeSetNoInactiveRootWarn");
+    }
+
+    SolverStats done;  // counters of CVODE runs closed by a re-initialization
+    double* y = N_VGetArrayPointer(h.y);
+    double* tmp = N_VGetArrayPointer(h.work);
+    long k = 1;
+    long next_poll = opt.interrupt_interval;
+    auto sample_time = [&](long i) { return i == samples - 1 ? opt.t_end : opt.t0 + i * opt.dt; };
+    auto fail = [&](int status, const std::string& flag, const std::string& message) {
+        sol.status = status;
+        sol.flag_name = flag;
+        sol.message = message;
+    };
+
+    while (k < samples) {
+        if (steps_so_far(h.memory, done) >= opt.max_steps) {
+            fail(kTooManySteps, "CV_TOO_MUCH_WORK",
+                 "max_steps=" + std::to_string(opt.max_steps) + " steps taken before t_end");
+            break;
+        }
+        sunrealtype t_ret = 0.0;
+        const int flag = CVode(h.memory, opt.t_end, h.y, &t_ret, CV_ONE_STEP);
+        if (cb.error) std::rethrow_exception(cb.error);
+        if (flag < 0) {
+            std::string message = cb.cvode_message;
+            if (cb.non_finite) message += " (the model returned a non-finite value)";
+            fail(flag, CVodeGetReturnFlagName(flag), message);
+            break;
+        }
+        while (k < samples && sample_time(k) <= t_ret) {
+            const double tk = sample_time(k);
+            if (CVodeGetDky(h.memory, tk, 0, h.work) != CV_SUCCESS)
+                std::copy(y, y + n, tmp);  // tk == t_ret to rounding: y is the state there
+            network.record(tk, tmp, sol, k);
+            ++k;
+        }
+        sol.filled = k;
+        sol.t_reached = t_ret;
+        if (flag == CV_ROOT_RETURN) {
+            check_setup(CVodeGetRootInfo(h.memory, crossing.data()), "CVodeGetRootInfo");
+            const int changed = network.update_modes(t_ret, y, crossing.data());
+            sol.stats.events += changed;
+            if (changed > 0) {
+                accumulate_stats(h.memory, done);
+                ++done.reinitializations;
+                check_setup(CVodeReInit(h.memory, t_ret, h.y), "CVodeReInit");
+            }
+        }
+        if (opt.interrupted && steps_so_far(h.memory, done) >= next_poll) {
+            next_poll += opt.interrupt_interval;
+            if (opt.interrupted()) {
+                fail(kInterrupted, "INTERRUPTED", "interrupted at t=" + format_value(t_ret));
+                break;
+            }
+        }
+    }
+    const long events = sol.stats.events;
+    accumulate_stats(h.memory, done);
+    sol.stats = done;
+    sol.stats.events = events;
+    sol.final_state.assign(y, y + n);
+    return sol;
+}
+
+}  // namespace gearcore

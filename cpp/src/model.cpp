@@ -1,0 +1,195 @@
+#include "gearcore/model.hpp"
+
+#include <utility>
+
+#include "gearcore/drag.hpp"
+#include "gearcore/spring_damper.hpp"
+#include "gearcore/validate.hpp"
+
+namespace gearcore {
+
+namespace {
+
+void check_harmonics(const std::vector<Harmonic>& harmonics, const std::string& where) {
+    for (size_t k = 0; k < harmonics.size(); ++k) {
+        const std::string at = where + ", harmonics[" + std::to_string(k) + "]";
+        require_finite(harmonics[k].omega, "omega", at);
+        require_finite(harmonics[k].amplitude, "amplitude", at);
+        require_finite(harmonics[k].phase, "phase", at);
+    }
+}
+
+}  // namespace
+
+Model::Model(const Model& other) : dofs_(other.dofs_), loads_(other.loads_) {
+    elements_.reserve(other.elements_.size());
+    for (const ElementPtr& e : other.elements_) elements_.push_back(e->clone());
+}
+
+Model& Model::operator=(const Model& other) {
+    if (this != &other) {
+        Model copy(other);
+        *this = std::move(copy);
+    }
+    return *this;
+}
+
+void Model::check_new_name(const std::string& name, const char* what) const {
+    if (name.empty()) invalid(std::string(what) + " name must not be empty");
+    for (const Dof& d : dofs_)
+        if (d.name == name) invalid("name '" + name + "' is already used by a DOF");
+    for (const ElementPtr& e : elements_)
+        if (e->name() == name)
+            invalid("name '" + name + "' is already used by element (" + e->kind() + ")");
+    for (const Load& l : loads_)
+        if (l.name == name) invalid("name '" + name + "' is already used by a load");
+}
+
+int Model::add_dof(const std::string& name, DofKind kind, double inertia, const char* what) {
+    check_new_name(name, "DOF");
+    const std::string where = std::string(kind == DofKind::rotational ? "add_inertia" : "add_mass") +
+                              " '" + name + "'";
+    require_positive(inertia, what, where);
+    Dof d;
+    d.name = name;
+    d.kind = kind;
+    d.inertia = inertia;
+    dofs_.push_back(std::move(d));
+    return static_cast<int>(dofs_.size()) - 1;
+}
+
+int Model::add_inertia(const std::string& name, double inertia) {
+    return add_dof(name, DofKind::rotational, inertia, "inertia");
+}
+
+int Model::add_mass(const std::string& name, double mass) {
+    return add_dof(name, DofKind::translational, mass, "mass");
+}
+
+int Model::dof_index(const std::string& name) const {
+    for (size_t i = 0; i < dofs_.size(); ++i)
+        if (dofs_[i].name == name) return static_cast<int>(i);
+    std::string known;
+    for (const Dof& d : dofs_) known += (known.empty() ? "'" : ", '") + d.name + "'";
+    invalid("unknown DOF '" + name + "' (known: " + (known.empty() ? "none" : known) + ")");
+}
+
+int Model::element_index(const std::string& name) const {
+    for (size_t i = 0; i < elements_.size(); ++i)
+        if (elements_[i]->name() == name) return static_cast<int>(i);
+    invalid("unknown element '" + name + "'");
+}
+
+int Model::num_free() const {
+    int n = 0;
+    for (const Dof& d : dofs_) n += d.prescribed ? 0 : 1;
+    return n;
+}
+
+void Model::prescribe(const std::string& dof, double position, double speed,
+                      const std::vector<Harmonic>& harmonics) {
+    const int i = dof_index(dof);
+    Dof& d = dofs_[i];
+    const std::string where = "prescribe '" + dof + "'";
+    if (d.prescribed) invalid(where + ": DOF is already prescribed");
+    if (d.initial_position || d.initial_velocity)
+        invalid(where + ": DOF has an initial state; a prescribed motion defines it");
+    for (const Load& l : loads_)
+        if (l.dof == i) invalid(where + ": DOF carries load '" + l.name + "'");
+    if (d.nominal.speed != 0.0 || d.nominal.acceleration != 0.0)
+        invalid(where + ": DOF already has a nominal speed from set_speed");
+    require_finite(position, "position", where);
+    require_finite(speed, "speed", where);
+    check_harmonics(harmonics, where);
+    d.prescribed = true;
+    d.nominal = NominalMotion{position, speed, 0.0};
+    d.harmonics = harmonics;
+}
+
+void Model::set_speed(const std::string& dof, double speed, double acceleration,
+                      double position) {
+    const int i = dof_index(dof);
+    const std::string where = "set_speed '" + dof + "'";
+    if (dofs_[i].prescribed) invalid(where + ": DOF is prescribed; its motion comes from prescribe");
+    require_finite(speed, "speed", where);
+    require_finite(acceleration, "acceleration", where);
+    require_finite(position, "position", where);
+    dofs_[i].nominal = NominalMotion{position, speed, acceleration};
+}
+
+void Model::set_initial(const std::string& dof, std::optional<double> position,
+                        std::optional<double> velocity) {
+    const int i = dof_index(dof);
+    const std::string where = "set_initial '" + dof + "'";
+    if (dofs_[i].prescribed)
+        invalid(where + ": DOF is prescribed; its initial state follows its motion");
+    if (position) require_finite(*position, "position", where);
+    if (velocity) require_finite(*velocity, "velocity", where);
+    if (position) dofs_[i].initial_position = position;
+    if (velocity) dofs_[i].initial_velocity = velocity;
+}
+
+std::vector<Term> Model::two_point_terms(const std::string& element, const std::string& a,
+                                         const std::string& b, double arm_a,
+                                         double arm_b) const {
+    const std::string where = "element '" + element + "'";
+    require_finite(arm_a, "arms[0]", where);
+    require_finite(arm_b, "arms[1]", where);
+    if (arm_a == 0.0) invalid(where + ": arms[0] must be non-zero, got 0");
+    std::vector<Term> terms{{dof_index(a), arm_a}};
+    if (!b.empty()) {
+        if (arm_b == 0.0) invalid(where + ": arms[1] must be non-zero, got 0");
+        const int ib = dof_index(b);
+        if (ib == terms[0].dof) invalid(where + ": a and b are the same DOF '" + a + "'");
+        terms.push_back({ib, -arm_b});
+    }
+    return terms;
+}
+
+void Model::add_spring(const std::string& name, const std::string& a, const std::string& b,
+                       double stiffness, double damping, double arm_a, double arm_b) {
+    check_new_name(name, "element");
+    elements_.push_back(std::make_unique<SpringDamper>(
+        name, two_point_terms(name, a, b, arm_a, arm_b), stiffness, damping));
+}
+
+void Model::add_drag(const std::string& name, const std::string& a, const std::string& b,
+                     double viscous, double coulomb, double coulomb_speed, double arm_a,
+                     double arm_b) {
+    check_new_name(name, "element");
+    elements_.push_back(std::make_unique<Drag>(name, two_point_terms(name, a, b, arm_a, arm_b),
+                                               viscous, coulomb, coulomb_speed));
+}
+
+void Model::add_element(ElementPtr element) {
+    if (!element) invalid("add_element: element must not be null");
+    check_new_name(element->name(), "element");
+    if (element->terms().empty())
+        invalid("element '" + element->name() + "': it acts on no DOF");
+    for (const Term& t : element->terms()) {
+        if (t.dof < 0 || t.dof >= static_cast<int>(dofs_.size()))
+            invalid("element '" + element->name() + "': DOF index " + std::to_string(t.dof) +
+                    " out of range");
+        require_finite(t.coef, "coefficient", "element '" + element->name() + "'");
+    }
+    elements_.push_back(std::move(element));
+}
+
+void Model::add_load(const std::string& name, const std::string& dof, double mean,
+                     const std::vector<Harmonic>& harmonics) {
+    check_new_name(name, "load");
+    const int i = dof_index(dof);
+    const std::string where = "add_load '" + name + "'";
+    if (dofs_[i].prescribed)
+        invalid(where + ": DOF '" + dof + "' is prescribed; a load on it has no effect");
+    require_finite(mean, "mean", where);
+    check_harmonics(harmonics, where);
+    loads_.push_back(Load{name, i, mean, harmonics});
+}
+
+void Model::check_complete() const {
+    if (dofs_.empty()) invalid("model has no DOFs: add one with add_inertia or add_mass");
+    if (num_free() == 0) invalid("model has no free DOF: every DOF is prescribed");
+}
+
+}  // namespace gearcore

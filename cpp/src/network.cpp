@@ -1,0 +1,202 @@
+#include "gearcore/network.hpp"
+
+#include <cmath>
+
+#include "gearcore/solution.hpp"
+
+namespace gearcore {
+
+namespace {
+
+// A nominal coefficient that is a sum of cancelling terms (a kinematically consistent
+// mesh: r1*w1 - r2*w2) is set to exactly zero rather than left as rounding noise.
+double snap(double sum, double magnitude) {
+    return std::abs(sum) <= 1e-12 * magnitude ? 0.0 : sum;
+}
+
+}  // namespace
+
+Network::Network(const Model& model) : model_(model) {
+    model_.check_complete();
+    const auto& dofs = model_.dofs();
+    dofs_.reserve(dofs.size());
+    for (const Dof& d : dofs) {
+        DofSlot slot;
+        slot.state = d.prescribed ? -1 : num_free_++;
+        slot.inertia = d.inertia;
+        slot.inv_inertia = 1.0 / d.inertia;
+        slot.nominal = d.nominal;
+        slot.harmonics = d.prescribed ? &d.harmonics : nullptr;
+        if (!d.prescribed) free_dofs_.push_back(static_cast<int>(dofs_.size()));
+        dofs_.push_back(slot);
+    }
+    for (const ElementPtr& e : model_.elements()) {
+        ElementSlot slot;
+        slot.law = e.get();
+        slot.terms = e->terms();
+        double s0 = 0, s1 = 0, s2 = 0, m0 = 0, m1 = 0, m2 = 0;
+        for (const Term& t : slot.terms) {
+            const NominalMotion& n = dofs_[t.dof].nominal;
+            slot.state.push_back(dofs_[t.dof].state);
+            s0 += t.coef * n.position;
+            s1 += t.coef * n.speed;
+            s2 += t.coef * n.acceleration;
+            m0 += std::abs(t.coef * n.position);
+            m1 += std::abs(t.coef * n.speed);
+            m2 += std::abs(t.coef * n.acceleration);
+        }
+        slot.nominal0 = snap(s0, m0);
+        slot.nominal1 = snap(s1, m1);
+        slot.nominal2 = snap(s2, m2);
+        slot.surface_offset = num_surfaces_;
+        num_surfaces_ += e->num_surfaces();
+        elements_.push_back(std::move(slot));
+    }
+    const size_t n = dofs_.size();
+    dev_pos_.assign(n, 0.0);
+    dev_vel_.assign(n, 0.0);
+    dev_acc_.assign(n, 0.0);
+    gen_force_.assign(n, 0.0);
+    law_out_.assign(elements_.size(), LawOutput{});
+    modes_.assign(elements_.size(), 0);
+}
+
+std::vector<double> Network::initial_state(double t0) const {
+    std::vector<double> y(2 * num_free_, 0.0);
+    const auto& dofs = model_.dofs();
+    for (size_t i = 0; i < dofs.size(); ++i) {
+        const int s = dofs_[i].state;
+        if (s < 0) continue;
+        if (dofs[i].initial_position) y[s] = *dofs[i].initial_position - dofs[i].nominal.at(t0);
+        if (dofs[i].initial_velocity)
+            y[num_free_ + s] = *dofs[i].initial_velocity - dofs[i].nominal.rate(t0);
+    }
+    return y;
+}
+
+void Network::fill_kinematics(double t, const double* y) {
+    for (size_t i = 0; i < dofs_.size(); ++i) {
+        const DofSlot& d = dofs_[i];
+        if (d.state >= 0) {
+            dev_pos_[i] = y[d.state];
+            dev_vel_[i] = y[num_free_ + d.state];
+        } else {
+            const HarmonicValue h = evaluate_harmonics(*d.harmonics, t);
+            dev_pos_[i] = h.value;
+            dev_vel_[i] = h.rate;
+            dev_acc_[i] = h.accel;
+        }
+        gen_force_[i] = 0.0;
+    }
+}
+
+LawInput Network::law_input(size_t e, double t) const {
+    const ElementSlot& s = elements_[e];
+    LawInput in;
+    in.t = t;
+    in.delta = s.nominal0 + t * (s.nominal1 + 0.5 * s.nominal2 * t);
+    in.rate = s.nominal1 + s.nominal2 * t;
+    in.mode = modes_[e];
+    for (const Term& term : s.terms) {
+        in.delta += term.coef * dev_pos_[term.dof];
+        in.rate += term.coef * dev_vel_[term.dof];
+    }
+    return in;
+}
+
+void Network::evaluate_elements(double t) {
+    for (const Load& l : model_.loads())
+        gen_force_[l.dof] += l.mean + harmonics_value(l.harmonics, t);
+    for (size_t e = 0; e < elements_.size(); ++e) {
+        const ElementSlot& s = elements_[e];
+        const LawOutput out = s.law->evaluate(law_input(e, t));
+        law_out_[e] = out;
+        for (const Term& term : s.terms) gen_force_[term.dof] -= term.coef * out.force;
+    }
+}
+
+bool Network::derivatives(double t, const double* y, double* ydot) {
+    fill_kinematics(t, y);
+    evaluate_elements(t);
+    bool finite = true;
+    for (int s = 0; s < num_free_; ++s) {
+        const DofSlot& d = dofs_[free_dofs_[s]];
+        ydot[s] = y[num_free_ + s];
+        ydot[num_free_ + s] = gen_force_[free_dofs_[s]] * d.inv_inertia - d.nominal.acceleration;
+        finite = finite && std::isfinite(ydot[num_free_ + s]) && std::isfinite(ydot[s]);
+    }
+    return finite;
+}
+
+void Network::jacobian(double t, const double* y, double* jac, int ld) {
+    fill_kinematics(t, y);
+    evaluate_elements(t);
+    const int n = num_free_;
+    for (int c = 0; c < 2 * n; ++c)
+        for (int r = 0; r < 2 * n; ++r) jac[c * ld + r] = 0.0;
+    for (int s = 0; s < n; ++s) jac[(n + s) * ld + s] = 1.0;  // d(d')/dv = I
+    // d(v'_i)/d(d_j) = -c_i c_j (df/ddelta) / J_i, likewise for v_j with df/drate.
+    for (size_t e = 0; e < elements_.size(); ++e) {
+        const ElementSlot& s = elements_[e];
+        const LawOutput& out = law_out_[e];
+        for (size_t a = 0; a < s.terms.size(); ++a) {
+            const int ra = s.state[a];
+            if (ra < 0) continue;
+            const double scale = -s.terms[a].coef * dofs_[s.terms[a].dof].inv_inertia;
+            for (size_t b = 0; b < s.terms.size(); ++b) {
+                const int cb = s.state[b];
+                if (cb < 0) continue;
+                const double cc = scale * s.terms[b].coef;
+                jac[cb * ld + n + ra] += cc * out.d_delta;
+                jac[(n + cb) * ld + n + ra] += cc * out.d_rate;
+            }
+        }
+    }
+}
+
+void Network::surfaces(double t, const double* y, double* g) {
+    if (num_surfaces_ == 0) return;
+    fill_kinematics(t, y);
+    for (size_t e = 0; e < elements_.size(); ++e)
+        if (elements_[e].law->num_surfaces() > 0)
+            elements_[e].law->surfaces(law_input(e, t), g + elements_[e].surface_offset);
+}
+
+int Network::update_modes(double t, const double* y, const int* crossing) {
+    if (num_surfaces_ == 0) return 0;
+    fill_kinematics(t, y);
+    int changed = 0;
+    for (size_t e = 0; e < elements_.size(); ++e) {
+        if (elements_[e].law->num_surfaces() == 0) continue;
+        const int mode =
+            elements_[e].law->mode_for(law_input(e, t), crossing + elements_[e].surface_offset);
+        if (mode != modes_[e]) {
+            modes_[e] = mode;
+            ++changed;
+        }
+    }
+    return changed;
+}
+
+void Network::record(double t, const double* y, Solution& out, long k) {
+    fill_kinematics(t, y);
+    evaluate_elements(t);
+    const long cap = out.capacity;
+    out.t[k] = t;
+    for (size_t i = 0; i < dofs_.size(); ++i) {
+        const DofSlot& d = dofs_[i];
+        const size_t at = i * cap + k;
+        out.position[at] = d.nominal.at(t) + dev_pos_[i];
+        out.velocity[at] = d.nominal.rate(t) + dev_vel_[i];
+        if (d.state >= 0) {
+            out.acceleration[at] = gen_force_[i] * d.inv_inertia;
+        } else {
+            out.acceleration[at] = dev_acc_[i];
+            // The torque/force the drive must supply: J*q'' minus what the elements apply.
+            out.reaction[at] = d.inertia * dev_acc_[i] - gen_force_[i];
+        }
+    }
+    for (size_t e = 0; e < elements_.size(); ++e) out.force[e * cap + k] = law_out_[e].force;
+}
+
+}  // namespace gearcore

@@ -1,0 +1,67 @@
+// CVODE integration against closed-form solutions.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+#include "gearcore/simulate.hpp"
+
+using namespace gearcore;
+
+TEST_CASE("damped SDOF under a harmonic load: steady amplitude and phase") {
+    const double mass = 2.0, k = 8e4, c = 40.0, f0 = 10.0, w = 150.0;
+    Model m;
+    m.add_mass("x", mass);
+    m.add_spring("s", "x", "", k, c);
+    m.add_load("f", "x", 0.0, {{w, f0, 0.0}});
+    SimulationOptions opt;
+    opt.t_end = 2.0;  // zeta*wn = c/(2m) = 10 1/s: the transient is e^-20 ~ 2e-9 at 2 s
+    opt.dt = 1e-4;
+    opt.rtol = 1e-10;
+    const Solution sol = simulate(m, opt);
+    REQUIRE(sol.ok());
+    const double amp = f0 / std::hypot(k - mass * w * w, c * w);
+    const double lag = std::atan2(c * w, k - mass * w * w);
+    double worst = 0.0;
+    for (long i = sol.capacity - 2000; i < sol.capacity; ++i) {
+        const double exact = amp * std::cos(w * sol.t[i] - lag);
+        worst = std::max(worst, std::abs(sol.position[i] - exact));
+    }
+    // 1e-6 of the amplitude: rtol 1e-10 plus the decayed transient (~1e-9 relative).
+    CHECK(worst < 1e-6 * amp);
+    CHECK(sol.stats.steps > 0);
+    CHECK(sol.stats.rhs_evals >= sol.stats.steps);
+}
+
+TEST_CASE("output grid validation") {
+    Model m;
+    m.add_mass("x", 1.0);
+    SimulationOptions opt;
+    opt.t_end = 1.0;
+    opt.dt = 0.3;
+    CHECK_THROWS_AS(simulate(m, opt), std::invalid_argument);
+    opt.dt = 0.0;
+    CHECK_THROWS_AS(simulate(m, opt), std::invalid_argument);
+    opt.dt = 2.0;
+    CHECK_THROWS_AS(simulate(m, opt), std::invalid_argument);
+    CHECK(output_samples(0.0, 1.0, 1e-4) == 10001);
+    CHECK(output_samples(0.0, 0.3, 0.1) == 4);  // 0.3/0.1 = 2.9999999999999996
+}
+
+TEST_CASE("too few steps: failure status with the partial solution kept") {
+    Model m;
+    m.add_mass("x", 1.0);
+    m.add_spring("s", "x", "", 1e4, 1.0);
+    m.set_initial("x", 1e-3, std::nullopt);
+    SimulationOptions opt;
+    opt.t_end = 1.0;
+    opt.dt = 1e-3;
+    opt.max_steps = 50;
+    const Solution sol = simulate(m, opt);
+    CHECK(sol.status == kTooManySteps);
+    CHECK(sol.flag_name == "CV_TOO_MUCH_WORK");
+    CHECK(sol.filled >= 1);
+    CHECK(sol.filled < sol.capacity);
+    CHECK(sol.t_reached > 0.0);
+    CHECK(sol.t_reached < 1.0);
+}

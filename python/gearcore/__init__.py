@@ -1,0 +1,27 @@
+"""gearcore: vibration of gear trains (backlash, clutch dampers, mesh stiffness, defects)
+and the NVH and condition-monitoring numbers computed from it.
+
+A C++17 core (Eigen, SUNDIALS CVODE) integrates a lumped-parameter network in deviation
+coordinates; this package builds models, runs them and reads the results. SI units
+everywhere; :mod:`gearcore.units` converts at the edge.
+"""
+
+from gearcore import units
+from gearcore._version import __version__
+from gearcore.errors import IntegrationError
+from gearcore.linear import LinearModel, linearize, natural_frequencies
+from gearcore.model import Model
+from gearcore.simulate import simulate
+from gearcore.solution import Solution
+
+__all__ = [
+    "IntegrationError",
+    "LinearModel",
+    "Model",
+    "Solution",
+    "__version__",
+    "linearize",
+    "natural_frequencies",
+    "simulate",
+    "units",
+]

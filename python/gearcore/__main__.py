@@ -1,0 +1,5 @@
+import sys
+
+from gearcore.cli import main
+
+sys.exit(main())

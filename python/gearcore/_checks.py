@@ -1,0 +1,66 @@
+"""Argument conversion with one clear message per problem (naming argument and value)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Iterable
+
+
+def real(value: Any, name: str) -> float:
+    """``value`` as a float; ValueError naming ``name`` if it is not a real number."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    return out
+
+
+def positive(value: Any, name: str) -> float:
+    out = real(value, name)
+    if not (math.isfinite(out) and out > 0.0):
+        raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+    return out
+
+
+def name(value: Any, what: str) -> str:
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{what} must be a non-empty string, got {value!r}")
+    return value
+
+
+def optional_name(value: Any, what: str) -> str | None:
+    return None if value is None else name(value, what)
+
+
+def harmonics(rows: Iterable[Any] | None, what: str) -> list[tuple[float, float, float]]:
+    """A list of (omega rad/s, amplitude, phase rad) triples."""
+    if rows is None:
+        return []
+    out = []
+    try:
+        items = list(rows)
+    except TypeError:
+        raise ValueError(f"{what} must be a list of (omega, amplitude, phase), got {rows!r}") from None
+    for k, row in enumerate(items):
+        try:
+            triple = tuple(row)
+        except TypeError:
+            triple = ()
+        if len(triple) != 3:
+            raise ValueError(
+                f"{what}[{k}] must be a triple (omega rad/s, amplitude, phase rad), got {row!r}"
+            )
+        out.append(tuple(real(v, f"{what}[{k}][{i}]") for i, v in enumerate(triple)))
+    return out
+
+
+def arms(value: Any, what: str = "arms") -> tuple[float, float]:
+    try:
+        pair = tuple(value)
+    except TypeError:
+        pair = ()
+    if len(pair) != 2:
+        raise ValueError(f"{what} must be a pair (arm_a, arm_b), got {value!r}")
+    return real(pair[0], f"{what}[0]"), real(pair[1], f"{what}[1]")

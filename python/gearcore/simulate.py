@@ -1,0 +1,138 @@
+"""Time integration: :func:`simulate`."""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from gearcore import _checks, _core
+from gearcore.errors import IntegrationError
+from gearcore.model import Model
+from gearcore.solution import Solution
+
+
+def simulate(
+    model: Model,
+    t_end: float,
+    dt: float,
+    *,
+    t0: float = 0.0,
+    rtol: float = 1e-8,
+    atol: float | Mapping[str, float | Sequence[float]] | None = None,
+    method: str = "bdf",
+    max_step: float | None = None,
+    max_steps: int = 500_000,
+    initial_state: Sequence[float] | None = None,
+) -> Solution:
+    """Integrate ``model`` from ``t0`` to ``t_end`` with SUNDIALS CVODE.
+
+    Parameters
+    ----------
+    model : Model
+    t_end, dt : float
+        End time and output interval, s. Samples are ``t0 + k*dt``, ``k = 0..N`` with
+        ``N = round((t_end - t0)/dt)``; ``t_end - t0`` must be a multiple of ``dt``
+        within 1e-9 relative. The output comes from CVODE's dense output, so ``dt`` does
+        not change the integration.
+    t0 : float
+        Start time, s (loads and prescribed motions are functions of absolute time).
+    rtol : float
+        Relative tolerance.
+    atol : None, float or dict
+        ``None``: per-state defaults, ``rtol`` times each state's physical scale (position
+        scale: the smallest clearance on the DOF, else 1e-6 rad or m; velocity scale:
+        position scale times the DOF's fastest local frequency, at least 1 rad/s).
+        A float: one absolute tolerance in SI units for every state, as in scipy.
+        A dict ``{dof: value}`` or ``{dof: (position_atol, velocity_atol)}``: per DOF,
+        the others keep the default.
+    method : {"bdf", "adams"}
+        CVODE's BDF (stiff, default) or Adams-Moulton; both with Newton iteration and the
+        dense linear solver on the analytic Jacobian.
+    max_step : float or None
+        Step cap, s. ``None``: for a model with switching surfaces (contacts, clutch
+        stages), one eighth of the period of the fastest undamped mode of the
+        linearization at rest with contacts closed, so no contact (about half that
+        period long) fits inside one step; no cap for a model without them.
+    max_steps : int
+        Total step budget; exceeding it raises :class:`IntegrationError` (``CV_TOO_MUCH_WORK``).
+    initial_state : array or None
+        Deviation state at ``t0`` (as returned by :meth:`Solution.final_state`), to
+        continue a previous run; ``None`` uses the model's initial conditions.
+
+    Returns
+    -------
+    Solution
+
+    Raises
+    ------
+    ValueError
+        Invalid arguments or an incomplete model.
+    IntegrationError
+        CVODE failed; carries the flag, the time reached, statistics and the partial
+        solution.
+    KeyboardInterrupt
+        Ctrl-C during the run (polled every few hundred steps).
+    """
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
+    rtol_f = _checks.positive(rtol, "rtol")
+    t_end_f = _checks.real(t_end, "t_end")
+    dt_f = _checks.real(dt, "dt")
+    t0_f = _checks.real(t0, "t0")
+    if method not in ("bdf", "adams"):
+        raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
+    if max_step is None:
+        max_step_f = 0.0
+    else:
+        max_step_f = _checks.positive(max_step, "max_step")
+    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps <= 0:
+        raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+    atol_v = _absolute_tolerances(model, atol, rtol_f)
+    state = [] if initial_state is None else _state(initial_state)
+
+    raw = _core.simulate(model._core, t0_f, t_end_f, dt_f, rtol_f, atol_v, method, max_step_f,
+                         int(max_steps), state)
+    solution = Solution(raw, model)
+    if raw.status != 0:
+        stats = solution.stats
+        raise IntegrationError(
+            f"integration failed at t={raw.t_reached:.9g} s ({raw.flag_name}): {raw.message}",
+            flag=raw.flag_name, t=raw.t_reached, stats=stats, solution=solution,
+        )
+    return solution
+
+
+def _state(values: Sequence[float]) -> list[float]:
+    arr = np.asarray(values, dtype=float)
+    if arr.ndim != 1:
+        raise ValueError(f"initial_state must be a 1-D array, got shape {arr.shape}")
+    return arr.tolist()
+
+
+def _absolute_tolerances(model: Model, atol, rtol: float) -> list[float]:
+    if atol is None:
+        return []
+    free = model.free_dofs
+    n = len(free)
+    if isinstance(atol, Mapping):
+        values = list(_core.default_absolute_tolerances(model._core, rtol))
+        for dof, value in atol.items():
+            if dof not in free:
+                why = "is prescribed" if dof in model.dofs else "is not a DOF of the model"
+                raise ValueError(f"atol: {dof!r} {why}")
+            if isinstance(value, (tuple, list)):
+                if len(value) != 2:
+                    raise ValueError(f"atol[{dof!r}] must be a float or a pair, got {value!r}")
+                pos, vel = value
+            else:
+                pos = vel = value
+            s = free.index(dof)
+            values[s] = _checks.positive(pos, f"atol[{dof!r}]")
+            values[n + s] = _checks.positive(vel, f"atol[{dof!r}]")
+        return values
+    value = _checks.real(atol, "atol")
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"atol must be a positive finite number, got {atol!r}")
+    return [value] * (2 * n)

@@ -1,0 +1,193 @@
+"""The result of :func:`gearcore.simulate`: signals by name, statistics, plots."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Iterable, Sequence
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from gearcore.model import Model
+
+_UNITS = {
+    "rotational": {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s²",
+                   "reaction": "N m"},
+    "translational": {"position": "m", "velocity": "m/s", "acceleration": "m/s²",
+                      "reaction": "N"},
+}
+
+
+class Solution:
+    """Signals on the uniform output grid ``t`` (s), in absolute terms and SI units.
+
+    Every DOF has position, velocity and acceleration (prescribed DOFs: their imposed
+    motion); accelerations are evaluated from the model at the output points, not by
+    differencing. After a failure (see :class:`gearcore.IntegrationError`) the arrays
+    hold the samples computed before it.
+    """
+
+    def __init__(self, raw, model: "Model"):
+        self._raw = raw
+        self._dofs = list(raw.dof_names)
+        self._elements = list(raw.element_names)
+        self._kinds = {d: model.dof_kind(d) for d in self._dofs}
+        self._element_kinds = {e: self._kinds[model.element_dofs(e)[0]] for e in self._elements}
+        self._dof_index = {d: i for i, d in enumerate(self._dofs)}
+        self._element_index = {e: i for i, e in enumerate(self._elements)}
+        self._prescribed = dict(zip(self._dofs, raw.prescribed))
+
+    # -- signals ----------------------------------------------------------------------
+    @property
+    def t(self) -> np.ndarray:
+        """Output times, s."""
+        return self._raw.t
+
+    @property
+    def dofs(self) -> list[str]:
+        return list(self._dofs)
+
+    @property
+    def elements(self) -> list[str]:
+        return list(self._elements)
+
+    def position(self, dof: str) -> np.ndarray:
+        """Absolute position, rad or m."""
+        return self._raw.position[self._dof(dof)]
+
+    def velocity(self, dof: str) -> np.ndarray:
+        """Absolute velocity, rad/s or m/s."""
+        return self._raw.velocity[self._dof(dof)]
+
+    def acceleration(self, dof: str) -> np.ndarray:
+        """Acceleration, rad/s² or m/s², from the equations of motion at each sample."""
+        return self._raw.acceleration[self._dof(dof)]
+
+    def force(self, element: str) -> np.ndarray:
+        """The element's force f (N m for rotational, N for translational deflections)."""
+        if element not in self._element_index:
+            raise ValueError(f"unknown element {element!r} (known: {self._elements})")
+        return self._raw.force[self._element_index[element]]
+
+    def reaction(self, dof: str) -> np.ndarray:
+        """Torque (N m) or force (N) the drive supplies to impose a prescribed motion."""
+        i = self._dof(dof)
+        if not self._prescribed[dof]:
+            raise ValueError(f"reaction: DOF {dof!r} is not prescribed")
+        return self._raw.reaction[i]
+
+    # -- solver -----------------------------------------------------------------------
+    @property
+    def stats(self) -> dict:
+        """Solver statistics: steps, rhs_evals, jac_evals, root_evals, events,
+        error_test_failures, nonlinear_convergence_failures, reinitializations."""
+        return self._raw.stats.as_dict()
+
+    @property
+    def t_reached(self) -> float:
+        return self._raw.t_reached
+
+    @property
+    def success(self) -> bool:
+        return self._raw.status == 0
+
+    def final_state(self) -> np.ndarray:
+        """Deviation state at the last time reached, for ``simulate(..., initial_state=)``."""
+        return np.array(self._raw.final_state)
+
+    # -- export -----------------------------------------------------------------------
+    def to_pandas(self) -> "pandas.DataFrame":
+        """All signals in one DataFrame indexed by time, columns ``<name>.<quantity>``."""
+        import pandas as pd
+
+        cols: dict[str, np.ndarray] = {}
+        for d in self._dofs:
+            cols[f"{d}.position"] = self.position(d)
+            cols[f"{d}.velocity"] = self.velocity(d)
+            cols[f"{d}.acceleration"] = self.acceleration(d)
+            if self._prescribed[d]:
+                cols[f"{d}.reaction"] = self.reaction(d)
+        for e in self._elements:
+            cols[f"{e}.force"] = self.force(e)
+        return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
+
+    def to_csv(self, path) -> None:
+        """Write :meth:`to_pandas` to ``path`` (SI units, header ``<name>.<quantity>``)."""
+        self.to_pandas().to_csv(path)
+
+    # -- plots ------------------------------------------------------------------------
+    def plot_time(
+        self,
+        dofs: str | Sequence[str] | None = None,
+        quantity: str = "velocity",
+        *,
+        t_range: tuple[float, float] | None = None,
+        ax=None,
+    ):
+        """Time traces of ``quantity`` (position, velocity, acceleration) for ``dofs``.
+
+        Returns the matplotlib Figure.
+        """
+        from gearcore import plotting
+
+        if quantity not in ("position", "velocity", "acceleration"):
+            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+        names = self._names(dofs, self._dofs)
+        fig, ax = plotting.figure_axes(ax)
+        mask = self._mask(t_range)
+        units = {_UNITS[self._kinds[d]][quantity] for d in names}
+        for d in names:
+            ax.plot(self.t[mask], getattr(self, quantity)(d)[mask], label=d, lw=1.0)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(f"{quantity} [{', '.join(sorted(units))}]")
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    def plot_force(self, elements: str | Sequence[str] | None = None, *, t_range=None, ax=None):
+        """Element forces over time. Returns the matplotlib Figure."""
+        from gearcore import plotting
+
+        names = self._names(elements, self._elements)
+        fig, ax = plotting.figure_axes(ax)
+        mask = self._mask(t_range)
+        units = {"N m" if self._element_kinds[e] == "rotational" else "N" for e in names}
+        for e in names:
+            ax.plot(self.t[mask], self.force(e)[mask], label=e, lw=1.0)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(f"force [{', '.join(sorted(units))}]")
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    def __repr__(self) -> str:
+        t = self.t
+        span = f"t = {t[0]:.6g} .. {t[-1]:.6g} s, {len(t)} samples" if len(t) else "no samples"
+        s = self.stats
+        status = "ok" if self.success else f"FAILED ({self._raw.flag_name} at {self.t_reached:.6g} s)"
+        return (f"<gearcore.Solution {status}: {span}; {len(self._dofs)} DOFs, "
+                f"{len(self._elements)} elements; {s['steps']} steps, {s['events']} events>")
+
+    # -- internals --------------------------------------------------------------------
+    def _dof(self, dof: str) -> int:
+        try:
+            return self._dof_index[dof]
+        except (KeyError, TypeError):
+            raise ValueError(f"unknown DOF {dof!r} (known: {self._dofs})") from None
+
+    def _mask(self, t_range):
+        if t_range is None:
+            return slice(None)
+        lo, hi = t_range
+        return (self.t >= lo) & (self.t <= hi)
+
+    @staticmethod
+    def _names(selection, known: Iterable[str]) -> list[str]:
+        known = list(known)
+        if selection is None:
+            return known
+        names = [selection] if isinstance(selection, str) else list(selection)
+        for n in names:
+            if n not in known:
+                raise ValueError(f"unknown name {n!r} (known: {known})")
+        return names

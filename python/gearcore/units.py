@@ -1,0 +1,46 @@
+"""Explicit unit helpers: multiply by a constant to get SI, divide to leave it.
+
+gearcore works in SI units inside (rad, rad/s, m, kg m^2, N m, N m/rad). Engineers
+quote degrees, rpm and N m/deg; these constants make the conversion visible::
+
+    k = 0.2 * gc.units.nm_per_deg      # N m/rad
+    omega = 800 * gc.units.rpm         # rad/s
+    backlash = 0.18 * gc.units.deg     # rad
+"""
+
+from __future__ import annotations
+
+import math
+
+deg: float = math.pi / 180.0
+"""One degree in radians."""
+
+rpm: float = 2.0 * math.pi / 60.0
+"""One revolution per minute in rad/s."""
+
+hz: float = 2.0 * math.pi
+"""One hertz as an angular frequency in rad/s."""
+
+nm_per_deg: float = 180.0 / math.pi
+"""One N m/deg in N m/rad."""
+
+mm: float = 1e-3
+"""One millimetre in metres."""
+
+um: float = 1e-6
+"""One micrometre in metres."""
+
+
+def to_deg(rad: float) -> float:
+    """Radians to degrees."""
+    return rad / deg
+
+
+def to_rpm(rad_per_s: float) -> float:
+    """rad/s to rpm."""
+    return rad_per_s / rpm
+
+
+def to_nm_per_deg(nm_per_rad: float) -> float:
+    """N m/rad to N m/deg."""
+    return nm_per_rad / nm_per_deg

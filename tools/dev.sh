@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# gearcore developer entry point. Works as root on a fresh Debian 12 machine:
+#   bash tools/dev.sh demo [OUT]   simulate the demo driveline, write PNG + CSV into OUT
+#   bash tools/dev.sh test         build, run the C++ tests (ctest) and the Python tests
+#   bash tools/dev.sh bench        run the benchmarks in bench/
+# Each command installs what it needs (Debian packages, a virtual environment in .venv,
+# the build in build/dev, reused by pip, ctest and later runs).
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+
+APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
+              libsundials-dev doctest-dev)
+PY_BUILD=("scikit-build-core>=0.10" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
+PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6")
+PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4")
+VENV=.venv
+BUILD_DIR=build/dev
+
+log() { printf '[dev] %s\n' "$*" >&2; }
+
+ensure_apt() {
+  local missing=()
+  for p in "${APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]})); then
+    log "installing Debian packages: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+}
+
+ensure_venv() {
+  if [ ! -x "$VENV/bin/python" ]; then
+    log "creating $VENV"
+    python3 -m venv "$VENV"
+  fi
+  if [ ! -f "$VENV/.deps-ok" ] || [ pyproject.toml -nt "$VENV/.deps-ok" ] || [ tools/dev.sh -nt "$VENV/.deps-ok" ]; then
+    log "installing Python packages into $VENV"
+    "$VENV/bin/python" -m pip install -q --upgrade pip
+    "$VENV/bin/python" -m pip install -q "${PY_BUILD[@]}" "${PY_RUNTIME[@]}" "${PY_TEST[@]}"
+    touch "$VENV/.deps-ok"
+  fi
+}
+
+build() {
+  ensure_apt
+  ensure_venv
+  local werror=OFF
+  [ "${CI:-}" = "true" ] && werror=ON
+  log "building gearcore (build dir $BUILD_DIR, -Werror $werror)"
+  # No build isolation: the same compilers, pybind11 and cmake every time, so the build
+  # directory is reused incrementally by pip, ctest and the next run.
+  "$VENV/bin/python" -m pip install -q --no-build-isolation --no-deps \
+    -C build-dir="$BUILD_DIR" \
+    -C cmake.define.GEARCORE_TESTS=ON \
+    -C cmake.define.GEARCORE_WERROR="$werror" \
+    .
+}
+
+cmd="${1:-}"
+shift || true
+case "$cmd" in
+  demo)
+    build
+    out="${1:-out/demo}"
+    "$VENV/bin/python" -m gearcore demo --out "$out"
+    ;;
+  test)
+    build
+    log "C++ tests"
+    "$VENV/bin/ctest" --test-dir "$BUILD_DIR" --output-on-failure 2>/dev/null \
+      || ctest --test-dir "$BUILD_DIR" --output-on-failure
+    log "Python tests"
+    MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q "$@"
+    ;;
+  bench)
+    build
+    MPLBACKEND=Agg "$VENV/bin/python" -m pytest bench -q "$@"
+    ;;
+  *)
+    sed -n '2,8p' "$0"
+    exit 2
+    ;;
+esac
