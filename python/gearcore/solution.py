@@ -31,11 +31,15 @@ class Solution:
         self._raw = raw
         self._dofs = list(raw.dof_names)
         self._elements = list(raw.element_names)
-        self._kinds = {d: model.dof_kind(d) for d in self._dofs}
-        self._element_kinds = {e: self._kinds[model.element_dofs(e)[0]] for e in self._elements}
+        # Snapshots, not references: the model may be edited after the run.
+        self._kinds = dict(zip(self._dofs, model._core.dof_kinds))
+        self._element_dofs = dict(model._element_dofs)
         self._dof_index = {d: i for i, d in enumerate(self._dofs)}
         self._element_index = {e: i for i, e in enumerate(self._elements)}
         self._prescribed = dict(zip(self._dofs, raw.prescribed))
+
+    def _element_kind(self, element: str) -> str:
+        return self._kinds[self._element_dofs[element][0]]
 
     # -- signals ----------------------------------------------------------------------
     @property
@@ -151,7 +155,7 @@ class Solution:
         names = self._names(elements, self._elements)
         fig, ax = plotting.figure_axes(ax)
         mask = self._mask(t_range)
-        units = {"N m" if self._element_kinds[e] == "rotational" else "N" for e in names}
+        units = {"N m" if self._element_kind(e) == "rotational" else "N" for e in names}
         for e in names:
             ax.plot(self.t[mask], self.force(e)[mask], label=e, lw=1.0)
         ax.set_xlabel("time [s]")
