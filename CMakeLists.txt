@@ -23,6 +23,7 @@ endif()
 
 # The core: no Python in it, embeddable.
 add_library(gearcore_core STATIC
+  cpp/src/clearance.cpp
   cpp/src/cvode_solver.cpp
   cpp/src/defaults.cpp
   cpp/src/drag.cpp

@@ -60,6 +60,17 @@ void bind_model(py::module_& m) {
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("viscous"), py::arg("coulomb"),
             py::arg("coulomb_speed"), py::arg("arm_a"), py::arg("arm_b"))
         .def(
+            "add_clearance",
+            [](Model& self, const std::string& name, const std::string& a,
+               const std::optional<std::string>& b, double stiffness, double backlash,
+               double damping, double arm_a, double arm_b, const std::string& law) {
+                self.add_clearance(name, a, or_ground(b), stiffness, backlash, damping, arm_a,
+                                   arm_b, law);
+            },
+            py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"),
+            py::arg("backlash"), py::arg("damping"), py::arg("arm_a"), py::arg("arm_b"),
+            py::arg("law"))
+        .def(
             "add_load",
             [](Model& self, const std::string& name, const std::string& dof, double mean,
                const std::vector<std::array<double, 3>>& harmonics) {

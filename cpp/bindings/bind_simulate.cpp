@@ -54,6 +54,13 @@ void bind_simulate(py::module_& m) {
             return d;
         });
 
+    py::class_<gearcore::Event>(m, "Event")
+        .def_readonly("t", &gearcore::Event::t)
+        .def_readonly("element", &gearcore::Event::element)
+        .def_readonly("from_mode", &gearcore::Event::from_mode)
+        .def_readonly("to_mode", &gearcore::Event::to_mode)
+        .def_readonly("rate", &gearcore::Event::rate);
+
     py::class_<Solution>(m, "Solution")
         .def_readonly("dof_names", &Solution::dof_names)
         .def_readonly("element_names", &Solution::element_names)
@@ -91,6 +98,39 @@ void bind_simulate(py::module_& m) {
                                    const auto& s = self.cast<const Solution&>();
                                    return channel_view(s, s.reaction, s.dof_names.size(), self);
                                })
+        .def_property_readonly("mode",
+                               [](py::object self) {
+                                   const auto& s = self.cast<const Solution&>();
+                                   const auto rows = static_cast<py::ssize_t>(s.element_names.size());
+                                   py::array out(py::dtype::of<signed char>(),
+                                                 {rows, static_cast<py::ssize_t>(s.filled)},
+                                                 {static_cast<py::ssize_t>(s.capacity),
+                                                  static_cast<py::ssize_t>(1)},
+                                                 s.mode.empty() ? nullptr : s.mode.data(), self);
+                                   out.attr("flags").attr("writeable") = false;
+                                   return out;
+                               })
+        .def_property_readonly("event_table",
+                               [](const Solution& s) {
+                                   // Columns as arrays: cheap to hand to pandas.
+                                   const size_t n = s.events.size();
+                                   py::array_t<double> t(n), rate(n);
+                                   py::array_t<int> element(n), from(n), to(n);
+                                   for (size_t i = 0; i < n; ++i) {
+                                       t.mutable_at(i) = s.events[i].t;
+                                       rate.mutable_at(i) = s.events[i].rate;
+                                       element.mutable_at(i) = s.events[i].element;
+                                       from.mutable_at(i) = s.events[i].from_mode;
+                                       to.mutable_at(i) = s.events[i].to_mode;
+                                   }
+                                   py::dict d;
+                                   d["t"] = t;
+                                   d["element"] = element;
+                                   d["from_mode"] = from;
+                                   d["to_mode"] = to;
+                                   d["rate"] = rate;
+                                   return d;
+                               })
         .def_property_readonly("force", [](py::object self) {
             const auto& s = self.cast<const Solution&>();
             return channel_view(s, s.force, s.element_names.size(), self);
@@ -102,7 +142,7 @@ void bind_simulate(py::module_& m) {
         "simulate",
         [](const gearcore::Model& model, double t0, double t_end, double dt, double rtol,
            std::vector<double> atol, const std::string& method, double max_step, long max_steps,
-           std::vector<double> initial_state) {
+           std::vector<double> initial_state, long max_window_events, double event_window) {
             gearcore::SimulationOptions opt;
             opt.t0 = t0;
             opt.t_end = t_end;
@@ -113,6 +153,8 @@ void bind_simulate(py::module_& m) {
             opt.max_step = max_step;
             opt.max_steps = max_steps;
             opt.initial_state = std::move(initial_state);
+            opt.max_window_events = max_window_events;
+            opt.event_window = event_window;
             // Ctrl-C: poll Python's signal handlers now and then, holding the GIL briefly.
             opt.interrupted = [] {
                 py::gil_scoped_acquire gil;
@@ -135,5 +177,5 @@ void bind_simulate(py::module_& m) {
         },
         py::arg("model"), py::arg("t0"), py::arg("t_end"), py::arg("dt"), py::arg("rtol"),
         py::arg("atol"), py::arg("method"), py::arg("max_step"), py::arg("max_steps"),
-        py::arg("initial_state"));
+        py::arg("initial_state"), py::arg("max_window_events"), py::arg("event_window"));
 }

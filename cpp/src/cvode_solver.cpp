@@ -14,6 +14,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cmath>
+#include <deque>
 #include <exception>
 #include <string>
 
@@ -147,6 +148,10 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
                 format_value(opt.max_step));
     if (opt.max_steps <= 0)
         invalid("simulate: max_steps must be positive, got " + std::to_string(opt.max_steps));
+    if (opt.max_window_events <= 0)
+        invalid("simulate: max_window_events must be positive, got " +
+                std::to_string(opt.max_window_events));
+    require_positive(opt.event_window, "event_window", "simulate");
     if (opt.interrupt_interval <= 0)
         invalid("simulate: interrupt_interval must be positive, got " +
                 std::to_string(opt.interrupt_interval));
@@ -219,7 +224,8 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
     double* tmp = N_VGetArrayPointer(h.work);
     long k = 1;
     long next_poll = opt.interrupt_interval;
-    auto sample_time = [&](long i) { return i == samples - 1 ? opt.t_end : opt.t0 + i * opt.dt; };
+    std::deque<double> recent_events;  // times of the mode changes inside the guard window
+    auto sample_time = [&](long i) { return i == samples - 1 ? opt.t_end : opt.t0 + static_cast<double>(i) * opt.dt; };
     auto fail = [&](int status, const std::string& flag, const std::string& message) {
         sol.status = status;
         sol.flag_name = flag;
@@ -252,8 +258,19 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
         sol.t_reached = t_ret;
         if (flag == CV_ROOT_RETURN) {
             check_setup(CVodeGetRootInfo(h.memory, crossing.data()), "CVodeGetRootInfo");
-            const int changed = network.update_modes(t_ret, y, crossing.data());
+            const int changed = network.update_modes(t_ret, y, crossing.data(), &sol.events);
             sol.stats.events += changed;
+            for (int c = 0; c < changed; ++c) recent_events.push_back(t_ret);
+            while (!recent_events.empty() && recent_events.front() < t_ret - opt.event_window)
+                recent_events.pop_front();
+            if (static_cast<long>(recent_events.size()) > opt.max_window_events) {
+                const Event& last = sol.events.back();
+                fail(kChattering, "CHATTERING",
+                     std::to_string(recent_events.size()) + " events within " +
+                         format_value(opt.event_window) + " s (last at element '" +
+                         sol.element_names[last.element] + "'): the contact chatters or grazes");
+                break;
+            }
             if (changed > 0) {
                 accumulate_stats(h.memory, done);
                 ++done.reinitializations;

@@ -2,6 +2,7 @@
 
 #include <utility>
 
+#include "gearcore/clearance.hpp"
 #include "gearcore/drag.hpp"
 #include "gearcore/spring_damper.hpp"
 #include "gearcore/validate.hpp"
@@ -159,6 +160,15 @@ void Model::add_drag(const std::string& name, const std::string& a, const std::s
     check_new_name(name, "element");
     elements_.push_back(std::make_unique<Drag>(name, two_point_terms(name, a, b, arm_a, arm_b),
                                                viscous, coulomb, coulomb_speed));
+}
+
+void Model::add_clearance(const std::string& name, const std::string& a, const std::string& b,
+                          double stiffness, double backlash, double damping, double arm_a,
+                          double arm_b, const std::string& law) {
+    check_new_name(name, "element");
+    const ContactLaw parsed = parse_contact_law(law);
+    elements_.push_back(std::make_unique<Clearance>(
+        name, two_point_terms(name, a, b, arm_a, arm_b), stiffness, backlash, damping, parsed));
 }
 
 void Model::add_element(ElementPtr element) {

@@ -162,15 +162,17 @@ void Network::surfaces(double t, const double* y, double* g) {
             elements_[e].law->surfaces(law_input(e, t), g + elements_[e].surface_offset);
 }
 
-int Network::update_modes(double t, const double* y, const int* crossing) {
+int Network::update_modes(double t, const double* y, const int* crossing,
+                          std::vector<Event>* changes) {
     if (num_surfaces_ == 0) return 0;
     fill_kinematics(t, y);
     int changed = 0;
     for (size_t e = 0; e < elements_.size(); ++e) {
         if (elements_[e].law->num_surfaces() == 0) continue;
-        const int mode =
-            elements_[e].law->mode_for(law_input(e, t), crossing + elements_[e].surface_offset);
+        const LawInput in = law_input(e, t);
+        const int mode = elements_[e].law->mode_for(in, crossing + elements_[e].surface_offset);
         if (mode != modes_[e]) {
+            if (changes) changes->push_back(Event{t, static_cast<int>(e), modes_[e], mode, in.rate});
             modes_[e] = mode;
             ++changed;
         }
@@ -196,7 +198,10 @@ void Network::record(double t, const double* y, Solution& out, long k) {
             out.reaction[at] = d.inertia * dev_acc_[i] - gen_force_[i];
         }
     }
-    for (size_t e = 0; e < elements_.size(); ++e) out.force[e * cap + k] = law_out_[e].force;
+    for (size_t e = 0; e < elements_.size(); ++e) {
+        out.force[e * cap + k] = law_out_[e].force;
+        out.mode[e * cap + k] = static_cast<signed char>(modes_[e]);
+    }
 }
 
 }  // namespace gearcore

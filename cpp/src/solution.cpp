@@ -12,6 +12,7 @@ void Solution::allocate(long samples, int dofs, int elements) {
     acceleration.assign(n * dofs, 0.0);
     reaction.assign(n * dofs, 0.0);
     force.assign(n * elements, 0.0);
+    mode.assign(n * elements, 0);
 }
 
 }  // namespace gearcore

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "gearcore/clearance.hpp"
 #include "gearcore/drag.hpp"
 #include "gearcore/network.hpp"
 #include "gearcore/spring_damper.hpp"
@@ -110,4 +111,57 @@ TEST_CASE("nominal motion: a consistent mesh contributes exactly zero deflection
         net.derivatives(t, y.data(), ydot.data());
         for (double v : ydot) CHECK(v == 0.0);
     }
+}
+
+TEST_CASE("clearance laws: derivatives in every mode, never pulling, events") {
+    for (ContactLaw law : {ContactLaw::elastobacklash, ContactLaw::kelvin_voigt}) {
+        Clearance c("g", {{0, 1.0}}, 2e8, 1e-4, 200.0, law);
+        // Points away from the kinks (clamp, min switch), in each mode.
+        for (int mode : {-1, 0, 1}) {
+            for (double p : {2e-6, 1e-5}) {
+                for (double r : {-0.5, 0.05, 3.0}) {
+                    const double delta = mode >= 0 ? 5e-5 + p : -5e-5 - p;
+                    const LawInput in{0.0, delta, mode >= 0 ? r : -r, mode};
+                    const double fc = 2e8 * p, fd = 200.0 * std::abs(in.rate);
+                    if (std::abs(fc - fd) < 1e-3 * fc || std::abs(fc + fd) < 1e-3 * fc) continue;
+                    check_law(c, in);
+                    const double f = c.evaluate(in).force;
+                    if (mode > 0) CHECK(f >= 0.0);
+                    if (mode < 0) CHECK(f <= 0.0);
+                    if (mode == 0) CHECK(f == 0.0);
+                }
+            }
+        }
+        // Continued across its surface while separating, the contact law is the free law
+        // (zero); ElastoBacklash is zero there while approaching too. (Kelvin-Voigt's
+        // continuation max(0, k p + c p') is not: its onset jump is real.)
+        CHECK(c.evaluate({0.0, 4e-5, -10.0, 1}).force == 0.0);
+        CHECK(c.evaluate({0.0, -4e-5, 10.0, -1}).force == 0.0);
+        if (law == ContactLaw::elastobacklash) {
+            CHECK(c.evaluate({0.0, 4e-5, 10.0, 1}).force == 0.0);
+            CHECK(c.evaluate({0.0, -4e-5, -10.0, -1}).force == 0.0);
+        }
+        double g[2];
+        c.surfaces({0.0, 0.0, 0.0, 0}, g);
+        CHECK(g[0] == doctest::Approx(-5e-5));
+        CHECK(g[1] == doctest::Approx(5e-5));
+        const int none[2] = {0, 0}, rising_pos[2] = {1, 0}, falling_pos[2] = {-1, 0},
+                  falling_neg[2] = {0, -1}, rising_neg[2] = {0, 1};
+        CHECK(c.mode_for({0.0, 5e-5, 1.0, 0}, rising_pos) == 1);
+        CHECK(c.mode_for({0.0, 5e-5, -1.0, 1}, falling_pos) == 0);
+        CHECK(c.mode_for({0.0, -5e-5, -1.0, 0}, falling_neg) == -1);
+        CHECK(c.mode_for({0.0, -5e-5, 1.0, -1}, rising_neg) == 0);
+        CHECK(c.mode_for({0.0, 1e-3, 0.0, 0}, none) == 1);
+        CHECK(c.mode_for({0.0, -1e-3, 0.0, 0}, none) == -1);
+        CHECK(c.mode_for({0.0, 0.0, 0.0, 1}, none) == 0);
+    }
+}
+
+TEST_CASE("elastobacklash: 2k p while damping exceeds the spring, k p + c p' after") {
+    Clearance c("g", {{0, 1.0}}, 1000.0, 0.0, 10.0, ContactLaw::elastobacklash);
+    CHECK(c.evaluate({0.0, 1e-3, 1.0, 1}).force == doctest::Approx(2.0));          // fd=10 > fc=1
+    CHECK(c.evaluate({0.0, 1e-2, 0.5, 1}).force == doctest::Approx(10.0 + 5.0));   // fd=5 < fc=10
+    CHECK(c.evaluate({0.0, 1e-2, -2.0, 1}).force == 0.0);                           // fc+fd < 0
+    Clearance kv("g", {{0, 1.0}}, 1000.0, 0.0, 10.0, ContactLaw::kelvin_voigt);
+    CHECK(kv.evaluate({0.0, 1e-3, 1.0, 1}).force == doctest::Approx(11.0));
 }

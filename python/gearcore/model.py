@@ -161,6 +161,51 @@ class Model:
         )
         self._element(name, a, b, "add_drag", kw)
 
+    def add_clearance(
+        self,
+        name: str,
+        a: str,
+        b: str | None = None,
+        *,
+        stiffness: float,
+        backlash: float,
+        damping: float = 0.0,
+        arms: Sequence[float] = (1.0, 1.0),
+        law: str = "elastobacklash",
+    ) -> None:
+        """Backlash (clearance) between ``a`` and ``b`` (``None``: ground).
+
+        ``delta = arms[0]*q_a - arms[1]*q_b``; free inside ``|delta| < backlash/2``; in
+        contact a spring-damper on the penetration ``p = delta - backlash/2`` (positive
+        flank) or ``delta + backlash/2`` (negative flank), damping acting in contact only
+        and the force never pulling. With arms the base radii (m), ``delta`` is a length
+        on the line of action, ``stiffness`` in N/m, ``damping`` in N s/m and ``backlash``
+        in m; with unit arms they are N m/rad, N m s/rad and rad.
+
+        law : ``"elastobacklash"`` (default; Modelica's ElastoBacklash)
+            ``f = f_c + min(f_c, f_d)``, zero when ``f_c + f_d <= 0``
+            (``f_c = k p``, ``f_d = c delta'``): continuous at contact onset.
+        law : ``"kelvin_voigt"`` (Modelica's ElastoBacklash2)
+            ``f = max(0, f_c + f_d)``: jumps by ``c delta'`` at onset.
+
+        The contact surfaces ``delta = ±backlash/2`` are events located by the solver.
+        """
+        arm_a, arm_b = _checks.arms(arms)
+        if law not in ("elastobacklash", "kelvin_voigt"):
+            raise ValueError(f"law must be 'elastobacklash' or 'kelvin_voigt', got {law!r}")
+        kw = {
+            "stiffness": _checks.real(stiffness, "stiffness"),
+            "backlash": _checks.real(backlash, "backlash"),
+            "damping": _checks.real(damping, "damping"),
+            "arms": (arm_a, arm_b),
+            "law": law,
+        }
+        self._core.add_clearance(
+            _checks.name(name, "name"), _checks.name(a, "a"), _checks.optional_name(b, "b"),
+            kw["stiffness"], kw["backlash"], kw["damping"], arm_a, arm_b, law,
+        )
+        self._element(name, a, b, "add_clearance", kw)
+
     # -- loads ------------------------------------------------------------------------
     def add_load(
         self, name: str, dof: str, *, mean: float = 0.0, harmonics: Harmonics = ()

@@ -25,6 +25,8 @@ def simulate(
     max_step: float | None = None,
     max_steps: int = 500_000,
     initial_state: Sequence[float] | None = None,
+    max_window_events: int = 200,
+    event_window: float = 1e-5,
 ) -> Solution:
     """Integrate ``model`` from ``t0`` to ``t_end`` with SUNDIALS CVODE.
 
@@ -60,6 +62,11 @@ def simulate(
     initial_state : array or None
         Deviation state at ``t0`` (as returned by :meth:`Solution.final_state`), to
         continue a previous run; ``None`` uses the model's initial conditions.
+    max_window_events, event_window : int, float
+        Chattering guard: more than ``max_window_events`` located events (contact
+        changes) within ``event_window`` seconds of simulated time raise
+        :class:`IntegrationError` (flag ``CHATTERING``) instead of grinding on. The
+        default (200 in 10 us) is far above any physical impact rate.
 
     Returns
     -------
@@ -89,11 +96,15 @@ def simulate(
         max_step_f = _checks.positive(max_step, "max_step")
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps <= 0:
         raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+    if isinstance(max_window_events, bool) or not isinstance(max_window_events, (int, np.integer)) \
+            or max_window_events <= 0:
+        raise ValueError(f"max_window_events must be a positive integer, got {max_window_events!r}")
+    window = _checks.positive(event_window, "event_window")
     atol_v = _absolute_tolerances(model, atol, rtol_f)
     state = [] if initial_state is None else _state(initial_state)
 
     raw = _core.simulate(model._core, t0_f, t_end_f, dt_f, rtol_f, atol_v, method, max_step_f,
-                         int(max_steps), state)
+                         int(max_steps), state, int(max_window_events), window)
     solution = Solution(raw, model)
     if raw.status != 0:
         stats = solution.stats

@@ -73,6 +73,35 @@ class Solution:
             raise ValueError(f"unknown element {element!r} (known: {self._elements})")
         return self._raw.force[self._element_index[element]]
 
+    def contact(self, element: str) -> np.ndarray:
+        """Contact state per sample: +1 positive flank, -1 negative flank, 0 free.
+
+        For elements without contact (springs, drag) it is 0 throughout.
+        """
+        if element not in self._element_index:
+            raise ValueError(f"unknown element {element!r} (known: {self._elements})")
+        return self._raw.mode[self._element_index[element]]
+
+    @property
+    def events(self) -> "pandas.DataFrame":
+        """Located events: time (s), element, kind (``impact`` / ``separation``),
+        flank (+1 / -1), from_mode, to_mode, approach_speed (|delta'| at the event, in
+        m/s or rad/s of the element's deflection)."""
+        import pandas as pd
+
+        raw = self._raw.event_table
+        from_mode, to_mode = np.asarray(raw["from_mode"]), np.asarray(raw["to_mode"])
+        names = np.array(self._elements, dtype=object)
+        return pd.DataFrame({
+            "time": raw["t"],
+            "element": names[np.asarray(raw["element"], dtype=int)] if len(from_mode) else [],
+            "kind": np.where(to_mode != 0, "impact", "separation"),
+            "flank": np.where(to_mode != 0, to_mode, from_mode),
+            "from_mode": from_mode,
+            "to_mode": to_mode,
+            "approach_speed": np.abs(raw["rate"]),
+        })
+
     def reaction(self, dof: str) -> np.ndarray:
         """Torque (N m) or force (N) the drive supplies to impose a prescribed motion."""
         i = self._dof(dof)

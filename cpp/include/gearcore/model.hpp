@@ -62,6 +62,11 @@ public:
     void add_drag(const std::string& name, const std::string& a, const std::string& b,
                   double viscous, double coulomb, double coulomb_speed, double arm_a = 1.0,
                   double arm_b = 1.0);
+    // Backlash: total free play `backlash` in units of delta = arm_a*q_a - arm_b*q_b;
+    // law "elastobacklash" or "kelvin_voigt" (see clearance.hpp).
+    void add_clearance(const std::string& name, const std::string& a, const std::string& b,
+                       double stiffness, double backlash, double damping, double arm_a,
+                       double arm_b, const std::string& law);
     // An element built elsewhere (its terms must reference this model's DOFs).
     void add_element(ElementPtr element);
     void add_load(const std::string& name, const std::string& dof, double mean,

@@ -9,10 +9,9 @@
 #include <vector>
 
 #include "gearcore/model.hpp"
+#include "gearcore/solution.hpp"
 
 namespace gearcore {
-
-struct Solution;
 
 class Network {
 public:
@@ -39,8 +38,10 @@ public:
     int num_surfaces() const { return num_surfaces_; }
     void surfaces(double t, const double* y, double* g);
     // Re-derive every element's mode at (t, y); `crossing` holds CVODE's root directions
-    // per surface (0 where none). Returns the number of elements whose mode changed.
-    int update_modes(double t, const double* y, const int* crossing);
+    // per surface (0 where none). Appends each change to `changes` (if given) and returns
+    // how many elements changed mode.
+    int update_modes(double t, const double* y, const int* crossing,
+                     std::vector<Event>* changes = nullptr);
 
     // Element modes (contact side, stage); set by the solver at events.
     std::vector<int>& modes() { return modes_; }

@@ -28,12 +28,17 @@ struct SimulationOptions {
     // (status kInterrupted, partial solution kept).
     std::function<bool()> interrupted;
     long interrupt_interval = 200;
+    // Chattering guard: more than `max_window_events` mode changes within
+    // `event_window` seconds of simulated time ends the run (status kChattering).
+    long max_window_events = 200;
+    double event_window = 1e-5;
 };
 
 // Status codes beyond CVODE's own flags.
 constexpr int kInterrupted = -1001;
 constexpr int kTooManySteps = -1002;  // reported with flag name CV_TOO_MUCH_WORK
 constexpr int kModelError = -1003;    // an exception or non-finite value from the model
+constexpr int kChattering = -1004;    // reported with flag name CHATTERING
 
 // Throws std::invalid_argument for bad options; solver failures are reported in
 // Solution::status with the partial solution, never thrown.

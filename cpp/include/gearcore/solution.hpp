@@ -17,6 +17,15 @@ struct SolverStats {
     long reinitializations = 0;
 };
 
+// A change of an element's mode (contact side, stage) located by the root finder.
+struct Event {
+    double t = 0.0;
+    int element = -1;
+    int from_mode = 0;
+    int to_mode = 0;
+    double rate = 0.0;  // the element's delta' at the event (approach speed at an impact)
+};
+
 struct Solution {
     std::vector<std::string> dof_names;
     std::vector<std::string> element_names;
@@ -30,6 +39,8 @@ struct Solution {
     std::vector<double> position, velocity, acceleration;  // [dof][sample], absolute
     std::vector<double> force;                             // [element][sample]
     std::vector<double> reaction;                          // [dof][sample], 0 if free
+    std::vector<signed char> mode;                         // [element][sample]
+    std::vector<Event> events;
 
     SolverStats stats;
 
