@@ -68,3 +68,11 @@ if(GEARCORE_TESTS)
   target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core doctest::doctest gearcore_warnings)
   add_test(NAME gearcore_cpp_tests COMMAND gearcore_cpp_tests)
 endif()
+
+# The performance floor of bench/: a bare CVODE program for the rattle benchmark cases,
+# built beside the tests so the benchmarks find it in the same build directory.
+if(GEARCORE_TESTS)
+  add_executable(gearcore_rattle_floor bench/floor/rattle_floor.cpp)
+  target_link_libraries(gearcore_rattle_floor PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial
+    SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense)
+endif()

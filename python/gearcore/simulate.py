@@ -44,8 +44,10 @@ def simulate(
         Relative tolerance.
     atol : None, float or dict
         ``None``: per-state defaults, ``rtol`` times each state's physical scale (position
-        scale: the smallest clearance on the DOF, else 1e-6 rad or m; velocity scale:
-        position scale times the DOF's fastest local frequency, at least 1 rad/s).
+        scale: 1e-6 rad or m, or the smallest clearance on the DOF if smaller, since a
+        loaded contact deflects far less than its backlash; velocity scale: position
+        scale times the DOF's fastest local frequency with contacts closed, at least
+        1 rad/s).
         A float: one absolute tolerance in SI units for every state, as in scipy.
         A dict ``{dof: value}`` or ``{dof: (position_atol, velocity_atol)}``: per DOF,
         the others keep the default.

@@ -45,8 +45,10 @@ constexpr int kChattering = -1004;    // reported with flag name CHATTERING
 Solution simulate(const Model& model, const SimulationOptions& options);
 
 // Default absolute tolerances: rtol times each state's physical scale.
-//   position scale L_i: the smallest clearance acting on the DOF (backlash / |coef|),
-//                       else 1e-6 (1 um or 1 urad);
+//   position scale L_i: 1e-6 (1 um or 1 urad), or the smallest clearance acting on the
+//                       DOF (backlash / |coef|) if that is smaller. Not the backlash
+//                       itself: a loaded contact deflects by nanometres, far less than
+//                       the free play, and it is that deflection the atol must resolve;
 //   velocity scale: L_i * max(omega_i, 1 rad/s), omega_i = sqrt(sum(coef^2 k) / J_i) the
 //                       DOF's own stiffest connection at rest.
 std::vector<double> default_absolute_tolerances(const Model& model, double rtol);
