@@ -1,46 +1,25 @@
-"""The foundation's demo: a small idle driveline, simulated, plotted and tabulated.
+"""The main job for now: the two idle-rattle benchmark cases, simulated, plotted, tabulated.
 
-Flywheel driven at 800 rpm with the order-2 firing fluctuation of the rattle benchmark
-(300 rad/s² angular acceleration), a clutch torsional spring to the gearbox input shaft,
-and a gear pair (here a linear mesh spring; backlash comes with the clearance element)
-to a dragged countershaft gear.
+R1 (clutch 0.2 N m/deg) and R2 (15.44 N m/deg) of :func:`gearcore.presets.rattle_benchmark`:
+flywheel at 800 rpm with an order-2 fluctuation, clutch spring, gearbox input gear with
+backlash against a dragged loose gear. Later issues grow this into the seed studies.
 """
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import numpy as np
 
-from gearcore import units
+from gearcore import presets
 from gearcore.linear import natural_frequencies
-from gearcore.model import Model
 from gearcore.simulate import simulate
 
-OMEGA = 800 * units.rpm  # rad/s
-R_INPUT, R_LOOSE = 0.030, 0.045  # base radii, m
+CASES = ("R1", "R2")
 
 
-def demo_model(clutch_stiffness: float = 0.2 * units.nm_per_deg) -> Model:
-    """The demo driveline (SI units; clutch stiffness in N m/rad)."""
-    m = Model()
-    m.add_inertia("flywheel", 0.0707)
-    m.add_inertia("input", 0.0047)
-    m.add_inertia("gear", 5e-4)
-    accel = 300.0  # rad/s², order 2
-    m.prescribe("flywheel", speed=OMEGA,
-                harmonics=[(2 * OMEGA, accel / (2 * OMEGA) ** 2, math.pi / 2)])
-    m.set_speed("input", OMEGA)
-    m.set_speed("gear", OMEGA * R_INPUT / R_LOOSE)
-    m.add_spring("clutch", "flywheel", "input", stiffness=clutch_stiffness, damping=0.05)
-    m.add_spring("mesh", "input", "gear", stiffness=2e8, damping=200.0, arms=(R_INPUT, R_LOOSE))
-    m.add_drag("drag", "gear", viscous=1e-4, coulomb=0.05, coulomb_speed=0.5)
-    return m
-
-
-def run_demo(out: str | Path) -> dict:
-    """Simulate 1 s of the demo driveline; write demo.csv, demo.png and demo.md to ``out``."""
+def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
+    """Simulate R1 and R2; write rattle_<case>.csv, rattle.png and rattle.md into ``out``."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -48,37 +27,51 @@ def run_demo(out: str | Path) -> dict:
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    model = demo_model()
-    sol = simulate(model, t_end=1.0, dt=1e-4)
-    sol.to_csv(out / "demo.csv")
-
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True, layout="constrained")
-    sol.plot_time(["flywheel", "input"], "velocity", ax=axes[0])
-    sol.plot_time(["gear"], "acceleration", ax=axes[1])
-    sol.plot_force(["clutch"], ax=axes[2])
-    axes[0].set_title("Demo driveline at 800 rpm: flywheel → clutch 0.2 N m/deg → gear pair")
-    fig.savefig(out / "demo.png", dpi=120)
+    fig, axes = plt.subplots(3, 2, figsize=(11, 8), sharex=True, layout="constrained")
+    rows = {}
+    for col, case in enumerate(CASES):
+        model = presets.rattle_benchmark(case)
+        sol = simulate(model, t_end=t_end, dt=dt)
+        sol.to_csv(out / f"rattle_{case}.csv")
+        late = sol.t >= 0.2 * t_end
+        rms = lambda d: float(np.sqrt(np.mean(sol.acceleration(d)[late] ** 2)))
+        events = sol.events
+        impacts = int(((events.kind == "impact") & (events.time >= 0.2 * t_end)).sum())
+        rows[case] = {
+            "clutch_nm_per_deg": presets.RATTLE_CLUTCH[case],
+            "first_mode_hz": float(natural_frequencies(model)[0] / (2 * np.pi)),
+            "rattle_index": rms("loose") / rms("flywheel"),
+            "impacts_per_s": impacts / (0.8 * t_end),
+            "steps": sol.stats["steps"],
+            "events": sol.stats["events"],
+        }
+        ax = axes[0, col]
+        ax.plot(sol.t, sol.velocity("loose") - presets.RATTLE_SPEED * presets.R_INPUT / presets.R_LOOSE,
+                lw=0.8)
+        ax.set_ylabel("loose gear speed − nominal [rad/s]")
+        ax.set_title(f"{case}: clutch {presets.RATTLE_CLUTCH[case]} N m/deg")
+        axes[1, col].plot(sol.t, sol.force("mesh"), lw=0.8)
+        axes[1, col].set_ylabel("mesh force [N]")
+        axes[2, col].step(sol.t, sol.contact("mesh"), where="post", lw=0.8)
+        axes[2, col].set_ylabel("contact flank [−1/0/+1]")
+        axes[2, col].set_xlabel("time [s]")
+        for ax in axes[:, col]:
+            ax.grid(True, lw=0.4, alpha=0.6)
+    fig.suptitle("Idle rattle benchmark at 800 rpm: backlash contact with located events")
+    fig.savefig(out / "rattle.png", dpi=110)
     plt.close(fig)
 
-    steady = sol.t >= 0.5
-    rms = {d: float(np.sqrt(np.mean(sol.acceleration(d)[steady] ** 2))) for d in model.dofs}
-    freqs = natural_frequencies(model) / (2 * math.pi)
-    summary = {
-        "natural_frequencies_hz": freqs.tolist(),
-        "rms_acceleration": rms,
-        "rattle_index_like_ratio": rms["gear"] / rms["flywheel"],
-        "stats": sol.stats,
-    }
     lines = [
-        "# gearcore demo driveline",
+        "# gearcore demo: idle-rattle benchmark cases",
         "",
-        "| quantity | value |",
-        "|---|---|",
-        *[f"| natural frequency {i + 1} | {f:.2f} Hz |" for i, f in enumerate(freqs)],
-        *[f"| RMS acceleration {d} (0.5–1 s) | {v:.4g} rad/s² |" for d, v in rms.items()],
-        f"| RMS gear / RMS flywheel | {summary['rattle_index_like_ratio']:.4g} |",
-        f"| solver steps | {sol.stats['steps']} |",
+        "Rattle index RI = RMS(loose-gear acceleration) / RMS(flywheel acceleration) over "
+        f"{0.2 * t_end:g}–{t_end:g} s, from the {dt:g} s output samples.",
+        "",
+        "| case | clutch [N m/deg] | 1st mode [Hz] | RI | impacts/s | steps | events |",
+        "|---|---|---|---|---|---|---|",
+        *[f"| {c} | {r['clutch_nm_per_deg']} | {r['first_mode_hz']:.2f} | {r['rattle_index']:.3g} "
+          f"| {r['impacts_per_s']:.0f} | {r['steps']} | {r['events']} |" for c, r in rows.items()],
         "",
     ]
-    (out / "demo.md").write_text("\n".join(lines), encoding="utf-8")
-    return summary
+    (out / "rattle.md").write_text("\n".join(lines), encoding="utf-8")
+    return rows

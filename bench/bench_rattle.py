@@ -1,0 +1,152 @@
+"""The rattle benchmark cases against the performance floor and against scipy.
+
+* floor: a bare, hand-written CVODE program for R1/R2 (bench/floor/rattle_floor.cpp, same
+  equations, law, events, options and dense output), built into build/dev. Target: the
+  engine within 1.2x of it.
+* work-precision on R1: error = max |loose-gear speed - reference| over [0, 1] s against
+  a run at rtol 1e-12; gearcore at several rtol; scipy.integrate.solve_ivp (LSODA, BDF,
+  Radau, RK45, DOP853; plain scalar-Python right-hand side, the same max_step) at
+  several rtol. Target: >= 10x faster than the best scipy method at equal error.
+
+    bash tools/dev.sh bench -k rattle -s
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import gearcore as gc
+
+ROOT = Path(__file__).resolve().parent.parent
+FLOOR = ROOT / "build" / "dev" / "gearcore_rattle_floor"
+REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "7"))
+
+
+def median_time(fn, repeats=REPEATS):
+    times = []
+    out = None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), out
+
+
+def run_floor(case, rtol, max_step, repeats=REPEATS, trajectory=None):
+    args = [str(FLOOR), case, repr(rtol), "1.0", "1e-4", repr(max_step), str(repeats)]
+    if trajectory:
+        args.append(str(trajectory))
+    out = subprocess.run(args, check=True, capture_output=True, text=True).stdout.split()
+    return float(out[0]), int(out[1]), int(out[2]), float(out[3])
+
+
+@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
+@pytest.mark.parametrize("case", ["R1", "R2"])
+def test_engine_against_the_bare_cvode_floor(case, tmp_path):
+    model = gc.presets.rattle_benchmark(case)
+    max_step = gc._core.default_max_step(model._core)
+    rows = []
+    for rtol in (1e-8, 1e-10):
+        # Interleave to share the machine's noise.
+        t_gc, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol))
+        traj = tmp_path / "floor.bin"
+        t_floor, steps, events, _ = run_floor(case, rtol, max_step, trajectory=traj)
+        floor_speed = np.fromfile(traj)
+        if case == "R1":  # not chaotic: the two programs must agree pointwise
+            assert np.max(np.abs(floor_speed - sol.velocity("loose"))) < 1e-3
+        assert abs(sol.stats["steps"] - steps) < 0.05 * steps
+        rows.append((rtol, t_gc, t_floor, t_gc / t_floor, sol.stats["steps"], steps))
+    print(f"\n{case}: rtol, gearcore s, floor s, ratio, steps gearcore, steps floor")
+    for r in rows:
+        print("  %.0e  %.4f  %.4f  %.3f  %d  %d" % r)
+
+
+def r1_scipy_rhs():
+    w = gc.presets.RATTLE_SPEED
+    amp = gc.presets.RATTLE_ACCEL / (2 * w) ** 2
+    j2, j4 = 0.0047, 5e-4
+    kc, cc = 0.2 * gc.units.nm_per_deg, 0.05
+    k, c, half = 2e8, 200.0, 0.5 * 0.045 * 0.18 * gc.units.deg
+    r1, r2 = gc.presets.R_INPUT, gc.presets.R_LOOSE
+    w4n = w * r1 / r2
+
+    def rhs(t, y):
+        d2, d4, v2, v4 = y
+        hf = amp * math.cos(2 * w * t + math.pi / 2)
+        hv = -amp * 2 * w * math.sin(2 * w * t + math.pi / 2)
+        clutch = kc * (hf - d2) + cc * (hv - v2)
+        dl, rl = r1 * d2 - r2 * d4, r1 * v2 - r2 * v4
+        f = 0.0
+        if dl > half:
+            fc, fd = k * (dl - half), c * rl
+            f = max(0.0, fc + min(fc, fd))
+        elif dl < -half:
+            fc, fd = k * (dl + half), c * rl
+            f = min(0.0, fc + max(fc, fd))
+        w4 = w4n + v4
+        drag = 1e-4 * w4 + 0.05 * math.tanh(w4 / 0.5)
+        return [v2, v4, (clutch - r1 * f) / j2, (r2 * f - drag) / j4]
+
+    return rhs, w4n
+
+
+@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
+def test_work_precision_r1_against_solve_ivp(tmp_path):
+    model = gc.presets.rattle_benchmark("R1")
+    max_step = gc._core.default_max_step(model._core)
+    ref = gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-12).velocity("loose")
+    t_eval = np.linspace(0.0, 1.0, 10001)
+
+    def err(speed):
+        return float(np.max(np.abs(speed - ref)))
+
+    curves = {"gearcore": [], "floor": []}
+    for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
+        t, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol), 5)
+        curves["gearcore"].append((err(sol.velocity("loose")), t))
+        traj = tmp_path / "floor.bin"
+        tf, *_ = run_floor("R1", rtol, max_step, 5, traj)
+        curves["floor"].append((err(np.fromfile(traj)), tf))
+
+    rhs, w4n = r1_scipy_rhs()
+    scipy_rtols = {"RK45": (1e-6, 1e-8, 1e-10), "DOP853": (1e-7, 1e-9, 1e-11),
+                   "LSODA": (1e-7, 1e-9, 1e-11), "BDF": (1e-6, 1e-8), "Radau": (1e-6, 1e-8)}
+    for method, rtols in scipy_rtols.items():
+        curves[method] = []
+        for rtol in rtols:
+            t0 = time.perf_counter()
+            s = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method=method, rtol=rtol, atol=rtol * 1e-6,
+                          max_step=max_step, t_eval=t_eval)
+            elapsed = time.perf_counter() - t0
+            if s.success:
+                curves[method].append((err(s.y[3] + w4n), elapsed))
+
+    def time_at(curve, target):
+        """Time at error `target`, log-log interpolation along the curve."""
+        pts = sorted(curve)  # by error
+        errs = np.log([p[0] for p in pts])
+        times = np.log([p[1] for p in pts])
+        if not (errs[0] <= math.log(target) <= errs[-1]):
+            return None
+        return float(np.exp(np.interp(math.log(target), errs, times)))
+
+    print("\nwork-precision R1 (error rad/s, seconds):")
+    for name, curve in curves.items():
+        print(f"  {name:9s} " + "  ".join(f"({e:.1e}, {t:.3f})" for e, t in curve))
+    print("  at equal error: gearcore time, best scipy time, speed-up")
+    for e_gc, t_gc in curves["gearcore"]:
+        scipy_times = [time_at(c, e_gc) for n, c in curves.items() if n not in ("gearcore", "floor")]
+        scipy_times = [t for t in scipy_times if t is not None]
+        if scipy_times:
+            best = min(scipy_times)
+            print(f"  err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s -> {best / t_gc:.1f}x")
+    assert all(e < 1.0 for e, _ in curves["gearcore"])
