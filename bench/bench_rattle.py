@@ -17,6 +17,7 @@ import math
 import os
 import statistics
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -27,6 +28,8 @@ from scipy.integrate import solve_ivp
 import gearcore as gc
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+from rattle_reference import r1_rhs, rattle_rhs  # noqa: E402  (shared with the tests)
 FLOOR = ROOT / "build" / "dev" / "gearcore_rattle_floor"
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "7"))
 
@@ -70,35 +73,6 @@ def test_engine_against_the_bare_cvode_floor(case, tmp_path):
         print("  %.0e  %.4f  %.4f  %.3f  %d  %d" % r)
 
 
-def r1_scipy_rhs():
-    w = gc.presets.RATTLE_SPEED
-    amp = gc.presets.RATTLE_ACCEL / (2 * w) ** 2
-    j2, j4 = 0.0047, 5e-4
-    kc, cc = 0.2 * gc.units.nm_per_deg, 0.05
-    k, c, half = 2e8, 200.0, 0.5 * 0.045 * 0.18 * gc.units.deg
-    r1, r2 = gc.presets.R_INPUT, gc.presets.R_LOOSE
-    w4n = w * r1 / r2
-
-    def rhs(t, y):
-        d2, d4, v2, v4 = y
-        hf = amp * math.cos(2 * w * t + math.pi / 2)
-        hv = -amp * 2 * w * math.sin(2 * w * t + math.pi / 2)
-        clutch = kc * (hf - d2) + cc * (hv - v2)
-        dl, rl = r1 * d2 - r2 * d4, r1 * v2 - r2 * v4
-        f = 0.0
-        if dl > half:
-            fc, fd = k * (dl - half), c * rl
-            f = max(0.0, fc + min(fc, fd))
-        elif dl < -half:
-            fc, fd = k * (dl + half), c * rl
-            f = min(0.0, fc + max(fc, fd))
-        w4 = w4n + v4
-        drag = 1e-4 * w4 + 0.05 * math.tanh(w4 / 0.5)
-        return [v2, v4, (clutch - r1 * f) / j2, (r2 * f - drag) / j4]
-
-    return rhs, w4n
-
-
 @pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
 def test_work_precision_r1_against_solve_ivp(tmp_path):
     model = gc.presets.rattle_benchmark("R1")
@@ -117,7 +91,7 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
         tf, *_ = run_floor("R1", rtol, max_step, 5, traj)
         curves["floor"].append((err(np.fromfile(traj)), tf))
 
-    rhs, w4n = r1_scipy_rhs()
+    rhs, w4n = r1_rhs()
     scipy_rtols = {"RK45": (1e-6, 1e-8, 1e-10), "DOP853": (1e-7, 1e-9, 1e-11),
                    "LSODA": (1e-7, 1e-9, 1e-11), "BDF": (1e-6, 1e-8), "Radau": (1e-6, 1e-8)}
     for method, rtols in scipy_rtols.items():
@@ -150,3 +124,28 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
             best = min(scipy_times)
             print(f"  err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s -> {best / t_gc:.1f}x")
     assert all(e < 1.0 for e, _ in curves["gearcore"])
+
+
+@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
+def test_r2_wall_time_per_simulated_second():
+    """R2 at rtol 1e-8, where its statistics have converged (tests/test_clearance.py):
+    gearcore vs the floor vs LSODA (the best scipy method on R1), impact rates compared."""
+    model = gc.presets.rattle_benchmark("R2")
+    max_step = gc._core.default_max_step(model._core)
+    t_gc, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-8), 5)
+    t_floor, *_ = run_floor("R2", 1e-8, max_step, 5)
+    rhs, _ = rattle_rhs("R2")
+    t0 = time.perf_counter()
+    s = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method="LSODA", rtol=1e-8, atol=1e-14,
+                  max_step=max_step, t_eval=sol.t)
+    t_lsoda = time.perf_counter() - t0
+    assert s.success
+    gap = 0.5 * 0.045 * 0.18 * gc.units.deg
+    free = lambda d2, d4: np.abs(gc.presets.R_INPUT * d2 - gc.presets.R_LOOSE * d4) < gap
+    frac_gc = np.mean(sol.contact("mesh")[sol.t >= 0.2] == 0)
+    frac_scipy = np.mean(free(s.y[0], s.y[1])[sol.t >= 0.2])
+    print(f"\nR2 per simulated second at rtol 1e-8: gearcore {t_gc:.3f} s, floor {t_floor:.3f} s, "
+          f"LSODA {t_lsoda:.3f} s; gearcore/floor {t_gc / t_floor:.2f}, LSODA/gearcore "
+          f"{t_lsoda / t_gc:.1f}; fraction of time in free flight gearcore {frac_gc:.3f}, "
+          f"LSODA {frac_scipy:.3f}")
+    assert abs(frac_gc - frac_scipy) < 0.1  # chaotic: statistics, not trajectories

@@ -233,41 +233,21 @@ def test_chattering_guard_raises_integration_error():
 
 
 def test_r1_matches_solve_ivp_over_the_whole_second():
-    """R1 written out independently for scipy (deviation coordinates, the same
-    ElastoBacklash law, plain if/else for the flanks), DOP853 at rtol 1e-10."""
+    """R1 written out independently for scipy (tests/rattle_reference.py), DOP853 at
+    rtol 1e-10, the same max_step."""
     from scipy.integrate import solve_ivp
 
+    from rattle_reference import r1_rhs
+
+    rhs, w4n = r1_rhs()
     w = gc.presets.RATTLE_SPEED
-    amp = gc.presets.RATTLE_ACCEL / (2 * w) ** 2
-    j2, j4 = 0.0047, 5e-4
-    kc, cc = 0.2 * gc.units.nm_per_deg, 0.05
-    k, c, half = 2e8, 200.0, 0.5 * 0.045 * 0.18 * gc.units.deg
-    r1, r2 = gc.presets.R_INPUT, gc.presets.R_LOOSE
-
-    def rhs(t, y):
-        d2, d4, v2, v4 = y
-        hf = amp * math.cos(2 * w * t + math.pi / 2)
-        hv = -amp * 2 * w * math.sin(2 * w * t + math.pi / 2)
-        clutch = kc * (hf - d2) + cc * (hv - v2)
-        dl, rl = r1 * d2 - r2 * d4, r1 * v2 - r2 * v4
-        f = 0.0
-        if dl > half:
-            fc, fd = k * (dl - half), c * rl
-            f = max(0.0, fc + min(fc, fd))
-        elif dl < -half:
-            fc, fd = k * (dl + half), c * rl
-            f = min(0.0, fc + max(fc, fd))
-        w4 = w * r1 / r2 + v4
-        drag = 1e-4 * w4 + 0.05 * math.tanh(w4 / 0.5)
-        return [v2, v4, (clutch - r1 * f) / j2, (r2 * f - drag) / j4]
-
     model = gc.presets.rattle_benchmark("R1")
     sol = gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-11)
     max_step = gc._core.default_max_step(model._core)
     ref = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method="DOP853", rtol=1e-10, atol=1e-13,
                     max_step=max_step, t_eval=sol.t)
     assert ref.success
-    err = np.max(np.abs(ref.y[3] + w * r1 / r2 - sol.velocity("loose")))
+    err = np.max(np.abs(ref.y[3] + w4n - sol.velocity("loose")))
     # ~90 start-up impacts amplify differences; 1e-4 rad/s of 56 rad/s (2e-6) is the
     # agreement of two independent integrators at these tolerances (seen: 2e-6 rad/s).
     assert err < 1e-4
