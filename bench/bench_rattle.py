@@ -45,6 +45,8 @@ def median_time(fn, repeats=REPEATS):
 
 
 def run_floor(case, rtol, max_step, repeats=REPEATS, trajectory=None):
+    # No silent skip: the floor is built by the test command into build/dev.
+    assert FLOOR.exists(), f"{FLOOR} missing: run 'bash tools/dev.sh test' (or bench) first"
     args = [str(FLOOR), case, repr(rtol), "1.0", "1e-4", repr(max_step), str(repeats)]
     if trajectory:
         args.append(str(trajectory))
@@ -52,7 +54,6 @@ def run_floor(case, rtol, max_step, repeats=REPEATS, trajectory=None):
     return float(out[0]), int(out[1]), int(out[2]), float(out[3])
 
 
-@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
 @pytest.mark.parametrize("case", ["R1", "R2"])
 def test_engine_against_the_bare_cvode_floor(case, tmp_path):
     model = gc.presets.rattle_benchmark(case)
@@ -73,7 +74,6 @@ def test_engine_against_the_bare_cvode_floor(case, tmp_path):
         print("  %.0e  %.4f  %.4f  %.3f  %d  %d" % r)
 
 
-@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
 def test_work_precision_r1_against_solve_ivp(tmp_path):
     model = gc.presets.rattle_benchmark("R1")
     max_step = gc._core.default_max_step(model._core)
@@ -126,7 +126,6 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
     assert all(e < 1.0 for e, _ in curves["gearcore"])
 
 
-@pytest.mark.skipif(not FLOOR.exists(), reason="build the floor first: bash tools/dev.sh test")
 def test_r2_wall_time_per_simulated_second():
     """R2 at rtol 1e-8, where its statistics have converged (tests/test_clearance.py):
     gearcore vs the floor vs LSODA (the best scipy method on R1), impact rates compared."""

@@ -37,7 +37,6 @@ struct SimulationOptions {
 // Status codes beyond CVODE's own flags.
 constexpr int kInterrupted = -1001;
 constexpr int kTooManySteps = -1002;  // reported with flag name CV_TOO_MUCH_WORK
-constexpr int kModelError = -1003;    // an exception or non-finite value from the model
 constexpr int kChattering = -1004;    // reported with flag name CHATTERING
 
 // Throws std::invalid_argument for bad options; solver failures are reported in
