@@ -225,17 +225,22 @@ def test_model_pickles_by_its_recorded_calls():
 
 
 def test_ctrl_c_raises_sweep_interrupted_with_the_finished_rows():
-    timer = threading.Timer(0.6, _thread.interrupt_main)
+    # Ctrl-C arrives once three variants are done (a timer would race a loaded machine).
+    done = []
+
+    def speed_range_then_ctrl_c(sol):
+        done.append(1)
+        if len(done) == 3:
+            _thread.interrupt_main()
+        return speed_range(sol)
+
     start = time.perf_counter()
-    timer.start()
-    try:
-        with pytest.raises(gc.SweepInterrupted) as info:
-            gc.sweep(r2(), {"clutch.stiffness": np.linspace(100.0, 900.0, 200)}, t_end=0.5,
-                     dt=1e-3, metrics=[gc.sweep.rms("loose"), speed_range], threads=2,
-                     progress=False)
-    finally:
-        timer.cancel()
-    assert time.perf_counter() - start < 4.0
+    with pytest.raises(gc.SweepInterrupted) as info:
+        gc.sweep(r2(), {"clutch.stiffness": np.linspace(100.0, 900.0, 200)}, t_end=0.5,
+                 dt=1e-3, metrics=[gc.sweep.rms("loose"), speed_range_then_ctrl_c], threads=2,
+                 progress=False)
+    # Responsiveness, not speed: without the interrupt the sweep runs ~100 s.
+    assert time.perf_counter() - start < 40.0
     assert isinstance(info.value, KeyboardInterrupt)
     partial = info.value.partial
     assert 0 < len(partial) < 200
@@ -271,3 +276,44 @@ def test_a_dask_local_cluster_equals_the_local_run():
             distributed.Client(cluster) as client:
         remote = gc.sweep(r2(), params, executor=client.get_executor(), **kw)
     pd.testing.assert_frame_equal(local, remote, check_exact=True)
+
+
+def test_huge_sweeps_are_refused_up_front_with_the_reason():
+    # A 10^15-variant grid: refused from the value counts, before the table is built
+    # (building it would take the machine's memory and hours).
+    huge = {f"s.{name}": np.linspace(1.0, 2.0, 1000) for name in ("stiffness", "damping")}
+    huge["x.mass"] = np.linspace(1.0, 2.0, 1000)
+    huge["x.initial_position"] = np.linspace(1e-3, 2e-3, 1000)
+    huge["x.initial_velocity"] = np.linspace(0.0, 1.0, 1000)
+    with pytest.raises(ValueError, match=r"1,000,000,000,000,000 variants .*max_output_bytes"):
+        gc.sweep(tiny(), huge, t_end=0.01, dt=1e-3, metrics=[gc.sweep.rms("x")])
+    # Kept solutions: 3 x 1e7 samples x 57 bytes (1 DOF, 1 element) > 1 GB.
+    with pytest.raises(ValueError, match=r"3 kept solutions .*max_output_bytes=1e\+09"):
+        gc.sweep(tiny(), {"s.stiffness": [1e4, 2e4, 3e4]}, t_end=10.0, dt=1e-6, keep=True,
+                 max_output_bytes=1e9, metrics=[gc.sweep.rms("x")], threads=1)
+    with pytest.raises(ValueError, match="max_output_bytes"):
+        gc.sweep(tiny(), {"s.stiffness": [1e4]}, t_end=0.01, dt=1e-3, max_output_bytes=-1)
+    # The same sweep within the budget runs.
+    df = gc.sweep(tiny(), {"s.stiffness": [1e4, 2e4, 3e4]}, t_end=0.01, dt=1e-3, keep=True,
+                  metrics=[gc.sweep.rms("x")], threads=1, progress=False)
+    assert (df.status == "ok").all() and df.solution.notna().all()
+
+
+def test_local_blocks_do_not_change_rows(monkeypatch):
+    # Local runs go to the threads in blocks (models built per block): the rows, kept
+    # solutions and Python metrics equal a one-block run exactly.
+    import sys
+
+    sweep_module = sys.modules["gearcore.sweep"]  # the module; gc.sweep is the function
+
+    params = {"s.stiffness": np.linspace(1e4, 5e4, 11)}
+    kw = dict(t_end=0.05, dt=1e-3, metrics=[gc.sweep.rms("x"), gc.sweep.peak("x"),
+                                              lambda sol: float(sol.position("x")[-1])],
+              threads=2, progress=False, keep=[0, 7])
+    whole = gc.sweep(tiny(), params, **kw)
+    monkeypatch.setattr(sweep_module, "LOCAL_BLOCK", 3)
+    blocks = gc.sweep(tiny(), params, **kw)
+    pd.testing.assert_frame_equal(whole.drop(columns="solution"), blocks.drop(columns="solution"))
+    assert blocks.solution.notna().sum() == 2
+    np.testing.assert_array_equal(blocks.solution[7].position("x"),
+                                  whole.solution[7].position("x"))

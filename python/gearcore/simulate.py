@@ -144,6 +144,14 @@ def simulate(
     return solution
 
 
+def output_bytes_per_sample(model: Model) -> int:
+    """Bytes one output sample of ``model`` takes in a Solution."""
+    n_dofs, n_elements = len(model.dofs), len(model.elements)
+    # t; position, velocity, acceleration, acceleration^2 integral and reaction per DOF;
+    # force (8 bytes) and mode (1 byte) per element.
+    return 8 * (1 + 5 * n_dofs + n_elements) + n_elements
+
+
 def _check_output_size(model: Model, t0: float, t_end: float, dt: float, oversample: int,
                        budget: float) -> None:
     """Refuse outputs beyond the memory budget before allocating anything."""
@@ -151,10 +159,7 @@ def _check_output_size(model: Model, t0: float, t_end: float, dt: float, oversam
     if not (math.isfinite(t_end) and math.isfinite(t0) and math.isfinite(dt) and dt > 0):
         return  # the core reports these with their own messages
     samples = (t_end - t0) / dt * oversample + 1
-    n_dofs, n_elements = len(model.dofs), len(model.elements)
-    # Per sample: t; position, velocity, acceleration, acceleration^2 integral and
-    # reaction per DOF; force (8 bytes) and mode (1 byte) per element.
-    per_sample = 8 * (1 + 5 * n_dofs + n_elements) + n_elements
+    per_sample = output_bytes_per_sample(model)
     need = samples * per_sample
     if need > budget:
         raise ValueError(

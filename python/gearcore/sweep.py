@@ -46,6 +46,7 @@ import inspect
 import itertools
 import math
 import numbers
+import os
 import re
 import sys
 import time
@@ -57,7 +58,7 @@ from gearcore import _checks, _core
 from gearcore.errors import SweepInterrupted
 from gearcore.metrics import DEFAULT_IMPACT_SPEED, _drag_torque_on
 from gearcore.model import Model
-from gearcore.simulate import _absolute_tolerances, _state
+from gearcore.simulate import _absolute_tolerances, _state, output_bytes_per_sample
 from gearcore.solution import Solution
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -70,6 +71,8 @@ STATS = tuple(_core.STATS_FIELDS)
 STATUS_COLUMNS = ("status", "flag", "message", "t_reached") + STATS
 #: Target wall time of one executor task (a chunk of variants).
 TASK_SECONDS = 0.1
+# Variants per block of a local run (models are built block by block).
+LOCAL_BLOCK = 1024
 
 Window = Union[Sequence[float], None]
 
@@ -539,8 +542,16 @@ def _values(name: str, values: Any) -> Any:
     return out
 
 
-def _variant_table(parameters: Any, grid: bool) -> tuple[list[str], list[tuple], list[int]]:
-    """(names, rows of values with callables in place, indices of the callable columns)."""
+def row_bytes(n_columns: int) -> int:
+    """Rough bytes per variant of the parameter table and the result rows (Python objects
+    and the DataFrame): the parameter values, metrics and status columns, ~100 B each."""
+    return 100 * (n_columns + len(STATUS_COLUMNS) + 4)
+
+
+def _variant_table(parameters: Any, grid: bool, budget: float = math.inf
+                   ) -> tuple[list[str], list[tuple], list[int]]:
+    """(names, rows of values with callables in place, indices of the callable columns).
+    A grid whose table alone would exceed ``budget`` bytes is refused before it is built."""
     try:
         import pandas as pd
 
@@ -566,6 +577,14 @@ def _variant_table(parameters: Any, grid: bool) -> tuple[list[str], list[tuple],
                          "values) beside the random ones")
     lists = [columns[j] for j in fixed]
     if grid:
+        count = math.prod(len(c) for c in lists)
+        if count * row_bytes(len(names)) > budget:
+            sizes = " x ".join(str(len(c)) for c in lists)
+            raise ValueError(f"parameters: the grid has {count:,} variants ({sizes}); their "
+                             f"table alone would need about "
+                             f"{count * row_bytes(len(names)) / 1e9:.3g} GB, above "
+                             f"max_output_bytes={budget:.3g}: sweep fewer values, split the "
+                             "sweep, or raise max_output_bytes")
         combos = list(itertools.product(*lists))
     else:
         lengths = {n: len(c) for n, c in zip((names[j] for j in fixed), lists)}
@@ -921,6 +940,7 @@ def sweep(
     seed: int | np.random.SeedSequence | None = None,
     keep: bool | Iterable[int] | None = None,
     chunk_size: int | None = None,
+    max_output_bytes: float = 4e9,
     **simulate_kwargs: Any,
 ) -> "pandas.DataFrame":
     """Simulate every variant of ``model`` and tabulate its metrics, one row per variant.
@@ -981,6 +1001,11 @@ def sweep(
         (local runs only; a solution holds every signal).
     chunk_size : int, optional
         Variants per executor task.
+    max_output_bytes : float
+        Memory budget, bytes (default 4e9): a sweep whose result table, kept solutions
+        and in-flight signals (one run per worker thread) would exceed it is refused up
+        front with a ValueError, before anything runs. Local runs are fed to the threads
+        in blocks of variants, so the built models never all sit in memory at once.
     **simulate_kwargs
         ``t0``, ``rtol``, ``atol``, ``method``, ``max_step``, ``max_steps``,
         ``initial_state``, ``max_window_events``, ``event_window``, ``exact_rms`` of
@@ -1028,9 +1053,10 @@ def sweep(
     if not isinstance(model, Model) and not callable(model):
         raise ValueError(f"model must be a gearcore.Model or a callable returning one, got "
                          f"{type(model).__name__}")
+    budget = _checks.positive(max_output_bytes, "max_output_bytes")
     metric_list = _metrics(metrics)
     _check_windows(metric_list, options)
-    names, table, random = _variant_table(parameters, grid)
+    names, table, random = _variant_table(parameters, grid, budget)
     n = len(table)
     kept = _keep(keep, n)
     if kept and executor is not None:
@@ -1055,23 +1081,33 @@ def sweep(
     seeds = rngs if job.wants_rng else [None] * n
 
     # Structure checks of the built-in metrics against the base model (or variant 0).
-    if metric_list and n:
+    probe = None
+    if n:
         probe = job.model if job.model is not None else _probe(job, values[0], seeds[0])
-        if probe is not None:
-            for m in metric_list:
-                if isinstance(m.spec, _Spec):
-                    m.spec.check(probe)
+    if probe is not None:
+        for m in metric_list:
+            if isinstance(m.spec, _Spec):
+                m.spec.check(probe)
+    n_columns = len(names) + len(metric_columns)
+    workers = (threads or os.cpu_count() or 1) if executor is None else 1
+    _check_budget(n, n_columns, probe, options["samples"], workers, len(kept), budget)
 
     bar = _Progress(n, progress)
     rows: dict[int, dict] = {}
     solutions: dict[int, Solution] = {}
     try:
         if executor is None:
-            rows, solutions, interrupted = _run_variants(
-                job, list(range(n)), values, seeds, threads, keep=kept,
-                progress=bar if bar.active else None)
-            if interrupted:
-                raise KeyboardInterrupt
+            # Blocks of variants: their models are built per block, not all at once.
+            block = max(LOCAL_BLOCK, 4 * workers)
+            for lo in range(0, n, block):
+                idx = list(range(lo, min(lo + block, n)))
+                part, kept_part, interrupted = _run_variants(
+                    job, idx, values[lo:idx[-1] + 1], seeds[lo:idx[-1] + 1], threads,
+                    keep=kept, progress=bar if bar.active else None)
+                rows.update(part)
+                solutions.update(kept_part)
+                if interrupted:
+                    raise KeyboardInterrupt
         else:
             _run_on_executor(job, values, seeds, executor, threads, chunk_size, bar, rows)
     except KeyboardInterrupt:
@@ -1082,6 +1118,20 @@ def sweep(
             partial=partial) from None
     bar.close()
     return _frame(names, values, rows, solutions if kept else None, metric_columns)
+
+
+def _check_budget(n: int, n_columns: int, model: Model | None, samples: int, workers: int,
+                  kept: int, budget: float) -> None:
+    """Refuse a sweep whose table, kept solutions and in-flight signals exceed the budget."""
+    table = n * row_bytes(n_columns)
+    run = samples * output_bytes_per_sample(model) if model is not None else 0
+    signals = (min(workers, n) + kept) * run
+    if table + signals > budget:
+        raise ValueError(
+            f"the sweep would need about {(table + signals) / 1e9:.3g} GB ({n:,} result rows: "
+            f"{table / 1e9:.3g} GB; {min(workers, n)} runs in flight + {kept} kept solutions "
+            f"of {run / 1e9:.3g} GB each), above max_output_bytes={budget:.3g}: keep fewer "
+            "solutions, raise dt, shorten t_end, split the sweep, or raise max_output_bytes")
 
 
 def _probe(job: _Job, values: tuple, rng: Any) -> Model | None:
