@@ -123,54 +123,304 @@ def _stat(name: str, x: Any, axis: Any, nan_policy: Any, threads: Any, ddof: flo
 
 
 def mean(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None):
-    """Arithmetic mean along ``axis``."""
+    """Arithmetic mean along ``axis``.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The mean, x's unit;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("mean", x, axis, nan_policy, threads)
 
 
 def var(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propagate",
         threads: int | None = None):
-    """Variance ``sum((x - mean)^2) / (n - ddof)`` along ``axis`` (numpy's convention)."""
+    """Variance ``sum((x - mean)^2) / (n - ddof)`` along ``axis`` (numpy's convention).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    ddof : float, default 0.0
+        Delta degrees of freedom: the divisor is ``n - ddof``.
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The variance, x's unit squared;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("var", x, axis, nan_policy, threads, ddof=ddof)
 
 
 def std(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propagate",
         threads: int | None = None):
-    """Standard deviation, the square root of :func:`var`."""
+    """Standard deviation, the square root of :func:`var`.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    ddof : float, default 0.0
+        Delta degrees of freedom: the divisor is ``n - ddof``.
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The standard deviation, x's unit;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("std", x, axis, nan_policy, threads, ddof=ddof)
 
 
 def rms(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None):
-    """Root mean square ``sqrt(mean(x^2))``, formed as ``sqrt(mean^2 + variance)``."""
+    """Root mean square ``sqrt(mean(x^2))``, formed as ``sqrt(mean^2 + variance)``.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The RMS, x's unit;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("rms", x, axis, nan_policy, threads)
 
 
 def peak(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None):
-    """Peak value ``max(|x|)``."""
+    """Peak value ``max(|x|)``.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The peak, x's unit;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("peak", x, axis, nan_policy, threads)
 
 
 def peak_to_peak(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
                  threads: int | None = None):
-    """``max(x) - min(x)``."""
+    """Peak-to-peak value ``max(x) - min(x)``.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The peak-to-peak value, x's unit;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("peak_to_peak", x, axis, nan_policy, threads)
 
 
 def crest_factor(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
                  threads: int | None = None):
-    """Crest factor ``peak / rms`` (a sine: sqrt(2); NaN for an all-zero signal)."""
+    """Crest factor ``peak / rms`` (a sine: sqrt(2); NaN for an all-zero signal).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The crest factor, dimensionless;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+    """
     return _stat("crest_factor", x, axis, nan_policy, threads)
 
 
 def skewness(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
              threads: int | None = None):
-    """Skewness ``m3 / m2^1.5`` (population moments, as ``scipy.stats.skew``)."""
+    """Skewness ``m3 / m2^1.5`` (population moments, as ``scipy.stats.skew``).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The skewness, dimensionless;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+
+    Warns
+    -----
+    DegenerateSignalWarning
+        For a constant signal (result NaN) or one with no samples left after omitting NaN.
+    """
     return _stat("skewness", x, axis, nan_policy, threads, normalized=True)
 
 
 def kurtosis(x: Any, axis: int = -1, *, fisher: bool = False, nan_policy: str = "propagate",
              threads: int | None = None):
     """Kurtosis ``m4 / m2^2``: Pearson's (Gaussian 3, sine 1.5) or, with ``fisher=True``,
-    the excess (Gaussian 0; ``scipy.stats.kurtosis``'s default)."""
+    the excess (Gaussian 0; ``scipy.stats.kurtosis``'s default).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    fisher : bool, default False
+        Subtract 3 (the excess kurtosis, Fisher's definition).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The kurtosis, dimensionless;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+
+    Warns
+    -----
+    DegenerateSignalWarning
+        For a constant signal (result NaN) or one with no samples left after omitting NaN.
+    """
     k = _stat("kurtosis", x, axis, nan_policy, threads, normalized=True)
     return k - 3.0 if fisher else k
 
@@ -181,6 +431,38 @@ def standardized_moment(x: Any, k: int, axis: int = -1, *, nan_policy: str = "pr
 
     k = 3 is the skewness, 4 the kurtosis, 6 and 8 the moments of the M6A and M8A
     indicators (Martin 1989). Reads the data twice (the mean first).
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    k : int
+        The order, 1 <= k <= 64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The k-th standardized moment, dimensionless;
+        a float for 1-D ``x``, else an array of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+
+    Warns
+    -----
+    DegenerateSignalWarning
+        For a constant signal (result NaN) or one with no samples left after omitting NaN.
     """
     try:
         order = operator.index(k)
@@ -198,7 +480,12 @@ def standardized_moment(x: Any, k: int, axis: int = -1, *, nan_policy: str = "pr
 
 
 class Moments(NamedTuple):
-    """All one-pass statistics of a signal (floats) or of a batch (arrays)."""
+    """All one-pass statistics of a signal (floats) or of a batch (arrays).
+
+    ``count`` is the number of samples used (NaNs omitted or not); ``mean``, ``std``,
+    ``rms``, ``min``, ``max``, ``peak`` and ``peak_to_peak`` carry the signal's unit;
+    ``crest_factor``, ``skewness`` and ``kurtosis`` (Pearson's) are dimensionless.
+    """
 
     count: Any
     mean: Any
@@ -213,12 +500,51 @@ class Moments(NamedTuple):
     kurtosis: Any
 
     def as_dict(self) -> dict[str, Any]:
+        """The statistics by name.
+
+        Returns
+        -------
+        dict
+            ``{"count": ..., "mean": ..., ..., "kurtosis": ...}``, in field order.
+        """
         return self._asdict()
 
 
 def moments(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
             threads: int | None = None) -> Moments:
-    """Every statistic of this module (kurtosis Pearson) from one reduction of ``x``."""
+    """Every statistic of this module (kurtosis Pearson) from one reduction of ``x``.
+
+    Parameters
+    ----------
+    x : array_like, shape (..., n, ...)
+        Samples, any unit (the result carries it); real, float32 and float64 read in
+        place, other real dtypes converted to float64.
+    axis : int, default -1
+        The axis reduced, of length n (the samples of each signal).
+    nan_policy : {"propagate", "raise", "omit"}, default "propagate"
+        What a NaN does: make that signal's result NaN, raise, or be skipped.
+    threads : int or None, default None
+        C++ threads (None: all cores); the result does not depend on it.
+
+    Returns
+    -------
+    Moments
+        count (samples used), mean, std, rms, min, max, peak, peak_to_peak (x's unit),
+        crest_factor, skewness, kurtosis (dimensionless); floats for 1-D ``x``, else
+        arrays of ``x``'s shape without ``axis``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is complex, not numeric or a scalar, ``axis`` is not an integer (or out
+        of range), ``nan_policy`` or ``threads`` is invalid, or ``x`` holds a NaN and
+        ``nan_policy="raise"``.
+
+    Warns
+    -----
+    DegenerateSignalWarning
+        For a constant signal (result NaN) or one with no samples left after omitting NaN.
+    """
     arr = _signal(x)
     ax, omit, nthreads = _options(axis, nan_policy, threads)
     values, with_nan, constant, empty = _core.signal_moments(arr, ax, omit, nthreads)
