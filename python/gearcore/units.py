@@ -32,15 +32,48 @@ um: float = 1e-6
 
 
 def to_deg(rad: float) -> float:
-    """Radians to degrees."""
+    """Radians to degrees.
+
+    Parameters
+    ----------
+    rad : float or numpy.ndarray
+        Angle, rad.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The angle, deg, same shape as ``rad``.
+    """
     return rad / deg
 
 
 def to_rpm(rad_per_s: float) -> float:
-    """rad/s to rpm."""
+    """rad/s to rpm.
+
+    Parameters
+    ----------
+    rad_per_s : float or numpy.ndarray
+        Angular speed, rad/s.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The speed, rpm, same shape as ``rad_per_s``.
+    """
     return rad_per_s / rpm
 
 
 def to_nm_per_deg(nm_per_rad: float) -> float:
-    """N m/rad to N m/deg."""
+    """N m/rad to N m/deg.
+
+    Parameters
+    ----------
+    nm_per_rad : float or numpy.ndarray
+        Torsional stiffness, N m/rad.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The stiffness, N m/deg, same shape as ``nm_per_rad``.
+    """
     return nm_per_rad / nm_per_deg
