@@ -10,7 +10,9 @@ staticmethods and properties defined in its own body whose names do not start wi
 
 The rules (numpy docstring style; a section is a title line underlined with dashes):
 
-1. Every checked function, class, method and property has a non-empty docstring.
+1. Every checked function, class, method and property has a non-empty docstring of its
+   own: one inherited from a base class, or the ``Name(field, ...)`` line that
+   ``dataclasses`` and ``typing.NamedTuple`` write for a class without one, is none.
 2. A function or method with parameters besides ``self``/``cls`` has a ``Parameters``
    section naming each of them and nothing else. An entry line starts at the left
    margin, its names before `` : ``; several parameters may share one entry
@@ -28,6 +30,7 @@ they are prose, not patterns a test can check.
 from __future__ import annotations
 
 import ast
+import dataclasses
 import importlib
 import inspect
 import pkgutil
@@ -136,9 +139,18 @@ def body_outputs(func) -> tuple[bool, bool]:
     return returns, yields
 
 
+def own_doc(obj) -> str:
+    """``obj``'s own docstring, cleaned; empty when it has none (``inspect.getdoc`` would
+    return a base class's, and a dataclass or NamedTuple has its signature)."""
+    doc = inspect.cleandoc(obj.__doc__ or "")
+    if inspect.isclass(obj) and doc.startswith(obj.__name__ + "("):
+        return ""
+    return doc
+
+
 def problems(name: str, obj) -> list[str]:
     """What ``obj`` (called ``name`` in messages) breaks of the rules, one line each."""
-    doc = inspect.getdoc(obj) or ""
+    doc = own_doc(obj)
     if not doc.strip():
         return [f"{name}: no docstring"]
     if inspect.isclass(obj) or isinstance(obj, property):
@@ -300,7 +312,19 @@ class _Holder:
         return cls()
 
 
+@dataclasses.dataclass
+class _Record:
+    speed: float
+
+
+class _Error(RuntimeError):
+    pass
+
+
 @pytest.mark.parametrize("func, expected", [
+    (_Record, ["f: no docstring"]),
+    (_Error, ["f: no docstring"]),
+    (_Holder, []),
     (_undocumented, ["f: no docstring"]),
     (_prose_only, ["f: no Parameters section (parameters a, b)",
                    "f: returns a value but has no Returns section"]),

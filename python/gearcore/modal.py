@@ -32,7 +32,37 @@ __all__ = ["Modes", "campbell", "modal", "state_space"]
 
 @dataclasses.dataclass(frozen=True)
 class Modes:
-    """The modes of a linearization; flexible modes only (rigid-body ones counted)."""
+    """The modes of a linearization; flexible modes only (rigid-body ones counted).
+
+    For n free DOFs, p elements and m flexible modes (``m = n - rigid_body_modes``):
+
+    Attributes
+    ----------
+    dofs : list of str, length n
+        Free DOF names, the rows of ``shapes`` and ``participation``.
+    elements : list of str, length p
+        Element names, the rows of ``strain_energy``.
+    omega : numpy.ndarray, shape (m,)
+        Undamped natural frequencies, rad/s, ascending.
+    shapes : numpy.ndarray, shape (n, m)
+        Mode shapes, mass-normalized (``φᵀMφ = 1``), largest component positive; rad or
+        m per unit modal coordinate.
+    damped_omega : numpy.ndarray, shape (m,)
+        Damped natural frequencies, rad/s (0 for an overdamped mode).
+    damping_ratio : numpy.ndarray, shape (m,)
+        Damping ratio ζ of each mode (the pole matched to the undamped one),
+        dimensionless.
+    participation : numpy.ndarray, shape (n, m)
+        Each DOF's share of the modal kinetic energy; columns sum to 1.
+    strain_energy : numpy.ndarray, shape (p, m)
+        Each element's share of the modal strain energy; columns sum to 1.
+    rigid_body_modes : int
+        Number of rigid-body modes, counted from connectivity and left out.
+    mass : numpy.ndarray, shape (n,)
+        Diagonal of M, kg m² or kg.
+    stiffness, damping : numpy.ndarray, shape (n, n)
+        K and C of the linearization, SI units.
+    """
 
     dofs: list[str]
     elements: list[str]
@@ -49,10 +79,20 @@ class Modes:
 
     @property
     def frequency_hz(self) -> np.ndarray:
+        """Undamped natural frequencies, Hz, shape (m,): ``omega / 2π``."""
         return self.omega / (2 * math.pi)
 
     def table(self) -> "pandas.DataFrame":  # noqa: F821
-        """One row per mode: frequencies, damping and the dominant DOF and element."""
+        """One row per mode: frequencies, damping and the dominant DOF and element.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``mode`` (1-based), ``frequency_hz`` and ``damped_frequency_hz``
+            (Hz), ``damping_ratio`` (dimensionless), ``dominant_dof`` (largest kinetic
+            energy share) and ``dominant_element`` (largest strain energy share; ``""``
+            without elements).
+        """
         import pandas as pd
 
         rows = []
@@ -70,7 +110,20 @@ class Modes:
 
     def plot_shapes(self, modes: Sequence[int] | None = None, *, ax=None):
         """Mode shapes along the DOF line (each scaled to a largest component of 1).
-        Returns the Figure."""
+
+        Parameters
+        ----------
+        modes : sequence of int, optional
+            1-based mode numbers to draw (default: the first four at most).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes: normalized amplitude (dimensionless) over the
+            DOFs.
+        """
         from gearcore import plotting
 
         picks = list(range(min(self.omega.size, 4))) if modes is None else [m - 1 for m in modes]
@@ -112,10 +165,28 @@ def modal(model: Model, *, clearances: str = "contact",
 
     Parameters
     ----------
-    clearances : ``"contact"`` (default: closed, their contact stiffness) or ``"open"``.
-    deflections : dict element → deflection (rad or m), optional
-        The operating point: each listed element is linearized at that deflection, in the
-        mode it implies (a clutch's stage, a contact flank); the others at rest.
+    model : gearcore.Model
+        The model; prescribed DOFs are held fixed.
+    clearances : {"contact", "open"}, default "contact"
+        ``"contact"``: clearances closed, at their contact stiffness; ``"open"``: their
+        stiffness and damping left out.
+    deflections : dict of str to float, optional
+        The operating point: element name → deflection (rad or m); each listed element
+        is linearized at that deflection, in the mode it implies (a clutch's stage, a
+        contact flank), the others at rest.
+
+    Returns
+    -------
+    Modes
+        Frequencies (rad/s), shapes, damping ratios and energy shares of the flexible
+        modes.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`gearcore.Model`, ``clearances`` is neither
+        ``"contact"`` nor ``"open"``, or ``deflections`` names an unknown element,
+        or the model has no free DOF.
     """
     from scipy.linalg import eig, eigh
 
@@ -180,11 +251,50 @@ def state_space(model: Model, *, inputs: Sequence[str] | None = None,
                 deflections: Mapping[str, float] | None = None):
     """The linearized model as ``x' = A x + B u, y = C x + D u`` (for control and HIL).
 
-    ``x = [q, q']`` over the free DOFs (deviations, SI units); ``u`` the torques/forces on
+    ``x = [q, q']`` over the n free DOFs (deviations, SI units); ``u`` the torques/forces on
     the ``inputs`` DOFs (default: every free DOF); ``y`` the ``outputs`` as (dof,
     quantity) pairs with quantity position, velocity or acceleration (default: all
     positions and velocities). Returns ``(A, B, C, D, names)`` with ``names`` a dict of
     the state, input and output labels.
+
+    Parameters
+    ----------
+    model : gearcore.Model
+        The model; prescribed DOFs are held fixed.
+    inputs : sequence of str, optional
+        Free DOFs that take an input torque (N m) or force (N); default every free DOF.
+    outputs : sequence of (str, str), optional
+        ``(dof, quantity)`` pairs, quantity ``"position"`` (rad or m), ``"velocity"``
+        (rad/s or m/s) or ``"acceleration"`` (rad/s² or m/s²); default every position,
+        then every velocity.
+    clearances : {"contact", "open"}, default "contact"
+        ``"contact"``: clearances closed, at their contact stiffness; ``"open"``: their
+        stiffness and damping left out.
+    deflections : dict of str to float, optional
+        The operating point: element name → deflection (rad or m); each listed element
+        is linearized at that deflection, in the mode it implies (a clutch's stage, a
+        contact flank), the others at rest.
+
+    Returns
+    -------
+    A : numpy.ndarray, shape (2n, 2n)
+        State matrix ``[[0, I], [-M⁻¹K, -M⁻¹C]]`` (blocks: 1, 1/s², 1/s).
+    B : numpy.ndarray, shape (2n, len(inputs))
+        Input matrix: ``1/m_i`` (1/(kg m²) or 1/kg) in the velocity row of each input
+        DOF.
+    C : numpy.ndarray, shape (len(outputs), 2n)
+        Output matrix.
+    D : numpy.ndarray, shape (len(outputs), len(inputs))
+        Feedthrough (non-zero only for accelerations).
+    names : dict of str to list of str
+        ``"states"``, ``"inputs"`` and ``"outputs"`` labels, e.g. ``"loose.velocity"``.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`gearcore.Model`, ``clearances`` is neither
+        ``"contact"`` nor ``"open"``, or ``deflections`` names an unknown element,
+        or an input or output is not a free DOF, or a quantity is unknown.
     """
     raw, dofs, _ = _matrices(model, clearances, deflections)
     m, k, c = (np.asarray(raw[key]) for key in ("mass", "stiffness", "damping"))
@@ -227,16 +337,39 @@ def campbell(model: Model, speeds: Any, *, orders: Sequence[float] = (1, 2),
     """Natural frequencies against speed with the excitation lines of engine and mesh
     orders, and their crossings.
 
-    Parameters
-    ----------
-    speeds : array, rad/s
-        The reference shaft speed range (convert rpm with ``units.rpm``).
-    orders : engine orders (multiples of the reference speed), e.g. 1 and 2 for a
-        two-cylinder four-stroke.
-    mesh_orders : dict label → order, e.g. ``{"mesh 1": 23}`` (teeth × shaft speed ratio).
-
     The model has no speed-dependent elements yet, so each mode is one frequency over the
     range; crossings are where ``order × speed = ω_mode``.
+
+    Parameters
+    ----------
+    model : gearcore.Model
+        The model, linearized by :func:`modal`.
+    speeds : array_like, shape (k,)
+        The reference shaft speed range, rad/s, increasing and non-negative (convert rpm
+        with ``units.rpm``).
+    orders : sequence of float, default (1, 2)
+        Engine orders (multiples of the reference speed), e.g. 1 and 2 for a
+        two-cylinder four-stroke.
+    mesh_orders : dict of str to float, optional
+        Label → order, e.g. ``{"mesh 1": 23}`` (teeth × shaft speed ratio).
+    clearances : {"contact", "open"}, default "contact"
+        ``"contact"``: clearances closed, at their contact stiffness; ``"open"``: their
+        stiffness and damping left out.
+    deflections : dict of str to float, optional
+        The operating point: element name → deflection (rad or m); each listed element
+        is linearized at that deflection, in the mode it implies (a clutch's stage, a
+        contact flank), the others at rest.
+
+    Returns
+    -------
+    Campbell
+        Speeds, modes, excitation lines and their crossings.
+
+    Raises
+    ------
+    ValueError
+        If ``speeds`` is not an increasing 1-D array of at least two non-negative values,
+        an order is not positive and finite, or :func:`modal` refuses its arguments.
     """
     speeds = np.asarray(speeds, dtype=float)
     if speeds.ndim != 1 or speeds.size < 2 or not np.all(np.diff(speeds) > 0) or speeds[0] < 0:
@@ -261,12 +394,36 @@ def campbell(model: Model, speeds: Any, *, orders: Sequence[float] = (1, 2),
 
 @dataclasses.dataclass(frozen=True)
 class Campbell:
+    """A Campbell diagram's data, made by :func:`campbell`.
+
+    Attributes
+    ----------
+    speeds : numpy.ndarray, shape (k,)
+        Reference shaft speeds, rad/s.
+    modes : Modes
+        The modes (speed-independent).
+    lines : dict of str to float
+        Excitation label → order (multiple of the reference speed).
+    crossings : list of dict
+        One per line and mode crossing within ``speeds``: ``speed_rad_s`` (rad/s),
+        ``speed_rpm`` (rpm), ``excitation`` (label), ``order``, ``mode`` (1-based) and
+        ``frequency_hz`` (Hz).
+    """
+
     speeds: np.ndarray  #: rad/s
     modes: Modes
     lines: dict        #: excitation label → order
     crossings: list    #: dicts: speed_rad_s, speed_rpm, excitation, order, mode, frequency_hz
 
     def table(self) -> "pandas.DataFrame":  # noqa: F821
+        """The crossings as a table, by increasing speed.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``speed_rpm`` (rpm), ``speed_rad_s`` (rad/s), ``excitation``,
+            ``order``, ``mode`` (1-based) and ``frequency_hz`` (Hz); one row per crossing.
+        """
         import pandas as pd
 
         columns = ["speed_rpm", "speed_rad_s", "excitation", "order", "mode", "frequency_hz"]
@@ -275,7 +432,20 @@ class Campbell:
 
     def plot(self, *, fmax: float | None = None, ax=None):
         """Campbell diagram: frequency (Hz) against speed (rpm), crossings marked;
-        ``fmax`` (Hz) limits the frequency axis. Returns the Figure."""
+        ``fmax`` (Hz) limits the frequency axis. Returns the Figure.
+
+        Parameters
+        ----------
+        fmax : float, optional
+            Top of the frequency axis, Hz (default: above the highest line and mode).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+        """
         from gearcore import plotting
 
         fig, ax = plotting.figure_axes(ax)
