@@ -35,7 +35,34 @@ DEFAULT_IMPACT_SPEED = 1e-3
 @dataclasses.dataclass(frozen=True)
 class RattleMetrics:
     """Rattle criteria over a window; accelerations' RMS values are exact (see
-    :meth:`gearcore.Solution.rms`)."""
+    :meth:`gearcore.Solution.rms`).
+
+    Attributes
+    ----------
+    beta_rms : float
+        RMS of beta(t), dimensionless.
+    l_beta : float
+        ``20 log10(beta_rms sqrt 2)``, dB; above 0 dB rattle is expected.
+    rattle_index : float
+        RMS of the loose gear's acceleration over that of the reference, dimensionless
+        (NaN when the reference does not move).
+    impacts : int
+        Contact onsets faster than ``impact_speed`` in the window.
+    impacts_per_s : float
+        ``impacts`` over the window length, 1/s.
+    free_flight_fraction : float
+        Share of the window with the mesh out of contact, 0 to 1.
+    drag_torque : float
+        T_d4 used, N m.
+    threshold_acceleration : float
+        Driving-gear acceleration at beta = 1, rad/s².
+    window : (float, float)
+        ``(t_from, t_to)`` actually used, s.
+    t : numpy.ndarray, shape (n,)
+        Sample times of the window, s.
+    beta : numpy.ndarray, shape (n,)
+        beta at those samples, dimensionless.
+    """
 
     beta_rms: float            #: RMS of beta(t), dimensionless
     l_beta: float              #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
@@ -50,7 +77,13 @@ class RattleMetrics:
     beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples
 
     def as_dict(self) -> dict[str, Any]:
-        """The scalar metrics (for a table row)."""
+        """The scalar metrics (for a table row).
+
+        Returns
+        -------
+        dict of str to float or int
+            Every attribute but ``t``, ``beta`` and ``window``, in the units above.
+        """
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if f.name not in ("t", "beta", "window")}
 
@@ -101,17 +134,28 @@ def rattle(
     reference : str
         The DOF whose acceleration normalizes the rattle index (the flywheel, or the
         gearbox input).
+    mesh : str
+        The clearance element between the two gears (its arms are R3 and R4, m).
     drag_torque : float, optional
         T_d4 in N m. ``None`` evaluates the drag elements acting on the loose gear at the
         nominal speeds.
     window : (t_from, t_to), optional
         In s; default the whole run. Skip the start-up transient.
-    impact_speed : float
-        Minimum approach speed of a contact onset counted as an impact.
+    impact_speed : float, default ``DEFAULT_IMPACT_SPEED`` (1e-3)
+        Minimum approach speed of a contact onset counted as an impact: m/s on the line
+        of action for arms in metres, rad/s for unit arms.
 
     Returns
     -------
     RattleMetrics
+        The criteria over the window.
+
+    Raises
+    ------
+    ValueError
+        If ``mesh`` is not a clearance, the gears are not its two DOFs, ``reference``
+        is not a DOF, the drag torque is not positive (or no drag element acts on the
+        loose gear and ``drag_torque`` is None), or ``impact_speed`` is negative.
     """
     model = sol.model
     if model.element_kind(mesh) != "clearance":
@@ -170,7 +214,28 @@ def rattle(
 def harmonic_amplitude(t: Any, x: Any, frequency: float) -> float:
     """Amplitude of the component of ``x`` at ``frequency`` (Hz), by a least-squares fit
     of ``a cos(wt) + b sin(wt) + c`` over the samples (no FFT leakage for a window that
-    is not a whole number of periods)."""
+    is not a whole number of periods).
+
+    Parameters
+    ----------
+    t : array_like, shape (n,)
+        Sample times, s (n >= 4; need not be uniform).
+    x : array_like, shape (n,)
+        Samples, any unit.
+    frequency : float
+        Frequency of the component, Hz (> 0).
+
+    Returns
+    -------
+    float
+        The amplitude ``hypot(a, b)``, in the unit of ``x``.
+
+    Raises
+    ------
+    ValueError
+        If ``t`` and ``x`` are not 1-D of the same length >= 4, or ``frequency`` is not
+        positive and finite.
+    """
     t = np.asarray(t, dtype=float)
     x = np.asarray(x, dtype=float)
     if t.ndim != 1 or t.shape != x.shape or t.size < 4:
@@ -190,7 +255,37 @@ def isolation(sol: "Solution", source: str, target: str, frequency: float, *,
     ``100 (1 - A_target / A_source)`` with the harmonic amplitudes fitted by
     :func:`harmonic_amplitude` over ``window``. 100 % is perfect isolation, negative
     values amplification. NaN with a RuntimeWarning when the source has no such harmonic
-    (amplitude below 1e-9 of its RMS)."""
+    (amplitude below 1e-9 of its RMS).
+
+    Parameters
+    ----------
+    sol : Solution
+        A simulation.
+    source, target : str
+        DOFs on the excitation and the isolated side.
+    frequency : float
+        Frequency of the harmonic, Hz (> 0).
+    quantity : {"position", "velocity", "acceleration"}, default "acceleration"
+        Which signal of the two DOFs is compared.
+    window : (t_from, t_to), optional
+        In s; default the whole run.
+
+    Returns
+    -------
+    float
+        The isolation, % (NaN when the source has no such harmonic).
+
+    Raises
+    ------
+    ValueError
+        If ``quantity`` is unknown, a DOF is unknown, the window is invalid, or
+        ``frequency`` is not positive.
+
+    Warns
+    -----
+    RuntimeWarning
+        When the source has no component at ``frequency``.
+    """
     if quantity not in ("position", "velocity", "acceleration"):
         raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
     s = sol.window(window)

@@ -4,7 +4,22 @@ from __future__ import annotations
 
 
 def figure_axes(ax=None, *, figsize=(8.0, 4.0)):
-    """(figure, axes): a new figure, or the figure owning ``ax``."""
+    """(figure, axes): a new figure, or the figure owning ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure with one axes.
+    figsize : (float, float), default (8.0, 4.0)
+        Size of a new figure, inches (unused when ``ax`` is given).
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+        The new figure, or ``ax.figure``.
+    ax : matplotlib.axes.Axes
+        The new axes, or ``ax``.
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
@@ -14,6 +29,13 @@ def figure_axes(ax=None, *, figsize=(8.0, 4.0)):
 
 
 def finish(ax) -> None:
+    """Apply the house style's finishing touches (a light grid) to ``ax``.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        Axes already drawn on.
+    """
     ax.grid(True, lw=0.4, alpha=0.6)
 
 
@@ -22,7 +44,36 @@ def plot_sweep(table, x: str, y: str, *, by: str | None = None, logx: bool = Fal
                ylabel: str | None = None, ax=None):
     """Curves of column ``y`` against ``x`` of a sweep table (pandas DataFrame), one per
     value of ``by``; an optional horizontal ``threshold`` line (e.g. L_beta = 0 dB).
-    Label units through ``xlabel``/``ylabel``. Returns the Figure."""
+    Label units through ``xlabel``/``ylabel``. Returns the Figure.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A sweep table (one row per variant), e.g. from :func:`gearcore.sweep`.
+    x, y : str
+        Columns on the horizontal and vertical axes (their units are the table's).
+    by : str, optional
+        Column whose values split the rows into curves, one per value.
+    logx : bool, default False
+        Logarithmic horizontal axis.
+    threshold : float, optional
+        Height of a horizontal red line, in the unit of ``y``.
+    xlabel, ylabel : str, optional
+        Axis labels with units, e.g. ``"clutch stiffness [N m/deg]"`` (default: the
+        column names).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure holding the axes.
+
+    Raises
+    ------
+    ValueError
+        If ``x``, ``y`` or ``by`` is not a column of ``table``.
+    """
     for col in (x, y) + ((by,) if by else ()):
         if col not in table.columns:
             raise ValueError(f"plot_sweep: no column {col!r} (columns: {list(table.columns)})")
@@ -46,7 +97,35 @@ def plot_map(table, x: str, y: str, z: str, *, logx: bool = False, logy: bool = 
              label: str | None = None, contour: float | None = None, ax=None):
     """A 2-D map of column ``z`` over a grid sweep of ``x`` × ``y`` (e.g. L_beta over
     clutch stiffness × friction), with an optional contour line at ``contour`` (0 dB).
-    Returns the Figure."""
+    Returns the Figure.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        A grid sweep table; rows sharing an (``x``, ``y``) cell are averaged.
+    x, y, z : str
+        Columns of the horizontal axis, the vertical axis and the colour; the axis
+        labels are the column names, so name columns with their units.
+    logx, logy : bool, default False
+        Logarithmic horizontal / vertical axis.
+    label : str, optional
+        Colour bar label with unit, e.g. ``"L_beta [dB]"`` (default: ``z``).
+    contour : float, optional
+        Level of a white contour line, in the unit of ``z`` (drawn on grids of at least
+        2 × 2).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure holding the axes and the colour bar.
+
+    Raises
+    ------
+    ValueError
+        If ``x``, ``y`` or ``z`` is not a column of ``table``.
+    """
     for col in (x, y, z):
         if col not in table.columns:
             raise ValueError(f"plot_map: no column {col!r} (columns: {list(table.columns)})")
