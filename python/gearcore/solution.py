@@ -93,28 +93,95 @@ class Solution:
 
     @property
     def dofs(self) -> list[str]:
+        """Names of the DOFs, in the model's order (a copy)."""
         return list(self._dofs)
 
     @property
     def elements(self) -> list[str]:
+        """Names of the elements, in the model's order (a copy)."""
         return list(self._elements)
 
     def position(self, dof: str) -> np.ndarray:
-        """Absolute position, rad or m."""
+        """Absolute position, rad or m.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_samples,)
+            Position, rad (rotational) or m (translational), one value per output time :attr:`t` (read-only).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is not a DOF of the model.
+        """
         return self._signal("position", self._dof(dof))
 
     def velocity(self, dof: str) -> np.ndarray:
-        """Absolute velocity, rad/s or m/s."""
+        """Absolute velocity, rad/s or m/s.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_samples,)
+            Velocity, rad/s or m/s, one value per output time :attr:`t` (read-only).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is not a DOF of the model.
+        """
         return self._signal("velocity", self._dof(dof))
 
     def acceleration(self, dof: str) -> np.ndarray:
-        """Acceleration, rad/s² or m/s², from the equations of motion at each sample."""
+        """Acceleration, rad/s² or m/s², from the equations of motion at each sample.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_samples,)
+            Acceleration, rad/s² or m/s², one value per output time :attr:`t` (read-only).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is not a DOF of the model.
+        """
         return self._signal("acceleration", self._dof(dof))
 
     def window(self, window: Sequence[float] | None = None) -> slice:
         """The samples of ``window = (t_from, t_to)`` in s (``None``: the whole run), as a
         slice of the output arrays. The edges are taken at the nearest output samples;
-        a window outside the computed samples raises ValueError."""
+        a window outside the computed samples raises ValueError.
+
+        Parameters
+        ----------
+        window : (float, float), optional
+            ``(t_from, t_to)``, s, increasing; None for the whole run.
+
+        Returns
+        -------
+        slice
+            Indices of the window's samples in :attr:`t` and every signal (at least two).
+
+        Raises
+        ------
+        ValueError
+            If ``window`` is not a pair of numbers, not increasing, outside the computed
+            samples, or holds fewer than two samples.
+        """
         t = self.t
         n = len(t)
         if window is None:
@@ -143,6 +210,31 @@ class Solution:
         by Gauss-Legendre quadrature on its dense output, between events, so impacts of
         0.1 ms count in full whatever the output step ``dt``. Positions and velocities,
         which are continuous and smooth between events, use the output samples.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+        quantity : {"position", "velocity", "acceleration"}, default "acceleration"
+            Which signal.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: the whole run; see :meth:`window`).
+
+        Returns
+        -------
+        float
+            The RMS, rad, rad/s or rad/s² (m, m/s or m/s² for a translational DOF).
+
+        Raises
+        ------
+        ValueError
+            If ``dof``, ``quantity`` or ``window`` is invalid.
+
+        Warns
+        -----
+        RuntimeWarning
+            For accelerations of a run simulated with ``exact_rms=False`` (the RMS then
+            comes from the output samples).
         """
         i = self._dof(dof)
         s = self.window(window)
@@ -167,7 +259,23 @@ class Solution:
         return float(signal.rms(getattr(self, quantity)(dof)[s]))
 
     def force(self, element: str) -> np.ndarray:
-        """The element's force f (N m for rotational, N for translational deflections)."""
+        """The element's force f (N m for rotational, N for translational deflections).
+
+        Parameters
+        ----------
+        element : str
+            Name of the element.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_samples,)
+            Force, N m or N, at each output time (read-only).
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is not an element of the model.
+        """
         if element not in self._element_index:
             raise ValueError(f"unknown element {element!r} (known: {self._elements})")
         return self._signal("force", self._element_index[element])
@@ -175,7 +283,23 @@ class Solution:
     def mode(self, element: str) -> np.ndarray:
         """The element's discrete state per sample: contact flank (+1, -1, 0 free) for a
         clearance, stage for a clutch damper (0 idle stage, +i drive stage i, -i coast
-        stage i; the end stops beyond the last stage), 0 for elements without modes."""
+        stage i; the end stops beyond the last stage), 0 for elements without modes.
+
+        Parameters
+        ----------
+        element : str
+            Name of the element.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (n_samples,)
+            The state at each output time.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is not an element of the model.
+        """
         if element not in self._element_index:
             raise ValueError(f"unknown element {element!r} (known: {self._elements})")
         return self._raw.mode[self._element_index[element]][:: self._k]
@@ -184,6 +308,22 @@ class Solution:
         """Contact state per sample: +1 positive flank, -1 negative flank, 0 free.
 
         For elements without contact (springs, drag) it is 0 throughout.
+
+        Parameters
+        ----------
+        element : str
+            Name of the element.
+
+        Returns
+        -------
+        numpy.ndarray of int, shape (n_samples,)
+            The contact state at each output time (for a clutch damper, its stage, as
+            :meth:`mode`).
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is not an element of the model.
         """
         if element not in self._element_index:
             raise ValueError(f"unknown element {element!r} (known: {self._elements})")
@@ -216,7 +356,23 @@ class Solution:
         })
 
     def reaction(self, dof: str) -> np.ndarray:
-        """Torque (N m) or force (N) the drive supplies to impose a prescribed motion."""
+        """Torque (N m) or force (N) the drive supplies to impose a prescribed motion.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_samples,)
+            Reaction, N m (rotational) or N (translational), at each output time.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown or not prescribed.
+        """
         i = self._dof(dof)
         if not self._prescribed[dof]:
             raise ValueError(f"reaction: DOF {dof!r} is not prescribed")
@@ -231,26 +387,54 @@ class Solution:
 
     @property
     def t_reached(self) -> float:
+        """Time the integration reached, s (``t_end`` unless it failed)."""
         return self._raw.t_reached
 
     @property
     def success(self) -> bool:
+        """True when the integration reached ``t_end``."""
         return self._raw.status == 0
 
     def save(self, path) -> "Path":  # noqa: F821
         """Write the solution (signals, events, statistics, the model) to an NPZ file;
-        :func:`gearcore.load_solution` reads it back with the whole API."""
+        :func:`gearcore.load_solution` reads it back with the whole API.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            File to write; ``.npz`` is appended when missing.
+
+        Returns
+        -------
+        pathlib.Path
+            The path written.
+        """
         from gearcore.solution_file import save_solution
 
         return save_solution(self, path)
 
     def final_state(self) -> np.ndarray:
-        """Deviation state at the last time reached, for ``simulate(..., initial_state=)``."""
+        """Deviation state at the last time reached, for ``simulate(..., initial_state=)``.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n_states,)
+            The solver's state vector (deviations from the nominal motion, SI units), in
+            the solver's order.
+        """
         return np.array(self._raw.final_state)
 
     # -- export -----------------------------------------------------------------------
     def to_pandas(self) -> "pandas.DataFrame":
-        """All signals in one DataFrame indexed by time, columns ``<name>.<quantity>``."""
+        """All signals in one DataFrame indexed by time, columns ``<name>.<quantity>``.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``t`` (s); for each DOF ``.position``, ``.velocity``,
+            ``.acceleration`` (and ``.reaction`` when prescribed), for each element
+            ``.force``; SI units.
+        """
         import pandas as pd
 
         cols: dict[str, np.ndarray] = {}
@@ -265,7 +449,13 @@ class Solution:
         return pd.DataFrame(cols, index=pd.Index(self.t, name="t"))
 
     def to_csv(self, path) -> None:
-        """Write :meth:`to_pandas` to ``path`` (SI units, header ``<name>.<quantity>``)."""
+        """Write :meth:`to_pandas` to ``path`` (SI units, header ``<name>.<quantity>``).
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            CSV file to write (overwritten).
+        """
         self.to_pandas().to_csv(path)
 
     # -- plots ------------------------------------------------------------------------
@@ -280,6 +470,27 @@ class Solution:
         """Time traces of ``quantity`` (position, velocity, acceleration) for ``dofs``.
 
         Returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        dofs : str or sequence of str, optional
+            DOFs to draw (default: all).
+        quantity : {"position", "velocity", "acceleration"}, default "velocity"
+            Which signal; the axis shows its SI unit.
+        t_range : (float, float), optional
+            ``(t_from, t_to)``, s: the samples drawn (default: all).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` or a DOF name is unknown.
         """
         from gearcore import plotting
 
@@ -298,7 +509,27 @@ class Solution:
         return fig
 
     def plot_force(self, elements: str | Sequence[str] | None = None, *, t_range=None, ax=None):
-        """Element forces over time. Returns the matplotlib Figure."""
+        """Element forces over time. Returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        elements : str or sequence of str, optional
+            Elements to draw (default: all); forces in N m or N.
+        t_range : (float, float), optional
+            ``(t_from, t_to)``, s: the samples drawn (default: all).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+
+        Raises
+        ------
+        ValueError
+            If an element name is unknown.
+        """
         from gearcore import plotting
 
         names = self._names(elements, self._elements)
@@ -315,7 +546,29 @@ class Solution:
 
     def plot_phase(self, dof: str, *, deviation: bool = True, t_range=None, ax=None):
         """Phase plane of ``dof``: velocity against position, both as deviations from
-        the nominal motion (``deviation=False``: absolute). Returns the Figure."""
+        the nominal motion (``deviation=False``: absolute). Returns the Figure.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+        deviation : bool, default True
+            Subtract the nominal motion (rad and rad/s, or m and m/s).
+        t_range : (float, float), optional
+            ``(t_from, t_to)``, s: the samples drawn (default: all).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown.
+        """
         from gearcore import plotting
 
         i = self._dof(dof)
@@ -341,7 +594,38 @@ class Solution:
                       log: bool = True, fmax: float | None = None, ax=None):
         """Single-sided amplitude spectrum (Hann window, amplitude-correct) of ``quantity``
         over ``window``, with engine or mesh orders marked: ``orders`` multiples of
-        ``speed`` (rad/s, e.g. the crank speed). Returns the Figure."""
+        ``speed`` (rad/s, e.g. the crank speed). Returns the Figure.
+
+        Parameters
+        ----------
+        dofs : str or sequence of str, optional
+            DOFs to draw (default: all).
+        quantity : {"position", "velocity", "acceleration"}, default "acceleration"
+            Which signal; amplitudes in its SI unit, its mean removed.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: the whole run; see :meth:`window`).
+        orders : sequence of float, default ()
+            Orders to mark, as multiples of ``speed``.
+        speed : float, optional
+            Reference speed of the orders, rad/s (required, positive, with ``orders``).
+        log : bool, default True
+            Logarithmic amplitude axis.
+        fmax : float, optional
+            Top of the frequency axis, Hz (default: the Nyquist frequency).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity``, a DOF or ``window`` is invalid, or ``orders`` come without a
+            positive ``speed``.
+        """
         from gearcore import plotting, spectrum
 
         if quantity not in ("position", "velocity", "acceleration"):
@@ -373,7 +657,32 @@ class Solution:
                          segment: float | None = None, fmax: float | None = None, ax=None):
         """Spectrogram (waterfall seen from above) of ``quantity`` of ``dof``, for
         run-ups: amplitude in dB over time and frequency; ``segment`` in s (default: a
-        sixteenth of the run). Returns the Figure."""
+        sixteenth of the run). Returns the Figure.
+
+        Parameters
+        ----------
+        dof : str
+            Name of the DOF.
+        quantity : {"position", "velocity", "acceleration"}, default "acceleration"
+            Which signal; levels in dB re 1 of its SI unit, its mean removed.
+        segment : float, optional
+            Length of each Hann-windowed segment, s (half overlapping; default a
+            sixteenth of the run, at least 16 samples).
+        fmax : float, optional
+            Top of the frequency axis, Hz (default: the Nyquist frequency).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes and the colour bar.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` or ``dof`` is unknown.
+        """
         from scipy.signal import spectrogram
 
         from gearcore import plotting
@@ -399,7 +708,22 @@ class Solution:
 
     def plot_contact(self, element: str, *, t_range=None, ax=None):
         """An element's force with its mode (contact flank or clutch stage) on a second
-        axis, events marked. Returns the Figure."""
+        axis, as steps at the events. Returns the Figure.
+
+        Parameters
+        ----------
+        element : str
+            Name of the element.
+        t_range : (float, float), optional
+            ``(t_from, t_to)``, s: the samples drawn (default: all).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes.
+        """
         from gearcore import plotting
 
         fig, ax = plotting.figure_axes(ax)
