@@ -36,6 +36,7 @@ def simulate(
     Parameters
     ----------
     model : Model
+        The model to integrate; the solution keeps a snapshot of it (:attr:`Solution.model`).
     t_end, dt : float
         End time and output interval, s. Samples are ``t0 + k*dt``, ``k = 0..N`` with
         ``N = round((t_end - t0)/dt)``; ``t_end - t0`` must be a multiple of ``dt``
@@ -94,6 +95,7 @@ def simulate(
     Returns
     -------
     Solution
+        The signals on the output grid, SI units.
 
     Raises
     ------
@@ -145,7 +147,19 @@ def simulate(
 
 
 def output_bytes_per_sample(model: Model) -> int:
-    """Bytes one output sample of ``model`` takes in a Solution."""
+    """Bytes one output sample of ``model`` takes in a Solution.
+
+    Parameters
+    ----------
+    model : Model
+        The model.
+
+    Returns
+    -------
+    int
+        ``8 (1 + 5 n_dofs + n_elements) + n_elements`` bytes: time, five float64
+        channels per DOF, the force (float64) and mode (one byte) per element.
+    """
     n_dofs, n_elements = len(model.dofs), len(model.elements)
     # t; position, velocity, acceleration, acceleration^2 integral and reaction per DOF;
     # force (8 bytes) and mode (1 byte) per element.

@@ -22,7 +22,20 @@ _FORMAT = 1
 
 
 def save_solution(sol, path: str | Path) -> Path:
-    """Write ``sol`` to ``path`` (``.npz`` appended if missing); returns the path."""
+    """Write ``sol`` to ``path`` (``.npz`` appended if missing); returns the path.
+
+    Parameters
+    ----------
+    sol : gearcore.Solution
+        The solution (a partial one from an :class:`gearcore.IntegrationError` too).
+    path : str or pathlib.Path
+        File to write (overwritten); ``.npz`` is appended when it has another suffix.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+    """
     from gearcore.modelfile import to_toml
 
     path = Path(path)
@@ -51,7 +64,24 @@ class _Stats(dict):
 
 
 def load_solution(path: str | Path):
-    """A :class:`gearcore.Solution` read from a file written by :meth:`Solution.save`."""
+    """A :class:`gearcore.Solution` read from a file written by :meth:`Solution.save`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The NPZ file.
+
+    Returns
+    -------
+    gearcore.Solution
+        The solution with its model, signals (read-only), events and statistics.
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read, is not a gearcore solution file, or has an
+        unsupported format version.
+    """
     from gearcore.modelfile import read_model
     from gearcore.solution import Solution
 
