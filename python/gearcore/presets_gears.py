@@ -84,10 +84,23 @@ def gear_pair_6dof(**overrides: Any) -> Model:
     of action), ``sol.force("mesh")``, ``sol.contact("mesh") == 0`` (contact loss),
     ``sol.acceleration("pinion_y")`` / ``("gear_y")`` (bearing accelerations).
 
+    Parameters
+    ----------
+    **overrides
+        Any of :data:`GEAR_PAIR_6DOF`'s parameters, in its units (SI): e.g.
+        ``load_torque=40.0`` (N m), ``speed=1000 * units.rpm`` (rad/s),
+        ``defects=defect(2e-3)``.
+
+    Returns
+    -------
+    Model
+        The model, at static equilibrium under the load.
+
     Raises
     ------
     ValueError
-        An override that is not a parameter of :data:`GEAR_PAIR_6DOF`.
+        An override that is not a parameter of :data:`GEAR_PAIR_6DOF`, or one the model
+        refuses (e.g. a negative stiffness).
     """
     unknown = sorted(set(overrides) - set(GEAR_PAIR_6DOF))
     if unknown:
@@ -160,7 +173,18 @@ def gear_pair_6dof(**overrides: Any) -> Model:
 def mesh_deflection(sol: Any) -> Any:
     """The mesh deflection ``δ = r_b1 θ_p − r_b2 θ_g + y_p − y_g`` of a
     :func:`gear_pair_6dof` run (m along the line of action): its dynamic transmission
-    error, backlash/2 included while in contact."""
+    error, backlash/2 included while in contact.
+
+    Parameters
+    ----------
+    sol : gearcore.Solution
+        A run of a :func:`gear_pair_6dof` model.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_samples,)
+        δ at each output time, m along the line of action.
+    """
     pair = sol.model.parameters("mesh")["pair"]
     rb1, rb2 = pair.base_radii
     return (rb1 * sol.position("pinion") - rb2 * sol.position("gear")
@@ -168,7 +192,22 @@ def mesh_deflection(sol: Any) -> Any:
 
 
 def defect(width: float, tooth: int = 0, gear: str = "pinion") -> list[gears.ToothDefect]:
-    """A one-element defect list for :func:`gear_pair_6dof` (width in m; [] for 0)."""
+    """A one-element defect list for :func:`gear_pair_6dof` (width in m; [] for 0).
+
+    Parameters
+    ----------
+    width : float
+        Defect width across the face, m (0: no defect; else 0 < width <= face width).
+    tooth : int, default 0
+        Index of the damaged tooth (see :class:`gearcore.gears.ToothDefect`).
+    gear : {"pinion", "gear"}, default "pinion"
+        The member whose tooth is damaged.
+
+    Returns
+    -------
+    list of gearcore.gears.ToothDefect
+        ``[]`` for ``width == 0``, else one defect: the ``defects`` override.
+    """
     return [] if width == 0 else [gears.ToothDefect(gear, tooth, width)]
 
 
