@@ -447,7 +447,13 @@ def _keep(spectrum: np.ndarray, mask: np.ndarray, n: int) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Decomposition:
-    """The regular, residual and difference signals of one TSA (see :func:`decompose`)."""
+    """The regular, residual and difference signals of one TSA (see :func:`decompose`).
+
+    Attributes
+    ----------
+    regular, residual, difference : numpy.ndarray, shape (..., N)
+        The three signals, shaped like the TSA and in its units.
+    """
 
     regular: np.ndarray
     residual: np.ndarray
@@ -479,6 +485,13 @@ def decompose(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMON
         ``regular`` (mean + shaft orders + mesh harmonics), ``residual`` (TSA - regular),
         ``difference`` (residual - mesh sidebands); each shaped like ``x``, in its units.
         Definitions and sources: the module docstring of :mod:`gearcore.tsa`.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples per revolution or non-finite values, an
+        integer argument is out of range, or an order asked for (``teeth``, its
+        ``mesh_harmonics``) is above the Nyquist order N // 2, or ``sidebands >= teeth``.
     """
     arr = _tsa_array(x)
     n = arr.shape[-1]
@@ -499,6 +512,30 @@ def regular(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONIC
     as MATLAB's ``tsaregular`` (mesh harmonics plus the shaft order and their harmonics)
     and the "regular meshing components" of Lebold et al. (2000) without their sidebands.
     Arguments as :func:`decompose`; returns an array shaped like ``x``.
+
+    Parameters
+    ----------
+    x : SynchronousAverage or array_like, shape (..., N)
+        One averaged revolution (N samples along the last axis, any unit), or a batch.
+    teeth : int
+        Number of teeth z of the gear on the synchronized shaft: it meshes at order z.
+    shaft_harmonics : int, default 2
+        Shaft orders ``1..shaft_harmonics`` belong to the regular signal (0: none).
+    mesh_harmonics : int, optional
+        Mesh harmonics ``k z``, ``k = 1..mesh_harmonics``, in the regular signal; default
+        all up to the Nyquist order N // 2.
+
+    Returns
+    -------
+    numpy.ndarray, shape like ``x``
+        The regular signal, in the units of ``x``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples per revolution or non-finite values, an
+        integer argument is out of range, or an order asked for (``teeth``, its
+        ``mesh_harmonics``) is above the Nyquist order N // 2.
     """
     arr = _tsa_array(x)
     n = arr.shape[-1]
@@ -514,6 +551,30 @@ def residual(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONI
     frequency and its harmonics removed; MATLAB's ``tsaresidual``. Zero mean. Input of
     NA4 (Zakrajsek 1993). Arguments as :func:`decompose`; returns an array shaped like
     ``x``.
+
+    Parameters
+    ----------
+    x : SynchronousAverage or array_like, shape (..., N)
+        One averaged revolution (N samples along the last axis, any unit), or a batch.
+    teeth : int
+        Number of teeth z of the gear on the synchronized shaft: it meshes at order z.
+    shaft_harmonics : int, default 2
+        Shaft orders ``1..shaft_harmonics`` belong to the regular signal (0: none).
+    mesh_harmonics : int, optional
+        Mesh harmonics ``k z``, ``k = 1..mesh_harmonics``, in the regular signal; default
+        all up to the Nyquist order N // 2.
+
+    Returns
+    -------
+    numpy.ndarray, shape like ``x``
+        The residual signal, in the units of ``x``. Zero mean.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples per revolution or non-finite values, an
+        integer argument is out of range, or an order asked for (``teeth``, its
+        ``mesh_harmonics``) is above the Nyquist order N // 2.
     """
     arr = _tsa_array(x)
     n = arr.shape[-1]
@@ -530,6 +591,32 @@ def difference(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMO
     MATLAB's ``tsadifference`` (``NumSidebands`` = ``sidebands``). Zero mean. Input of
     FM4 (Stewart 1977), M6A and M8A (Martin 1989). Arguments as :func:`decompose`;
     returns an array shaped like ``x``.
+
+    Parameters
+    ----------
+    x : SynchronousAverage or array_like, shape (..., N)
+        One averaged revolution (N samples along the last axis, any unit), or a batch.
+    teeth : int
+        Number of teeth z of the gear on the synchronized shaft: it meshes at order z.
+    shaft_harmonics : int, default 2
+        Shaft orders ``1..shaft_harmonics`` belong to the regular signal (0: none).
+    mesh_harmonics : int, optional
+        Mesh harmonics ``k z``, ``k = 1..mesh_harmonics``, in the regular signal; default
+        all up to the Nyquist order N // 2.
+    sidebands : int, default 1
+        Orders ``k z +- 1..sidebands`` around each mesh harmonic are removed as well.
+
+    Returns
+    -------
+    numpy.ndarray, shape like ``x``
+        The difference signal, in the units of ``x``. Zero mean.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples per revolution or non-finite values, an
+        integer argument is out of range, or an order asked for (``teeth``, its
+        ``mesh_harmonics``) is above the Nyquist order N // 2, or ``sidebands >= teeth``.
     """
     return decompose(x, teeth, shaft_harmonics=shaft_harmonics,
                      mesh_harmonics=mesh_harmonics, sidebands=sidebands).difference
