@@ -266,19 +266,76 @@ def _speed(value: float, what: str) -> float:
 
 def rms(dof: str, *, window: Window = None) -> _Spec:
     """Exact RMS of ``dof``'s acceleration over ``window`` (s; default the whole run):
-    the solver's quadrature of a², as :meth:`gearcore.Solution.rms`. Column ``<dof>.rms``."""
+    the solver's quadrature of a², as :meth:`gearcore.Solution.rms`. Column ``<dof>.rms``.
+
+    Parameters
+    ----------
+    dof : str
+        DOF whose acceleration is reduced (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the RMS, rad/s² (m/s² for a translational DOF).
+
+    Raises
+    ------
+    ValueError
+        If ``dof`` is not a name or ``window`` is not an increasing pair.
+    """
     return _DofStat("rms", _checks.name(dof, "rms: dof"), _window(window, "rms"))
 
 
 def peak(dof: str, *, window: Window = None) -> _Spec:
     """Largest ``|acceleration|`` of ``dof`` over the window's output samples
-    (:func:`gearcore.signal.peak`). Column ``<dof>.peak``."""
+    (:func:`gearcore.signal.peak`). Column ``<dof>.peak``.
+
+    Parameters
+    ----------
+    dof : str
+        DOF whose acceleration is reduced (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the peak, rad/s² (m/s² for a translational DOF).
+
+    Raises
+    ------
+    ValueError
+        If ``dof`` is not a name or ``window`` is not an increasing pair.
+    """
     return _DofStat("peak", _checks.name(dof, "peak: dof"), _window(window, "peak"))
 
 
 def crest_factor(dof: str, *, window: Window = None) -> _Spec:
     """Crest factor (peak / RMS of the samples) of ``dof``'s acceleration over the window
-    (:func:`gearcore.signal.crest_factor`). Column ``<dof>.crest_factor``."""
+    (:func:`gearcore.signal.crest_factor`). Column ``<dof>.crest_factor``.
+
+    Parameters
+    ----------
+    dof : str
+        DOF whose acceleration is reduced (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the crest factor, dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``dof`` is not a name or ``window`` is not an increasing pair.
+    """
     return _DofStat("crest_factor", _checks.name(dof, "crest_factor: dof"),
                     _window(window, "crest_factor"))
 
@@ -286,7 +343,26 @@ def crest_factor(dof: str, *, window: Window = None) -> _Spec:
 def kurtosis(dof: str, *, window: Window = None) -> _Spec:
     """Pearson kurtosis (Gaussian 3) of ``dof``'s acceleration samples over the window
     (:func:`gearcore.signal.kurtosis`; NaN for a constant signal). Column
-    ``<dof>.kurtosis``."""
+    ``<dof>.kurtosis``.
+
+    Parameters
+    ----------
+    dof : str
+        DOF whose acceleration is reduced (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the kurtosis, dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``dof`` is not a name or ``window`` is not an increasing pair.
+    """
     return _DofStat("kurtosis", _checks.name(dof, "kurtosis: dof"), _window(window, "kurtosis"))
 
 
@@ -294,14 +370,56 @@ def impacts(element: str, *, window: Window = None,
             impact_speed: float = DEFAULT_IMPACT_SPEED) -> _Spec:
     """Contact onsets of ``element`` inside the window faster than ``impact_speed``
     (``|δ'|``, as :func:`gearcore.metrics.rattle` counts them). Columns
-    ``<element>.impacts`` and ``<element>.impacts_per_s``."""
+    ``<element>.impacts`` and ``<element>.impacts_per_s``.
+
+    Parameters
+    ----------
+    element : str
+        A clearance (contact) element (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+    impact_speed : float, default ``DEFAULT_IMPACT_SPEED`` (1e-3)
+        Minimum approach speed ``|δ'|`` counted: m/s on the line of action for arms in
+        metres, rad/s for unit arms.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the count and the rate (1/s).
+
+    Raises
+    ------
+    ValueError
+        If ``element`` is not a name, ``window`` is not an increasing pair, or
+        ``impact_speed`` is negative or not finite.
+    """
     return _Impacts(_checks.name(element, "impacts: element"), _window(window, "impacts"),
                     _speed(impact_speed, "impacts"))
 
 
 def free_flight(element: str, *, window: Window = None) -> _Spec:
     """Share of the window ``element`` spends out of contact, integrated exactly between
-    its located events. Column ``<element>.free_flight_fraction``."""
+    its located events. Column ``<element>.free_flight_fraction``.
+
+    Parameters
+    ----------
+    element : str
+        A clearance (contact) element (checked against each variant's model).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the fraction, 0 to 1.
+
+    Raises
+    ------
+    ValueError
+        If ``element`` is not a name or ``window`` is not an increasing pair.
+    """
     return _FreeFlight(_checks.name(element, "free_flight: element"),
                        _window(window, "free_flight"))
 
@@ -314,7 +432,38 @@ def rattle(*, driving_gear: str, loose_gear: str, reference: str, mesh: str,
     ``impacts_per_s``, ``free_flight_fraction``, ``drag_torque``,
     ``threshold_acceleration`` (prefixed ``<key>.`` when given in a dict). The gain
     ``I4 R3/(T_d4 R4)`` comes from each variant's own model, so sweeping the drag, the
-    radii or the inertia moves it too."""
+    radii or the inertia moves it too.
+
+    Parameters
+    ----------
+    driving_gear, loose_gear : str
+        The two DOFs of the clearance element ``mesh``.
+    reference : str
+        The DOF whose acceleration normalizes the rattle index.
+    mesh : str
+        The clearance element between the two gears (its arms are R3 and R4, m).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, increasing and finite (default: the whole run); a window
+        outside a run's samples makes that variant's metric fail.
+    drag_torque : float, optional
+        T_d4, N m (> 0); None evaluates each variant's drag elements on the loose gear at
+        the nominal speeds.
+    impact_speed : float, default ``DEFAULT_IMPACT_SPEED`` (1e-3)
+        Minimum approach speed of a counted impact: m/s on the line of action for arms
+        in metres, rad/s for unit arms.
+
+    Returns
+    -------
+    metric spec
+        An entry for ``sweep(metrics=...)``: the columns above, in the units of
+        :class:`gearcore.metrics.RattleMetrics`.
+
+    Raises
+    ------
+    ValueError
+        If a name is not a string, ``window`` is not an increasing pair, ``drag_torque``
+        is not positive or ``impact_speed`` is negative.
+    """
     for v, what in ((driving_gear, "driving_gear"), (loose_gear, "loose_gear"),
                     (reference, "reference"), (mesh, "mesh")):
         _checks.name(v, f"rattle: {what}")
@@ -544,7 +693,18 @@ def _values(name: str, values: Any) -> Any:
 
 def row_bytes(n_columns: int) -> int:
     """Rough bytes per variant of the parameter table and the result rows (Python objects
-    and the DataFrame): the parameter values, metrics and status columns, ~100 B each."""
+    and the DataFrame): the parameter values, metrics and status columns, ~100 B each.
+
+    Parameters
+    ----------
+    n_columns : int
+        Parameter and metric columns of a row (the status columns are added here).
+
+    Returns
+    -------
+    int
+        Estimated bytes per variant.
+    """
     return 100 * (n_columns + len(STATUS_COLUMNS) + 4)
 
 
