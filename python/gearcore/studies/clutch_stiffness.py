@@ -45,7 +45,16 @@ MESH = dict(driving_gear="input", loose_gear="loose", reference="flywheel", mesh
 
 def first_principles() -> "pandas.DataFrame":  # noqa: F821
     """The paper's closed-form numbers recomputed: resonance stiffness, natural
-    frequencies and frequency ratios, next to the values it prints."""
+    frequencies and frequency ratios, next to the values it prints.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per quantity: ``quantity`` (its unit in the text: rad/s, N m/deg or
+        dimensionless), ``paper`` (the printed value, NaN where it gives none),
+        ``gearcore`` (recomputed from :mod:`gearcore.driveline`), ``how`` (formula or
+        remark) and ``ratio`` (gearcore / paper).
+    """
     import pandas as pd
 
     j1, j2, w = presets.PAPER_J1, presets.PAPER_J2, presets.PAPER_IDLE_SPEED
@@ -129,24 +138,47 @@ def clutch_stiffness_sweep(
 
     Parameters
     ----------
-    out : path, optional
+    out : str or pathlib.Path, optional
         Folder for ``clutch_sweep.csv``, ``clutch_sweep.md`` (the report),
         ``clutch_first_principles.csv``, ``clutch_table3.csv`` and the figures
         ``clutch_lbeta.png``, ``clutch_time.png``, ``clutch_spectra.png``,
         ``clutch_contact.png`` and the loose gear's acceleration as sound,
-        ``clutch_conventional.wav`` and ``clutch_predamper.wav`` (one amplitude scale). ``None`` writes nothing.
-    stiffnesses : N m/deg
-        Idle-stage stiffnesses (default: the paper's Table I).
-    t_end, window, dt : s
-        Run length, the steady window the metrics use (default: the second half) and
-        the output step. Accelerations' RMS values are exact whatever ``dt``.
+        ``clutch_conventional.wav`` and ``clutch_predamper.wav`` (one amplitude scale).
+        Created if missing; ``None`` writes nothing.
+    stiffnesses : sequence of float
+        Idle-stage stiffnesses k_t, N m/deg (default: the paper's Table I).
+    variants : iterable of (str, int, str)
+        ``(label, dominant engine order, hysteresis reading)`` triples, the reading
+        ``"loop_height"`` or ``"friction"`` (default: :data:`VARIANTS`, all four
+        readings); the first also runs Table III.
+    t_end, window, dt : float, (float, float), float
+        Run length, the steady window ``(t_from, t_to)`` the metrics use (default: the
+        second half) and the output step, all in s. Accelerations' RMS values are exact
+        whatever ``dt``.
     threads : int, optional
         Simulations run concurrently in threads (the GIL is released); default: CPUs.
+    progress : bool, default True
+        Print a count of finished simulations on stderr.
 
     Returns
     -------
     pandas.DataFrame
-        One row per (variant, k_t) with the paper's RI, beta_rms, L_beta beside gearcore's.
+        One row per (variant, k_t) with the paper's RI, beta_rms, L_beta beside gearcore's:
+        ``k_t_nm_per_deg`` (N m/deg), ``omega_ff_rad_s`` and ``omega_0_rad_s`` (rad/s),
+        ``r``, ``transmissibility_linear``, ``rattle_index``, ``beta_rms`` (dimensionless),
+        ``l_beta_db`` (dB), ``impacts_per_s`` (1/s), ``free_flight_fraction``,
+        ``isolation_order1_pct`` and ``isolation_order2_pct`` (%), ``flywheel_acc_rms`` and
+        ``input_acc_rms`` (rad/s²), solver ``steps`` and ``events``, and the ``paper_*``
+        columns. ``df.attrs["table3"]`` holds Table III and ``df.attrs["first_principles"]``
+        :func:`first_principles`.
+
+    Raises
+    ------
+    ValueError
+        If a model, run or metric refuses its arguments (e.g. a non-positive
+        stiffness or a window outside the run).
+    gearcore.IntegrationError
+        If a run fails.
     """
     import pandas as pd
 
@@ -237,7 +269,22 @@ def _markdown_table(df: "pandas.DataFrame", columns: Sequence[str], fmt: str = "
 
 
 def report(df: "pandas.DataFrame", window: tuple[float, float]) -> str:  # noqa: F821
-    """The study's Markdown report, generated from its DataFrame."""
+    """The study's Markdown report, generated from its DataFrame.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table :func:`clutch_stiffness_sweep` returns (with its ``attrs``
+        ``"table3"`` and ``"first_principles"``).
+    window : (float, float)
+        The steady window ``(t_from, t_to)`` the metrics used, s (quoted in the text).
+
+    Returns
+    -------
+    str
+        The report, Markdown: the closed-form numbers, Table I per reading, Table III and
+        the findings against the paper.
+    """
     fp, t3 = df.attrs["first_principles"], df.attrs["table3"]
     lines = [
         "# Clutch pre-damper against neutral rattle (seeds/001, Tables I and III)",
