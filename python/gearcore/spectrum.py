@@ -128,6 +128,13 @@ def amplitude_spectrum(x: Any, fs: float, window: Any = "hann", *, nfft: int | N
         Bin frequencies, Hz (``scipy.fft.rfftfreq(nfft, 1/fs)``).
     amp : ndarray
         Amplitudes, U, shaped like ``x`` with ``axis`` replaced by the bins.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not a finite real array with at least 2 samples along ``axis``,
+        ``axis`` is out of range, ``fs`` is not positive, ``nfft`` is below n,
+        ``window`` is not a window (or has a non-positive sum) or ``scaling`` is unknown.
     """
     import scipy.fft
 
@@ -184,10 +191,17 @@ def order_spectrum(x: Any, samples_per_rev: int | None = None, window: Any = "bo
 
     Returns
     -------
-    orders : ndarray
-        Bin orders (a TSA of N samples: 0, 1, ..., N // 2).
+    orders : ndarray, shape (n // 2 + 1,)
+        Bin orders, cycles per revolution (a TSA of N samples: 0, 1, ..., N // 2).
     amp : ndarray
-        Amplitudes in the unit of ``x``.
+        Amplitudes in the unit of ``x``, shaped like ``x`` with ``axis`` replaced by the
+        bins.
+
+    Raises
+    ------
+    ValueError
+        If ``samples_per_rev`` is missing for an array, below 2, or contradicts a TSA's,
+        or :func:`amplitude_spectrum` refuses the other arguments.
     """
     from gearcore.tsa import SynchronousAverage
 
@@ -226,11 +240,19 @@ def envelope(x: Any, fs: float, band: tuple[float, float] | None = None, *, orde
     order : int, default 4
         Butterworth order of the band-pass (each pass).
     axis : int, default -1
+        Axis along which ``x`` is sampled.
 
     Returns
     -------
     ndarray
         The envelope, U, shaped like ``x`` (non-negative).
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not a finite real array, ``axis`` is out of range, ``fs`` is not
+        positive, ``band`` is not inside ``(0, fs/2)`` and increasing, ``order`` is not a
+        positive integer, or ``x`` is too short for the band-pass filter.
     """
     import scipy.signal
 
@@ -274,10 +296,16 @@ def envelope_spectrum(x: Any, fs: float, band: tuple[float, float] | None = None
 
     Returns
     -------
-    freq : ndarray
-        Hz.
+    freq : ndarray, shape (n // 2 + 1,)
+        Bin frequencies, Hz.
     amp : ndarray
-        Envelope amplitude spectrum, in the unit of ``x``.
+        Envelope amplitude spectrum, in the unit of ``x``, shaped like ``x`` with
+        ``axis`` replaced by the bins.
+
+    Raises
+    ------
+    ValueError
+        If :func:`envelope` or :func:`amplitude_spectrum` refuses its arguments.
     """
     env = envelope(x, fs, band, order=order, axis=axis)
     env = env - np.mean(env, axis=axis, keepdims=True)
