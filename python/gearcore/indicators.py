@@ -139,6 +139,12 @@ def fm0(x: Any, teeth: int, *, mesh_harmonics: int | None = None):
     -------
     float or ndarray
         Dimensionless, one per TSA.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples or non-finite values, or ``teeth`` or
+        ``mesh_harmonics`` is not a positive integer or puts a mesh order above N // 2.
     """
     arr = tsa._tsa_array(x)
     _, _, mesh = tsa._order_sets(arr.shape[-1], teeth, 0, mesh_harmonics, 0)
@@ -163,6 +169,11 @@ def fm4(difference: Any):
     -------
     float or ndarray
         Dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``difference`` holds fewer than 4 samples or non-finite values.
     """
     return gs.kurtosis(tsa._tsa_array(difference, "difference"))
 
@@ -176,11 +187,17 @@ def m6a(difference: Any):
     Parameters
     ----------
     difference : array_like, shape (..., N)
+        Difference signal(s) (:func:`gearcore.tsa.difference`), along the last axis.
 
     Returns
     -------
     float or ndarray
         Dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``difference`` holds fewer than 4 samples or non-finite values.
     """
     return gs.standardized_moment(tsa._tsa_array(difference, "difference"), 6)
 
@@ -194,11 +211,17 @@ def m8a(difference: Any):
     Parameters
     ----------
     difference : array_like, shape (..., N)
+        Difference signal(s) (:func:`gearcore.tsa.difference`), along the last axis.
 
     Returns
     -------
     float or ndarray
         Dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``difference`` holds fewer than 4 samples or non-finite values.
     """
     return gs.standardized_moment(tsa._tsa_array(difference, "difference"), 8)
 
@@ -229,6 +252,12 @@ def na4(residual: Any, history: Any = None) -> float:
     -------
     float
         Dimensionless; ~3 for a healthy gear at a steady condition.
+
+    Raises
+    ------
+    ValueError
+        If ``residual`` is not one finite 1-D signal of at least 4 samples, or
+        ``history`` is neither variances (non-negative, 1-D) nor signals.
     """
     r = _signal_1d(residual, "residual")
     earlier = _variances(history, "history")
@@ -257,6 +286,12 @@ def na4_star(residual: Any, baseline: Any) -> float:
     -------
     float
         Dimensionless; ~3 for a healthy gear whose load matches the baseline's.
+
+    Raises
+    ------
+    ValueError
+        If ``residual`` is not one finite 1-D signal of at least 4 samples, or
+        ``baseline`` is empty or neither variances (non-negative, 1-D) nor signals.
     """
     r = _signal_1d(residual, "residual")
     base = _variances(baseline, "baseline")
@@ -286,6 +321,12 @@ def mesh_envelope(x: Any, teeth: int, *, half_width: int | None = None) -> np.nd
     -------
     ndarray
         The envelope, shaped like ``x``, in its unit.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples or non-finite values, or ``teeth`` or
+        ``half_width`` is not a positive integer or puts the band outside orders 1..N // 2.
     """
     import scipy.signal  # here, not at import: see gearcore.tsa
 
@@ -331,6 +372,12 @@ def nb4(x: Any, teeth: int, *, history: Any = None, half_width: int | None = Non
     float
         Dimensionless; an envelope of a constant-amplitude mesh tone plus Gaussian noise
         reads ~3, a mesh tone amplitude-modulated by a sine 1.5.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` is not one TSA, or ``teeth``, ``half_width`` or ``history`` is invalid
+        (as :func:`mesh_envelope` and :func:`na4`).
     """
     env = mesh_envelope(_signal_1d(x, "x"), teeth, half_width=half_width)
     earlier = _variances(history, "history")
@@ -353,11 +400,19 @@ def energy_ratio(difference: Any, regular: Any):
     Parameters
     ----------
     difference, regular : array_like, shape (..., N)
+        Difference and regular signals (:func:`gearcore.tsa.decompose`) of the same
+        TSA(s), along the last axis, same unit.
 
     Returns
     -------
     float or ndarray
         Dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If the signals hold fewer than 4 samples or non-finite values, or their
+        shapes differ.
     """
     d = tsa._tsa_array(difference, "difference")
     r = tsa._tsa_array(regular, "regular")
@@ -387,11 +442,18 @@ def sideband_level_factor(x: Any, teeth: int):
     x : SynchronousAverage or array_like, shape (..., N)
         TSA.
     teeth : int
+        Teeth z of the gear on the synchronized shaft.
 
     Returns
     -------
     float or ndarray
         Dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples or non-finite values, or ``teeth``
+        is not a positive integer with ``teeth + 1 <= N // 2``.
     """
     arr, sb = _first_sidebands(x, teeth)
     return sb / gs.std(arr)
@@ -408,11 +470,18 @@ def sideband_index(x: Any, teeth: int):
     x : SynchronousAverage or array_like, shape (..., N)
         TSA.
     teeth : int
+        Teeth z of the gear on the synchronized shaft.
 
     Returns
     -------
     float or ndarray
         Unit of ``x``.
+
+    Raises
+    ------
+    ValueError
+        If ``x`` holds fewer than 4 samples or non-finite values, or ``teeth``
+        is not a positive integer with ``teeth + 1 <= N // 2``.
     """
     return 0.5 * _first_sidebands(x, teeth)[1]
 
@@ -489,6 +558,12 @@ def condition_indicators(
         :class:`~gearcore.signal.DegenerateSignalWarning`, when the difference (residual)
         signal is below 1e-10 of the TSA's standard deviation: nothing but rounding, as
         for a healthy gear simulated without noise.
+
+    Raises
+    ------
+    ValueError
+        If ``average``, ``teeth`` or an option is invalid (as the functions it
+        calls).
     """
     arr = _signal_1d(average, "average")
     parts = tsa.decompose(arr, teeth, shaft_harmonics=shaft_harmonics,
