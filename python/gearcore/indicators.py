@@ -536,9 +536,14 @@ def condition_indicators(
         NaN without it.
     envelope_history : optional
         Earlier records' mesh-envelope variances or envelopes, for NB4 (:func:`nb4`).
-    shaft_harmonics, mesh_harmonics, sidebands
-        Define the regular / residual / difference signals
+    shaft_harmonics : int, default 2
+        Shaft orders ``1..shaft_harmonics`` in the regular signal
         (:func:`gearcore.tsa.decompose`).
+    mesh_harmonics : int, optional
+        Mesh harmonics in the regular signal; default all up to N // 2.
+    sidebands : int, default 1
+        Orders ``k z +- 1..sidebands`` removed from the residual to form the difference
+        signal.
     half_width : int, optional
         NB4's band half-width in orders (:func:`mesh_envelope`).
     as_frame : bool, default False

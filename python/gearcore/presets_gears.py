@@ -183,7 +183,7 @@ def mesh_deflection(sol: Any) -> Any:
     Returns
     -------
     numpy.ndarray, shape (n_samples,)
-        δ at each output time, m along the line of action.
+        The deflection δ at each output time, m along the line of action.
     """
     pair = sol.model.parameters("mesh")["pair"]
     rb1, rb2 = pair.base_radii

@@ -529,7 +529,7 @@ def moments(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
     Returns
     -------
     Moments
-        count (samples used), mean, std, rms, min, max, peak, peak_to_peak (x's unit),
+        Fields count (samples used), mean, std, rms, min, max, peak, peak_to_peak (x's unit),
         crest_factor, skewness, kurtosis (dimensionless); floats for 1-D ``x``, else
         arrays of ``x``'s shape without ``axis``.
 

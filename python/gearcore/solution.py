@@ -112,7 +112,8 @@ class Solution:
         Returns
         -------
         numpy.ndarray, shape (n_samples,)
-            Position, rad (rotational) or m (translational), one value per output time :attr:`t` (read-only).
+            Position, rad (rotational) or m (translational), one value per output time
+            :attr:`t` (read-only).
 
         Raises
         ------

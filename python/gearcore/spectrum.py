@@ -185,9 +185,13 @@ def order_spectrum(x: Any, samples_per_rev: int | None = None, window: Any = "bo
     samples_per_rev : int, optional
         Samples per revolution of ``x``; required unless ``x`` is a
         :class:`~gearcore.tsa.SynchronousAverage`.
-    window, axis, scaling
-        As :func:`amplitude_spectrum`. Use a window ("hann") unless ``x`` holds a whole
+    window : str, tuple or array_like, default "boxcar"
+        As :func:`amplitude_spectrum`'s. Use a window ("hann") unless ``x`` holds a whole
         number of revolutions of a periodic signal.
+    axis : int, default -1
+        Axis along which ``x`` is sampled in angle.
+    scaling : {"amplitude", "rms"}, default "amplitude"
+        Peak amplitude, or its rms (as :func:`amplitude_spectrum`).
 
     Returns
     -------
@@ -289,9 +293,20 @@ def envelope_spectrum(x: Any, fs: float, band: tuple[float, float] | None = None
 
     Parameters
     ----------
-    x, fs, band, order, axis
-        As :func:`envelope`.
-    window, scaling
+    x : array_like
+        Signal, unit U, sampled uniformly at ``fs`` along ``axis``.
+    fs : float
+        Sample rate, Hz.
+    band : (float, float), optional
+        Pass band ``(f_low, f_high)``, Hz, of the band-pass applied before the envelope
+        (:func:`envelope`).
+    window : str, tuple or array_like, default "hann"
+        Window of the spectrum, as :func:`amplitude_spectrum`'s.
+    order : int, default 4
+        Butterworth order of the band-pass (each pass).
+    axis : int, default -1
+        Axis along which ``x`` is sampled.
+    scaling : {"amplitude", "rms"}, default "amplitude"
         As :func:`amplitude_spectrum`.
 
     Returns

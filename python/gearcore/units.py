@@ -32,7 +32,7 @@ um: float = 1e-6
 
 
 def to_deg(rad: float) -> float:
-    """Radians to degrees.
+    """Convert radians to degrees.
 
     Parameters
     ----------
@@ -48,7 +48,7 @@ def to_deg(rad: float) -> float:
 
 
 def to_rpm(rad_per_s: float) -> float:
-    """rad/s to rpm.
+    """Convert rad/s to rpm.
 
     Parameters
     ----------
@@ -64,7 +64,7 @@ def to_rpm(rad_per_s: float) -> float:
 
 
 def to_nm_per_deg(nm_per_rad: float) -> float:
-    """N m/rad to N m/deg.
+    """Convert N m/rad to N m/deg.
 
     Parameters
     ----------
