@@ -419,9 +419,9 @@ class Solution:
 
         Returns
         -------
-        numpy.ndarray, shape (n_states,)
-            The solver's state vector (deviations from the nominal motion, SI units), in
-            the solver's order.
+        numpy.ndarray, shape (2 n_free,)
+            The solver's state: the free DOFs' position deviations from the nominal
+            motion (rad or m), then their velocity deviations (rad/s or m/s).
         """
         return np.array(self._raw.final_state)
 
