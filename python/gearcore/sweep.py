@@ -284,7 +284,7 @@ def rms(dof: str, *, window: Window = None) -> _Spec:
     Raises
     ------
     ValueError
-        If ``dof`` is not a name or ``window`` is not an increasing pair.
+        If ``dof`` is not a non-empty string or ``window`` is not an increasing pair.
     """
     return _DofStat("rms", _checks.name(dof, "rms: dof"), _window(window, "rms"))
 
@@ -309,7 +309,7 @@ def peak(dof: str, *, window: Window = None) -> _Spec:
     Raises
     ------
     ValueError
-        If ``dof`` is not a name or ``window`` is not an increasing pair.
+        If ``dof`` is not a non-empty string or ``window`` is not an increasing pair.
     """
     return _DofStat("peak", _checks.name(dof, "peak: dof"), _window(window, "peak"))
 
@@ -334,7 +334,7 @@ def crest_factor(dof: str, *, window: Window = None) -> _Spec:
     Raises
     ------
     ValueError
-        If ``dof`` is not a name or ``window`` is not an increasing pair.
+        If ``dof`` is not a non-empty string or ``window`` is not an increasing pair.
     """
     return _DofStat("crest_factor", _checks.name(dof, "crest_factor: dof"),
                     _window(window, "crest_factor"))
@@ -361,7 +361,7 @@ def kurtosis(dof: str, *, window: Window = None) -> _Spec:
     Raises
     ------
     ValueError
-        If ``dof`` is not a name or ``window`` is not an increasing pair.
+        If ``dof`` is not a non-empty string or ``window`` is not an increasing pair.
     """
     return _DofStat("kurtosis", _checks.name(dof, "kurtosis: dof"), _window(window, "kurtosis"))
 
@@ -391,7 +391,7 @@ def impacts(element: str, *, window: Window = None,
     Raises
     ------
     ValueError
-        If ``element`` is not a name, ``window`` is not an increasing pair, or
+        If ``element`` is not a non-empty string, ``window`` is not an increasing pair, or
         ``impact_speed`` is negative or not finite.
     """
     return _Impacts(_checks.name(element, "impacts: element"), _window(window, "impacts"),
@@ -418,7 +418,7 @@ def free_flight(element: str, *, window: Window = None) -> _Spec:
     Raises
     ------
     ValueError
-        If ``element`` is not a name or ``window`` is not an increasing pair.
+        If ``element`` is not a non-empty string or ``window`` is not an increasing pair.
     """
     return _FreeFlight(_checks.name(element, "free_flight: element"),
                        _window(window, "free_flight"))
@@ -461,8 +461,8 @@ def rattle(*, driving_gear: str, loose_gear: str, reference: str, mesh: str,
     Raises
     ------
     ValueError
-        If a name is not a string, ``window`` is not an increasing pair, ``drag_torque``
-        is not positive or ``impact_speed`` is negative.
+        If a name is not a non-empty string, ``window`` is not an increasing pair,
+        ``drag_torque`` is not positive or ``impact_speed`` is negative.
     """
     for v, what in ((driving_gear, "driving_gear"), (loose_gear, "loose_gear"),
                     (reference, "reference"), (mesh, "mesh")):
