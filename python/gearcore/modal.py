@@ -45,8 +45,8 @@ class Modes:
     omega : numpy.ndarray, shape (m,)
         Undamped natural frequencies, rad/s, ascending.
     shapes : numpy.ndarray, shape (n, m)
-        Mode shapes, mass-normalized (``φᵀMφ = 1``), largest component positive; rad or
-        m per unit modal coordinate.
+        Mode shapes, mass-normalized (``φᵀMφ = 1``: entries in 1/√(kg m²) on rotations,
+        1/√kg on translations), largest component positive.
     damped_omega : numpy.ndarray, shape (m,)
         Damped natural frequencies, rad/s (0 for an overdamped mode).
     damping_ratio : numpy.ndarray, shape (m,)
