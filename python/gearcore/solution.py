@@ -30,6 +30,9 @@ class Solution:
     the signals here are decimated to ``dt`` through a zero-phase FIR low-pass
     (``scipy.signal.decimate``): anti-aliased for spectra and sound. Contact/stage states
     are the fine grid's every k-th sample; RMS values stay exact.
+
+    Made by :func:`gearcore.simulate` and :func:`gearcore.load_solution`, not constructed
+    directly.
     """
 
     def __init__(self, raw, model: "Model", oversample: int = 1):
