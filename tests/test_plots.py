@@ -42,6 +42,8 @@ def test_plots_take_an_axes_and_reject_bad_input(sol):
     assert sol.plot_time("loose", ax=axes[0]) is fig
     assert sol.plot_spectrum("loose", ax=axes[1]) is fig
     plt.close(fig)
+    with pytest.raises(ValueError, match="unknown name 'nope'"):
+        sol.plot_contact("nope")
     with pytest.raises(ValueError, match="orders need"):
         sol.plot_spectrum("loose", orders=[1])
     with pytest.raises(ValueError, match="quantity"):

@@ -86,6 +86,8 @@ class Solution:
         return self._k
 
     def _element_kind(self, element: str) -> str:
+        """``"rotational"`` or ``"translational"``: the kind of the element's first DOF."""
+        self._names(element, self._elements)  # ValueError naming an unknown element
         return self._kinds[self._element_dofs[element][0]]
 
     # -- signals ----------------------------------------------------------------------
