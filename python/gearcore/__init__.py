@@ -6,13 +6,14 @@ coordinates; this package builds models, runs them and reads the results. SI uni
 everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
-from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, signal,
-                      spectrum, tsa, units)
+from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, recording,
+                      signal, spectrum, tsa, units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
 from gearcore.linear import LinearModel, linearize, natural_frequencies
 from gearcore.model import Model
 from gearcore.modelfile import load_model
+from gearcore.recording import Recording, read_recording
 from gearcore.simulate import simulate
 from gearcore.solution import Solution
 from gearcore.solution_file import load_solution
@@ -22,6 +23,7 @@ __all__ = [
     "IntegrationError",
     "LinearModel",
     "Model",
+    "Recording",
     "Solution",
     "SweepInterrupted",
     "__version__",
@@ -37,6 +39,8 @@ __all__ = [
     "simulate",
     "indicators",
     "presets",
+    "read_recording",
+    "recording",
     "signal",
     "spectrum",
     "sweep",

@@ -9,7 +9,10 @@
 * ``gearcore modal MODEL.toml``: its natural frequencies and damping;
 * ``gearcore sweep MODEL.toml --set clutch.stiffness=0.1:15:20 --rms loose --out DIR``:
   a grid of variants (``start:stop:count`` linear, ``start:stop:count:log``, or
-  ``v1,v2,...``), a table (CSV, Markdown) and a curve per metric.
+  ``v1,v2,...``), a table (CSV, Markdown) and a curve per metric;
+* ``gearcore analyze FILE --fs HZ --channels a,b --tacho COL --out DIR``: a measured
+  recording (CSV, WAV, NPZ): statistics, spectra, order spectra, harmonics, isolation and
+  gear indicators as figures (PNG) and tables (CSV, Markdown).
 
 Exit codes: 0 done, 2 bad input (a one-line message per problem, no traceback), 1 the
 solver failed (the partial results are written).
@@ -214,6 +217,142 @@ def _modal(args) -> int:
     return 0
 
 
+def _pairs(items: list[str], option: str) -> dict[str, str]:
+    """``["ch=value", ...]`` as a dict."""
+    out = {}
+    for item in items:
+        name, _, value = item.partition("=")
+        if not name.strip() or not value.strip():
+            raise _InputError(f"{option} expects CHANNEL=VALUE, got {item!r}")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _floats(spec: str | None, option: str) -> list[float] | None:
+    if spec is None:
+        return None
+    try:
+        return [float(v) for v in spec.split(",")]
+    except ValueError:
+        raise _InputError(f"{option} expects numbers separated by commas, got {spec!r}") from None
+
+
+def _analyze(args) -> int:
+    """``gearcore analyze``: read a recording, write its figures and tables under --out."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from gearcore.recording import read_recording, to_markdown
+    from gearcore.units import to_rpm
+
+    suffix = Path(args.file).suffix.lower()
+    options: dict = {}
+    if args.channels:
+        options["channels"] = [c.strip() for c in args.channels.split(",")]
+    for key in ("tacho", "angle"):
+        if getattr(args, key) is not None:
+            options[key] = getattr(args, key)
+    if args.ppr is not None:
+        options["pulses_per_rev"] = args.ppr
+    if args.unit:
+        options["units"] = _pairs(args.unit, "--unit")
+    if args.sensitivity:
+        options["sensitivity"] = _pairs(args.sensitivity, "--sensitivity")
+    if suffix in (".csv", ".txt", ".npz"):
+        if args.fs is not None:
+            options["fs"] = args.fs
+        if args.time is not None:
+            options["time"] = args.time
+    elif args.fs is not None or args.time is not None:
+        raise _InputError(f"{args.file}: a WAV file carries its sampling rate; drop --fs/--time")
+    if args.names:
+        if suffix != ".wav":
+            raise _InputError("--names is for WAV files (CSV and NPZ name their columns)")
+        options["names"] = [n.strip() for n in args.names.split(",")]
+    window = _floats(args.window, "--window")
+    if window is not None and len(window) != 2:
+        raise _InputError(f"--window expects t_from,t_to in s, got {args.window!r}")
+    orders = _floats(args.orders, "--orders")
+    isolation = None
+    if args.isolation:
+        isolation = [c.strip() for c in args.isolation.split(",")]
+        if len(isolation) != 2 or not orders:
+            raise _InputError("--isolation expects SOURCE,TARGET and needs --orders")
+    rec = read_recording(args.file, **options)
+    has_shaft = rec.tacho is not None or rec.angle_channel is not None
+    if (orders or args.teeth) and not has_shaft:
+        raise _InputError("--orders and --teeth need a shaft reference: --tacho COL or --angle COL")
+    out = _out_dir(args.out)
+    written: list[str] = []
+
+    def table(frame, stem: str, title: str) -> str:
+        frame.to_csv(out / f"{stem}.csv")
+        text = f"## {title}\n\n" + to_markdown(frame)
+        (out / f"{stem}.md").write_text(text, encoding="utf-8")
+        written.extend([f"{stem}.csv", f"{stem}.md"])
+        return text
+
+    def figure(fig, stem: str) -> None:
+        fig.savefig(out / f"{stem}.png", dpi=100)
+        plt.close(fig)
+        written.append(f"{stem}.png")
+
+    sections = [f"# gearcore analyze: {Path(args.file).name}", "",
+                f"{len(rec.signals)} channel(s), {len(rec)} samples at {rec.fs:.6g} Hz "
+                f"({rec.duration:.6g} s)"
+                + (f"; mean shaft speed {to_rpm(rec.mean_speed(window=window)):.6g} rpm"
+                   if has_shaft else "") + ".", ""]
+    sections.append(table(rec.statistics(window=window), "statistics", "Statistics"))
+    figure(rec.plot_time(), "time")
+    figure(rec.plot_spectrum(window=window, orders=orders or ()), "spectrum")
+    if has_shaft:
+        figure(rec.plot_order_spectrum(window=window, orders=orders or ()), "order_spectrum")
+    if orders:
+        sections.append(table(rec.harmonics(orders=orders, window=window), "harmonics",
+                              "Harmonic amplitudes at shaft orders (least squares)"))
+    if isolation:
+        import pandas as pd
+
+        values = rec.isolation(*isolation, orders=orders, window=window)
+        frame = pd.DataFrame({"order": orders, "isolation_percent": values}).set_index("order")
+        sections.append(table(frame, "isolation",
+                              f"Vibration isolation {isolation[0]} → {isolation[1]} [%]"))
+    if args.teeth:
+        sections.append(table(rec.indicator_table(teeth=args.teeth, window=window), "indicators",
+                              f"Gear condition indicators ({args.teeth} teeth)"))
+        for c in rec.signals:
+            figure(rec.plot_tsa(c, window=window), f"tsa_{c}")
+    (out / "summary.md").write_text("\n".join(sections), encoding="utf-8")
+    written.append("summary.md")
+    print(f"wrote {out}/" + ", ".join(written))
+    return 0
+
+
+def _add_analyze_parser(sub) -> None:
+    p = sub.add_parser("analyze", help="analyse a measured recording (CSV, WAV, NPZ); PNG, CSV, Markdown")
+    p.add_argument("file", help="the recording: .csv/.txt, .wav or .npz")
+    p.add_argument("--fs", type=float, help="sampling rate, Hz (CSV/NPZ without a time column)")
+    p.add_argument("--time", help="time column, s (CSV/NPZ), by name or index")
+    p.add_argument("--channels", help="channels to analyse, by name or index: a,b,...")
+    p.add_argument("--names", help="channel names of a WAV file: a,b,...")
+    p.add_argument("--tacho", help="tacho pulse-train channel")
+    p.add_argument("--ppr", type=int, help="tacho pulses per revolution (default 1)")
+    p.add_argument("--angle", help="encoder angle channel, rad (or deg with --unit)")
+    p.add_argument("--unit", action="append", default=[], metavar="CH=UNIT",
+                   help="unit of a channel, e.g. acc=g (converted to SI; repeatable)")
+    p.add_argument("--sensitivity", action="append", default=[], metavar="CH=SENS",
+                   help="sensor sensitivity, e.g. 'acc=100 mV/g' (repeatable)")
+    p.add_argument("--window", help="t_from,t_to in s")
+    p.add_argument("--orders", help="shaft orders for harmonic amplitudes: 1,2,...")
+    p.add_argument("--isolation", metavar="SOURCE,TARGET",
+                   help="vibration isolation %% between two channels at --orders")
+    p.add_argument("--teeth", type=int, help="teeth of the gear on the reference shaft: TSA "
+                   "and condition indicators")
+    p.add_argument("--out", default="out/analyze", help="output folder (default: out/analyze)")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="gearcore", description="Gear-train vibration simulation (SI units).")
@@ -244,9 +383,11 @@ def main(argv: list[str] | None = None) -> int:
     sweep_cmd.add_argument("--t-end", type=float, help="end time, s (overrides the file)")
     sweep_cmd.add_argument("--dt", type=float, help="output step, s (overrides the file)")
     sweep_cmd.add_argument("--out", default="out/sweep", help="output folder (default: out/sweep)")
+    _add_analyze_parser(sub)
     args = parser.parse_args(argv)
 
     handlers = {"demo": _demo, "study": _study, "run": _run, "modal": _modal, "sweep": _sweep}
+    handlers["analyze"] = _analyze
     try:
         return handlers[args.command](args)
     except (_InputError, ValueError, OSError) as exc:

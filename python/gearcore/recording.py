@@ -1,0 +1,904 @@
+"""Measured signals: a :class:`Recording` of test-bench or vehicle channels, analysed with
+the same functions as a simulation, and helpers to compare the two.
+
+A recording is a set of uniformly sampled channels (SI units after reading, see
+:mod:`gearcore.recording_io`), optionally with a shaft reference: a **tacho** channel (a
+pulse train, ``pulses_per_rev`` pulses per revolution) or an **encoder angle** channel
+(rad, wrapped or not). The shaft reference gives the shaft angle at every sample, and
+with it order spectra, time-synchronous averages and harmonic amplitudes at engine
+orders that stay sharp at varying speed.
+
+The analyses reuse the simulation's: statistics from :mod:`gearcore.signal`, TSA from
+:mod:`gearcore.tsa`, indicators from :mod:`gearcore.indicators`, spectra from
+:mod:`gearcore.spectrum`, harmonic amplitudes from
+:func:`gearcore.metrics.harmonic_amplitude` and the rattle criteria of
+:mod:`gearcore.metrics`. Method names follow :class:`gearcore.Solution` where the analysis
+is the same (``rms``, ``window``, ``plot_time``, ``plot_spectrum``); a simulation becomes
+a recording with :meth:`Recording.from_solution`, so both go through one code path.
+
+Choices, stated once:
+
+* The shaft angle from a tacho is a not-a-knot cubic spline through the pulses (pulse k
+  at ``2 pi k / pulses_per_rev``; the first pulse is angle 0), as
+  :func:`gearcore.tsa.synchronous_average` does; outside the first and last pulse it is
+  undefined (NaN), and analyses in angle use only the samples between them.
+* Harmonic amplitudes at *orders* are least-squares fits in the shaft angle,
+  ``sum_k a_k cos(k theta) + b_k sin(k theta) + c`` with all requested orders fitted
+  jointly (exact for a signal of those orders, at any speed profile); at *frequencies*
+  they are :func:`gearcore.metrics.harmonic_amplitude` (one frequency at a time, in time).
+* Vibration isolation is ``100 (1 - A_target / A_source)`` %, as
+  :func:`gearcore.metrics.isolation`.
+* RMS values come from the samples (a recording has no dense output; a simulation's
+  exact RMS is :meth:`gearcore.Solution.rms`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import warnings
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from gearcore import recording_io
+from gearcore.recording_io import G, read_recording
+
+__all__ = ["G", "MeasuredRattle", "Recording", "comparison_table", "plot_comparison",
+           "plot_spectra", "read_recording", "to_markdown"]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclasses.dataclass(frozen=True)
+class MeasuredRattle:
+    """Rattle criteria from measured accelerations (DESIGN §1A; seeds/001).
+
+    Without the mesh's contact state a recording gives the acceleration criteria only:
+    impacts and free flight need :func:`gearcore.metrics.rattle` on a simulation.
+    """
+
+    beta_rms: float            #: RMS of beta(t) = I4 R3 / (T_d4 R4) theta3'', dimensionless
+    l_beta: float              #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
+    rattle_index: float        #: RMS(loose acc.) / RMS(reference acc.); NaN if not given
+    drag_torque: float         #: T_d4, N m
+    threshold_acceleration: float  #: driving-gear acceleration at beta = 1, rad/s²
+    window: tuple[float, float]  #: (t_from, t_to) used, s
+    t: np.ndarray = dataclasses.field(repr=False)     #: sample times of the window, s
+    beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples
+
+    def as_dict(self) -> dict[str, Any]:
+        """The scalar metrics (for a table row)."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name not in ("t", "beta", "window")}
+
+
+def _finite_positive(value: Any, name: str) -> float:
+    if isinstance(value, bool):
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
+    if not (math.isfinite(out) and out > 0.0):
+        raise ValueError(f"{name} must be a positive number, got {value!r}")
+    return out
+
+
+class Recording:
+    """Uniformly sampled measured channels with units, metadata and a shaft reference.
+
+    Parameters
+    ----------
+    data : mapping of str to array_like
+        Channel name -> samples (1-D, all the same length >= 2, finite), in SI units.
+    fs : float
+        Sampling rate, Hz.
+    units : mapping of str to str, optional
+        Unit of each channel (for labels and tables), e.g. ``{"acc": "m/s²"}``.
+    tacho : str, optional
+        The channel holding a tacho pulse train (rising crossings of its mid level, with
+        hysteresis: :func:`gearcore.tsa.synchronous_average`).
+    angle : str, optional
+        The channel holding an encoder shaft angle, rad (wrapped to a revolution or not;
+        it is unwrapped and must increase). Give at most one of ``tacho`` and ``angle``.
+    pulses_per_rev : int, default 1
+        Tacho pulses per revolution of the shaft the analyses refer to.
+    t0 : float, default 0
+        Time of the first sample, s.
+    metadata : mapping, optional
+        Anything (source file, test conditions, ...), kept in :attr:`metadata`.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: no channels, unequal lengths, non-finite samples, a
+        non-positive ``fs``, an unknown ``tacho``/``angle`` channel, a tacho without two
+        pulses, an encoder angle that does not increase.
+    """
+
+    def __init__(self, data: Mapping[str, Any], fs: float, *, units: Mapping[str, str] | None = None,
+                 tacho: str | None = None, angle: str | None = None, pulses_per_rev: int = 1,
+                 t0: float = 0.0, metadata: Mapping[str, Any] | None = None):
+        if not isinstance(data, Mapping) or not data:
+            raise ValueError(f"data must be a non-empty mapping of channel name to samples, "
+                             f"got {type(data).__name__}")
+        self._fs = _finite_positive(fs, "fs")
+        self._data: dict[str, np.ndarray] = {}
+        n = None
+        for name, values in data.items():
+            if not isinstance(name, str) or not name:
+                raise ValueError(f"channel names must be non-empty strings, got {name!r}")
+            try:
+                arr = np.array(values, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise ValueError(f"channel {name!r} must hold real numbers") from None
+            if arr.ndim != 1 or arr.size < 2:
+                raise ValueError(f"channel {name!r} must be one-dimensional with at least 2 "
+                                 f"samples, got shape {arr.shape}")
+            if n is not None and arr.size != n:
+                raise ValueError(f"channel {name!r} has {arr.size} samples, the others {n}")
+            if not np.all(np.isfinite(arr)):
+                i = int(np.flatnonzero(~np.isfinite(arr))[0])
+                raise ValueError(f"channel {name!r} has {arr[i]!r} at sample {i}")
+            arr.setflags(write=False)
+            self._data[name] = arr
+            n = arr.size
+        self._n = int(n)
+        units = dict(units or {})
+        unknown = [k for k in units if k not in self._data]
+        if unknown:
+            raise ValueError(f"units names unknown channel(s) {unknown} (channels: {self.channels})")
+        self._units = {c: str(units.get(c, "")) for c in self._data}
+        try:
+            self._t0 = float(t0)
+        except (TypeError, ValueError):
+            raise ValueError(f"t0 must be a time in s, got {t0!r}") from None
+        if not math.isfinite(self._t0):
+            raise ValueError(f"t0 must be finite, got {t0!r}")
+        if tacho is not None and angle is not None:
+            raise ValueError("give a tacho channel or an angle channel, not both")
+        for what, name in (("tacho", tacho), ("angle", angle)):
+            if name is not None and name not in self._data:
+                raise ValueError(f"{what}={name!r} is not a channel (channels: {self.channels})")
+        self._tacho, self._angle_name = tacho, angle
+        if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)) \
+                or pulses_per_rev < 1:
+            raise ValueError(f"pulses_per_rev must be an integer >= 1, got {pulses_per_rev!r}")
+        self._ppr = int(pulses_per_rev)
+        self.metadata: dict[str, Any] = dict(metadata or {})
+        self._pulses: np.ndarray | None = None
+        self._theta: np.ndarray | None = None
+        if tacho is not None:
+            self.pulse_times()         # a tacho without pulses fails here, not later
+        if angle is not None:
+            self.shaft_angle()
+
+    # -- construction -------------------------------------------------------------------
+    from_csv = staticmethod(recording_io.read_csv)
+    from_wav = staticmethod(recording_io.read_wav)
+    from_npz = staticmethod(recording_io.read_npz)
+
+    @classmethod
+    def from_solution(cls, sol, dofs: str | Sequence[str] | None = None,
+                      quantity: str = "acceleration", *, angle: str | None = None,
+                      window: Sequence[float] | None = None) -> "Recording":
+        """A simulation as a recording: the like-for-like path to compare with a measurement.
+
+        Parameters
+        ----------
+        sol : gearcore.Solution
+        dofs : str or list of str, optional
+            DOFs to record (default all); each becomes a channel of that name.
+        quantity : {"acceleration", "velocity", "position"}
+            What the "sensors" measure, SI units (rad/s² or m/s², ...).
+        angle : str, optional
+            A DOF whose position is recorded as an encoder angle channel
+            ``"<dof>.angle"`` (rad): the exact shaft angle for order analyses.
+        window : (t_from, t_to), optional
+            Keep only these samples, s (:meth:`gearcore.Solution.window`).
+        """
+        if quantity not in ("position", "velocity", "acceleration"):
+            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+        from gearcore.solution import _UNITS
+
+        names = sol._names(dofs, sol.dofs)
+        s = sol.window(window)
+        t = sol.t[s]
+        if t.size < 2:
+            raise ValueError("from_solution: the solution holds fewer than 2 samples")
+        model = sol.model
+        data = {d: getattr(sol, quantity)(d)[s] for d in names}
+        units = {d: _UNITS[model.dof_kind(d)][quantity] for d in names}
+        angle_name = None
+        if angle is not None:
+            angle_name = f"{angle}.angle"
+            data[angle_name] = sol.position(angle)[s]
+            units[angle_name] = _UNITS[model.dof_kind(angle)]["position"]
+        fs = (t.size - 1) / (t[-1] - t[0])
+        return cls(data, fs, units=units, angle=angle_name, t0=float(t[0]),
+                   metadata={"source": "simulation", "quantity": quantity})
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write as CSV (column ``t`` then the channels; float64 exact)."""
+        return recording_io.write_csv(self, path)
+
+    def to_wav(self, path: str | Path, **options) -> Path:
+        """Write as WAV (:func:`gearcore.recording_io.write_wav`)."""
+        return recording_io.write_wav(self, path, **options)
+
+    def to_npz(self, path: str | Path) -> Path:
+        """Write as NPZ with units, tacho and metadata (:func:`gearcore.recording_io.write_npz`)."""
+        return recording_io.write_npz(self, path)
+
+    def select(self, channels: Sequence[str]) -> "Recording":
+        """A recording with only ``channels`` (and the shaft reference channel)."""
+        names = [self._name(c) for c in channels]
+        for ref in (self._tacho, self._angle_name):
+            if ref is not None and ref not in names:
+                names.append(ref)
+        return Recording({c: self._data[c] for c in names}, self._fs,
+                         units={c: self._units[c] for c in names}, tacho=self._tacho,
+                         angle=self._angle_name, pulses_per_rev=self._ppr, t0=self._t0,
+                         metadata=self.metadata)
+
+    # -- access -------------------------------------------------------------------------
+    @property
+    def channels(self) -> list[str]:
+        """Every channel name, the shaft reference included."""
+        return list(self._data)
+
+    @property
+    def signals(self) -> list[str]:
+        """The channels the analyses default to: all but the tacho/angle channel."""
+        return [c for c in self._data if c not in (self._tacho, self._angle_name)]
+
+    @property
+    def fs(self) -> float:
+        """Sampling rate, Hz."""
+        return self._fs
+
+    @property
+    def t0(self) -> float:
+        """Time of the first sample, s."""
+        return self._t0
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times, s."""
+        return self._t0 + np.arange(self._n) / self._fs
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample, s."""
+        return (self._n - 1) / self._fs
+
+    @property
+    def units(self) -> dict[str, str]:
+        """Unit of each channel ("" if not known)."""
+        return dict(self._units)
+
+    @property
+    def tacho(self) -> str | None:
+        return self._tacho
+
+    @property
+    def angle_channel(self) -> str | None:
+        return self._angle_name
+
+    @property
+    def pulses_per_rev(self) -> int:
+        return self._ppr
+
+    def __getitem__(self, channel: str) -> np.ndarray:
+        """A channel's samples (read-only array)."""
+        return self._data[self._name(channel)]
+
+    def __contains__(self, channel: object) -> bool:
+        return channel in self._data
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __repr__(self) -> str:
+        ref = (f", tacho {self._tacho!r} ({self._ppr}/rev)" if self._tacho else
+               f", angle {self._angle_name!r}" if self._angle_name else "")
+        return (f"<gearcore.Recording: {len(self._data)} channels {self.channels}, {self._n} "
+                f"samples at {self._fs:.6g} Hz ({self.duration:.6g} s){ref}>")
+
+    def window(self, window: Sequence[float] | None = None) -> slice:
+        """The samples of ``window = (t_from, t_to)`` in s as a slice (``None``: all), with
+        the rules of :meth:`gearcore.Solution.window` (nearest samples; at least two)."""
+        if window is None:
+            return slice(0, self._n)
+        try:
+            t_from, t_to = (float(v) for v in window)
+        except (TypeError, ValueError):
+            raise ValueError(f"window must be a pair (t_from, t_to) in s, got {window!r}") from None
+        dt = 1.0 / self._fs
+        t_last = self._t0 + (self._n - 1) * dt
+        if not (self._t0 - 0.5 * dt <= t_from < t_to <= t_last + 0.5 * dt):
+            raise ValueError(f"window ({t_from:g}, {t_to:g}) s must be increasing and inside the "
+                             f"recording [{self._t0:g}, {t_last:g}] s")
+        i0 = int(np.clip(math.floor((t_from - self._t0) * self._fs + 0.5), 0, self._n - 1))
+        i1 = int(np.clip(math.floor((t_to - self._t0) * self._fs + 0.5), 0, self._n - 1))
+        if i1 <= i0:
+            raise ValueError(f"window ({t_from:g}, {t_to:g}) s holds fewer than two samples")
+        return slice(i0, i1 + 1)
+
+    # -- statistics ---------------------------------------------------------------------
+    def rms(self, channel: str, *, window: Sequence[float] | None = None) -> float:
+        """RMS of a channel over ``window`` (from the samples), in its unit."""
+        from gearcore import signal
+
+        return float(signal.rms(self[channel][self.window(window)]))
+
+    def statistics(self, channels: str | Sequence[str] | None = None, *,
+                   window: Sequence[float] | None = None):
+        """Statistics per channel (:func:`gearcore.signal.moments`): a DataFrame indexed
+        by channel with mean, std, rms, min, max, peak, peak_to_peak (channel units),
+        crest_factor, skewness, kurtosis (Pearson) and the unit."""
+        import pandas as pd
+
+        from gearcore import signal
+
+        names = self._names(channels)
+        s = self.window(window)
+        rows = []
+        for c in names:
+            m = signal.moments(self._data[c][s]).as_dict()
+            m["count"] = int(m["count"])
+            rows.append({"channel": c, "unit": self._units[c], **m})
+        return pd.DataFrame(rows).set_index("channel")
+
+    # -- the shaft reference --------------------------------------------------------------
+    def pulse_times(self) -> np.ndarray:
+        """Tacho pulse times, s (between samples by linear interpolation of the edge)."""
+        if self._tacho is None:
+            raise ValueError("this recording has no tacho channel (give tacho= when reading)")
+        if self._pulses is None:
+            from gearcore import tsa
+
+            train = self._data[self._tacho]
+            if float(train.max()) == float(train.min()):
+                raise ValueError(f"tacho channel {self._tacho!r} is constant "
+                                 f"({float(train[0])!r}): no pulses")
+            pulses = tsa._pulse_times(train, self.t)
+            if pulses.size < 2:
+                raise ValueError(f"tacho channel {self._tacho!r} has {pulses.size} pulse(s); "
+                                 "at least 2 are needed for a shaft speed")
+            self._pulses = pulses
+        return self._pulses
+
+    def shaft_angle(self) -> np.ndarray:
+        """Shaft angle at each sample, rad: from the encoder channel (unwrapped), or a
+        cubic spline through the tacho pulses (NaN before the first and after the last
+        pulse, where it is not known)."""
+        if self._theta is not None:
+            return self._theta
+        if self._angle_name is not None:
+            theta = np.unwrap(self._data[self._angle_name])
+            if np.any(np.diff(theta) <= 0.0):
+                i = int(np.flatnonzero(np.diff(theta) <= 0.0)[0])
+                raise ValueError(f"angle channel {self._angle_name!r} must increase (after "
+                                 f"unwrapping), got {theta[i]!r} then {theta[i + 1]!r} rad at "
+                                 f"samples {i}, {i + 1}")
+        elif self._tacho is not None:
+            import scipy.interpolate
+
+            pulses = self.pulse_times()
+            spline = scipy.interpolate.CubicSpline(pulses, _TWO_PI * np.arange(pulses.size) / self._ppr)
+            t = self.t
+            inside = (t >= pulses[0]) & (t <= pulses[-1])
+            theta = np.full(self._n, np.nan)
+            theta[inside] = spline(t[inside])
+        else:
+            raise ValueError("this recording has no shaft reference (give tacho= or angle= "
+                             "when reading)")
+        theta.setflags(write=False)
+        self._theta = theta
+        return theta
+
+    def shaft_speed(self) -> np.ndarray:
+        """Shaft speed at each sample, rad/s (the derivative of :meth:`shaft_angle`;
+        NaN where the angle is not known)."""
+        theta = self.shaft_angle()
+        speed = np.full(self._n, np.nan)
+        ok = np.isfinite(theta)
+        if ok.sum() >= 2:
+            speed[ok] = np.gradient(theta[ok], self.t[ok])
+        return speed
+
+    def mean_speed(self, *, window: Sequence[float] | None = None) -> float:
+        """Mean shaft speed over ``window``, rad/s (angle turned / time)."""
+        theta, t = self._angle_samples(window)
+        return float((theta[-1] - theta[0]) / (t[-1] - t[0]))
+
+    def _angle_samples(self, window) -> tuple[np.ndarray, np.ndarray]:
+        s = self.window(window)
+        theta = self.shaft_angle()[s]
+        t = self.t[s]
+        ok = np.isfinite(theta)
+        if ok.sum() < 4:
+            raise ValueError("the shaft angle is known at fewer than 4 samples of the window "
+                             "(tacho pulses outside it)")
+        return theta[ok], t[ok]
+
+    # -- spectra --------------------------------------------------------------------------
+    def spectrum(self, channel: str, *, window: Sequence[float] | None = None,
+                 taper: Any = "hann") -> tuple[np.ndarray, np.ndarray]:
+        """Amplitude spectrum (:func:`gearcore.spectrum.amplitude_spectrum`, mean removed)
+        of a channel over ``window``: (frequency Hz, amplitude in the channel's unit)."""
+        from gearcore import spectrum
+
+        x = self[channel][self.window(window)]
+        return spectrum.amplitude_spectrum(x - np.mean(x), self._fs, taper)
+
+    def order_spectrum(self, channel: str, *, window: Sequence[float] | None = None,
+                       samples_per_rev: int | None = None, taper: Any = "hann"
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Order spectrum of a channel: the samples resampled in shaft angle over the
+        whole revolutions of ``window`` (cubic spline), then
+        :func:`gearcore.spectrum.order_spectrum`. Orders are in cycles per revolution of
+        the reference shaft; the resolution is 1 / revolutions.
+
+        Returns (orders, amplitude in the channel's unit). ``samples_per_rev`` defaults to
+        the smallest power of two holding the densest revolution's samples (no decimation).
+        """
+        from gearcore import spectrum
+
+        grid, resampled, n_per_rev, _ = self._resample_in_angle(channel, window, samples_per_rev)
+        x = resampled - np.mean(resampled)
+        return spectrum.order_spectrum(x, n_per_rev, taper)
+
+    def _resample_in_angle(self, channel, window, samples_per_rev):
+        import scipy.interpolate
+
+        s = self.window(window)
+        x = self[channel][s]
+        theta = self.shaft_angle()[s]
+        ok = np.isfinite(theta)
+        x, theta = x[ok], theta[ok]
+        if theta.size < 4:
+            raise ValueError("the shaft angle is known at fewer than 4 samples of the window")
+        start = _TWO_PI * math.ceil(theta[0] / _TWO_PI - 1e-9)
+        revs = math.floor((theta[-1] - start) / _TWO_PI + 1e-9)
+        if revs < 1:
+            raise ValueError(f"the window covers no whole shaft revolution (angle "
+                             f"{theta[0]:.6g} .. {theta[-1]:.6g} rad)")
+        if samples_per_rev is None:
+            bounds = np.searchsorted(theta, start + _TWO_PI * np.arange(revs + 1))
+            most = int(np.max(np.diff(bounds)))
+            n_per_rev = 1 << max(3, math.ceil(math.log2(max(most, 1))))
+        else:
+            if isinstance(samples_per_rev, bool) or not isinstance(samples_per_rev, (int, np.integer)) \
+                    or samples_per_rev < 4:
+                raise ValueError(f"samples_per_rev must be an integer >= 4, got {samples_per_rev!r}")
+            n_per_rev = int(samples_per_rev)
+        grid = start + _TWO_PI / n_per_rev * np.arange(revs * n_per_rev)
+        resampled = scipy.interpolate.CubicSpline(theta, x)(grid)
+        return grid, resampled, n_per_rev, revs
+
+    def synchronous_average(self, channel: str, *, window: Sequence[float] | None = None,
+                            samples_per_rev: int | None = None, revolutions: int | None = None,
+                            method: str = "cubic"):
+        """Time-synchronous average of a channel over the whole shaft revolutions of
+        ``window``: :func:`gearcore.tsa.synchronous_average` with the tacho pulses (or
+        the encoder angle). Returns a :class:`gearcore.tsa.SynchronousAverage`."""
+        from gearcore import tsa
+
+        s = self.window(window)
+        x = self[channel][s]
+        if self._tacho is not None:
+            # Start at a once-per-revolution pulse (index a multiple of pulses_per_rev), so
+            # averages over different windows share the angle origin of the first pulse.
+            pulses = self.pulse_times()
+            first = int(np.searchsorted(pulses, self.t[s][0]))
+            first += (-first) % self._ppr
+            return tsa.synchronous_average(x, t=self.t[s], tacho=pulses[first:],
+                                           pulses_per_rev=self._ppr,
+                                           samples_per_rev=samples_per_rev,
+                                           revolutions=revolutions, method=method)
+        return tsa.synchronous_average(x, fs=self._fs, angle=self.shaft_angle()[s],
+                                       samples_per_rev=samples_per_rev, revolutions=revolutions,
+                                       method=method)
+
+    def condition_indicators(self, channel: str, teeth: int, *,
+                             window: Sequence[float] | None = None,
+                             samples_per_rev: int | None = None, **options) -> dict[str, Any]:
+        """Gear condition indicators of a channel (:func:`gearcore.indicators.condition_indicators`
+        on its TSA, with the raw samples for rms, crest factor and kurtosis); ``teeth`` of
+        the gear on the reference shaft; ``options`` go to the indicator function."""
+        from gearcore import indicators
+
+        avg = self.synchronous_average(channel, window=window, samples_per_rev=samples_per_rev)
+        raw = self[channel][self.window(window)]
+        return indicators.condition_indicators(avg, teeth, raw=raw, **options)
+
+    def indicator_table(self, channels: str | Sequence[str] | None = None, *, teeth: int,
+                        window: Sequence[float] | None = None, **options):
+        """:meth:`condition_indicators` of every channel: a DataFrame indexed by channel."""
+        import pandas as pd
+
+        names = self._names(channels)
+        rows = [{"channel": c, **self.condition_indicators(c, teeth, window=window, **options)}
+                for c in names]
+        return pd.DataFrame(rows).set_index("channel")
+
+    # -- harmonics and isolation ----------------------------------------------------------
+    def harmonic_amplitudes(self, channel: str, *, orders: Sequence[float] | None = None,
+                            frequencies: Sequence[float] | None = None,
+                            window: Sequence[float] | None = None) -> np.ndarray:
+        """Amplitudes of a channel's components at shaft ``orders`` (a joint least-squares
+        fit in the shaft angle) or at ``frequencies`` in Hz
+        (:func:`gearcore.metrics.harmonic_amplitude` each), in the channel's unit.
+
+        Give every strong order of the signal: at varying speed the orders are not
+        orthogonal over the window, so an order fitted alone picks up the others' leakage.
+        """
+        from gearcore import metrics
+
+        if (orders is None) == (frequencies is None):
+            raise ValueError("give orders (of the shaft, needs a tacho or angle) or "
+                             "frequencies (Hz), not both")
+        s = self.window(window)
+        if frequencies is not None:
+            freqs = [_finite_positive(f, "frequencies") for f in np.atleast_1d(frequencies)]
+            return np.array([metrics.harmonic_amplitude(self.t[s], self[channel][s], f)
+                             for f in freqs])
+        ks = np.array([_finite_positive(k, "orders") for k in np.atleast_1d(orders)])
+        theta = self.shaft_angle()[s]
+        x = self[channel][s]
+        ok = np.isfinite(theta)
+        theta, x = theta[ok], x[ok]
+        if theta.size < 2 * ks.size + 2:
+            raise ValueError(f"{theta.size} samples with a known shaft angle cannot fit "
+                             f"{ks.size} orders")
+        if theta[-1] - theta[0] < _TWO_PI / ks.min():
+            raise ValueError(f"the window turns the shaft {theta[-1] - theta[0]:.4g} rad, less "
+                             f"than one period of order {ks.min():g}")
+        phase = np.outer(theta - theta.mean(), ks)    # centred: conditioning
+        basis = np.column_stack([np.cos(phase), np.sin(phase), np.ones_like(theta)])
+        coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
+        return np.hypot(coef[:ks.size], coef[ks.size:2 * ks.size])
+
+    def harmonic_amplitude(self, channel: str, *, order: float | None = None,
+                           frequency: float | None = None,
+                           window: Sequence[float] | None = None) -> float:
+        """Amplitude of one component (an ``order`` or a ``frequency`` in Hz), see
+        :meth:`harmonic_amplitudes`."""
+        return float(self.harmonic_amplitudes(
+            channel, orders=None if order is None else [order],
+            frequencies=None if frequency is None else [frequency], window=window)[0])
+
+    def harmonics(self, channels: str | Sequence[str] | None = None, *,
+                  orders: Sequence[float] | None = None,
+                  frequencies: Sequence[float] | None = None,
+                  window: Sequence[float] | None = None):
+        """Harmonic amplitudes as a DataFrame: a row per channel, a column per order
+        (``"order 2"``) or frequency (``"26.7 Hz"``), in the channels' units."""
+        import pandas as pd
+
+        names = self._names(channels)
+        keys = ([f"order {k:g}" for k in np.atleast_1d(orders)] if orders is not None
+                else [f"{f:g} Hz" for f in np.atleast_1d(frequencies)])
+        rows = {c: self.harmonic_amplitudes(c, orders=orders, frequencies=frequencies,
+                                            window=window) for c in names}
+        frame = pd.DataFrame.from_dict(rows, orient="index", columns=keys)
+        frame.index.name = "channel"
+        frame.insert(0, "unit", [self._units[c] for c in names])
+        return frame
+
+    def isolation(self, source: str, target: str, *, orders: Sequence[float] | None = None,
+                  frequencies: Sequence[float] | None = None,
+                  window: Sequence[float] | None = None):
+        """Vibration isolation in % from ``source`` to ``target`` at each order or
+        frequency: ``100 (1 - A_target / A_source)`` (as :func:`gearcore.metrics.isolation`;
+        100 % perfect isolation, negative values amplification). A float for a scalar
+        order/frequency, else an array. NaN with a RuntimeWarning where the source has no
+        such component (amplitude below 1e-9 of its RMS)."""
+        scalar = np.ndim(orders if orders is not None else frequencies) == 0
+        a_in = self.harmonic_amplitudes(source, orders=orders, frequencies=frequencies,
+                                        window=window)
+        a_out = self.harmonic_amplitudes(target, orders=orders, frequencies=frequencies,
+                                         window=window)
+        x = self[source][self.window(window)]
+        scale = float(np.sqrt(np.mean((x - x.mean()) ** 2)))
+        weak = ~(a_in > 1e-9 * max(scale, 1e-300))
+        if np.any(weak):
+            warnings.warn(f"isolation: {source!r} has no component at some of the requested "
+                          "orders/frequencies; those results are NaN", RuntimeWarning, stacklevel=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = np.where(weak, np.nan, 100.0 * (1.0 - a_out / np.where(weak, 1.0, a_in)))
+        return float(out[0]) if scalar else out
+
+    # -- rattle ---------------------------------------------------------------------------
+    def rattle(self, driving_gear: str, *, inertia: float, drag_torque: float,
+               radii: tuple[float, float] = (1.0, 1.0), loose_gear: str | None = None,
+               reference: str | None = None,
+               window: Sequence[float] | None = None) -> MeasuredRattle:
+        """Rattle criteria from angular accelerations (rad/s²), as :func:`gearcore.metrics.rattle`.
+
+        Parameters
+        ----------
+        driving_gear : str
+            Channel of the driving gear's angular acceleration theta3'', rad/s² (a
+            tangential accelerometer at radius r reads r theta'': scale it by 1/r).
+        inertia : float
+            I4 of the loose gear, kg m².
+        drag_torque : float
+            T_d4 on the loose gear, N m.
+        radii : (R3, R4), m
+            Pitch radii of the driving and the loose gear (only their ratio counts).
+        loose_gear, reference : str, optional
+            Channels for the rattle index RMS(loose) / RMS(reference).
+        window : (t_from, t_to), optional
+        """
+        i4 = _finite_positive(inertia, "inertia")
+        td = _finite_positive(drag_torque, "drag_torque")
+        try:
+            r3, r4 = (_finite_positive(r, "radii") for r in radii)
+        except TypeError:
+            raise ValueError(f"radii must be a pair (R3, R4) in m, got {radii!r}") from None
+        s = self.window(window)
+        t = self.t[s]
+        gain = i4 * r3 / (td * r4)
+        beta = gain * self[driving_gear][s]
+        beta_rms = self.rms(driving_gear, window=window) * gain
+        if (loose_gear is None) != (reference is None):
+            raise ValueError("give both loose_gear and reference for the rattle index, or neither")
+        ri = math.nan
+        if loose_gear is not None:
+            ref = self.rms(reference, window=window)
+            ri = self.rms(loose_gear, window=window) / ref if ref > 0 else math.nan
+        l_beta = 20.0 * math.log10(beta_rms * math.sqrt(2.0)) if beta_rms > 0 else -math.inf
+        return MeasuredRattle(beta_rms=beta_rms, l_beta=l_beta, rattle_index=ri,
+                              drag_torque=td, threshold_acceleration=1.0 / gain,
+                              window=(float(t[0]), float(t[-1])), t=t, beta=beta)
+
+    # -- plots ----------------------------------------------------------------------------
+    def plot_time(self, channels: str | Sequence[str] | None = None, *,
+                  t_range: tuple[float, float] | None = None, ax=None):
+        """Time traces of channels. Returns the matplotlib Figure."""
+        from gearcore import plotting
+
+        names = self._names(channels)
+        fig, ax = plotting.figure_axes(ax)
+        t = self.t
+        mask = slice(None) if t_range is None else (t >= t_range[0]) & (t <= t_range[1])
+        for c in names:
+            ax.plot(t[mask], self._data[c][mask], lw=0.8, label=c)
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel(f"signal [{self._unit_label(names)}]")
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    def plot_spectrum(self, channels: str | Sequence[str] | None = None, *,
+                      window: Sequence[float] | None = None, orders: Sequence[float] = (),
+                      speed: float | None = None, log: bool = True, fmax: float | None = None,
+                      ax=None):
+        """Amplitude spectra (Hann, amplitude-correct) over ``window`` with ``orders``
+        marked at multiples of ``speed`` (rad/s; default the mean shaft speed). As
+        :meth:`gearcore.Solution.plot_spectrum`. Returns the Figure."""
+        from gearcore import plotting
+
+        names = self._names(channels)
+        if orders and speed is None:
+            speed = self.mean_speed(window=window)
+        if orders and not (speed and speed > 0):
+            raise ValueError("plot_spectrum: orders need a positive speed (rad/s)")
+        fig, ax = plotting.figure_axes(ax)
+        for c in names:
+            f, a = self.spectrum(c, window=window)
+            (ax.semilogy if log else ax.plot)(f, a, lw=0.8, label=c)
+        _mark_orders(ax, orders, speed / _TWO_PI if orders else 1.0)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"amplitude [{self._unit_label(names)}]")
+        ax.set_xlim(0, fmax if fmax else self._fs / 2)
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    def plot_order_spectrum(self, channels: str | Sequence[str] | None = None, *,
+                            window: Sequence[float] | None = None, max_order: float | None = None,
+                            orders: Sequence[float] = (), log: bool = True, ax=None):
+        """Order spectra (:meth:`order_spectrum`) with ``orders`` marked. Returns the Figure."""
+        from gearcore import plotting
+
+        names = self._names(channels)
+        fig, ax = plotting.figure_axes(ax)
+        top = 0.0
+        for c in names:
+            o, a = self.order_spectrum(c, window=window)
+            (ax.semilogy if log else ax.plot)(o, a, lw=0.8, label=c)
+            top = max(top, float(o[-1]))
+        _mark_orders(ax, orders, 1.0)
+        ax.set_xlabel("order [cycles per revolution]")
+        ax.set_ylabel(f"amplitude [{self._unit_label(names)}]")
+        ax.set_xlim(0, max_order if max_order else top)
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    def plot_tsa(self, channel: str, *, window: Sequence[float] | None = None, ax=None):
+        """The time-synchronous average of a channel over one revolution. Returns the Figure."""
+        from gearcore import plotting
+
+        avg = self.synchronous_average(channel, window=window)
+        fig, ax = plotting.figure_axes(ax)
+        ax.plot(np.degrees(avg.angle), avg.signal, lw=0.8,
+                label=f"{channel}, {avg.revolutions} revolutions")
+        ax.set_xlabel("shaft angle [deg]")
+        ax.set_ylabel(f"TSA [{self._units[channel] or '-'}]")
+        ax.legend(loc="best", fontsize="small")
+        plotting.finish(ax)
+        return fig
+
+    # -- internals ------------------------------------------------------------------------
+    def _name(self, channel: Any) -> str:
+        if isinstance(channel, str) and channel in self._data:
+            return channel
+        raise ValueError(f"unknown channel {channel!r} (channels: {self.channels})")
+
+    def _names(self, selection) -> list[str]:
+        if selection is None:
+            return self.signals
+        names = [selection] if isinstance(selection, str) else list(selection)
+        if not names:
+            raise ValueError("give at least one channel")
+        return [self._name(c) for c in names]
+
+    def _unit_label(self, names: Sequence[str]) -> str:
+        return ", ".join(sorted({self._units[c] or "-" for c in names}))
+
+
+def _mark_orders(ax, orders: Sequence[float], scale: float) -> None:
+    for k in orders:
+        x = k * scale
+        ax.axvline(x, color="grey", lw=0.6, ls=":")
+        ax.annotate(f"{k:g}×", (x, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -10),
+                    textcoords="offset points", fontsize="small")
+
+
+# -- comparison ---------------------------------------------------------------------------
+
+def _as_series(values: Any, what: str):
+    import pandas as pd
+
+    if isinstance(values, pd.DataFrame):
+        if len(values) != 1:
+            raise ValueError(f"{what}: a DataFrame must have one row to compare as numbers, got "
+                             f"{len(values)} (pass frame.loc[row])")
+        values = values.iloc[0]
+    if hasattr(values, "as_dict"):
+        values = values.as_dict()
+    if isinstance(values, Mapping):
+        values = pd.Series(dict(values), dtype=object)
+    if not isinstance(values, pd.Series):
+        raise ValueError(f"{what} must be a mapping, a Series, a one-row DataFrame or an "
+                         f"object with as_dict(), got {type(values).__name__}")
+    return pd.to_numeric(values, errors="coerce").astype(float)
+
+
+def comparison_table(simulated: Any, measured: Any, *,
+                     labels: tuple[str, str] = ("simulated", "measured")):
+    """Simulated vs measured numbers, one row per quantity both have.
+
+    Parameters
+    ----------
+    simulated, measured : mapping, Series, one-row DataFrame or metrics object
+        Named numbers, e.g. ``rec.condition_indicators(...)``, a row of
+        ``rec.statistics()``, :class:`gearcore.metrics.RattleMetrics` or
+        :class:`MeasuredRattle`. Non-numeric entries are dropped.
+    labels : (str, str)
+        Column names of the two.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``labels[0]``, ``labels[1]``, ``difference`` (measured - simulated) and
+        ``ratio`` (measured / simulated; NaN where the simulated value is 0), indexed by
+        quantity in the order of ``simulated``.
+    """
+    import pandas as pd
+
+    sim = _as_series(simulated, "simulated")
+    meas = _as_series(measured, "measured")
+    common = [k for k in sim.index if k in meas.index and not (
+        math.isnan(sim[k]) and math.isnan(meas[k]))]
+    if not common:
+        raise ValueError(f"simulated and measured have no quantity in common (simulated: "
+                         f"{list(sim.index)}, measured: {list(meas.index)})")
+    a, b = sim[common].to_numpy(), meas[common].to_numpy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(a != 0, b / np.where(a != 0, a, 1.0), np.nan)
+    out = pd.DataFrame({labels[0]: a, labels[1]: b, "difference": b - a, "ratio": ratio},
+                       index=pd.Index(common, name="quantity"))
+    return out
+
+
+def plot_comparison(table, *, log: bool = False, ax=None):
+    """Grouped bars of a :func:`comparison_table` (or any table of numeric columns), one
+    group per quantity (dimensionless ratios of different quantities: read the ``ratio``
+    column for their agreement). Returns the Figure."""
+    from gearcore import plotting
+
+    columns = [c for c in table.columns if c not in ("difference", "ratio")]
+    if not columns:
+        raise ValueError("plot_comparison: the table has no value columns")
+    fig, ax = plotting.figure_axes(ax)
+    x = np.arange(len(table))
+    width = 0.8 / len(columns)
+    for j, c in enumerate(columns):
+        ax.bar(x + (j - 0.5 * (len(columns) - 1)) * width, table[c].to_numpy(dtype=float),
+               width, label=str(c))
+    ax.set_xticks(x, [str(i) for i in table.index], rotation=30, ha="right")
+    ax.set_xlabel("quantity")
+    ax.set_ylabel("value [quantity's unit]")
+    if log:
+        ax.set_yscale("log")
+    ax.legend(loc="best", fontsize="small")
+    plotting.finish(ax)
+    return fig
+
+
+def plot_spectra(entries: Sequence[tuple[Recording, str, str]], *, orders: bool = False,
+                 window: Sequence[float] | None = None, log: bool = True,
+                 xmax: float | None = None, ax=None):
+    """Spectra of several recordings on one figure, e.g. simulated and measured.
+
+    Parameters
+    ----------
+    entries : sequence of (Recording, channel, label)
+        E.g. ``[(Recording.from_solution(sol, "gear", angle="crank"), "gear", "simulated"),
+        (measured, "acc", "measured")]``.
+    orders : bool, default False
+        Order spectra (needs each recording's shaft reference) instead of frequency spectra.
+    window, log
+        As :meth:`Recording.plot_spectrum`.
+    xmax : float, optional
+        Upper end of the abscissa, Hz or orders.
+    """
+    from gearcore import plotting
+
+    if not entries:
+        raise ValueError("plot_spectra: give at least one (recording, channel, label)")
+    fig, ax = plotting.figure_axes(ax)
+    units, top = set(), 0.0
+    for entry in entries:
+        try:
+            rec, channel, label = entry
+        except (TypeError, ValueError):
+            raise ValueError(f"plot_spectra: each entry must be (recording, channel, label), "
+                             f"got {entry!r:.80}") from None
+        if not isinstance(rec, Recording):
+            raise ValueError(f"plot_spectra: {label!r} is not a Recording "
+                             "(use Recording.from_solution for a simulation)")
+        f, a = (rec.order_spectrum(channel, window=window) if orders
+                else rec.spectrum(channel, window=window))
+        (ax.semilogy if log else ax.plot)(f, a, lw=0.8, label=label)
+        units.add(rec.units[rec._name(channel)] or "-")
+        top = max(top, float(f[-1]))
+    ax.set_xlabel("order [cycles per revolution]" if orders else "frequency [Hz]")
+    ax.set_ylabel(f"amplitude [{', '.join(sorted(units))}]")
+    ax.set_xlim(0, xmax if xmax else top)
+    ax.legend(loc="best", fontsize="small")
+    plotting.finish(ax)
+    return fig
+
+
+def to_markdown(frame, *, digits: int = 6) -> str:
+    """A DataFrame as a Markdown table (numbers to ``digits`` significant digits), without
+    the optional ``tabulate`` package."""
+    def cell(v):
+        if isinstance(v, (float, np.floating)):
+            return f"{float(v):.{digits}g}"
+        return str(v)
+
+    head = [str(frame.index.name or "")] + [str(c) for c in frame.columns]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for idx, row in frame.iterrows():
+        lines.append("| " + " | ".join([cell(idx)] + [cell(v) for v in row]) + " |")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,501 @@
+"""Reading and writing measured recordings: CSV, WAV and NPZ, with unit scaling.
+
+Every reader returns a :class:`gearcore.Recording` (uniformly sampled channels in SI
+units). The choices, stated once:
+
+* **Channels** are chosen by name or by 0-based column index (``channels=["acc", 2]``);
+  the time column and the tacho/encoder channel are chosen the same way.
+* **Timing**: a sampling rate ``fs`` (Hz) or a time column (s). A time column must be
+  uniform (steps equal to 1e-6 of the mean step; recorders write rounded times): the
+  analyses (spectra, filters) assume uniform sampling, so a non-uniform column is an
+  error rather than a silent resampling.
+* **Scaling**: ``physical = raw / sensitivity``, then the unit is converted to SI.
+  ``sensitivity={"acc": "100 mV/g"}`` means the raw samples are in mV and 100 mV is 1 g;
+  ``units={"acc": "g"}`` says a channel is in g. Known non-SI units (:data:`TO_SI`) are
+  converted (g → m/s², rpm → rad/s, deg → rad, mm/s → m/s, ...); other unit names are
+  kept as they are.
+* **WAV** integer PCM is scaled to [-1, 1) full scale (int16 / 2^15, int32 and 24-bit
+  / 2^31, uint8 (x - 128) / 2^7), then ``full_scale`` (the physical value of digital full
+  scale, per channel) or the sensitivity applies. WAV has no channel names or units:
+  give ``names=`` and ``units=``.
+* **NPZ**: one array per channel plus ``fs`` (or a time array ``t``); files written by
+  :meth:`gearcore.Recording.to_npz` also carry units, tacho and metadata as JSON.
+  Read with ``allow_pickle=False``: nothing in the file is executed.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+__all__ = ["TO_SI", "read_csv", "read_npz", "read_recording", "read_wav", "write_csv",
+           "write_npz", "write_wav"]
+
+#: Standard gravity, m/s² (CGPM 1901): 1 g.
+G = 9.80665
+
+#: Non-SI units converted on reading: name -> (SI unit, factor to multiply by).
+TO_SI: dict[str, tuple[str, float]] = {
+    "g": ("m/s²", G),
+    "mg": ("m/s²", 1e-3 * G),
+    "mm/s²": ("m/s²", 1e-3),
+    "mm/s": ("m/s", 1e-3),
+    "mm": ("m", 1e-3),
+    "um": ("m", 1e-6),
+    "µm": ("m", 1e-6),
+    "deg": ("rad", math.pi / 180.0),
+    "deg/s": ("rad/s", math.pi / 180.0),
+    "deg/s²": ("rad/s²", math.pi / 180.0),
+    "rpm": ("rad/s", 2.0 * math.pi / 60.0),
+    "rev": ("rad", 2.0 * math.pi),
+    "mV": ("V", 1e-3),
+    "kN": ("N", 1e3),
+}
+
+_ELECTRIC = {"V": 1.0, "mV": 1e-3, "uV": 1e-6, "µV": 1e-6}
+_SENSITIVITY = re.compile(r"^\s*([-+0-9.eE]+)\s*([^/\s]+)\s*/\s*(\S+)\s*$")
+_UNIFORM = 1e-6           # allowed spread of a time column's steps, of the mean step
+
+
+def _si(unit: str | None) -> tuple[str, float]:
+    if unit is None or unit == "":
+        return "", 1.0
+    return TO_SI.get(unit, (unit, 1.0))
+
+
+def _sensitivity(value: Any, name: str) -> tuple[float, str | None]:
+    """(raw units per physical unit, the physical unit or None) of a sensitivity."""
+    if isinstance(value, str):
+        match = _SENSITIVITY.match(value)
+        if not match:
+            raise ValueError(f"sensitivity of {name!r} must be a number or like '100 mV/g', "
+                             f"got {value!r}")
+        number, _, unit = match.groups()
+        try:
+            factor = float(number)
+        except ValueError:
+            raise ValueError(f"sensitivity of {name!r} must start with a number, "
+                             f"got {value!r}") from None
+        return _positive(factor, f"sensitivity of {name!r}"), unit
+    if isinstance(value, bool):
+        raise ValueError(f"sensitivity of {name!r} must be a positive number, got {value!r}")
+    try:
+        factor = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"sensitivity of {name!r} must be a positive number or like "
+                         f"'100 mV/g', got {value!r}") from None
+    return _positive(factor, f"sensitivity of {name!r}"), None
+
+
+def _positive(value: float, what: str) -> float:
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{what} must be positive and finite, got {value!r}")
+    return value
+
+
+def _per_channel(option: Any, names: Sequence[str], what: str) -> dict[str, Any]:
+    """A per-channel option given as a mapping (channel -> value) or one value for all."""
+    if option is None:
+        return {}
+    if isinstance(option, Mapping):
+        unknown = [k for k in option if k not in names]
+        if unknown:
+            raise ValueError(f"{what} names unknown channel(s) {unknown} (channels: "
+                             f"{list(names)})")
+        return dict(option)
+    return {n: option for n in names}
+
+
+def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivity: Any = None
+                   ) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """Apply sensitivities and convert to SI; returns the new data and their units."""
+    names = list(data)
+    unit_of = _per_channel(units, names, "units")
+    sens_of = _per_channel(sensitivity, names, "sensitivity")
+    out: dict[str, np.ndarray] = {}
+    out_units: dict[str, str] = {}
+    for name, x in data.items():
+        unit = unit_of.get(name)
+        if unit is not None and not isinstance(unit, str):
+            raise ValueError(f"units of {name!r} must be a string, got {unit!r}")
+        values = np.asarray(x, dtype=np.float64)
+        if name in sens_of:
+            factor, sens_unit = _sensitivity(sens_of[name], name)
+            if sens_unit is not None:
+                if unit is not None and unit != sens_unit:
+                    raise ValueError(f"channel {name!r}: sensitivity {sens_of[name]!r} is per "
+                                     f"{sens_unit} but units says {unit!r}")
+                unit = sens_unit
+            values = values / factor
+        si_unit, factor = _si(unit)
+        out[name] = values * factor if factor != 1.0 else values
+        out_units[name] = si_unit
+    return out, out_units
+
+
+# -- column selection --------------------------------------------------------------------
+
+def _pick(spec: Any, columns: list[str], what: str) -> str:
+    """A column by name or 0-based index."""
+    if isinstance(spec, (int, np.integer)) and not isinstance(spec, bool):
+        if not 0 <= int(spec) < len(columns):
+            raise ValueError(f"{what}: column index {spec} is out of range (the file has "
+                             f"{len(columns)} columns: {columns})")
+        return columns[int(spec)]
+    if isinstance(spec, str):
+        if spec in columns:
+            return spec
+        if spec.isdigit() and int(spec) < len(columns) and spec not in columns:
+            return columns[int(spec)]
+        raise ValueError(f"{what}: no column {spec!r} (columns: {columns})")
+    raise ValueError(f"{what} must be a column name or index, got {spec!r}")
+
+
+def _selection(channels: Any, columns: list[str], exclude: Sequence[str]) -> list[str]:
+    if channels is None:
+        return [c for c in columns if c not in exclude]
+    specs = [channels] if isinstance(channels, (str, int, np.integer)) else list(channels)
+    if not specs:
+        raise ValueError("channels must name at least one column")
+    picked = [_pick(s, columns, "channels") for s in specs]
+    duplicated = sorted({p for p in picked if picked.count(p) > 1})
+    if duplicated:
+        raise ValueError(f"channels lists {duplicated} more than once")
+    return picked
+
+
+def _timing(fs: Any, t: np.ndarray | None, n: int, source: str) -> tuple[float, float]:
+    """(sampling rate Hz, start time s) from fs or a uniform time column."""
+    if fs is not None and t is not None:
+        raise ValueError(f"{source}: give the sampling rate fs or a time column, not both")
+    if t is not None:
+        if t.size < 2:
+            raise ValueError(f"{source}: the time column needs at least 2 samples, got {t.size}")
+        step = np.diff(t)
+        mean = (t[-1] - t[0]) / (t.size - 1)
+        if not (math.isfinite(mean) and mean > 0.0) or np.any(step <= 0.0):
+            i = int(np.flatnonzero(step <= 0.0)[0]) if np.any(step <= 0.0) else 0
+            raise ValueError(f"{source}: the time column must increase, got {t[i]!r} then "
+                             f"{t[i + 1]!r} at samples {i}, {i + 1}")
+        spread = float(np.max(np.abs(step - mean)))
+        if spread > _UNIFORM * mean + 1e-15 * abs(t[-1]):
+            i = int(np.argmax(np.abs(step - mean)))
+            raise ValueError(f"{source}: the time column is not uniform (step {step[i]!r} s at "
+                             f"sample {i}, mean step {mean!r} s); resample it first")
+        return 1.0 / mean, float(t[0])
+    if fs is None:
+        raise ValueError(f"{source}: give the sampling rate fs (Hz) or a time column")
+    if isinstance(fs, bool):
+        raise ValueError(f"fs must be a positive sampling rate in Hz, got {fs!r}")
+    try:
+        rate = float(fs)
+    except (TypeError, ValueError):
+        raise ValueError(f"fs must be a positive sampling rate in Hz, got {fs!r}") from None
+    if not (math.isfinite(rate) and rate > 0.0):
+        raise ValueError(f"fs must be a positive sampling rate in Hz, got {fs!r}")
+    return rate, 0.0
+
+
+def _build(data: dict[str, np.ndarray], rate: float, t0: float, *, units, sensitivity,
+           tacho, angle, pulses_per_rev, metadata, source: str):
+    from gearcore.recording import Recording
+
+    columns = list(data)
+    tacho_name = _pick(tacho, columns, "tacho") if tacho is not None else None
+    angle_name = _pick(angle, columns, "angle") if angle is not None else None
+    scaled, unit_of = scale_channels(data, units=units, sensitivity=sensitivity)
+    meta = {"source": source}
+    meta.update(metadata or {})
+    return Recording(scaled, rate, units=unit_of, tacho=tacho_name, angle=angle_name,
+                     pulses_per_rev=pulses_per_rev, t0=t0, metadata=meta)
+
+
+# -- CSV ---------------------------------------------------------------------------------
+
+def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: float | None = None,
+             tacho: Any = None, angle: Any = None, pulses_per_rev: int = 1, units: Any = None,
+             sensitivity: Any = None, header: bool = True, delimiter: str = ",",
+             metadata: Mapping[str, Any] | None = None):
+    """Read a CSV recording: one column per channel, one row per sample.
+
+    Parameters
+    ----------
+    path : str or Path
+    channels : list of str or int, optional
+        Columns to keep (by header name or 0-based index); default every column except
+        the time column. The tacho and angle columns are kept as well.
+    time : str or int, optional
+        The time column, s (uniform). Give ``time`` or ``fs``.
+    fs : float, optional
+        Sampling rate, Hz; the first row is at t = 0.
+    tacho, angle : str or int, optional
+        A tacho pulse-train column (``pulses_per_rev`` pulses per revolution) or an
+        encoder angle column (rad, or deg with ``units``); see :class:`gearcore.Recording`.
+    units, sensitivity : mapping or value, optional
+        Per channel (``{"acc": "g"}``, ``{"acc": "100 mV/g"}``) or one value for all; see
+        the module docstring.
+    header : bool, default True
+        The first row holds the column names; ``False``: columns are named "0", "1", ...
+    delimiter : str, default ","
+    metadata : mapping, optional
+        Stored in :attr:`Recording.metadata`.
+
+    Raises
+    ------
+    ValueError
+        A missing file, an unknown column, a non-numeric cell (with its line and column),
+        a missing or non-positive ``fs``, a non-uniform time column.
+    """
+    import pandas as pd
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None, dtype=str,
+                            skipinitialspace=True, keep_default_na=False)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
+        raise ValueError(f"{path}: not a readable CSV file ({str(err).splitlines()[0]})") from None
+    frame.columns = [str(c).strip() for c in frame.columns]
+    columns = list(frame.columns)
+    if len(frame) == 0:
+        raise ValueError(f"{path}: no data rows")
+    time_name = _pick(time, columns, "time") if time is not None else None
+    extra = [_pick(s, columns, what) for s, what in ((tacho, "tacho"), (angle, "angle"))
+             if s is not None]
+    keep = _selection(channels, columns, [time_name] if time_name else [])
+    keep += [e for e in extra if e not in keep]
+    first_line = 2 if header else 1
+    numeric: dict[str, np.ndarray] = {}
+    for name in ([time_name] if time_name else []) + keep:
+        text = frame[name].str.strip()
+        values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            i = int(bad[0])
+            raise ValueError(f"{path}: line {i + first_line}, column {name!r}: "
+                             f"{frame[name].iloc[i]!r} is not a finite number")
+        numeric[name] = values
+    t = numeric.pop(time_name) if time_name else None
+    rate, t0 = _timing(fs, t, len(frame), str(path))
+    return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho, angle=angle,
+                  pulses_per_rev=pulses_per_rev, metadata=metadata, source=str(path))
+
+
+def write_csv(rec, path: str | Path) -> Path:
+    """Write a recording as CSV: a time column ``t`` then one column per channel, with 17
+    significant digits (float64 round-trips exactly)."""
+    import pandas as pd
+
+    path = Path(path)
+    frame = pd.DataFrame({"t": rec.t, **{c: rec[c] for c in rec.channels}})
+    frame.to_csv(path, index=False, float_format="%.17g")
+    return path
+
+
+# -- WAV ---------------------------------------------------------------------------------
+
+def _pcm_to_float(data: np.ndarray) -> np.ndarray:
+    if data.dtype == np.uint8:
+        return (data.astype(np.float64) - 128.0) / 128.0
+    if data.dtype == np.int16:
+        return data.astype(np.float64) / 32768.0
+    if data.dtype == np.int32:       # 32-bit, and 24-bit left-justified by scipy
+        return data.astype(np.float64) / 2147483648.0
+    return data.astype(np.float64)
+
+
+def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | None = None,
+             tacho: Any = None, angle: Any = None, pulses_per_rev: int = 1, units: Any = None,
+             sensitivity: Any = None, full_scale: Any = None,
+             metadata: Mapping[str, Any] | None = None):
+    """Read a (multi-channel) WAV recording with ``scipy.io.wavfile``.
+
+    Parameters
+    ----------
+    path : str or Path
+    channels : list of str or int, optional
+        Channels to keep (by name or index); default all.
+    names : list of str, optional
+        A name per channel of the file; default "ch0", "ch1", ...
+    tacho, angle, pulses_per_rev, units, sensitivity, metadata
+        As :func:`read_csv`.
+    full_scale : mapping or float, optional
+        The physical value (in the channel's unit, before the sensitivity) of digital full
+        scale: samples are scaled to [-1, 1) and multiplied by it. Default 1.
+
+    Raises
+    ------
+    ValueError
+        A missing or unreadable file, a wrong number of names, an unknown channel.
+    """
+    import scipy.io.wavfile
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        rate, data = scipy.io.wavfile.read(path)
+    except (ValueError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable WAV file ({err})") from None
+    data = data.reshape(data.shape[0], -1)
+    count = data.shape[1]
+    if names is None:
+        columns = [f"ch{i}" for i in range(count)]
+    else:
+        columns = [str(n) for n in names]
+        if len(columns) != count or len(set(columns)) != count:
+            raise ValueError(f"names must give {count} distinct names (the file has {count} "
+                             f"channels), got {list(names)}")
+    extra = [_pick(s, columns, w) for s, w in ((tacho, "tacho"), (angle, "angle")) if s is not None]
+    keep = _selection(channels, columns, [])
+    keep += [e for e in extra if e not in keep]
+    samples = _pcm_to_float(data)
+    scale = _per_channel(full_scale, columns, "full_scale")
+    numeric = {}
+    for name in keep:
+        factor = _positive(float(scale.get(name, 1.0)), f"full_scale of {name!r}")
+        numeric[name] = samples[:, columns.index(name)] * factor
+    meta = {"wav_dtype": str(data.dtype)}
+    meta.update(metadata or {})
+    rate_checked, _ = _timing(rate, None, data.shape[0], str(path))
+    return _build(numeric, rate_checked, 0.0, units=units, sensitivity=sensitivity, tacho=tacho,
+                  angle=angle, pulses_per_rev=pulses_per_rev, metadata=meta, source=str(path))
+
+
+def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
+              dtype: str = "float32", full_scale: Any = None) -> Path:
+    """Write channels as one multi-channel WAV file.
+
+    ``dtype`` "float32" (IEEE float, 24-bit mantissa) or "int16" (16-bit PCM: each channel
+    divided by its ``full_scale``, default its peak, rounded to 1/32767). The sampling
+    rate is rounded to an integer Hz, as the format requires (ValueError otherwise).
+    """
+    import scipy.io.wavfile
+
+    names = list(rec.channels) if channels is None else [rec._name(c) for c in channels]
+    rate = int(round(rec.fs))
+    if abs(rate - rec.fs) > 1e-9 * rec.fs:
+        raise ValueError(f"WAV needs an integer sampling rate, the recording has {rec.fs!r} Hz")
+    data = np.column_stack([rec[c] for c in names])
+    if dtype == "float32":
+        out = data.astype(np.float32)
+    elif dtype == "int16":
+        scale = _per_channel(full_scale, names, "full_scale")
+        fs_values = np.array([float(scale.get(c, np.max(np.abs(rec[c])) or 1.0)) for c in names])
+        if np.any(np.abs(data) > fs_values):
+            raise ValueError("write_wav: a channel exceeds its full_scale")
+        out = np.round(data / fs_values * 32767.0).astype(np.int16)
+    else:
+        raise ValueError(f"dtype must be 'float32' or 'int16', got {dtype!r}")
+    path = Path(path)
+    scipy.io.wavfile.write(path, rate, out)
+    return path
+
+
+# -- NPZ ---------------------------------------------------------------------------------
+
+_META_KEY = "__gearcore_recording__"
+
+
+def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
+             time: str | None = None, tacho: Any = None, angle: Any = None,
+             pulses_per_rev: int | None = None, units: Any = None, sensitivity: Any = None,
+             metadata: Mapping[str, Any] | None = None):
+    """Read an NPZ recording: one 1-D array per channel, all of the same length.
+
+    The timing comes from ``fs``, or a scalar array ``fs`` in the file, or a time array
+    (``time=`` name, or ``t`` in the file). A file written by
+    :meth:`gearcore.Recording.to_npz` restores units, tacho, angle and metadata (the
+    arguments override them). Other arguments as :func:`read_csv`.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            arrays = {k: npz[k] for k in npz.files}
+    except (ValueError, OSError, EOFError) as err:
+        raise ValueError(f"{path}: not a readable NPZ file ({err})") from None
+    stored: dict[str, Any] = {}
+    if _META_KEY in arrays:
+        stored = json.loads(str(arrays.pop(_META_KEY)))
+    file_fs = arrays.pop("fs", None)
+    if fs is None and file_fs is not None:
+        if file_fs.shape != ():
+            raise ValueError(f"{path}: 'fs' must be a scalar, got shape {file_fs.shape}")
+        fs = float(file_fs)
+    time_name = time if time is not None else ("t" if "t" in arrays and fs is None else None)
+    columns = [k for k in arrays if k != time_name]
+    for name in columns + ([time_name] if time_name else []):
+        if name not in arrays:
+            raise ValueError(f"{path}: no array {name!r} (arrays: {list(arrays)})")
+        if arrays[name].ndim != 1 or not np.issubdtype(arrays[name].dtype, np.number):
+            raise ValueError(f"{path}: array {name!r} must be one-dimensional and numeric, got "
+                             f"dtype {arrays[name].dtype} shape {arrays[name].shape}")
+    keep = _selection(channels, columns, [])
+    tacho = tacho if tacho is not None else stored.get("tacho")
+    angle = angle if angle is not None else stored.get("angle")
+    keep += [_pick(s, columns, w) for s, w in ((tacho, "tacho"), (angle, "angle"))
+             if s is not None and s not in keep]
+    lengths = {arrays[k].size for k in keep}
+    if len(lengths) != 1:
+        raise ValueError(f"{path}: channels differ in length: "
+                         + ", ".join(f"{k} {arrays[k].size}" for k in keep))
+    numeric = {k: arrays[k].astype(np.float64) for k in keep}
+    for name, values in numeric.items():
+        if not np.all(np.isfinite(values)):
+            i = int(np.flatnonzero(~np.isfinite(values))[0])
+            raise ValueError(f"{path}: array {name!r} has {values[i]!r} at sample {i}")
+    t = arrays[time_name].astype(np.float64) if time_name else None
+    rate, t0 = _timing(fs, t, next(iter(lengths)), str(path))
+    if t is None and "t0" in stored:
+        t0 = float(stored["t0"])
+    if units is None:
+        units = {k: u for k, u in stored.get("units", {}).items() if k in keep}
+    meta = dict(stored.get("metadata", {}))
+    meta.update(metadata or {})
+    ppr = pulses_per_rev if pulses_per_rev is not None else stored.get("pulses_per_rev", 1)
+    return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho,
+                  angle=angle, pulses_per_rev=ppr, metadata=meta, source=str(path))
+
+
+def write_npz(rec, path: str | Path) -> Path:
+    """Write a recording to NPZ (float64 samples: exact), with units, tacho and metadata."""
+    path = Path(path)
+    if path.suffix != ".npz":
+        path = path.with_suffix(path.suffix + ".npz")
+    meta = {"units": rec.units, "tacho": rec.tacho, "angle": rec.angle_channel,
+            "pulses_per_rev": rec.pulses_per_rev, "t0": rec.t0,
+            "metadata": {k: v for k, v in rec.metadata.items() if _jsonable(v)}}
+    np.savez(path, fs=np.float64(rec.fs), **{c: rec[c] for c in rec.channels},
+             **{_META_KEY: np.array(json.dumps(meta))})
+    return path
+
+
+def _jsonable(value: Any) -> bool:
+    try:
+        json.dumps(value)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+# -- any ---------------------------------------------------------------------------------
+
+_READERS = {".csv": read_csv, ".txt": read_csv, ".wav": read_wav, ".npz": read_npz}
+
+
+def read_recording(path: str | Path, **options):
+    """Read a recording, the format chosen by the file's suffix (.csv/.txt, .wav, .npz);
+    ``options`` go to :func:`read_csv`, :func:`read_wav` or :func:`read_npz`."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in _READERS:
+        raise ValueError(f"{path}: unknown recording format {suffix!r} (known: "
+                         f"{sorted(_READERS)})")
+    return _READERS[suffix](path, **options)
