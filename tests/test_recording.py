@@ -277,10 +277,29 @@ def test_from_solution_matches_the_solution_analyses():
     # The same least-squares function on the same samples: equal to rounding.
     expected = gc.metrics.isolation(sol, "flywheel", "input", f2, window=(0.2, 1.0))
     assert rec.isolation("flywheel", "input", frequencies=f2) == pytest.approx(expected, rel=1e-12)
-    # Order 2 of the exact flywheel angle is the same component (constant speed).
-    assert rec.isolation("flywheel", "input", orders=2) == pytest.approx(expected, rel=1e-6)
+    # Order 2 of the exact flywheel angle is the same component (constant mean speed):
+    # over the same whole revolutions it agrees with the time fit up to the angle's 1e-3
+    # rad wobble at 2 omega (phase modulation of order 2 by 2e-3 rad: 1e-3 relative of
+    # the amplitudes, a few 1e-3 % of isolation) and the one-sample edge of the span.
+    theta = rec.shaft_angle()
+    start = 2 * np.pi * math.ceil(theta[0] / (2 * np.pi))
+    revs = math.floor((theta[-1] - start) / (2 * np.pi))
+    span = tuple(np.interp([start, start + 2 * np.pi * revs], theta, rec.t))
+    expected = gc.metrics.isolation(sol, "flywheel", "input", f2, window=span)
+    assert rec.isolation("flywheel", "input", orders=2) == pytest.approx(expected, abs=0.01)
     # The angle's 1e-3 rad harmonic at 2 omega moves the mean over 0.8 s by <= 2e-3/0.8.
     assert rec.mean_speed() == pytest.approx(omega, abs=2.6e-3)
+    # A synthetic tacho (2 pulses/rev) rises where the simulated angle crosses k pi: its
+    # pulses within half a sample (the square edge's placement) of the exact crossings.
+    tach = gc.Recording.from_solution(sol, "input", tacho="flywheel", pulses_per_rev=2,
+                                      window=(0.2, 1.0))
+    assert tach.channels == ["input", "flywheel.tacho"] and tach.signals == ["input"]
+    theta, t = sol.position("flywheel")[s], sol.t[s]
+    k = np.arange(math.ceil(theta[0] / np.pi), math.floor(theta[-1] / np.pi) + 1)
+    pulses = tach.pulse_times()
+    assert pulses.size in (k.size, k.size - 1)    # the first needs a low sample before it
+    np.testing.assert_allclose(pulses, np.interp(k[-pulses.size:] * np.pi, theta, t),
+                               rtol=0, atol=0.5e-4 + 1e-12)
 
 
 def test_comparison_table_and_figures():

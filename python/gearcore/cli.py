@@ -308,7 +308,9 @@ def _analyze(args) -> int:
     figure(rec.plot_time(), "time")
     figure(rec.plot_spectrum(window=window, orders=orders or ()), "spectrum")
     if has_shaft:
-        figure(rec.plot_order_spectrum(window=window, orders=orders or ()), "order_spectrum")
+        top = max((orders or []) + ([args.teeth] if args.teeth else []), default=None)
+        figure(rec.plot_order_spectrum(window=window, orders=orders or (),
+                                       max_order=2.5 * top if top else None), "order_spectrum")
     if orders:
         sections.append(table(rec.harmonics(orders=orders, window=window), "harmonics",
                               "Harmonic amplitudes at shaft orders (least squares)"))

@@ -22,9 +22,10 @@ Choices, stated once:
   at ``2 pi k / pulses_per_rev``; the first pulse is angle 0), as
   :func:`gearcore.tsa.synchronous_average` does; outside the first and last pulse it is
   undefined (NaN), and analyses in angle use only the samples between them.
-* Harmonic amplitudes at *orders* are least-squares fits in the shaft angle,
-  ``sum_k a_k cos(k theta) + b_k sin(k theta) + c`` with all requested orders fitted
-  jointly (exact for a signal of those orders, at any speed profile); at *frequencies*
+* Harmonic amplitudes at *orders* are least-squares fits in the shaft angle over the
+  whole revolutions of the window, ``sum_k a_k cos(k theta) + b_k sin(k theta) + c``
+  with all requested orders fitted jointly (exact for a signal of those orders, at any
+  speed profile); at *frequencies*
   they are :func:`gearcore.metrics.harmonic_amplitude` (one frequency at a time, in time).
 * Vibration isolation is ``100 (1 - A_target / A_source)`` %, as
   :func:`gearcore.metrics.isolation`.
@@ -183,6 +184,7 @@ class Recording:
     @classmethod
     def from_solution(cls, sol, dofs: str | Sequence[str] | None = None,
                       quantity: str = "acceleration", *, angle: str | None = None,
+                      tacho: str | None = None, pulses_per_rev: int = 1,
                       window: Sequence[float] | None = None) -> "Recording":
         """A simulation as a recording: the like-for-like path to compare with a measurement.
 
@@ -196,6 +198,14 @@ class Recording:
         angle : str, optional
             A DOF whose position is recorded as an encoder angle channel
             ``"<dof>.angle"`` (rad): the exact shaft angle for order analyses.
+        tacho : str, optional
+            A DOF whose position drives a synthetic tacho channel ``"<dof>.tacho"``: a
+            0/1 square wave rising at angles ``2 pi k / pulses_per_rev``, sampled like a
+            real one. Analyses in its angle see what a bench tacho sees (a tacho once per
+            revolution cannot resolve an order-1 speed fluctuation); compare a
+            measurement with the simulation through the same kind of reference.
+        pulses_per_rev : int, default 1
+            Of the synthetic tacho.
         window : (t_from, t_to), optional
             Keep only these samples, s (:meth:`gearcore.Solution.window`).
         """
@@ -216,8 +226,18 @@ class Recording:
             angle_name = f"{angle}.angle"
             data[angle_name] = sol.position(angle)[s]
             units[angle_name] = _UNITS[model.dof_kind(angle)]["position"]
+        tacho_name = None
+        if tacho is not None:
+            if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)) \
+                    or pulses_per_rev < 1:
+                raise ValueError(f"pulses_per_rev must be an integer >= 1, got {pulses_per_rev!r}")
+            tacho_name = f"{tacho}.tacho"
+            phase = np.mod(pulses_per_rev * sol.position(tacho)[s], _TWO_PI)
+            data[tacho_name] = (phase < math.pi).astype(np.float64)
+            units[tacho_name] = ""
         fs = (t.size - 1) / (t[-1] - t[0])
-        return cls(data, fs, units=units, angle=angle_name, t0=float(t[0]),
+        return cls(data, fs, units=units, angle=angle_name, tacho=tacho_name,
+                   pulses_per_rev=pulses_per_rev, t0=float(t[0]),
                    metadata={"source": "simulation", "quantity": quantity})
 
     def to_csv(self, path: str | Path) -> Path:
@@ -462,11 +482,7 @@ class Recording:
         x, theta = x[ok], theta[ok]
         if theta.size < 4:
             raise ValueError("the shaft angle is known at fewer than 4 samples of the window")
-        start = _TWO_PI * math.ceil(theta[0] / _TWO_PI - 1e-9)
-        revs = math.floor((theta[-1] - start) / _TWO_PI + 1e-9)
-        if revs < 1:
-            raise ValueError(f"the window covers no whole shaft revolution (angle "
-                             f"{theta[0]:.6g} .. {theta[-1]:.6g} rad)")
+        start, revs = _whole_revolutions(theta)
         if samples_per_rev is None:
             bounds = np.searchsorted(theta, start + _TWO_PI * np.arange(revs + 1))
             most = int(np.max(np.diff(bounds)))
@@ -531,7 +547,7 @@ class Recording:
                             frequencies: Sequence[float] | None = None,
                             window: Sequence[float] | None = None) -> np.ndarray:
         """Amplitudes of a channel's components at shaft ``orders`` (a joint least-squares
-        fit in the shaft angle) or at ``frequencies`` in Hz
+        fit in the shaft angle over the window's whole revolutions) or at ``frequencies`` in Hz
         (:func:`gearcore.metrics.harmonic_amplitude` each), in the channel's unit.
 
         Give every strong order of the signal: at varying speed the orders are not
@@ -552,12 +568,16 @@ class Recording:
         x = self[channel][s]
         ok = np.isfinite(theta)
         theta, x = theta[ok], x[ok]
+        if theta.size < 4:
+            raise ValueError("the shaft angle is known at fewer than 4 samples of the window")
+        # Whole revolutions only: integer orders are then orthogonal at constant speed,
+        # and a tacho and an encoder of the same run fit the same revolutions.
+        start, revs = _whole_revolutions(theta)
+        keep = (theta >= start) & (theta < start + _TWO_PI * revs)
+        theta, x = theta[keep], x[keep]
         if theta.size < 2 * ks.size + 2:
             raise ValueError(f"{theta.size} samples with a known shaft angle cannot fit "
                              f"{ks.size} orders")
-        if theta[-1] - theta[0] < _TWO_PI / ks.min():
-            raise ValueError(f"the window turns the shaft {theta[-1] - theta[0]:.4g} rad, less "
-                             f"than one period of order {ks.min():g}")
         phase = np.outer(theta - theta.mean(), ks)    # centred: conditioning
         basis = np.column_stack([np.cos(phase), np.sin(phase), np.ones_like(theta)])
         coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
@@ -752,6 +772,17 @@ class Recording:
 
     def _unit_label(self, names: Sequence[str]) -> str:
         return ", ".join(sorted({self._units[c] or "-" for c in names}))
+
+
+def _whole_revolutions(theta: np.ndarray) -> tuple[float, int]:
+    """(start angle, count) of the whole revolutions in an increasing angle, rad: from
+    the first multiple of 2 pi reached (a tacho's first pulse is angle 0)."""
+    start = _TWO_PI * math.ceil(theta[0] / _TWO_PI - 1e-9)
+    revs = math.floor((theta[-1] - start) / _TWO_PI + 1e-9)
+    if revs < 1:
+        raise ValueError(f"the window covers no whole shaft revolution (angle "
+                         f"{theta[0]:.6g} .. {theta[-1]:.6g} rad)")
+    return start, revs
 
 
 def _mark_orders(ax, orders: Sequence[float], scale: float) -> None:
