@@ -257,8 +257,12 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     try:
-        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None, dtype=str,
-                            skipinitialspace=True, keep_default_na=False)
+        # Round-trip float conversion (exact for 17 digits): pandas 3's default, an option
+        # before. A column with any non-numeric cell comes back as text and is checked
+        # cell by cell below.
+        exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None,
+                            skipinitialspace=True, keep_default_na=False, **exact)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ValueError(f"{path}: not a readable CSV file ({str(err).splitlines()[0]})") from None
     frame.columns = [str(c).strip() for c in frame.columns]
@@ -273,8 +277,12 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     first_line = 2 if header else 1
     numeric: dict[str, np.ndarray] = {}
     for name in ([time_name] if time_name else []) + keep:
-        text = frame[name].str.strip()
-        values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
+        column = frame[name]
+        if pd.api.types.is_numeric_dtype(column) and not pd.api.types.is_bool_dtype(column):
+            values = column.to_numpy(dtype=np.float64)
+        else:
+            text = column.astype(str).str.strip()
+            values = pd.to_numeric(text, errors="coerce").to_numpy(dtype=np.float64)
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = int(bad[0])
@@ -355,12 +363,12 @@ def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | N
     extra = [_pick(s, columns, w) for s, w in ((tacho, "tacho"), (angle, "angle")) if s is not None]
     keep = _selection(channels, columns, [])
     keep += [e for e in extra if e not in keep]
-    samples = _pcm_to_float(data)
     scale = _per_channel(full_scale, columns, "full_scale")
     numeric = {}
-    for name in keep:
+    for name in keep:     # channel by channel: only the kept ones are converted
         factor = _positive(float(scale.get(name, 1.0)), f"full_scale of {name!r}")
-        numeric[name] = samples[:, columns.index(name)] * factor
+        samples = _pcm_to_float(np.ascontiguousarray(data[:, columns.index(name)]))
+        numeric[name] = samples * factor if factor != 1.0 else samples
     meta = {"wav_dtype": str(data.dtype)}
     meta.update(metadata or {})
     rate_checked, _ = _timing(rate, None, data.shape[0], str(path))
