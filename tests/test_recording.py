@@ -90,10 +90,9 @@ def test_wav_float32_and_int16_round_trip(tmp_path):
     back = gc.read_recording(tmp_path / "i.wav", names=["acc", "mic", "tacho"],
                              full_scale=full, tacho="tacho", channels=["acc"])
     assert back.channels == ["acc", "tacho"]
-    # 16-bit PCM: within half a step of 1/32767 of full scale (the 32767 vs 32768 scale
-    # of writing and reading adds 1/32768 relative of the value).
-    step = full["acc"] / 32767
-    np.testing.assert_allclose(back["acc"], rec["acc"], rtol=0, atol=0.5 * step + 4.0 / 32768)
+    # 16-bit PCM: within half a step (2^-15 of full scale) of the value.
+    step = full["acc"] / 32768
+    np.testing.assert_allclose(back["acc"], rec["acc"], rtol=0, atol=0.5 * step * (1 + 1e-12))
     assert back.rms("acc") == pytest.approx(rec.rms("acc"), rel=2e-4)
     a, b = (r.condition_indicators("acc", Z) for r in (rec, back))
     assert b["fm4"] == pytest.approx(a["fm4"], rel=1e-3)  # quantization noise 1e-4 of the rms
@@ -239,6 +238,9 @@ def test_rattle_threshold_of_a_sinusoidal_driving_gear():
     assert r.rattle_index == pytest.approx(6.0, rel=1e-12)
     assert r.threshold_acceleration == pytest.approx(amp, rel=1e-15)
     assert math.isnan(rec.rattle("in", inertia=i4, drag_torque=td).rattle_index)
+    linear = gc.Recording({"in": acc3}, FS, units={"in": "m/s²"})
+    with pytest.raises(ValueError, match="'in' is in 'm/s²', not an angular acceleration"):
+        linear.rattle("in", inertia=i4, drag_torque=td)
 
 
 def test_statistics_are_the_signal_kernels():
@@ -400,3 +402,28 @@ def test_other_malformed_input(tmp_path):
         gc.Recording({"a": np.ones(4), "b": np.ones(3)}, 10.0)
     with pytest.raises(ValueError, match="angle channel 'a' must increase"):
         gc.Recording({"a": [0.0, 1.0, 0.5]}, 10.0, angle="a")
+
+
+def test_readme_measured_signals_block_runs(tmp_path, monkeypatch):
+    # The README's tour of this module, on a bench file of its shape (mV at 10 mV/(rad/s²),
+    # a tacho) and the tour's simulation (DOFs flywheel and input).
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
+    block = next(b for b in blocks if "read_recording" in b)
+    sol, _ = _two_inertias()
+    s = sol.window(None)
+    theta = sol.position("flywheel")
+    columns = {"t": sol.t, "tacho": 5.0 * (np.mod(theta, 2 * np.pi) < 0.3),
+               "flywheel": 10 * sol.acceleration("flywheel")[s],
+               "input": 10 * sol.acceleration("input")[s] + np.cos(23 * theta)}
+    monkeypatch.chdir(tmp_path)
+    gc.Recording({k: v for k, v in columns.items() if k != "t"}, 1e4).to_csv("bench.csv")
+    scope = {"gc": gc, "sol": sol}
+    exec(compile(block, "README.md", "exec"), scope)
+    rec = scope["rec"]
+    assert rec.units["input"] == "rad/s²"
+    np.testing.assert_allclose(rec["flywheel"], sol.acceleration("flywheel"), rtol=1e-15)
+    plt.close("all")

@@ -50,6 +50,7 @@ __all__ = ["G", "MeasuredRattle", "Recording", "comparison_table", "plot_compari
            "plot_spectra", "read_recording", "to_markdown"]
 
 _TWO_PI = 2.0 * math.pi
+_ANGULAR_ACCELERATION = ("", "rad/s²", "rad/s^2", "rad/s2")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -655,6 +656,12 @@ class Recording:
             Channels for the rattle index RMS(loose) / RMS(reference).
         window : (t_from, t_to), optional
         """
+        for c in (driving_gear, loose_gear, reference):
+            unit = self._units[self._name(c)] if c is not None else ""
+            if unit not in _ANGULAR_ACCELERATION:
+                raise ValueError(f"rattle: channel {c!r} is in {unit!r}, not an angular "
+                                 "acceleration (rad/s²): divide a tangential acceleration by "
+                                 "its radius first")
         i4 = _finite_positive(inertia, "inertia")
         td = _finite_positive(drag_torque, "drag_torque")
         try:

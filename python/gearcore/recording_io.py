@@ -381,7 +381,8 @@ def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
     """Write channels as one multi-channel WAV file.
 
     ``dtype`` "float32" (IEEE float, 24-bit mantissa) or "int16" (16-bit PCM: each channel
-    divided by its ``full_scale``, default its peak, rounded to 1/32767). The sampling
+    divided by its ``full_scale``, default its peak, times 2^15, rounded; +full scale
+    itself is clipped to the largest code, 1 - 2^-15). The sampling
     rate is rounded to an integer Hz, as the format requires (ValueError otherwise).
     """
     import scipy.io.wavfile
@@ -395,10 +396,12 @@ def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
         out = data.astype(np.float32)
     elif dtype == "int16":
         scale = _per_channel(full_scale, names, "full_scale")
-        fs_values = np.array([float(scale.get(c, np.max(np.abs(rec[c])) or 1.0)) for c in names])
+        fs_values = np.array([_positive(float(scale.get(c, np.max(np.abs(rec[c])) or 1.0)),
+                                        f"full_scale of {c!r}") for c in names])
         if np.any(np.abs(data) > fs_values):
             raise ValueError("write_wav: a channel exceeds its full_scale")
-        out = np.round(data / fs_values * 32767.0).astype(np.int16)
+        # The reader's scale (2^15 per full scale), clipped at the largest code 32767.
+        out = np.clip(np.round(data / fs_values * 32768.0), -32768, 32767).astype(np.int16)
     else:
         raise ValueError(f"dtype must be 'float32' or 'int16', got {dtype!r}")
     path = Path(path)
