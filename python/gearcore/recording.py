@@ -857,26 +857,28 @@ def comparison_table(simulated: Any, measured: Any, *,
     return out
 
 
-def plot_comparison(table, *, log: bool = False, ax=None):
+def plot_comparison(table, *, relative: bool = True, ax=None):
     """Grouped bars of a :func:`comparison_table` (or any table of numeric columns), one
-    group per quantity (dimensionless ratios of different quantities: read the ``ratio``
-    column for their agreement). Returns the Figure."""
+    group per quantity. ``relative=True`` divides every value by the first column's
+    (the simulation) so quantities of different units and sizes share one axis
+    (simulated = 1); ``False`` plots the raw values. Returns the Figure."""
     from gearcore import plotting
 
     columns = [c for c in table.columns if c not in ("difference", "ratio")]
     if not columns:
         raise ValueError("plot_comparison: the table has no value columns")
+    values = table[columns].to_numpy(dtype=float)
+    if relative:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            values = values / np.abs(values[:, :1])
     fig, ax = plotting.figure_axes(ax)
     x = np.arange(len(table))
     width = 0.8 / len(columns)
     for j, c in enumerate(columns):
-        ax.bar(x + (j - 0.5 * (len(columns) - 1)) * width, table[c].to_numpy(dtype=float),
-               width, label=str(c))
+        ax.bar(x + (j - 0.5 * (len(columns) - 1)) * width, values[:, j], width, label=str(c))
     ax.set_xticks(x, [str(i) for i in table.index], rotation=30, ha="right")
     ax.set_xlabel("quantity")
-    ax.set_ylabel("value [quantity's unit]")
-    if log:
-        ax.set_yscale("log")
+    ax.set_ylabel(f"value / |{columns[0]}| [-]" if relative else "value [unit of the quantity]")
     ax.legend(loc="best", fontsize="small")
     plotting.finish(ax)
     return fig
