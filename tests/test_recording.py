@@ -164,6 +164,12 @@ def test_square_tacho_with_several_pulses_per_rev():
     # 2 pi * 12 Hz / (2 fs) = 1.8e-3 rad; the mesh tone (slope 23 per rad) moves by
     # up to ~0.05 of its amplitude.
     np.testing.assert_allclose(avg.signal, gear(avg.angle), rtol=0, atol=0.06)
+    # A window that starts mid-revolution: the average still starts at a once-per-rev
+    # pulse (index a multiple of 4), so it stays aligned to the shaft's angle 0.
+    t5 = float(np.interp(5 * np.pi / 2, theta, t))       # pulse 5 is the window's first
+    late = rec.synchronous_average("acc", window=(t5 - 1e-3, 1.99))
+    assert late.revolutions < avg.revolutions
+    np.testing.assert_allclose(late.signal, gear(late.angle), rtol=0, atol=0.06)
     speed = rec.shaft_speed()
     ok = np.isfinite(speed)
     exact = np.gradient(theta, t)
@@ -315,8 +321,13 @@ def test_comparison_table_and_figures():
     with pytest.raises(ValueError, match="no quantity in common"):
         comparison_table({"a": 1.0}, {"b": 2.0})
 
-    fig = plot_comparison(table)
-    assert fig.axes[0].get_ylabel() and len(fig.axes[0].patches) == 6
+    fig = plot_comparison(table)               # relative to the simulation
+    heights = [p.get_height() for p in fig.axes[0].patches]
+    np.testing.assert_allclose(heights, [1, 1, 1, 1.25, 1.1, 0.0], rtol=1e-14)
+    assert fig.axes[0].get_ylabel() == "value / |simulated| [-]"
+    raw = plot_comparison(table, relative=False)
+    np.testing.assert_allclose([p.get_height() for p in raw.axes[0].patches],
+                               [2.0, 3.0, 3.5, 2.5, 3.3, 0.0], rtol=1e-14)
     rec = synthetic(duration=0.5)
     other = synthetic(seed=1, duration=0.5)
     fig = plot_spectra([(rec, "acc", "simulated"), (other, "acc", "measured")], orders=True)
@@ -400,6 +411,12 @@ def test_other_malformed_input(tmp_path):
         rec.rms("z")
     with pytest.raises(ValueError, match="channel 'b' has 3 samples, the others 4"):
         gc.Recording({"a": np.ones(4), "b": np.ones(3)}, 10.0)
+    np.savez(tmp_path / "uneven.npz", fs=10.0, a=np.ones(4), b=np.ones(5))
+    with pytest.raises(ValueError, match="channels differ in length: a 4, b 5"):
+        gc.read_recording(tmp_path / "uneven.npz")
+    np.savez(tmp_path / "nofs.npz", a=np.ones(4))
+    with pytest.raises(ValueError, match="give the sampling rate fs"):
+        gc.read_recording(tmp_path / "nofs.npz")
     with pytest.raises(ValueError, match="angle channel 'a' must increase"):
         gc.Recording({"a": [0.0, 1.0, 0.5]}, 10.0, angle="a")
 
