@@ -71,6 +71,19 @@ def test_analyze_wav_with_names_and_fs_in_the_file(tmp_path, capsys):
     assert list(stats.index) == ["flywheel"] and stats.loc["flywheel", "count"] == 10241
 
 
+def test_analyze_csv_with_a_units_row(tmp_path, capsys):
+    t = np.arange(2048) / 1024.0
+    rows = "\n".join(f"{a:.6f},{b:.9g}" for a, b in zip(t, 0.5 * np.sin(2 * np.pi * 50 * t)))
+    (tmp_path / "r.csv").write_text("time,acc\ns,g\n" + rows + "\n")
+    rc = main(["analyze", str(tmp_path / "r.csv"), "--time", "time", "--units-row",
+               "--out", str(tmp_path / "o")])
+    assert rc == 0, capsys.readouterr().err
+    stats = pd.read_csv(tmp_path / "o" / "statistics.csv", index_col="channel")
+    assert stats.loc["acc", "unit"] == "m/s²"
+    # 0.5 g sine over whole periods: rms 0.5 g / sqrt 2 (9 digits in the file).
+    assert stats.loc["acc", "rms"] == pytest.approx(0.5 * 9.80665 / np.sqrt(2), rel=1e-8)
+
+
 @pytest.mark.parametrize("args, message", [
     (["missing.csv", "--fs", "100"], "missing.csv: no such file"),
     (["{csv}", "--fs", "0"], "fs must be a positive sampling rate in Hz, got 0.0"),

@@ -129,6 +129,15 @@ def test_sensitivity_and_units_to_si(tmp_path):
     assert rec.units == {"acc": "m/s²", "enc": "rad", "rpm": "rad/s"}
     rec = gc.read_recording(path, fs=10.0, channels=["acc"], sensitivity=0.5)  # V/unit, no unit
     np.testing.assert_array_equal(rec["acc"], mv / 0.5)
+    # A recorder's units row under the header; an explicit unit overrides it.
+    path.write_text("time,acc,speed\ns,g,rpm\n0,1,600\n0.5,2,600\n0.75,x,600\n")
+    with pytest.raises(ValueError, match="line 5, column 'acc'"):
+        gc.read_recording(path, time="time", units_row=True)
+    path.write_text("time,acc,speed\ns,g,rpm\n0,1,600\n0.5,2,600\n")
+    rec = gc.read_recording(path, time="time", units_row=True, units={"speed": "rad/s"})
+    assert rec.units == {"acc": "m/s²", "speed": "rad/s"} and rec.fs == 2.0
+    np.testing.assert_allclose(rec["acc"], [G, 2 * G], rtol=1e-15)
+    np.testing.assert_array_equal(rec["speed"], [600.0, 600.0])
 
 
 # -- shaft reference, TSA, order spectrum -------------------------------------------------

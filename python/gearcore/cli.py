@@ -265,8 +265,12 @@ def _analyze(args) -> int:
             options["fs"] = args.fs
         if args.time is not None:
             options["time"] = args.time
-    elif args.fs is not None or args.time is not None:
+    elif suffix == ".wav" and (args.fs is not None or args.time is not None):
         raise _InputError(f"{args.file}: a WAV file carries its sampling rate; drop --fs/--time")
+    if args.units_row:
+        if suffix not in (".csv", ".txt"):
+            raise _InputError("--units-row is for CSV files")
+        options["units_row"] = True
     if args.names:
         if suffix != ".wav":
             raise _InputError("--names is for WAV files (CSV and NPZ name their columns)")
@@ -342,6 +346,8 @@ def _add_analyze_parser(sub) -> None:
     p.add_argument("--tacho", help="tacho pulse-train channel")
     p.add_argument("--ppr", type=int, help="tacho pulses per revolution (default 1)")
     p.add_argument("--angle", help="encoder angle channel, rad (or deg with --unit)")
+    p.add_argument("--units-row", action="store_true",
+                   help="CSV: the row after the header holds the units")
     p.add_argument("--unit", action="append", default=[], metavar="CH=UNIT",
                    help="unit of a channel, e.g. acc=g (converted to SI; repeatable)")
     p.add_argument("--sensitivity", action="append", default=[], metavar="CH=SENS",

@@ -76,6 +76,12 @@ class MeasuredRattle:
                 if f.name not in ("t", "beta", "window")}
 
 
+def _count(value: Any, name: str, minimum: int) -> int:
+    from gearcore import tsa
+
+    return tsa._int(value, name, minimum)     # one integer check for the package
+
+
 def _finite_positive(value: Any, name: str) -> float:
     if isinstance(value, bool):
         raise ValueError(f"{name} must be a positive number, got {value!r}")
@@ -143,7 +149,7 @@ class Recording:
                 raise ValueError(f"channel {name!r} has {arr.size} samples, the others {n}")
             if not np.all(np.isfinite(arr)):
                 i = int(np.flatnonzero(~np.isfinite(arr))[0])
-                raise ValueError(f"channel {name!r} has {arr[i]!r} at sample {i}")
+                raise ValueError(f"channel {name!r} has {float(arr[i])!r} at sample {i}")
             arr.setflags(write=False)
             self._data[name] = arr
             n = arr.size
@@ -165,10 +171,7 @@ class Recording:
             if name is not None and name not in self._data:
                 raise ValueError(f"{what}={name!r} is not a channel (channels: {self.channels})")
         self._tacho, self._angle_name = tacho, angle
-        if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)) \
-                or pulses_per_rev < 1:
-            raise ValueError(f"pulses_per_rev must be an integer >= 1, got {pulses_per_rev!r}")
-        self._ppr = int(pulses_per_rev)
+        self._ppr = _count(pulses_per_rev, "pulses_per_rev", 1)
         self.metadata: dict[str, Any] = dict(metadata or {})
         self._pulses: np.ndarray | None = None
         self._theta: np.ndarray | None = None
@@ -229,9 +232,7 @@ class Recording:
             units[angle_name] = _UNITS[model.dof_kind(angle)]["position"]
         tacho_name = None
         if tacho is not None:
-            if isinstance(pulses_per_rev, bool) or not isinstance(pulses_per_rev, (int, np.integer)) \
-                    or pulses_per_rev < 1:
-                raise ValueError(f"pulses_per_rev must be an integer >= 1, got {pulses_per_rev!r}")
+            pulses_per_rev = _count(pulses_per_rev, "pulses_per_rev", 1)
             tacho_name = f"{tacho}.tacho"
             phase = np.mod(pulses_per_rev * sol.position(tacho)[s], _TWO_PI)
             data[tacho_name] = (phase < math.pi).astype(np.float64)
@@ -403,13 +404,14 @@ class Recording:
             if np.any(np.diff(theta) <= 0.0):
                 i = int(np.flatnonzero(np.diff(theta) <= 0.0)[0])
                 raise ValueError(f"angle channel {self._angle_name!r} must increase (after "
-                                 f"unwrapping), got {theta[i]!r} then {theta[i + 1]!r} rad at "
-                                 f"samples {i}, {i + 1}")
+                                 f"unwrapping), got {float(theta[i])!r} then "
+                                 f"{float(theta[i + 1])!r} rad at samples {i}, {i + 1}")
         elif self._tacho is not None:
             import scipy.interpolate
 
             pulses = self.pulse_times()
-            spline = scipy.interpolate.CubicSpline(pulses, _TWO_PI * np.arange(pulses.size) / self._ppr)
+            pulse_angle = _TWO_PI * np.arange(pulses.size) / self._ppr
+            spline = scipy.interpolate.CubicSpline(pulses, pulse_angle)
             t = self.t
             inside = (t >= pulses[0]) & (t <= pulses[-1])
             theta = np.full(self._n, np.nan)
@@ -489,10 +491,7 @@ class Recording:
             most = int(np.max(np.diff(bounds)))
             n_per_rev = 1 << max(3, math.ceil(math.log2(max(most, 1))))
         else:
-            if isinstance(samples_per_rev, bool) or not isinstance(samples_per_rev, (int, np.integer)) \
-                    or samples_per_rev < 4:
-                raise ValueError(f"samples_per_rev must be an integer >= 4, got {samples_per_rev!r}")
-            n_per_rev = int(samples_per_rev)
+            n_per_rev = _count(samples_per_rev, "samples_per_rev", 4)
         grid = start + _TWO_PI / n_per_rev * np.arange(revs * n_per_rev)
         resampled = scipy.interpolate.CubicSpline(theta, x)(grid)
         return grid, resampled, n_per_rev, revs

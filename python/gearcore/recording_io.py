@@ -6,9 +6,10 @@ units). The choices, stated once:
 * **Channels** are chosen by name or by 0-based column index (``channels=["acc", 2]``);
   the time column and the tacho/encoder channel are chosen the same way.
 * **Timing**: a sampling rate ``fs`` (Hz) or a time column (s). A time column must be
-  uniform (steps equal to 1e-6 of the mean step; recorders write rounded times): the
-  analyses (spectra, filters) assume uniform sampling, so a non-uniform column is an
-  error rather than a silent resampling.
+  uniform: every time within 1 % of a step of the grid ``t0 + i dt`` (``dt`` the mean
+  step), which rounded times pass and a dropped sample fails. The analyses (spectra,
+  filters) assume uniform sampling, so a non-uniform column is an error rather than a
+  silent resampling.
 * **Scaling**: ``physical = raw / sensitivity``, then the unit is converted to SI.
   ``sensitivity={"acc": "100 mV/g"}`` means the raw samples are in mV and 100 mV is 1 g;
   ``units={"acc": "g"}`` says a channel is in g. Known non-SI units (:data:`TO_SI`) are
@@ -59,7 +60,7 @@ TO_SI: dict[str, tuple[str, float]] = {
 
 _ELECTRIC = {"V": 1.0, "mV": 1e-3, "uV": 1e-6, "µV": 1e-6}
 _SENSITIVITY = re.compile(r"^\s*([-+0-9.eE]+)\s*([^/\s]+)\s*/\s*(\S+)\s*$")
-_UNIFORM = 1e-6           # allowed spread of a time column's steps, of the mean step
+_UNIFORM = 0.01           # allowed distance of a time from the uniform grid, in steps
 
 
 def _si(unit: str | None) -> tuple[str, float]:
@@ -180,13 +181,17 @@ def _timing(fs: Any, t: np.ndarray | None, n: int, source: str) -> tuple[float, 
         mean = (t[-1] - t[0]) / (t.size - 1)
         if not (math.isfinite(mean) and mean > 0.0) or np.any(step <= 0.0):
             i = int(np.flatnonzero(step <= 0.0)[0]) if np.any(step <= 0.0) else 0
-            raise ValueError(f"{source}: the time column must increase, got {t[i]!r} then "
-                             f"{t[i + 1]!r} at samples {i}, {i + 1}")
-        spread = float(np.max(np.abs(step - mean)))
-        if spread > _UNIFORM * mean + 1e-15 * abs(t[-1]):
-            i = int(np.argmax(np.abs(step - mean)))
-            raise ValueError(f"{source}: the time column is not uniform (step {step[i]!r} s at "
-                             f"sample {i}, mean step {mean!r} s); resample it first")
+            raise ValueError(f"{source}: the time column must increase, got {float(t[i])!r} "
+                             f"then {float(t[i + 1])!r} at samples {i}, {i + 1}")
+        # Against the uniform grid, not step by step: times rounded in the file (to 1 µs,
+        # say) stay within half their rounding of it, while a dropped sample moves every
+        # later one by a whole step.
+        off = np.abs(t - (t[0] + mean * np.arange(t.size)))
+        if float(off.max()) > _UNIFORM * mean:
+            i = int(np.argmax(off))
+            raise ValueError(f"{source}: the time column is not uniform (sample {i} at "
+                             f"{float(t[i])!r} s is {float(off[i]) / mean:.3g} steps off the "
+                             f"grid of mean step {float(mean)!r} s); resample it first")
         return 1.0 / mean, float(t[0])
     if fs is None:
         raise ValueError(f"{source}: give the sampling rate fs (Hz) or a time column")
@@ -219,8 +224,8 @@ def _build(data: dict[str, np.ndarray], rate: float, t0: float, *, units, sensit
 
 def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: float | None = None,
              tacho: Any = None, angle: Any = None, pulses_per_rev: int = 1, units: Any = None,
-             sensitivity: Any = None, header: bool = True, delimiter: str = ",",
-             metadata: Mapping[str, Any] | None = None):
+             sensitivity: Any = None, header: bool = True, units_row: bool = False,
+             delimiter: str = ",", metadata: Mapping[str, Any] | None = None):
     """Read a CSV recording: one column per channel, one row per sample.
 
     Parameters
@@ -241,6 +246,9 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
         the module docstring.
     header : bool, default True
         The first row holds the column names; ``False``: columns are named "0", "1", ...
+    units_row : bool, default False
+        The row after the header holds each column's unit (as data recorders write it);
+        those units are converted to SI as ``units`` are, which override them.
     delimiter : str, default ","
     metadata : mapping, optional
         Stored in :attr:`Recording.metadata`.
@@ -261,7 +269,8 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
         # before. A column with any non-numeric cell comes back as text and is checked
         # cell by cell below.
         exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
-        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None,
+        skip = [1 if header else 0] if units_row else None
+        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None, skiprows=skip,
                             skipinitialspace=True, keep_default_na=False, **exact)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ValueError(f"{path}: not a readable CSV file ({str(err).splitlines()[0]})") from None
@@ -274,7 +283,9 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
              if s is not None]
     keep = _selection(channels, columns, [time_name] if time_name else [])
     keep += [e for e in extra if e not in keep]
-    first_line = 2 if header else 1
+    first_line = (2 if header else 1) + (1 if units_row else 0)
+    if units_row:
+        units = _units_row(path, delimiter, 1 if header else 0, columns, keep, units)
     numeric: dict[str, np.ndarray] = {}
     for name in ([time_name] if time_name else []) + keep:
         column = frame[name]
@@ -293,6 +304,24 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     rate, t0 = _timing(fs, t, len(frame), str(path))
     return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho, angle=angle,
                   pulses_per_rev=pulses_per_rev, metadata=metadata, source=str(path))
+
+
+def _units_row(path: Path, delimiter: str, line: int, columns: list[str], keep: list[str],
+               units: Any) -> dict[str, str]:
+    """The units of the kept columns from row ``line`` (0-based), overridden by ``units``."""
+    import csv
+
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = csv.reader(f, delimiter=delimiter)
+        for _ in range(line):
+            next(rows, None)
+        row = [cell.strip() for cell in next(rows, [])]
+    if len(row) != len(columns):
+        raise ValueError(f"{path}: line {line + 1}, the units row, has {len(row)} cells for "
+                         f"{len(columns)} columns")
+    out = {c: row[columns.index(c)] for c in keep}
+    out.update(_per_channel(units, keep, "units"))
+    return out
 
 
 def write_csv(rec, path: str | Path) -> Path:
@@ -462,7 +491,7 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
     for name, values in numeric.items():
         if not np.all(np.isfinite(values)):
             i = int(np.flatnonzero(~np.isfinite(values))[0])
-            raise ValueError(f"{path}: array {name!r} has {values[i]!r} at sample {i}")
+            raise ValueError(f"{path}: array {name!r} has {float(values[i])!r} at sample {i}")
     t = arrays[time_name].astype(np.float64) if time_name else None
     rate, t0 = _timing(fs, t, next(iter(lengths)), str(path))
     if t is None and "t0" in stored:
