@@ -267,6 +267,9 @@ def test_statistics_are_the_signal_kernels():
     assert table.loc["acc", "count"] == s.stop - s.start == 2049
     assert list(table.index) == ["acc", "mic"]        # the tacho is not a signal
     assert rec.rms("mic") == gs.rms(rec["mic"])
+    frame = rec.to_pandas()
+    assert list(frame.columns) == rec.channels and frame.index[1] == 1 / FS
+    np.testing.assert_array_equal(frame["acc"].to_numpy(), rec["acc"])
 
 
 # -- from a simulation; comparison ---------------------------------------------------------
@@ -344,7 +347,7 @@ def test_comparison_table_and_figures():
     assert [line.get_label() for line in ax.get_lines()] == ["simulated", "measured"]
     assert "order" in ax.get_xlabel() and "m/s²" in ax.get_ylabel()
     for fig in (rec.plot_time(), rec.plot_spectrum(orders=[23]), rec.plot_order_spectrum(),
-                rec.plot_tsa("acc")):
+                rec.plot_tsa("acc"), rec.plot_spectrogram("acc", fmax=1000)):
         assert fig.axes[0].get_xlabel() and "[" in fig.axes[0].get_ylabel()
     _, ax = plt.subplots()
     assert rec.plot_time("mic", ax=ax) is ax.figure

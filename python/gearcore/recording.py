@@ -242,6 +242,13 @@ class Recording:
                    pulses_per_rev=pulses_per_rev, t0=float(t[0]),
                    metadata={"source": "simulation", "quantity": quantity})
 
+    def to_pandas(self):
+        """All channels in one DataFrame indexed by time (s), as :meth:`gearcore.Solution.to_pandas`."""
+        import pandas as pd
+
+        return pd.DataFrame({c: self._data[c] for c in self._data},
+                            index=pd.Index(self.t, name="t"))
+
     def to_csv(self, path: str | Path) -> Path:
         """Write as CSV (column ``t`` then the channels; float64 exact)."""
         return recording_io.write_csv(self, path)
@@ -746,6 +753,31 @@ class Recording:
         ax.set_xlim(0, max_order if max_order else top)
         ax.legend(loc="best", fontsize="small")
         plotting.finish(ax)
+        return fig
+
+    def plot_spectrogram(self, channel: str, *, segment: float | None = None,
+                         fmax: float | None = None, ax=None):
+        """Spectrogram of a channel (amplitude in dB over time and frequency; Hann segments
+        of ``segment`` s, default a sixteenth of the recording, half overlapping), as
+        :meth:`gearcore.Solution.plot_spectrogram`: for run-ups. Returns the Figure."""
+        from scipy.signal import spectrogram
+
+        from gearcore import plotting
+
+        x = self[channel]
+        seg = self.duration / 16 if segment is None else _finite_positive(segment, "segment")
+        nper = max(16, min(int(round(seg * self._fs)), x.size))
+        f, tt, sxx = spectrogram(x - np.mean(x), fs=self._fs, window="hann", nperseg=nper,
+                                 noverlap=nper // 2, scaling="spectrum", mode="magnitude")
+        fig, ax = plotting.figure_axes(ax)
+        level = 20 * np.log10(np.maximum(2 * sxx, 1e-300))
+        top = float(level.max())
+        mesh = ax.pcolormesh(tt + self._t0, f, level, shading="auto", vmin=top - 80, vmax=top)
+        fig.colorbar(mesh, ax=ax, label=f"amplitude [dB re 1 {self._units[channel] or 'unit'}]")
+        ax.set_xlabel("time [s]")
+        ax.set_ylabel("frequency [Hz]")
+        if fmax:
+            ax.set_ylim(0, fmax)
         return fig
 
     def plot_tsa(self, channel: str, *, window: Sequence[float] | None = None, ax=None):
