@@ -215,6 +215,11 @@ def test_isolation_is_exact_for_known_harmonic_amplitudes():
     # orders are not orthogonal over a ramp), which is why orders are fitted jointly.
     alone = rec.isolation("flywheel", "input", orders=2)
     assert isinstance(alone, float) and abs(alone - 95.0) > 1e-3
+    assert rec.harmonic_amplitude("input", order=1) == pytest.approx(60.0, rel=2e-2)  # alone
+    only = rec.select(["input"])
+    assert only.channels == ["input", "crank"] and only.angle_channel == "crank"
+    np.testing.assert_array_equal(only.harmonic_amplitudes("input", orders=[1, 2]),
+                                  rec.harmonic_amplitudes("input", orders=[1, 2]))
     table = rec.harmonics(["flywheel", "input"], orders=[1, 2])
     np.testing.assert_allclose(table.loc["input", ["order 1", "order 2"]].to_numpy(float),
                                [60.0, 6.0], rtol=1e-10)
@@ -226,6 +231,9 @@ def test_isolation_is_exact_for_known_harmonic_amplitudes():
     rec = gc.Recording({"s": src, "t": tgt}, FS)
     np.testing.assert_allclose(rec.isolation("s", "t", frequencies=[25, 50]), [80.0, 95.0],
                                rtol=1e-10)
+    assert rec.harmonic_amplitude("t", frequency=25) == pytest.approx(60.0, rel=1e-12)
+    with pytest.raises(ValueError, match="give orders .* or frequencies"):
+        rec.harmonic_amplitudes("t")
 
 
 def test_isolation_without_the_harmonic_is_nan_with_a_warning():
@@ -429,6 +437,11 @@ def test_other_malformed_input(tmp_path):
     np.savez(tmp_path / "nofs.npz", a=np.ones(4))
     with pytest.raises(ValueError, match="give the sampling rate fs"):
         gc.read_recording(tmp_path / "nofs.npz")
+    with pytest.raises(ValueError, match="pulses_per_rev must be an integer >= 1, got 0"):
+        gc.Recording({"a": np.ones(4), "b": [0.0, 1.0, 0.0, 1.0]}, 10.0, tacho="b",
+                     pulses_per_rev=0)
+    with pytest.raises(ValueError, match="WAV needs an integer sampling rate"):
+        gc.Recording({"a": np.ones(4)}, 10.5).to_wav(tmp_path / "r.wav")
     with pytest.raises(ValueError, match="angle channel 'a' must increase"):
         gc.Recording({"a": [0.0, 1.0, 0.5]}, 10.0, angle="a")
 
