@@ -4,16 +4,21 @@ project(gearcore VERSION 0.1.0 DESCRIPTION "Gear-train vibration simulation core
 option(GEARCORE_PYTHON "Build the Python extension module gearcore._core" ON)
 option(GEARCORE_TESTS "Build the C++ tests (ctest)" OFF)
 option(GEARCORE_WERROR "Treat compiler warnings as errors" OFF)
+option(GEARCORE_INSTALL "Install the C++ core and the C API (component 'development')" ON)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+include(GNUInstallDirs)
 
 # Dependencies come from the system (Debian: libeigen3-dev, libsundials-dev) through
 # find_package only. Imported targets' include directories are SYSTEM includes, so the
 # warnings below apply to gearcore's code alone.
+# The same calls are repeated by the installed package config (cmake/gearcoreConfig.cmake.in).
+set(GEARCORE_SUNDIALS_COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6 CONFIG REQUIRED COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
+find_package(SUNDIALS 6 CONFIG REQUIRED COMPONENTS ${GEARCORE_SUNDIALS_COMPONENTS})
+find_package(Threads REQUIRED)  # std::thread in the batch runner and the signal kernels
 
 add_library(gearcore_warnings INTERFACE)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
@@ -39,7 +44,10 @@ add_library(gearcore_core STATIC
   cpp/src/spring_damper.cpp
 )
 add_library(gearcore::core ALIAS gearcore_core)
-set_target_properties(gearcore_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Installed as libgearcore.a, imported by consumers as gearcore::core.
+set_target_properties(gearcore_core PROPERTIES POSITION_INDEPENDENT_CODE ON
+  OUTPUT_NAME gearcore EXPORT_NAME core)
+target_compile_features(gearcore_core PUBLIC cxx_std_17)  # the headers use std::optional
 # The signal reductions' inner loops (cpp/src/moments_kernel.cpp), compiled once for the
 # baseline and, on x86-64, once for AVX2 + FMA; moments.cpp dispatches at run time.
 # `omp simd` vectorizes without OpenMP's runtime or -ffast-math; contracting a*b+c into
@@ -62,11 +70,31 @@ foreach(variant IN LISTS GEARCORE_KERNEL_VARIANTS)
   target_sources(gearcore_core PRIVATE $<TARGET_OBJECTS:gearcore_kernel_${variant}>)
 endforeach()
 target_include_directories(gearcore_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gearcore_core
   PUBLIC Eigen3::Eigen
   PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
-          SUNDIALS::sunmatrixdense $<BUILD_INTERFACE:gearcore_warnings>)
+          SUNDIALS::sunmatrixdense Threads::Threads $<BUILD_INTERFACE:gearcore_warnings>)
+
+# The C API (cpp/include/gearcore/gearcore_c.h): a shared library exporting only the
+# gearcore_* functions, with the core linked in and hidden, so C programs and other
+# languages' FFIs (ctypes, ...) need neither the C++ headers nor a C++ linker.
+add_library(gearcore_c SHARED cpp/src/c_api.cpp)
+add_library(gearcore::c ALIAS gearcore_c)
+set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c VERSION ${PROJECT_VERSION} SOVERSION 1
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_definitions(gearcore_c PRIVATE GEARCORE_C_BUILDING
+  GEARCORE_VERSION="${PROJECT_VERSION}")
+target_include_directories(gearcore_c PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(gearcore_c PRIVATE gearcore_core gearcore_warnings)
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  # The core's objects come from a static library: keep their symbols out of the
+  # shared library's interface.
+  target_link_options(gearcore_c PRIVATE "LINKER:--exclude-libs,ALL")
+endif()
 
 if(GEARCORE_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
@@ -80,7 +108,31 @@ if(GEARCORE_PYTHON)
     cpp/bindings/bind_sweep.cpp
   )
   target_link_libraries(_core PRIVATE gearcore::core gearcore_warnings)
-  install(TARGETS _core LIBRARY DESTINATION gearcore)
+  # Component 'python': the only one the wheel installs (pyproject.toml install.components).
+  install(TARGETS _core LIBRARY DESTINATION gearcore COMPONENT python)
+endif()
+
+# `cmake --install <build> --component development --prefix <prefix>`: the static core,
+# the C API library, the public headers and the CMake package (find_package(gearcore)).
+if(GEARCORE_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(GEARCORE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gearcore)
+  install(TARGETS gearcore_core gearcore_c EXPORT gearcoreTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT development)
+  install(DIRECTORY cpp/include/gearcore DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    COMPONENT development)
+  install(EXPORT gearcoreTargets NAMESPACE gearcore:: DESTINATION ${GEARCORE_CMAKE_DIR}
+    COMPONENT development)
+  configure_package_config_file(cmake/gearcoreConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/gearcoreConfig.cmake INSTALL_DESTINATION ${GEARCORE_CMAKE_DIR})
+  # 0.x: a minor version may change the API.
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gearcoreConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gearcoreConfig.cmake
+    ${CMAKE_CURRENT_BINARY_DIR}/gearcoreConfigVersion.cmake
+    DESTINATION ${GEARCORE_CMAKE_DIR} COMPONENT development)
 endif()
 
 if(GEARCORE_TESTS)
@@ -90,6 +142,7 @@ if(GEARCORE_TESTS)
     cpp/tests/main.cpp
     cpp/tests/test_angle_load.cpp
     cpp/tests/test_batch.cpp
+    cpp/tests/test_c_api.cpp
     cpp/tests/test_clutch_damper.cpp
     cpp/tests/test_elements.cpp
     cpp/tests/test_gear_mesh.cpp
@@ -97,7 +150,8 @@ if(GEARCORE_TESTS)
     cpp/tests/test_moments.cpp
     cpp/tests/test_simulate.cpp
   )
-  target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core doctest::doctest gearcore_warnings)
+  target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core gearcore::c doctest::doctest
+    gearcore_warnings)
   add_test(NAME gearcore_cpp_tests COMMAND gearcore_cpp_tests)
 endif()
 

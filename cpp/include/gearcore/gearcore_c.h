@@ -1,0 +1,241 @@
+/* gearcore C API, version 1: build a model, simulate it, read the signals.
+ *
+ * A small, stable C interface over the C++ core (gearcore/model.hpp, simulate.hpp) for
+ * test-bench software, HIL rigs and other languages (anything with a C FFI). The header
+ * is C89-clean and has no C++ in it; the library behind it is libgearcore_c, target
+ * gearcore::c of the CMake package (find_package(gearcore CONFIG REQUIRED)).
+ *
+ * Conventions
+ *  - SI units throughout: rad, m, s, kg m^2, kg, N m, N (as in the C++ core).
+ *  - Every function returns an int status: GEARCORE_OK (0) or one of the error codes
+ *    below; results come back through out-pointers, which must not be NULL. On an error
+ *    the out-pointers are left unchanged (except gearcore_simulate, see there) and
+ *    gearcore_last_error() describes it. No C++ exception crosses this interface.
+ *  - Handles are opaque. A handle that was never created, was already freed, or is of
+ *    the other kind is reported as GEARCORE_ERROR_BAD_HANDLE (the library keeps a
+ *    registry of live handles and checks it before touching one). A freed handle whose
+ *    address was reused by a new handle of the same kind cannot be told apart.
+ *  - Threads: distinct handles may be used from different threads at once, and one
+ *    model may be simulated by several threads at once; a handle must not be modified
+ *    (add_*, free) while another thread uses it.
+ *  - Names (DOFs, elements, loads) are NUL-terminated UTF-8 strings. An element's second
+ *    DOF `b` may be NULL or "" for ground.
+ *  - Harmonic lists are flat arrays of n triples (omega rad/s, amplitude, phase rad);
+ *    the pointer may be NULL when n is 0.
+ *
+ * Stability: the functions, codes and structs of version 1 keep their signatures and
+ * layouts; later versions add new functions (and new structs) instead of changing them.
+ */
+#ifndef GEARCORE_GEARCORE_C_H
+#define GEARCORE_GEARCORE_C_H
+
+#include <stddef.h>
+
+#if defined(_WIN32)
+#  if defined(GEARCORE_C_BUILDING)
+#    define GEARCORE_C_API __declspec(dllexport)
+#  else
+#    define GEARCORE_C_API __declspec(dllimport)
+#  endif
+#elif defined(__GNUC__)
+#  define GEARCORE_C_API __attribute__((visibility("default")))
+#else
+#  define GEARCORE_C_API
+#endif
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GEARCORE_C_API_VERSION 1
+
+/* Status codes. */
+#define GEARCORE_OK 0
+#define GEARCORE_ERROR_NULL_POINTER 1     /* a required pointer argument is NULL */
+#define GEARCORE_ERROR_BAD_HANDLE 2       /* not a live handle of the expected kind */
+#define GEARCORE_ERROR_INVALID_ARGUMENT 3 /* a bad value, unknown name, incomplete model */
+#define GEARCORE_ERROR_INTEGRATION 4      /* the solver failed; a partial solution exists */
+#define GEARCORE_ERROR_OUT_OF_MEMORY 5
+#define GEARCORE_ERROR_INTERNAL 6         /* an unexpected failure inside the library */
+
+/* Integration methods (gearcore_options.method). */
+#define GEARCORE_METHOD_BDF 0   /* stiff (default) */
+#define GEARCORE_METHOD_ADAMS 1 /* Adams-Moulton, non-stiff */
+
+/* Contact laws of a clearance (see gearcore/clearance.hpp). */
+#define GEARCORE_LAW_ELASTOBACKLASH 0 /* f = f_c + min(f_c, f_d), continuous at onset */
+#define GEARCORE_LAW_KELVIN_VOIGT 1   /* f = max(0, f_c + f_d) */
+
+/* Signals of a DOF (gearcore_solution_signal), absolute (nominal motion included). */
+#define GEARCORE_POSITION 0     /* rad or m */
+#define GEARCORE_VELOCITY 1     /* rad/s or m/s */
+#define GEARCORE_ACCELERATION 2 /* rad/s^2 or m/s^2 */
+#define GEARCORE_REACTION 3     /* N m or N imposing a prescribed motion; 0 if free */
+
+typedef struct gearcore_model gearcore_model;
+typedef struct gearcore_solution gearcore_solution;
+
+/* Simulation options. Fill with gearcore_options_init, then change what you need. */
+typedef struct gearcore_options {
+    double t0;       /* s, start time (default 0) */
+    double t_end;    /* s, end time (default 1) */
+    double dt;       /* s, output interval; t_end - t0 a multiple of it (default 1e-4) */
+    double rtol;     /* relative tolerance (default 1e-8) */
+    double atol;     /* absolute tolerance of every state in SI units; 0 (default):
+                        per-state defaults, rtol times each state's physical scale */
+    double max_step; /* s, fixed step cap; 0 (default): the adaptive contact-aware cap */
+    long max_steps;  /* step budget (default 500000) */
+    int method;      /* GEARCORE_METHOD_BDF (default) or GEARCORE_METHOD_ADAMS */
+    int exact_rms;   /* nonzero (default): integrate acceleration^2 along the steps, so
+                        gearcore_solution_rms is exact whatever dt */
+    double max_output_bytes; /* memory budget of the output arrays (default 4e9): a run
+                                needing more is refused up front (a typo in dt) */
+} gearcore_options;
+
+/* Solver statistics of a run. */
+typedef struct gearcore_stats {
+    long steps;
+    long rhs_evals;
+    long jac_evals;
+    long root_evals;
+    long events;
+    long error_test_failures;
+    long nonlinear_convergence_failures;
+    long reinitializations;
+} gearcore_stats;
+
+/* -- library ------------------------------------------------------------------------ */
+
+/* GEARCORE_C_API_VERSION of the library actually loaded. */
+GEARCORE_C_API int gearcore_api_version(void);
+/* The package version, e.g. "0.1.0" (static storage). */
+GEARCORE_C_API const char* gearcore_version(void);
+/* The message of the most recent failed call on the calling thread ("" if none on this
+ * thread yet); successful calls leave it unchanged. Valid until the next failing call
+ * on the same thread. */
+GEARCORE_C_API const char* gearcore_last_error(void);
+/* A status code's name, e.g. "GEARCORE_ERROR_BAD_HANDLE" (static storage). */
+GEARCORE_C_API const char* gearcore_status_name(int status);
+
+/* -- model ---------------------------------------------------------------------------- */
+
+GEARCORE_C_API int gearcore_model_create(gearcore_model** out);
+/* Frees the model; NULL is allowed (no-op). Solutions of it stay valid. */
+GEARCORE_C_API int gearcore_model_free(gearcore_model* model);
+
+/* DOFs: a rotational inertia (kg m^2) or a translational mass (kg). index_out receives
+ * the DOF's index (may be NULL when not wanted). */
+GEARCORE_C_API int gearcore_model_add_inertia(gearcore_model* model, const char* name,
+                                              double inertia, int* index_out);
+GEARCORE_C_API int gearcore_model_add_mass(gearcore_model* model, const char* name,
+                                           double mass, int* index_out);
+/* Impose q(t) = position + speed t + sum A cos(omega t + phase) on a DOF. */
+GEARCORE_C_API int gearcore_model_prescribe(gearcore_model* model, const char* dof,
+                                            double position, double speed, int n_harmonics,
+                                            const double* harmonics);
+/* Nominal motion of a free DOF: position + speed t + acceleration t^2/2. The solver
+ * integrates the deviation from it; the initial state stays on it unless set. */
+GEARCORE_C_API int gearcore_model_set_speed(gearcore_model* model, const char* dof,
+                                            double speed, double acceleration,
+                                            double position);
+/* Absolute initial position and/or velocity (has_position / has_velocity nonzero to
+ * set that part; the other keeps its previous setting). */
+GEARCORE_C_API int gearcore_model_set_initial(gearcore_model* model, const char* dof,
+                                              int has_position, double position,
+                                              int has_velocity, double velocity);
+
+/* Elements on delta = arm_a q_a - arm_b q_b (b NULL or "": ground). */
+/* Linear spring-damper f = stiffness delta + damping delta'. */
+GEARCORE_C_API int gearcore_model_add_spring(gearcore_model* model, const char* name,
+                                             const char* a, const char* b, double stiffness,
+                                             double damping, double arm_a, double arm_b);
+/* Drag f = viscous delta' + coulomb tanh(delta'/coulomb_speed). */
+GEARCORE_C_API int gearcore_model_add_drag(gearcore_model* model, const char* name,
+                                           const char* a, const char* b, double viscous,
+                                           double coulomb, double coulomb_speed,
+                                           double arm_a, double arm_b);
+/* Backlash: free inside |delta| < backlash/2, a spring-damper on the penetration in
+ * contact, never pulling; law GEARCORE_LAW_*. */
+GEARCORE_C_API int gearcore_model_add_clearance(gearcore_model* model, const char* name,
+                                                const char* a, const char* b,
+                                                double stiffness, double backlash,
+                                                double damping, double arm_a, double arm_b,
+                                                int law);
+/* Multi-stage clutch damper (see gearcore/clutch_damper.hpp). drive: n_drive quadruples
+ * (end_angle rad, stiffness N m/rad, friction N m, damping N m s/rad) from zero twist
+ * outwards; coast likewise for negative twist, or n_coast 0 (coast may be NULL) for the
+ * mirror image of drive. end_stop_stiffness N m/rad; friction_speed rad/s (the tanh
+ * regularization speed of the friction; the Python default is 1e-3). */
+GEARCORE_C_API int gearcore_model_add_clutch_damper(
+    gearcore_model* model, const char* name, const char* a, const char* b, int n_drive,
+    const double* drive, int n_coast, const double* coast, double end_stop_stiffness,
+    double friction_speed, double arm_a, double arm_b);
+/* Load on a free DOF: mean + sum A cos(omega t + phase), N m or N. */
+GEARCORE_C_API int gearcore_model_add_load(gearcore_model* model, const char* name,
+                                           const char* dof, double mean, int n_harmonics,
+                                           const double* harmonics);
+/* Crank-angle load: mean + sum A cos(order theta_ref + phase), with n_orders triples
+ * (order per revolution, amplitude, phase rad) and theta_ref the absolute angle of the
+ * rotational DOF `reference`. */
+GEARCORE_C_API int gearcore_model_add_angle_load(gearcore_model* model, const char* name,
+                                                 const char* dof, const char* reference,
+                                                 double mean, int n_orders,
+                                                 const double* orders);
+
+GEARCORE_C_API int gearcore_model_num_dofs(const gearcore_model* model, int* out);
+GEARCORE_C_API int gearcore_model_dof_index(const gearcore_model* model, const char* name,
+                                            int* out);
+
+/* -- simulation ----------------------------------------------------------------------- */
+
+/* The defaults listed in gearcore_options. */
+GEARCORE_C_API int gearcore_options_init(gearcore_options* options);
+
+/* Integrate the model with CVODE. On GEARCORE_OK *out is the solution. On
+ * GEARCORE_ERROR_INTEGRATION *out is the partial solution up to the failure (free it
+ * too) and the message names the CVODE flag and the time reached. On any other error
+ * *out is set to NULL. The model may be freed or changed afterwards. */
+GEARCORE_C_API int gearcore_simulate(const gearcore_model* model,
+                                     const gearcore_options* options,
+                                     gearcore_solution** out);
+/* Frees the solution (and every signal pointer obtained from it); NULL is allowed. */
+GEARCORE_C_API int gearcore_solution_free(gearcore_solution* solution);
+
+/* -- outputs -------------------------------------------------------------------------- */
+
+/* Samples computed (fewer than requested after a failure). */
+GEARCORE_C_API int gearcore_solution_num_samples(const gearcore_solution* solution,
+                                                 long* out);
+/* Sample times, s: *out points to num_samples doubles owned by the solution. */
+GEARCORE_C_API int gearcore_solution_times(const gearcore_solution* solution,
+                                           const double** out);
+/* One DOF's signal (GEARCORE_POSITION ... GEARCORE_REACTION): num_samples doubles owned
+ * by the solution. */
+GEARCORE_C_API int gearcore_solution_signal(const gearcore_solution* solution,
+                                            const char* dof, int quantity,
+                                            const double** out);
+/* An element's force (N m or N per unit of its delta), num_samples doubles. */
+GEARCORE_C_API int gearcore_solution_force(const gearcore_solution* solution,
+                                           const char* element, const double** out);
+/* Exact RMS of a DOF's acceleration over the window [t_from, t_to] s (edges at the
+ * nearest samples, as Solution.rms in Python), from the acceleration^2 integral over
+ * the solver steps: impacts between samples count in full. Needs exact_rms. */
+GEARCORE_C_API int gearcore_solution_rms(const gearcore_solution* solution, const char* dof,
+                                         double t_from, double t_to, double* out);
+/* Rattle index over the window: RMS(loose acceleration) / RMS(reference acceleration),
+ * both exact as in gearcore_solution_rms (NaN when the reference does not accelerate). */
+GEARCORE_C_API int gearcore_solution_rattle_index(const gearcore_solution* solution,
+                                                  const char* loose, const char* reference,
+                                                  double t_from, double t_to, double* out);
+GEARCORE_C_API int gearcore_solution_stats(const gearcore_solution* solution,
+                                           gearcore_stats* out);
+/* The run's outcome: CVODE's flag (0 on success, negative on failure) and the time
+ * reached, s. */
+GEARCORE_C_API int gearcore_solution_status(const gearcore_solution* solution, int* flag,
+                                            double* t_reached);
+
+#ifdef __cplusplus
+} /* extern "C" */
+#endif
+
+#endif /* GEARCORE_GEARCORE_C_H */

@@ -1,0 +1,599 @@
+// The C API (gearcore/gearcore_c.h) over the C++ core. No physics here: every function
+// checks its pointers and handles, translates C arrays into the core's types, calls
+// gearcore::Model / gearcore::simulate and turns any exception into a status code and a
+// thread-local message, since no C++ exception may unwind into a C caller.
+#include "gearcore/gearcore_c.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <new>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include "gearcore/model.hpp"
+#include "gearcore/simulate.hpp"
+#include "gearcore/validate.hpp"
+
+struct gearcore_model {
+    gearcore::Model model;
+};
+
+struct gearcore_solution {
+    gearcore::Solution solution;
+};
+
+namespace {
+
+// The message of the last failure on this thread. `fallback` takes over when even the
+// message could not be stored (out of memory while reporting).
+thread_local std::string last_message;
+thread_local const char* fallback_message = nullptr;
+
+// Live handles of one kind. Every call looks its handle up here before dereferencing
+// it, so a stale, foreign or wrong-kind pointer is an error code instead of a crash.
+class Registry {
+public:
+    void add(const void* p) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        live_.insert(p);
+    }
+    bool remove(const void* p) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return live_.erase(p) == 1;
+    }
+    bool contains(const void* p) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        return live_.count(p) == 1;
+    }
+
+private:
+    std::mutex mutex_;
+    std::unordered_set<const void*> live_;
+};
+
+// Function-local statics: constructed on first use (thread-safe), so no static
+// initialization order issue with callers' own static constructors.
+Registry& models() {
+    static Registry registry;
+    return registry;
+}
+Registry& solutions() {
+    static Registry registry;
+    return registry;
+}
+
+// A failure detected by this file, with its status code; caught at the boundary.
+struct Failure {
+    int code;
+    std::string message;
+};
+
+[[noreturn]] void fail(int code, std::string message) { throw Failure{code, std::move(message)}; }
+
+int report(int code, const char* function, const char* message) noexcept {
+    try {
+        last_message = std::string(function) + ": " + message;
+        fallback_message = nullptr;
+    } catch (...) {
+        fallback_message = "gearcore: out of memory while reporting an error";
+    }
+    return code;
+}
+
+// Runs `body` and maps every exception to a status code: the one place where C++
+// exceptions stop.
+template <class Body>
+int guarded(const char* function, Body&& body) noexcept {
+    try {
+        body();
+        return GEARCORE_OK;
+    } catch (const Failure& f) {
+        return report(f.code, function, f.message.c_str());
+    } catch (const std::invalid_argument& e) {
+        return report(GEARCORE_ERROR_INVALID_ARGUMENT, function, e.what());
+    } catch (const std::bad_alloc&) {
+        return report(GEARCORE_ERROR_OUT_OF_MEMORY, function, "out of memory");
+    } catch (const std::length_error&) {
+        return report(GEARCORE_ERROR_OUT_OF_MEMORY, function, "out of memory (length error)");
+    } catch (const std::exception& e) {
+        return report(GEARCORE_ERROR_INTERNAL, function, e.what());
+    } catch (...) {
+        return report(GEARCORE_ERROR_INTERNAL, function, "unknown exception");
+    }
+}
+
+void require_pointer(const void* p, const char* arg) {
+    if (p == nullptr) fail(GEARCORE_ERROR_NULL_POINTER, std::string(arg) + " is NULL");
+}
+
+std::string pointer_text(const void* p) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%p", p);
+    return buffer;
+}
+
+gearcore::Model& model_of(const gearcore_model* handle) {
+    require_pointer(handle, "model");
+    if (!models().contains(handle))
+        fail(GEARCORE_ERROR_BAD_HANDLE, "model " + pointer_text(handle) +
+                                            " is not a live gearcore_model (never created, "
+                                            "already freed, or another kind of handle)");
+    return const_cast<gearcore_model*>(handle)->model;
+}
+
+const gearcore::Solution& solution_of(const gearcore_solution* handle) {
+    require_pointer(handle, "solution");
+    if (!solutions().contains(handle))
+        fail(GEARCORE_ERROR_BAD_HANDLE, "solution " + pointer_text(handle) +
+                                            " is not a live gearcore_solution (never created, "
+                                            "already freed, or another kind of handle)");
+    return handle->solution;
+}
+
+std::string name(const char* s, const char* arg) {
+    require_pointer(s, arg);
+    return s;
+}
+
+// An element's second DOF: NULL or "" is ground.
+std::string optional_name(const char* s) { return s == nullptr ? std::string() : std::string(s); }
+
+void require_count(int n, const void* values, const char* count_arg, const char* values_arg) {
+    if (n < 0)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             std::string(count_arg) + " must be >= 0, got " + std::to_string(n));
+    if (n > 0) require_pointer(values, values_arg);
+}
+
+std::vector<gearcore::Harmonic> harmonics(int n, const double* triples, const char* count_arg,
+                                          const char* values_arg) {
+    require_count(n, triples, count_arg, values_arg);
+    std::vector<gearcore::Harmonic> out(static_cast<size_t>(n));
+    for (size_t k = 0; k < out.size(); ++k)
+        out[k] = {triples[3 * k], triples[3 * k + 1], triples[3 * k + 2]};
+    return out;
+}
+
+std::vector<gearcore::ClutchStage> stages(int n, const double* quadruples, const char* count_arg,
+                                          const char* values_arg) {
+    require_count(n, quadruples, count_arg, values_arg);
+    std::vector<gearcore::ClutchStage> out(static_cast<size_t>(n));
+    for (size_t k = 0; k < out.size(); ++k)
+        out[k] = {quadruples[4 * k], quadruples[4 * k + 1], quadruples[4 * k + 2],
+                  quadruples[4 * k + 3]};
+    return out;
+}
+
+long index_in(const std::vector<std::string>& names, const std::string& wanted, const char* what) {
+    const auto it = std::find(names.begin(), names.end(), wanted);
+    if (it == names.end()) {
+        std::string known;
+        for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT, std::string("unknown ") + what + " '" + wanted +
+                                                  "' (known: " + (known.empty() ? "none" : known) +
+                                                  ")");
+    }
+    return static_cast<long>(it - names.begin());
+}
+
+// The samples of the window [t_from, t_to]: edges at the nearest samples, exactly as
+// gearcore.Solution.window in Python (so both give the same RMS to the last bit).
+std::pair<long, long> window(const gearcore::Solution& sol, double t_from, double t_to) {
+    const long n = sol.filled;
+    if (n < 2) fail(GEARCORE_ERROR_INVALID_ARGUMENT, "the solution holds fewer than two samples");
+    const double* t = sol.t.data();
+    const double dt = t[1] - t[0];
+    const double lo = t[0] - 0.5 * dt, hi = t[n - 1] + 0.5 * dt;
+    if (!(lo <= t_from && t_from < t_to && t_to <= hi))
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             "window (" + gearcore::format_value(t_from) + ", " + gearcore::format_value(t_to) +
+                 ") s must be increasing and inside the computed samples [" +
+                 gearcore::format_value(t[0]) + ", " + gearcore::format_value(t[n - 1]) + "] s");
+    auto first_at_or_after = [&](double x) {
+        const long i = static_cast<long>(std::lower_bound(t, t + n, x) - t);
+        return std::min(i, n - 1);
+    };
+    const long i0 = first_at_or_after(t_from - 0.5 * dt);
+    const long i1 = first_at_or_after(t_to - 0.5 * dt);
+    if (i1 <= i0)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             "window (" + gearcore::format_value(t_from) + ", " + gearcore::format_value(t_to) +
+                 ") s holds fewer than two samples");
+    return {i0, i1};
+}
+
+double exact_rms(const gearcore::Solution& sol, const char* dof, double t_from, double t_to) {
+    if (!sol.exact_rms)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             "the run was simulated with exact_rms = 0: no acceleration^2 integral");
+    const long i = index_in(sol.dof_names, name(dof, "dof"), "DOF");
+    const auto [i0, i1] = window(sol, t_from, t_to);
+    const double* cum = sol.acceleration_square_integral.data() + i * sol.capacity;
+    return std::sqrt(std::max(cum[i1] - cum[i0], 0.0) / (sol.t[static_cast<size_t>(i1)] -
+                                                        sol.t[static_cast<size_t>(i0)]));
+}
+
+}  // namespace
+
+extern "C" {
+
+int gearcore_api_version(void) { return GEARCORE_C_API_VERSION; }
+
+const char* gearcore_version(void) { return GEARCORE_VERSION; }
+
+const char* gearcore_last_error(void) {
+    return fallback_message != nullptr ? fallback_message : last_message.c_str();
+}
+
+const char* gearcore_status_name(int status) {
+    switch (status) {
+        case GEARCORE_OK: return "GEARCORE_OK";
+        case GEARCORE_ERROR_NULL_POINTER: return "GEARCORE_ERROR_NULL_POINTER";
+        case GEARCORE_ERROR_BAD_HANDLE: return "GEARCORE_ERROR_BAD_HANDLE";
+        case GEARCORE_ERROR_INVALID_ARGUMENT: return "GEARCORE_ERROR_INVALID_ARGUMENT";
+        case GEARCORE_ERROR_INTEGRATION: return "GEARCORE_ERROR_INTEGRATION";
+        case GEARCORE_ERROR_OUT_OF_MEMORY: return "GEARCORE_ERROR_OUT_OF_MEMORY";
+        case GEARCORE_ERROR_INTERNAL: return "GEARCORE_ERROR_INTERNAL";
+        default: return "unknown gearcore status";
+    }
+}
+
+// -- model ----------------------------------------------------------------------------
+
+int gearcore_model_create(gearcore_model** out) {
+    return guarded(__func__, [&] {
+        require_pointer(out, "out");
+        auto* handle = new gearcore_model();
+        try {
+            models().add(handle);
+        } catch (...) {
+            delete handle;
+            throw;
+        }
+        *out = handle;
+    });
+}
+
+int gearcore_model_free(gearcore_model* model) {
+    return guarded(__func__, [&] {
+        if (model == nullptr) return;
+        if (!models().remove(model))
+            fail(GEARCORE_ERROR_BAD_HANDLE, "model " + pointer_text(model) +
+                                                " is not a live gearcore_model (never created, "
+                                                "already freed, or another kind of handle)");
+        delete model;
+    });
+}
+
+int gearcore_model_add_inertia(gearcore_model* model, const char* name_, double inertia,
+                               int* index_out) {
+    return guarded(__func__, [&] {
+        const int i = model_of(model).add_inertia(name(name_, "name"), inertia);
+        if (index_out != nullptr) *index_out = i;
+    });
+}
+
+int gearcore_model_add_mass(gearcore_model* model, const char* name_, double mass,
+                            int* index_out) {
+    return guarded(__func__, [&] {
+        const int i = model_of(model).add_mass(name(name_, "name"), mass);
+        if (index_out != nullptr) *index_out = i;
+    });
+}
+
+int gearcore_model_prescribe(gearcore_model* model, const char* dof, double position,
+                             double speed, int n_harmonics, const double* harmonics_) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        m.prescribe(name(dof, "dof"), position, speed,
+                    harmonics(n_harmonics, harmonics_, "n_harmonics", "harmonics"));
+    });
+}
+
+int gearcore_model_set_speed(gearcore_model* model, const char* dof, double speed,
+                             double acceleration, double position) {
+    return guarded(__func__, [&] {
+        model_of(model).set_speed(name(dof, "dof"), speed, acceleration, position);
+    });
+}
+
+int gearcore_model_set_initial(gearcore_model* model, const char* dof, int has_position,
+                               double position, int has_velocity, double velocity) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        const std::string d = name(dof, "dof");
+        // "Keep the other part": start from the current setting, override what is given.
+        const gearcore::Dof& current = m.dofs()[static_cast<size_t>(m.dof_index(d))];
+        std::optional<double> p = current.initial_position, v = current.initial_velocity;
+        if (has_position) p = position;
+        if (has_velocity) v = velocity;
+        m.set_initial(d, p, v);
+    });
+}
+
+int gearcore_model_add_spring(gearcore_model* model, const char* name_, const char* a,
+                              const char* b, double stiffness, double damping, double arm_a,
+                              double arm_b) {
+    return guarded(__func__, [&] {
+        model_of(model).add_spring(name(name_, "name"), name(a, "a"), optional_name(b),
+                                   stiffness, damping, arm_a, arm_b);
+    });
+}
+
+int gearcore_model_add_drag(gearcore_model* model, const char* name_, const char* a,
+                            const char* b, double viscous, double coulomb, double coulomb_speed,
+                            double arm_a, double arm_b) {
+    return guarded(__func__, [&] {
+        model_of(model).add_drag(name(name_, "name"), name(a, "a"), optional_name(b), viscous,
+                                 coulomb, coulomb_speed, arm_a, arm_b);
+    });
+}
+
+int gearcore_model_add_clearance(gearcore_model* model, const char* name_, const char* a,
+                                 const char* b, double stiffness, double backlash,
+                                 double damping, double arm_a, double arm_b, int law) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        const char* law_name = law == GEARCORE_LAW_ELASTOBACKLASH  ? "elastobacklash"
+                               : law == GEARCORE_LAW_KELVIN_VOIGT ? "kelvin_voigt"
+                                                                  : nullptr;
+        if (law_name == nullptr)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "law must be GEARCORE_LAW_ELASTOBACKLASH (0) or GEARCORE_LAW_KELVIN_VOIGT "
+                 "(1), got " + std::to_string(law));
+        m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness,
+                        backlash, damping, arm_a, arm_b, law_name);
+    });
+}
+
+int gearcore_model_add_clutch_damper(gearcore_model* model, const char* name_, const char* a,
+                                     const char* b, int n_drive, const double* drive,
+                                     int n_coast, const double* coast,
+                                     double end_stop_stiffness, double friction_speed,
+                                     double arm_a, double arm_b) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        m.add_clutch_damper(name(name_, "name"), name(a, "a"), optional_name(b),
+                            stages(n_drive, drive, "n_drive", "drive"),
+                            stages(n_coast, coast, "n_coast", "coast"), end_stop_stiffness,
+                            friction_speed, arm_a, arm_b);
+    });
+}
+
+int gearcore_model_add_load(gearcore_model* model, const char* name_, const char* dof,
+                            double mean, int n_harmonics, const double* harmonics_) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        m.add_load(name(name_, "name"), name(dof, "dof"), mean,
+                   harmonics(n_harmonics, harmonics_, "n_harmonics", "harmonics"));
+    });
+}
+
+int gearcore_model_add_angle_load(gearcore_model* model, const char* name_, const char* dof,
+                                  const char* reference, double mean, int n_orders,
+                                  const double* orders) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        require_count(n_orders, orders, "n_orders", "orders");
+        std::vector<gearcore::EngineOrder> list(static_cast<size_t>(n_orders));
+        for (size_t k = 0; k < list.size(); ++k)
+            list[k] = {orders[3 * k], orders[3 * k + 1], orders[3 * k + 2]};
+        m.add_angle_load(name(name_, "name"), name(dof, "dof"), name(reference, "reference"),
+                         mean, list);
+    });
+}
+
+int gearcore_model_num_dofs(const gearcore_model* model, int* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Model& m = model_of(model);
+        require_pointer(out, "out");
+        *out = static_cast<int>(m.dofs().size());
+    });
+}
+
+int gearcore_model_dof_index(const gearcore_model* model, const char* name_, int* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Model& m = model_of(model);
+        const int i = m.dof_index(name(name_, "name"));
+        require_pointer(out, "out");
+        *out = i;
+    });
+}
+
+// -- simulation ---------------------------------------------------------------------------
+
+int gearcore_options_init(gearcore_options* options) {
+    return guarded(__func__, [&] {
+        require_pointer(options, "options");
+        const gearcore::SimulationOptions d;  // the core's defaults, in one place
+        options->t0 = d.t0;
+        options->t_end = d.t_end;
+        options->dt = d.dt;
+        options->rtol = d.rtol;
+        options->atol = 0.0;
+        options->max_step = d.max_step;
+        options->max_steps = d.max_steps;
+        options->method = GEARCORE_METHOD_BDF;
+        options->exact_rms = d.exact_rms ? 1 : 0;
+        options->max_output_bytes = 4e9;  // as gearcore.simulate's max_output_bytes
+    });
+}
+
+int gearcore_simulate(const gearcore_model* model, const gearcore_options* options,
+                      gearcore_solution** out) {
+    return guarded(__func__, [&] {
+        require_pointer(out, "out");
+        *out = nullptr;
+        const gearcore::Model& m = model_of(model);
+        require_pointer(options, "options");
+        const gearcore_options& o = *options;
+
+        gearcore::SimulationOptions opt;
+        opt.t0 = o.t0;
+        opt.t_end = o.t_end;
+        opt.dt = o.dt;
+        opt.rtol = o.rtol;
+        if (!(std::isfinite(o.atol) && o.atol >= 0.0))
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "options.atol must be 0 (per-state defaults) or a positive finite number, got " +
+                     gearcore::format_value(o.atol));
+        if (o.atol > 0.0) opt.atol.assign(2 * static_cast<size_t>(m.num_free()), o.atol);
+        if (o.method != GEARCORE_METHOD_BDF && o.method != GEARCORE_METHOD_ADAMS)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "options.method must be GEARCORE_METHOD_BDF (0) or GEARCORE_METHOD_ADAMS (1), "
+                 "got " + std::to_string(o.method));
+        opt.method = o.method == GEARCORE_METHOD_ADAMS ? gearcore::Method::adams
+                                                       : gearcore::Method::bdf;
+        opt.max_step = o.max_step;
+        opt.max_steps = o.max_steps;
+        opt.exact_rms = o.exact_rms != 0;
+        gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
+
+        m.check_complete();
+        // Refuse outputs beyond the budget before allocating them: the same count as
+        // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
+        const double samples = static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
+        const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
+                                         static_cast<double>(m.elements().size())) +
+                                  static_cast<double>(m.elements().size());
+        if (samples * per_sample > o.max_output_bytes)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "the output would need " + gearcore::format_value(samples * per_sample) +
+                     " bytes (" + gearcore::format_value(samples) +
+                     " samples), above options.max_output_bytes = " +
+                     gearcore::format_value(o.max_output_bytes) + ": raise dt or shorten t_end");
+
+        auto* handle = new gearcore_solution{gearcore::simulate(m, opt)};
+        try {
+            solutions().add(handle);
+        } catch (...) {
+            delete handle;
+            throw;
+        }
+        *out = handle;
+        const gearcore::Solution& sol = handle->solution;
+        if (!sol.ok())
+            fail(GEARCORE_ERROR_INTEGRATION,
+                 "integration failed at t=" + gearcore::format_value(sol.t_reached) + " s (" +
+                     sol.flag_name + "): " + sol.message);
+    });
+}
+
+int gearcore_solution_free(gearcore_solution* solution) {
+    return guarded(__func__, [&] {
+        if (solution == nullptr) return;
+        if (!solutions().remove(solution))
+            fail(GEARCORE_ERROR_BAD_HANDLE, "solution " + pointer_text(solution) +
+                                                " is not a live gearcore_solution (never "
+                                                "created, already freed, or another kind of "
+                                                "handle)");
+        delete solution;
+    });
+}
+
+// -- outputs ------------------------------------------------------------------------------
+
+int gearcore_solution_num_samples(const gearcore_solution* solution, long* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        require_pointer(out, "out");
+        *out = sol.filled;
+    });
+}
+
+int gearcore_solution_times(const gearcore_solution* solution, const double** out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        require_pointer(out, "out");
+        *out = sol.t.data();
+    });
+}
+
+int gearcore_solution_signal(const gearcore_solution* solution, const char* dof, int quantity,
+                             const double** out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const long i = index_in(sol.dof_names, name(dof, "dof"), "DOF");
+        require_pointer(out, "out");
+        const std::vector<double>* data = nullptr;
+        switch (quantity) {
+            case GEARCORE_POSITION: data = &sol.position; break;
+            case GEARCORE_VELOCITY: data = &sol.velocity; break;
+            case GEARCORE_ACCELERATION: data = &sol.acceleration; break;
+            case GEARCORE_REACTION: data = &sol.reaction; break;
+            default:
+                fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                     "quantity must be GEARCORE_POSITION (0), GEARCORE_VELOCITY (1), "
+                     "GEARCORE_ACCELERATION (2) or GEARCORE_REACTION (3), got " +
+                         std::to_string(quantity));
+        }
+        *out = data->data() + i * sol.capacity;
+    });
+}
+
+int gearcore_solution_force(const gearcore_solution* solution, const char* element,
+                            const double** out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const long i = index_in(sol.element_names, name(element, "element"), "element");
+        require_pointer(out, "out");
+        *out = sol.force.data() + i * sol.capacity;
+    });
+}
+
+int gearcore_solution_rms(const gearcore_solution* solution, const char* dof, double t_from,
+                          double t_to, double* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const double rms = exact_rms(sol, dof, t_from, t_to);
+        require_pointer(out, "out");
+        *out = rms;
+    });
+}
+
+int gearcore_solution_rattle_index(const gearcore_solution* solution, const char* loose,
+                                   const char* reference, double t_from, double t_to,
+                                   double* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const double num = exact_rms(sol, loose, t_from, t_to);
+        const double den = exact_rms(sol, reference, t_from, t_to);
+        require_pointer(out, "out");
+        *out = den > 0.0 ? num / den : std::numeric_limits<double>::quiet_NaN();
+    });
+}
+
+int gearcore_solution_stats(const gearcore_solution* solution, gearcore_stats* out) {
+    return guarded(__func__, [&] {
+        const gearcore::SolverStats& s = solution_of(solution).stats;
+        require_pointer(out, "out");
+        out->steps = s.steps;
+        out->rhs_evals = s.rhs_evals;
+        out->jac_evals = s.jac_evals;
+        out->root_evals = s.root_evals;
+        out->events = s.events;
+        out->error_test_failures = s.error_test_failures;
+        out->nonlinear_convergence_failures = s.nonlinear_convergence_failures;
+        out->reinitializations = s.reinitializations;
+    });
+}
+
+int gearcore_solution_status(const gearcore_solution* solution, int* flag, double* t_reached) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        require_pointer(flag, "flag");
+        require_pointer(t_reached, "t_reached");
+        *flag = sol.status;
+        *t_reached = sol.t_reached;
+    });
+}
+
+}  // extern "C"

@@ -1,0 +1,373 @@
+// The C API (gearcore_c.h) through the shared library gearcore::c, as a C program uses
+// it: results against closed forms, and every error path returning a code and a message
+// instead of crashing.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gearcore/gearcore_c.h"
+
+namespace {
+
+const double kPi = 3.14159265358979323846;
+
+bool contains(const char* text, const std::string& part) {
+    return std::string(text).find(part) != std::string::npos;
+}
+
+// An undamped mass on a spring to ground under a constant force, from rest:
+// x(t) = F/k (1 - cos(w t)), w = sqrt(k/m).
+gearcore_model* step_loaded_oscillator(double mass, double k, double force) {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_mass(m, "x", mass, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_spring(m, "s", "x", nullptr, k, 0.0, 1.0, 1.0) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_load(m, "f", "x", force, 0, nullptr) == GEARCORE_OK);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("C API: a step-loaded oscillator follows its closed form") {
+    const double mass = 2.0, k = 8e4, force = 10.0;
+    const double w = std::sqrt(k / mass), amp = force / k;
+    gearcore_model* m = step_loaded_oscillator(mass, k, force);
+    gearcore_options opt;
+    REQUIRE(gearcore_options_init(&opt) == GEARCORE_OK);
+    opt.t_end = 0.5;
+    opt.dt = 1e-3;
+    opt.rtol = 1e-10;
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    // The solution does not depend on the model handle any more.
+    REQUIRE(gearcore_model_free(m) == GEARCORE_OK);
+
+    long n = 0;
+    REQUIRE(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
+    CHECK(n == 501);
+    const double *t = nullptr, *x = nullptr, *v = nullptr, *a = nullptr;
+    REQUIRE(gearcore_solution_times(sol, &t) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(sol, "x", GEARCORE_POSITION, &x) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(sol, "x", GEARCORE_VELOCITY, &v) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(sol, "x", GEARCORE_ACCELERATION, &a) == GEARCORE_OK);
+    double wx = 0.0, wv = 0.0, wa = 0.0;
+    for (long i = 0; i < n; ++i) {
+        wx = std::max(wx, std::abs(x[i] - amp * (1.0 - std::cos(w * t[i]))));
+        wv = std::max(wv, std::abs(v[i] - amp * w * std::sin(w * t[i])));
+        wa = std::max(wa, std::abs(a[i] - amp * w * w * std::cos(w * t[i])));
+    }
+    // 1e-6 of each amplitude: rtol 1e-10 over ~32 periods, as the core's SDOF tests.
+    CHECK(wx < 1e-6 * amp);
+    CHECK(wv < 1e-6 * amp * w);
+    CHECK(wa < 1e-6 * amp * w * w);
+
+    const double* f = nullptr;
+    REQUIRE(gearcore_solution_force(sol, "s", &f) == GEARCORE_OK);
+    CHECK(std::abs(f[250] - k * x[250]) <= 1e-12 * k * amp);  // f = k x exactly
+
+    gearcore_stats stats;
+    REQUIRE(gearcore_solution_stats(sol, &stats) == GEARCORE_OK);
+    CHECK(stats.steps > 0);
+    CHECK(stats.rhs_evals >= stats.steps);
+    int flag = -1;
+    double reached = 0.0;
+    REQUIRE(gearcore_solution_status(sol, &flag, &reached) == GEARCORE_OK);
+    CHECK(flag == 0);
+    CHECK(reached == doctest::Approx(0.5).epsilon(1e-12));
+    CHECK(gearcore_solution_free(sol) == GEARCORE_OK);
+}
+
+TEST_CASE("C API: exact RMS and rattle index of prescribed harmonics") {
+    // Two prescribed DOFs q_i = A_i cos(w_i t): acceleration RMS A_i w_i^2 / sqrt(2) over
+    // whole periods of both (0.2 s = 8 and 20 periods), a free DOF to make it simulable.
+    const double a1 = 2e-3, w1 = 2 * kPi * 40.0, a2 = 5e-4, w2 = 2 * kPi * 100.0;
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "ref", 1.0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "gear", 1.0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "free", 1.0, nullptr) == GEARCORE_OK);
+    const double h1[3] = {w1, a1, 0.0}, h2[3] = {w2, a2, 0.3};
+    REQUIRE(gearcore_model_prescribe(m, "ref", 0.0, 10.0, 1, h1) == GEARCORE_OK);
+    REQUIRE(gearcore_model_prescribe(m, "gear", 0.0, 0.0, 1, h2) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_spring(m, "s", "free", "ref", 100.0, 1.0, 1.0, 1.0) ==
+            GEARCORE_OK);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.4;
+    opt.dt = 1e-3;  // coarse: the RMS comes from the step quadrature, not the samples
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    double rms = 0.0, ri = 0.0;
+    REQUIRE(gearcore_solution_rms(sol, "ref", 0.1, 0.3, &rms) == GEARCORE_OK);
+    // 1e-8: the quadrature of a prescribed (exactly known) acceleration, as the Python test.
+    CHECK(rms == doctest::Approx(a1 * w1 * w1 / std::sqrt(2.0)).epsilon(1e-8));
+    REQUIRE(gearcore_solution_rattle_index(sol, "gear", "ref", 0.1, 0.3, &ri) == GEARCORE_OK);
+    CHECK(ri == doctest::Approx((a2 * w2 * w2) / (a1 * w1 * w1)).epsilon(1e-8));
+    gearcore_solution_free(sol);
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: a solver failure returns the partial solution and the CVODE flag") {
+    gearcore_model* m = step_loaded_oscillator(1.0, 1e4, 1.0);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 1.0;
+    opt.dt = 1e-3;
+    opt.max_steps = 20;
+    gearcore_solution* sol = nullptr;
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INTEGRATION);
+    CHECK(contains(gearcore_last_error(), "CV_TOO_MUCH_WORK"));
+    REQUIRE(sol != nullptr);
+    long n = 0;
+    int flag = 0;
+    double reached = 1.0;
+    CHECK(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
+    CHECK(gearcore_solution_status(sol, &flag, &reached) == GEARCORE_OK);
+    CHECK(flag < 0);
+    CHECK(reached < 1.0);
+    CHECK(n < 1001);
+    CHECK(gearcore_solution_free(sol) == GEARCORE_OK);
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: NULL pointers are codes, not crashes") {
+    CHECK(gearcore_model_create(nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "gearcore_model_create: out is NULL"));
+    CHECK(gearcore_model_add_inertia(nullptr, "a", 1.0, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "model is NULL"));
+    CHECK(gearcore_options_init(nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_model_free(nullptr) == GEARCORE_OK);  // as free(NULL)
+    CHECK(gearcore_solution_free(nullptr) == GEARCORE_OK);
+
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    CHECK(gearcore_model_add_inertia(m, nullptr, 1.0, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "name is NULL"));
+    REQUIRE(gearcore_model_add_inertia(m, "a", 1.0, nullptr) == GEARCORE_OK);
+    CHECK(gearcore_model_add_spring(m, "s", nullptr, "", 1.0, 0.0, 1.0, 1.0) ==
+          GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_model_add_load(m, "l", "a", 0.0, 2, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "harmonics is NULL"));
+    CHECK(gearcore_model_num_dofs(m, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    gearcore_solution* sol = nullptr;
+    CHECK(gearcore_simulate(m, nullptr, &sol) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(sol == nullptr);
+    CHECK(gearcore_simulate(m, &opt, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    opt.t_end = 0.01;
+    opt.dt = 1e-3;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    CHECK(gearcore_solution_times(sol, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_solution_signal(sol, nullptr, GEARCORE_POSITION, nullptr) ==
+          GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_solution_rms(sol, "a", 0.0, 0.01, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_solution_stats(sol, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_solution_times(nullptr, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    gearcore_solution_free(sol);
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: bad handles are detected before they are touched") {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "a", 1.0, nullptr) == GEARCORE_OK);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.01;
+    opt.dt = 1e-3;
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+
+    // Another kind of handle.
+    auto* as_model = reinterpret_cast<gearcore_model*>(sol);
+    auto* as_solution = reinterpret_cast<gearcore_solution*>(m);
+    CHECK(gearcore_model_add_inertia(as_model, "b", 1.0, nullptr) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(contains(gearcore_last_error(), "is not a live gearcore_model"));
+    long n = 0;
+    CHECK(gearcore_solution_num_samples(as_solution, &n) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_model_free(as_model) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_solution_free(as_solution) == GEARCORE_ERROR_BAD_HANDLE);
+
+    // Never created: any other address.
+    double not_a_handle[8] = {0.0};
+    auto* fake = reinterpret_cast<gearcore_model*>(not_a_handle);
+    CHECK(gearcore_model_add_inertia(fake, "b", 1.0, nullptr) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_simulate(fake, &opt, &sol) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(sol == nullptr);  // *out is cleared on every error but an integration failure
+
+    // Already freed, and freed twice.
+    gearcore_solution* sol2 = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &sol2) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_free(sol2) == GEARCORE_OK);
+    REQUIRE(gearcore_model_free(m) == GEARCORE_OK);
+    CHECK(gearcore_model_add_inertia(m, "b", 1.0, nullptr) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_model_free(m) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_solution_num_samples(sol2, &n) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(gearcore_solution_free(sol2) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(contains(gearcore_last_error(), "gearcore_solution_free"));
+}
+
+TEST_CASE("C API: bad parameters name the argument and the value") {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    int index = -7;
+    CHECK(gearcore_model_add_inertia(m, "a", -1.0, &index) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "inertia"));
+    CHECK(contains(gearcore_last_error(), "-1"));
+    CHECK(index == -7);  // out-pointers untouched on an error
+    CHECK(gearcore_model_add_inertia(m, "a", std::nan(""), nullptr) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    REQUIRE(gearcore_model_add_inertia(m, "a", 1.0, &index) == GEARCORE_OK);
+    CHECK(index == 0);
+    REQUIRE(gearcore_model_add_inertia(m, "b", 2.0, &index) == GEARCORE_OK);
+    CHECK(index == 1);
+    CHECK(gearcore_model_add_inertia(m, "a", 1.0, nullptr) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "already used"));
+    CHECK(gearcore_model_add_spring(m, "s", "a", "nope", 1.0, 0.0, 1.0, 1.0) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "unknown DOF 'nope'"));
+    CHECK(gearcore_model_add_clearance(m, "c", "a", "b", 1e6, 1e-3, 0.0, 1.0, 1.0, 7) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "law"));
+    CHECK(contains(gearcore_last_error(), "7"));
+    CHECK(gearcore_model_add_clearance(m, "c", "a", "b", 1e6, -1e-3, 0.0, 1.0, 1.0,
+                                       GEARCORE_LAW_KELVIN_VOIGT) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "backlash"));
+    CHECK(gearcore_model_add_load(m, "l", "a", 0.0, -1, nullptr) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "n_harmonics must be >= 0, got -1"));
+    const double bad_stage[4] = {-0.1, 10.0, 0.0, 0.0};
+    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, bad_stage, 0, nullptr, 1e4,
+                                           1e-3, 1.0, 1.0) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    const double stage[4] = {0.1, 10.0, 0.5, 0.0};
+    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, stage, 0, nullptr, 1e4, 1e-3,
+                                           1.0, 1.0) == GEARCORE_OK);
+    const double order[3] = {0.0, 1.0, 0.0};
+    CHECK(gearcore_model_add_angle_load(m, "al", "b", "a", 0.0, 1, order) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "order"));
+    CHECK(gearcore_model_dof_index(m, "zzz", &index) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(gearcore_model_set_initial(m, "zzz", 1, 0.0, 0, 0.0) == GEARCORE_ERROR_INVALID_ARGUMENT);
+
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    gearcore_solution* sol = nullptr;
+    opt.atol = -1.0;
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "options.atol"));
+    gearcore_options_init(&opt);
+    opt.method = 5;
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "options.method"));
+    gearcore_options_init(&opt);
+    opt.rtol = 0.0;
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "rtol"));
+    gearcore_options_init(&opt);
+    opt.dt = 0.3;
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "multiple of dt"));
+    gearcore_options_init(&opt);
+    opt.dt = 1e-12;  // 1e12 samples: refused before anything is allocated
+    CHECK(gearcore_simulate(m, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "max_output_bytes"));
+    CHECK(sol == nullptr);
+
+    // An incomplete model: every DOF prescribed.
+    gearcore_model* empty = nullptr;
+    REQUIRE(gearcore_model_create(&empty) == GEARCORE_OK);
+    gearcore_options_init(&opt);
+    CHECK(gearcore_simulate(empty, &opt, &sol) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "no DOFs"));
+    gearcore_model_free(empty);
+
+    // Queries on a solution.
+    opt.t_end = 0.01;
+    opt.dt = 1e-3;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    const double* data = nullptr;
+    double value = 0.0;
+    CHECK(gearcore_solution_signal(sol, "zzz", GEARCORE_POSITION, &data) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "unknown DOF 'zzz' (known: a, b)"));
+    CHECK(gearcore_solution_signal(sol, "a", 9, &data) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(gearcore_solution_force(sol, "zzz", &data) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(data == nullptr);
+    CHECK(gearcore_solution_rms(sol, "a", 0.0, 0.5, &value) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "inside the computed samples"));
+    CHECK(gearcore_solution_rms(sol, "a", 0.005, 0.0051, &value) ==
+          GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "fewer than two samples"));
+    gearcore_solution_free(sol);
+    opt.exact_rms = 0;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    CHECK(gearcore_solution_rms(sol, "a", 0.0, 0.01, &value) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "exact_rms"));
+    CHECK(value == 0.0);
+    gearcore_solution_free(sol);
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: the last error is per thread and kept across successful calls") {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    CHECK(gearcore_model_add_mass(m, "x", 0.0, nullptr) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    const std::string mine = gearcore_last_error();
+    CHECK(contains(mine.c_str(), "gearcore_model_add_mass"));
+    REQUIRE(gearcore_model_add_mass(m, "x", 1.0, nullptr) == GEARCORE_OK);
+    CHECK(mine == gearcore_last_error());
+
+    std::string other_before, other_after;
+    std::thread worker([&] {
+        other_before = gearcore_last_error();
+        gearcore_model_create(nullptr);
+        other_after = gearcore_last_error();
+    });
+    worker.join();
+    CHECK(other_before.empty());
+    CHECK(contains(other_after.c_str(), "gearcore_model_create"));
+    CHECK(mine == gearcore_last_error());
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: one model simulated by two threads at once gives the same result") {
+    gearcore_model* m = step_loaded_oscillator(1.0, 1e4, 1.0);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.2;
+    opt.dt = 1e-3;
+    gearcore_solution* sols[2] = {nullptr, nullptr};
+    int codes[2] = {-1, -1};
+    std::vector<std::thread> threads;
+    for (int i = 0; i < 2; ++i)
+        threads.emplace_back([&, i] { codes[i] = gearcore_simulate(m, &opt, &sols[i]); });
+    for (std::thread& th : threads) th.join();
+    REQUIRE(codes[0] == GEARCORE_OK);
+    REQUIRE(codes[1] == GEARCORE_OK);
+    const double *x0 = nullptr, *x1 = nullptr;
+    REQUIRE(gearcore_solution_signal(sols[0], "x", GEARCORE_POSITION, &x0) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(sols[1], "x", GEARCORE_POSITION, &x1) == GEARCORE_OK);
+    bool same = true;
+    for (int i = 0; i < 201; ++i) same = same && x0[i] == x1[i];
+    CHECK(same);  // bit for bit: no shared mutable state between runs
+    gearcore_solution_free(sols[0]);
+    gearcore_solution_free(sols[1]);
+    gearcore_model_free(m);
+}
+
+TEST_CASE("C API: version and status names") {
+    CHECK(gearcore_api_version() == GEARCORE_C_API_VERSION);
+    CHECK(std::string(gearcore_version()).size() > 0);
+    CHECK(std::string(gearcore_status_name(GEARCORE_OK)) == "GEARCORE_OK");
+    CHECK(std::string(gearcore_status_name(GEARCORE_ERROR_BAD_HANDLE)) ==
+          "GEARCORE_ERROR_BAD_HANDLE");
+    CHECK(std::string(gearcore_status_name(GEARCORE_ERROR_INTEGRATION)) ==
+          "GEARCORE_ERROR_INTEGRATION");
+    CHECK(std::string(gearcore_status_name(-42)) == "unknown gearcore status");
+}
