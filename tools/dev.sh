@@ -75,7 +75,8 @@ case "$cmd" in
     "$VENV/bin/ctest" --test-dir "$BUILD_DIR" --output-on-failure 2>/dev/null \
       || ctest --test-dir "$BUILD_DIR" --output-on-failure
     log "Python tests"
-    MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q "$@"
+    # tests/test_embedding.py installs the C++ core from this build directory.
+    GEARCORE_BUILD_DIR="$PWD/$BUILD_DIR" MPLBACKEND=Agg "$VENV/bin/python" -m pytest -q "$@"
     ;;
   bench)
     build
