@@ -82,7 +82,8 @@ target_link_libraries(gearcore_core
 # languages' FFIs (ctypes, ...) need neither the C++ headers nor a C++ linker.
 add_library(gearcore_c SHARED cpp/src/c_api.cpp)
 add_library(gearcore::c ALIAS gearcore_c)
-set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c VERSION ${PROJECT_VERSION} SOVERSION 1
+# SOVERSION: GEARCORE_C_API_VERSION of gearcore_c.h (the ABI), not the package version.
+set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c SOVERSION 1
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_definitions(gearcore_c PRIVATE GEARCORE_C_BUILDING
   GEARCORE_VERSION="${PROJECT_VERSION}")

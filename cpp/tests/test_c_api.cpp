@@ -197,8 +197,10 @@ TEST_CASE("C API: bad handles are detected before they are touched") {
     double not_a_handle[8] = {0.0};
     auto* fake = reinterpret_cast<gearcore_model*>(not_a_handle);
     CHECK(gearcore_model_add_inertia(fake, "b", 1.0, nullptr) == GEARCORE_ERROR_BAD_HANDLE);
-    CHECK(gearcore_simulate(fake, &opt, &sol) == GEARCORE_ERROR_BAD_HANDLE);
-    CHECK(sol == nullptr);  // *out is cleared on every error but an integration failure
+    gearcore_solution* none = sol;
+    CHECK(gearcore_simulate(fake, &opt, &none) == GEARCORE_ERROR_BAD_HANDLE);
+    CHECK(none == nullptr);  // *out is cleared on every error but an integration failure
+    REQUIRE(gearcore_solution_free(sol) == GEARCORE_OK);
 
     // Already freed, and freed twice.
     gearcore_solution* sol2 = nullptr;
