@@ -571,6 +571,41 @@ int gearcore_solution_rattle_index(const gearcore_solution* solution, const char
     });
 }
 
+int gearcore_solution_num_events(const gearcore_solution* solution, long* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        require_pointer(out, "out");
+        *out = static_cast<long>(sol.events.size());
+    });
+}
+
+int gearcore_solution_event(const gearcore_solution* solution, long index, gearcore_event* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const auto n = static_cast<long>(sol.events.size());
+        if (index < 0 || index >= n)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT, "index must lie in [0, " + std::to_string(n) +
+                                                      "), got " + std::to_string(index));
+        require_pointer(out, "out");
+        const gearcore::Event& e = sol.events[static_cast<size_t>(index)];
+        out->t = e.t;
+        out->element = e.element;
+        out->from_mode = e.from_mode;
+        out->to_mode = e.to_mode;
+        out->rate = e.rate;
+    });
+}
+
+int gearcore_solution_element_index(const gearcore_solution* solution, const char* element,
+                                    int* out) {
+    return guarded(__func__, [&] {
+        const gearcore::Solution& sol = solution_of(solution);
+        const long i = index_in(sol.element_names, name(element, "element"), "element");
+        require_pointer(out, "out");
+        *out = static_cast<int>(i);
+    });
+}
+
 int gearcore_solution_stats(const gearcore_solution* solution, gearcore_stats* out) {
     return guarded(__func__, [&] {
         const gearcore::SolverStats& s = solution_of(solution).stats;

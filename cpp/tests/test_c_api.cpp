@@ -111,6 +111,48 @@ TEST_CASE("C API: exact RMS and rattle index of prescribed harmonics") {
     gearcore_model_free(m);
 }
 
+TEST_CASE("C API: events of a mass flying between two walls at the closed-form times") {
+    // A mass at v0 from the middle of a gap b to ground: the first contact at
+    // t = (b/2)/v0 on the +1 flank, approached at v0.
+    const double v0 = 1.0, b = 0.02;
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_mass(m, "x", 0.5, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_set_initial(m, "x", 0, 0.0, 1, v0) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_clearance(m, "walls", "x", "", 1e7, b, 0.0, 1.0, 1.0,
+                                         GEARCORE_LAW_ELASTOBACKLASH) == GEARCORE_OK);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.015;
+    opt.dt = 1e-4;
+    opt.rtol = 1e-10;
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
+    long n = 0;
+    REQUIRE(gearcore_solution_num_events(sol, &n) == GEARCORE_OK);
+    REQUIRE(n >= 2);  // the impact and the separation after a half period of ~0.7 ms
+    int walls = -1;
+    REQUIRE(gearcore_solution_element_index(sol, "walls", &walls) == GEARCORE_OK);
+    gearcore_event e;
+    REQUIRE(gearcore_solution_event(sol, 0, &e) == GEARCORE_OK);
+    CHECK(e.element == walls);
+    CHECK(e.from_mode == 0);
+    CHECK(e.to_mode == 1);
+    // 1e-8 s and 1e-8 relative: located roots at rtol 1e-10 (the core's impact tests).
+    CHECK(std::abs(e.t - 0.5 * b / v0) < 1e-8);
+    CHECK(e.rate == doctest::Approx(v0).epsilon(1e-8));
+    REQUIRE(gearcore_solution_event(sol, 1, &e) == GEARCORE_OK);
+    CHECK(e.from_mode == 1);
+    CHECK(e.to_mode == 0);
+    CHECK(gearcore_solution_event(sol, n, &e) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "index must lie in [0, "));
+    CHECK(gearcore_solution_event(sol, -1, &e) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(gearcore_solution_event(sol, 0, nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_solution_element_index(sol, "nope", &walls) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    gearcore_solution_free(sol);
+    gearcore_model_free(m);
+}
+
 TEST_CASE("C API: a solver failure returns the partial solution and the CVODE flag") {
     gearcore_model* m = step_loaded_oscillator(1.0, 1e4, 1.0);
     gearcore_options opt;

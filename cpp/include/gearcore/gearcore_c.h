@@ -104,6 +104,15 @@ typedef struct gearcore_stats {
     long reinitializations;
 } gearcore_stats;
 
+/* An element's mode change located by the solver. */
+typedef struct gearcore_event {
+    double t;      /* s */
+    int element;   /* the element's index (gearcore_solution_element_index) */
+    int from_mode; /* clearance: 0 free, +1 / -1 the flank in contact; clutch damper: stage */
+    int to_mode;   /* an impact is a clearance event with to_mode != 0 */
+    double rate;   /* the element's delta' at the event (the approach speed of an impact) */
+} gearcore_event;
+
 /* -- library ------------------------------------------------------------------------ */
 
 /* GEARCORE_C_API_VERSION of the library actually loaded. */
@@ -227,6 +236,13 @@ GEARCORE_C_API int gearcore_solution_rms(const gearcore_solution* solution, cons
 GEARCORE_C_API int gearcore_solution_rattle_index(const gearcore_solution* solution,
                                                   const char* loose, const char* reference,
                                                   double t_from, double t_to, double* out);
+/* Located events, in time order: their number, and event `index` (0-based). */
+GEARCORE_C_API int gearcore_solution_num_events(const gearcore_solution* solution, long* out);
+GEARCORE_C_API int gearcore_solution_event(const gearcore_solution* solution, long index,
+                                           gearcore_event* out);
+/* The index of an element (gearcore_event.element) from its name. */
+GEARCORE_C_API int gearcore_solution_element_index(const gearcore_solution* solution,
+                                                   const char* element, int* out);
 GEARCORE_C_API int gearcore_solution_stats(const gearcore_solution* solution,
                                            gearcore_stats* out);
 /* The run's outcome: CVODE's flag (0 on success, negative on failure) and the time
