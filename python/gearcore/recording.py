@@ -68,10 +68,18 @@ class MeasuredRattle:
     threshold_acceleration: float  #: driving-gear acceleration at beta = 1, rad/s²
     window: tuple[float, float]  #: (t_from, t_to) used, s
     t: np.ndarray = dataclasses.field(repr=False)     #: sample times of the window, s
-    beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples
+    beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples, dimensionless
 
     def as_dict(self) -> dict[str, Any]:
-        """The scalar metrics (for a table row)."""
+        """The scalar metrics (for a table row).
+
+        Returns
+        -------
+        dict of str to float
+            ``beta_rms`` (dimensionless), ``l_beta`` (dB), ``rattle_index``
+            (dimensionless), ``drag_torque`` (N m) and ``threshold_acceleration``
+            (rad/s²); the arrays ``t`` and ``beta`` and the ``window`` are left out.
+        """
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                 if f.name not in ("t", "beta", "window")}
 
@@ -123,7 +131,10 @@ class Recording:
     ValueError
         Naming the argument: no channels, unequal lengths, non-finite samples, a
         non-positive ``fs``, an unknown ``tacho``/``angle`` channel, a tacho without two
-        pulses, an encoder angle that does not increase.
+        pulses, an encoder angle that does not increase. Also: a channel name that is not
+        a non-empty string, a channel that is not 1-D with at least 2 real samples,
+        ``units`` naming an unknown channel, a non-finite ``t0``, both ``tacho`` and
+        ``angle``, a ``pulses_per_rev`` that is not an integer >= 1.
     """
 
     def __init__(self, data: Mapping[str, Any], fs: float, *, units: Mapping[str, str] | None = None,
@@ -195,6 +206,8 @@ class Recording:
         Parameters
         ----------
         sol : gearcore.Solution
+            The simulation; its output samples become the recording's samples (``fs``
+            from their mean step, ``t0`` the first output time).
         dofs : str or list of str, optional
             DOFs to record (default all); each becomes a channel of that name.
         quantity : {"acceleration", "velocity", "position"}
@@ -212,6 +225,21 @@ class Recording:
             Of the synthetic tacho.
         window : (t_from, t_to), optional
             Keep only these samples, s (:meth:`gearcore.Solution.window`).
+
+        Returns
+        -------
+        Recording
+            A channel per DOF (``quantity`` in its SI unit: rad/s², m/s², ... by the DOF's
+            kind), plus ``"<dof>.angle"`` (rad, the shaft reference) or ``"<dof>.tacho"``
+            (0/1, the shaft reference) when asked; metadata ``{"source": "simulation",
+            "quantity": quantity}``.
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is unknown, a DOF is unknown, ``window`` is invalid or holds
+            fewer than 2 samples, ``pulses_per_rev`` is not an integer >= 1, or the
+            synthetic tacho has fewer than 2 pulses.
         """
         if quantity not in ("position", "velocity", "acceleration"):
             raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
@@ -243,26 +271,95 @@ class Recording:
                    metadata={"source": "simulation", "quantity": quantity})
 
     def to_pandas(self):
-        """All channels in one DataFrame indexed by time (s), as :meth:`gearcore.Solution.to_pandas`."""
+        """All channels in one DataFrame indexed by time (s), as :meth:`gearcore.Solution.to_pandas`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Index ``t`` (s, shape (n,)); one column per channel (:attr:`channels`, the
+            shaft reference included), each in its unit (:attr:`units`).
+        """
         import pandas as pd
 
         return pd.DataFrame({c: self._data[c] for c in self._data},
                             index=pd.Index(self.t, name="t"))
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write as CSV (column ``t`` then the channels; float64 exact)."""
+        """Write as CSV (column ``t`` then the channels; float64 exact).
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write (overwritten). See :func:`gearcore.recording_io.write_csv`.
+
+        Returns
+        -------
+        Path
+            ``path``.
+        """
         return recording_io.write_csv(self, path)
 
     def to_wav(self, path: str | Path, **options) -> Path:
-        """Write as WAV (:func:`gearcore.recording_io.write_wav`)."""
+        """Write as WAV (:func:`gearcore.recording_io.write_wav`).
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write (overwritten).
+        **options
+            ``channels``, ``dtype`` ("float32" or "int16") and ``full_scale``, as
+            :func:`gearcore.recording_io.write_wav`.
+
+        Returns
+        -------
+        Path
+            ``path``.
+
+        Raises
+        ------
+        ValueError
+            If the sampling rate is not an integer number of Hz, a channel or ``dtype``
+            is unknown, or a channel exceeds its ``full_scale`` (int16).
+        """
         return recording_io.write_wav(self, path, **options)
 
     def to_npz(self, path: str | Path) -> Path:
-        """Write as NPZ with units, tacho and metadata (:func:`gearcore.recording_io.write_npz`)."""
+        """Write as NPZ with units, tacho and metadata (:func:`gearcore.recording_io.write_npz`).
+
+        Parameters
+        ----------
+        path : str or Path
+            File to write (overwritten); ``.npz`` is appended unless it is the suffix.
+
+        Returns
+        -------
+        Path
+            The file written (with the ``.npz`` suffix).
+        """
         return recording_io.write_npz(self, path)
 
     def select(self, channels: Sequence[str]) -> "Recording":
-        """A recording with only ``channels`` (and the shaft reference channel)."""
+        """A recording with only ``channels`` (and the shaft reference channel).
+
+        Parameters
+        ----------
+        channels : sequence of str
+            Names of the channels to keep, in this order (a list: a single string is
+            iterated character by character). The tacho or angle channel is appended
+            when not among them.
+
+        Returns
+        -------
+        Recording
+            The same samples (copied), ``fs``, ``t0``, units, shaft reference,
+            ``pulses_per_rev`` and a copy of the metadata.
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown, or nothing is left (no channels and no shaft
+            reference).
+        """
         names = [self._name(c) for c in channels]
         for ref in (self._tacho, self._angle_name):
             if ref is not None and ref not in names:
@@ -310,14 +407,18 @@ class Recording:
 
     @property
     def tacho(self) -> str | None:
+        """Name of the tacho pulse-train channel, or None (no tacho)."""
         return self._tacho
 
     @property
     def angle_channel(self) -> str | None:
+        """Name of the encoder shaft-angle channel (rad), or None (no encoder)."""
         return self._angle_name
 
     @property
     def pulses_per_rev(self) -> int:
+        """Tacho pulses per revolution of the reference shaft (as given, default 1; only a
+        tacho uses it)."""
         return self._ppr
 
     def __getitem__(self, channel: str) -> np.ndarray:
@@ -338,7 +439,25 @@ class Recording:
 
     def window(self, window: Sequence[float] | None = None) -> slice:
         """The samples of ``window = (t_from, t_to)`` in s as a slice (``None``: all), with
-        the rules of :meth:`gearcore.Solution.window` (nearest samples; at least two)."""
+        the rules of :meth:`gearcore.Solution.window` (nearest samples; at least two).
+
+        Parameters
+        ----------
+        window : (float, float), optional
+            ``(t_from, t_to)``, s, increasing and inside the recording (within half a
+            sample period of its ends); None for every sample.
+
+        Returns
+        -------
+        slice
+            Indices of the window's samples in :attr:`t` and every channel (at least two).
+
+        Raises
+        ------
+        ValueError
+            If ``window`` is not a pair of numbers, not increasing, outside the recording,
+            or holds fewer than two samples.
+        """
         if window is None:
             return slice(0, self._n)
         try:
@@ -358,7 +477,26 @@ class Recording:
 
     # -- statistics ---------------------------------------------------------------------
     def rms(self, channel: str, *, window: Sequence[float] | None = None) -> float:
-        """RMS of a channel over ``window`` (from the samples), in its unit."""
+        """RMS of a channel over ``window`` (from the samples), in its unit.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        float
+            ``sqrt(mean(x²))`` of the window's samples (mean not removed), in the
+            channel's unit.
+
+        Raises
+        ------
+        ValueError
+            If ``channel`` is unknown or ``window`` is invalid.
+        """
         from gearcore import signal
 
         return float(signal.rms(self[channel][self.window(window)]))
@@ -367,7 +505,28 @@ class Recording:
                    window: Sequence[float] | None = None):
         """Statistics per channel (:func:`gearcore.signal.moments`): a DataFrame indexed
         by channel with mean, std, rms, min, max, peak, peak_to_peak (channel units),
-        crest_factor, skewness, kurtosis (Pearson) and the unit."""
+        crest_factor, skewness, kurtosis (Pearson) and the unit.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels (default: :attr:`signals`, every channel but the shaft reference).
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by channel; columns ``unit``, ``count`` (samples used), ``mean``,
+            ``std``, ``rms``, ``min``, ``max``, ``peak``, ``peak_to_peak`` (in the
+            channel's unit), ``crest_factor``, ``skewness``, ``kurtosis``
+            (dimensionless).
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown, ``channels`` is empty or ``window`` is invalid.
+        """
         import pandas as pd
 
         from gearcore import signal
@@ -383,7 +542,20 @@ class Recording:
 
     # -- the shaft reference --------------------------------------------------------------
     def pulse_times(self) -> np.ndarray:
-        """Tacho pulse times, s (between samples by linear interpolation of the edge)."""
+        """Tacho pulse times, s (between samples by linear interpolation of the edge).
+
+        Returns
+        -------
+        numpy.ndarray, shape (m,)
+            Times of the m >= 2 rising crossings of the tacho's mid level, s, increasing
+            (computed once, then cached).
+
+        Raises
+        ------
+        ValueError
+            If the recording has no tacho channel, or it is constant or has fewer than 2
+            pulses.
+        """
         if self._tacho is None:
             raise ValueError("this recording has no tacho channel (give tacho= when reading)")
         if self._pulses is None:
@@ -403,7 +575,20 @@ class Recording:
     def shaft_angle(self) -> np.ndarray:
         """Shaft angle at each sample, rad: from the encoder channel (unwrapped), or a
         cubic spline through the tacho pulses (NaN before the first and after the last
-        pulse, where it is not known)."""
+        pulse, where it is not known).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            Read-only, rad, one per sample of :attr:`t`. From a tacho, pulse k is at
+            ``2 pi k / pulses_per_rev`` (the first pulse is angle 0).
+
+        Raises
+        ------
+        ValueError
+            If the recording has no shaft reference, or the encoder angle does not
+            increase after unwrapping (or the tacho has fewer than 2 pulses).
+        """
         if self._theta is not None:
             return self._theta
         if self._angle_name is not None:
@@ -432,7 +617,19 @@ class Recording:
 
     def shaft_speed(self) -> np.ndarray:
         """Shaft speed at each sample, rad/s (the derivative of :meth:`shaft_angle`;
-        NaN where the angle is not known)."""
+        NaN where the angle is not known).
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            rad/s, one per sample of :attr:`t`: second-order central differences of the
+            angle in time (``numpy.gradient``), one-sided at the ends of the known angle.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`shaft_angle`.
+        """
         theta = self.shaft_angle()
         speed = np.full(self._n, np.nan)
         ok = np.isfinite(theta)
@@ -441,7 +638,26 @@ class Recording:
         return speed
 
     def mean_speed(self, *, window: Sequence[float] | None = None) -> float:
-        """Mean shaft speed over ``window``, rad/s (angle turned / time)."""
+        """Mean shaft speed over ``window``, rad/s (angle turned / time).
+
+        Parameters
+        ----------
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`). Only its
+            samples with a known shaft angle count.
+
+        Returns
+        -------
+        float
+            ``(theta_last - theta_first) / (t_last - t_first)``, rad/s, over the
+            window's samples with a known angle.
+
+        Raises
+        ------
+        ValueError
+            If the recording has no shaft reference, ``window`` is invalid, or the angle
+            is known at fewer than 4 of its samples.
+        """
         theta, t = self._angle_samples(window)
         return float((theta[-1] - theta[0]) / (t[-1] - t[0]))
 
@@ -459,7 +675,30 @@ class Recording:
     def spectrum(self, channel: str, *, window: Sequence[float] | None = None,
                  taper: Any = "hann") -> tuple[np.ndarray, np.ndarray]:
         """Amplitude spectrum (:func:`gearcore.spectrum.amplitude_spectrum`, mean removed)
-        of a channel over ``window``: (frequency Hz, amplitude in the channel's unit)."""
+        of a channel over ``window``: (frequency Hz, amplitude in the channel's unit).
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+        taper : str, tuple or array_like, default "hann"
+            The spectral window: anything ``scipy.signal.get_window`` accepts, or its
+            samples (one per sample of ``window``); "boxcar" for none.
+
+        Returns
+        -------
+        freq : numpy.ndarray, shape (m // 2 + 1,)
+            Bin frequencies, Hz, for the m samples of ``window`` (resolution fs / m).
+        amp : numpy.ndarray, shape (m // 2 + 1,)
+            Amplitudes (peak, window gain corrected), in the channel's unit.
+
+        Raises
+        ------
+        ValueError
+            If ``channel`` is unknown, ``window`` is invalid or ``taper`` is not a window.
+        """
         from gearcore import spectrum
 
         x = self[channel][self.window(window)]
@@ -475,6 +714,34 @@ class Recording:
 
         Returns (orders, amplitude in the channel's unit). ``samples_per_rev`` defaults to
         the smallest power of two holding the densest revolution's samples (no decimation).
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`); only its
+            whole revolutions with a known shaft angle are used.
+        samples_per_rev : int, optional
+            Angle samples N per revolution of the resampled signal (>= 4); default as
+            above (at least 8).
+        taper : str, tuple or array_like, default "hann"
+            The spectral window, as in :meth:`spectrum` (over the M * N resampled
+            samples).
+
+        Returns
+        -------
+        orders : numpy.ndarray, shape (M * N // 2 + 1,)
+            Bin orders, cycles per revolution, in steps of 1 / M for M whole revolutions.
+        amp : numpy.ndarray, shape (M * N // 2 + 1,)
+            Amplitudes (peak), in the channel's unit.
+
+        Raises
+        ------
+        ValueError
+            If the recording has no shaft reference, ``channel`` is unknown, ``window`` is
+            invalid, the angle is known at fewer than 4 of its samples, it covers no whole
+            revolution, or ``samples_per_rev`` is not an integer >= 4.
         """
         from gearcore import spectrum
 
@@ -508,7 +775,39 @@ class Recording:
                             method: str = "cubic"):
         """Time-synchronous average of a channel over the whole shaft revolutions of
         ``window``: :func:`gearcore.tsa.synchronous_average` with the tacho pulses (or
-        the encoder angle). Returns a :class:`gearcore.tsa.SynchronousAverage`."""
+        the encoder angle). Returns a :class:`gearcore.tsa.SynchronousAverage`.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`). With a
+            tacho the average starts at the window's first once-per-revolution pulse
+            (pulse index a multiple of ``pulses_per_rev``), so averages over different
+            windows share the angle origin; with an encoder, at the first multiple of
+            2 pi of the angle.
+        samples_per_rev : int, optional
+            Samples N per revolution of the average; default the smallest power of two
+            without decimation (:func:`gearcore.tsa.synchronous_average`).
+        revolutions : int, optional
+            Average the first M whole revolutions; default all in the window.
+        method : {"cubic", "linear"}, default "cubic"
+            Interpolation in shaft angle.
+
+        Returns
+        -------
+        gearcore.tsa.SynchronousAverage
+            ``signal`` shape (N,) in the channel's unit, the angle grid (rad), M, N, the
+            start angle (rad) and the mean shaft frequency (Hz).
+
+        Raises
+        ------
+        ValueError
+            If the recording has no shaft reference, ``channel`` is unknown, ``window`` is
+            invalid, or :func:`gearcore.tsa.synchronous_average` refuses the rest (fewer
+            whole revolutions than one or than ``revolutions``, an unknown ``method``, ...).
+        """
         from gearcore import tsa
 
         s = self.window(window)
@@ -532,7 +831,38 @@ class Recording:
                              samples_per_rev: int | None = None, **options) -> dict[str, Any]:
         """Gear condition indicators of a channel (:func:`gearcore.indicators.condition_indicators`
         on its TSA, with the raw samples for rms, crest factor and kurtosis); ``teeth`` of
-        the gear on the reference shaft; ``options`` go to the indicator function."""
+        the gear on the reference shaft; ``options`` go to the indicator function.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        teeth : int
+            Teeth z of the gear on the reference shaft (its mesh is order z).
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`): the TSA's
+            revolutions and the raw samples.
+        samples_per_rev : int, optional
+            Of the TSA (:meth:`synchronous_average`).
+        **options
+            ``history``, ``baseline``, ``envelope_history``, ``shaft_harmonics``,
+            ``mesh_harmonics``, ``sidebands``, ``half_width``, ``as_frame`` of
+            :func:`gearcore.indicators.condition_indicators`.
+
+        Returns
+        -------
+        dict or pandas.DataFrame
+            As :func:`gearcore.indicators.condition_indicators`: ``rms`` (channel unit U),
+            ``crest_factor``, ``kurtosis``, ``fm0``, ``fm4``, ``m6a``, ``m8a``, ``na4``,
+            ``na4_star``, ``nb4``, ``energy_ratio``, ``sideband_level_factor``
+            (dimensionless), ``sideband_index`` (U), ``residual_variance`` and
+            ``envelope_variance`` (U²); a one-row DataFrame with ``as_frame=True``.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`synchronous_average`, or an invalid ``teeth`` or option.
+        """
         from gearcore import indicators
 
         avg = self.synchronous_average(channel, window=window, samples_per_rev=samples_per_rev)
@@ -541,7 +871,32 @@ class Recording:
 
     def indicator_table(self, channels: str | Sequence[str] | None = None, *, teeth: int,
                         window: Sequence[float] | None = None, **options):
-        """:meth:`condition_indicators` of every channel: a DataFrame indexed by channel."""
+        """:meth:`condition_indicators` of every channel: a DataFrame indexed by channel.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels (default: :attr:`signals`, every channel but the shaft reference).
+        teeth : int
+            Teeth z of the gear on the reference shaft.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+        **options
+            Passed to :meth:`condition_indicators` (``samples_per_rev`` and the
+            indicator options except ``as_frame``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            A row per channel (index ``channel``), a column per indicator, units as
+            :meth:`condition_indicators`.
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown or ``channels`` is empty, or as
+            :meth:`condition_indicators`.
+        """
         import pandas as pd
 
         names = self._names(channels)
@@ -559,6 +914,34 @@ class Recording:
 
         Give every strong order of the signal: at varying speed the orders are not
         orthogonal over the window, so an order fitted alone picks up the others' leakage.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        orders : float or sequence of float, optional
+            Shaft orders (cycles per revolution, > 0, need not be integers), fitted
+            jointly; needs a shaft reference. Give ``orders`` or ``frequencies``.
+        frequencies : float or sequence of float, optional
+            Frequencies, Hz (> 0), each fitted alone in time.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`). Orders use
+            only its whole revolutions with a known shaft angle.
+
+        Returns
+        -------
+        numpy.ndarray, shape (k,)
+            Amplitude (peak) of each of the k orders or frequencies, in the channel's
+            unit.
+
+        Raises
+        ------
+        ValueError
+            If both or neither of ``orders`` and ``frequencies`` are given, one is not
+            positive and finite, ``channel`` is unknown, ``window`` is invalid or holds
+            fewer than 4 samples (frequencies); for orders, if the recording has no shaft
+            reference, the window covers no whole revolution, or has too few samples with
+            a known angle for the fit (fewer than 2 k + 2).
         """
         from gearcore import metrics
 
@@ -594,7 +977,30 @@ class Recording:
                            frequency: float | None = None,
                            window: Sequence[float] | None = None) -> float:
         """Amplitude of one component (an ``order`` or a ``frequency`` in Hz), see
-        :meth:`harmonic_amplitudes`."""
+        :meth:`harmonic_amplitudes`.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        order : float, optional
+            Shaft order, cycles per revolution (> 0). Give ``order`` or ``frequency``.
+        frequency : float, optional
+            Frequency, Hz (> 0).
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        float
+            The component's amplitude (peak), in the channel's unit. An order fitted
+            alone picks up the leakage of other strong orders at varying speed.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`harmonic_amplitudes`.
+        """
         return float(self.harmonic_amplitudes(
             channel, orders=None if order is None else [order],
             frequencies=None if frequency is None else [frequency], window=window)[0])
@@ -604,7 +1010,31 @@ class Recording:
                   frequencies: Sequence[float] | None = None,
                   window: Sequence[float] | None = None):
         """Harmonic amplitudes as a DataFrame: a row per channel, a column per order
-        (``"order 2"``) or frequency (``"26.7 Hz"``), in the channels' units."""
+        (``"order 2"``) or frequency (``"26.7 Hz"``), in the channels' units.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels (default: :attr:`signals`, every channel but the shaft reference).
+        orders : float or sequence of float, optional
+            Shaft orders, cycles per revolution; give ``orders`` or ``frequencies``.
+        frequencies : float or sequence of float, optional
+            Frequencies, Hz.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Indexed by ``channel``; column ``unit``, then one per order or frequency
+            holding the amplitudes (peak, :meth:`harmonic_amplitudes`) in that unit.
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown or ``channels`` is empty, or as
+            :meth:`harmonic_amplitudes`.
+        """
         import pandas as pd
 
         names = self._names(channels)
@@ -624,7 +1054,36 @@ class Recording:
         frequency: ``100 (1 - A_target / A_source)`` (as :func:`gearcore.metrics.isolation`;
         100 % perfect isolation, negative values amplification). A float for a scalar
         order/frequency, else an array. NaN with a RuntimeWarning where the source has no
-        such component (amplitude below 1e-9 of its RMS)."""
+        such component (amplitude below 1e-9 of its RMS).
+
+        Parameters
+        ----------
+        source, target : str
+            Channels before and after the isolating element (same unit).
+        orders : float or sequence of float, optional
+            Shaft orders, cycles per revolution; give ``orders`` or ``frequencies``
+            (:meth:`harmonic_amplitudes`).
+        frequencies : float or sequence of float, optional
+            Frequencies, Hz.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        float or numpy.ndarray, shape (k,)
+            Isolation, %, per order or frequency; a float when a single scalar order or
+            frequency is given.
+
+        Raises
+        ------
+        ValueError
+            As :meth:`harmonic_amplitudes`, for either channel.
+
+        Warns
+        -----
+        RuntimeWarning
+            Where ``source`` has no component at a requested order or frequency.
+        """
         scalar = np.ndim(orders if orders is not None else frequencies) == 0
         a_in = self.harmonic_amplitudes(source, orders=orders, frequencies=frequencies,
                                         window=window)
@@ -661,6 +1120,22 @@ class Recording:
         loose_gear, reference : str, optional
             Channels for the rattle index RMS(loose) / RMS(reference).
         window : (t_from, t_to), optional
+            Samples used, s (default: every sample; see :meth:`window`).
+
+        Returns
+        -------
+        MeasuredRattle
+            ``beta_rms``, ``l_beta`` (dB), ``rattle_index`` (NaN without ``loose_gear``),
+            ``drag_torque`` (N m), ``threshold_acceleration`` (rad/s², the driving-gear
+            acceleration at beta = 1), the window (s) and beta(t) at its samples.
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown or its unit is neither "" nor an angular acceleration
+            (rad/s²), ``inertia`` or ``drag_torque`` is not positive and finite,
+            ``radii`` is not a pair of positive numbers, only one of ``loose_gear`` and
+            ``reference`` is given, or ``window`` is invalid.
         """
         for c in (driving_gear, loose_gear, reference):
             unit = self._units[self._name(c)] if c is not None else ""
@@ -693,7 +1168,28 @@ class Recording:
     # -- plots ----------------------------------------------------------------------------
     def plot_time(self, channels: str | Sequence[str] | None = None, *,
                   t_range: tuple[float, float] | None = None, ax=None):
-        """Time traces of channels. Returns the matplotlib Figure."""
+        """Time traces of channels. Returns the matplotlib Figure.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels to draw (default: :attr:`signals`, every channel but the shaft
+            reference).
+        t_range : (float, float), optional
+            Draw only the samples with ``t_from <= t <= t_to``, s (default: all).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes (time in s, the signals in their units).
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown or ``channels`` is empty.
+        """
         from gearcore import plotting
 
         names = self._names(channels)
@@ -714,7 +1210,40 @@ class Recording:
                       ax=None):
         """Amplitude spectra (Hann, amplitude-correct) over ``window`` with ``orders``
         marked at multiples of ``speed`` (rad/s; default the mean shaft speed). As
-        :meth:`gearcore.Solution.plot_spectrum`. Returns the Figure."""
+        :meth:`gearcore.Solution.plot_spectrum`. Returns the Figure.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels to draw (default: :attr:`signals`, every channel but the shaft
+            reference).
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+        orders : sequence of float, default ()
+            Orders to mark, as multiples of ``speed``.
+        speed : float, optional
+            Reference speed of the orders, rad/s; default :meth:`mean_speed` over
+            ``window`` (needs a shaft reference).
+        log : bool, default True
+            Logarithmic amplitude axis.
+        fmax : float, optional
+            Top of the frequency axis, Hz (default: the Nyquist frequency fs / 2).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes (frequency in Hz, amplitude in the channels'
+            units).
+
+        Raises
+        ------
+        ValueError
+            If a channel is unknown, ``channels`` is empty, ``window`` is invalid, or
+            ``orders`` come without a positive ``speed`` (or a shaft reference to
+            compute one).
+        """
         from gearcore import plotting
 
         names = self._names(channels)
@@ -737,7 +1266,36 @@ class Recording:
     def plot_order_spectrum(self, channels: str | Sequence[str] | None = None, *,
                             window: Sequence[float] | None = None, max_order: float | None = None,
                             orders: Sequence[float] = (), log: bool = True, ax=None):
-        """Order spectra (:meth:`order_spectrum`) with ``orders`` marked. Returns the Figure."""
+        """Order spectra (:meth:`order_spectrum`) with ``orders`` marked. Returns the Figure.
+
+        Parameters
+        ----------
+        channels : str or sequence of str, optional
+            Channels to draw (default: :attr:`signals`, every channel but the shaft
+            reference).
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+        max_order : float, optional
+            Top of the order axis, cycles per revolution (default: the highest order
+            computed).
+        orders : sequence of float, default ()
+            Orders to mark, cycles per revolution.
+        log : bool, default True
+            Logarithmic amplitude axis.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes (order in cycles per revolution, amplitude in
+            the channels' units).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`order_spectrum`, or a channel is unknown or ``channels`` is empty.
+        """
         from gearcore import plotting
 
         names = self._names(channels)
@@ -759,7 +1317,31 @@ class Recording:
                          fmax: float | None = None, ax=None):
         """Spectrogram of a channel (amplitude in dB over time and frequency; Hann segments
         of ``segment`` s, default a sixteenth of the recording, half overlapping), as
-        :meth:`gearcore.Solution.plot_spectrogram`: for run-ups. Returns the Figure."""
+        :meth:`gearcore.Solution.plot_spectrogram`: for run-ups. Returns the Figure.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name; its mean is removed.
+        segment : float, optional
+            Length of each Hann-windowed segment, s (> 0; default a sixteenth of the
+            recording; at least 16 samples, at most the recording).
+        fmax : float, optional
+            Top of the frequency axis, Hz (default: the Nyquist frequency fs / 2).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes (time in s, frequency in Hz) and the colour bar
+            (dB re 1 of the channel's unit, 80 dB range below the maximum).
+
+        Raises
+        ------
+        ValueError
+            If ``channel`` is unknown or ``segment`` is not positive and finite.
+        """
         from scipy.signal import spectrogram
 
         from gearcore import plotting
@@ -781,7 +1363,28 @@ class Recording:
         return fig
 
     def plot_tsa(self, channel: str, *, window: Sequence[float] | None = None, ax=None):
-        """The time-synchronous average of a channel over one revolution. Returns the Figure."""
+        """The time-synchronous average of a channel over one revolution. Returns the Figure.
+
+        Parameters
+        ----------
+        channel : str
+            Channel name.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on (default: a new figure).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure holding the axes (shaft angle in deg, the TSA in the channel's
+            unit).
+
+        Raises
+        ------
+        ValueError
+            As :meth:`synchronous_average`.
+        """
         from gearcore import plotting
 
         avg = self.synchronous_average(channel, window=window)
@@ -869,7 +1472,14 @@ def comparison_table(simulated: Any, measured: Any, *,
     pandas.DataFrame
         Columns ``labels[0]``, ``labels[1]``, ``difference`` (measured - simulated) and
         ``ratio`` (measured / simulated; NaN where the simulated value is 0), indexed by
-        quantity in the order of ``simulated``.
+        quantity in the order of ``simulated``. Values keep the units of the inputs;
+        ``ratio`` is dimensionless.
+
+    Raises
+    ------
+    ValueError
+        If an input is none of the accepted kinds, a DataFrame has other than one row,
+        or the two have no quantity in common.
     """
     import pandas as pd
 
@@ -892,7 +1502,28 @@ def plot_comparison(table, *, relative: bool = True, ax=None):
     """Grouped bars of a :func:`comparison_table` (or any table of numeric columns), one
     group per quantity. ``relative=True`` divides every value by the first column's
     (the simulation) so quantities of different units and sizes share one axis
-    (simulated = 1); ``False`` plots the raw values. Returns the Figure."""
+    (simulated = 1); ``False`` plots the raw values. Returns the Figure.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Rows are quantities; every column but ``difference`` and ``ratio`` is drawn
+        (e.g. ``simulated`` and ``measured``).
+    relative : bool, default True
+        Divide each row by the absolute value of its first column (dimensionless).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure holding the axes.
+
+    Raises
+    ------
+    ValueError
+        If the table has no value columns.
+    """
     from gearcore import plotting
 
     columns = [c for c in table.columns if c not in ("difference", "ratio")]
@@ -931,6 +1562,21 @@ def plot_spectra(entries: Sequence[tuple[Recording, str, str]], *, orders: bool 
         As :meth:`Recording.plot_spectrum`.
     xmax : float, optional
         Upper end of the abscissa, Hz or orders.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure holding the axes (frequency in Hz or order in cycles per revolution;
+        amplitude in the channels' units).
+
+    Raises
+    ------
+    ValueError
+        If ``entries`` is empty, an entry is not (Recording, channel, label), or a
+        spectrum cannot be computed (an unknown channel, no shaft reference for
+        ``orders``, an invalid ``window``).
     """
     from gearcore import plotting
 
@@ -962,7 +1608,21 @@ def plot_spectra(entries: Sequence[tuple[Recording, str, str]], *, orders: bool 
 
 def to_markdown(frame, *, digits: int = 6) -> str:
     """A DataFrame as a Markdown table (numbers to ``digits`` significant digits), without
-    the optional ``tabulate`` package."""
+    the optional ``tabulate`` package.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        The table; its index becomes the first column (headed by the index name).
+    digits : int, default 6
+        Significant digits of float cells (other cells as ``str``).
+
+    Returns
+    -------
+    str
+        A header row, a separator row and a row per row of ``frame``, each line ending in
+        a newline.
+    """
     def cell(v):
         if isinstance(v, (float, np.floating)):
             return f"{float(v):.{digits}g}"

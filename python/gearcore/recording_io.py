@@ -114,7 +114,34 @@ def _per_channel(option: Any, names: Sequence[str], what: str) -> dict[str, Any]
 
 def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivity: Any = None
                    ) -> tuple[dict[str, np.ndarray], dict[str, str]]:
-    """Apply sensitivities and convert to SI; returns the new data and their units."""
+    """Apply sensitivities and convert to SI; returns the new data and their units.
+
+    Parameters
+    ----------
+    data : dict of str to array_like
+        Channel name -> raw samples (any shape, usually (n,)).
+    units : mapping or str, optional
+        Unit of each channel as recorded (``{"acc": "g"}``), or one unit for all; a unit
+        in :data:`TO_SI` is converted to SI, others are kept. Default: none ("").
+    sensitivity : mapping, float or str, optional
+        Raw units per physical unit of each channel, or one for all: a positive number,
+        or a string like ``"100 mV/g"`` (whose physical unit, here g, is the channel's
+        unit). ``physical = raw / sensitivity``.
+
+    Returns
+    -------
+    data : dict of str to numpy.ndarray
+        The channels in SI units (float64), same names and shapes.
+    units : dict of str to str
+        The SI unit of each channel ("" where none was given).
+
+    Raises
+    ------
+    ValueError
+        If ``units`` or ``sensitivity`` names an unknown channel, a unit is not a string,
+        a sensitivity is not a positive number or like "100 mV/g", or a sensitivity's
+        unit contradicts the channel's ``units``.
+    """
     names = list(data)
     unit_of = _per_channel(units, names, "units")
     sens_of = _per_channel(sensitivity, names, "sensitivity")
@@ -231,6 +258,7 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     Parameters
     ----------
     path : str or Path
+        The CSV file.
     channels : list of str or int, optional
         Columns to keep (by header name or 0-based index); default every column except
         the time column. The tacho and angle columns are kept as well.
@@ -241,6 +269,8 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     tacho, angle : str or int, optional
         A tacho pulse-train column (``pulses_per_rev`` pulses per revolution) or an
         encoder angle column (rad, or deg with ``units``); see :class:`gearcore.Recording`.
+    pulses_per_rev : int, default 1
+        Tacho pulses per revolution of the reference shaft.
     units, sensitivity : mapping or value, optional
         Per channel (``{"acc": "g"}``, ``{"acc": "100 mV/g"}``) or one value for all; see
         the module docstring.
@@ -250,14 +280,24 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
         The row after the header holds each column's unit (as data recorders write it);
         those units are converted to SI as ``units`` are, which override them.
     delimiter : str, default ","
+        The column separator.
     metadata : mapping, optional
         Stored in :attr:`Recording.metadata`.
+
+    Returns
+    -------
+    gearcore.Recording
+        The kept columns as channels (shape (n,) each, n the data rows), in SI units;
+        metadata ``source`` is the path.
 
     Raises
     ------
     ValueError
         A missing file, an unknown column, a non-numeric cell (with its line and column),
-        a missing or non-positive ``fs``, a non-uniform time column.
+        a missing or non-positive ``fs``, a non-uniform time column. Also: an unreadable
+        or empty file, both ``fs`` and ``time``, a units row of the wrong length, invalid
+        ``units``/``sensitivity``, or what :class:`gearcore.Recording` refuses (a tacho
+        without 2 pulses, a decreasing angle, ...).
     """
     import pandas as pd
 
@@ -326,7 +366,21 @@ def _units_row(path: Path, delimiter: str, line: int, columns: list[str], keep: 
 
 def write_csv(rec, path: str | Path) -> Path:
     """Write a recording as CSV: a time column ``t`` then one column per channel, with 17
-    significant digits (float64 round-trips exactly)."""
+    significant digits (float64 round-trips exactly).
+
+    Parameters
+    ----------
+    rec : gearcore.Recording
+        The recording; every channel is written (the shaft reference included), in its
+        SI unit, without a units row.
+    path : str or Path
+        File to write (overwritten).
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
     import pandas as pd
 
     path = Path(path)
@@ -356,6 +410,7 @@ def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | N
     Parameters
     ----------
     path : str or Path
+        The WAV file (PCM uint8, int16, 24-bit, int32, or IEEE float).
     channels : list of str or int, optional
         Channels to keep (by name or index); default all.
     names : list of str, optional
@@ -366,10 +421,18 @@ def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | N
         The physical value (in the channel's unit, before the sensitivity) of digital full
         scale: samples are scaled to [-1, 1) and multiplied by it. Default 1.
 
+    Returns
+    -------
+    gearcore.Recording
+        The kept channels (shape (n,) each) at the file's sampling rate, Hz, from t = 0,
+        in SI units; metadata ``source`` (the path) and ``wav_dtype`` (the sample type).
+
     Raises
     ------
     ValueError
-        A missing or unreadable file, a wrong number of names, an unknown channel.
+        A missing or unreadable file, a wrong number of names, an unknown channel. Also:
+        a non-positive ``full_scale``, invalid ``units``/``sensitivity``, or what
+        :class:`gearcore.Recording` refuses.
     """
     import scipy.io.wavfile
 
@@ -413,6 +476,35 @@ def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
     divided by its ``full_scale``, default its peak, times 2^15, rounded; +full scale
     itself is clipped to the largest code, 1 - 2^-15). The sampling
     rate is rounded to an integer Hz, as the format requires (ValueError otherwise).
+
+    Parameters
+    ----------
+    rec : gearcore.Recording
+        The recording.
+    path : str or Path
+        File to write (overwritten).
+    channels : sequence of str, optional
+        Channels to write, in this order (default: every channel, the shaft reference
+        included).
+    dtype : {"float32", "int16"}, default "float32"
+        Sample format: the values in their SI unit, or 16-bit PCM scaled by
+        ``full_scale``.
+    full_scale : mapping or float, optional
+        For "int16": the physical value, in the channel's unit, of digital full scale,
+        per channel or one for all (default: each channel's peak; 1 for an all-zero
+        channel). Read back with the same ``full_scale`` in :func:`read_wav`.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        If the sampling rate is not an integer number of Hz, a channel is unknown,
+        ``dtype`` is neither "float32" nor "int16", a ``full_scale`` is not positive or
+        names an unknown channel, or a channel exceeds its ``full_scale``.
     """
     import scipy.io.wavfile
 
@@ -453,6 +545,42 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
     (``time=`` name, or ``t`` in the file). A file written by
     :meth:`gearcore.Recording.to_npz` restores units, tacho, angle and metadata (the
     arguments override them). Other arguments as :func:`read_csv`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The NPZ file (read with ``allow_pickle=False``).
+    channels : list of str or int, optional
+        Arrays to keep (by name or index among the channel arrays); default all but
+        ``fs`` and the time array. The tacho and angle arrays are kept as well.
+    fs : float, optional
+        Sampling rate, Hz; overrides a scalar ``fs`` in the file.
+    time : str, optional
+        Name of the time array, s (uniform); default ``t`` when the file has it and no
+        ``fs`` is known.
+    tacho, angle : str or int, optional
+        A tacho pulse-train array or an encoder angle array (rad); default the ones a
+        file written by :meth:`gearcore.Recording.to_npz` names.
+    pulses_per_rev : int, optional
+        Tacho pulses per revolution; default the file's, else 1.
+    units, sensitivity : mapping or value, optional
+        As :func:`read_csv`; ``units`` default the file's.
+    metadata : mapping, optional
+        Added to (and overriding) the file's metadata.
+
+    Returns
+    -------
+    gearcore.Recording
+        The kept arrays as channels (float64, shape (n,) each) in SI units; ``t0`` from
+        the time array or the file (else 0); metadata ``source`` is the path.
+
+    Raises
+    ------
+    ValueError
+        If the file is missing or unreadable, ``fs`` in it is not a scalar, an array is
+        unknown, not 1-D numeric or not finite, the channels differ in length, the timing
+        is missing, doubled or not uniform, or :class:`gearcore.Recording` refuses the
+        rest.
     """
     path = Path(path)
     if not path.is_file():
@@ -506,7 +634,22 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
 
 
 def write_npz(rec, path: str | Path) -> Path:
-    """Write a recording to NPZ (float64 samples: exact), with units, tacho and metadata."""
+    """Write a recording to NPZ (float64 samples: exact), with units, tacho and metadata.
+
+    Parameters
+    ----------
+    rec : gearcore.Recording
+        The recording: every channel is an array of its name, with a scalar ``fs`` (Hz)
+        and, as JSON, the units, shaft reference, ``pulses_per_rev``, ``t0`` (s) and the
+        metadata entries that JSON can hold (others are dropped).
+    path : str or Path
+        File to write (overwritten); ``.npz`` is appended unless it is the suffix.
+
+    Returns
+    -------
+    Path
+        The file written (with the ``.npz`` suffix).
+    """
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_suffix(path.suffix + ".npz")
@@ -533,7 +676,25 @@ _READERS = {".csv": read_csv, ".txt": read_csv, ".wav": read_wav, ".npz": read_n
 
 def read_recording(path: str | Path, **options):
     """Read a recording, the format chosen by the file's suffix (.csv/.txt, .wav, .npz);
-    ``options`` go to :func:`read_csv`, :func:`read_wav` or :func:`read_npz`."""
+    ``options`` go to :func:`read_csv`, :func:`read_wav` or :func:`read_npz`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file; its suffix (any case) picks the reader.
+    **options
+        Keyword arguments of that reader (``channels``, ``fs``, ``tacho``, ``units``, ...).
+
+    Returns
+    -------
+    gearcore.Recording
+        What the reader returns.
+
+    Raises
+    ------
+    ValueError
+        If the suffix is none of .csv, .txt, .wav, .npz, or as the reader.
+    """
     suffix = Path(path).suffix.lower()
     if suffix not in _READERS:
         raise ValueError(f"{path}: unknown recording format {suffix!r} (known: "
