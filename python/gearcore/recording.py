@@ -861,7 +861,7 @@ class Recording:
         Raises
         ------
         ValueError
-            As :meth:`synchronous_average`, or an invalid ``teeth`` or option.
+            As :meth:`synchronous_average`, or an invalid ``teeth`` or option value.
         """
         from gearcore import indicators
 
