@@ -8,6 +8,7 @@ import math
 
 import matplotlib.pyplot as plt
 import numpy as np
+import pandas as pd
 import pytest
 
 import gearcore as gc
@@ -368,6 +369,8 @@ def test_indicator_table_per_channel():
     assert table.loc["acc", "revolutions"] == 10
     assert table.loc["acc", "fm4"] > 3.5                 # the tooth fault
     assert table.loc["acc", "kurtosis"] == gs.kurtosis(rec["acc"])
+    pd.testing.assert_frame_equal(rec.indicator_table("acc", teeth=Z, as_frame=True), table)
+    assert rec.select("acc").channels == rec.select(["acc"]).channels
 
 
 # -- malformed input: one clear error each --------------------------------------------------
@@ -444,6 +447,12 @@ def test_other_malformed_input(tmp_path):
         gc.Recording({"a": np.ones(4)}, 10.5).to_wav(tmp_path / "r.wav")
     with pytest.raises(ValueError, match="angle channel 'a' must increase"):
         gc.Recording({"a": [0.0, 1.0, 0.5]}, 10.0, angle="a")
+    with pytest.raises(ValueError, match=r"radii must be a pair \(R3, R4\) in m, got \(1.0,\)"):
+        rec.rattle("a", inertia=1.0, drag_torque=1.0, radii=(1.0,))
+    with pytest.raises(ValueError, match="t_range must have t_from < t_to"):
+        rec.plot_time(t_range=(1.0, 0.0))
+    with pytest.raises(ValueError, match="digits must be an integer in 1..17, got 0"):
+        gc.recording.to_markdown(pd.DataFrame({"x": [1.0]}), digits=0)
 
 
 def test_readme_measured_signals_block_runs(tmp_path, monkeypatch):

@@ -338,15 +338,14 @@ class Recording:
         """
         return recording_io.write_npz(self, path)
 
-    def select(self, channels: Sequence[str]) -> "Recording":
+    def select(self, channels: str | Sequence[str]) -> "Recording":
         """A recording with only ``channels`` (and the shaft reference channel).
 
         Parameters
         ----------
-        channels : sequence of str
-            Names of the channels to keep, in this order (a list: a single string is
-            iterated character by character). The tacho or angle channel is appended
-            when not among them.
+        channels : str or sequence of str
+            Name(s) of the channels to keep, in this order. The tacho or angle channel
+            is appended when not among them.
 
         Returns
         -------
@@ -360,6 +359,8 @@ class Recording:
             If a channel is unknown, or nothing is left (no channels and no shaft
             reference).
         """
+        if isinstance(channels, str):
+            channels = [channels]
         names = [self._name(c) for c in channels]
         for ref in (self._tacho, self._angle_name):
             if ref is not None and ref not in names:
@@ -883,7 +884,7 @@ class Recording:
             ``(t_from, t_to)``, s (default: every sample; see :meth:`window`).
         **options
             Passed to :meth:`condition_indicators` (``samples_per_rev`` and the
-            indicator options except ``as_frame``).
+            indicator options; ``as_frame`` is implied).
 
         Returns
         -------
@@ -900,6 +901,7 @@ class Recording:
         import pandas as pd
 
         names = self._names(channels)
+        options.pop("as_frame", None)  # the table is the frame
         rows = [{"channel": c, **self.condition_indicators(c, teeth, window=window, **options)}
                 for c in names]
         return pd.DataFrame(rows).set_index("channel")
@@ -1146,9 +1148,12 @@ class Recording:
         i4 = _finite_positive(inertia, "inertia")
         td = _finite_positive(drag_torque, "drag_torque")
         try:
-            r3, r4 = (_finite_positive(r, "radii") for r in radii)
+            pair = list(radii)
         except TypeError:
-            raise ValueError(f"radii must be a pair (R3, R4) in m, got {radii!r}") from None
+            pair = []
+        if len(pair) != 2:
+            raise ValueError(f"radii must be a pair (R3, R4) in m, got {radii!r}")
+        r3, r4 = (_finite_positive(r, "radii") for r in pair)
         s = self.window(window)
         t = self.t[s]
         gain = i4 * r3 / (td * r4)
@@ -1193,9 +1198,16 @@ class Recording:
         from gearcore import plotting
 
         names = self._names(channels)
+        if t_range is not None:
+            try:
+                lo, hi = (float(v) for v in t_range)
+            except (TypeError, ValueError):
+                raise ValueError(f"t_range must be (t_from, t_to) in s, got {t_range!r}") from None
+            if not lo < hi:
+                raise ValueError(f"t_range must have t_from < t_to, got {t_range!r}")
         fig, ax = plotting.figure_axes(ax)
         t = self.t
-        mask = slice(None) if t_range is None else (t >= t_range[0]) & (t <= t_range[1])
+        mask = slice(None) if t_range is None else (t >= lo) & (t <= hi)
         for c in names:
             ax.plot(t[mask], self._data[c][mask], lw=0.8, label=c)
         ax.set_xlabel("time [s]")
@@ -1615,7 +1627,7 @@ def to_markdown(frame, *, digits: int = 6) -> str:
     frame : pandas.DataFrame
         The table; its index becomes the first column (headed by the index name).
     digits : int, default 6
-        Significant digits of float cells (other cells as ``str``).
+        Significant digits of float cells, 1..17 (other cells as ``str``).
 
     Returns
     -------
@@ -1623,6 +1635,9 @@ def to_markdown(frame, *, digits: int = 6) -> str:
         A header row, a separator row and a row per row of ``frame``, each line ending in
         a newline.
     """
+    if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or not 1 <= digits <= 17:
+        raise ValueError(f"digits must be an integer in 1..17, got {digits!r}")
+
     def cell(v):
         if isinstance(v, (float, np.floating)):
             return f"{float(v):.{digits}g}"
