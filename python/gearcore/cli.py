@@ -1,9 +1,11 @@
 """Command line (``gearcore ...`` or ``python -m gearcore ...``):
 
-* ``gearcore demo --out DIR``: the main job — the idle-rattle benchmark cases and the
-  clutch pre-damper study (seeds/001) with figures, tables, sounds and report;
-* ``gearcore study clutch|rattle|all --out DIR``: the reference studies (today the
-  clutch pre-damper study; ``rattle`` is its other name);
+* ``gearcore demo --out DIR``: the main job — the idle-rattle benchmark cases, the
+  clutch pre-damper study (seeds/001) and the tooth defect study (seeds/000) with
+  figures, tables, sounds and reports;
+* ``gearcore study clutch|rattle|defect|all --out DIR``: the reference studies: the
+  clutch pre-damper study (``rattle`` is its other name), the tooth defect study
+  (seeds/000); ``all`` writes each into its subfolder ``clutch/``, ``defect/``;
 * ``gearcore run MODEL.toml --out DIR``: simulate a model file; signals (CSV), figures
   and a summary (Markdown);
 * ``gearcore modal MODEL.toml``: its natural frequencies and damping;
@@ -44,6 +46,9 @@ def _demo(args) -> int:
     ri = ", ".join(f"{case} RI {r['rattle_index']:.3g}" for case, r in rows.items())
     print(f"wrote {args.out}/rattle.png, rattle.md, rattle_R1.csv, rattle_R2.csv ({ri})")
     print(f"wrote {args.out}/clutch/clutch_sweep.md and its tables, figures and sounds")
+    held = sum(v["holds"] for v in result["defect"].attrs["verdicts"][:4])
+    print(f"wrote {args.out}/defect/defect_severity.md and its table and figures "
+          f"({held} of the seed's 4 conclusions hold)")
     return 0
 
 
@@ -51,10 +56,35 @@ def _study(args) -> int:
     from gearcore.studies import clutch_stiffness_sweep
 
     _out_dir(args.out)
+    if args.name in ("defect", "all"):
+        # "all": each study in its own subfolder, as in the main job.
+        return _defect_study(args) if args.name == "defect" else _all_studies(args)
     df = clutch_stiffness_sweep(args.out)
     print(f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds "
           f"({len(df)} runs)")
     return 0
+
+
+def _defect_study(args, out: str | None = None) -> int:
+    from gearcore.studies import tooth_defect_severity
+
+    out = out or args.out
+    _out_dir(out)
+    df = tooth_defect_severity(out)
+    held = sum(v["holds"] for v in df.attrs["verdicts"][:4])
+    print(f"wrote {out}/defect_severity.md, defect_severity.csv and its figures "
+          f"({len(df)} widths; {held} of the seed's 4 conclusions hold)")
+    return 0
+
+
+def _all_studies(args) -> int:
+    from gearcore.studies import clutch_stiffness_sweep
+
+    out = Path(args.out)
+    df = clutch_stiffness_sweep(out / "clutch")
+    print(f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds "
+          f"({len(df)} runs)")
+    return _defect_study(args, str(out / "defect"))
 
 
 def _load(path: str):
@@ -218,11 +248,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="gearcore", description="Gear-train vibration simulation (SI units).")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="the main job: benchmark cases and the clutch study")
+    demo = sub.add_parser("demo", help="the main job: benchmark cases, clutch and defect studies")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
-    study.add_argument("name", choices=["clutch", "rattle", "all"],
-                       help="clutch (or rattle): pre-damper vs neutral rattle; all: every study")
+    study.add_argument("name", choices=["clutch", "rattle", "defect", "all"],
+                       help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
+                            "defect size vs condition indicators; all: every study, each "
+                            "in its subfolder")
     study.add_argument("--out", default="out/study", help="output folder (default: out/study)")
     run = sub.add_parser("run", help="simulate a TOML model file; write CSV, PNG, Markdown")
     run.add_argument("model", help="the model file (see gearcore.modelfile)")

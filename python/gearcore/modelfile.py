@@ -27,6 +27,17 @@ settings; every key is a keyword of the Model method it stands for, in SI units:
     t_end = 1.0                      # s
     dt = 1e-4                        # s
 
+A gear mesh (``kind = "gear_mesh"``, :meth:`Model.add_gear_mesh`) names its DOFs
+``pinion`` and ``gear`` and writes its objects as inline tables of their constructor
+arguments: ``pair = { pinion = { teeth = 20, module = 0.003, pressure_angle = 0.349,
+face_width = 0.023 }, gear = { ... }, centre_distance = ... }`` (:class:`gears.Gear`
+fields, m and rad), ``stiffness = { period = ..., knots = [...], stiffness = [[c0, c1,
+c2, c3], ...], error = [[...]] }`` (:class:`gears.PairStiffness`: rad of pinion angle,
+cubics in N/m and m), ``defects = [{ gear = "pinion", tooth = 0, width = 0.004 }]``
+(:class:`gears.ToothDefect`, m) and ``lateral = ["pinion_y", "gear_y"]`` (``""`` for
+none). Floats are written with ``repr``, so a file reads back to the same objects bit
+for bit.
+
 Reading never executes anything from the file (``tomllib`` data only; kinds map to a
 fixed set of Model methods). Each problem is reported once, with the file, the key and
 its line: all problems of a file together in one ValueError.
@@ -34,6 +45,7 @@ its line: all problems of a file together in one ValueError.
 
 from __future__ import annotations
 
+import dataclasses
 import inspect
 import math
 import re
@@ -41,6 +53,9 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from gearcore import gears
 from gearcore.model import Model
 
 __all__ = ["SIMULATION_KEYS", "load_model", "read_model", "to_toml"]
@@ -53,6 +68,7 @@ _DOF_KEYS = {"name", "inertia", "mass", "speed", "acceleration", "position",
              "prescribe", "initial_position", "initial_velocity"}
 _PRESCRIBE_KEYS = {"position", "speed", "harmonics"}
 _MAX_ARRAY = 100_000  # entries per array: a model file is not a data file
+_MAX_DEPTH = 4  # nesting of tables and arrays (a gear mesh's pair: table > table > value)
 _UNITS = {
     "inertia": "kg m²", "mass": "kg", "speed": "rad/s or m/s", "acceleration": "rad/s² or m/s²",
     "position": "rad or m", "initial_position": "rad or m", "initial_velocity": "rad/s or m/s",
@@ -64,23 +80,36 @@ _UNITS = {
     "friction_speed": "rad/s", "end_stop_stiffness": "N m/rad",
     "drive_stages": "(end angle rad, stiffness N m/rad)",
     "coast_stages": "(end angle rad, stiffness N m/rad)",
+    "pair": "gearcore.gears.GearPair: Gear fields, lengths m, angles rad",
+    "base_radii": "m", "teeth": "(pinion, gear)", "face_width": "m",
+    "phase_offset": "rad of pinion angle", "pinion_errors": "m per tooth",
+    "gear_errors": "m per tooth", "defects": "ToothDefect: width m, depth m, k_unit N/m per m",
+    "jump_threshold": "of the mean mesh stiffness", "jump_width": "of the mesh period",
+    "lateral": "DOFs along the line of action (\"\" for none)",
 }
+#: Units of a gear mesh's ``stiffness`` (a PairStiffness table, not a number).
+_PAIR_STIFFNESS_UNIT = ("PairStiffness: period, knots rad of pinion angle; cubics N/m, "
+                        "error m")
 
 
-def _element_methods() -> dict[str, Any]:
-    """kind -> Model method for every element builder (add_<kind> with a, b)."""
+def _element_methods() -> dict[str, tuple[Any, tuple[str, ...]]]:
+    """kind -> (Model method, its DOF keys) for every element builder: add_<kind>(name,
+    dof, dof, *, ...) — ``a``, ``b`` for most, ``pinion``, ``gear`` for a gear mesh."""
     out = {}
     for name, fn in inspect.getmembers(Model, inspect.isfunction):
         if not name.startswith("add_") or name in ("add_inertia", "add_mass", "add_load",
                                                     "add_angle_load"):
             continue
-        params = inspect.signature(fn).parameters
-        if "a" in params and "b" in params:
-            out[name[4:]] = fn
+        params = list(inspect.signature(fn).parameters.values())
+        positional = [p.name for p in params[2:]
+                      if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]
+        if len(positional) == 2:
+            out[name[4:]] = (fn, tuple(positional))
     return out
 
 
-_LOAD_METHODS = {"load": Model.add_load, "angle_load": Model.add_angle_load}
+_LOAD_METHODS = {"load": (Model.add_load, ("dof",)),
+                 "angle_load": (Model.add_angle_load, ("dof",))}
 
 
 class _Problems:
@@ -134,17 +163,138 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
                 problems.add(table, index, key, f"must be finite, got {v!r}")
                 return False
             return True
+        if depth > _MAX_DEPTH:
+            problems.add(table, index, key, f"nested deeper than {_MAX_DEPTH} levels")
+            return False
         if isinstance(v, list):
             if len(v) > _MAX_ARRAY:
                 problems.add(table, index, key, f"array of {len(v)} entries exceeds "
                              f"{_MAX_ARRAY}")
                 return False
             return all(walk(x, depth + 1) for x in v)
-        if isinstance(v, dict) and depth == 0:
+        if isinstance(v, dict):
             return all(walk(x, depth + 1) for x in v.values())
         problems.add(table, index, key, f"unsupported value {v!r}")
         return False
     return walk(value)
+
+
+# -- gear meshes: objects as tables ------------------------------------------------------
+_GEAR_FIELDS = {f.name: f.default for f in dataclasses.fields(gears.Gear)}
+_DEFECT_FIELDS = {f.name: f.default for f in dataclasses.fields(gears.ToothDefect)}
+_PAIR_KEYS = ("pinion", "gear", "centre_distance")
+_STIFFNESS_KEYS = ("period", "knots", "stiffness", "error")
+
+
+class _Bad(Exception):
+    """A problem with one key of a gear mesh's table (the message names the sub-key)."""
+
+
+def _table(value: Any, what: str, allowed: Any, required: Any) -> dict:
+    if not isinstance(value, dict):
+        raise _Bad(f"{what} must be a table {{ {', '.join(f'{k} = ...' for k in required)} }}, "
+                   f"got {value!r}")
+    unknown = sorted(set(value) - set(allowed))
+    if unknown:
+        raise _Bad(f"{what}: unknown key(s) {unknown} (allowed: {sorted(allowed)})")
+    missing = [k for k in required if k not in value]
+    if missing:
+        raise _Bad(f"{what}: missing key(s) {missing}")
+    return value
+
+
+def _build(cls: Any, what: str, *args: Any, **kwargs: Any) -> Any:
+    try:
+        return cls(*args, **kwargs)
+    except (ValueError, TypeError) as exc:
+        raise _Bad(f"{what}: {exc}") from None
+
+
+def _gear_from(value: Any, what: str) -> gears.Gear:
+    required = [k for k, d in _GEAR_FIELDS.items() if d is dataclasses.MISSING]
+    d = _table(value, what, _GEAR_FIELDS, required)
+    return _build(gears.Gear, what, **d)
+
+
+def _pair_from(value: Any) -> gears.GearPair:
+    d = _table(value, "pair", _PAIR_KEYS, ("pinion", "gear"))
+    pinion = _gear_from(d["pinion"], "pair.pinion")
+    gear = _gear_from(d["gear"], "pair.gear")
+    return _build(gears.GearPair, "pair", pinion, gear, d.get("centre_distance"))
+
+
+def _stiffness_from(value: Any) -> gears.PairStiffness:
+    d = _table(value, "stiffness", _STIFFNESS_KEYS, ("period", "knots", "stiffness"))
+    return _build(gears.PairStiffness, "stiffness", d["period"], d["knots"], d["stiffness"],
+                  d.get("error"))
+
+
+def _defects_from(value: Any) -> list[gears.ToothDefect]:
+    if not isinstance(value, list):
+        raise _Bad(f"defects must be an array of tables [{{ gear = \"pinion\", tooth = 0, "
+                   f"width = ... }}], got {value!r}")
+    required = [k for k, d in _DEFECT_FIELDS.items() if d is dataclasses.MISSING]
+    return [_build(gears.ToothDefect, f"defects[{j}]",
+                   **_table(d, f"defects[{j}]", _DEFECT_FIELDS, required))
+            for j, d in enumerate(value)]
+
+
+def _lateral_from(value: Any, dofs: set[str]) -> tuple[str | None, str | None]:
+    if not (isinstance(value, list) and len(value) == 2
+            and all(isinstance(v, str) for v in value)):
+        raise _Bad(f"lateral must be two DOF names [pinion, gear] (\"\" for none), got {value!r}")
+    for v in value:
+        if v and v not in dofs:
+            raise _Bad(f"lateral: unknown DOF {v!r} (known: {sorted(dofs)})")
+    return (value[0] or None, value[1] or None)
+
+
+def _gear_mesh_objects(problems: _Problems, index: int, kw: dict[str, Any],
+                       dofs: set[str]) -> dict[str, Any] | None:
+    """A gear mesh's keyword arguments with its tables as :mod:`gearcore.gears` objects;
+    None (after reporting, with the key's line) if one of them is malformed."""
+    converters = {"pair": _pair_from, "stiffness": _stiffness_from, "defects": _defects_from,
+                  "lateral": lambda v: _lateral_from(v, dofs)}
+    out, ok = dict(kw), True
+    for key, convert in converters.items():
+        if key not in kw:
+            continue
+        try:
+            out[key] = convert(kw[key])
+        except _Bad as exc:
+            problems.add("element", index, key, str(exc))
+            ok = False
+    return out if ok else None
+
+
+def _to_table(value: Any) -> Any:
+    """A model argument as plain TOML data: gear objects as tables of their constructor
+    arguments (defaults left out), tuples and arrays as lists, None in ``lateral`` as ""."""
+    if isinstance(value, gears.GearPair):
+        out = {"pinion": _to_table(value.pinion), "gear": _to_table(value.gear)}
+        centre = getattr(value, "_centre_distance_arg", None)
+        if centre is not None:
+            out["centre_distance"] = centre
+        return out
+    if isinstance(value, gears.Gear) or isinstance(value, gears.ToothDefect):
+        defaults = _GEAR_FIELDS if isinstance(value, gears.Gear) else _DEFECT_FIELDS
+        return {k: getattr(value, k) for k, d in defaults.items()
+                if d is dataclasses.MISSING or getattr(value, k) != d}
+    if isinstance(value, gears.PairStiffness):
+        out = {"period": value.period, "knots": _to_table(value.knots),
+               "stiffness": _to_table(value.stiffness)}
+        if np.any(value.error):
+            out["error"] = _to_table(value.error)
+        return out
+    if isinstance(value, np.ndarray):
+        return _to_table(value.tolist())
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: _to_table(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_to_table(v) for v in value]
+    return value
 
 
 def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, Any]]:
@@ -207,14 +357,13 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             call("dof", i, "initial_position", Model.set_initial, name,
                  position=d.get("initial_position"), velocity=d.get("initial_velocity"))
 
-    for table, methods, dof_keys in (("element", elements, ("a", "b")),
-                                     ("load", _LOAD_METHODS, ("dof",))):
+    for table, methods in (("element", elements), ("load", _LOAD_METHODS)):
         for i, e in enumerate(data.get(table, [])):
             kind = e.get("kind")
             if kind not in methods:
                 problems.add(table, i, "kind", f"unknown kind {kind!r} (known: {sorted(methods)})")
                 continue
-            fn = methods[kind]
+            fn, dof_keys = methods[kind]
             params = inspect.signature(fn).parameters
             allowed = {p for p in params if p != "self"}
             for key in sorted(set(e) - allowed - {"kind"}):
@@ -235,10 +384,14 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
                     problems.add(table, i, key, f"unknown DOF {dof!r} (known: "
                                  f"{sorted(names_seen)})")
             positional = [e["name"]] + [e[k] for k in dof_keys if k in e]
-            if table == "element" and "b" not in e:
+            if table == "element" and dof_keys[1] not in e:
                 positional.append(None)
             kwargs = {k: v for k, v in e.items()
                       if k not in ("kind", "name", *dof_keys)}
+            if kind == "gear_mesh":
+                kwargs = _gear_mesh_objects(problems, i, kwargs, names_seen)
+                if kwargs is None:
+                    continue
             call(table, i, None, fn, *positional, **kwargs)
 
     settings = dict(data.get("simulation", {}))
@@ -278,7 +431,8 @@ def _toml_value(v: Any) -> str:
 
 
 def _line(key: str, value: Any) -> str:
-    unit = _UNITS.get(key)
+    unit = _PAIR_STIFFNESS_UNIT if key == "stiffness" and isinstance(value, dict) \
+        else _UNITS.get(key)
     text = f"{key} = {_toml_value(value)}"
     return f"{text:<40s} # {unit}" if unit else text
 
@@ -302,6 +456,13 @@ def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
                 dofs[args[0]][f"initial_{k}"] = v
         elif method in ("add_load", "add_angle_load"):
             loads.append({"name": args[0], "kind": method[4:], "dof": args[1], **kw})
+        elif method == "add_gear_mesh":
+            entry = {"name": args[0], "kind": "gear_mesh", "pinion": args[1], "gear": args[2]}
+            for key, value in kw.items():
+                if key == "lateral":
+                    value = ["" if v is None else v for v in value]
+                entry[key] = _to_table(value)
+            elements.append(entry)
         elif method.startswith("add_"):
             entry = {"name": args[0], "kind": method[4:], "a": args[1]}
             if len(args) > 2 and args[2] is not None:

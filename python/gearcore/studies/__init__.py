@@ -2,5 +2,6 @@
 figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report."""
 
 from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
+from gearcore.studies.tooth_defect_severity import tooth_defect_severity
 
-__all__ = ["clutch_stiffness_sweep"]
+__all__ = ["clutch_stiffness_sweep", "tooth_defect_severity"]

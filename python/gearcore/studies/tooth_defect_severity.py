@@ -1,0 +1,476 @@
+"""The localized tooth defect study of the defect seed (``seeds/000``, DESIGN.md §1B).
+
+A spall of growing width across the face of one pinion tooth of the 6-DOF gear pair
+(:func:`gearcore.presets.gear_pair_6dof`): from healthy to 40 % of the face width. For
+each width the pinion bearing's acceleration is simulated and reduced to the seed's
+indicators (RMS, peak, crest factor, kurtosis) and to the condition indicators of its
+time-synchronous average (FM4 of the difference signal, NA4 of the residual signal;
+:mod:`gearcore.tsa`, :mod:`gearcore.indicators`). The report checks the seed's
+conclusions — the acceleration's amplitude, crest factor and kurtosis rise with the
+defect size, and kurtosis is the better indicator — against the numbers, which it
+ships with; every verdict is computed from the table.
+
+Choices (the seed states neither):
+
+* the defect is a width of pinion tooth 0 (the pair's stiffness scaled by
+  ``1 − width/b`` while that tooth is in contact, :class:`gearcore.gears.ToothDefect`);
+* the signal is the pinion bearing's acceleration along the line of action
+  (``pinion_y``), over whole pinion revolutions after ``settle`` revolutions;
+* the TSA indicators are computed on the signal plus Gaussian measurement noise of
+  ``noise`` × the healthy signal's RMS (seeded): a noise-free healthy gear leaves only
+  solver error in the residual and difference signals, whose kurtosis means nothing.
+  RMS, peak, crest factor and kurtosis are those of the simulated signal itself, as in
+  the seed.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from gearcore import indicators, spectrum, tsa
+from gearcore import signal as gs
+from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
+from gearcore.simulate import simulate
+
+__all__ = ["DEFAULT_FRACTIONS", "SENSOR", "report", "tooth_defect_severity", "verdicts"]
+
+#: Default defect widths as fractions of the face width: healthy to severe.
+DEFAULT_FRACTIONS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4)
+#: The DOF whose acceleration is the measured signal (the pinion's bearing).
+SENSOR = "pinion_y"
+#: Indicators in the table, the figure and the verdicts (column: label).
+INDICATORS = {"rms": "RMS", "peak": "peak", "crest_factor": "crest factor",
+              "kurtosis": "kurtosis", "fm4": "FM4", "na4": "NA4"}
+#: Output computed this many times finer and low-passed to dt (anti-aliasing): the
+#: acceleration jumps at every tooth-pair entry and exit and rings above the Nyquist
+#: frequency, which plain samples alias into grid-dependent peaks and moments.
+OVERSAMPLE = 4
+#: A rise of an indicator by this fraction over healthy counts as a detection.
+DETECTION_RISE = 0.10
+
+
+def _widths(widths: Any, face_width: float) -> list[float]:
+    if widths is None:
+        return [f * face_width for f in DEFAULT_FRACTIONS]
+    if isinstance(widths, (str, bytes)) or not hasattr(widths, "__iter__"):
+        raise ValueError(f"widths must be a list of defect widths in m, got {widths!r}")
+    out = []
+    for i, w in enumerate(widths):
+        try:
+            v = float(w)
+        except (TypeError, ValueError):
+            raise ValueError(f"widths[{i}] must be a number (m), got {w!r}") from None
+        if not (math.isfinite(v) and 0.0 <= v < face_width):
+            raise ValueError(f"widths[{i}] must lie in [0, face width = {face_width!r} m), "
+                             f"got {w!r}")
+        out.append(v)
+    if not out:
+        raise ValueError("widths is empty: give at least one defect width (m)")
+    if len(set(out)) != len(out):
+        raise ValueError(f"widths has repeated values: {list(widths)!r}")
+    # The healthy gear is the reference every indicator is normalized to.
+    return sorted(set(out) | {0.0})
+
+
+def _revolution_times(t: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Times at which the pinion angle passes whole revolutions (linear interpolation)."""
+    n = np.arange(math.ceil(angle[0] / (2 * math.pi)), math.floor(angle[-1] / (2 * math.pi)) + 1)
+    return np.interp(2 * math.pi * n, angle, t)
+
+
+def tooth_defect_severity(
+    out: str | Path | None = None,
+    *,
+    widths: Sequence[float] | None = None,
+    revolutions: int = 12,
+    settle: int = 2,
+    dt: float = 1.0 / 20480,
+    noise: float = 0.02,
+    seed: int = 0,
+    quick: bool = False,
+    threads: int | None = None,
+    progress: bool = True,
+) -> "pandas.DataFrame":  # noqa: F821
+    """Simulate the 6-DOF gear pair with a pinion-tooth defect of each width; tabulate
+    the indicators and write the study into ``out``.
+
+    Parameters
+    ----------
+    out : path, optional
+        Folder for ``defect_severity.csv``, ``defect_severity.md`` (the report, with the
+        seed comparison) and the figures ``defect_time.png`` (acceleration per width),
+        ``defect_spectra.png`` (mesh harmonics and shaft-rate sidebands marked),
+        ``defect_indicators.png`` (indicators over width, normalized to healthy).
+        ``None`` writes nothing.
+    widths : list of float, optional
+        Defect widths across the face, m, each in [0, face width); the healthy gear (0)
+        is added if missing. Default: :data:`DEFAULT_FRACTIONS` of the face width
+        (0, 5, 10, 20, 30, 40 %).
+    revolutions : int
+        Pinion revolutions recorded per width (the TSA averages them).
+    settle : int
+        Pinion revolutions simulated and discarded first, at least 1 (the start is the
+        static equilibrium, so little transient is left after them).
+    dt : float
+        Output step, s: the measurement's sample rate. Default 1/20480 s (a common data
+        acquisition rate, 20.48 kHz), not synchronous with the mesh (40.96 samples per
+        mesh period at 1500 rpm): samples locked to the mesh period would see the same
+        few mesh phases every period and bias peak and kurtosis. The signal is
+        anti-aliased (:data:`OVERSAMPLE`).
+    noise : float
+        Measurement noise for the TSA indicators, as a fraction of the healthy
+        signal's RMS (>= 0).
+    seed : int
+        Seed of the noise (one stream per width, the same for every run).
+    quick : bool
+        A short run for tests: 3 recorded revolutions, 1 settling revolution.
+    threads : int, optional
+        Simulations run concurrently in threads (the GIL is released); default: all
+        cores.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per width: ``width_m``, ``width_pct`` (of the face), the indicators
+        ``rms`` (m/s²), ``peak`` (m/s²), ``crest_factor``, ``kurtosis`` (of the
+        simulated, anti-aliased samples), ``fm4``, ``na4`` (of its TSA with noise), each
+        also as ``<name>_ratio`` to healthy, ``residual_rms`` (m/s², RMS of the TSA's
+        residual), ``rms_exact`` (m/s², the solver's quadrature of a², all frequencies),
+        and the solver's ``steps`` and ``events`` (contact changes of the mesh). ``df.attrs`` holds the run settings
+        and the verdicts.
+
+    Raises
+    ------
+    ValueError
+        Widths outside [0, face width) or an empty list; non-positive revolutions or
+        dt; negative noise.
+    gearcore.IntegrationError
+        A simulation failed.
+
+    Notes
+    -----
+    Default run: 6 widths × 14 pinion revolutions (0.56 s simulated at 1500 rpm) at
+    20 kHz output: ~25 s on 2 shared cores (the mesh stiffness jumps are located
+    events, ~2000 per simulated second).
+    """
+    import pandas as pd
+
+    p = GEAR_PAIR_6DOF
+    face = float(p["face_width"])
+    ws = _widths(widths, face)
+    for what, value in (("revolutions", revolutions), ("settle", settle)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive output step in s, got {dt!r}")
+    if not (isinstance(noise, (int, float)) and math.isfinite(noise) and noise >= 0):
+        raise ValueError(f"noise must be a non-negative fraction of the healthy RMS, got {noise!r}")
+    if quick:
+        revolutions, settle = 3, 1
+    if out is not None:
+        Path(out).mkdir(parents=True, exist_ok=True)  # fail before the runs, not after
+    # The largest defect must leave the pair its 5 % (the model's own check), before
+    # any run starts.
+    gear_pair_6dof(defects=defect(max(ws)))
+
+    z_p = int(p["teeth"][0])
+    f_p = float(p["speed"]) / (2 * math.pi)   # pinion rev/s
+    # Raw indicators over whole (nominal) revolutions; the TSA gets half a revolution of
+    # margin on each side, as it starts at the first whole revolution of the angle. The
+    # run goes on another half revolution (ending on the output grid): the decimation
+    # filter of the anti-aliased output distorts the last samples (the angle there is
+    # not even monotonic).
+    window = (settle / f_p, (settle + revolutions) / f_p)
+    tsa_window = ((settle - 0.5) / f_p, (settle + revolutions + 0.5) / f_p)
+    t_end = math.ceil((settle + revolutions + 1) / f_p / dt) * dt
+
+    done = 0
+
+    def run(width: float):
+        nonlocal done
+        sol = simulate(gear_pair_6dof(defects=defect(width)), t_end=t_end, dt=dt,
+                       oversample=OVERSAMPLE)
+        done += 1
+        if progress:
+            print(f"defect study: {done}/{len(ws)} simulations", file=sys.stderr, flush=True)
+        return sol
+
+    # Threads, not gearcore.sweep: the sweep has no anti-aliased output (oversample),
+    # and the TSA indicators need every signal anyway. simulate releases the GIL.
+    with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
+        solutions = list(pool.map(run, ws))
+
+    rng_root = np.random.SeedSequence(seed)
+    rngs = [np.random.default_rng(c) for c in rng_root.spawn(len(ws))]
+    healthy = solutions[0]
+    sigma = noise * float(gs.rms(healthy.acceleration(SENSOR)[healthy.window(window)]))
+    rows, history = [], []
+    for width, sol, rng in zip(ws, solutions, rngs):
+        m = gs.moments(sol.acceleration(SENSOR)[sol.window(window)])
+        s = sol.window(tsa_window)
+        t, x = sol.t[s], sol.acceleration(SENSOR)[s]
+        measured = x + sigma * rng.standard_normal(x.size)
+        avg = tsa.synchronous_average(measured, t=t, angle=sol.position("pinion")[s],
+                                      revolutions=revolutions)
+        parts = tsa.decompose(avg, z_p)
+        history.append(float(gs.var(parts.residual)))
+        rows.append({
+            "width_m": width, "width_pct": 100.0 * width / face,
+            "rms": float(m.rms), "peak": float(m.peak),
+            "crest_factor": float(m.crest_factor), "kurtosis": float(m.kurtosis),
+            "fm4": float(indicators.fm4(parts.difference)),
+            # NA4 as in a run to failure: the mean residual variance of this and every
+            # smaller defect (Zakrajsek et al. 1993), the widths in increasing order.
+            "na4": float(indicators.na4(parts.residual, history[:-1])),
+            "residual_rms": float(math.sqrt(history[-1])),
+            "rms_exact": float(sol.rms(SENSOR, window=window)),
+            "steps": int(sol.stats["steps"]), "events": int(sol.stats["events"]),
+        })
+    df = pd.DataFrame(rows)
+    for key in INDICATORS:
+        df[f"{key}_ratio"] = df[key] / df[key].iloc[0]
+    df.attrs["settings"] = {
+        "revolutions": revolutions, "settle": settle, "dt": dt, "t_end": t_end,
+        "window": window, "noise": noise, "seed": seed, "face_width": face, "teeth": z_p,
+        "pinion_hz": f_p, "mesh_hz": z_p * f_p, "sensor": SENSOR,
+        "load_torque": float(p["load_torque"]),
+    }
+    df.attrs["verdicts"] = verdicts(df)
+    if out is not None:
+        _write(Path(out), df, solutions)
+    return df
+
+
+# -- the seed's conclusions, checked --------------------------------------------------------
+def _trend(values: np.ndarray) -> str:
+    """"rises" (strictly, every step), "rises overall" (last > first, not every step),
+    or "does not rise"."""
+    steps = np.diff(values)
+    if np.all(steps > 0):
+        return "rises"
+    if values[-1] > values[0]:
+        return "rises overall"
+    return "does not rise"
+
+
+def _first_detection(df, key: str) -> float | None:
+    """The smallest width (% of face) whose indicator exceeds healthy by DETECTION_RISE."""
+    hit = df[df[f"{key}_ratio"] > 1.0 + DETECTION_RISE]
+    return None if hit.empty else float(hit["width_pct"].iloc[0])
+
+
+def verdicts(df) -> list[dict[str, Any]]:
+    """The seed's four conclusions against the table: a list of ``{"claim", "holds",
+    "evidence"}``, every word of the evidence computed from ``df``."""
+    pct = df["width_pct"].to_numpy()
+    teeth = df.attrs.get("settings", {}).get("teeth", "z")
+    out = []
+
+    def steps_text(key: str) -> str:
+        v = df[key].to_numpy()
+        falls = [f"{pct[i]:g} → {pct[i + 1]:g} %" for i in range(len(v) - 1) if v[i + 1] <= v[i]]
+        return "" if not falls else f"; it does not rise from {', '.join(falls)}"
+
+    def series(key: str) -> str:
+        return ", ".join(f"{v:.4g}" for v in df[key])
+
+    for key, claim in (("peak", "The amplitude of the acceleration rises with the defect size"),
+                       ("crest_factor", "The crest factor rises with the defect size"),
+                       ("kurtosis", "The kurtosis rises with the defect size")):
+        trend = _trend(df[key].to_numpy())
+        evidence = (f"{INDICATORS[key]} over widths {', '.join(f'{p:g}' for p in pct)} % of the "
+                    f"face: {series(key)} ({trend}; ×{df[key + '_ratio'].iloc[-1]:.3g} at "
+                    f"{pct[-1]:g} %{steps_text(key)})")
+        if key == "peak":
+            evidence += (f". The RMS {_trend(df['rms'].to_numpy())}: ×"
+                         f"{df['rms_ratio'].iloc[-1]:.3g} — the defect acts during one of "
+                         f"{teeth} mesh "
+                         "periods per revolution, so it moves the peak far more than the "
+                         "energy")
+        out.append({"claim": claim, "holds": trend == "rises", "evidence": evidence})
+
+    # "Kurtosis is a better indicator than the crest factor": larger relative rise at
+    # every defect width, the smallest included (early detection).
+    k_rise = df["kurtosis_ratio"].to_numpy()[1:] - 1.0
+    c_rise = df["crest_factor_ratio"].to_numpy()[1:] - 1.0
+    better = bool(len(k_rise) and np.all(k_rise > c_rise))
+    k_first, c_first = _first_detection(df, "kurtosis"), _first_detection(df, "crest_factor")
+
+    def first(v: float | None) -> str:
+        return "never" if v is None else f"from {v:g} %"
+
+    evidence = (
+        "relative rise over healthy at " + ", ".join(
+            f"{p:g} %: kurtosis {100 * k:+.1f} %, crest factor {100 * c:+.1f} %"
+            for p, k, c in zip(pct[1:], k_rise, c_rise))
+        + f"; a rise of {100 * DETECTION_RISE:g} % is reached by kurtosis {first(k_first)}, "
+        f"by the crest factor {first(c_first)}")
+    best = max(INDICATORS, key=lambda k: df[f"{k}_ratio"].iloc[1] if len(df) > 1 else 0)
+    if len(df) > 1:
+        evidence += (f". At the smallest defect ({pct[1]:g} %) the largest relative rise is "
+                     f"{INDICATORS[best]}'s (×{df[best + '_ratio'].iloc[1]:.3g})")
+    k0 = float(df["kurtosis"].iloc[0])
+    evidence += (f". The healthy signal's kurtosis is already {k0:.3g} (Gaussian 3, a sine "
+                 "1.5)" + (": the tooth-pair entries and exits (mesh stiffness jumps) make it "
+                           f"impulsive in every one of the {teeth} mesh periods of a "
+                           "revolution, so one more impulse per revolution moves its fourth "
+                           "moment less than its peak" if k0 > 3 and not better else ""))
+    out.append({"claim": "Kurtosis is a better indicator than the crest factor "
+                         "(a larger relative rise at every defect size)",
+                "holds": better, "evidence": evidence})
+
+    # Not a claim of the seed: the TSA indicators, for the fault detector's choice.
+    for key in ("fm4", "na4"):
+        v = df[key].to_numpy()
+        trend = _trend(v)
+        top = int(np.argmax(v))
+        text = (f"{INDICATORS[key]} {trend} ({series(key)}; healthy {v[0]:.3g}, first "
+                f"+{100 * DETECTION_RISE:g} % {first(_first_detection(df, key))})")
+        if trend != "rises":
+            loss = df[df["events"] > 0]["width_pct"]
+            text += (f"; it peaks at {pct[top]:g} % and falls for wider defects"
+                     + (f", where the mesh loses contact once per revolution (contact "
+                        f"events from {loss.iloc[0]:g} %) and the response rings over "
+                        "several mesh periods: a less impulsive difference signal"
+                        if len(loss) else ""))
+        out.append({"claim": f"(not a seed claim) {INDICATORS[key]} of the TSA",
+                    "holds": trend == "rises", "evidence": text})
+    return out
+
+
+# -- outputs ----------------------------------------------------------------------------------
+def _markdown_table(df, columns: Sequence[str]) -> list[str]:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    for _, row in df[list(columns)].iterrows():
+        cells = [f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v) for v in row]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def report(df) -> str:
+    """The study's Markdown report, generated from its DataFrame."""
+    s = df.attrs["settings"]
+    lines = [
+        "# Localized tooth defect: indicators against defect size (seeds/000)",
+        "",
+        "Generated by `gearcore.studies.tooth_defect_severity` from its DataFrame "
+        "(`defect_severity.csv`); do not edit by hand. Model: "
+        "`gearcore.presets.gear_pair_6dof` (parameters and their source in its docstring) "
+        f"at {60 * s['pinion_hz']:g} rpm and {s['load_torque']:g} N m; a spall across "
+        f"pinion tooth 0 of the given width (face width {1e3 * s['face_width']:g} mm), "
+        "the damaged pair's stiffness scaled by 1 − width/face while that tooth is in "
+        f"contact. Signal: the acceleration of `{s['sensor']}` (pinion bearing, along the "
+        f"line of action), {s['revolutions']} pinion revolutions after {s['settle']} "
+        f"settling ones, output step {s['dt']:g} s. Pinion {s['pinion_hz']:g} Hz, mesh "
+        f"{s['mesh_hz']:g} Hz ({s['teeth']} teeth). FM4 (difference signal) and NA4 "
+        "(residual signal, the variance averaged over this and the smaller defects, as "
+        f"in a run to failure) on the TSA of the signal plus Gaussian noise of "
+        f"{100 * s['noise']:g} % of the healthy RMS (seed {s['seed']}).",
+        "",
+        "## Indicators",
+        "",
+        *_markdown_table(df, ["width_pct", "width_m", "rms", "peak", "crest_factor",
+                              "kurtosis", "fm4", "na4", "residual_rms", "steps", "events"]),
+        "",
+        "Relative to healthy:",
+        "",
+        *_markdown_table(df, ["width_pct"] + [f"{k}_ratio" for k in INDICATORS]),
+        "",
+        "## The seed's conclusions",
+        "",
+        "The seed (Abd-elhalim et al., *Dynamic modeling of vehicle gearbox for early "
+        "detection of localized tooth defect*): as the defect size increases the amplitude "
+        "of the acceleration increases; the crest factor and kurtosis increase with the "
+        "fault; kurtosis is the better indicator. Here:",
+        "",
+    ]
+    for v in df.attrs["verdicts"]:
+        verdict = ("Rises" if v["holds"] else "Does not rise monotonically") \
+            if v["claim"].startswith("(not") else ("Holds" if v["holds"] else "Does not hold")
+        lines.append(f"* **{verdict}** — {v['claim']}: {v['evidence']}.")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def _write(out: Path, df, solutions) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = df.attrs["settings"]
+    out.mkdir(parents=True, exist_ok=True)
+    df.to_csv(out / "defect_severity.csv", index=False)
+    (out / "defect_severity.md").write_text(report(df), encoding="utf-8")
+    f_p, f_m, window = s["pinion_hz"], s["mesh_hz"], s["window"]
+
+    # Acceleration per defect size over the first revolutions of the record; dotted
+    # lines where the damaged tooth enters contact (whole pinion revolutions: φ = 0 is
+    # the start of contact of pinion tooth 0).
+    n = len(df)
+    fig, axes = plt.subplots(n, 1, figsize=(10, 1.6 * n + 1), sharex=True, sharey=True,
+                             layout="constrained")
+    axes = np.atleast_1d(axes)
+    shown = (window[0], min(window[1], window[0] + 4.0 / f_p))
+    for ax, sol, (_, row) in zip(axes, solutions, df.iterrows()):
+        sl = sol.window(shown)
+        ax.plot(sol.t[sl], sol.acceleration(s["sensor"])[sl], lw=0.6)
+        for tr in _revolution_times(sol.t[sl], sol.position("pinion")[sl]):
+            ax.axvline(tr, color="red", lw=0.6, ls=":")
+        ax.set_ylabel("acc. [m/s²]")
+        ax.set_title(f"defect {row['width_pct']:g} % of the face ({1e3 * row['width_m']:.2g} mm)",
+                     fontsize=9, loc="left")
+        ax.grid(True, lw=0.4, alpha=0.6)
+    axes[-1].set_xlabel("time [s] (dotted: the damaged tooth enters the mesh, once per "
+                        "pinion revolution)")
+    fig.suptitle(f"Pinion bearing acceleration ({s['sensor']}) against defect width")
+    fig.savefig(out / "defect_time.png", dpi=110)
+    plt.close(fig)
+
+    # Spectra: healthy and the most severe; mesh harmonics and shaft-rate sidebands.
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 7), layout="constrained")
+    for idx, style in ((0, dict(color="tab:blue")), (n - 1, dict(color="tab:red", alpha=0.8))):
+        sol, row = solutions[idx], df.iloc[idx]
+        sl = sol.window(window)
+        x = sol.acceleration(s["sensor"])[sl]
+        f, amp = spectrum.amplitude_spectrum(x - x.mean(), 1.0 / s["dt"])
+        label = f"defect {row['width_pct']:g} %"
+        ax1.semilogy(f, amp, lw=0.6, label=label, **style)
+        ax2.semilogy(f, amp, lw=0.8, label=label, **style)
+    for k in range(1, 5):
+        ax1.axvline(k * f_m, color="k", lw=0.8, ls="--")
+    for j in range(1, 6):
+        for sign in (-1, 1):
+            ax2.axvline(f_m + sign * j * f_p, color="grey", lw=0.6, ls=":")
+    ax2.axvline(f_m, color="k", lw=0.8, ls="--")
+    ax1.set(xlim=(0, 4.5 * f_m), xlabel="frequency [Hz] (dashed: mesh frequency and harmonics)",
+            ylabel="amplitude [m/s²]", title="Spectrum of the pinion bearing acceleration")
+    ax2.set(xlim=(f_m - 6 * f_p, f_m + 6 * f_p),
+            xlabel=f"frequency [Hz] (dotted: sidebands f_mesh ± k·{f_p:g} Hz, the pinion rate)",
+            ylabel="amplitude [m/s²]", title="Around the mesh frequency")
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", lw=0.3, alpha=0.5)
+        ax.legend(fontsize=8)
+    fig.savefig(out / "defect_spectra.png", dpi=110)
+    plt.close(fig)
+
+    # Indicators against defect width, normalized to healthy.
+    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    for key, label in INDICATORS.items():
+        ax.plot(df["width_pct"], df[f"{key}_ratio"], "o-", ms=4, label=label)
+    ax.axhline(1.0 + DETECTION_RISE, color="grey", lw=0.8, ls=":",
+               label=f"+{100 * DETECTION_RISE:g} % (detection)")
+    ax.set(xlabel="defect width [% of face width]", ylabel="indicator / healthy [–]",
+           title="Condition indicators against defect size")
+    ax.set_yscale("log")
+    ax.grid(True, which="both", lw=0.4, alpha=0.6)
+    ax.legend(fontsize=8)
+    fig.savefig(out / "defect_indicators.png", dpi=110)
+    plt.close(fig)

@@ -1,0 +1,152 @@
+"""The tooth defect study (seeds/000): its files, its physics, its verdicts, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import gearcore as gc
+from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
+from gearcore.studies import tooth_defect_severity
+from gearcore.studies.tooth_defect_severity import INDICATORS, verdicts
+
+FACE = GEAR_PAIR_6DOF["face_width"]
+WIDTHS = [0.0, 0.1 * FACE, 0.2 * FACE, 0.4 * FACE]
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("defect")
+    df = tooth_defect_severity(out, widths=WIDTHS, quick=True, progress=False)
+    return out, df
+
+
+def test_the_study_writes_its_files(study):
+    out, df = study
+    for name in ("defect_severity.csv", "defect_severity.md", "defect_time.png",
+                 "defect_spectra.png", "defect_indicators.png"):
+        assert (out / name).stat().st_size > 0, name
+    assert list(df["width_m"]) == WIDTHS
+    assert df.attrs["settings"]["revolutions"] == 3  # quick
+    for key in INDICATORS:
+        assert df[f"{key}_ratio"].iloc[0] == 1.0
+        assert np.all(np.isfinite(df[key]))
+
+
+def test_indicators_rise_with_the_defect_width(study):
+    # Why they must rise: the damaged pair's stiffness falls by width/face while that
+    # tooth is in contact, so the mesh deflection steps by F/k·width/(face − width) at
+    # its entry and back at its exit — a once-per-revolution impulse whose size grows
+    # with the width. Its peak (and so the crest factor, the RMS being dominated by the
+    # unchanged mesh-frequency response) and the signal's fourth moment grow with it,
+    # and the extra energy raises the RMS. Strictly at every step, as the seed reports.
+    _, df = study
+    for key in ("rms", "peak", "crest_factor", "kurtosis", "residual_rms"):
+        assert np.all(np.diff(df[key]) > 0), (key, df[key].tolist())
+    # The TSA's difference signal: only noise (2 % of the healthy RMS) and solver error
+    # when healthy; the damaged tooth's impulse makes it peaky at every width. (FM4 need
+    # not rise monotonically: it falls back once the response spreads over several mesh
+    # periods, so only the rise over healthy is asserted.)
+    assert np.all(df["fm4"].iloc[1:] > 2 * df["fm4"].iloc[0])
+
+
+def test_the_indicators_match_an_independent_reduction(study):
+    # The study's numbers against numpy/scipy on a separate simulate() of the 20 % case
+    # (same model, grid and anti-aliasing): each run is deterministic, so the samples
+    # are the same and only the reductions differ.
+    from scipy.stats import kurtosis
+
+    from gearcore.studies.tooth_defect_severity import OVERSAMPLE
+
+    _, df = study
+    s = df.attrs["settings"]
+    m = gear_pair_6dof(defects=defect(WIDTHS[2]))
+    sol = gc.simulate(m, t_end=s["t_end"], dt=s["dt"], oversample=OVERSAMPLE)
+    x = sol.acceleration("pinion_y")[sol.window(s["window"])]
+    row = df.iloc[2]
+    assert row["peak"] == np.max(np.abs(x))  # the same samples, bit for bit
+    # Moments: numpy/scipy two-pass against the C++ blocked kernel: rounding only.
+    assert row["rms"] == pytest.approx(np.sqrt(np.mean(x**2)), rel=1e-12)
+    assert row["crest_factor"] == pytest.approx(np.max(np.abs(x)) / np.sqrt(np.mean(x**2)),
+                                                rel=1e-12)
+    assert row["kurtosis"] == pytest.approx(kurtosis(x, fisher=False), rel=1e-10)
+    assert row["rms_exact"] == pytest.approx(sol.rms("pinion_y", window=s["window"]), rel=1e-12)
+    # The anti-aliased samples keep the content below the Nyquist frequency: their RMS
+    # is below the exact one (all frequencies) but within 10 % of it (the ringing above
+    # 10 kHz carries little energy).
+    assert 0.9 * row["rms_exact"] < row["rms"] < row["rms_exact"]
+
+
+def test_the_markdown_verdicts_match_the_numbers(study):
+    out, df = study
+    text = (out / "defect_severity.md").read_text()
+    v = df.attrs["verdicts"]
+    assert [x["claim"] for x in v[:4]] == [
+        "The amplitude of the acceleration rises with the defect size",
+        "The crest factor rises with the defect size",
+        "The kurtosis rises with the defect size",
+        "Kurtosis is a better indicator than the crest factor (a larger relative rise at "
+        "every defect size)"]
+    expected = [bool(np.all(np.diff(df[k]) > 0)) for k in ("peak", "crest_factor", "kurtosis")]
+    k_rise = df["kurtosis_ratio"].iloc[1:] - 1
+    c_rise = df["crest_factor_ratio"].iloc[1:] - 1
+    expected.append(bool(np.all(k_rise.to_numpy() > c_rise.to_numpy())))
+    assert [x["holds"] for x in v[:4]] == expected
+    for x in v:
+        word = ("Rises" if x["holds"] else "Does not rise monotonically") \
+            if x["claim"].startswith("(not") else ("Holds" if x["holds"] else "Does not hold")
+        assert f"* **{word}** — {x['claim']}" in text
+    # The evidence quotes the table's numbers.
+    assert f"{df['kurtosis'].iloc[-1]:.4g}" in text and f"{df['peak'].iloc[0]:.4g}" in text
+
+
+def test_verdicts_follow_a_changed_table(study):
+    # The verdicts are computed, not written: reverse the crest factor's trend and make
+    # kurtosis the most sensitive indicator, and they change with it.
+    _, df = study
+    other = df.copy()
+    other.attrs = dict(df.attrs)
+    other["crest_factor"] = other["crest_factor"].to_numpy()[::-1]
+    other["crest_factor_ratio"] = other["crest_factor"] / other["crest_factor"].iloc[0]
+    other["kurtosis_ratio"] = 1.0 + 10 * np.arange(len(other))
+    v = verdicts(other)
+    assert v[1]["holds"] is False and "does not rise" in v[1]["evidence"]
+    assert v[3]["holds"] is True
+
+
+@pytest.mark.parametrize("widths, match", [
+    ([], "empty"),
+    ([-0.001], r"widths\[0\]"),
+    ([0.0, FACE], r"widths\[1\].*face width"),
+    ([0.0, 2 * FACE], r"widths\[1\]"),
+    ([0.001, 0.001], "repeated"),
+    (["wide"], r"widths\[0\] must be a number"),
+    ([float("nan")], r"widths\[0\]"),
+    (0.002, "list of defect widths"),
+])
+def test_bad_widths_are_value_errors(widths, match, tmp_path):
+    with pytest.raises(ValueError, match=match):
+        tooth_defect_severity(tmp_path, widths=widths, quick=True, progress=False)
+    assert not any(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize("kw, match", [
+    ({"revolutions": 0}, "revolutions"), ({"settle": 0}, "settle"), ({"dt": -1.0}, "dt"),
+    ({"noise": -0.1}, "noise"), ({"revolutions": 2.5}, "revolutions"),
+])
+def test_bad_settings_are_value_errors(kw, match):
+    with pytest.raises(ValueError, match=match):
+        tooth_defect_severity(None, **kw, progress=False)
+
+
+def test_cli_study_defect(tmp_path, capsys, monkeypatch):
+    import gearcore.studies
+    from gearcore.cli import main
+
+    # The command runs the study; a quick run of two widths keeps the test short.
+    full = gearcore.studies.tooth_defect_severity
+    monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out: full(
+        out, widths=[0.0, 0.2 * FACE], quick=True, progress=False))
+    assert main(["study", "defect", "--out", str(tmp_path / "d")]) == 0
+    assert (tmp_path / "d" / "defect_severity.md").stat().st_size > 0
+    assert "conclusions hold" in capsys.readouterr().out
