@@ -91,7 +91,7 @@ def tooth_defect_severity(
     widths: Sequence[float] | None = None,
     revolutions: int = 12,
     settle: int = 2,
-    dt: float = 1.0 / 20480,
+    dt: float = 5e-5,
     noise: float = 0.02,
     seed: int = 0,
     quick: bool = False,
@@ -119,11 +119,13 @@ def tooth_defect_severity(
         Pinion revolutions simulated and discarded first, at least 1 (the start is the
         static equilibrium, so little transient is left after them).
     dt : float
-        Output step, s: the measurement's sample rate. Default 1/20480 s (a common data
-        acquisition rate, 20.48 kHz), not synchronous with the mesh (40.96 samples per
-        mesh period at 1500 rpm): samples locked to the mesh period would see the same
-        few mesh phases every period and bias peak and kurtosis. The signal is
-        anti-aliased (:data:`OVERSAMPLE`).
+        Output step, s: the measurement's sample interval. Default 5e-5 s (20 kHz): 40
+        samples per mesh period, 800 per pinion revolution at 1500 rpm — sampling
+        synchronous with the shaft, as an order-tracking acquisition does. The model's
+        acceleration jumps at every tooth-pair entry and exit; on a grid not locked to
+        the mesh, the TSA's interpolation error at those jumps differs from one mesh
+        period to the next and lands at non-mesh orders (measured: healthy FM4 ≈ 20 at
+        20.48 kHz, ≈ 2 here). The signal is anti-aliased (:data:`OVERSAMPLE`).
     noise : float
         Measurement noise for the TSA indicators, as a fraction of the healthy
         signal's RMS (>= 0).
@@ -217,8 +219,12 @@ def tooth_defect_severity(
         s = sol.window(tsa_window)
         t, x = sol.t[s], sol.acceleration(SENSOR)[s]
         measured = x + sigma * rng.standard_normal(x.size)
-        avg = tsa.synchronous_average(measured, t=t, angle=sol.position("pinion")[s],
-                                      revolutions=revolutions)
+        # The TSA's angle grid on the samples (at the nominal speed): whole samples per
+        # revolution when dt divides the revolution, else the default power of two.
+        per_rev = 1.0 / (f_p * dt)
+        avg = tsa.synchronous_average(
+            measured, t=t, angle=sol.position("pinion")[s], revolutions=revolutions,
+            samples_per_rev=int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None)
         parts = tsa.decompose(avg, z_p)
         history.append(float(gs.var(parts.residual)))
         rows.append({
