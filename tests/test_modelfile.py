@@ -147,3 +147,124 @@ def test_cli_sweep(tmp_path, capsys):
     assert main(["sweep", str(path), "--set", "clutch.stiff=1,2", "--rms", "loose",
                  "--out", str(out)]) == 2
     assert "clutch.stiff" in capsys.readouterr().err
+
+
+# -- gear meshes ------------------------------------------------------------------------
+def _round_trip(m, settings):
+    text = mf.to_toml(m, settings)
+    m2, s2 = mf.read_model(text, "gear.toml")
+    assert s2 == settings
+    assert mf.to_toml(m2, s2) == text  # the file reads back to the same file
+    return text, m2
+
+
+def test_gear_pair_6dof_with_defects_round_trips_and_simulates_identically():
+    from gearcore import gears
+    from gearcore.presets_gears import gear_pair_6dof
+
+    defects = [gears.ToothDefect("pinion", 0, 0.0046),
+               gears.ToothDefect("gear", 7, 0.002, depth=2e-6, k_unit=5e9)]
+    m = gear_pair_6dof(defects=defects)
+    settings = {"t_end": 0.02, "dt": 5e-5}
+    text, m2 = _round_trip(m, settings)
+    assert 'kind = "gear_mesh"' in text and 'pinion = "pinion"' in text
+    p, p2 = m.parameters("mesh"), m2.parameters("mesh")
+    assert p2.keys() == p.keys()
+    assert p2["pair"] == p["pair"] and p2["stiffness"] == p["stiffness"]
+    assert p2["defects"] == defects and p2["lateral"] == ("pinion_y", "gear_y")
+    a, b = gc.simulate(m, **settings), gc.simulate(m2, **settings)
+    for dof in m.dofs:  # the same model: bit-identical runs
+        assert np.array_equal(a.acceleration(dof), b.acceleration(dof)), dof
+    assert np.array_equal(a.force("mesh"), b.force("mesh"))
+    assert a.stats == b.stats
+
+
+def test_every_gear_mesh_option_round_trips():
+    from gearcore import gears
+
+    deg = np.pi / 180
+    pinion = gears.Gear(19, 2e-3, 20 * deg, 0.015, profile_shift=0.25)
+    wheel = gears.Gear(47, 2e-3, 20 * deg, 0.018, profile_shift=-0.1, addendum=0.95)
+    pair = gears.GearPair(pinion, wheel, centre_distance=0.0665)
+    P = pair.mesh_period
+    phases = np.arange(8) * P / 8
+    table = gears.mesh_table(phases, 3e8 * (1 + 0.1 * np.cos(2 * np.pi * phases / P)), P,
+                             contact_ratio=pair.contact_ratio)
+    table = table.with_error([0.0, table.contact_length], [1e-6, -1e-6])
+    m = gc.Model()
+    m.add_inertia("p", 1e-4)
+    m.add_inertia("g", 9e-4)
+    m.add_mass("gy", 1.5)
+    m.set_speed("p", 100.0)
+    m.set_speed("g", 100.0 * pair.base_radii[0] / pair.base_radii[1])
+    m.add_spring("bearing", "gy", stiffness=1e8, damping=500.0)
+    m.add_gear_mesh("mesh", "p", "g", pair=pair, stiffness=table, backlash=5e-5, damping=400.0,
+                    law="kelvin_voigt", phase_offset=0.01,
+                    pinion_errors=[1e-6] + [0.0] * 18, gear_errors=[0.0] * 46 + [-2e-6],
+                    defects=[gears.ToothDefect("pinion", 3, 0.003, depth=1e-6)],
+                    error_in_damping=True, jump_threshold=0.1, jump_width=0.03,
+                    lateral=(None, "gy"), face_width=0.015)
+    # Without a pair: base radii, teeth and a rectangular wave of its own.
+    m.add_inertia("q", 1e-4)
+    m.add_gear_mesh("bare", "g", "q", base_radii=(0.04, 0.02), teeth=(40, 20),
+                    stiffness=gears.rectangular_wave(1.6, 2 * np.pi / 40, mean=2e8),
+                    backlash=1e-4)
+    m.add_load("drive", "p", mean=5.0)
+    settings = {"t_end": 0.01, "dt": 1e-4}
+    text, m2 = _round_trip(m, settings)
+    assert 'lateral = ["", "gy"]' in text and "centre_distance = 0.0665" in text
+    assert "error = [[" in text  # the table's error profile is written
+    for name in ("mesh", "bare"):
+        p, p2 = m.parameters(name), m2.parameters(name)
+        assert p2.keys() == p.keys()
+        for key in p:
+            assert p2[key] == p[key], key
+    a, b = gc.simulate(m, **settings), gc.simulate(m2, **settings)
+    assert np.array_equal(a.position("p"), b.position("p"))
+    assert np.array_equal(a.force("mesh"), b.force("mesh"))
+
+
+GEAR_HEAD = ("[[dof]]\nname = 'p'\ninertia = 1e-4\n\n[[dof]]\nname = 'g'\ninertia = 1e-3\n\n"
+             "[[element]]\nname = 'mesh'\nkind = 'gear_mesh'\npinion = 'p'\ngear = 'g'\n")
+GEAR = "{ teeth = 20, module = 0.003, pressure_angle = 0.349, face_width = 0.02 }"
+WHEEL = "{ teeth = 31, module = 0.003, pressure_angle = 0.349, face_width = 0.02 }"
+
+
+@pytest.mark.parametrize("body, messages", [
+    (f"pair = {{ pinion = {GEAR} }}\n", [":14: element[0].pair: pair: missing key(s) ['gear']"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL}, colour = 1 }}\n",
+     [":14: element[0].pair: pair: unknown key(s) ['colour']"]),
+    (f"pair = {{ pinion = {GEAR.replace('20', '20.5')}, gear = {WHEEL} }}\n",
+     [":14: element[0].pair: pair.pinion:", "teeth"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {{ teeth = 31 }} }}\n",
+     [":14: element[0].pair: pair.gear: missing key(s) ['module', 'pressure_angle', 'face_width']"]),
+    ("pair = 3\n", [":14: element[0].pair: pair must be a table"]),
+    ("teeth = [20, 31]\nbase_radii = [0.03, 0.045]\nstiffness = { period = 0.314 }\n",
+     [":16: element[0].stiffness: stiffness: missing key(s) ['knots', 'stiffness']"]),
+    ("teeth = [20, 31]\nbase_radii = [0.03, 0.045]\n"
+     "stiffness = { period = 0.3141592653589793, knots = [0.0, 0.5], stiffness = [[1e8, 0.0]] }\n",
+     [":16: element[0].stiffness: stiffness:", "shape"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'rack', tooth = 0, "
+     "width = 0.001 }]\n", [":15: element[0].defects: defects[0]:", "'rack'"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', "
+     "width = 0.001 }]\n", [":15: element[0].defects: defects[0]: missing key(s) ['tooth']"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', tooth = 99, "
+     "width = 0.001 }]\n", ["element[0]:", "99"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['ghost', '']\n",
+     [":15: element[0].lateral: lateral: unknown DOF 'ghost'"]),
+    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['p']\n",
+     [":15: element[0].lateral: lateral must be two DOF names"]),
+])
+def test_malformed_gear_meshes_give_located_messages(body, messages):
+    with pytest.raises(ValueError) as info:
+        mf.read_model(GEAR_HEAD + body, "gear.toml")
+    msg = str(info.value)
+    assert msg.startswith("gear.toml")
+    for part in messages:
+        assert part in msg, msg
+
+
+def test_a_gear_mesh_needs_its_gear_dof():
+    text = GEAR_HEAD.replace("gear = 'g'\n", "") + f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\n"
+    with pytest.raises(ValueError, match=r"element\[0\]: missing key 'gear' for kind 'gear_mesh'"):
+        mf.read_model(text, "gear.toml")
