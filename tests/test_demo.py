@@ -25,3 +25,38 @@ def test_cli_study_bad_output_folder_is_exit_2(tmp_path, capsys):
     blocker.write_text("x")
     assert main(["study", "clutch", "--out", str(blocker / "sub")]) == 2
     assert "gearcore: error:" in capsys.readouterr().err
+
+
+def _quick_studies(monkeypatch):
+    """Both studies shortened (the commands' wiring is under test, not the studies)."""
+    import gearcore.studies
+    from gearcore.presets_gears import GEAR_PAIR_6DOF
+    from gearcore.studies.clutch_stiffness import VARIANTS
+
+    clutch, defect = gearcore.studies.clutch_stiffness_sweep, gearcore.studies.tooth_defect_severity
+    face = GEAR_PAIR_6DOF["face_width"]
+    monkeypatch.setattr(gearcore.studies, "clutch_stiffness_sweep", lambda out, **kw: clutch(
+        out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False))
+    monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out, **kw: defect(
+        out, widths=[0.0, 0.2 * face], quick=True, progress=False))
+
+
+def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeypatch):
+    _quick_studies(monkeypatch)
+    assert main(["study", "all", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "clutch" / "clutch_sweep.md").stat().st_size > 0
+    for name in ("defect_severity.md", "defect_severity.csv", "defect_time.png",
+                 "defect_spectra.png", "defect_indicators.png"):
+        assert (tmp_path / "defect" / name).stat().st_size > 0
+    out = capsys.readouterr().out
+    assert "clutch/clutch_sweep.md" in out and "defect/defect_severity.md" in out
+
+
+def test_main_job_includes_the_defect_study(tmp_path, monkeypatch):
+    from gearcore import demo
+
+    _quick_studies(monkeypatch)
+    monkeypatch.setattr(demo, "run_demo", lambda out: {})  # the benchmark cases: tested above
+    result = demo.run_main_job(tmp_path, progress=False)
+    assert (tmp_path / "defect" / "defect_severity.md").stat().st_size > 0
+    assert len(result["defect"]) == 2 and "verdicts" in result["defect"].attrs
