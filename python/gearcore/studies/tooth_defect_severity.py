@@ -158,9 +158,11 @@ def tooth_defect_severity(
 
     Notes
     -----
-    Default run: 6 widths × 14 pinion revolutions (0.56 s simulated at 1500 rpm) at
-    20 kHz output: ~25 s on 2 shared cores (the mesh stiffness jumps are located
-    events, ~2000 per simulated second).
+    Default run: 6 widths × 15 pinion revolutions (2 settling, 12 recorded, 1 of
+    margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz: 25 s of
+    CPU, 58 s wall measured on the 2 cores shared with other jobs (the mesh stiffness
+    jumps are located events, ~2000 per simulated second). ``quick=True``: 5.5
+    revolutions per width.
     """
     import pandas as pd
 
@@ -468,7 +470,7 @@ def _write(out: Path, df, solutions) -> None:
     plt.close(fig)
 
     # Indicators against defect width, normalized to healthy.
-    fig, ax = plt.subplots(figsize=(7, 4.5), layout="constrained")
+    fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     for key, label in INDICATORS.items():
         ax.plot(df["width_pct"], df[f"{key}_ratio"], "o-", ms=4, label=label)
     ax.axhline(1.0 + DETECTION_RISE, color="grey", lw=0.8, ls=":",
@@ -477,6 +479,6 @@ def _write(out: Path, df, solutions) -> None:
            title="Condition indicators against defect size")
     ax.set_yscale("log")
     ax.grid(True, which="both", lw=0.4, alpha=0.6)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.savefig(out / "defect_indicators.png", dpi=110)
     plt.close(fig)
