@@ -116,6 +116,7 @@ def test_verdicts_follow_a_changed_table(study):
 
 @pytest.mark.parametrize("widths, match", [
     ([], "empty"),
+    ([0.0], "at least one defect width > 0"),
     ([-0.001], r"widths\[0\]"),
     ([0.0, FACE], r"widths\[1\].*face width"),
     ([0.0, 2 * FACE], r"widths\[1\]"),

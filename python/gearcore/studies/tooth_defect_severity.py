@@ -75,6 +75,8 @@ def _widths(widths: Any, face_width: float) -> list[float]:
         raise ValueError("widths is empty: give at least one defect width (m)")
     if len(set(out)) != len(out):
         raise ValueError(f"widths has repeated values: {list(widths)!r}")
+    if not any(v > 0 for v in out):
+        raise ValueError(f"widths needs at least one defect width > 0 (m), got {list(widths)!r}")
     # The healthy gear is the reference every indicator is normalized to.
     return sorted(set(out) | {0.0})
 
@@ -161,7 +163,7 @@ def tooth_defect_severity(
     Default run: 6 widths × 15 pinion revolutions (2 settling, 12 recorded, 1 of
     margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz: 25 s of
     CPU, 58 s wall measured on the 2 cores shared with other jobs (the mesh stiffness
-    jumps are located events, ~2000 per simulated second). ``quick=True``: 5.5
+    jumps are located events, ~2000 per simulated second). ``quick=True``: 5
     revolutions per width.
     """
     import pandas as pd
