@@ -50,6 +50,20 @@ def test_indicators_rise_with_the_defect_width(study):
     assert np.all(df["fm4"].iloc[1:] > 2 * df["fm4"].iloc[0])
 
 
+def test_the_defect_response_sits_at_the_damaged_tooth(study):
+    # Mesh phase 0 is the start of contact of pinion tooth 0 (the damaged one), and the
+    # TSA starts at a whole revolution of the pinion angle: the difference signal's
+    # largest excursion must lie where tooth 0 is in contact or just after (its ringing
+    # decays within about one mesh period) — once per revolution, at that angle.
+    _, df = study
+    z = df.attrs["settings"]["teeth"]
+    eps = gear_pair_6dof().gear_mesh_info("mesh")["contact_length"] / (2 * np.pi / z)
+    for avg in df.attrs["tsa"][1:]:
+        d = gc.tsa.difference(avg, z)
+        angle = avg.angle[int(np.argmax(np.abs(d)))]
+        assert 0.0 <= angle < (eps + 1) * 2 * np.pi / z, angle
+
+
 def test_the_indicators_match_an_independent_reduction(study):
     # The study's numbers against numpy/scipy on a separate simulate() of the 20 % case
     # (same model, grid and anti-aliasing): each run is deterministic, so the samples

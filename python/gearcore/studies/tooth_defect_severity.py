@@ -147,8 +147,9 @@ def tooth_defect_severity(
         simulated, anti-aliased samples), ``fm4``, ``na4`` (of its TSA with noise), each
         also as ``<name>_ratio`` to healthy, ``residual_rms`` (m/s², RMS of the TSA's
         residual), ``rms_exact`` (m/s², the solver's quadrature of a², all frequencies),
-        and the solver's ``steps`` and ``events`` (contact changes of the mesh). ``df.attrs`` holds the run settings
-        and the verdicts.
+        and the solver's ``steps`` and ``events`` (contact changes of the mesh).
+        ``df.attrs``: ``settings`` (the run), ``verdicts`` (:func:`verdicts`) and ``tsa``
+        (each width's :class:`gearcore.tsa.SynchronousAverage`, with the noise).
 
     Raises
     ------
@@ -217,7 +218,7 @@ def tooth_defect_severity(
     rngs = [np.random.default_rng(c) for c in rng_root.spawn(len(ws))]
     healthy = solutions[0]
     sigma = noise * float(gs.rms(healthy.acceleration(SENSOR)[healthy.window(window)]))
-    rows, history = [], []
+    rows, history, averages = [], [], []
     for width, sol, rng in zip(ws, solutions, rngs):
         m = gs.moments(sol.acceleration(SENSOR)[sol.window(window)])
         s = sol.window(tsa_window)
@@ -230,6 +231,7 @@ def tooth_defect_severity(
             measured, t=t, angle=sol.position("pinion")[s], revolutions=revolutions,
             samples_per_rev=int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None)
         parts = tsa.decompose(avg, z_p)
+        averages.append(avg)
         history.append(float(gs.var(parts.residual)))
         rows.append({
             "width_m": width, "width_pct": 100.0 * width / face,
@@ -253,6 +255,7 @@ def tooth_defect_severity(
         "load_torque": float(p["load_torque"]),
     }
     df.attrs["verdicts"] = verdicts(df)
+    df.attrs["tsa"] = averages
     if out is not None:
         _write(Path(out), df, solutions)
     return df
