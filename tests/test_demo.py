@@ -1,5 +1,7 @@
 """The main job (README Quick start) end to end on a short run."""
 
+import pytest
+
 from gearcore.cli import main
 
 
@@ -20,10 +22,11 @@ def test_cli_bad_output_folder_is_exit_2(tmp_path, capsys):
     assert "gearcore: error:" in capsys.readouterr().err
 
 
-def test_cli_study_bad_output_folder_is_exit_2(tmp_path, capsys):
+@pytest.mark.parametrize("name", ["clutch", "defect", "all"])
+def test_cli_study_bad_output_folder_is_exit_2(tmp_path, capsys, name):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    assert main(["study", "clutch", "--out", str(blocker / "sub")]) == 2
+    assert main(["study", name, "--out", str(blocker / "sub")]) == 2
     assert "gearcore: error:" in capsys.readouterr().err
 
 

@@ -349,9 +349,10 @@ def verdicts(df) -> list[dict[str, Any]]:
         if trend != "rises":
             loss = df[df["events"] > 0]["width_pct"]
             text += (f"; it peaks at {pct[top]:g} % and falls for wider defects"
-                     + (f", where the mesh loses contact once per revolution (contact "
-                        f"events from {loss.iloc[0]:g} %) and the response rings over "
-                        "several mesh periods: a less impulsive difference signal"
+                     + (f". From {loss.iloc[0]:g} % the mesh also loses contact once per "
+                        "revolution (contact events in the run), the defect's response "
+                        "then spreads over more of the revolution, and a kurtosis-type "
+                        "indicator falls as its signal becomes less impulsive"
                         if len(loss) else ""))
         out.append({"claim": f"(not a seed claim) {INDICATORS[key]} of the TSA",
                     "holds": trend == "rises", "evidence": text})
