@@ -84,11 +84,11 @@ def test_the_indicators_match_an_independent_reduction(study):
     assert row["crest_factor"] == pytest.approx(np.max(np.abs(x)) / np.sqrt(np.mean(x**2)),
                                                 rel=1e-12)
     assert row["kurtosis"] == pytest.approx(kurtosis(x, fisher=False), rel=1e-10)
-    assert row["rms_exact"] == pytest.approx(sol.rms("pinion_y", window=s["window"]), rel=1e-12)
     # The anti-aliased samples keep the content below the Nyquist frequency: their RMS
-    # is below the exact one (all frequencies) but within 10 % of it (the ringing above
-    # 10 kHz carries little energy).
-    assert 0.9 * row["rms_exact"] < row["rms"] < row["rms_exact"]
+    # is below the exact one (the solver's quadrature of a², all frequencies) but within
+    # 10 % of it (the ringing above 10 kHz carries little energy).
+    exact = sol.rms("pinion_y", window=s["window"])
+    assert 0.9 * exact < row["rms"] < exact
 
 
 def test_the_markdown_verdicts_match_the_numbers(study):

@@ -146,8 +146,7 @@ def tooth_defect_severity(
         ``rms`` (m/s²), ``peak`` (m/s²), ``crest_factor``, ``kurtosis`` (of the
         simulated, anti-aliased samples), ``fm4``, ``na4`` (of its TSA with noise), each
         also as ``<name>_ratio`` to healthy, ``residual_rms`` (m/s², RMS of the TSA's
-        residual), ``rms_exact`` (m/s², the solver's quadrature of a², all frequencies),
-        and the solver's ``steps`` and ``events`` (contact changes of the mesh).
+        residual), and the solver's ``steps`` and ``events`` (contact changes of the mesh).
         ``df.attrs``: ``settings`` (the run), ``verdicts`` (:func:`verdicts`) and ``tsa``
         (each width's :class:`gearcore.tsa.SynchronousAverage`, with the noise).
 
@@ -162,10 +161,10 @@ def tooth_defect_severity(
     Notes
     -----
     Default run: 6 widths × 15 pinion revolutions (2 settling, 12 recorded, 1 of
-    margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz: 25 s of
-    CPU, 58 s wall measured on the 2 cores shared with other jobs (the mesh stiffness
-    jumps are located events, ~2000 per simulated second). ``quick=True``: 5
-    revolutions per width.
+    margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz: 19 s of
+    CPU, 48 s wall measured on the 2 cores shared with other jobs (load average ~6);
+    the mesh stiffness jumps are located events, ~2000 per simulated second.
+    ``quick=True``: 5 revolutions per width.
     """
     import pandas as pd
 
@@ -202,8 +201,10 @@ def tooth_defect_severity(
 
     def run(width: float):
         nonlocal done
+        # exact_rms off: the indicators are those of the (anti-aliased) samples, and
+        # the quadrature would cost a fifth of the run.
         sol = simulate(gear_pair_6dof(defects=defect(width)), t_end=t_end, dt=dt,
-                       oversample=OVERSAMPLE)
+                       oversample=OVERSAMPLE, exact_rms=False)
         done += 1
         if progress:
             print(f"defect study: {done}/{len(ws)} simulations", file=sys.stderr, flush=True)
@@ -242,7 +243,6 @@ def tooth_defect_severity(
             # smaller defect (Zakrajsek et al. 1993), the widths in increasing order.
             "na4": float(indicators.na4(parts.residual, history[:-1])),
             "residual_rms": float(math.sqrt(history[-1])),
-            "rms_exact": float(sol.rms(SENSOR, window=window)),
             "steps": int(sol.stats["steps"]), "events": int(sol.stats["events"]),
         })
     df = pd.DataFrame(rows)
@@ -362,8 +362,9 @@ def verdicts(df) -> list[dict[str, Any]]:
 # -- outputs ----------------------------------------------------------------------------------
 def _markdown_table(df, columns: Sequence[str]) -> list[str]:
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
-    for _, row in df[list(columns)].iterrows():
-        cells = [f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v) for v in row]
+    for i in range(len(df)):  # column by column: iterrows would turn ints into floats
+        cells = [f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
+                 for v in (df[c].iloc[i] for c in columns)]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
