@@ -24,7 +24,7 @@ def study(tmp_path_factory):
 def test_the_study_writes_its_files(study):
     out, df = study
     for name in ("defect_severity.csv", "defect_severity.md", "defect_time.png",
-                 "defect_spectra.png", "defect_indicators.png"):
+                 "defect_spectra.png", "defect_indicators.png", "defect_severity_smooth.csv"):
         assert (out / name).stat().st_size > 0, name
     assert list(df["width_m"]) == WIDTHS
     assert df.attrs["settings"]["revolutions"] == 3  # quick
@@ -48,6 +48,26 @@ def test_indicators_rise_with_the_defect_width(study):
     # not rise monotonically: it falls back once the response spreads over several mesh
     # periods, so only the rise over healthy is asserted.)
     assert np.all(df["fm4"].iloc[1:] > 2 * df["fm4"].iloc[0])
+
+
+def test_with_a_smooth_mesh_stiffness_the_healthy_signal_is_a_tone(study):
+    # A ±10 % cosine mesh stiffness (no jumps in the sum) excites the bearing at the
+    # mesh frequency only, to first order: the healthy acceleration is nearly a pure
+    # tone, whose kurtosis is 3/2 (closed form). 0.05: the mesh harmonics from the
+    # parametric excitation and the 2 % ripple of the mesh deflection.
+    _, df = study
+    smooth = df.attrs["smooth"]
+    assert smooth["kurtosis"].iloc[0] == pytest.approx(1.5, abs=0.05)
+    assert smooth["crest_factor"].iloc[0] == pytest.approx(np.sqrt(2), abs=0.05)
+    # The rectangular wave's jumps make the healthy signal impulsive (kurtosis > 3).
+    assert df["kurtosis"].iloc[0] > 3.0
+    # The defect's impulse now stands alone: peak, RMS and kurtosis rise at every step,
+    # kurtosis far more than with the rectangular wave.
+    for key in ("rms", "peak", "kurtosis"):
+        assert np.all(np.diff(smooth[key]) > 0), (key, smooth[key].tolist())
+    assert smooth["kurtosis_ratio"].iloc[-1] > 3 * df["kurtosis_ratio"].iloc[-1]
+    # Same widths, same mean mesh stiffness.
+    assert list(smooth["width_m"]) == WIDTHS
 
 
 def test_the_defect_response_sits_at_the_damaged_tooth(study):
@@ -106,10 +126,14 @@ def test_the_markdown_verdicts_match_the_numbers(study):
     c_rise = df["crest_factor_ratio"].iloc[1:] - 1
     expected.append(bool(np.all(k_rise.to_numpy() > c_rise.to_numpy())))
     assert [x["holds"] for x in v[:4]] == expected
-    for x in v:
-        word = ("Rises" if x["holds"] else "Does not rise monotonically") \
-            if x["claim"].startswith("(not") else ("Holds" if x["holds"] else "Does not hold")
-        assert f"* **{word}** — {x['claim']}" in text
+    smooth = df.attrs["smooth"]
+    for table in (df, smooth):
+        for x in table.attrs["verdicts"]:
+            word = ("Rises" if x["holds"] else "Does not rise monotonically") \
+                if x["claim"].startswith("(not") else ("Holds" if x["holds"] else "Does not hold")
+            assert f"* **{word}** — {x['claim']}: {x['evidence']}." in text
+    assert smooth.attrs["verdicts"][2]["holds"] == bool(np.all(np.diff(smooth["kurtosis"]) > 0))
+    assert "## The same with a smooth mesh stiffness" in text
     # The evidence quotes the table's numbers.
     assert f"{df['kurtosis'].iloc[-1]:.4g}" in text and f"{df['peak'].iloc[0]:.4g}" in text
 
@@ -148,6 +172,7 @@ def test_bad_widths_are_value_errors(widths, match, tmp_path):
 @pytest.mark.parametrize("kw, match", [
     ({"revolutions": 0}, "revolutions"), ({"settle": 0}, "settle"), ({"dt": -1.0}, "dt"),
     ({"noise": -0.1}, "noise"), ({"revolutions": 2.5}, "revolutions"),
+    ({"model": {"colour": 1}}, "unknown parameter"), ({"model": {"defects": []}}, "defects"),
 ])
 def test_bad_settings_are_value_errors(kw, match):
     with pytest.raises(ValueError, match=match):

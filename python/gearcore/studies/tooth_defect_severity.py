@@ -34,12 +34,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from gearcore import indicators, spectrum, tsa
+from gearcore import gears, indicators, spectrum, tsa
 from gearcore import signal as gs
 from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
 from gearcore.simulate import simulate
 
-__all__ = ["DEFAULT_FRACTIONS", "SENSOR", "report", "tooth_defect_severity", "verdicts"]
+__all__ = ["DEFAULT_FRACTIONS", "SENSOR", "report", "smooth_stiffness", "tooth_defect_severity",
+           "verdicts"]
 
 #: Default defect widths as fractions of the face width: healthy to severe.
 DEFAULT_FRACTIONS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4)
@@ -97,6 +98,8 @@ def tooth_defect_severity(
     noise: float = 0.02,
     seed: int = 0,
     quick: bool = False,
+    model: dict[str, Any] | None = None,
+    smooth: bool = True,
     threads: int | None = None,
     progress: bool = True,
 ) -> "pandas.DataFrame":  # noqa: F821
@@ -135,6 +138,16 @@ def tooth_defect_severity(
         Seed of the noise (one stream per width, the same for every run).
     quick : bool
         A short run for tests: 3 recorded revolutions, 1 settling revolution.
+    model : dict, optional
+        Overrides of :func:`gearcore.presets.gear_pair_6dof`'s parameters (e.g.
+        ``stiffness=`` a smooth :func:`gearcore.gears.mesh_table`, ``speed=``,
+        ``load_torque=``), all but ``defects``, which the study sets.
+    smooth : bool
+        Also run every width with a smooth mesh stiffness (:func:`smooth_stiffness`:
+        the same mean, no jumps in the sum) and report it beside the default
+        rectangular wave: the healthy signal's impulsiveness decides which of crest
+        factor and kurtosis reacts more (``df.attrs["smooth"]``, the report's last
+        section, ``defect_severity_smooth.csv``).
     threads : int, optional
         Simulations run concurrently in threads (the GIL is released); default: all
         cores.
@@ -168,7 +181,11 @@ def tooth_defect_severity(
     """
     import pandas as pd
 
-    p = GEAR_PAIR_6DOF
+    overrides = dict(model or {})
+    if "defects" in overrides:
+        raise ValueError("model: 'defects' is the study's own parameter (give widths=)")
+    gear_pair_6dof(**overrides)  # unknown or bad parameters fail here, before any run
+    p = {**GEAR_PAIR_6DOF, **overrides}
     face = float(p["face_width"])
     ws = _widths(widths, face)
     for what, value in (("revolutions", revolutions), ("settle", settle)):
@@ -184,7 +201,7 @@ def tooth_defect_severity(
         Path(out).mkdir(parents=True, exist_ok=True)  # fail before the runs, not after
     # The largest defect must leave the pair its 5 % (the model's own check), before
     # any run starts.
-    gear_pair_6dof(defects=defect(max(ws)))
+    gear_pair_6dof(**overrides, defects=defect(max(ws)))
 
     z_p = int(p["teeth"][0])
     f_p = float(p["speed"]) / (2 * math.pi)   # pinion rev/s
@@ -197,25 +214,50 @@ def tooth_defect_severity(
     tsa_window = ((settle - 0.5) / f_p, (settle + revolutions + 0.5) / f_p)
     t_end = math.ceil((settle + revolutions + 1) / f_p / dt) * dt
 
-    done = 0
+    done, total = 0, len(ws) * (2 if smooth else 1)
 
-    def run(width: float):
+    def run(job):
         nonlocal done
+        width, extra = job
         # exact_rms off: the indicators are those of the (anti-aliased) samples, and
         # the quadrature would cost a fifth of the run.
-        sol = simulate(gear_pair_6dof(defects=defect(width)), t_end=t_end, dt=dt,
-                       oversample=OVERSAMPLE, exact_rms=False)
+        sol = simulate(gear_pair_6dof(**{**overrides, **extra}, defects=defect(width)),
+                       t_end=t_end, dt=dt, oversample=OVERSAMPLE, exact_rms=False)
         done += 1
         if progress:
-            print(f"defect study: {done}/{len(ws)} simulations", file=sys.stderr, flush=True)
+            print(f"defect study: {done}/{total} simulations", file=sys.stderr, flush=True)
         return sol
 
     # Threads, not gearcore.sweep: the sweep has no anti-aliased output (oversample),
     # and the TSA indicators need every signal anyway. simulate releases the GIL.
+    variants = [{}] + ([{"stiffness": smooth_stiffness(overrides)}] if smooth else [])
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
-        solutions = list(pool.map(run, ws))
+        runs = list(pool.map(run, [(w, extra) for extra in variants for w in ws]))
+    settings = {
+        "revolutions": revolutions, "settle": settle, "dt": dt, "t_end": t_end,
+        "window": window, "tsa_window": tsa_window, "noise": noise, "seed": seed,
+        "face_width": face, "teeth": z_p, "pinion_hz": f_p, "mesh_hz": z_p * f_p,
+        "sensor": SENSOR, "load_torque": float(p["load_torque"]), "model": sorted(overrides),
+        "mesh": "the given stiffness" if "stiffness" in overrides
+        else "the ISO 6336-1 rectangular wave",
+    }
+    df = _indicators(ws, runs[:len(ws)], settings)
+    if smooth:
+        df.attrs["smooth"] = _indicators(ws, runs[len(ws):], {
+            **settings, "mesh": "a smooth mesh stiffness (same mean, ±10 % cosine)"})
+    if out is not None:
+        _write(Path(out), df, runs[:len(ws)])
+    return df
 
-    rng_root = np.random.SeedSequence(seed)
+
+def _indicators(ws: list[float], solutions: list[Any], settings: dict[str, Any]):
+    """The table of one set of runs (one per width), with its verdicts."""
+    import pandas as pd
+
+    window, tsa_window = settings["window"], settings["tsa_window"]
+    f_p, dt, z_p = settings["pinion_hz"], settings["dt"], settings["teeth"]
+    face, revolutions, noise = settings["face_width"], settings["revolutions"], settings["noise"]
+    rng_root = np.random.SeedSequence(settings["seed"])
     rngs = [np.random.default_rng(c) for c in rng_root.spawn(len(ws))]
     healthy = solutions[0]
     sigma = noise * float(gs.rms(healthy.acceleration(SENSOR)[healthy.window(window)]))
@@ -248,17 +290,29 @@ def tooth_defect_severity(
     df = pd.DataFrame(rows)
     for key in INDICATORS:
         df[f"{key}_ratio"] = df[key] / df[key].iloc[0]
-    df.attrs["settings"] = {
-        "revolutions": revolutions, "settle": settle, "dt": dt, "t_end": t_end,
-        "window": window, "noise": noise, "seed": seed, "face_width": face, "teeth": z_p,
-        "pinion_hz": f_p, "mesh_hz": z_p * f_p, "sensor": SENSOR,
-        "load_torque": float(p["load_torque"]),
-    }
+    df.attrs["settings"] = dict(settings)
     df.attrs["verdicts"] = verdicts(df)
     df.attrs["tsa"] = averages
-    if out is not None:
-        _write(Path(out), df, solutions)
     return df
+
+
+def smooth_stiffness(model: dict[str, Any] | None = None) -> "gears.PairStiffness":
+    """A smooth mesh stiffness for :func:`gear_pair_6dof` with ``model``'s overrides:
+    the mean of its default ISO rectangular wave (light-load corrected at its load),
+    varying ±10 % as a cosine at the mesh frequency (:func:`gearcore.gears.mesh_table`
+    with the pair's contact ratio, so the tooth pairs are the real ones and a defect
+    scales its own pair's share). Its sum has no jumps: a healthy pair is not impulsive.
+    """
+    p = {**GEAR_PAIR_6DOF, **(model or {})}
+    z1, z2 = p["teeth"]
+    pair = gears.GearPair(gears.Gear(z1, p["module"], p["pressure_angle"], p["face_width"]),
+                          gears.Gear(z2, p["module"], p["pressure_angle"], p["face_width"]))
+    force = float(p["load_torque"]) / pair.base_radii[1]
+    mean = pair.rectangular_wave(load_per_width=force / pair.face_width).mean
+    period = pair.mesh_period
+    phases = np.arange(16) * period / 16
+    return gears.mesh_table(phases, mean * (1 + 0.1 * np.cos(2 * np.pi * phases / period)),
+                            period, contact_ratio=pair.contact_ratio)
 
 
 # -- the seed's conclusions, checked --------------------------------------------------------
@@ -277,6 +331,17 @@ def _first_detection(df, key: str) -> float | None:
     """The smallest width (% of face) whose indicator exceeds healthy by DETECTION_RISE."""
     hit = df[df[f"{key}_ratio"] > 1.0 + DETECTION_RISE]
     return None if hit.empty else float(hit["width_pct"].iloc[0])
+
+
+def _kurtosis_ahead_from(df) -> float | None:
+    """The smallest width (%) from which kurtosis rises more (relative to healthy) than
+    the crest factor at every larger width; None if it does not at the largest."""
+    k = df["kurtosis_ratio"].to_numpy()[1:]
+    c = df["crest_factor_ratio"].to_numpy()[1:]
+    for i in range(len(k)):
+        if np.all(k[i:] > c[i:]):
+            return float(df["width_pct"].iloc[1 + i])
+    return None
 
 
 def verdicts(df) -> list[dict[str, Any]]:
@@ -302,11 +367,11 @@ def verdicts(df) -> list[dict[str, Any]]:
                     f"face: {series(key)} ({trend}; ×{df[key + '_ratio'].iloc[-1]:.3g} at "
                     f"{pct[-1]:g} %{steps_text(key)})")
         if key == "peak":
-            evidence += (f". The RMS {_trend(df['rms'].to_numpy())}: ×"
-                         f"{df['rms_ratio'].iloc[-1]:.3g} — the defect acts during one of "
-                         f"{teeth} mesh "
-                         "periods per revolution, so it moves the peak far more than the "
-                         "energy")
+            rms_x, peak_x = df["rms_ratio"].iloc[-1], df["peak_ratio"].iloc[-1]
+            evidence += (f". The RMS {_trend(df['rms'].to_numpy())}: ×{rms_x:.3g}"
+                         + (f" — the defect acts during one of {teeth} mesh periods per "
+                            "revolution, so it moves the peak more than the energy"
+                            if peak_x > rms_x else ""))
         out.append({"claim": claim, "holds": trend == "rises", "evidence": evidence})
 
     # "Kurtosis is a better indicator than the crest factor": larger relative rise at
@@ -325,12 +390,16 @@ def verdicts(df) -> list[dict[str, Any]]:
             for p, k, c in zip(pct[1:], k_rise, c_rise))
         + f"; a rise of {100 * DETECTION_RISE:g} % is reached by kurtosis {first(k_first)}, "
         f"by the crest factor {first(c_first)}")
+    ahead = _kurtosis_ahead_from(df)
+    evidence += ("; kurtosis rises more than the crest factor at no width" if ahead is None
+                 else f"; kurtosis rises more than the crest factor at every width from "
+                 f"{ahead:g} % on")
     best = max(INDICATORS, key=lambda k: df[f"{k}_ratio"].iloc[1] if len(df) > 1 else 0)
     if len(df) > 1:
         evidence += (f". At the smallest defect ({pct[1]:g} %) the largest relative rise is "
                      f"{INDICATORS[best]}'s (×{df[best + '_ratio'].iloc[1]:.3g})")
     k0 = float(df["kurtosis"].iloc[0])
-    evidence += (f". The healthy signal's kurtosis is already {k0:.3g} (Gaussian 3, a sine "
+    evidence += (f". The healthy signal's kurtosis is {k0:.3g} (Gaussian 3, a sine "
                  "1.5)" + (": the tooth-pair entries and exits (mesh stiffness jumps) make it "
                            f"impulsive in every one of the {teeth} mesh periods of a "
                            "revolution, so one more impulse per revolution moves its fourth "
@@ -346,7 +415,7 @@ def verdicts(df) -> list[dict[str, Any]]:
         top = int(np.argmax(v))
         text = (f"{INDICATORS[key]} {trend} ({series(key)}; healthy {v[0]:.3g}, first "
                 f"+{100 * DETECTION_RISE:g} % {first(_first_detection(df, key))})")
-        if trend != "rises":
+        if trend != "rises" and top < len(v) - 1:
             loss = df[df["events"] > 0]["width_pct"]
             text += (f"; it peaks at {pct[top]:g} % and falls for wider defects"
                      + (f". From {loss.iloc[0]:g} % the mesh also loses contact once per "
@@ -354,6 +423,8 @@ def verdicts(df) -> list[dict[str, Any]]:
                         "then spreads over more of the revolution, and a kurtosis-type "
                         "indicator falls as its signal becomes less impulsive"
                         if len(loss) else ""))
+        elif trend != "rises":
+            text += steps_text(key)
         out.append({"claim": f"(not a seed claim) {INDICATORS[key]} of the TSA",
                     "holds": trend == "rises", "evidence": text})
     return out
@@ -378,7 +449,10 @@ def report(df) -> str:
         "Generated by `gearcore.studies.tooth_defect_severity` from its DataFrame "
         "(`defect_severity.csv`); do not edit by hand. Model: "
         "`gearcore.presets.gear_pair_6dof` (parameters and their source in its docstring) "
-        f"at {60 * s['pinion_hz']:g} rpm and {s['load_torque']:g} N m; a spall across "
+        f"at {60 * s['pinion_hz']:g} rpm and {s['load_torque']:g} N m, mesh stiffness "
+        f"{s['mesh']}"
+        + (f" (overridden: {', '.join(s['model'])})" if s["model"] else "")
+        + "; a spall across "
         f"pinion tooth 0 of the given width (face width {1e3 * s['face_width']:g} mm), "
         "the damaged pair's stiffness scaled by 1 − width/face while that tooth is in "
         f"contact. Signal: the acceleration of `{s['sensor']}` (pinion bearing, along the "
@@ -387,7 +461,8 @@ def report(df) -> str:
         f"{s['mesh_hz']:g} Hz ({s['teeth']} teeth). FM4 (difference signal) and NA4 "
         "(residual signal, the variance averaged over this and the smaller defects, as "
         f"in a run to failure) on the TSA of the signal plus Gaussian noise of "
-        f"{100 * s['noise']:g} % of the healthy RMS (seed {s['seed']}).",
+        f"{100 * s['noise']:g} % of the healthy RMS (seed {s['seed']}); output "
+        f"anti-aliased ({OVERSAMPLE}× oversampled).",
         "",
         "## Indicators",
         "",
@@ -406,12 +481,48 @@ def report(df) -> str:
         "fault; kurtosis is the better indicator. Here:",
         "",
     ]
+    lines += _verdict_lines(df)
+    smooth = df.attrs.get("smooth")
+    if smooth is not None:
+        def at_end(d, key):
+            return float(d[f"{key}_ratio"].iloc[-1])
+
+        better = smooth.attrs["verdicts"][3]["holds"]
+        ahead = _kurtosis_ahead_from(smooth)
+        lines += [
+            "",
+            f"## The same with {smooth.attrs['settings']['mesh']}",
+            "",
+            "Why the mesh stiffness model matters: with "
+            f"{df.attrs['settings']['mesh']} the healthy signal has kurtosis "
+            f"{df['kurtosis'].iloc[0]:.3g} and crest factor {df['crest_factor'].iloc[0]:.3g}; "
+            f"with the smooth stiffness {smooth['kurtosis'].iloc[0]:.3g} and "
+            f"{smooth['crest_factor'].iloc[0]:.3g} (`smooth_stiffness`, "
+            "`defect_severity_smooth.csv`). At the largest defect kurtosis rises "
+            f"×{at_end(df, 'kurtosis'):.3g} vs crest factor ×{at_end(df, 'crest_factor'):.3g} "
+            f"there, ×{at_end(smooth, 'kurtosis'):.3g} vs ×{at_end(smooth, 'crest_factor'):.3g} "
+            "here. With the smooth stiffness the seed's 'kurtosis is the better "
+            "indicator' " + ("holds at every width" if better else (
+                "does not hold at every width, but kurtosis rises more than the crest "
+                f"factor at every width from {ahead:g} % on" if ahead is not None else
+                "does not hold at any width")) + ".",
+            "",
+            *_markdown_table(smooth, ["width_pct"] + list(INDICATORS)
+                             + [f"{k}_ratio" for k in INDICATORS]),
+            "",
+            *_verdict_lines(smooth),
+        ]
+    lines.append("")
+    return "\n".join(lines)
+
+
+def _verdict_lines(df) -> list[str]:
+    lines = []
     for v in df.attrs["verdicts"]:
         verdict = ("Rises" if v["holds"] else "Does not rise monotonically") \
             if v["claim"].startswith("(not") else ("Holds" if v["holds"] else "Does not hold")
         lines.append(f"* **{verdict}** — {v['claim']}: {v['evidence']}.")
-    lines.append("")
-    return "\n".join(lines)
+    return lines
 
 
 def _write(out: Path, df, solutions) -> None:
@@ -423,6 +534,8 @@ def _write(out: Path, df, solutions) -> None:
     s = df.attrs["settings"]
     out.mkdir(parents=True, exist_ok=True)
     df.to_csv(out / "defect_severity.csv", index=False)
+    if df.attrs.get("smooth") is not None:
+        df.attrs["smooth"].to_csv(out / "defect_severity_smooth.csv", index=False)
     (out / "defect_severity.md").write_text(report(df), encoding="utf-8")
     f_p, f_m, window = s["pinion_hz"], s["mesh_hz"], s["window"]
 
