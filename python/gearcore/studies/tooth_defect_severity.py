@@ -20,7 +20,12 @@ Choices (the seed states neither):
   ``noise`` × the healthy signal's RMS (seeded): a noise-free healthy gear leaves only
   solver error in the residual and difference signals, whose kurtosis means nothing.
   RMS, peak, crest factor and kurtosis are those of the simulated signal itself, as in
-  the seed.
+  the seed;
+* the output is anti-aliased and sampled synchronously with the mesh (see ``dt``);
+* every width runs twice: with the preset's ISO rectangular-wave mesh stiffness and with
+  a smooth one of the same mean (:func:`smooth_stiffness`), because the healthy signal's
+  impulsiveness (the rectangular wave's jumps) decides which of crest factor and
+  kurtosis reacts more to the defect.
 """
 
 from __future__ import annotations
@@ -174,9 +179,10 @@ def tooth_defect_severity(
     Notes
     -----
     Default run: 6 widths × 15 pinion revolutions (2 settling, 12 recorded, 1 of
-    margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz: 19 s of
-    CPU, 48 s wall measured on the 2 cores shared with other jobs (load average ~6);
-    the mesh stiffness jumps are located events, ~2000 per simulated second.
+    margin: 0.6 s simulated at 1500 rpm), output at 20 kHz computed at 80 kHz, twice
+    (rectangular and smooth stiffness): 24 s of CPU, 40 s wall measured on the 2 cores
+    shared with other jobs (load average ~9); the rectangular wave's stiffness jumps are
+    located events, ~2000 per simulated second, the smooth runs cost a third as much.
     ``quick=True``: 5 revolutions per width.
     """
     import pandas as pd
