@@ -156,6 +156,8 @@ def tooth_defect_severity(
     threads : int, optional
         Simulations run concurrently in threads (the GIL is released); default: all
         cores.
+    progress : bool
+        One line per finished simulation on stderr ("defect study: 3/12 simulations").
 
     Returns
     -------
@@ -308,6 +310,17 @@ def smooth_stiffness(model: dict[str, Any] | None = None) -> "gears.PairStiffnes
     varying ±10 % as a cosine at the mesh frequency (:func:`gearcore.gears.mesh_table`
     with the pair's contact ratio, so the tooth pairs are the real ones and a defect
     scales its own pair's share). Its sum has no jumps: a healthy pair is not impulsive.
+
+    Parameters
+    ----------
+    model : dict, optional
+        Overrides of :func:`gearcore.presets.gear_pair_6dof`'s parameters (teeth,
+        module, pressure angle, face width, load torque: the ones the stiffness reads).
+
+    Returns
+    -------
+    gearcore.gears.PairStiffness
+        One tooth pair's stiffness (N/m) over its contact, in pinion angle (rad).
     """
     p = {**GEAR_PAIR_6DOF, **(model or {})}
     z1, z2 = p["teeth"]
@@ -351,8 +364,20 @@ def _kurtosis_ahead_from(df) -> float | None:
 
 
 def verdicts(df) -> list[dict[str, Any]]:
-    """The seed's four conclusions against the table: a list of ``{"claim", "holds",
-    "evidence"}``, every word of the evidence computed from ``df``."""
+    """The seed's four conclusions against the table, every word of the evidence
+    computed from ``df``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table of :func:`tooth_defect_severity` (one row per width, with the ratio
+        columns and ``attrs["settings"]``).
+
+    Returns
+    -------
+    list of dict
+        One ``{"claim": str, "holds": bool, "evidence": str}`` per conclusion.
+    """
     pct = df["width_pct"].to_numpy()
     teeth = df.attrs.get("settings", {}).get("teeth", "z")
     out = []
@@ -447,7 +472,19 @@ def _markdown_table(df, columns: Sequence[str]) -> list[str]:
 
 
 def report(df) -> str:
-    """The study's Markdown report, generated from its DataFrame."""
+    """The study's Markdown report, generated from its DataFrame.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table of :func:`tooth_defect_severity` (with ``attrs["settings"]`` and, if
+        run, ``attrs["smooth"]``).
+
+    Returns
+    -------
+    str
+        Markdown: settings, the indicator table, the seed's conclusions with verdicts.
+    """
     s = df.attrs["settings"]
     lines = [
         "# Localized tooth defect: indicators against defect size (seeds/000)",
