@@ -174,3 +174,23 @@ def test_oversample_removes_aliases_and_keeps_rms_exact():
     assert plain.rms("shaft") == pytest.approx(1.0, rel=1e-6)
     with pytest.raises(ValueError, match="oversample"):
         gc.simulate(m, t_end=1.0, dt=1e-3, oversample=0)
+
+
+def test_oversampled_signals_keep_their_ends():
+    # A shaft spinning at 100 rad/s with a 5 Hz wobble: its decimated angle, speed and
+    # acceleration equal the plain samples up to the ends (the FIR's padding follows
+    # the signal's end lines). Tolerances: the 5 Hz wobble passes the low-pass with
+    # ~1e-3 ripple of its amplitude (1e-3 rad, 3e-2 rad/s, 1 rad/s^2).
+    m = gc.Model()
+    m.add_inertia("shaft", 1.0)
+    w = 2 * math.pi * 5
+    m.prescribe("shaft", speed=100.0, harmonics=[(w, 1e-3, 0.0)])
+    m.add_inertia("idler", 1.0)
+    m.add_spring("s", "shaft", "idler", stiffness=1.0)
+    plain = gc.simulate(m, t_end=0.2, dt=1e-3)
+    over = gc.simulate(m, t_end=0.2, dt=1e-3, oversample=8)
+    np.testing.assert_allclose(over.position("shaft"), plain.position("shaft"), rtol=0, atol=2e-6)
+    np.testing.assert_allclose(over.velocity("shaft"), plain.velocity("shaft"), rtol=0, atol=1e-4)
+    np.testing.assert_allclose(over.acceleration("shaft"), plain.acceleration("shaft"),
+                               rtol=0, atol=3e-3)
+    assert np.all(np.diff(over.position("shaft")) > 0)  # the angle never runs back

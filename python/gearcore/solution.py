@@ -67,15 +67,18 @@ class Solution:
             return rows[index]
         key = (quantity, index)
         if key not in self._decimated:
-            from scipy.signal import decimate
+            from scipy.signal import firwin, resample_poly
 
             x = np.asarray(rows[index])
-            try:
-                y = decimate(x, self._k, ftype="fir", zero_phase=True)
-            except ValueError:
+            if x.size < 2:
                 raise ValueError(
                     f"oversample={self._k}: {x.size} samples are too few to decimate; "
-                    "simulate longer or lower oversample") from None
+                    "simulate longer or lower oversample")
+            # scipy.signal.decimate's zero-phase FIR (Hamming, 20 k + 1 taps), but the
+            # signal is extended by its end lines, not by zeros: an angle that ramps
+            # with the nominal speed would otherwise bend towards 0 at both ends.
+            taps = firwin(20 * self._k + 1, 1.0 / self._k, window="hamming")
+            y = resample_poly(x, 1, self._k, window=taps, padtype="line")
             y.setflags(write=False)
             self._decimated[key] = y
         return self._decimated[key]
