@@ -3,9 +3,12 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <memory>
+#include <utility>
 #include <stdexcept>
 #include <tuple>
 
+#include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
 
 namespace py = pybind11;
@@ -163,6 +166,73 @@ void bind_model(py::module_& m) {
             py::arg("error_in_damping"), py::arg("jump_threshold"), py::arg("jump_width"),
             py::arg("lateral_pinion"), py::arg("lateral_gear"))
         .def(
+            // A gear or rack mesh with terms of any coefficient (a rack's and its
+            // carrier's translations, a floating shaft's slider DOFs): the GearMesh built
+            // here and added as a generic element (the core checks the DOF indices).
+            "add_mesh",
+            [](Model& self, const std::string& name, const std::string& pinion,
+               const std::string& gear, bool rack, double r_pinion, double r_gear, int z_pinion,
+               int z_gear, const std::vector<double>& knots, const std::vector<Cubic>& stiffness,
+               const std::vector<Cubic>& error, double backlash, double damping,
+               const std::string& law, double phase_offset,
+               const std::vector<double>& pinion_errors, const std::vector<double>& gear_errors,
+               const std::vector<double>& rack_errors, long rack_first_tooth,
+               const std::vector<double>& offset_knots, const std::vector<Cubic>& offset_error,
+               const std::vector<Cubic>& offset_backlash, const std::vector<DefectRow>& defects,
+               double face_width, bool error_in_damping, double jump_threshold,
+               double jump_width, const std::vector<std::pair<std::string, double>>& terms) {
+                gearcore::GearMeshSpec spec;
+                spec.base_radius_pinion = r_pinion;
+                spec.base_radius_gear = r_gear;
+                spec.teeth_pinion = z_pinion;
+                spec.teeth_gear = z_gear;
+                spec.profile = gearcore::PairProfile{knots, stiffness, error};
+                spec.backlash = backlash;
+                spec.damping = damping;
+                spec.law = gearcore::parse_contact_law(law);
+                spec.phase_offset = phase_offset;
+                spec.pinion_errors = pinion_errors;
+                spec.gear_errors = gear_errors;
+                spec.rack = rack;
+                spec.rack_errors = rack_errors;
+                spec.rack_first_tooth = rack_first_tooth;
+                spec.offset = gearcore::MeshOffset{offset_knots, offset_error, offset_backlash};
+                spec.defects = to_defects(defects);
+                spec.face_width = face_width;
+                spec.error_in_damping = error_in_damping;
+                spec.jump_threshold = jump_threshold;
+                spec.jump_width = jump_width;
+                for (const auto& [dof, coef] : terms)
+                    spec.lateral.push_back({self.dof_index(dof), coef});
+                const int ip = self.dof_index(pinion);
+                const int ig = rack ? -1 : self.dof_index(gear);
+                self.add_element(
+                    std::make_unique<gearcore::GearMesh>(name, ip, ig, std::move(spec)));
+            },
+            py::arg("name"), py::arg("pinion"), py::arg("gear"), py::arg("rack"),
+            py::arg("r_pinion"), py::arg("r_gear"), py::arg("z_pinion"), py::arg("z_gear"),
+            py::arg("knots"), py::arg("stiffness"), py::arg("error"), py::arg("backlash"),
+            py::arg("damping"), py::arg("law"), py::arg("phase_offset"),
+            py::arg("pinion_errors"), py::arg("gear_errors"), py::arg("rack_errors"),
+            py::arg("rack_first_tooth"), py::arg("offset_knots"), py::arg("offset_error"),
+            py::arg("offset_backlash"), py::arg("defects"), py::arg("face_width"),
+            py::arg("error_in_damping"), py::arg("jump_threshold"), py::arg("jump_width"),
+            py::arg("terms"))
+        .def(
+            "gear_mesh_offset",
+            [](const Model& self, const std::string& name, const std::vector<double>& phi) {
+                const gearcore::GearMesh& g = gear_mesh(self, name);
+                std::vector<std::pair<double, double>> out;
+                out.reserve(phi.size());
+                for (double x : phi) {
+                    double e, b;
+                    g.offset_at(x, &e, &b);
+                    out.emplace_back(e, b);
+                }
+                return out;
+            },
+            py::arg("name"), py::arg("phi"))
+        .def(
             "gear_mesh_info",
             [](const Model& self, const std::string& name) {
                 const gearcore::GearMesh& g = gear_mesh(self, name);
@@ -174,6 +244,7 @@ void bind_model(py::module_& m) {
                 d["slots"] = g.slots();
                 d["phase_points"] = g.phase_points();
                 d["bridged_jumps"] = g.bridged_jumps();
+                d["offset_jumps"] = g.offset_jumps();
                 return d;
             },
             py::arg("name"))

@@ -72,7 +72,8 @@ Flank flank(double p, double r, double k, double c, ContactLaw law) {
 }
 
 std::vector<Term> mesh_terms(int pinion, int gear, const GearMeshSpec& spec) {
-    std::vector<Term> terms{{pinion, spec.base_radius_pinion}, {gear, -spec.base_radius_gear}};
+    std::vector<Term> terms{{pinion, spec.base_radius_pinion}};
+    if (!spec.rack) terms.push_back({gear, -spec.base_radius_gear});
     terms.insert(terms.end(), spec.lateral.begin(), spec.lateral.end());
     return terms;
 }
@@ -85,10 +86,11 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
       spec_(std::move(spec)) {
     const std::string where = "gear mesh '" + this->name() + "'";
     require_positive(spec_.base_radius_pinion, "base_radius_pinion", where);
-    require_positive(spec_.base_radius_gear, "base_radius_gear", where);
+    if (!spec_.rack) require_positive(spec_.base_radius_gear, "base_radius_gear", where);
     if (spec_.teeth_pinion < 1)
         invalid(where + ": teeth_pinion must be a positive integer, got " +
                 std::to_string(spec_.teeth_pinion));
+    if (spec_.rack) spec_.teeth_gear = 1;  // unused: rack teeth are indexed by the pair
     if (spec_.teeth_gear < 1)
         invalid(where + ": teeth_gear must be a positive integer, got " +
                 std::to_string(spec_.teeth_gear));
@@ -107,6 +109,13 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     };
     check_errors(spec_.pinion_errors, spec_.teeth_pinion, "pinion_errors");
     check_errors(spec_.gear_errors, spec_.teeth_gear, "gear_errors");
+    if (spec_.rack) {
+        if (!spec_.gear_errors.empty())
+            invalid(where + ": a rack has no periodic gear_errors; give rack_errors per rack tooth");
+        for (double x : spec_.rack_errors) require_finite(x, "rack_errors", where);
+        for (const ToothDefect& d : spec_.defects)
+            if (d.on_gear) invalid(where + ": defects on a rack's teeth are not supported");
+    }
 
     // The profile.
     const PairProfile& prof = spec_.profile;
@@ -188,7 +197,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     }
     double rho_min = 1.0;
     if (!spec_.defects.empty()) {
-        const long hunting = std::lcm(static_cast<long>(zp), static_cast<long>(zg));
+        const long hunting = spec_.rack ? static_cast<long>(zp)
+                                        : std::lcm(static_cast<long>(zp), static_cast<long>(zg));
         for (long n = 0; n < hunting; ++n) {
             const double rho = pair_scale(n);
             if (rho < 0.05)
@@ -238,8 +248,56 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     }
     std::sort(phase_points_.begin(), phase_points_.end());
     codes_ = phase_points_.empty() ? 1 : 2 * static_cast<long>(phase_points_.size());
-    double capacity = static_cast<double>(codes_);
-    for (int s = 0; s < slots_; ++s) capacity *= 3.0;
+
+    // The mesh offset: its knots, continuity, the backlash it leaves, its jump points.
+    const MeshOffset& off = spec_.offset;
+    if (!off.knots.empty()) {
+        const size_t n_off = off.knots.size() - 1;
+        if (off.knots.size() < 2 || off.error.size() != n_off || off.backlash.size() != n_off)
+            invalid(where + ": offset needs at least two knots and one error and one backlash "
+                    "cubic per segment, got " + std::to_string(off.knots.size()) + " knots, " +
+                    std::to_string(off.error.size()) + " and " + std::to_string(off.backlash.size()) +
+                    " cubics");
+        for (size_t i = 0; i <= n_off; ++i) {
+            require_finite(off.knots[i], "offset knot", where);
+            if (i > 0 && !(off.knots[i] > off.knots[i - 1]))
+                invalid(where + ": offset knots must increase, got " + format_value(off.knots[i - 1]) +
+                        " then " + format_value(off.knots[i]));
+        }
+        double b_min = spec_.backlash, scale = 0.0;
+        for (size_t i = 0; i < n_off; ++i) {
+            const double h = off.knots[i + 1] - off.knots[i];
+            for (int c = 0; c < 4; ++c) {
+                require_finite(off.error[i][c], "offset error coefficient", where);
+                require_finite(off.backlash[i][c], "offset backlash coefficient", where);
+            }
+            for (int q = 0; q <= 8; ++q) {
+                b_min = std::min(b_min, spec_.backlash + poly(off.backlash[i], h * q / 8.0));
+                scale = std::max({scale, std::abs(poly(off.error[i], h * q / 8.0)),
+                                  std::abs(poly(off.backlash[i], h * q / 8.0))});
+            }
+        }
+        if (b_min < -1e-15)
+            invalid(where + ": the offset's backlash change closes the backlash " +
+                    format_value(spec_.backlash) + " m to " + format_value(b_min) +
+                    " m; it must stay non-negative");
+        for (size_t i = 1; i < n_off; ++i) {
+            const double h = off.knots[i] - off.knots[i - 1];
+            const double je = poly(off.error[i - 1], h) - off.error[i][0];
+            const double jb = poly(off.backlash[i - 1], h) - off.backlash[i][0];
+            if (std::abs(je) > 1e-12 * scale + 1e-18 || std::abs(jb) > 1e-12 * scale + 1e-18) {
+                offset_jumps_.push_back(off.knots[i]);
+                jump_segments_.push_back(static_cast<int>(i));
+            }
+        }
+    }
+    flank_codes_ = 1;
+    for (int s = 0; s < slots_; ++s) flank_codes_ *= 3;
+    double capacity = static_cast<double>(codes_) * static_cast<double>(flank_codes_) *
+                      static_cast<double>(offset_jumps_.size() + 1);
+    if (offset_jumps_.size() > 64)
+        invalid(where + ": the offset has " + std::to_string(offset_jumps_.size()) +
+                " jumps; at most 64 are events (smooth the others)");
     if (capacity > static_cast<double>(INT_MAX))
         invalid(where + ": too many stiffness events per mesh period (" +
                 std::to_string(phase_points_.size()) + ") for a contact ratio of " +
@@ -301,6 +359,10 @@ double GearMesh::tooth_error(long n) const {
     const long i = positive_mod(n, spec_.teeth_pinion), g = positive_mod(n, spec_.teeth_gear);
     if (!spec_.pinion_errors.empty()) e += spec_.pinion_errors[i];
     if (!spec_.gear_errors.empty()) e += spec_.gear_errors[g];
+    if (spec_.rack) {
+        const long r = n - spec_.rack_first_tooth;
+        if (r >= 0 && r < static_cast<long>(spec_.rack_errors.size())) e += spec_.rack_errors[r];
+    }
     if (!spec_.defects.empty()) e += depth_pinion_[i] + depth_gear_[g];
     return e;
 }
@@ -431,6 +493,53 @@ void GearMesh::error_at(long n, double s, double* e, double* de, double* dde) co
 
 int GearMesh::code_of(int mode) const { return static_cast<int>(positive_mod(mode, codes_)); }
 
+int GearMesh::offset_interval(int mode) const {
+    return static_cast<int>(mode / codes_ / flank_codes_);
+}
+
+int GearMesh::interval_behind(double phi) const {
+    return static_cast<int>(std::upper_bound(offset_jumps_.begin(), offset_jumps_.end(), phi) -
+                            offset_jumps_.begin());
+}
+
+GearMesh::OffsetValue GearMesh::offset_value(double phi, int interval) const {
+    OffsetValue v;
+    const MeshOffset& off = spec_.offset;
+    if (off.knots.empty()) return v;
+    const int n_seg = static_cast<int>(off.knots.size()) - 1;
+    const int jumps = static_cast<int>(offset_jumps_.size());
+    interval = std::clamp(interval, 0, jumps);
+    const int lo = interval == 0 ? 0 : jump_segments_[interval - 1];
+    const int hi = interval == jumps ? n_seg - 1 : jump_segments_[interval] - 1;
+    if (phi <= off.knots[0] && lo == 0) {
+        v.e = off.error[0][0];
+        v.b = off.backlash[0][0];
+        return v;  // constant before the first knot
+    }
+    if (phi >= off.knots.back() && hi == n_seg - 1) {
+        const double h = off.knots.back() - off.knots[n_seg - 1];
+        v.e = poly(off.error[n_seg - 1], h);
+        v.b = poly(off.backlash[n_seg - 1], h);
+        return v;  // constant after the last
+    }
+    int i = static_cast<int>(std::upper_bound(off.knots.begin(), off.knots.end(), phi) -
+                             off.knots.begin()) - 1;
+    i = std::clamp(i, lo, hi);  // the interval's own cubics, continued beyond its ends
+    const double u = phi - off.knots[i];
+    v.e = poly(off.error[i], u);
+    v.de = poly_d(off.error[i], u);
+    v.dde = poly_dd(off.error[i], u);
+    v.b = poly(off.backlash[i], u);
+    v.db = poly_d(off.backlash[i], u);
+    return v;
+}
+
+void GearMesh::offset_at(double phi, double* error, double* backlash) const {
+    const OffsetValue v = offset_value(phi, interval_behind(phi));
+    *error = v.e;
+    *backlash = v.b;
+}
+
 int GearMesh::digit(int mode, int slot) const {
     long rest = mode / codes_;
     for (int s = 0; s < slot; ++s) rest /= 3;
@@ -455,7 +564,8 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
         bad.force = std::numeric_limits<double>::quiet_NaN();
         return bad;
     }
-    const double half = 0.5 * spec_.backlash;
+    const OffsetValue off = offset_value(phi, offset_interval(in.mode));
+    const double half = 0.5 * (spec_.backlash + off.b);
     const double c_per_k = spec_.damping / k_mean_;
     const bool eid = spec_.error_in_damping;
     LawOutput out;
@@ -472,6 +582,9 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
         dk *= rho;
         double e, de, dde;
         error_at(n, s, &e, &de, &dde);
+        e += off.e;
+        de += off.de;
+        dde += off.dde;
         const double c = k * c_per_k, dc = dk * c_per_k;
         // With error_in_damping the damper sees delta' - e' = delta' - (de/ds) phi'.
         const double shift = eid ? de * in.phase_rate : 0.0;
@@ -482,7 +595,7 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
             out.force += f.f;
             out.d_delta += f.fp;
             out.d_rate += f.fr;
-            out.d_phase += f.fk * dk + f.fc * dc - f.fp * de - f.fr * dshift_phase;
+            out.d_phase += f.fk * dk + f.fc * dc - f.fp * (de + 0.5 * off.db) - f.fr * dshift_phase;
             out.d_phase_rate -= f.fr * dshift_rate;
         } else {
             // Mirror: the coast flank is the drive flank of -delta, the force sign flipped.
@@ -490,7 +603,7 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
             out.force -= f.f;
             out.d_delta += f.fp;
             out.d_rate += f.fr;
-            out.d_phase -= f.fk * dk + f.fc * dc + f.fp * de + f.fr * dshift_phase;
+            out.d_phase -= f.fk * dk + f.fc * dc + f.fp * (de - 0.5 * off.db) + f.fr * dshift_phase;
             out.d_phase_rate -= f.fr * dshift_rate;
         }
     }
@@ -501,16 +614,20 @@ void GearMesh::surfaces(const LawInput& in, double* g) const {
     const double phi = mesh_phase(in);
     const int k = num_phase();
     for (int i = 0; i < k; ++i) g[i] = std::sin(kPi * (phi - phase_points_[i]) / period_);
-    const double half = 0.5 * spec_.backlash;
+    const OffsetValue off = offset_value(phi, offset_interval(in.mode));
+    const double half = 0.5 * (spec_.backlash + off.b);
     const double band = Clearance::kSeparationBand * std::max(spec_.backlash, 1e-6);
     for (int slot = 0; slot < slots_; ++slot) {
         const long n = slot_pair(slot, phi);
         double e, de, dde;
         error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+        e += off.e;
         const int side = digit(in.mode, slot);
         g[k + 2 * slot] = in.delta - e - half + (side > 0 ? band : 0.0);
         g[k + 2 * slot + 1] = in.delta - e + half - (side < 0 ? band : 0.0);
     }
+    const int first = k + 2 * slots_;
+    for (size_t i = 0; i < offset_jumps_.size(); ++i) g[first + i] = phi - offset_jumps_[i];
 }
 
 int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
@@ -542,7 +659,18 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
         }
         code = positive_mod(j, codes_);
     }
-    const double half = 0.5 * spec_.backlash;
+    // The offset interval: jump points behind phi, a crossing deciding at its root.
+    const int first = k + 2 * slots_;
+    int interval = 0;
+    for (size_t i = 0; i < offset_jumps_.size(); ++i) {
+        const int c = crossing[first + i];
+        const bool behind = c != 0 ? c > 0
+                                   : (phi > offset_jumps_[i] ||
+                                      (phi == offset_jumps_[i] && in.phase_rate >= 0.0));
+        interval += behind ? 1 : 0;
+    }
+    const OffsetValue off = offset_value(phi, interval);
+    const double half = 0.5 * (spec_.backlash + off.b);
     const double band = Clearance::kSeparationBand * std::max(spec_.backlash, 1e-6);
     long flanks = 0, weight = 1;
     for (int slot = 0; slot < slots_; ++slot) {
@@ -558,6 +686,7 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
             const long n = slot_pair(slot, phi);
             double e, de, dde;
             error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+            e += off.e;
             const int now = digit(in.mode, slot);
             if (in.delta - e - half + (now > 0 ? band : 0.0) > 0.0) side = +1;
             else if (in.delta - e + half - (now < 0 ? band : 0.0) < 0.0) side = -1;
@@ -565,7 +694,7 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
         flanks += weight * (side == 0 ? 0 : (side > 0 ? 1 : 2));
         weight *= 3;
     }
-    return static_cast<int>(code + codes_ * flanks);
+    return static_cast<int>(code + codes_ * (flanks + flank_codes_ * interval));
 }
 
 int GearMesh::reported_mode(const LawInput& in) const {
@@ -588,16 +717,27 @@ int GearMesh::reported_mode(const LawInput& in) const {
 
 double GearMesh::time_to_surface(const LawInput& in, double accel) const {
     const double phi = mesh_phase(in);
-    const double half = 0.5 * spec_.backlash;
+    const OffsetValue off = offset_value(phi, offset_interval(in.mode));
+    const double half = 0.5 * (spec_.backlash + off.b);
     double horizon = std::numeric_limits<double>::infinity();
     for (int slot = 0; slot < slots_; ++slot) {
         if (digit(in.mode, slot) != 0) return 0.0;  // a flank closed: keep the fixed cap
         const long n = slot_pair(slot, phi);
         double e, de, dde;
         error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
-        const double rel = in.delta - e;
-        horizon = std::min(horizon, time_to_cover(std::min(half - rel, rel + half),
-                                                  in.rate - de * in.phase_rate, accel));
+        const double rel = in.delta - e - off.e;
+        // The backlash change moves the flanks too: allow for its rate as well.
+        const double speed = std::abs(in.rate - (de + off.de) * in.phase_rate) +
+                             0.5 * std::abs(off.db * in.phase_rate);
+        horizon = std::min(horizon, time_to_cover(std::min(half - rel, rel + half), speed, accel));
+    }
+    if (!offset_jumps_.empty() && in.phase_rate != 0.0) {
+        const int behind = interval_behind(phi);
+        double ahead = std::numeric_limits<double>::infinity();
+        if (in.phase_rate > 0.0 && behind < static_cast<int>(offset_jumps_.size()))
+            ahead = offset_jumps_[behind] - phi;
+        if (in.phase_rate < 0.0 && behind > 0) ahead = phi - offset_jumps_[behind - 1];
+        horizon = std::min(horizon, std::max(ahead, 0.0) / std::abs(in.phase_rate));
     }
     if (!phase_points_.empty() && in.phase_rate != 0.0) {
         const long j = interval_of(phi);

@@ -44,6 +44,20 @@
 // values, so the flank surfaces stay continuous when a slot changes its pair. A step
 // that goes further than a quarter period beyond its interval gets a non-finite force:
 // CVODE retries it shorter, so no mesh event can be skipped whatever the step cap.
+//
+// Rack mesh (GearMeshSpec::rack). The "gear" is a straight rack: delta's terms are the
+// pinion's r_b1 theta_p and GearMeshSpec::lateral (the rack's and the carrier's
+// translations, -cos(alpha) and +cos(alpha) along the rack, and any normal DOF); there
+// is no gear DOF. Rack teeth are not periodic: pair n is pinion tooth n mod z_p with rack
+// tooth n itself, whose error is rack_errors[n - rack_first_tooth] (0 outside the list).
+//
+// Mesh offset (GearMeshSpec::offset). An error e_o(phi) added to every pair's error and
+// a backlash change b_o(phi) added to the backlash, piecewise cubic in the mesh phase
+// (not periodic; constant beyond the end knots): a rack's centre-distance deviation at
+// the contact position, Delta a -> e_o = -Delta a sin(alpha), b_o = 2 Delta a sin(alpha).
+// Both may jump at a knot: every such jump point is an event (surface phi - x_jump), and
+// the internal mode also holds the offset interval (the number of jump points behind
+// phi), inside which the law continues that interval's cubics, smooth across the jump.
 #pragma once
 
 #include <array>
@@ -63,6 +77,15 @@ struct PairProfile {
     std::vector<double> knots;
     std::vector<std::array<double, 4>> stiffness;
     std::vector<std::array<double, 4>> error;
+};
+
+// The mesh offset: knots in mesh phase (rad, increasing); segment i covers
+// [knots[i], knots[i+1]] with cubics in u = phi - knots[i] for the error (m) and the
+// backlash change (m). Empty knots: no offset.
+struct MeshOffset {
+    std::vector<double> knots;
+    std::vector<std::array<double, 4>> error;
+    std::vector<std::array<double, 4>> backlash;
 };
 
 // A localized tooth defect (pit, spall) of width `width` (m) across the face on one tooth.
@@ -91,9 +114,14 @@ struct GearMeshSpec {
     bool error_in_damping = false;
     double jump_threshold = 0.05;  // fraction of k_mean; smaller summed jumps are bridged
     double jump_width = 0.02;      // fraction of p over which a bridged jump is spread
-    // Further terms of delta (lateral DOFs along the line of action), appended to the
-    // torsional ones.
+    // Further terms of delta (lateral DOFs along the line of action; a rack's and its
+    // carrier's translations), appended to the torsional ones.
     std::vector<Term> lateral;
+    // Rack mesh: no gear DOF (pass gear = -1), base_radius_gear and teeth_gear unused.
+    bool rack = false;
+    std::vector<double> rack_errors;  // m, rack tooth rack_first_tooth + i
+    long rack_first_tooth = 0;
+    MeshOffset offset;
 };
 
 class GearMesh final : public Element {
@@ -109,7 +137,9 @@ public:
     double rest_damping() const override { return spec_.damping; }
     double deflection_scale() const override { return spec_.backlash; }
 
-    int num_surfaces() const override { return num_phase() + 2 * slots_; }
+    int num_surfaces() const override {
+        return num_phase() + 2 * slots_ + static_cast<int>(offset_jumps_.size());
+    }
     void surfaces(const LawInput& in, double* g) const override;
     int mode_for(const LawInput& in, const int* crossing) const override;
     double time_to_surface(const LawInput& in, double accel) const override;
@@ -134,6 +164,12 @@ public:
     std::vector<int> flank_states(int mode) const;
     // The pair held by slot `slot` at phase phi.
     long slot_pair(int slot, double phi) const;
+    // Mesh phases of the offset's jumps (events), increasing.
+    const std::vector<double>& offset_jumps() const { return offset_jumps_; }
+    // The offset's error and backlash change at phi (m; its own interval, no continuation).
+    void offset_at(double phi, double* error, double* backlash) const;
+    // The offset interval held in `mode`.
+    int offset_interval(int mode) const;
 
 private:
     struct Segment {
@@ -158,6 +194,12 @@ private:
     double tooth_error(long n) const;
     int code_of(int mode) const;
     int digit(int mode, int slot) const;
+    // The offset in interval `interval` (continued beyond it) at phi: e, e', e'', b, b'.
+    struct OffsetValue {
+        double e = 0.0, de = 0.0, dde = 0.0, b = 0.0, db = 0.0;
+    };
+    OffsetValue offset_value(double phi, int interval) const;
+    int interval_behind(double phi) const;  // jump points <= phi
 
     int pinion_;
     GearMeshSpec spec_;
@@ -170,6 +212,9 @@ private:
     std::vector<double> dk_pinion_, dk_gear_, depth_pinion_, depth_gear_;
     int bridged_ = 0;
     long codes_ = 1;  // 2 K, or 1 without phase events
+    long flank_codes_ = 1;  // 3^S
+    std::vector<double> offset_jumps_;
+    std::vector<int> jump_segments_;  // the first segment after each jump
 };
 
 }  // namespace gearcore
