@@ -360,8 +360,9 @@ double GearMesh::tooth_error(long n) const {
     if (!spec_.pinion_errors.empty()) e += spec_.pinion_errors[i];
     if (!spec_.gear_errors.empty()) e += spec_.gear_errors[g];
     if (spec_.rack) {
-        const long r = n - spec_.rack_first_tooth;
-        if (r >= 0 && r < static_cast<long>(spec_.rack_errors.size())) e += spec_.rack_errors[r];
+        // Constant beyond the list: a cumulative pitch error shifts the rest of the rack.
+        const long size = static_cast<long>(spec_.rack_errors.size());
+        if (size > 0) e += spec_.rack_errors[std::clamp(n - spec_.rack_first_tooth, 0L, size - 1)];
     }
     if (!spec_.defects.empty()) e += depth_pinion_[i] + depth_gear_[g];
     return e;

@@ -401,3 +401,77 @@ TEST_CASE("simulation: the force follows k(phi) of the imposed pinion angle at e
     CHECK(std::abs(static_cast<double>(sol.stats.reinitializations) - 2.0 * turns) <= 2.0);
     for (long i = 0; i < sol.filled; ++i) CHECK(sol.mode[mesh * sol.capacity + i] == 1);
 }
+
+TEST_CASE("mesh offset: jumps are surfaces, the mode holds the interval, the law continues it") {
+    const int zp = 19;
+    const double p = 2.0 * kPi / zp;
+    GearMeshSpec s = spec_for(rectangular(2e8, 1.6, zp), zp, 31);
+    s.rack = true;
+    s.base_radius_gear = 0.0;  // unused for a rack
+    s.lateral = {{1, -0.9397}};
+    // Error ramp over [0, 2p], then a step of 3 um in the error and 4 um in the backlash.
+    s.offset.knots = {0.0, 2.0 * p, 5.0 * p};
+    s.offset.error = {{0.0, 1e-6 / p, 0.0, 0.0}, {5e-6, 0.0, 0.0, 0.0}};
+    s.offset.backlash = {{0.0, 0.0, 0.0, 0.0}, {4e-6, 1e-6 / p, 0.0, 0.0}};
+    s.rack_errors = {1e-6, -2e-6, 3e-6};
+    s.rack_first_tooth = 4;
+    GearMesh g("mesh", 0, -1, s);
+    REQUIRE(g.terms().size() == 2);  // the pinion and the rack: no gear DOF
+    REQUIRE(g.offset_jumps().size() == 1);
+    CHECK(g.offset_jumps()[0] == doctest::Approx(2.0 * p));
+    double e, b;
+    g.offset_at(1.0 * p, &e, &b);
+    CHECK(e == doctest::Approx(1e-6));
+    CHECK(b == doctest::Approx(0.0));
+    g.offset_at(3.0 * p, &e, &b);
+    CHECK(e == doctest::Approx(5e-6));
+    CHECK(b == doctest::Approx(5e-6));
+    g.offset_at(9.0 * p, &e, &b);  // constant beyond the last knot
+    CHECK(b == doctest::Approx(7e-6));
+    // The offset surface is the last; its crossing direction decides the interval.
+    std::vector<int> cross(g.num_surfaces(), 0);
+    const int last = g.num_surfaces() - 1;
+    std::vector<double> gv(g.num_surfaces());
+    g.surfaces(at(0.0, 0.0, 2.0 * p, 1.0, 0), gv.data());
+    CHECK(gv[last] == doctest::Approx(0.0).scale(1.0));
+    cross[last] = +1;
+    CHECK(g.offset_interval(g.mode_for(at(0.0, 0.0, 2.0 * p, 1.0, 0), cross.data())) == 1);
+    cross[last] = -1;
+    CHECK(g.offset_interval(g.mode_for(at(0.0, 0.0, 2.0 * p, -1.0, 0), cross.data())) == 0);
+    std::vector<int> none(g.num_surfaces(), 0);
+    const int before = g.mode_for(at(0.0, 0.0, 1.9 * p, 1.0, 0), none.data());
+    REQUIRE(g.offset_interval(before) == 0);
+    // Derivatives against finite differences in both intervals, across the jump.
+    for (double at_phi : {1.5 * p, 2.0 * p + 0.01 * p, 3.3 * p})
+        for (int f : {-1, 1}) {
+            std::vector<int> fl(g.slots(), f);
+            const int mode = mode_with(g, at_phi, fl);
+            for (double delta : {0.5e-4 + 9e-6, -0.5e-4 - 9e-6})
+                check_partials(g, at(delta, 0.002, at_phi, 40.0, mode));
+        }
+    // Rack tooth errors: pair n uses rack_errors[n - 4], the end values beyond.
+    GearMeshSpec plain = s;
+    plain.offset = MeshOffset{};
+    GearMesh h("mesh", 0, -1, plain);
+    auto force_at = [&](double phi_c) {
+        std::vector<int> fl(h.slots(), 1);
+        return h.evaluate(at(0.5e-4 + 10e-6, 0.0, phi_c, 0.0, mode_with(h, phi_c, fl))).force;
+    };
+    // In single contact (local phase 0.7 p .. p of one pair) the force is k (10 um - e_n).
+    CHECK(force_at(5.8 * p) == doctest::Approx(2e8 * (10e-6 + 2e-6)));  // pair 5: -2 um
+    CHECK(force_at(0.8 * p) == doctest::Approx(2e8 * (10e-6 - 1e-6)));  // pair 0: first value
+    CHECK(force_at(9.8 * p) == doctest::Approx(2e8 * (10e-6 - 3e-6)));  // pair 9: last value
+}
+
+TEST_CASE("mesh offset validation") {
+    GearMeshSpec s = spec_for(rectangular(2e8, 1.6, 20));
+    s.offset.knots = {0.0, 1.0};
+    s.offset.error = {{0.0, 0.0, 0.0, 0.0}};
+    s.offset.backlash = {{0.0, -2e-4, 0.0, 0.0}};  // closes the 1e-4 backlash
+    CHECK_THROWS_WITH_AS(GearMesh("m", 0, 1, s), doctest::Contains("closes the backlash"),
+                         std::invalid_argument);
+    s.offset.backlash = {{0.0, 0.0, 0.0, 0.0}};
+    s.offset.knots = {0.0, 0.0};
+    CHECK_THROWS_WITH_AS(GearMesh("m", 0, 1, s), doctest::Contains("offset knots must increase"),
+                         std::invalid_argument);
+}

@@ -228,7 +228,7 @@ class Gear(_Toothing):
 class Rack(_Toothing):
     """A straight involute rack: the basic rack profile of ``module`` and
     ``pressure_angle`` (ISO 53 for the defaults), mating with a :class:`Gear` in a
-    :class:`GearPair` (the rack mesh's geometry; its dynamics are a later issue).
+    :class:`GearPair` (the rack mesh's geometry; :meth:`gearcore.Model.add_rack_mesh`).
 
     addendum : float
         The rack's addendum coefficient (its tip line ``addendum·m_n`` from the
@@ -412,6 +412,29 @@ class GearPair:
         return self.contact_ratio + self.overlap_ratio
 
     @property
+    def pitch_point_phase(self) -> float:
+        """Local phase s_P (rad of pinion angle) at which a tooth pair passes the pitch
+        point: the approach path (from the start of contact, where the gear's or rack's
+        tip line crosses the line of action, to the pitch point) over r_b1. Approach
+        ``√(r_a2² − r_b2²) − r_b2 tan α_wt`` for a gear, ``(h_a,rack − x_1) m_n / sin α_t``
+        for a rack (ISO 21771's path of contact split at the pitch point)."""
+        p = self.pinion
+        if self.is_rack:
+            approach = (self.gear.addendum - p.profile_shift) * p.module / math.sin(
+                p.transverse_pressure_angle)
+        else:
+            rb2 = self.gear.base_radius
+            approach = (math.sqrt(self.gear.tip_radius ** 2 - rb2 ** 2)
+                        - rb2 * math.tan(self._alpha_w))
+        return approach / p.base_radius
+
+    @property
+    def working_pitch_radii(self) -> tuple[float, float]:
+        """(r_w1, r_w2) = r_b/cos α_wt, m (the rack's is infinite)."""
+        r1 = self.pinion.base_radius / math.cos(self._alpha_w)
+        return r1, (math.inf if self.is_rack else self.gear.base_radius / math.cos(self._alpha_w))
+
+    @property
     def mesh_period(self) -> float:
         """Mesh period in pinion angle, 2π/z_1, rad."""
         return 2.0 * math.pi / self.pinion.teeth
@@ -422,6 +445,16 @@ class GearPair:
         if self.is_rack:
             raise ValueError("a rack has no base radius; the rack mesh is not a gear mesh")
         return self.pinion.base_radius, self.gear.base_radius
+
+    def working_tooth_half_angle(self, member: int) -> float:
+        """Half the tooth thickness on the working pitch circle as an angle,
+        ``s_w/(2 r_w) = s_t/(2 r) + inv α_t − inv α_wt`` (ISO 21771, Eq. 36), rad, of the
+        pinion (member 0) or gear (1)."""
+        g = self.pinion if member == 0 else self.gear
+        if self.is_rack and member == 1:
+            raise ValueError("a rack has no working pitch circle")
+        return (g.transverse_thickness / (2.0 * g.pitch_radius)
+                + involute(g.transverse_pressure_angle) - involute(self._alpha_w))
 
     @property
     def backlash(self) -> float:
@@ -856,6 +889,281 @@ def mesh_table(phases: Sequence[float], stiffness: Sequence[float], period: floa
     return PairStiffness(p, knots, k_c / counts[:, None])
 
 
+# -- rack errors ---------------------------------------------------------------------------
+RACK_PITCH_LIMIT = 0.05
+"""Largest accepted |pitch deviation| of one rack tooth and |centre-distance deviation|,
+as a fraction of the rack pitch (25.1327 mm: 1.26 mm). Beyond it a rack tooth no longer
+meets its nominal gear tooth (the mesh's pairing of teeth would be wrong)."""
+
+RACK_POSITION_LIMIT = 0.1
+"""Largest accepted |cumulative tooth position error| as a fraction of the pitch."""
+
+
+def _tooth(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer (a rack tooth index), got {value!r}")
+    return int(value)
+
+
+class RackErrors:
+    """Manufacturing and installation errors of a straight rack, as functions of the
+    position along it (the rack-and-pinion seed, ``seeds/002``, §3.2; DESIGN.md §1C).
+
+    Positions ξ are in m along the rack, in the rack's own frame; rack tooth j sits
+    nominally at ``ξ_j = j · pitch`` (its drive flank passes the pitch point when the
+    gear centre is there). A joint "at tooth j" lies between teeth j − 1 and j, at
+    ``(j − ½) · pitch`` (:meth:`joint_position`).
+
+    Pitch errors. Tooth j's pitch deviation ``f_j`` (m) lengthens the pitch from tooth
+    j − 1 to tooth j, so every later tooth moves with it: the tooth position error is
+    cumulative, ``P_j = Σ_{i ≤ j} f_i`` (:meth:`tooth_position`). Projection: a tooth
+    moved by P along the rack moves its flank by ``P cos α`` along the line of action;
+    in the mesh deflection ``δ = r_b θ − cos α (x_rack − x_carrier)`` that is the
+    tooth's error ``e = +P cos α`` (a tooth moved forward opens the drive flank).
+
+    Centre-distance errors. ``Δa(ξ)`` (m, positive: the rack further from the gear),
+    piecewise constant (steps at joints) plus smooth ramps (drifts). Moving the rack
+    away by Δa moves each flank of the rack tooth by ``Δa sin α`` along its line of
+    action, away from the gear tooth: the drive flank's deflection changes by
+    ``−Δa sin α`` and the coast flank's by the same amount the other way, i.e. the
+    backlash along the line of action grows by ``2 Δa sin α`` about an unchanged
+    centre. The mesh element takes it as a backlash change ``b_o = 2 Δa sin α`` at the
+    gear centre's position on the rack (the contact zone is within a pitch of it), and
+    the steps as events.
+
+    Build with the ``with_*`` methods (each returns a new object)::
+
+        errs = (gc.gears.RackErrors(25.1327e-3)
+                .with_pitch_gap(40, 0.3e-3, spread=(0.5,))
+                .with_centre_distance_step(80, 0.2e-3))
+
+    Limits: |f_j| and |Δa| at most :data:`RACK_PITCH_LIMIT` · pitch, |P_j| at most
+    :data:`RACK_POSITION_LIMIT` · pitch (ValueError beyond); the mesh also refuses a
+    Δa that closes its backlash (``b + 2 Δa sin α < 0``).
+    """
+
+    def __init__(self, pitch: float, *, pitch_deviations: Any = None,
+                 centre_steps: Sequence[tuple[float, float]] = (),
+                 centre_drifts: Sequence[tuple[float, float, float]] = (),
+                 history: Sequence[str] = ()):
+        self.pitch = _positive(pitch, "pitch")
+        dev: dict[int, float] = {}
+        for j, f in dict(pitch_deviations or {}).items():
+            j = _tooth(j, "pitch_deviations tooth")
+            f = _real(f, f"pitch_deviations[{j}]")
+            if abs(f) > RACK_PITCH_LIMIT * self.pitch:
+                raise ValueError(f"pitch_deviations[{j}] = {f!r} m exceeds the limit "
+                                 f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m")
+            if f != 0.0:
+                dev[j] = f
+        self.pitch_deviations = dict(sorted(dev.items()))
+        cum = np.cumsum(list(self.pitch_deviations.values())) if dev else np.zeros(0)
+        if cum.size and np.max(np.abs(cum)) > RACK_POSITION_LIMIT * self.pitch:
+            raise ValueError(f"the cumulative tooth position error reaches {float(np.max(np.abs(cum)))!r} m, "
+                             f"beyond the limit {RACK_POSITION_LIMIT} x pitch = "
+                             f"{RACK_POSITION_LIMIT * self.pitch!r} m")
+        steps = []
+        for k, row in enumerate(centre_steps):
+            pos, step = (_real(v, f"centre_steps[{k}]") for v in row)
+            steps.append((pos, step))
+        drifts = []
+        for k, row in enumerate(centre_drifts):
+            a, b, change = (_real(v, f"centre_drifts[{k}]") for v in row)
+            if not b > a:
+                raise ValueError(f"centre_drifts[{k}]: the end {b!r} m must lie beyond the start {a!r} m")
+            drifts.append((a, b, change))
+        self.centre_steps = tuple(steps)
+        self.centre_drifts = tuple(drifts)
+        self.history = tuple(history)
+        worst = sum(abs(s) for _, s in steps) + sum(abs(c) for *_, c in drifts)
+        if worst > RACK_PITCH_LIMIT * self.pitch:
+            raise ValueError(f"the centre-distance deviation can reach {worst!r} m, beyond the limit "
+                             f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m")
+
+    def _with(self, note: str, **changes: Any) -> "RackErrors":
+        kw = {"pitch_deviations": self.pitch_deviations, "centre_steps": self.centre_steps,
+              "centre_drifts": self.centre_drifts}
+        kw.update(changes)
+        return RackErrors(self.pitch, history=self.history + (note,), **kw)
+
+    # -- builders --------------------------------------------------------------------
+    def with_pitch_deviations(self, deviations: Any) -> "RackErrors":
+        """Add per-tooth pitch deviations ``{tooth: f_j}`` (m)."""
+        out = dict(self.pitch_deviations)
+        for j, f in dict(deviations).items():
+            j = _tooth(j, "tooth")
+            out[j] = out.get(j, 0.0) + _real(f, f"deviations[{j}]")
+        return self._with(f"pitch_deviations({len(dict(deviations))} teeth)", pitch_deviations=out)
+
+    def with_pitch_gap(self, tooth: int, gap: float, spread: Sequence[float] = ()) -> "RackErrors":
+        """A gap (m, > 0 opens) at the joint before ``tooth``: that tooth's pitch grows by
+        ``gap``; ``spread[k]`` (fractions) adds ``spread[k] · gap`` to the pitches k + 1
+        teeth on each side (wear spreading the gap to the neighbours, seed §3.2.2)."""
+        j = _tooth(tooth, "tooth")
+        g = _real(gap, "gap")
+        dev = {j: g}
+        for k, frac in enumerate(spread):
+            fr = _real(frac, f"spread[{k}]")
+            for t in (j - k - 1, j + k + 1):
+                dev[t] = dev.get(t, 0.0) + fr * g
+        return self.with_pitch_deviations(dev)._rename(f"pitch_gap(tooth={j}, gap={g!r}, spread={tuple(spread)!r})")
+
+    def with_random_pitch(self, first_tooth: int, count: int, amplitude: float,
+                          seed: int) -> "RackErrors":
+        """Random pitch micro-variation on teeth ``first_tooth .. first_tooth+count−1``:
+        deviations uniform in [−amplitude, amplitude] (m) from
+        ``numpy.random.default_rng(seed)`` (the same seed, the same rack)."""
+        j0 = _tooth(first_tooth, "first_tooth")
+        n = _tooth(count, "count")
+        if n < 1:
+            raise ValueError(f"count must be positive, got {count!r}")
+        a = _real(amplitude, "amplitude")
+        if a < 0:
+            raise ValueError(f"amplitude must be non-negative, got {amplitude!r}")
+        seed = _tooth(seed, "seed")
+        values = np.random.default_rng(seed).uniform(-a, a, n)
+        out = self.with_pitch_deviations({j0 + i: float(v) for i, v in enumerate(values)})
+        return out._rename(f"random_pitch(first_tooth={j0}, count={n}, amplitude={a!r}, seed={seed})")
+
+    def with_centre_distance_step(self, tooth: int, step: float) -> "RackErrors":
+        """The rack beyond the joint before ``tooth`` sits ``step`` (m) further from the
+        gear (a misaligned splice, seed §3.2.1)."""
+        j = _tooth(tooth, "tooth")
+        st = _real(step, "step")
+        return self._with(f"centre_distance_step(tooth={j}, step={st!r})",
+                          centre_steps=self.centre_steps + ((self.joint_position(j), st),))
+
+    def with_centre_distance_drift(self, first_tooth: int, last_tooth: int,
+                                   change: float) -> "RackErrors":
+        """A gradual centre-distance change of ``change`` (m) from tooth ``first_tooth`` to
+        ``last_tooth`` (a smoothstep ramp, C¹, staying at ``change`` beyond: bending or
+        a sloping mounting surface, seed §3.2.1)."""
+        a, b = _tooth(first_tooth, "first_tooth"), _tooth(last_tooth, "last_tooth")
+        if not b > a:
+            raise ValueError(f"last_tooth must exceed first_tooth, got {first_tooth!r}, {last_tooth!r}")
+        c = _real(change, "change")
+        return self._with(f"centre_distance_drift({a}, {b}, {c!r})",
+                          centre_drifts=self.centre_drifts + ((a * self.pitch, b * self.pitch, c),))
+
+    def _rename(self, note: str) -> "RackErrors":
+        out = RackErrors(self.pitch, pitch_deviations=self.pitch_deviations,
+                         centre_steps=self.centre_steps, centre_drifts=self.centre_drifts,
+                         history=self.history[:-1] + (note,))
+        return out
+
+    # -- evaluation ------------------------------------------------------------------
+    def joint_position(self, tooth: int) -> float:
+        """Position of the joint before ``tooth``: ``(tooth − ½) · pitch``, m."""
+        return (_tooth(tooth, "tooth") - 0.5) * self.pitch
+
+    def tooth_position(self, teeth: Any) -> np.ndarray:
+        """Cumulative position error ``P_j`` (m) of rack teeth ``teeth``."""
+        j = np.asarray(teeth)
+        if not self.pitch_deviations:
+            return np.zeros(j.shape)
+        idx = np.array(list(self.pitch_deviations), dtype=float)
+        cum = np.cumsum(list(self.pitch_deviations.values()))
+        k = np.searchsorted(idx, j, side="right") - 1
+        return np.where(k >= 0, cum[np.clip(k, 0, None)], 0.0)
+
+    def centre_distance(self, xi: Any) -> np.ndarray:
+        """Centre-distance deviation ``Δa(ξ)`` (m) at rack positions ξ (m); a step
+        counts from its joint on (``ξ ≥ joint``)."""
+        x = np.asarray(xi, dtype=float)
+        out = np.zeros(x.shape)
+        for pos, step in self.centre_steps:
+            out = out + np.where(x >= pos, step, 0.0)
+        for a, b, c in self.centre_drifts:
+            u = np.clip((x - a) / (b - a), 0.0, 1.0)
+            out = out + c * u * u * (3.0 - 2.0 * u)
+        return out
+
+    def centre_knots(self) -> list[float]:
+        """Positions (m) where Δa changes form: the steps and the drifts' ends."""
+        pts = [p for p, _ in self.centre_steps] + [v for a, b, _ in self.centre_drifts for v in (a, b)]
+        return sorted(set(pts))
+
+    @property
+    def deviated_teeth(self) -> tuple[int, int] | None:
+        """(first, last) tooth with a pitch deviation, or None."""
+        if not self.pitch_deviations:
+            return None
+        keys = list(self.pitch_deviations)
+        return keys[0], keys[-1]
+
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, RackErrors) and self.pitch == other.pitch
+                and self.pitch_deviations == other.pitch_deviations
+                and self.centre_steps == other.centre_steps
+                and self.centre_drifts == other.centre_drifts)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return (f"gearcore.gears.RackErrors({self.pitch!r}, pitch_deviations="
+                f"{self.pitch_deviations!r}, centre_steps={self.centre_steps!r}, "
+                f"centre_drifts={self.centre_drifts!r})")
+
+    def plot(self, teeth: Sequence[int] | None = None, ax: Any = None):
+        """Tooth position error P_j and centre-distance deviation Δa (µm) along the rack
+        (m); returns the figure."""
+        import matplotlib.pyplot as plt
+
+        if ax is None:
+            _, ax = plt.subplots()
+        lo, hi = teeth if teeth is not None else (
+            (self.deviated_teeth or (0, 0))[0] - 5, (self.deviated_teeth or (0, 0))[1] + 5)
+        knots = self.centre_knots()
+        if knots and teeth is None:
+            lo = min(lo, int(knots[0] / self.pitch) - 5)
+            hi = max(hi, int(knots[-1] / self.pitch) + 5)
+        j = np.arange(lo, hi + 1)
+        ax.step(j * self.pitch, self.tooth_position(j) * 1e6, where="mid", label="tooth position error P_j")
+        xi = np.linspace(lo * self.pitch, hi * self.pitch, 2000)
+        ax.plot(xi, self.centre_distance(xi) * 1e6, label="centre-distance deviation Δa")
+        ax.set_xlabel("position along the rack ξ [m]")
+        ax.set_ylabel("error [µm]")
+        ax.legend()
+        return ax.figure
+
+
+def rack_mesh_phase_offset(pair: "GearPair", gear_angle: float, carrier_position: float,
+                           rack_tooth: int = 0) -> float:
+    """The ``phase_offset`` (rad) of a rack mesh such that rack tooth ``rack_tooth`` is
+    pair 0's: with the gear at absolute angle ``gear_angle`` (rad) and its centre at
+    ``carrier_position`` (m) in the rack's frame (ξ, :class:`RackErrors`), the mesh phase
+    must satisfy ``ξ = rack_tooth · pitch − r (φ − s_P)`` (the rolling kinematics of
+    :meth:`gearcore.Model.add_rack_mesh`), so ``φ = s_P + (rack_tooth · pitch − ξ)/r``
+    and the offset is ``φ − gear_angle``."""
+    if not isinstance(pair, GearPair) or not pair.is_rack:
+        raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
+    r = pair.pinion.pitch_radius
+    phi = pair.pitch_point_phase + (_tooth(rack_tooth, "rack_tooth") * pair.gear.pitch
+                                     - _real(carrier_position, "carrier_position")) / r
+    return phi - _real(gear_angle, "gear_angle")
+
+
+def gear_mesh_phase_offset(pair: "GearPair", line_angle: float, tooth0_angle: float,
+                           sense: int = 1) -> float:
+    """The ``phase_offset`` (rad) of a gear mesh from the pinion's angular position.
+
+    At pinion angle θ = 0 the centreline of the pinion's tooth 0 points at physical angle
+    ``tooth0_angle`` (rad), at ``tooth0_angle + sense·θ`` later (``sense`` +1 if the
+    pinion's positive rotation is counter-clockwise, −1 otherwise); the line of centres
+    from pinion to gear points at ``line_angle``. Pair 0 passes the pitch point (local
+    phase s_P, :attr:`GearPair.pitch_point_phase`) when tooth 0's leading (drive) flank,
+    ``τ = s_w1/(2 r_w1)`` ahead of its centreline, lies on the line of centres: at
+    ``θ* = sense·(line_angle − tooth0_angle) − τ``. The offset makes
+    ``φ = θ + offset = s_P`` there, reduced into [0, 2π)."""
+    if not isinstance(pair, GearPair) or pair.is_rack:
+        raise ValueError(f"pair must be a gearcore.gears.GearPair of two gears, got {pair!r}")
+    if sense not in (1, -1):
+        raise ValueError(f"sense must be +1 or -1, got {sense!r}")
+    tau = pair.working_tooth_half_angle(0)
+    theta = sense * (_real(line_angle, "line_angle") - _real(tooth0_angle, "tooth0_angle")) - tau
+    return float(np.mod(pair.pitch_point_phase - theta, 2.0 * math.pi))
+
+
 # -- defects ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ToothDefect:
@@ -914,10 +1222,15 @@ __all__ = [
     "LIGHT_LOAD",
     "MIN_TEETH",
     "PairStiffness",
+    "RACK_PITCH_LIMIT",
+    "RACK_POSITION_LIMIT",
     "Rack",
+    "RackErrors",
     "ToothDefect",
     "involute",
     "inverse_involute",
+    "gear_mesh_phase_offset",
     "mesh_table",
+    "rack_mesh_phase_offset",
     "rectangular_wave",
 ]

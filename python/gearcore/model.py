@@ -10,6 +10,8 @@ from __future__ import annotations
 import math
 from typing import Any, Iterable, Mapping, Sequence, Union
 
+import numpy as np
+
 from gearcore import _checks, _core
 
 Harmonics = Iterable[Sequence[float]]
@@ -380,6 +382,7 @@ class Model:
         jump_threshold: float = 0.05,
         jump_width: float = 0.02,
         lateral: Sequence[str | None] = (None, None),
+        extra_terms: Iterable[Sequence[Any]] = (),
     ) -> None:
         """Gear mesh: the tooth pairs in contact, each with its own stiffness, error and
         flank contact, as functions of the pinion's simulated angle.
@@ -448,6 +451,10 @@ class Model:
             coast flank's line of action is the mirror one (2·α_wt apart); with one
             lateral DOF per gear it is approximated by the drive line (DESIGN.md §1B's
             6-DOF model).
+        extra_terms : list of (str, float)
+            Further translational DOFs of δ with their coefficients (m/m): the
+            projection of a gear centre's motion in two directions (a floating shaft on
+            a cross slider) onto the drive line of action.
 
         Notes
         -----
@@ -561,6 +568,19 @@ class Model:
         lat_g = _checks.optional_name(lat[1], "lateral[1]")
         if lat != (None, None):
             kw["lateral"] = (lat_p, lat_g)
+        terms = self._mesh_terms(extra_terms, "extra_terms", [pinion, gear, lat_p, lat_g])
+        if terms:
+            kw["extra_terms"] = terms
+            terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
+            self._core.add_mesh(
+                _checks.name(name, "name"), pinion, gear, False, r1, r2, z1, z2,
+                [float(v) for v in prof.knots], prof.stiffness.tolist(), prof.error.tolist(), b,
+                kw["damping"], law, float(phase_offset), errs["pinion_errors"],
+                errs["gear_errors"], [], 0, [], [], [], [d.row() for d in defect_list], b_face,
+                bool(error_in_damping), _checks.real(jump_threshold, "jump_threshold"),
+                _checks.real(jump_width, "jump_width"), terms)
+            self._element(name, pinion, gear, "add_gear_mesh", kw)
+            return
         self._core.add_gear_mesh(
             _checks.name(name, "name"), _checks.name(pinion, "pinion"), _checks.name(gear, "gear"),
             r1, r2, z1, z2, [float(v) for v in prof.knots], prof.stiffness.tolist(),
@@ -570,6 +590,204 @@ class Model:
             _checks.real(jump_width, "jump_width"), lat_p or "", lat_g or "",
         )
         self._element(name, pinion, gear, "add_gear_mesh", kw)
+
+    def add_rack_mesh(
+        self,
+        name: str,
+        gear: str,
+        *,
+        pair: Any,
+        rack: str | None = None,
+        carrier: str | None = None,
+        normal: str | None = None,
+        stiffness: Any = None,
+        backlash: float = 0.0,
+        damping: float = 0.0,
+        law: str = "elastobacklash",
+        phase_offset: float = 0.0,
+        rack_tooth: int = 0,
+        errors: Any = None,
+        error_in_damping: bool = False,
+        jump_threshold: float = 0.05,
+        jump_width: float = 0.02,
+        extra_terms: Iterable[Sequence[Any]] = (),
+    ) -> None:
+        """Rack mesh: a gear (rotational DOF) meshing with a straight rack, the tooth pairs
+        of :meth:`add_gear_mesh` with the rack's errors along its length.
+
+        The deflection along the (drive-flank) line of action is
+        ``δ = r_b θ_gear − cos α (x_rack − x_carrier) + sin α · y_normal`` (m): the rack's
+        translation along its length (``rack``, None: a fixed rack), the translation of
+        the gear centre along the rack (``carrier``: the housing or a slider, None: a
+        fixed centre) and its approach towards the rack (``normal``: a smaller centre
+        distance; its effect on the coast flank is approximated by the drive line's, as
+        :meth:`add_gear_mesh`'s lateral DOFs). The rolling kinematics ``δ = 0`` give the
+        gear centre's position in the rack frame ``ξ = x_carrier − x_rack = −r θ`` (r the
+        pitch radius). Pair laws, contact law, damping on δ' (the errors enter through the
+        spring only unless ``error_in_damping``) and events are those of
+        :meth:`add_gear_mesh`; the mesh phase is ``φ = θ_gear + phase_offset``, period
+        2π/z.
+
+        Rack teeth. Pair n meets rack tooth ``j = rack_tooth − n`` (rack teeth are not
+        periodic); it passes the pitch point at ``φ = n p + s_P``
+        (:attr:`gearcore.gears.GearPair.pitch_point_phase`), where the gear centre is at
+        ``ξ = j · pitch``: the contact position is ``ξ(φ) = rack_tooth · pitch − r (φ −
+        s_P)``. :func:`gearcore.gears.rack_mesh_phase_offset` gives the offset that puts
+        the gear at a chosen ξ.
+
+        Errors (:class:`gearcore.gears.RackErrors`, same pitch as the rack). Pitch errors:
+        pair n's error ``cos α · P_j`` (the cumulative tooth position error of its rack
+        tooth; constant during the pair's contact, so a per-tooth step arrives with the
+        pair). Centre distance: the backlash change ``2 sin α · Δa(ξ(φ))`` at the gear
+        centre's position, each of its steps located as an event (the drive flank's
+        deflection changes by ``−Δa sin α``, the coast flank's likewise).
+
+        Parameters
+        ----------
+        name, gear : str
+            Element name; the gear's rotational DOF.
+        pair : gearcore.gears.GearPair
+            The gear with a :class:`gearcore.gears.Rack` (its ISO 6336 stiffness has
+            ``1/z_n2 = 0``); ``stiffness`` defaults to its rectangular wave.
+        rack, carrier, normal : str or None
+            Translational DOFs (see above).
+        backlash : float
+            Total backlash along the line of action, m (the rack pair has none of its own).
+        damping : float
+            Mean mesh damping, N s/m, on the DOF velocities.
+        rack_tooth : int
+            The rack tooth of pair 0.
+        errors : gearcore.gears.RackErrors or None
+        extra_terms : list of (str, float)
+            Further translational DOFs of δ with their coefficients.
+        Other parameters as :meth:`add_gear_mesh`.
+        """
+        from gearcore import gears
+
+        if not isinstance(pair, gears.GearPair) or not pair.is_rack:
+            raise ValueError(f"pair must be a gearcore.gears.GearPair of a gear with a Rack, got {pair!r}")
+        name = _checks.name(name, "name")
+        gear = _checks.name(gear, "gear")
+        if self.dof_kind(gear) != "rotational":
+            raise ValueError(f"gear {gear!r} must be a rotational DOF (add_inertia)")
+        named = {"rack": rack, "carrier": carrier, "normal": normal}
+        for what, dof in named.items():
+            if dof is not None and self.dof_kind(_checks.name(dof, what)) != "translational":
+                raise ValueError(f"{what} {dof!r} must be a translational DOF (add_mass)")
+        used = [d for d in (gear, rack, carrier, normal) if d is not None]
+        if len(set(used)) != len(used):
+            raise ValueError(f"gear, rack, carrier and normal must be distinct DOFs, got {used!r}")
+        kw: dict[str, Any] = {"pair": pair}
+        kw.update({k: v for k, v in named.items() if v is not None})
+        alpha = pair.working_pressure_angle
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        rb = pair.pinion.base_radius
+        z = pair.pinion.teeth
+        r = pair.pinion.pitch_radius
+        pitch = pair.gear.pitch
+        if stiffness is not None:
+            if not isinstance(stiffness, gears.PairStiffness):
+                raise ValueError(f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}")
+            kw["stiffness"] = stiffness
+            prof = stiffness
+        else:
+            prof = pair.rectangular_wave()
+        if abs(prof.period - 2 * math.pi / z) > 1e-9 * prof.period:
+            raise ValueError(f"stiffness: its period {prof.period!r} rad must be the mesh period "
+                             f"2π/z = {2 * math.pi / z!r} rad of the {z}-tooth gear")
+        b = _checks.real(backlash, "backlash")
+        if not (math.isfinite(b) and b >= 0):
+            raise ValueError(f"backlash must be a non-negative number (m), got {backlash!r}")
+        kw["backlash"] = b
+        kw["damping"] = _checks.real(damping, "damping")
+        if law != "elastobacklash":
+            kw["law"] = law
+        if phase_offset != 0.0:
+            kw["phase_offset"] = _checks.real(phase_offset, "phase_offset")
+        j0 = gears._tooth(rack_tooth, "rack_tooth")
+        if j0:
+            kw["rack_tooth"] = j0
+        if not isinstance(error_in_damping, bool):
+            raise ValueError(f"error_in_damping must be True or False, got {error_in_damping!r}")
+        if error_in_damping:
+            kw["error_in_damping"] = True
+        rack_errors: list[float] = []
+        first = 0
+        off_knots: list[float] = []
+        off_e: list[list[float]] = []
+        off_b: list[list[float]] = []
+        if errors is not None:
+            if not isinstance(errors, gears.RackErrors):
+                raise ValueError(f"errors must be a gearcore.gears.RackErrors, got {errors!r}")
+            if abs(errors.pitch - pitch) > 1e-9 * pitch:
+                raise ValueError(f"errors: its pitch {errors.pitch!r} m must be the rack's pitch "
+                                 f"{pitch!r} m")
+            kw["errors"] = errors
+            span = errors.deviated_teeth
+            if span is not None:
+                teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
+                first = j0 - int(teeth[0])
+                rack_errors = (ca * errors.tooth_position(teeth)).tolist()
+            s_p = pair.pitch_point_phase
+            xk = errors.centre_knots()
+            if xk:
+                phis = sorted(s_p + (j0 * pitch - x) / r for x in xk)
+                p = prof.period
+                off_knots = [phis[0] - p] + phis + [phis[-1] + p]
+                for lo, hi in zip(off_knots[:-1], off_knots[1:]):
+                    h = hi - lo
+                    u = h * np.array([0.1, 0.4, 0.7, 0.95])
+                    xi = j0 * pitch - r * (lo + u - s_p)
+                    vals = 2.0 * sa * errors.centre_distance(xi)
+                    coef = np.linalg.solve(np.vander(u, 4, increasing=True), vals)
+                    off_b.append([float(c) for c in coef])
+                    off_e.append([0.0, 0.0, 0.0, 0.0])
+        terms = [(d, c) for d, c in ((rack, -ca), (carrier, ca), (normal, sa)) if d is not None]
+        extra = self._mesh_terms(extra_terms, "extra_terms", used)
+        if extra:
+            kw["extra_terms"] = extra
+        if jump_threshold != 0.05:
+            kw["jump_threshold"] = _checks.real(jump_threshold, "jump_threshold")
+        if jump_width != 0.02:
+            kw["jump_width"] = _checks.real(jump_width, "jump_width")
+        self._core.add_mesh(
+            name, gear, "", True, rb, 0.0, z, 1, [float(v) for v in prof.knots],
+            prof.stiffness.tolist(), prof.error.tolist(), b, kw["damping"], law,
+            float(phase_offset), [], [], rack_errors, first, off_knots, off_e, off_b, [],
+            pair.face_width, bool(error_in_damping), _checks.real(jump_threshold, "jump_threshold"),
+            _checks.real(jump_width, "jump_width"), terms + extra)
+        self._element(name, gear, rack, "add_rack_mesh", kw)
+
+    def rack_mesh_offset(self, element: str, phi: Any) -> "Any":
+        """The centre-distance backlash change ``2 sin α Δa`` (m) a rack mesh applies at
+        mesh phases ``phi`` (rad), as an array."""
+        x = np.asarray(phi, dtype=float)
+        out = np.asarray(self._core.gear_mesh_offset(_checks.name(element, "element"),
+                                                     x.ravel().tolist()))
+        return out[:, 1].reshape(x.shape) if out.size else np.zeros(x.shape)
+
+    def _mesh_terms(self, rows: Iterable[Sequence[Any]], what: str,
+                    taken: Sequence[str | None]) -> list[tuple[str, float]]:
+        """(DOF, coefficient) rows: translational, distinct from ``taken`` and each other."""
+        try:
+            items = list(rows)
+        except TypeError:
+            raise ValueError(f"{what} must be a list of (DOF, coefficient), got {rows!r}") from None
+        out: list[tuple[str, float]] = []
+        seen = [t for t in taken if t]
+        for k, row in enumerate(items):
+            dof, coef = _checks.pair(row, f"{what}[{k}]", "(DOF, coefficient)")
+            dof = _checks.name(dof, f"{what}[{k}] DOF")
+            if self.dof_kind(dof) != "translational":
+                raise ValueError(f"{what}[{k}]: DOF {dof!r} must be translational (add_mass)")
+            if dof in seen:
+                raise ValueError(f"{what}[{k}]: DOF {dof!r} is already one of the mesh's DOFs")
+            seen.append(dof)
+            c = _checks.real(coef, f"{what}[{k}] coefficient")
+            if not math.isfinite(c):
+                raise ValueError(f"{what}[{k}] coefficient must be finite, got {coef!r}")
+            out.append((dof, c))
+        return out
 
     def gear_mesh_info(self, element: str) -> dict[str, Any]:
         """What the core made of a gear mesh: ``period`` (rad), ``contact_length``
@@ -582,8 +800,6 @@ class Model:
         """The mesh stiffness Σ k_j (defects and interpolated jumps included, N/m) of
         gear mesh ``element`` at mesh phases ``phi`` (rad; the pinion angle plus the
         phase offset)."""
-        import numpy as np
-
         x = np.asarray(phi, dtype=float)
         out = np.asarray(self._core.gear_mesh_stiffness(element, x.ravel().tolist()))
         return out.reshape(x.shape)

@@ -49,7 +49,8 @@
 // pinion's r_b1 theta_p and GearMeshSpec::lateral (the rack's and the carrier's
 // translations, -cos(alpha) and +cos(alpha) along the rack, and any normal DOF); there
 // is no gear DOF. Rack teeth are not periodic: pair n is pinion tooth n mod z_p with rack
-// tooth n itself, whose error is rack_errors[n - rack_first_tooth] (0 outside the list).
+// tooth n itself, whose error is rack_errors[n - rack_first_tooth] (the end values beyond
+// the list: a cumulative pitch error shifts the rest of the rack).
 //
 // Mesh offset (GearMeshSpec::offset). An error e_o(phi) added to every pair's error and
 // a backlash change b_o(phi) added to the backlash, piecewise cubic in the mesh phase
@@ -119,7 +120,7 @@ struct GearMeshSpec {
     std::vector<Term> lateral;
     // Rack mesh: no gear DOF (pass gear = -1), base_radius_gear and teeth_gear unused.
     bool rack = false;
-    std::vector<double> rack_errors;  // m, rack tooth rack_first_tooth + i
+    std::vector<double> rack_errors;  // m, pair rack_first_tooth + i (constant beyond)
     long rack_first_tooth = 0;
     MeshOffset offset;
 };
