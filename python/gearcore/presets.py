@@ -160,3 +160,4 @@ def _checks_positive(value: float, name: str) -> float:
 
     return _checks.positive(value, name)
 from gearcore.presets_gears import GEAR_PAIR_6DOF, gear_pair_6dof, mesh_deflection  # noqa: E402,F401
+from gearcore.presets_rack import DUAL_IDLER_RACK, dual_idler_geometry, dual_idler_rack  # noqa: E402,F401
