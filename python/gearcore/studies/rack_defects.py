@@ -60,10 +60,12 @@ def conditions() -> dict[str, gears.RackErrors]:
 
 def _run_time(quick: bool) -> float:
     # Idler 1 starts half the spacing behind the housing centre; the run lasts until it
-    # has passed the defect section's end (tooth j + 10) by two pitches.
+    # has passed the defect section's end (tooth j + 10) by two pitches (quick: until
+    # idler 2, half the spacing ahead, is three pitches past the defect's start).
     geo = presets.dual_idler_geometry()
     pitch, s = geo["rack"].pitch, geo["spacing"]
-    end = (DEFECT_TOOTH + (3 if quick else 12)) * pitch + 0.5 * s
+    end = ((DEFECT_TOOTH + 3) * pitch - 0.5 * s if quick  # idler 2 over the defect only
+           else (DEFECT_TOOTH + 12) * pitch + 0.5 * s)
     return math.ceil(end / SPEED / 0.01) * 0.01
 
 
