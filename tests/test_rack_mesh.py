@@ -226,3 +226,34 @@ def test_bad_input():
         m.add_rack_mesh("mesh", "gear", pair=gears.GearPair(GEAR, GEAR))
     with pytest.raises(ValueError, match="integer"):
         gears.RackErrors(PITCH).with_pitch_gap(2.5, 1e-6)
+
+
+def test_offline_contact_geometry_by_hand():
+    # Δ = 0: contact starts at N1 on the line of action, where the tip line
+    # y = −r + h_a m crosses it; γ = α there and the action is conjugate (Δv = 0).
+    o = gears.offline_contact(PAIR, 0.0, speed=V)
+    y_t = -R + 8e-3
+    x_n1 = -(R - abs(y_t)) / math.tan(ALPHA)  # the line of action through (0, −r), slope −tan α
+    assert o["N1"] == pytest.approx((x_n1, y_t), abs=1e-15)
+    assert o["P"] == pytest.approx(o["N1"], abs=1e-12)
+    assert o["engagement_angle"] == pytest.approx(ALPHA, abs=1e-12)
+    assert o["delta_v"] == pytest.approx(0.0, abs=1e-12)
+    prev = 0.0
+    for shift in (1e-6, 1e-5, 1e-4):
+        o = gears.offline_contact(PAIR, shift, speed=V)
+        px, py = o["P"]
+        assert py == pytest.approx(y_t, abs=1e-15)  # on the rack's tip line, before N1
+        assert px < x_n1
+        # On the involute: |OP|² = r_b² + σ² (σ the roll length), off the line of action.
+        assert o["radius_P"] ** 2 == pytest.approx(GEAR.base_radius ** 2 + o["roll_length"] ** 2, rel=1e-12)
+        # Eq. 3 (γ = π − atan(OK/KP) − asin(OQ/OP)) equals the angle from the vectors.
+        assert o["engagement_angle"] == pytest.approx(o["normal_angle"], abs=1e-9)
+        # Δv by hand: the flank normal n_P at angle γ below +x, ω × OP − v.
+        w = V / R
+        n_p = (math.cos(o["normal_angle"]), -math.sin(o["normal_angle"]))
+        dv = n_p[0] * (-w * py - V) + n_p[1] * (w * px)
+        assert o["delta_v"] == pytest.approx(dv, rel=1e-9)
+        assert o["delta_v"] > prev  # grows with the shift
+        prev = o["delta_v"]
+    with pytest.raises(ValueError, match="shift"):
+        gears.offline_contact(PAIR, -1e-6)

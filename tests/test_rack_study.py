@@ -148,6 +148,11 @@ def test_study_quick_run_writes_its_outputs(tmp_path):
         assert flo.loc[c].reduction_pct == pytest.approx(
             100 * (1 - flo.loc[c].V_s_mm_s / rigid.loc[c].V_s_mm_s), rel=1e-12)
         assert flo.loc[c].paper_reduction_pct == rack_defects.PAPER_REDUCTION_PCT[c]
+    # The off-line Δv is that of the largest tooth-to-tooth step (the gap itself here).
+    pair = dual_idler_geometry()["rack_pair"]
+    assert rigid.loc["pitch_gap"].offline_delta_v_m_s == pytest.approx(
+        gears.offline_contact(pair, 0.1e-3, speed=0.5)["delta_v"], rel=1e-12)
+    assert rigid.loc["random_pitch"].approach_speed_max_m_s > 0
     md = (tmp_path / "rack_defects.md").read_text()
     assert f"{flo.loc['pitch_gap'].reduction_pct:.1f}" in md
     assert "57.01" in md and "60.50" in md

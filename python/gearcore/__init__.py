@@ -6,8 +6,8 @@ coordinates; this package builds models, runs them and reads the results. SI uni
 everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
-from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, signal,
-                      spectrum, tsa, units)
+from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, severity,
+                      signal, spectrum, tsa, units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
 from gearcore.linear import LinearModel, linearize, natural_frequencies
@@ -37,6 +37,7 @@ __all__ = [
     "simulate",
     "indicators",
     "presets",
+    "severity",
     "signal",
     "spectrum",
     "sweep",

@@ -1164,6 +1164,77 @@ def gear_mesh_phase_offset(pair: "GearPair", line_angle: float, tooth0_angle: fl
     return float(np.mod(pair.pitch_point_phase - theta, 2.0 * math.pi))
 
 
+def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> dict[str, float]:
+    """Premature (off-line) contact of a gear driving a rack whose tooth is ``shift`` (m,
+    > 0) ahead of its place, towards the incoming gear tooth (a pitch error; the seed's
+    Fig. 2 and Eqs. 3–5, whose points are defined only in the figure: derived here).
+
+    Frame: gear centre O at the origin, rotating counter-clockwise at ω = speed / r
+    (r the pitch radius), the rack below moving at ``speed`` along +x; the drive line
+    of action through the pitch point (0, −r) along n = (cos α, −sin α), tangent to the
+    base circle at Q0 = r_b (−sin α, −cos α); the rack's tip line ``y_t = −r + (h_a −
+    x_1) m``. Nominal contact starts at N1, where the tip line crosses the line of
+    action. The gear's drive flank at rotation ψ is ``F(σ, ψ) = R(ψ − σ/r_b)(Q0 + σ n)``
+    (σ the roll length; on the line of action when ψ = σ/r_b). The rack tooth's tip
+    corner, shifted by ``shift`` against its travel, meets the flank at P on the tip line
+    before N1: solved for (σ, ψ) from ``F(σ, ψ) = (x_N1 − shift + r (ψ − ψ_N1), y_t)``.
+
+    Returns (SI units): ``P`` (x, y), ``N1`` (x, y), ``radius_P`` = |OP|;
+    ``engagement_angle`` γ = π − atan(OK/KP) − asin(OQ/OP) (Eq. 3: K the foot of O on
+    the tip line, Q the tangency point of P's flank normal on the base circle),
+    ``normal_angle``, the same angle from the vectors (between the tip line's +x
+    direction and the flank normal at P, the check of Eq. 3; both α at N1); ``delta_v``, the normal
+    impact velocity ``n_P · (ω × OP − v_rack)`` (m/s; zero at N1, where the action is
+    conjugate: the difference of Eq. 4's normal velocities at P and N1).
+    """
+    from scipy.optimize import fsolve
+
+    if not isinstance(pair, GearPair) or not pair.is_rack:
+        raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
+    d = _real(shift, "shift")
+    if not 0.0 <= d <= RACK_PITCH_LIMIT * pair.gear.pitch:
+        raise ValueError(f"shift must lie in [0, {RACK_PITCH_LIMIT} x pitch], got {shift!r}")
+    v = _positive(speed, "speed")
+    g = pair.pinion
+    a = g.transverse_pressure_angle
+    r, rb = g.pitch_radius, g.base_radius
+    w = v / r
+    n = np.array([math.cos(a), -math.sin(a)])
+    q0 = rb * np.array([-math.sin(a), -math.cos(a)])
+    y_t = -r + (pair.gear.addendum - g.profile_shift) * g.module
+    s_n1 = -(pair.gear.addendum - g.profile_shift) * g.module / math.sin(a)
+    n1 = np.array([0.0, -r]) + s_n1 * n
+    sig_n1 = s_n1 + r * math.sin(a)
+    psi_n1 = sig_n1 / rb
+
+    def rot(t: float) -> np.ndarray:
+        return np.array([[math.cos(t), -math.sin(t)], [math.sin(t), math.cos(t)]])
+
+    def flank(sig: float, psi: float) -> np.ndarray:
+        return rot(psi - sig / rb) @ (q0 + sig * n)
+
+    def eqs(z: np.ndarray) -> np.ndarray:
+        sig, psi = z
+        corner = np.array([n1[0] - d + r * (psi - psi_n1), y_t])
+        return flank(sig, psi) - corner
+
+    guess = np.array([sig_n1, psi_n1 - d / r])
+    sol, _, ok, msg = fsolve(eqs, guess, full_output=True, xtol=1e-14)
+    if ok != 1 or np.max(np.abs(eqs(sol))) > 1e-12 * r:
+        raise ValueError(f"offline_contact: no contact point found for shift {shift!r} m ({msg})")
+    sig, psi = (float(x) for x in sol)
+    p = flank(sig, psi)
+    n_p = rot(psi - sig / rb) @ n
+    v_gear = w * np.array([-p[1], p[0]])
+    dv = float(n_p @ (v_gear - np.array([v, 0.0])))
+    rho = float(np.hypot(*p))
+    gamma = math.pi - math.atan2(abs(y_t), abs(p[0])) - math.asin(rb / rho)
+    normal_angle = math.acos(float(np.clip(n_p[0], -1.0, 1.0)))
+    return {"P": (float(p[0]), float(p[1])), "N1": (float(n1[0]), float(n1[1])),
+            "radius_P": rho, "engagement_angle": gamma, "normal_angle": normal_angle,
+            "delta_v": dv, "roll_length": sig, "rotation_early": psi_n1 - psi}
+
+
 # -- defects ------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ToothDefect:
@@ -1231,6 +1302,7 @@ __all__ = [
     "inverse_involute",
     "gear_mesh_phase_offset",
     "mesh_table",
+    "offline_contact",
     "rack_mesh_phase_offset",
     "rectangular_wave",
 ]

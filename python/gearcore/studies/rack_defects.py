@@ -100,10 +100,33 @@ def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":  # noqa: F8
                            else float("nan") for r in df.itertuples()]
     df["paper_reduction_pct"] = [PAPER_REDUCTION_PCT[r.condition] if r.variant == "floating"
                                  else float("nan") for r in df.itertuples()]
+    df["approach_speed_max_m_s"] = [_approach(sols[(r.condition, r.variant)]) for r in df.itertuples()]
+    df["offline_delta_v_m_s"] = [_offline(errs[r.condition]) for r in df.itertuples()]
     df.to_csv(out / "rack_defects.csv", index=False)
     _figures(out, sols, errs)
     (out / "rack_defects.md").write_text(report(df, t_end))
     return df
+
+
+def _approach(sol: Any) -> float:
+    """Largest normal approach speed |δ'| at the rack meshes' impacts, m/s (0: none)."""
+    ev = sol.events
+    if not len(ev):
+        return 0.0
+    hit = ev[(ev["kind"] == "impact") & ev["element"].str.startswith("rack_mesh")]
+    return float(hit["approach_speed"].max()) if len(hit) else 0.0
+
+
+def _offline(errors: gears.RackErrors) -> float:
+    """Off-line contact Δv (:func:`gearcore.gears.offline_contact`, m/s) for the
+    largest tooth-to-tooth step of the tooth position error (NaN without pitch errors)."""
+    span = errors.deviated_teeth
+    if span is None:
+        return float("nan")
+    j = np.arange(span[0] - 1, span[1] + 2)
+    step = float(np.max(np.abs(np.diff(errors.tooth_position(j)))))
+    geo = presets.dual_idler_geometry()
+    return gears.offline_contact(geo["rack_pair"], step, speed=SPEED)["delta_v"]
 
 
 def report(df: "pandas.DataFrame", t_end: float) -> str:  # noqa: F821
@@ -154,6 +177,22 @@ def report(df: "pandas.DataFrame", t_end: float) -> str:  # noqa: F821
     signs = sum(1 for c in CONDITIONS if (red[c] > 0) == (PAPER_REDUCTION_PCT[c] > 0))
     lines += [f"3. *The floating idler reduces the vibration in all four conditions*: "
               f"{signs} of 4 reductions have the paper's sign.", "",
+              "## Off-line meshing (seed Eqs. 3–8)", "",
+              "Normal impact velocity Δv of a rack tooth arriving early by the largest "
+              "tooth-to-tooth step of its position error (corner contact off the line of "
+              "action, :func:`gearcore.gears.offline_contact`), next to the largest normal "
+              "approach speed |δ'| of the simulated rack-mesh impacts (rigid):", "",
+              "| condition | Δv off-line (m/s) | simulated approach (m/s) | ratio |",
+              "|---|---|---|---|"]
+    for c in PITCH_CONDITIONS:
+        dv, sim = rigid.loc[c].offline_delta_v_m_s, rigid.loc[c].approach_speed_max_m_s
+        ratio = sim / dv if dv > 0 else float("nan")
+        lines.append(f"| {c.replace('_', ' ')} | {dv:.4f} | {sim:.4f} | {ratio:.2f} |")
+    lines += ["", "The lumped mesh has no corner contact: an early tooth enters its pair "
+              "already loaded (a stiffness event), so its impacts are re-contacts after "
+              "separation, whose speed the dynamics set (the loop's misfit and the "
+              "backlash), not the corner geometry. The ratio is reported, not a "
+              "validation: reproducing Δv needs a contact model of the tooth corner.", "",
               "The paper's V_s comes from a finite-element housing excited by Adams joint "
               "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
               "percentages compare, the absolute levels do not.", ""]
