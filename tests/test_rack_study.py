@@ -172,3 +172,15 @@ def test_bad_input():
         presets.dual_idler_rack(spacing=6)
     with pytest.raises(ValueError, match="cannot reach"):
         presets.dual_idler_rack(spacing=11)
+
+
+def test_pickled_model_replays_exactly():
+    # The model pickles as its builder calls (RackErrors included) and rebuilds the same.
+    import pickle
+
+    m = presets.dual_idler_rack(floating=True, errors=rack_defects.conditions()["random_pitch"])
+    m2 = pickle.loads(pickle.dumps(m))
+    a = gc.simulate(m, t_end=0.01, dt=1e-4)
+    b = gc.simulate(m2, t_end=0.01, dt=1e-4)
+    np.testing.assert_array_equal(a.position("housing_x"), b.position("housing_x"))
+    np.testing.assert_array_equal(a.force("rack_mesh_2"), b.force("rack_mesh_2"))
