@@ -257,3 +257,22 @@ def test_offline_contact_geometry_by_hand():
         prev = o["delta_v"]
     with pytest.raises(ValueError, match="shift"):
         gears.offline_contact(PAIR, -1e-6)
+
+
+def test_moving_rack_dof_static_force():
+    # The rack as the moving member (gear centre fixed): δ = r_b θ − cos α x_rack; the
+    # rack held back by F needs the mesh force F / cos α (exact static start, 1e-6: the
+    # solver tolerance).
+    F = 1500.0
+    m = gc.Model()
+    m.add_inertia("gear", 0.01)
+    m.add_mass("rack", 30.0)
+    m.prescribe("gear", speed=V / R)
+    m.set_speed("rack", V)
+    m.add_rack_mesh("mesh", "gear", pair=PAIR, rack="rack", stiffness=constant_stiffness(),
+                    backlash=B, damping=2e3)
+    m.add_load("hold", "rack", mean=-F)
+    m.set_initial("rack", position=-(0.5 * B + F / math.cos(ALPHA) / K) / math.cos(ALPHA))
+    sol = gc.simulate(m, t_end=0.05, dt=1e-4)
+    np.testing.assert_allclose(sol.force("mesh"), F / math.cos(ALPHA), rtol=1e-6)
+    np.testing.assert_allclose(sol.velocity("rack"), V, rtol=1e-9)

@@ -193,6 +193,10 @@ def report(df: "pandas.DataFrame", t_end: float) -> str:  # noqa: F821
               "separation, whose speed the dynamics set (the loop's misfit and the "
               "backlash), not the corner geometry. The ratio is reported, not a "
               "validation: reproducing Δv needs a contact model of the tooth corner.", "",
+              "Most runs rattle (the impact counts above): in that regime V_s is no smooth "
+              "function of the parameters (on the pitch-gap floating run, rtol 1e-8 vs "
+              "1e-10 moved it by 10 %), so reductions differing by a few points are not "
+              "distinct.", "",
               "The paper's V_s comes from a finite-element housing excited by Adams joint "
               "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
               "percentages compare, the absolute levels do not.", ""]
