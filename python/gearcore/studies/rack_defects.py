@@ -14,6 +14,9 @@ idlers, so that both pass it during the run:
 - pitch gap: 0.1 mm at the joint before tooth 8, half of it on each neighbouring pitch;
 - random pitch: teeth 8–18, uniform ±20 µm (seed 2026).
 
+The report also checks the seed's §5.2 (a centre-distance increase excites more than a
+decrease) with ±0.1 mm steps on the rigid device.
+
 Metrics over the whole run: ``V_s`` (:mod:`gearcore.severity`, housing x and y,
 10–1000 Hz, mm/s), the peak |housing x acceleration| (m/s²), the number of contact
 impacts of all meshes; ``reduction_pct = 100 (1 − floating/rigid)`` of V_s.
@@ -104,7 +107,13 @@ def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":  # noqa: F8
     df["offline_delta_v_m_s"] = [_offline(errs[r.condition]) for r in df.itertuples()]
     df.to_csv(out / "rack_defects.csv", index=False)
     _figures(out, sols, errs)
-    (out / "rack_defects.md").write_text(report(df, t_end))
+    # Seed §5.2: a centre-distance increase excites more than a decrease (rigid).
+    pitch = presets.dual_idler_geometry()["rack"].pitch
+    sign = {}
+    for label, step in (("increase", 0.1e-3), ("decrease", -0.1e-3)):
+        e = gears.RackErrors(pitch).with_centre_distance_step(DEFECT_TOOTH, step)
+        sign[label] = _one(label, e, False, t_end)["V_s_mm_s"]
+    (out / "rack_defects.md").write_text(report(df, t_end, sign))
     return df
 
 
@@ -129,8 +138,10 @@ def _offline(errors: gears.RackErrors) -> float:
     return gears.offline_contact(geo["rack_pair"], step, speed=SPEED)["delta_v"]
 
 
-def report(df: "pandas.DataFrame", t_end: float) -> str:  # noqa: F821
-    """The Markdown comparison with the paper's conclusions, computed from ``df``."""
+def report(df: "pandas.DataFrame", t_end: float,  # noqa: F821
+           cd_sign: dict[str, float] | None = None) -> str:
+    """The Markdown comparison with the paper's conclusions, computed from ``df`` (and
+    ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease)."""
     rigid = df[df.variant == "rigid"].set_index("condition")
     flo = df[df.variant == "floating"].set_index("condition")
     lines = ["# Rack defects: rigid vs floating idler", "",
@@ -176,7 +187,20 @@ def report(df: "pandas.DataFrame", t_end: float) -> str:  # noqa: F821
               "the gain where the defect does not strain the loop (centre distance)."]
     signs = sum(1 for c in CONDITIONS if (red[c] > 0) == (PAPER_REDUCTION_PCT[c] > 0))
     lines += [f"3. *The floating idler reduces the vibration in all four conditions*: "
-              f"{signs} of 4 reductions have the paper's sign.", "",
+              f"{signs} of 4 reductions have the paper's sign."]
+    if cd_sign:
+        up, down = cd_sign["increase"], cd_sign["decrease"]
+        rp = presets.dual_idler_geometry()["rack_pair"]
+        jam = rp.mean_mesh_stiffness() * 0.1e-3 * math.sin(rp.working_pressure_angle)
+        lines += [f"4. *A centre-distance increase excites more than a decrease* (§5.2): "
+                  f"{'holds' if up > down else 'does not hold'} here — rigid V_s "
+                  f"{up:.3f} mm/s for a +0.1 mm step against {down:.3f} mm/s for −0.1 mm. "
+                  "An increase opens the loaded flank by Δa sin α and the housing drops onto "
+                  "the next contact; a decrease drives the flank Δa sin α into the loaded "
+                  f"tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in the "
+                  "lumped linear mesh (the paper's solid contact and rack compliance, absent "
+                  "here, would soften that interference)."]
+    lines += ["",
               "## Off-line meshing (seed Eqs. 3–8)", "",
               "Normal impact velocity Δv of a rack tooth arriving early by the largest "
               "tooth-to-tooth step of its position error (corner contact off the line of "
