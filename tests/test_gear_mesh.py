@@ -450,3 +450,38 @@ def test_event_logic_converges_as_the_tolerance_tightens():
         errors.append(np.max(np.abs(sol.velocity("gear") - ref.velocity("gear"))))
     assert errors[0] > 10 * errors[1] > 100 * errors[2]  # measured 4e-3, 1.4e-4, 3e-6
     assert errors[2] < 1e-5  # rad/s, of a speed range of about 20
+
+
+def test_extra_terms_enter_delta_and_are_checked():
+    # A translational DOF with coefficient c in δ: holding it at y shifts the static
+    # transmission error by −c y (δ = r_b1 θ_p − r_b2 θ_g + c y), the force unchanged.
+    T, b, k, c, y = 20.0, 1e-4, 3e8, 0.6, 2e-6
+    forces = []
+    for with_term in (False, True):
+        m = gc.Model()
+        m.add_inertia("pinion", J_P)
+        m.add_inertia("gear", J_G)
+        m.add_mass("slider", 1.0)
+        m.prescribe("gear")
+        m.prescribe("slider", position=y if with_term else 0.0)
+        m.add_load("T", "pinion", mean=T)
+        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, stiffness=constant_stiffness(k),
+                        backlash=b, damping=50.0, extra_terms=[("slider", c)])
+        theta = (0.5 * b + T / RB1 / k - (c * y if with_term else 0.0)) / RB1
+        m.set_initial("pinion", position=theta)
+        sol = gc.simulate(m, t_end=0.01, dt=1e-4)
+        forces.append(sol.force("mesh"))
+    # Both start in static equilibrium: the force is T/r_b1 throughout (1e-6: rtol).
+    for f in forces:
+        np.testing.assert_allclose(f, T / RB1, rtol=1e-6)
+    m = gc.Model()
+    m.add_inertia("pinion", J_P)
+    m.add_inertia("gear", J_G)
+    m.add_mass("slider", 1.0)
+    with pytest.raises(ValueError, match="translational"):
+        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, extra_terms=[("gear", 1.0)])
+    with pytest.raises(ValueError, match="already one of the mesh's DOFs"):
+        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR,
+                        extra_terms=[("slider", 1.0), ("slider", 2.0)])
+    with pytest.raises(ValueError, match="coefficient"):
+        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, extra_terms=[("slider", "x")])
