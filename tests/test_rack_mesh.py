@@ -276,3 +276,22 @@ def test_moving_rack_dof_static_force():
     sol = gc.simulate(m, t_end=0.05, dt=1e-4)
     np.testing.assert_allclose(sol.force("mesh"), F / math.cos(ALPHA), rtol=1e-6)
     np.testing.assert_allclose(sol.velocity("rack"), V, rtol=1e-9)
+
+
+def test_offset_event_logic_at_several_tolerances():
+    # The joint's event against a tight reference: loose tolerances locate the same jump
+    # and reach the same response (peak and final deflection within 1e-3 of the step;
+    # rtol 1e-6 is CVODE's loosest usable setting here).
+    da = -0.2e-6
+    errs = gears.RackErrors(PITCH).with_centre_distance_step(4, da)
+    out = {}
+    for rtol in (1e-6, 1e-8, 1e-11):
+        m, _ = carrier_model(zeta=0.1, errors=errs)
+        sol = gc.simulate(m, t_end=0.1, dt=2e-6, rtol=rtol)
+        d = math.cos(ALPHA) * (sol.position("carrier") - V * sol.t)
+        out[rtol] = (d.min(), d[-1])
+    step = abs(da * math.sin(ALPHA))
+    ref = out[1e-11]
+    for rtol in (1e-6, 1e-8):
+        assert out[rtol][0] == pytest.approx(ref[0], abs=1e-3 * step)
+        assert out[rtol][1] == pytest.approx(ref[1], abs=1e-3 * step)
