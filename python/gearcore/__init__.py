@@ -7,7 +7,7 @@ everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
 from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, recording,
-                      signal, spectrum, tsa, units)
+                      severity, signal, spectrum, tsa, units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
 from gearcore.linear import LinearModel, linearize, natural_frequencies
@@ -41,6 +41,7 @@ __all__ = [
     "presets",
     "read_recording",
     "recording",
+    "severity",
     "signal",
     "spectrum",
     "sweep",
