@@ -6,10 +6,11 @@ coordinates; this package builds models, runs them and reads the results. SI uni
 everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
-from gearcore import (driveline, gears, indicators, metrics, modal, plotting, presets, signal,
-                      spectrum, tsa, units)
+from gearcore import (driveline, gears, indicators, metrics, modal, periodic, plotting,
+                      plotting_response, presets, signal, spectrum, tsa, units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
+from gearcore.frequency_response import FrequencyResponse, Settle, frequency_response
 from gearcore.linear import LinearModel, linearize, natural_frequencies
 from gearcore.model import Model
 from gearcore.modelfile import load_model
@@ -19,20 +20,25 @@ from gearcore.solution_file import load_solution
 from gearcore.sweep import sweep
 
 __all__ = [
+    "FrequencyResponse",
     "IntegrationError",
     "LinearModel",
     "Model",
+    "Settle",
     "Solution",
     "SweepInterrupted",
     "__version__",
     "driveline",
+    "frequency_response",
     "gears",
     "linearize",
     "load_model",
     "load_solution",
     "metrics",
     "modal",
+    "periodic",
     "plotting",
+    "plotting_response",
     "natural_frequencies",
     "simulate",
     "indicators",

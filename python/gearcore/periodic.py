@@ -1,0 +1,425 @@
+"""Periodic orbits of forced models: shooting, Floquet multipliers, continuation.
+
+A T-periodic forced model has a stroboscopic map ``Φ(q) = q(nT)`` from the deviation
+state ``q`` at ``t = 0``. An orbit of period nT is a fixed point of it, found by Newton's
+method (shooting); the monodromy matrix ``M = ∂Φ/∂q`` comes from central finite
+differences of whole simulations. The simulation locates every contact event, so each
+perturbed run switches at its own event times and the differences go *through* the
+events: the saltation jumps are in M without being written down. The Floquet multipliers
+are M's eigenvalues; the orbit is stable when all lie inside the unit circle.
+
+:func:`continuation` follows an orbit through a parameter by pseudo-arclength
+continuation (Keller's method: predictor along the branch tangent, Newton corrector on
+the hyperplane normal to it), so it turns around folds and traces the unstable branch
+between the jumps of a stepped sweep (:func:`gearcore.frequency_response`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import TYPE_CHECKING, Any, Callable, Sequence
+
+import numpy as np
+
+from gearcore import _checks
+from gearcore.errors import IntegrationError
+from gearcore.frequency_response import (_count, _deviations, _Family, _initial_state,
+                                         _measure, _output_contact)
+from gearcore.model import Model
+from gearcore.simulate import simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+__all__ = ["Branch", "PeriodicOrbit", "continuation", "periodic_orbit"]
+
+
+@dataclasses.dataclass
+class PeriodicOrbit:
+    """A periodic orbit found by :func:`periodic_orbit`.
+
+    Attributes
+    ----------
+    state : numpy.ndarray
+        Deviation state at t = 0 (positions then velocities of the free DOFs, SI).
+    period : float
+        Forcing period T, s; the orbit repeats after ``periods × T``.
+    periods : int
+    monodromy : numpy.ndarray
+        ``∂q(nT)/∂q(0)`` at the orbit.
+    multipliers : numpy.ndarray
+        Floquet multipliers (eigenvalues of the monodromy), by decreasing modulus.
+    converged : bool
+    iterations : int
+    residual : float
+        Final ``max |Φ(q) - q| / scale``.
+    """
+
+    state: np.ndarray
+    period: float
+    periods: int
+    monodromy: np.ndarray
+    multipliers: np.ndarray
+    converged: bool
+    iterations: int
+    residual: float
+
+    @property
+    def stable(self) -> bool:
+        """All Floquet multipliers inside the unit circle."""
+        return bool(np.max(np.abs(self.multipliers)) < 1.0)
+
+    def exponents(self) -> np.ndarray:
+        """Floquet exponents ``log(μ)/(nT)``, 1/s (the principal branch)."""
+        return np.log(self.multipliers.astype(complex)) / (self.periods * self.period)
+
+
+class _Map:
+    """The n-period stroboscopic map of one model, with the scale of each state."""
+
+    def __init__(self, model: Model, T: float, periods: int, opts: dict):
+        self.model, self.T, self.n, self.opts = model, T, periods, opts
+        self.runs = 0
+
+    def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(Φ(x), range of each state component along the orbit)."""
+        self.runs += 1
+        tau = self.n * self.T
+        sol = simulate(self.model, tau, tau / (16 * self.n), initial_state=x,
+                       exact_rms=False, **self.opts)
+        dev = _deviations(sol, self.model)
+        return sol.final_state(), dev.max(axis=0) - dev.min(axis=0)
+
+
+def _scale(x: np.ndarray, span: np.ndarray) -> np.ndarray:
+    # Each state's own size along the orbit: positions in nm and speeds in rad/s differ
+    # by orders of magnitude, so steps and residuals are measured per component.
+    s = np.maximum(span, 1e-3 * np.abs(x))
+    floor = 1e-12 * max(float(s.max()), 1e-300)
+    return np.maximum(s, floor)
+
+
+def _jacobian(f: _Map, x: np.ndarray, s: np.ndarray, h: float) -> np.ndarray:
+    """Central differences of Φ at x, column j stepped by h·s_j."""
+    n = len(x)
+    M = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h * s[j]
+        M[:, j] = (f(x + e)[0] - f(x - e)[0]) / (2 * e[j])
+    return M
+
+
+def _options(rtol: float, kwargs: dict) -> dict:
+    allowed = {"atol", "method", "max_step", "max_steps"}
+    bad = set(kwargs) - allowed
+    if bad:
+        raise ValueError(f"unknown arguments {sorted(bad)} (simulate options accepted: "
+                         f"{sorted(allowed)})")
+    return dict(kwargs, rtol=_checks.positive(rtol, "rtol"))
+
+
+def _guess(model: Model, guess: Any) -> np.ndarray:
+    n = 2 * len(model.free_dofs)
+    if guess is None:
+        return _initial_state(model)
+    x = np.asarray(guess, dtype=float)
+    if x.shape != (n,) or not np.all(np.isfinite(x)):
+        raise ValueError(f"guess must hold {n} finite numbers (positions then velocities of "
+                         f"{model.free_dofs}), got {guess!r}")
+    return x
+
+
+def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None = None,
+                   periods: int = 1, tol: float = 1e-9, max_iter: int = 25,
+                   fd_step: float = 1e-5, rtol: float = 1e-10,
+                   **simulate_kwargs: Any) -> PeriodicOrbit:
+    """The periodic orbit of ``model`` near ``guess`` by shooting.
+
+    Newton's method on ``Φ(q) - q = 0``, Φ the map over ``periods`` forcing cycles of
+    ``period`` s, with the monodromy from central differences (steps ``fd_step`` times
+    each state's range along the orbit).
+
+    Parameters
+    ----------
+    model : Model
+        T-periodic in time (loads and prescribed motions; see
+        :mod:`gearcore.frequency_response`).
+    period : float
+        Forcing period T, s.
+    guess : array, optional
+        Deviation state at t = 0 to start from (e.g. ``FrequencyResponse.states[i]``);
+        default the model's initial conditions.
+    periods : int
+        n of the period nT (2 for a period-doubled orbit).
+    tol : float
+        Convergence: ``max |Φ(q) - q|`` per component relative to its range.
+    max_iter : int
+    fd_step : float
+        Relative finite-difference step; its error is about ``fd_step²`` plus
+        ``rtol / fd_step``, so keep ``rtol`` well below ``fd_step``.
+    rtol : float
+        Integration tolerance.
+
+    Returns
+    -------
+    PeriodicOrbit
+        ``converged`` False when Newton did not converge within ``max_iter`` (the last
+        iterate is returned, never silently as an orbit).
+    """
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
+    T = _checks.positive(period, "period")
+    periods = _count(periods, "periods", 1)
+    max_iter = _count(max_iter, "max_iter", 1)
+    tol = _checks.positive(tol, "tol")
+    fd_step = _checks.positive(fd_step, "fd_step")
+    opts = _options(rtol, simulate_kwargs)
+    x = _guess(model, guess)
+    f = _Map(model, T, periods, opts)
+    n = len(x)
+    converged, residual, it = False, math.inf, 0
+    M = np.eye(n)
+    for it in range(1, max_iter + 1):
+        fx, span = f(x)
+        s = _scale(x, span)
+        r = fx - x
+        residual = float(np.max(np.abs(r) / s))
+        M = _jacobian(f, x, s, fd_step)
+        if residual <= tol:
+            converged = True
+            break
+        dx = np.linalg.solve(M - np.eye(n), -r)
+        # Damped: no step larger than the orbit itself (a far guess would leave the
+        # basin in one jump).
+        big = float(np.max(np.abs(dx) / s))
+        x = x + (dx if big <= 1.0 else dx / big)
+    mu = np.linalg.eigvals(M)
+    mu = mu[np.argsort(-np.abs(mu))]
+    return PeriodicOrbit(x, T, periods, M, mu, converged, it, residual)
+
+
+# -- continuation -------------------------------------------------------------------------
+class Branch:
+    """A branch of periodic orbits from :func:`continuation`.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        One row per orbit along the branch: the parameter, ``stable``,
+        ``max_multiplier`` (largest |μ|), the output's ``mean``, ``half_pp``, ``h1``,
+        ``rms`` (as :func:`gearcore.frequency_response`), ``regime``, ``impacts``,
+        ``iterations``.
+    states, multipliers : list of numpy.ndarray
+        Per row, the orbit's state at t = 0 and its Floquet multipliers.
+    status : str
+        Why the continuation stopped: ``"reached"`` (the parameter left the range),
+        ``"max_points"``, ``"step_too_small"`` (the corrector failed at the smallest step).
+    parameter, output, unit : str
+    """
+
+    def __init__(self, table, states, multipliers, status, parameter, output, unit):
+        self.table = table
+        self.states = states
+        self.multipliers = multipliers
+        self.status = status
+        self.parameter = parameter
+        self.output = output
+        self.unit = unit
+
+    @property
+    def bifurcations(self) -> "pandas.DataFrame":
+        """Changes of stability between consecutive orbits: ``from_value``, ``to_value``
+        and ``kind`` — ``fold`` (a real multiplier through +1: the branch turns),
+        ``period_doubling`` (through −1) or ``torus`` (a complex pair)."""
+        import pandas as pd
+
+        rows = []
+        st = self.table["stable"].to_numpy()
+        v = self.table[self.parameter].to_numpy()
+        for i in range(len(st) - 1):
+            if st[i] == st[i + 1]:
+                continue
+            unstable = self.multipliers[i + 1] if st[i] else self.multipliers[i]
+            mu = unstable[np.argmax(np.abs(unstable))]
+            if abs(mu.imag) > 1e-6 * abs(mu):
+                kind = "torus"
+            else:
+                kind = "fold" if mu.real > 0 else "period_doubling"
+            rows.append({"from_value": v[i], "to_value": v[i + 1], "kind": kind,
+                         "multiplier": mu})
+        return pd.DataFrame(rows, columns=["from_value", "to_value", "kind", "multiplier"])
+
+    def plot(self, quantity: str = "h1", *, xlabel=None, ax=None):
+        """The branch, stable solid and unstable dashed. Returns the Figure."""
+        from gearcore import plotting_response
+
+        return plotting_response.plot_branch(self, quantity, xlabel=xlabel, ax=ax)
+
+    def __repr__(self) -> str:
+        n_unstable = int((~self.table["stable"]).sum()) if len(self.table) else 0
+        return (f"<gearcore.periodic.Branch: {len(self.table)} orbits of {self.parameter!r}, "
+                f"{n_unstable} unstable; {self.status}>")
+
+
+def continuation(model: Model, *, parameter: str, start: float, stop: float,
+                 guess: Sequence[float] | None = None, period: Any = None, periods: int = 1,
+                 step: float | None = None, max_step: float | None = None,
+                 bounds: Sequence[float] | None = None, max_points: int = 400,
+                 tol: float = 1e-8, fd_step: float = 1e-5,
+                 rtol: float = 1e-10, output: str | None = None, contact: str | None = None,
+                 samples_per_cycle: int = 64, **simulate_kwargs: Any) -> Branch:
+    """Follow a periodic orbit from ``parameter = start`` towards ``stop`` by
+    pseudo-arclength continuation, through folds.
+
+    Parameters
+    ----------
+    model : Model
+    parameter : str
+        Parameter name as in :func:`gearcore.sweep` (``"force.harmonics[0].omega"``).
+    start, stop : float
+        The branch starts at ``start`` (the orbit near ``guess``) heading towards
+        ``stop``, and ends when the parameter leaves ``bounds``.
+    bounds : (float, float), optional
+        The parameter interval of the branch; default the one between start and stop.
+        A branch that turns at folds may come back past ``start``: give bounds beyond
+        it to follow it there.
+    guess : array, optional
+        State near the starting orbit (e.g. from :func:`gearcore.frequency_response`).
+    period : float or callable
+        Forcing period, as in :func:`gearcore.frequency_response`.
+    periods : int
+        n of the orbit's period nT.
+    step, max_step : float
+        Initial and largest arclength step in the scaled space (parameter relative to
+        ``|stop - start|``, states relative to their range on the first orbit); default
+        1/50 and 1/10 of the interval.
+    max_points : int
+    tol, fd_step, rtol
+        As in :func:`periodic_orbit`.
+    output, contact, samples_per_cycle
+        What each orbit's amplitudes and regime are measured on, as in
+        :func:`gearcore.frequency_response`.
+
+    Returns
+    -------
+    Branch
+    """
+    family = _Family(model, parameter, period)
+    p0 = _checks.real(start, "start")
+    p1 = _checks.real(stop, "stop")
+    if not (math.isfinite(p0) and math.isfinite(p1) and p0 != p1):
+        raise ValueError(f"start and stop must be finite and different, got {start!r}, {stop!r}")
+    periods = _count(periods, "periods", 1)
+    max_points = _count(max_points, "max_points", 2)
+    samples_per_cycle = _count(samples_per_cycle, "samples_per_cycle", 8)
+    tol = _checks.positive(tol, "tol")
+    fd_step = _checks.positive(fd_step, "fd_step")
+    ds = 0.02 if step is None else _checks.positive(step, "step")
+    ds_max = max(ds, 0.1 if max_step is None else _checks.positive(max_step, "max_step"))
+    ds_min = ds * 1e-3
+    opts = _options(rtol, simulate_kwargs)
+    output, contact, unit = _output_contact(model, output, contact)
+    width = abs(p1 - p0)
+    lo, hi = min(p0, p1), max(p0, p1)
+    if bounds is not None:
+        b0, b1 = (_checks.real(v, "bounds") for v in _checks.pair(bounds, "bounds", "(low, high)"))
+        if not (b0 <= p0 <= b1):
+            raise ValueError(f"bounds {bounds!r} must be increasing and hold start = {p0!r}")
+        lo, hi = b0, b1
+
+    maps: dict[float, _Map] = {}
+
+    def flow(p: float) -> _Map:
+        if p not in maps:
+            if len(maps) > 64:
+                maps.clear()
+            maps[p] = _Map(family.build(p), family.period(p), periods, opts)
+        return maps[p]
+
+    orbit = periodic_orbit(family.build(p0), period=family.period(p0), guess=guess,
+                           periods=periods, tol=tol, fd_step=fd_step, **opts)
+    if not orbit.converged:
+        raise ValueError(f"continuation: no periodic orbit found at {parameter} = {p0!r} from "
+                         f"the guess (residual {orbit.residual:.3g}); start from a settled "
+                         "state, e.g. a frequency_response step's state")
+    _, span = flow(p0)(orbit.state)
+    s = _scale(orbit.state, span)  # fixed state scale of the whole branch
+    n = len(s)
+
+    def residual_jacobian(u: np.ndarray, lam: float):
+        """G(u, λ) = (Φ(s u; p) - s u)/s and its Jacobian [G_u | G_λ], p = p0 + λ·width."""
+        p = p0 + lam * width
+        f = flow(p)
+        x = s * u
+        fx, _ = f(x)
+        G = (fx - x) / s
+        M = _jacobian(f, x, s, fd_step)
+        Gu = M / s[:, None] * s[None, :] - np.eye(n)
+        dl = fd_step
+        gp = (flow(p + dl * width)(x)[0] - flow(p - dl * width)(x)[0]) / (2 * dl) / s
+        return G, np.column_stack([Gu, gp]), M
+
+    def tangent(J: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+        t = np.linalg.svd(J)[2][-1]
+        if previous is None:
+            return t if t[-1] * (p1 - p0) > 0 else -t
+        return t if t @ previous > 0 else -t
+
+    z = np.append(orbit.state / s, 0.0)
+    G, J, M = residual_jacobian(z[:-1], z[-1])
+    t = tangent(J, None)
+    points = [(z, M, orbit.iterations)]
+    status = "max_points"
+    while len(points) < max_points:
+        pred = z + ds * t
+        zk, ok, it = pred.copy(), False, 0
+        for it in range(1, 9):
+            try:
+                G, J, M = residual_jacobian(zk[:-1], zk[-1])
+            except (IntegrationError, ValueError):
+                break
+            if np.max(np.abs(G)) <= tol:
+                ok = True
+                break
+            A = np.vstack([J, t])
+            b = -np.append(G, t @ (zk - pred))
+            zk = zk + np.linalg.solve(A, b)
+        if not ok:
+            ds *= 0.5
+            if ds < ds_min:
+                status = "step_too_small"
+                break
+            continue
+        t = tangent(J, t)
+        z = zk
+        points.append((z, M, it))
+        p = p0 + z[-1] * width
+        if not lo <= p <= hi:
+            status = "reached"
+            break
+        if it <= 3:
+            ds = min(ds * 1.5, ds_max)
+    rows, states, mults = [], [], []
+    import pandas as pd
+
+    for z, M, it in points:
+        p = p0 + z[-1] * width
+        x = s * z[:-1]
+        mu = np.linalg.eigvals(M)
+        mu = mu[np.argsort(-np.abs(mu))]
+        m_ = family.build(p)
+        T = family.period(p)
+        sol = simulate(m_, periods * T, T / samples_per_cycle, initial_state=x,
+                       exact_rms=False, **opts)
+        measured, _ = _measure(sol, m_, T, periods, output, contact)
+        rows.append({parameter: p, "stable": bool(np.max(np.abs(mu)) < 1.0),
+                     "max_multiplier": float(np.max(np.abs(mu))), **measured,
+                     "iterations": it})
+        states.append(x)
+        mults.append(mu)
+    table = pd.DataFrame(rows, columns=[parameter, "stable", "max_multiplier", "mean",
+                                        "half_pp", "h1", "rms", "regime", "impacts",
+                                        "iterations"])
+    return Branch(table, states, mults, status, parameter, output, unit)
