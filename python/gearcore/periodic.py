@@ -132,8 +132,8 @@ def _guess(model: Model, guess: Any) -> np.ndarray:
 
 
 def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None = None,
-                   periods: int = 1, tol: float = 1e-9, max_iter: int = 25,
-                   fd_step: float = 1e-5, rtol: float = 1e-10,
+                   periods: int = 1, tol: float = 1e-8, max_iter: int = 25,
+                   fd_step: float = 1e-4, rtol: float = 1e-10,
                    **simulate_kwargs: Any) -> PeriodicOrbit:
     """The periodic orbit of ``model`` near ``guess`` by shooting.
 
@@ -191,9 +191,9 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
             converged = True
             break
         dx = np.linalg.solve(M - np.eye(n), -r)
-        # Damped: no step larger than the orbit itself (a far guess would leave the
-        # basin in one jump).
-        big = float(np.max(np.abs(dx) / s))
+        # Damped: no step larger than ten times the orbit's range (a far guess would
+        # leave the basin in one jump).
+        big = float(np.max(np.abs(dx) / s)) / 10.0
         x = x + (dx if big <= 1.0 else dx / big)
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
@@ -267,7 +267,7 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
                  guess: Sequence[float] | None = None, period: Any = None, periods: int = 1,
                  step: float | None = None, max_step: float | None = None,
                  bounds: Sequence[float] | None = None, max_points: int = 400,
-                 tol: float = 1e-8, fd_step: float = 1e-5,
+                 tol: float = 1e-8, fd_step: float = 1e-4,
                  rtol: float = 1e-10, output: str | None = None, contact: str | None = None,
                  samples_per_cycle: int = 64, **simulate_kwargs: Any) -> Branch:
     """Follow a periodic orbit from ``parameter = start`` towards ``stop`` by
