@@ -11,8 +11,9 @@ DOFs included).
 
 Settling is detected, not guessed: the stroboscopic samples ``q(kT)`` (the deviation
 state every forcing cycle) are compared with those ``p`` cycles earlier; the smallest
-``p`` (up to :attr:`Settle.max_period`) whose last ``p`` samples repeat within the
-tolerance is the period ``pT``. A step that does not repeat within
+``p`` (up to :attr:`Settle.max_period`) whose samples repeat within the tolerance, with
+the remaining transient extrapolated from its contraction rate (so that the slow
+approach near a fold is not mistaken for an orbit), is the period ``pT``. A step that does not repeat within
 :attr:`Settle.max_cycles` is reported ``not_settled`` (a slow transient, or a
 quasi-periodic or chaotic response: "aperiodic").
 """
@@ -49,7 +50,8 @@ class Settle:
     tol : float
         Relative periodicity tolerance of the stroboscopic samples: each state component's
         difference from its value ``p`` cycles earlier, divided by its range over the
-        last block (at least ``1e-3 × |value|``), must stay below ``tol``. Keep it above
+        last block (at least ``1e-3 × |value|``) and by ``1 - ρ`` (ρ the transient's
+        contraction per p cycles, from the previous difference), must stay below ``tol``. Keep it above
         about 100 × the integration ``rtol``, or integration noise looks like a transient.
     min_cycles : int
         Forcing cycles integrated before periodicity is looked for.
@@ -58,7 +60,8 @@ class Settle:
     block : int
         Cycles per solver call while settling (the check runs after each block).
     max_period : int
-        Largest subharmonic order ``p`` looked for (period ``pT``).
+        Largest subharmonic order ``p`` looked for (period ``pT``; a p needs five
+        periods, 5p cycles, of samples before it is looked for).
     """
 
     tol: float = 1e-6
@@ -76,9 +79,6 @@ class Settle:
         if self.max_cycles < self.min_cycles:
             raise ValueError(f"settle.max_cycles ({self.max_cycles}) must be at least "
                              f"settle.min_cycles ({self.min_cycles})")
-        if self.max_cycles < 2 * self.max_period:
-            raise ValueError(f"settle.max_cycles ({self.max_cycles}) must be at least twice "
-                             f"settle.max_period ({self.max_period})")
 
 
 # -- helpers shared with gearcore.periodic ------------------------------------------------
@@ -164,15 +164,32 @@ def _deviations(sol: Solution, model: Model) -> np.ndarray:
 
 
 def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: int) -> int:
-    """The smallest p <= max_period whose last p stroboscopic samples equal those p cycles
-    earlier within tol × scale; 0 if none."""
+    """The smallest p <= max_period for which the stroboscopic samples have settled on a
+    pT orbit within tol × scale; 0 if none (yet).
+
+    The last p samples are compared with those p cycles earlier (difference d_0) and the
+    three p-blocks before likewise (d_1..d_3). A transient contracting by ρ per p
+    cycles, ρ = (d_0/d_3)^(1/3) (over three blocks: a decaying oscillation's differences
+    swing from block to block), is still about d_0/(1 - ρ) from the orbit, and that must
+    be below tol. Near a fold ρ → 1 (critical slowing down), where the difference alone
+    would pass long before the response has settled or jumped. A difference far below
+    tol passes outright: integration noise there makes ρ meaningless. A p whose
+    difference is below tol but whose transient is not is "not yet", not a reason to
+    try a longer period.
+    """
     k = len(strobes)
     for p in range(1, max_period + 1):
-        if k < 2 * p:
+        if k < 5 * p:
             break
-        d = np.abs(strobes[k - p:] - strobes[k - 2 * p:k - p]) / scale
-        if float(d.max()) <= tol:
+        d = [float(np.max(np.abs(strobes[k - (j + 1) * p:k - j * p]
+                                 - strobes[k - (j + 2) * p:k - (j + 1) * p]) / scale))
+             for j in range(4)]
+        if d[0] <= 0.1 * tol:
             return p
+        if d[0] > tol:
+            continue
+        rho = (d[0] / d[3]) ** (1.0 / 3.0) if d[3] > 0 else 0.0
+        return p if rho < 1.0 and d[0] / (1.0 - rho) <= tol else 0
     return 0
 
 
