@@ -29,7 +29,7 @@ import gearcore as gc
 
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "3"))
 ZETA, FM, FA = 0.05, 0.1, 0.02
-VALUES = np.linspace(0.80, 0.95, 100)  # 100 up + 100 down = 200 steps
+VALUES = np.linspace(0.78, 0.95, 100)  # 100 up + 100 down = 200 steps, both jumps inside
 TOL, MIN_CYCLES, MAX_CYCLES = 1e-6, 8, 400
 OMEGA = "force.harmonics[0].omega"
 
@@ -48,7 +48,7 @@ def run_gearcore(rtol, method):
     r = gc.frequency_response(model(), parameter=OMEGA, values=VALUES, direction="both",
                               rtol=rtol, method=method, settle={"tol": TOL, "min_cycles": MIN_CYCLES,
                                                  "max_cycles": MAX_CYCLES})
-    return r.table["h1"].to_numpy(), r.table["status"].tolist()
+    return r.table["h1"].to_numpy(), r.table["status"].tolist(), r.table["regime"].to_numpy()
 
 
 # -- the scipy script: what a user writes without gearcore ---------------------------------
@@ -91,7 +91,7 @@ def run_scipy(rtol):
     state = np.array([1.1, 0.0])
     out = []
     for W in list(VALUES) + list(VALUES[::-1]):
-        previous, diffs = state, []
+        previous, diffs, strobes = state, [], [state]
         for k in range(MAX_CYCLES):
             state, h1, span = _cycle(previous, W, rtol)
             # gearcore's criterion for a 1T orbit: the strobe repeats within TOL of the
@@ -99,12 +99,16 @@ def run_scipy(rtol):
             # its contraction rate over the last three cycles.
             span = np.maximum(span, 1e-3 * np.abs(state))
             diffs.append(float(np.max(np.abs(state - previous) / span)))
+            strobes.append(state)
             previous = state
             if k + 1 < max(MIN_CYCLES, 4):
                 continue
             d0, d3 = diffs[-1], diffs[-4]
             rho = (d0 / d3) ** (1 / 3) if d3 > 0 else 0.0
-            if d0 <= 0.1 * TOL or (d0 <= TOL and rho < 1 and d0 / (1 - rho) <= TOL):
+            if d0 <= 0.1 * TOL:
+                break
+            drift = float(np.max(np.abs(strobes[-1] - strobes[-4]) / span))
+            if d0 <= TOL and (d0 / (1 - rho) <= TOL if rho < 1 else drift < 2 * d0):
                 break
         out.append(h1)
     return np.array(out)
@@ -124,11 +128,11 @@ def test_frequency_response_sweep_against_scipy():
     exact = FA / np.abs(1 - steps ** 2 + 2j * ZETA * steps)
     results = {}
     for method in ("bdf", "adams"):
-        t, runs, (h, status) = median_time(lambda: run_gearcore(1e-8, method))
+        t, runs, (h, status, regime) = median_time(lambda: run_gearcore(1e-8, method))
         assert all(s == "settled" for s in status)
         results[method] = (t, runs, h)
-    h_gc = results["bdf"][2]
-    no_impact = np.abs(h_gc - exact) < 0.1 * exact  # the steps on the linear branch
+    # The steps on the linear branch: no impact (contact throughout).
+    no_impact = regime == "no_impact"
     assert 40 < no_impact.sum() < 160  # both branches visited: hysteresis
 
     def error(h):
@@ -150,10 +154,22 @@ def test_frequency_response_sweep_against_scipy():
         if REPEATS > 1 else (first, [], None)
     runs_sp = [first] + runs_rest
     t_sp = statistics.median(runs_sp)
-    # The same answer on every step, impacting ones included (both settled to 1e-6).
+    # The same answer on every step, impacting ones included (both settled to 1e-6),
+    # except within 0.004 of the two folds (0.7981, 0.9091: gearcore.periodic), where
+    # the transient crawls (critical slowing down, the ghost of the vanished orbit just
+    # past it) and where a sweep jumps depends on how settling is judged; both must
+    # still jump there.
+    away = (np.abs(steps - 0.7981) > 0.004) & (np.abs(steps - 0.9091) > 0.004)
     for _, _, h in results.values():
-        np.testing.assert_allclose(h_sp, h, rtol=2e-5)
-    print(f"\n200-step up/down sweep of the backlash oscillator, median of {REPEATS} runs:")
+        np.testing.assert_allclose(h_sp[away], h[away], rtol=2e-5)
+    for h in [h_sp] + [r[2] for r in results.values()]:
+        up, down = h[:100], h[100:]
+        w_down = VALUES[::-1]
+        assert np.all(up[VALUES < 0.905] < 0.1) and np.all(up[VALUES > 0.913] > 0.15)
+        assert np.all(down[(w_down > 0.8021) & (w_down < 0.85)] > 0.2)
+        assert np.all(down[w_down < 0.794] < 0.06)
+    print(f"\n200-step up/down sweep of the backlash oscillator, median of {REPEATS} runs "
+          f"({(~away).sum()} steps near the folds not compared):")
     for method, (t, runs, h) in results.items():
         print(f"  gearcore.frequency_response {method} rtol 1e-8: {t:6.2f} s "
               f"{[round(r, 2) for r in runs]}  no-impact h1 error {error(h):.2g}")

@@ -173,7 +173,9 @@ def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: i
     swing from block to block), is still about d_0/(1 - ρ) from the orbit, and that must
     be below tol. Near a fold ρ → 1 (critical slowing down), where the difference alone
     would pass long before the response has settled or jumped. A difference far below
-    tol passes outright: integration noise there makes ρ meaningless. A p whose
+    tol passes outright, and so does one below tol that no longer contracts (ρ >= 1:
+    the integration's noise floor) unless the samples drift one way (past a fold, by
+    the ghost of the vanished orbit). A p whose
     difference is below tol but whose transient is not is "not yet", not a reason to
     try a longer period.
     """
@@ -189,7 +191,14 @@ def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: i
         if d[0] > tol:
             continue
         rho = (d[0] / d[3]) ** (1.0 / 3.0) if d[3] > 0 else 0.0
-        return p if rho < 1.0 and d[0] / (1.0 - rho) <= tol else 0
+        if rho < 1.0:
+            return p if d[0] / (1.0 - rho) <= tol else 0
+        # No measurable contraction within tol: the integration's noise floor (samples
+        # scattered about the orbit: three blocks apart they differ as much as one
+        # apart), unless they drift one way (the slow passage by a vanished orbit,
+        # three blocks apart three times as far).
+        d3 = float(np.max(np.abs(strobes[k - p:] - strobes[k - 4 * p:k - 3 * p]) / scale))
+        return p if d3 < 2.0 * d[0] else 0
     return 0
 
 
