@@ -145,12 +145,35 @@ def test_branch_matches_the_closed_form_and_the_stepped_sweep(branch):
     assert r.table["h1"].iloc[-1] == pytest.approx(t["h1"].loc[i], rel=1e-5)
 
 
+def test_lyapunov_exponent_of_the_linear_oscillator_and_a_stable_orbit():
+    # Linear: every separation decays with the real part of the eigenvalues, -zeta wn
+    # (the rotating perturbation's norm oscillates within a cycle; 100 cycles average
+    # it to within 1 %).
+    omega = 15.0
+    lam = periodic.lyapunov_exponent(linear_sdof(omega), period=2 * np.pi / omega,
+                                     cycles=100)
+    assert lam == pytest.approx(-ZETA * WN, rel=1e-2)
+    # The impacting orbit at 0.85: log|mu_max|/T of its Floquet multipliers.
+    W = 0.85
+    T = 2 * np.pi / W
+    r = gc.frequency_response(backlash_oscillator(), parameter=OMEGA, values=[0.92, 0.88, W])
+    orbit = periodic.periodic_orbit(backlash_oscillator(W), period=T, guess=r.states[-1])
+    lam = periodic.lyapunov_exponent(backlash_oscillator(W), period=T, state=orbit.state,
+                                     cycles=300)
+    assert lam < 0
+    # A complex pair: |mu| = exp(-zeta T) (Liouville), lambda = -zeta; the norm of the
+    # rotating separation biases a finite average by O(1/cycles): 3 % at 300 cycles.
+    assert lam == pytest.approx(math.log(abs(orbit.multipliers[0])) / T, rel=3e-2)
+
+
 @pytest.mark.parametrize("call, match", [
     (lambda: periodic.periodic_orbit("m", period=1.0), "model"),
     (lambda: periodic.periodic_orbit(linear_sdof(), period=0.0), "period"),
     (lambda: periodic.periodic_orbit(linear_sdof(), period=1.0, guess=[1.0]), "guess"),
     (lambda: periodic.periodic_orbit(linear_sdof(), period=1.0, periods=0), "periods"),
     (lambda: periodic.periodic_orbit(linear_sdof(), period=1.0, t_end=2), "unknown arguments"),
+    (lambda: periodic.lyapunov_exponent(linear_sdof(), period=1.0, cycles=0), "cycles"),
+    (lambda: periodic.lyapunov_exponent(linear_sdof(), period=1.0, separation=0), "separation"),
     (lambda: periodic.continuation(linear_sdof(), parameter=OMEGA, start=15.0, stop=15.0),
      "different"),
     (lambda: periodic.continuation(linear_sdof(), parameter="nope.x", start=15.0, stop=16.0),

@@ -32,7 +32,7 @@ from gearcore.simulate import simulate
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["Branch", "PeriodicOrbit", "continuation", "periodic_orbit"]
+__all__ = ["Branch", "PeriodicOrbit", "continuation", "lyapunov_exponent", "periodic_orbit"]
 
 
 @dataclasses.dataclass
@@ -423,3 +423,46 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
                                         "half_pp", "h1", "rms", "regime", "impacts",
                                         "iterations"])
     return Branch(table, states, mults, status, parameter, output, unit)
+
+
+def lyapunov_exponent(model: Model, *, period: float, state: Sequence[float] | None = None,
+                      cycles: int = 200, transient: int = 0, separation: float = 1e-7,
+                      rtol: float = 1e-10, **simulate_kwargs: Any) -> float:
+    """Largest Lyapunov exponent (1/s) of the response from ``state``, by Benettin's
+    method: a neighbour ``separation`` (relative to each state's range) away is
+    integrated alongside over every forcing cycle of ``period`` s and pulled back to
+    that distance after each, and the logarithms of the growth are averaged.
+
+    Negative for a stable periodic response (``log|μ_max|/T`` of its Floquet
+    multipliers), about zero for a quasi-periodic one, positive for chaos. ``transient``
+    cycles are run first and not counted.
+    """
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
+    T = _checks.positive(period, "period")
+    cycles = _count(cycles, "cycles", 1)
+    transient = _count(transient, "transient", 0)
+    eps = _checks.positive(separation, "separation")
+    opts = _options(rtol, simulate_kwargs)
+    x = _guess(model, state)
+    f = _Map(model, T, 1, opts)
+    for _ in range(transient):
+        x = f(x)[0]
+    fx, span = f(x)
+    s = _scale(x, span)
+    rng = np.random.default_rng(0)  # a fixed direction: the estimate is reproducible
+    v = rng.standard_normal(len(x))
+    v /= np.linalg.norm(v)
+    total = 0.0
+    for _ in range(cycles):
+        y = f(x + eps * s * v)[0]
+        fx = f(x)[0]
+        w = (y - fx) / (eps * s)  # in the scaled space, where the distance was eps
+        growth = float(np.linalg.norm(w))
+        if not (growth > 0 and math.isfinite(growth)):
+            raise ValueError("lyapunov_exponent: the neighbour collapsed onto the orbit; "
+                             "raise separation")
+        total += math.log(growth)
+        v = w / growth
+        x = fx
+    return total / (cycles * T)
