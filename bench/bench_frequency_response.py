@@ -46,8 +46,9 @@ def model():
 
 def run_gearcore(rtol, method):
     r = gc.frequency_response(model(), parameter=OMEGA, values=VALUES, direction="both",
-                              rtol=rtol, method=method, settle={"tol": TOL, "min_cycles": MIN_CYCLES,
-                                                 "max_cycles": MAX_CYCLES})
+                              rtol=rtol, method=method,
+                              settle={"tol": TOL, "min_cycles": MIN_CYCLES,
+                                      "max_cycles": MAX_CYCLES})
     return r.table["h1"].to_numpy(), r.table["status"].tolist(), r.table["regime"].to_numpy()
 
 

@@ -270,6 +270,7 @@ def test_bad_steps_get_a_status_and_the_sweep_goes_on():
     ({"values": []}, "values"),
     ({"values": [1.0, np.nan]}, "finite"),
     ({"values": "abc"}, "values"),
+    ({"values": [1.0, "fast"]}, "values"),
     ({"direction": "sideways"}, "direction"),
     ({"settle": {"tol": -1}}, "settle.tol"),
     ({"settle": {"speed": 3}}, "settle"),

@@ -13,9 +13,9 @@ Settling is detected, not guessed: the stroboscopic samples ``q(kT)`` (the devia
 state every forcing cycle) are compared with those ``p`` cycles earlier; the smallest
 ``p`` (up to :attr:`Settle.max_period`) whose samples repeat within the tolerance, with
 the remaining transient extrapolated from its contraction rate (so that the slow
-approach near a fold is not mistaken for an orbit), is the period ``pT``. A step that does not repeat within
-:attr:`Settle.max_cycles` is reported ``not_settled`` (a slow transient, or a
-quasi-periodic or chaotic response: "aperiodic").
+approach near a fold is not mistaken for an orbit), is the period ``pT``. A step that
+does not repeat within :attr:`Settle.max_cycles` is reported ``not_settled`` (a slow
+transient, or a quasi-periodic or chaotic response: "aperiodic").
 """
 
 from __future__ import annotations
@@ -51,8 +51,8 @@ class Settle:
         Relative periodicity tolerance of the stroboscopic samples: each state component's
         difference from its value ``p`` cycles earlier, divided by its range over the
         last block (at least ``1e-3 × |value|``) and by ``1 - ρ`` (ρ the transient's
-        contraction per p cycles, from the previous difference), must stay below ``tol``. Keep it above
-        about 100 × the integration ``rtol``, or integration noise looks like a transient.
+        contraction per p cycles, from the previous differences), must stay below
+        ``tol``. Keep it above about 100 × the integration ``rtol``.
     min_cycles : int
         Forcing cycles integrated before periodicity is looked for.
     max_cycles : int
@@ -214,9 +214,6 @@ def _signal(sol: Solution, model: Model, output: str) -> np.ndarray:
 
 
 # -- the sweep ----------------------------------------------------------------------------
-_REGIMES = ("no_impact", "single_sided", "double_sided")
-
-
 class FrequencyResponse:
     """The result of :func:`frequency_response`.
 
@@ -224,8 +221,9 @@ class FrequencyResponse:
     ----------
     table : pandas.DataFrame
         One row per step, in sweep order: ``direction`` (up/down), ``step``, the
-        parameter value, ``forcing_period`` (T, s), ``status`` (``settled``, ``not_settled``, ``failed`` — an
-        :class:`gearcore.IntegrationError` —, ``invalid`` — a value the model rejects),
+        parameter value, ``forcing_period`` (T, s), ``status`` (``settled``,
+        ``not_settled``, ``failed`` — an :class:`gearcore.IntegrationError` —,
+        ``invalid`` — a value the model rejects),
         ``period`` (p of the period pT, 0 aperiodic) and ``period_label`` ("1T", "2T",
         ..., "aperiodic"), ``cycles`` (settling cycles), the output's ``mean``,
         ``half_pp`` (half peak-to-peak), ``h1`` (first-harmonic amplitude at the forcing
@@ -419,7 +417,10 @@ def frequency_response(
         state.
     """
     family = _Family(model, parameter, period)
-    vals = np.asarray(values, dtype=float) if not isinstance(values, (str, bytes)) else None
+    try:
+        vals = None if isinstance(values, (str, bytes)) else np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        vals = None
     if vals is None or vals.ndim != 1 or vals.size == 0:
         raise ValueError(f"values must be a non-empty 1-D sequence of numbers, got {values!r}")
     if not np.all(np.isfinite(vals)):
@@ -538,8 +539,8 @@ def _count(value: Any, name: str, least: int) -> int:
 
 
 def _blank(status: str, message: str) -> dict:
-    row = {"forcing_period": math.nan, "status": status, "period": 0, "period_label": "", "cycles": 0,
-           "mean": math.nan, "half_pp": math.nan, "h1": math.nan, "rms": math.nan,
+    row = {"forcing_period": math.nan, "status": status, "period": 0, "period_label": "",
+           "cycles": 0, "mean": math.nan, "half_pp": math.nan, "h1": math.nan, "rms": math.nan,
            "regime": "", "impacts": math.nan, "message": message}
     row.update({s: 0 for s in STATS})
     return row
