@@ -151,6 +151,27 @@ def test_backlash_down_sweep_jumps_down_between_0p80_and_0p7975(down_fine):
                                                            + 0.1j * below[OMEGA]), rtol=1e-5)
 
 
+def test_double_sided_impacts_are_classified_from_the_located_events():
+    # No mean load and a forcing whose free-flight amplitude (1.5/W^2) exceeds the
+    # half-backlash: the mass hits both flanks every cycle (rattle).
+    m2 = gc.Model()
+    m2.add_mass("x", 1.0)
+    m2.add_clearance("gap", "x", stiffness=1.0, backlash=2.0)
+    m2.add_spring("damper", "x", stiffness=0.0, damping=0.1)
+    m2.add_load("force", "x", harmonics=[(1.0, 1.5, 0.0)])
+    r = gc.frequency_response(m2, parameter=OMEGA, values=[1.0, 1.1], keep=True)
+    for i, row in r.table.iterrows():
+        assert row["status"] == "settled" and row["regime"] == "double_sided"
+        # Counted independently from the solution's event table: onsets per flank.
+        ev = r.solutions[i].events
+        onsets = ev[(ev["element"] == "gap") & (ev["kind"] == "impact")]
+        cycles = round((r.solutions[i].t[-1] - r.solutions[i].t[0]) / row["forcing_period"])
+        assert set(onsets["flank"]) == {-1, 1}
+        assert row["impacts"] == len(onsets) / cycles and row["impacts"] >= 2
+        # Both flanks touched: the swing reaches past the half-backlash on each side.
+        assert row["half_pp"] > 1.0
+
+
 # An independent sweep with scipy: the piecewise-linear force written out, solve_ivp
 # with the contact switches x = 1 and x = -1 as terminal events (restarted at each), the
 # first harmonic integrated exactly as two extra states.
