@@ -22,7 +22,7 @@ def test_cli_bad_output_folder_is_exit_2(tmp_path, capsys):
     assert "gearcore: error:" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("name", ["clutch", "defect", "all"])
+@pytest.mark.parametrize("name", ["clutch", "defect", "rack", "all"])
 def test_cli_study_bad_output_folder_is_exit_2(tmp_path, capsys, name):
     blocker = tmp_path / "file"
     blocker.write_text("x")
@@ -31,17 +31,22 @@ def test_cli_study_bad_output_folder_is_exit_2(tmp_path, capsys, name):
 
 
 def _quick_studies(monkeypatch):
-    """Both studies shortened (the commands' wiring is under test, not the studies)."""
+    """The studies shortened (the commands' wiring is under test, not the studies)."""
     import gearcore.studies
     from gearcore.presets_gears import GEAR_PAIR_6DOF
     from gearcore.studies.clutch_stiffness import VARIANTS
 
     clutch, defect = gearcore.studies.clutch_stiffness_sweep, gearcore.studies.tooth_defect_severity
+    rack = gearcore.studies.rack_defects
     face = GEAR_PAIR_6DOF["face_width"]
     monkeypatch.setattr(gearcore.studies, "clutch_stiffness_sweep", lambda out, **kw: clutch(
         out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False))
     monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out, **kw: defect(
         out, widths=[0.0, 0.2 * face], quick=True, progress=False))
+    monkeypatch.setattr(gearcore.studies, "rack_defects", lambda out, **kw: rack(out, quick=True))
+
+RACK_FILES = ("rack_defects.md", "rack_defects.csv", "rack_acceleration.png", "rack_errors.png",
+              "rack_severity.png")
 
 
 def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeypatch):
@@ -51,11 +56,14 @@ def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeyp
     for name in ("defect_severity.md", "defect_severity.csv", "defect_time.png",
                  "defect_spectra.png", "defect_indicators.png"):
         assert (tmp_path / "defect" / name).stat().st_size > 0
+    for name in RACK_FILES:
+        assert (tmp_path / "rack" / name).stat().st_size > 0
     out = capsys.readouterr().out
     assert "clutch/clutch_sweep.md" in out and "defect/defect_severity.md" in out
+    assert "rack/rack_defects.md" in out
 
 
-def test_main_job_includes_the_defect_study(tmp_path, monkeypatch):
+def test_main_job_includes_the_defect_and_rack_studies(tmp_path, monkeypatch):
     from gearcore import demo
 
     _quick_studies(monkeypatch)
@@ -63,3 +71,5 @@ def test_main_job_includes_the_defect_study(tmp_path, monkeypatch):
     result = demo.run_main_job(tmp_path, progress=False)
     assert (tmp_path / "defect" / "defect_severity.md").stat().st_size > 0
     assert len(result["defect"]) == 2 and "verdicts" in result["defect"].attrs
+    assert (tmp_path / "rack" / "rack_defects.md").stat().st_size > 0
+    assert set(result["rack"].variant) == {"rigid", "floating"}

@@ -1,11 +1,12 @@
 """Command line (``gearcore ...`` or ``python -m gearcore ...``):
 
 * ``gearcore demo --out DIR``: the main job — the idle-rattle benchmark cases, the
-  clutch pre-damper study (seeds/001) and the tooth defect study (seeds/000) with
-  figures, tables, sounds and reports;
-* ``gearcore study clutch|rattle|defect|all --out DIR``: the reference studies: the
+  clutch pre-damper study (seeds/001), the tooth defect study (seeds/000) and the
+  rack-defect study (seeds/002) with figures, tables, sounds and reports;
+* ``gearcore study clutch|rattle|defect|rack|all --out DIR``: the reference studies: the
   clutch pre-damper study (``rattle`` is its other name), the tooth defect study
-  (seeds/000); ``all`` writes each into its subfolder ``clutch/``, ``defect/``;
+  (seeds/000), the rack-defect study (seeds/002); ``all`` writes each into its
+  subfolder ``clutch/``, ``defect/``, ``rack/``;
 * ``gearcore run MODEL.toml --out DIR``: simulate a model file; signals (CSV), figures
   and a summary (Markdown);
 * ``gearcore modal MODEL.toml``: its natural frequencies and damping;
@@ -52,6 +53,8 @@ def _demo(args) -> int:
     held = sum(v["holds"] for v in result["defect"].attrs["verdicts"][:4])
     print(f"wrote {args.out}/defect/defect_severity.md and its table and figures "
           f"({held} of the seed's 4 conclusions hold)")
+    print(f"wrote {args.out}/rack/rack_defects.md and its table and figures "
+          f"({len(result['rack'])} runs)")
     return 0
 
 
@@ -59,9 +62,12 @@ def _study(args) -> int:
     from gearcore.studies import clutch_stiffness_sweep
 
     _out_dir(args.out)
-    if args.name in ("defect", "all"):
-        # "all": each study in its own subfolder, as in the main job.
-        return _defect_study(args) if args.name == "defect" else _all_studies(args)
+    if args.name == "defect":
+        return _defect_study(args)
+    if args.name == "rack":
+        return _rack_study(args)
+    if args.name == "all":  # each study in its own subfolder, as in the main job
+        return _all_studies(args)
     df = clutch_stiffness_sweep(args.out)
     print(f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds "
           f"({len(df)} runs)")
@@ -80,6 +86,17 @@ def _defect_study(args, out: str | None = None) -> int:
     return 0
 
 
+def _rack_study(args, out: str | None = None) -> int:
+    from gearcore.studies import rack_defects
+
+    out = out or args.out
+    _out_dir(out)
+    df = rack_defects(out)
+    print(f"wrote {out}/rack_defects.md, rack_defects.csv and its figures "
+          f"({len(df)} runs: {df.condition.nunique()} rack conditions, rigid and floating)")
+    return 0
+
+
 def _all_studies(args) -> int:
     from gearcore.studies import clutch_stiffness_sweep
 
@@ -87,7 +104,8 @@ def _all_studies(args) -> int:
     df = clutch_stiffness_sweep(out / "clutch")
     print(f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds "
           f"({len(df)} runs)")
-    return _defect_study(args, str(out / "defect"))
+    code = _defect_study(args, str(out / "defect"))
+    return code or _rack_study(args, str(out / "rack"))
 
 
 def _load(path: str):
@@ -395,13 +413,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="gearcore", description="Gear-train vibration simulation (SI units).")
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="the main job: benchmark cases, clutch and defect studies")
+    demo = sub.add_parser("demo", help="the main job: benchmark cases, clutch, defect and rack "
+                                       "studies")
     demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
-    study.add_argument("name", choices=["clutch", "rattle", "defect", "all"],
+    study.add_argument("name", choices=["clutch", "rattle", "defect", "rack", "all"],
                        help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
-                            "defect size vs condition indicators; all: every study, each "
-                            "in its subfolder")
+                            "defect size vs condition indicators; rack: rack errors vs "
+                            "vibration severity, rigid vs floating idler; all: every study, "
+                            "each in its subfolder")
     study.add_argument("--out", default="out/study", help="output folder (default: out/study)")
     run = sub.add_parser("run", help="simulate a TOML model file; write CSV, PNG, Markdown")
     run.add_argument("model", help="the model file (see gearcore.modelfile)")

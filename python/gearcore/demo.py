@@ -3,7 +3,8 @@
 R1 (clutch 0.2 N m/deg) and R2 (15.44 N m/deg) of :func:`gearcore.presets.rattle_benchmark`:
 flywheel at 800 rpm with an order-2 fluctuation, clutch spring, gearbox input gear with
 backlash against a dragged loose gear; then the clutch pre-damper study (seeds/001) and
-the tooth defect study (seeds/000), each in its own folder.
+the tooth defect study (seeds/000) and the rack-defect study (seeds/002), each in its
+own folder.
 """
 
 from __future__ import annotations
@@ -80,10 +81,12 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
 
 def run_main_job(out: str | Path, *, progress: bool = True) -> dict:
     """The README's main job: the benchmark cases, the clutch pre-damper study (into
-    ``out/clutch``) and the tooth defect study (into ``out/defect``)."""
-    from gearcore.studies import clutch_stiffness_sweep, tooth_defect_severity
+    ``out/clutch``), the tooth defect study (into ``out/defect``) and the rack-defect
+    study (into ``out/rack``)."""
+    from gearcore.studies import clutch_stiffness_sweep, rack_defects, tooth_defect_severity
 
     rows = run_demo(out)
     clutch = clutch_stiffness_sweep(Path(out) / "clutch", progress=progress)
     defect = tooth_defect_severity(Path(out) / "defect", progress=progress)
-    return {"benchmark": rows, "clutch": clutch, "defect": defect}
+    rack = rack_defects(Path(out) / "rack")
+    return {"benchmark": rows, "clutch": clutch, "defect": defect, "rack": rack}

@@ -2,6 +2,7 @@
 figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report."""
 
 from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
+from gearcore.studies.rack_defects import run as rack_defects
 from gearcore.studies.tooth_defect_severity import tooth_defect_severity
 
-__all__ = ["clutch_stiffness_sweep", "tooth_defect_severity"]
+__all__ = ["clutch_stiffness_sweep", "rack_defects", "tooth_defect_severity"]
