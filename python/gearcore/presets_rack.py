@@ -97,6 +97,28 @@ def dual_idler_geometry(**overrides: Any) -> dict[str, Any]:
     centre's position on the rack (:func:`gearcore.gears.rack_mesh_phase_offset`, rack
     tooth 0 at ξ = 0).
 
+    Parameters
+    ----------
+    **overrides
+        Any of :data:`DUAL_IDLER_RACK`'s parameters (SI units); the geometry reads
+        ``module`` (m), ``pressure_angle`` (rad), ``safety_teeth``, ``safety_shift``,
+        ``idler_teeth``, ``face_width`` (m), ``spacing`` (rack pitches) and
+        ``exact_spacing``; the others (and ``floating``) are accepted and unused.
+
+    Returns
+    -------
+    dict
+        ``safety``, ``idler`` (:class:`gearcore.gears.Gear`), ``rack``
+        (:class:`gearcore.gears.Rack`), ``gear_pair`` (safety–idler) and ``rack_pair``
+        (idler–rack, :class:`gearcore.gears.GearPair`); ``spacing``: the idler centres'
+        distance along the rack, m; ``a_w``: the safety–idler centre distance, m;
+        ``h``: the safety gear centre's height above the idler centres, m;
+        ``centres``: {``"idler_1"``, ``"idler_2"``, ``"safety"``: (x, y)}, m;
+        ``line_angles``: {``"idler_1"``, ``"idler_2"``: angle of the line from the
+        safety gear's centre to that idler's, rad, from +x}; ``phase_offsets``:
+        {``"gear_mesh_1"``, ``"gear_mesh_2"``, ``"rack_mesh_1"``, ``"rack_mesh_2"``:
+        mesh phase offset at t = 0, rad}.
+
     Raises
     ------
     ValueError
@@ -162,6 +184,33 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     Sign conventions: δ of every mesh is positive on its drive flank, which gravity
     loads; the idler angles are positive counter-clockwise, the safety gear's clockwise
     (each mesh's δ = r_b1 θ_1 − r_b2 θ_2); the housing moves at +``speed`` along x.
+
+    Parameters
+    ----------
+    floating : bool, default False
+        Mount idler 2 on the cross slider (seed §4.1; module docstring).
+    **overrides
+        Any of :data:`DUAL_IDLER_RACK`'s parameters, in its SI units: e.g. ``speed``
+        (m/s), ``backlash`` (m along the line of action), ``housing_mass`` (kg),
+        ``guide_stiffness``, ``float_stiffness`` (N/m), ``float_travel`` (m),
+        ``drive`` (``"constant_speed"`` or ``"free_fall"``), ``mesh_model``
+        (``"wave"`` or ``"constant"``), ``errors`` (a :class:`gearcore.gears.RackErrors`
+        or None), ``law`` (the meshes' contact law, ``"elastobacklash"`` or
+        ``"kelvin_voigt"``, :meth:`Model.add_gear_mesh`).
+
+    Returns
+    -------
+    Model
+        The device, its initial deviations set to the static (free fall:
+        quasi-static) equilibrium.
+
+    Raises
+    ------
+    ValueError
+        If ``floating`` is not a bool, a parameter is unknown, ``drive`` or
+        ``mesh_model`` is not one of its choices, ``speed`` is not a positive finite
+        number (m/s), or the geometry fails (:func:`dual_idler_geometry`); and from the
+        :class:`Model` calls for out-of-range values (e.g. a negative mass).
     """
     if not isinstance(floating, bool):
         raise ValueError(f"floating must be True or False, got {floating!r}")
@@ -326,7 +375,27 @@ def _start_phase(m: Model, name: str) -> float:
 
 
 def housing_severity(sol: Any, **kw: Any) -> dict[str, float]:
-    """:func:`gearcore.severity.vibration_severity` of the housing's x and y."""
+    """:func:`gearcore.severity.vibration_severity` of the housing's x and y.
+
+    Parameters
+    ----------
+    sol : Solution
+        A run of :func:`dual_idler_rack` (output step at most ``1/(20 f_high)`` s).
+    **kw
+        ``band`` (Hz) and ``window`` (s) of
+        :func:`gearcore.severity.vibration_severity`.
+
+    Returns
+    -------
+    dict of str to float
+        ``housing_x``, ``housing_y`` (``V_rms`` per axis) and ``V_s`` (combined), mm/s.
+
+    Raises
+    ------
+    ValueError
+        As :func:`gearcore.severity.vibration_severity` (a bad ``band`` or ``window``,
+        a model without the housing DOFs).
+    """
     from gearcore.severity import vibration_severity
 
     return vibration_severity(sol, ("housing_x", "housing_y"), **kw)

@@ -26,7 +26,38 @@ ISO_BAND = (10.0, 1000.0)
 def vibration_velocity(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
                        window: Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(t, v): the band-limited vibration velocity of ``dof`` (m/s) over ``window``
-    (s; None: the whole run), the nominal motion removed (module docstring)."""
+    (s; None: the whole run), the nominal motion removed (module docstring).
+
+    Parameters
+    ----------
+    sol : Solution
+        A simulation result (:func:`gearcore.simulate`) on a uniform output grid.
+    dof : str
+        The DOF whose velocity is measured (m/s for a translational DOF; a rotational
+        one gives rad/s throughout).
+    band : (float, float), default ``ISO_BAND`` (10, 1000)
+        ``(f_low, f_high)`` of the band-pass, Hz, ``0 < f_low < f_high``; the output
+        step must satisfy ``dt <= 1/(20 f_high)``.
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, as in :meth:`gearcore.Solution.window`; None for the
+        whole run. The trend is fitted and the filter applied over this window only.
+
+    Returns
+    -------
+    t : numpy.ndarray, shape (n,)
+        Output times of the window, s.
+    v : numpy.ndarray, shape (n,)
+        Vibration velocity at those times, m/s: the velocity minus its least-squares
+        straight line, band-passed (zero phase).
+
+    Raises
+    ------
+    ValueError
+        If ``band`` is not ``(f_low, f_high)`` with ``0 < f_low < f_high`` (finite), its
+        upper edge needs a finer output step than ``sol``'s, ``window`` holds fewer than
+        16 samples or is invalid (:meth:`gearcore.Solution.window`), or ``dof`` is not a
+        DOF of the model.
+    """
     from scipy import signal
 
     lo, hi = _band(band)
@@ -47,7 +78,31 @@ def vibration_velocity(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
 
 def velocity_rms(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
                  window: Sequence[float] | None = None) -> float:
-    """``V_rms`` (Eq. 10) of ``dof``'s vibration velocity, mm/s."""
+    """``V_rms`` (Eq. 10) of ``dof``'s vibration velocity, mm/s.
+
+    Parameters
+    ----------
+    sol : Solution
+        A simulation result (:func:`gearcore.simulate`) on a uniform output grid.
+    dof : str
+        The DOF measured (a translational DOF: m/s, reported in mm/s).
+    band : (float, float), default ``ISO_BAND`` (10, 1000)
+        ``(f_low, f_high)`` of the band-pass, Hz (:func:`vibration_velocity`).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s, the averaging time T of Eq. 10; None for the whole run.
+
+    Returns
+    -------
+    float
+        ``√(1/T ∫ V² dt)`` of the vibration velocity over the window, mm/s (the
+        trapezoidal rule on the output grid).
+
+    Raises
+    ------
+    ValueError
+        As :func:`vibration_velocity`: a bad ``band``, a too coarse output step for it,
+        a ``window`` of fewer than 16 samples, an unknown ``dof``.
+    """
     t, v = vibration_velocity(sol, dof, band, window)
     mean_sq = np.trapezoid(v * v, t) / (t[-1] - t[0])
     return 1e3 * math.sqrt(mean_sq)
@@ -56,7 +111,31 @@ def velocity_rms(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
 def vibration_severity(sol: Any, dofs: Sequence[str], band: Sequence[float] = ISO_BAND,
                        window: Sequence[float] | None = None) -> dict[str, float]:
     """Per-axis ``V_rms`` of ``dofs`` (mm/s, keyed by DOF name) and the combined
-    ``"V_s" = √(Σ V_rms²)`` (Eq. 9 with one measuring point per axis)."""
+    ``"V_s" = √(Σ V_rms²)`` (Eq. 9 with one measuring point per axis).
+
+    Parameters
+    ----------
+    sol : Solution
+        A simulation result (:func:`gearcore.simulate`) on a uniform output grid.
+    dofs : str or sequence of str
+        The translational DOFs measured, one per axis (e.g. ``("housing_x",
+        "housing_y")``); a single name is one axis.
+    band : (float, float), default ``ISO_BAND`` (10, 1000)
+        ``(f_low, f_high)`` of the band-pass, Hz (:func:`vibration_velocity`).
+    window : (float, float), optional
+        ``(t_from, t_to)``, s; None for the whole run.
+
+    Returns
+    -------
+    dict of str to float
+        ``{dof: V_rms}`` for each of ``dofs`` in order, then ``"V_s"``, all in mm/s.
+
+    Raises
+    ------
+    ValueError
+        If ``dofs`` is empty or names a DOF that is not translational (or not in the
+        model), and as :func:`vibration_velocity` for ``band`` and ``window``.
+    """
     names = [dofs] if isinstance(dofs, str) else list(dofs)
     if not names:
         raise ValueError("dofs must name at least one translational DOF")

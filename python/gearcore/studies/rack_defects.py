@@ -49,7 +49,16 @@ DT = 2e-5  # s: the severity band's upper edge (1 kHz) needs dt <= 50 µs
 
 
 def conditions() -> dict[str, gears.RackErrors]:
-    """The four rack conditions (module docstring)."""
+    """The four rack conditions (module docstring).
+
+    Returns
+    -------
+    dict of str to gearcore.gears.RackErrors
+        Keyed by :data:`CONDITIONS` (``centre_distance_step``,
+        ``gradual_centre_distance``, ``pitch_gap``, ``random_pitch``): each condition's
+        rack errors (m) on the default device's rack pitch (25.1327 mm), the defect
+        from rack tooth :data:`DEFECT_TOOTH` on.
+    """
     pitch = presets.dual_idler_geometry()["rack"].pitch
     base = gears.RackErrors(pitch)
     j = DEFECT_TOOTH
@@ -88,7 +97,34 @@ def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":  # noqa: F8
     """Run the study, write ``rack_defects.csv``, ``rack_defects.md`` and the figures
     (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``) under
     ``out``; return the DataFrame (one row per condition and variant, with the paper's
-    reduction on the floating rows). ``quick``: shorter runs (the defect's start only)."""
+    reduction on the floating rows). ``quick``: shorter runs (the defect's start only).
+
+    Parameters
+    ----------
+    out : str or pathlib.Path
+        Folder for the files, created (with its parents) if missing; existing files of
+        the same names are overwritten.
+    quick : bool, default False
+        Run until idler 2 is three rack pitches past the defect's start instead of
+        until idler 1 has passed the whole defect section (a shorter run for tests).
+
+    Returns
+    -------
+    pandas.DataFrame
+        Eight rows, :data:`CONDITIONS` × (``rigid``, ``floating``), columns
+        ``condition``, ``variant``, ``V_s_mm_s``, ``V_x_mm_s``, ``V_y_mm_s`` (housing
+        vibration severity, mm/s), ``peak_accel_m_s2`` (largest |housing x
+        acceleration|, m/s²), ``impacts`` (contact impacts of all meshes),
+        ``reduction_pct`` and ``paper_reduction_pct`` (%, floating rows; NaN on the
+        rigid ones), ``approach_speed_max_m_s`` (largest rack-mesh impact approach
+        speed, m/s) and ``offline_delta_v_m_s`` (the off-line contact Δv, m/s; NaN
+        without pitch errors). The same table is written to ``rack_defects.csv``.
+
+    Raises
+    ------
+    gearcore.IntegrationError
+        If a run's integration fails.
+    """
     import pandas as pd
 
     out = Path(out)
@@ -141,7 +177,32 @@ def _offline(errors: gears.RackErrors) -> float:
 def report(df: "pandas.DataFrame", t_end: float,  # noqa: F821
            cd_sign: dict[str, float] | None = None) -> str:
     """The Markdown comparison with the paper's conclusions, computed from ``df`` (and
-    ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease)."""
+    ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease).
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The study's table as :func:`run` returns it: a ``rigid`` and a ``floating`` row
+        for each of :data:`CONDITIONS`.
+    t_end : float
+        Duration of each run, s (stated in the report).
+    cd_sign : dict of str to float, optional
+        Rigid ``V_s`` (mm/s) of a +0.1 mm (``"increase"``) and a −0.1 mm
+        (``"decrease"``) centre-distance step; None leaves out the §5.2 conclusion.
+
+    Returns
+    -------
+    str
+        The report, Markdown, ending in a newline.
+
+    Raises
+    ------
+    KeyError
+        If ``df`` lacks a condition of a variant, or ``cd_sign`` lacks ``increase`` or
+        ``decrease``.
+    AttributeError
+        If ``df`` lacks a column of :func:`run`'s table (read as row attributes).
+    """
     rigid = df[df.variant == "rigid"].set_index("condition")
     flo = df[df.variant == "floating"].set_index("condition")
     lines = ["# Rack defects: rigid vs floating idler", "",
