@@ -29,7 +29,35 @@ def plot_frequency_response(response, quantity: str = "h1", *, branch=None,
     sweep blue, the down sweep red, markers by impact regime (circle none, square
     single-sided, triangle double-sided; hollow: not settled), and a
     :class:`gearcore.periodic.Branch` in black (solid stable, dashed unstable) if given.
-    Returns the Figure."""
+    Returns the Figure.
+
+    Parameters
+    ----------
+    response : gearcore.FrequencyResponse
+        A result of :func:`gearcore.frequency_response`.
+    quantity : {"h1", "half_pp", "rms", "mean"}, default "h1"
+        The column plotted: first-harmonic amplitude, half peak-to-peak, RMS about the
+        mean or mean of the output, in the output's unit (rad or m).
+    branch : gearcore.periodic.Branch, optional
+        A branch of the same parameter and output (:func:`gearcore.periodic.continuation`)
+        drawn over the sweeps.
+    xlabel : str, optional
+        Horizontal axis label with its unit; default the parameter's name, with
+        ``[rad/s]`` when that ends in ``omega`` (a harmonic's frequency; give
+        ``xlabel`` for the unit of any other parameter).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ValueError
+        If ``quantity`` is not one of the four.
+    """
     label = _quantity(quantity)
     fig, ax = plotting.figure_axes(ax)
     p = response.parameter
@@ -81,7 +109,32 @@ def _branch_lines(ax, branch, quantity: str) -> None:
 
 def plot_branch(branch, quantity: str = "h1", *, xlabel: str | None = None, ax=None):
     """A :class:`gearcore.periodic.Branch`: solid stable, dashed unstable. Returns the
-    Figure."""
+    Figure.
+
+    Parameters
+    ----------
+    branch : gearcore.periodic.Branch
+        A result of :func:`gearcore.periodic.continuation`.
+    quantity : {"h1", "half_pp", "rms", "mean"}, default "h1"
+        The column plotted: first-harmonic amplitude, half peak-to-peak, RMS about the
+        mean or mean of the output, in the output's unit (rad or m).
+    xlabel : str, optional
+        Horizontal axis label with its unit; default the parameter's name, with
+        ``[rad/s]`` when that ends in ``omega`` (a harmonic's frequency; give
+        ``xlabel`` for the unit of any other parameter).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ValueError
+        If ``quantity`` is not one of the four.
+    """
     label = _quantity(quantity)
     fig, ax = plotting.figure_axes(ax)
     _branch_lines(ax, branch, quantity)
@@ -97,7 +150,32 @@ def plot_bifurcation(response, *, direction: str | None = None, xlabel: str | No
                      ax=None):
     """Bifurcation diagram: the output's stroboscopic samples (one per forcing cycle
     over the measured cycles) against the parameter; one point per value for a 1T
-    response, p points for pT, a cloud for an aperiodic one. Returns the Figure."""
+    response, p points for pT, a cloud for an aperiodic one. Returns the Figure.
+
+    Parameters
+    ----------
+    response : gearcore.FrequencyResponse
+        A result of :func:`gearcore.frequency_response`; its output's unit (rad or m)
+        labels the vertical axis.
+    direction : {None, "up", "down"}, default None
+        The sweep drawn; None draws both (up blue, down red).
+    xlabel : str, optional
+        Horizontal axis label with its unit; default the parameter's name, with
+        ``[rad/s]`` when that ends in ``omega`` (a harmonic's frequency; give
+        ``xlabel`` for the unit of any other parameter).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ValueError
+        If ``direction`` is not None, ``"up"`` or ``"down"``.
+    """
     if direction not in (None, "up", "down"):
         raise ValueError(f"direction must be None, 'up' or 'down', got {direction!r}")
     fig, ax = plotting.figure_axes(ax)
@@ -132,7 +210,32 @@ def _check_solution(solution: Any, dof: str) -> None:
 
 def plot_poincare(solution, dof: str, period: float, *, ax=None):
     """Poincaré map: (position, velocity) of ``dof`` at every forcing period ``period``
-    (s) of ``solution``'s output (which must fall on its grid). Returns the Figure."""
+    (s) of ``solution``'s output (which must fall on its grid). Returns the Figure.
+
+    Parameters
+    ----------
+    solution : gearcore.Solution
+        A run on a uniform output grid; every ``k``-th sample from the first is drawn,
+        ``k = period / dt``.
+    dof : str
+        The DOF drawn: position in rad or m, velocity in rad/s or m/s.
+    period : float
+        Forcing period T, s: a whole number (at least 1) of output steps ``dt``.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ValueError
+        If ``solution`` is not a :class:`gearcore.Solution`, ``dof`` is not one of its
+        DOFs, or ``period`` is not positive and finite or not a whole number of output
+        steps (within a relative 1e-6).
+    """
     _check_solution(solution, dof)
     from gearcore import _checks
 
@@ -156,7 +259,31 @@ def plot_poincare(solution, dof: str, period: float, *, ax=None):
 
 def plot_phase_portrait(solution, dof: str, *, period: float | None = None, ax=None):
     """Phase portrait (velocity against position) of ``dof``, with the stroboscopic
-    points every ``period`` s marked if given. Returns the Figure."""
+    points every ``period`` s marked if given. Returns the Figure.
+
+    Parameters
+    ----------
+    solution : gearcore.Solution
+        The run drawn (all its samples).
+    dof : str
+        The DOF drawn: position in rad or m, velocity in rad/s or m/s.
+    period : float, optional
+        Forcing period T, s; when given, the samples every T are marked in red, as in
+        :func:`plot_poincare` (a whole number of output steps).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw on; None makes a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+    Raises
+    ------
+    ValueError
+        If ``solution`` is not a :class:`gearcore.Solution`, ``dof`` is not one of its
+        DOFs, or ``period`` fails :func:`plot_poincare`'s checks.
+    """
     _check_solution(solution, dof)
     fig, ax = plotting.figure_axes(ax, figsize=(5.5, 4.5))
     x, v = solution.position(dof), solution.velocity(dof)
