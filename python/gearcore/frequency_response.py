@@ -232,13 +232,19 @@ class FrequencyResponse:
         per measured cycle), ``message`` and the summed solver statistics.
     strobes : list of numpy.ndarray
         Per row, the output's stroboscopic samples over the measured cycles (bifurcation
-        diagrams).
+        diagrams): shape (m + 1,) for m measured cycles, in the output's unit (the last
+        sample closes the last cycle); shape (0,) for a ``failed`` or ``invalid`` row.
     states : list of numpy.ndarray
         Per row, the deviation state at the start of the measured cycles (a point of the
-        attractor, for :func:`gearcore.periodic.periodic_orbit`).
+        attractor, for :func:`gearcore.periodic.periodic_orbit`): shape (2 n_free,),
+        positions then velocities of the free DOFs (SI: rad, m, rad/s, m/s) minus the
+        nominal motion; None for a ``failed`` or ``invalid`` row.
     solutions : list of Solution or None
-        Per row, the measured cycles' solution when ``keep=True``.
+        Per row, the measured cycles' solution when ``keep=True`` (None for a
+        ``failed`` or ``invalid`` row); the attribute is None without ``keep``.
     parameter, output, unit : str
+        The swept parameter's name, the measured output (a DOF or an element) and the
+        output's unit (``"rad"`` or ``"m"``).
     """
 
     def __init__(self, table, strobes, states, solutions, parameter, output, unit,
@@ -283,7 +289,21 @@ class FrequencyResponse:
         """Parameter values swept both ways where the up and down sweeps settled on
         different responses (first-harmonic amplitudes differing by more than ``rtol``
         of the larger): coexisting attractors. Columns: the parameter, ``h1_up``,
-        ``h1_down``."""
+        ``h1_down``.
+
+        Parameters
+        ----------
+        rtol : float, default 1e-2
+            Relative difference of the two first-harmonic amplitudes above which the
+            responses differ (a fraction of the larger, dimensionless).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per differing value, sorted by the parameter: the parameter's
+            column, ``h1_up`` and ``h1_down`` (in :attr:`unit`). Values settled in
+            only one direction are left out.
+        """
         import pandas as pd
 
         t = self.table[self.table["status"] == "settled"]
@@ -296,14 +316,58 @@ class FrequencyResponse:
     def plot_response(self, quantity: str = "h1", *, branch=None, xlabel=None, ax=None):
         """Response against the parameter: up and down sweeps, markers by impact regime,
         and optionally a :class:`gearcore.periodic.Branch` (stable solid, unstable
-        dashed). Returns the Figure."""
+        dashed). Returns the Figure.
+
+        Parameters
+        ----------
+        quantity : {"h1", "half_pp", "rms", "mean"}, default "h1"
+            The :attr:`table` column plotted, in the output's unit (:attr:`unit`).
+        branch : gearcore.periodic.Branch, optional
+            A branch from :func:`gearcore.periodic.continuation` drawn over the sweeps.
+        xlabel : str, optional
+            Horizontal axis label with its unit; default the parameter's name, with
+            ``[rad/s]`` when that ends in ``omega``.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; None makes a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is not one of the four.
+        """
         from gearcore import plotting_response
 
         return plotting_response.plot_frequency_response(self, quantity, branch=branch,
                                                          xlabel=xlabel, ax=ax)
 
     def plot_bifurcation(self, *, direction: str | None = None, xlabel=None, ax=None):
-        """Stroboscopic samples of the output against the parameter. Returns the Figure."""
+        """Stroboscopic samples of the output against the parameter. Returns the Figure.
+
+        Parameters
+        ----------
+        direction : {None, "up", "down"}, default None
+            The sweep drawn; None draws both.
+        xlabel : str, optional
+            Horizontal axis label with its unit; default the parameter's name, with
+            ``[rad/s]`` when that ends in ``omega``.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; None makes a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+        Raises
+        ------
+        ValueError
+            If ``direction`` is not None, ``"up"`` or ``"down"``.
+        """
         from gearcore import plotting_response
 
         return plotting_response.plot_bifurcation(self, direction=direction, xlabel=xlabel,
@@ -321,7 +385,29 @@ class FrequencyResponse:
 
     def plot_phase(self, row: int, dof: str, *, ax=None):
         """Phase portrait of ``dof`` over step ``row``'s measured cycles (``keep=True``),
-        its stroboscopic points marked. Returns the Figure."""
+        its stroboscopic points marked. Returns the Figure.
+
+        Parameters
+        ----------
+        row : int
+            Index of a measured step in :attr:`table` (0-based, as its rows), one kept
+            by ``keep=True`` (not a ``failed`` or ``invalid`` step).
+        dof : str
+            The DOF drawn: position in rad or m, velocity in rad/s or m/s.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; None makes a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+        Raises
+        ------
+        ValueError
+            If the response kept no solutions (run with ``keep=True``), ``row`` is not
+            the index of a measured step, or ``dof`` is not a DOF of the model.
+        """
         from gearcore import plotting_response
 
         sol = self._kept(row)
@@ -329,7 +415,29 @@ class FrequencyResponse:
 
     def plot_poincare(self, row: int, dof: str, *, ax=None):
         """Poincaré map of ``dof`` over step ``row``'s measured cycles (``keep=True``; give
-        a large ``measure`` for an aperiodic step). Returns the Figure."""
+        a large ``measure`` for an aperiodic step). Returns the Figure.
+
+        Parameters
+        ----------
+        row : int
+            Index of a measured step in :attr:`table` (0-based, as its rows), one kept
+            by ``keep=True`` (not a ``failed`` or ``invalid`` step).
+        dof : str
+            The DOF drawn: position in rad or m, velocity in rad/s or m/s.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; None makes a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+        Raises
+        ------
+        ValueError
+            If the response kept no solutions (run with ``keep=True``), ``row`` is not
+            the index of a measured step, or ``dof`` is not a DOF of the model.
+        """
         from gearcore import plotting_response
 
         sol = self._kept(row)
@@ -368,6 +476,8 @@ def frequency_response(
     Parameters
     ----------
     model : Model
+        The model at its own value of ``parameter``; T-periodic in time with the
+        forcing period (module docstring).
     parameter : str
         A parameter name as in :func:`gearcore.sweep` (``"force.harmonics[0].omega"``).
     values : sequence of float
@@ -393,14 +503,17 @@ def frequency_response(
     samples_per_cycle : int
         Output samples per cycle in the measurement (peak-to-peak and RMS come from them;
         the first harmonic is exact for the sampled signal).
-    initial_state : array
-        Deviation state of the first step (default: the model's initial conditions).
+    initial_state : array, shape (2 n_free,)
+        Deviation state of the first step: positions then velocities of the free DOFs
+        minus the nominal motion (rad, m, rad/s, m/s) (default: the model's initial
+        conditions).
     keep : bool
         Keep each step's measured :class:`Solution` (``result.solutions``).
     jump_fraction : float
-        See :attr:`FrequencyResponse.jumps`.
+        See :attr:`FrequencyResponse.jumps` (a fraction of the amplitude range,
+        dimensionless).
     rtol : float
-        Relative tolerance of the integration.
+        Relative tolerance of the integration (dimensionless).
     **simulate_kwargs
         ``atol``, ``method``, ``max_step``, ``max_steps`` (per solver call) of
         :func:`gearcore.simulate`.
@@ -408,13 +521,22 @@ def frequency_response(
     Returns
     -------
     FrequencyResponse
+        One :attr:`FrequencyResponse.table` row per step, in sweep order.
 
     Raises
     ------
     ValueError
         Bad arguments. A value the model rejects, or a failed integration, is a row with
         status ``invalid`` / ``failed`` instead; the sweep goes on from the last good
-        state.
+        state. Bad arguments are: ``model`` not a Model; an unknown ``parameter``;
+        ``values`` empty, not 1-D or not finite; an unknown ``direction``; a ``settle``
+        that is neither a Settle nor a dict of its fields; ``measure`` < 1 or
+        ``samples_per_cycle`` < 8 (or not integers); ``jump_fraction`` or ``rtol`` not
+        positive; unknown ``simulate_kwargs``; an ``output`` or ``contact`` the model
+        does not have (or none given where several fit); a ``period`` that cannot be
+        inferred, or a fixed one that is not positive (a ``period`` function's bad
+        value is an ``invalid`` row); an ``initial_state`` of the wrong shape or not
+        finite.
     """
     family = _Family(model, parameter, period)
     try:
