@@ -43,17 +43,25 @@ class PeriodicOrbit:
     ----------
     state : numpy.ndarray
         Deviation state at t = 0 (positions then velocities of the free DOFs, SI).
+        Shape (2 n_free,): rad or m, then rad/s or m/s, the nominal motion removed.
     period : float
         Forcing period T, s; the orbit repeats after ``periods × T``.
     periods : int
+        n of the orbit's period nT (1: the forcing period, 2: period-doubled).
     monodromy : numpy.ndarray
-        ``∂q(nT)/∂q(0)`` at the orbit.
+        ``∂q(nT)/∂q(0)`` at the orbit. Shape (2 n_free, 2 n_free), in the state's SI
+        units (entry (i, j): unit of state i over unit of state j).
     multipliers : numpy.ndarray
         Floquet multipliers (eigenvalues of the monodromy), by decreasing modulus.
+        Shape (2 n_free,), dimensionless (a real dtype when all are real).
     converged : bool
+        Whether the residual reached ``tol``; False: ``state`` is the last Newton
+        iterate, not an orbit.
     iterations : int
+        Newton iterations made (the converged one included).
     residual : float
         Final ``max |Φ(q) - q| / scale``.
+        Dimensionless: each component relative to its range along the orbit.
     """
 
     state: np.ndarray
@@ -71,7 +79,14 @@ class PeriodicOrbit:
         return bool(np.max(np.abs(self.multipliers)) < 1.0)
 
     def exponents(self) -> np.ndarray:
-        """Floquet exponents ``log(μ)/(nT)``, 1/s (the principal branch)."""
+        """Floquet exponents ``log(μ)/(nT)``, 1/s (the principal branch).
+
+        Returns
+        -------
+        numpy.ndarray, shape (2 n_free,)
+            Complex exponents, 1/s, in the order of :attr:`multipliers`; the real part
+            is the growth rate of its Floquet mode (negative: decaying).
+        """
         return np.log(self.multipliers.astype(complex)) / (self.periods * self.period)
 
 
@@ -150,23 +165,41 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
         Forcing period T, s.
     guess : array, optional
         Deviation state at t = 0 to start from (e.g. ``FrequencyResponse.states[i]``);
-        default the model's initial conditions.
+        default the model's initial conditions. Shape (2 n_free,): positions then
+        velocities of the free DOFs minus the nominal motion (rad, m, rad/s, m/s).
     periods : int
         n of the period nT (2 for a period-doubled orbit).
     tol : float
-        Convergence: ``max |Φ(q) - q|`` per component relative to its range.
+        Convergence: ``max |Φ(q) - q|`` per component relative to its range
+        (dimensionless).
     max_iter : int
+        Largest number of Newton iterations, at least 1.
     fd_step : float
         Relative finite-difference step; its error is about ``fd_step²`` plus
         ``rtol / fd_step``, so keep ``rtol`` well below ``fd_step``.
     rtol : float
         Integration tolerance.
+    **simulate_kwargs
+        ``atol``, ``method``, ``max_step``, ``max_steps`` (per solver call) of
+        :func:`gearcore.simulate`; no others.
 
     Returns
     -------
     PeriodicOrbit
         ``converged`` False when Newton did not converge within ``max_iter`` (the last
         iterate is returned, never silently as an orbit).
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a Model, ``period``, ``tol``, ``fd_step`` or ``rtol`` is
+        not a positive finite number, ``periods`` or ``max_iter`` is not an integer
+        >= 1, ``simulate_kwargs`` holds another option, or ``guess`` is not 2 n_free
+        finite numbers.
+    gearcore.IntegrationError
+        If a shooting run fails.
+    numpy.linalg.LinAlgError
+        If a Newton step's ``M - I`` is singular (a Floquet multiplier at exactly 1).
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
@@ -213,10 +246,14 @@ class Branch:
         ``iterations``.
     states, multipliers : list of numpy.ndarray
         Per row, the orbit's state at t = 0 and its Floquet multipliers.
+        Each of shape (2 n_free,): the deviation state in SI units (rad, m, rad/s,
+        m/s), and the dimensionless multipliers by decreasing modulus.
     status : str
         Why the continuation stopped: ``"reached"`` (the parameter left the range),
         ``"max_points"``, ``"step_too_small"`` (the corrector failed at the smallest step).
     parameter, output, unit : str
+        The continued parameter's name, the measured output (a DOF or an element) and
+        the output's unit (``"rad"`` or ``"m"``).
     """
 
     def __init__(self, table, states, multipliers, status, parameter, output, unit):
@@ -252,7 +289,28 @@ class Branch:
         return pd.DataFrame(rows, columns=["from_value", "to_value", "kind", "multiplier"])
 
     def plot(self, quantity: str = "h1", *, xlabel=None, ax=None):
-        """The branch, stable solid and unstable dashed. Returns the Figure."""
+        """The branch, stable solid and unstable dashed. Returns the Figure.
+
+        Parameters
+        ----------
+        quantity : {"h1", "half_pp", "rms", "mean"}, default "h1"
+            The :attr:`table` column plotted, in the output's unit (:attr:`unit`).
+        xlabel : str, optional
+            Horizontal axis label with its unit; default the parameter's name, with
+            ``[rad/s]`` when that ends in ``omega``.
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw on; None makes a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (``ax.figure`` when ``ax`` is given).
+
+        Raises
+        ------
+        ValueError
+            If ``quantity`` is not one of the four.
+        """
         from gearcore import plotting_response
 
         return plotting_response.plot_branch(self, quantity, xlabel=xlabel, ax=ax)
@@ -276,6 +334,8 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
     Parameters
     ----------
     model : Model
+        T-periodic in time with the forcing period at every parameter value
+        (:mod:`gearcore.frequency_response`).
     parameter : str
         Parameter name as in :func:`gearcore.sweep` (``"force.harmonics[0].omega"``).
     start, stop : float
@@ -287,8 +347,11 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
         it to follow it there.
     guess : array, optional
         State near the starting orbit (e.g. from :func:`gearcore.frequency_response`).
+        Shape (2 n_free,), the deviation state in SI units, as in
+        :func:`periodic_orbit`.
     period : float or callable
         Forcing period, as in :func:`gearcore.frequency_response`.
+        In s, or a function of the parameter value returning s; default inferred.
     periods : int
         n of the orbit's period nT.
     step, max_step : float
@@ -296,15 +359,38 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
         ``|stop - start|``, states relative to their range on the first orbit); default
         1/50 and 1/10 of the interval.
     max_points : int
+        Largest number of orbits on the branch, the starting one included (at least 2).
     tol, fd_step, rtol
         As in :func:`periodic_orbit`.
     output, contact, samples_per_cycle
         What each orbit's amplitudes and regime are measured on, as in
         :func:`gearcore.frequency_response`.
+    **simulate_kwargs
+        ``atol``, ``method``, ``max_step``, ``max_steps`` (per solver call) of
+        :func:`gearcore.simulate`; no others.
 
     Returns
     -------
     Branch
+        The orbits in order along the branch, with the reason it stopped
+        (:attr:`Branch.status`).
+
+    Raises
+    ------
+    ValueError
+        If an argument is invalid (an unknown ``parameter``; ``start`` and ``stop`` not
+        finite or equal; ``bounds`` not a pair holding ``start``; ``periods``,
+        ``max_points`` or ``samples_per_cycle`` not an integer at or above its least
+        (1, 2, 8); ``tol``, ``fd_step``, ``rtol``, ``step`` or ``max_step`` not
+        positive; other ``simulate_kwargs``; a ``period`` that cannot be inferred; an
+        ``output`` or ``contact`` the model does not have), or if no orbit converges at
+        ``start`` from ``guess``.
+    gearcore.IntegrationError
+        If a run at the starting orbit, or a final measurement run of an orbit, fails
+        (a failure inside the corrector halves the step instead).
+    numpy.linalg.LinAlgError
+        If a Newton system (the starting orbit's, or a corrector's bordered one) is
+        singular.
     """
     family = _Family(model, parameter, period)
     p0 = _checks.real(start, "start")
@@ -436,6 +522,43 @@ def lyapunov_exponent(model: Model, *, period: float, state: Sequence[float] | N
     Negative for a stable periodic response (``log|μ_max|/T`` of its Floquet
     multipliers), about zero for a quasi-periodic one, positive for chaos. ``transient``
     cycles are run first and not counted.
+
+    Parameters
+    ----------
+    model : Model
+        T-periodic in time (:mod:`gearcore.frequency_response`).
+    period : float
+        Forcing period T, s.
+    state : array, optional
+        Deviation state at t = 0 to start from, shape (2 n_free,) in SI units (as
+        ``guess`` of :func:`periodic_orbit`); default the model's initial conditions.
+    cycles : int, default 200
+        Forcing cycles averaged over, at least 1.
+    transient : int, default 0
+        Forcing cycles run first and discarded, at least 0.
+    separation : float, default 1e-7
+        The neighbour's distance, relative to each state component's range over the
+        first counted cycle (dimensionless); keep it well above ``rtol``.
+    rtol : float, default 1e-10
+        Integration tolerance (dimensionless).
+    **simulate_kwargs
+        ``atol``, ``method``, ``max_step``, ``max_steps`` (per solver call) of
+        :func:`gearcore.simulate`; no others.
+
+    Returns
+    -------
+    float
+        The largest Lyapunov exponent, 1/s.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a Model, ``period``, ``separation`` or ``rtol`` is not a
+        positive finite number, ``cycles`` < 1 or ``transient`` < 0 (or not integers),
+        ``simulate_kwargs`` holds another option, ``state`` is not 2 n_free finite
+        numbers, or the neighbour collapses onto the orbit (raise ``separation``).
+    gearcore.IntegrationError
+        If a run fails.
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
