@@ -264,7 +264,8 @@ class FrequencyResponse:
         changes by more than ``jump_fraction`` of the sweep's amplitude range and more
         than three times the change of each neighbouring pair of steps (a discontinuity,
         not a steep flank). Columns ``direction``, ``kind`` (``jump_up`` / ``jump_down``
-        in amplitude), ``from_value``, ``to_value``, ``from_h1``, ``to_h1``."""
+        in amplitude), ``from_value``, ``to_value``, ``from_h1``, ``to_h1``. The values
+        are in the parameter's unit, the amplitudes in the output's (:attr:`unit`)."""
         import pandas as pd
 
         rows = []

@@ -269,7 +269,9 @@ class Branch:
     def bifurcations(self) -> "pandas.DataFrame":
         """Changes of stability between consecutive orbits: ``from_value``, ``to_value``
         and ``kind`` — ``fold`` (a real multiplier through +1: the branch turns),
-        ``period_doubling`` (through −1) or ``torus`` (a complex pair)."""
+        ``period_doubling`` (through −1) or ``torus`` (a complex pair). A further
+        column ``multiplier`` holds the unstable side's largest Floquet multiplier
+        (dimensionless). One row per change; values in the parameter's unit."""
         import pandas as pd
 
         rows = []
