@@ -477,8 +477,8 @@ def frequency_response(
     Parameters
     ----------
     model : Model
-        The model at its own value of ``parameter``; T-periodic in time with the
-        forcing period (module docstring).
+        The model; each step rebuilds it with ``parameter`` set to the step's value.
+        T-periodic in time with the forcing period (module docstring).
     parameter : str
         A parameter name as in :func:`gearcore.sweep` (``"force.harmonics[0].omega"``).
     values : sequence of float
