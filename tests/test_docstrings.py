@@ -44,12 +44,8 @@ import gearcore
 # Modules other engineers are editing while this sweep runs; the lead empties this set
 # after merging them.
 NOT_YET_SWEPT = {
-    "gearcore.model",
-    "gearcore.gears",
-    "gearcore.presets",
     "gearcore.cli",
     "gearcore.demo",
-    "gearcore.modelfile",
 }
 
 

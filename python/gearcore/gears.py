@@ -93,12 +93,39 @@ def _teeth(value: Any, name: str = "teeth") -> int:
 
 
 def involute(alpha: float) -> float:
-    """The involute function ``inv α = tan α − α`` (ISO 21771, Eq. 21)."""
+    """The involute function ``inv α = tan α − α`` (ISO 21771, Eq. 21).
+
+    Parameters
+    ----------
+    alpha : float
+        Pressure angle, rad.
+
+    Returns
+    -------
+    float
+        ``inv α``, rad.
+    """
     return math.tan(alpha) - alpha
 
 
 def inverse_involute(value: float) -> float:
-    """The angle α in [0, π/2) with ``inv α = value`` (Newton from the cube-root start)."""
+    """The angle α in [0, π/2) with ``inv α = value`` (Newton from the cube-root start).
+
+    Parameters
+    ----------
+    value : float
+        ``inv α``, rad (non-negative, finite).
+
+    Returns
+    -------
+    float
+        α, rad, converged to about 1e-15 relative.
+
+    Raises
+    ------
+    ValueError
+        If ``value`` is negative or not finite.
+    """
     if not (math.isfinite(value) and value >= 0.0):
         raise ValueError(f"inverse_involute: value must be a non-negative number, got {value!r}")
     if value == 0.0:
@@ -152,6 +179,14 @@ class Gear(_Toothing):
         Addendum coefficient h_a* (tip radius ``r + m_n (h_a* + x)``; no tip shortening).
     dedendum : float
         Dedendum coefficient of the basic rack, h_fP/m_n (ISO 6336-1's C_B reads it).
+
+    Raises
+    ------
+    ValueError
+        If ``teeth`` is not an integer of at least :data:`MIN_TEETH`, ``module``,
+        ``face_width``, ``addendum`` or ``dedendum`` is not positive and finite,
+        ``pressure_angle`` is outside [1e-3, π/3) rad, ``helix_angle`` outside
+        (−π/3, π/3) rad, or ``profile_shift`` is not finite.
     """
 
     teeth: int
@@ -230,9 +265,26 @@ class Rack(_Toothing):
     ``pressure_angle`` (ISO 53 for the defaults), mating with a :class:`Gear` in a
     :class:`GearPair` (the rack mesh's geometry; :meth:`gearcore.Model.add_rack_mesh`).
 
+    Parameters
+    ----------
+    module : float
+        Normal module m_n, m.
+    pressure_angle : float
+        Normal pressure angle α_n, rad.
+    face_width : float
+        b, m.
+    helix_angle : float
+        β, rad (its magnitude); 0 for a spur rack.
     addendum : float
         The rack's addendum coefficient (its tip line ``addendum·m_n`` from the
         reference line towards the pinion).
+    dedendum : float
+        Dedendum coefficient, h_fP/m_n (ISO 6336-1's C_B reads it).
+
+    Raises
+    ------
+    ValueError
+        As :class:`Gear` for the same fields.
     """
 
     module: float
@@ -273,6 +325,7 @@ class GearPair:
     Parameters
     ----------
     pinion : Gear
+        The driving gear (its angle is the mesh phase's).
     gear : Gear or Rack
         Same normal module, pressure angle and helix angle as the pinion.
     centre_distance : float or None
@@ -449,7 +502,23 @@ class GearPair:
     def working_tooth_half_angle(self, member: int) -> float:
         """Half the tooth thickness on the working pitch circle as an angle,
         ``s_w/(2 r_w) = s_t/(2 r) + inv α_t − inv α_wt`` (ISO 21771, Eq. 36), rad, of the
-        pinion (member 0) or gear (1)."""
+        pinion (member 0) or gear (1).
+
+        Parameters
+        ----------
+        member : int
+            0 for the pinion, 1 for the gear (any other value is read as the gear).
+
+        Returns
+        -------
+        float
+            The half angle, rad.
+
+        Raises
+        ------
+        ValueError
+            If the gear (member 1) is a rack.
+        """
         g = self.pinion if member == 0 else self.gear
         if self.is_rack and member == 1:
             raise ValueError("a rack has no working pitch circle")
@@ -480,7 +549,13 @@ class GearPair:
         ``q' = C1 + C2/z_n1 + C3/z_n2 + C4 x_1 + C5 x_1/z_n1 + C6 x_2 + C7 x_2/z_n2
         + C8 x_1² + C9 x_2²`` in mm·µm/N, z_n the virtual numbers of teeth; a rack has
         ``1/z_n2 = 0`` and ``x_2 = 0``. ISO states the fit for x_1 ≥ x_2 and
-        −0.5 ≤ x_1 + x_2 ≤ 2."""
+        −0.5 ≤ x_1 + x_2 ≤ 2.
+
+        Returns
+        -------
+        float
+            c'_th, N/m².
+        """
         c = _ISO_C
         zn1, x1 = self.pinion.virtual_teeth, self.pinion.profile_shift
         inv_zn2 = 0.0 if self.is_rack else 1.0 / self.gear.virtual_teeth
@@ -491,7 +566,13 @@ class GearPair:
 
     def basic_rack_factor(self) -> float:
         """C_B = ½ Σ [1 + 0.5 (1.2 − h_fP/m_n)] [1 − 0.02 (20° − α_Pn)] over both
-        members (ISO 6336-1:2006, Eq. 76; α_Pn in degrees); 0.975 for the ISO 53 rack."""
+        members (ISO 6336-1:2006, Eq. 76; α_Pn in degrees); 0.975 for the ISO 53 rack.
+
+        Returns
+        -------
+        float
+            C_B, 1.
+        """
         out = 0.0
         for g in (self.pinion, self.gear):
             out += (1.0 + 0.5 * (1.2 - g.dedendum)) * (1.0 - 0.02 * (20.0 - math.degrees(g.pressure_angle)))
@@ -505,11 +586,29 @@ class GearPair:
         theoretical-to-measured correction), C_R = 1 (solid gear blanks), C_B
         :meth:`basic_rack_factor`.
 
+        Parameters
+        ----------
         load_per_width : float or None
             The line load ``F_t K_A / b``, N/m. Below 100 N/mm (:data:`LIGHT_LOAD`) ISO
             reduces the stiffness: ``c' · ((F_t K_A/b) / 100 N/mm)^0.25`` (ISO
             6336-1:2006, Eq. 71's note; the 1996 edition's factor was linear). ``None``:
             no correction (a load of at least 100 N/mm).
+        C_M : float
+            Theoretical-to-measured correction, 1 (default 0.8).
+        C_R : float
+            Gear blank factor, 1 (default 1: solid blanks).
+        C_B : float or None
+            Basic rack factor, 1; None: :meth:`basic_rack_factor`.
+
+        Returns
+        -------
+        float
+            c', N/m².
+
+        Raises
+        ------
+        ValueError
+            If ``load_per_width``, ``C_M``, ``C_R`` or ``C_B`` is not positive and finite.
         """
         c = self.theoretical_single_stiffness() * _positive(C_M, "C_M") * _positive(C_R, "C_R")
         c *= self.basic_rack_factor() if C_B is None else _positive(C_B, "C_B")
@@ -524,15 +623,78 @@ class GearPair:
         """Mean mesh stiffness per unit face width ``c_γα = c'(0.75 ε_α + 0.25)``, N/m²
         (ISO 6336-1:2006, Eq. 74; ISO allows up to 10 % less for spur gears with
         ε_α < 1.2, not applied here). ``factors``: C_M, C_R, C_B of
-        :meth:`single_stiffness`."""
+        :meth:`single_stiffness`.
+
+        Parameters
+        ----------
+        load_per_width : float or None
+            The line load ``F_t K_A / b``, N/m; None: no light-load correction
+            (:meth:`single_stiffness`).
+        **factors : float
+            ``C_M``, ``C_R``, ``C_B`` (1) of :meth:`single_stiffness`.
+
+        Returns
+        -------
+        float
+            c_γα, N/m².
+
+        Raises
+        ------
+        ValueError
+            If ``load_per_width`` or a factor is not positive and finite.
+        TypeError
+            If a keyword of ``factors`` is not ``C_M``, ``C_R`` or ``C_B``.
+        """
         return self.single_stiffness(load_per_width, **factors) * (0.75 * self.contact_ratio + 0.25)
 
     def mean_mesh_stiffness(self, load_per_width: float | None = None, **factors: float) -> float:
-        """``c_γα · b``, N/m: the mean mesh stiffness along the line of action."""
+        """``c_γα · b``, N/m: the mean mesh stiffness along the line of action.
+
+        Parameters
+        ----------
+        load_per_width : float or None
+            The line load ``F_t K_A / b``, N/m; None: no light-load correction
+            (:meth:`single_stiffness`).
+        **factors : float
+            ``C_M``, ``C_R``, ``C_B`` (1) of :meth:`single_stiffness`.
+
+        Returns
+        -------
+        float
+            ``c_γα · b``, N/m.
+
+        Raises
+        ------
+        ValueError
+            If ``load_per_width`` or a factor is not positive and finite.
+        TypeError
+            If a keyword of ``factors`` is not ``C_M``, ``C_R`` or ``C_B``.
+        """
         return self.mesh_stiffness_iso(load_per_width, **factors) * self.face_width
 
     def pair_stiffness(self, load_per_width: float | None = None, **factors: float) -> float:
-        """``c' · b``, N/m: one tooth pair's (maximum) stiffness."""
+        """``c' · b``, N/m: one tooth pair's (maximum) stiffness.
+
+        Parameters
+        ----------
+        load_per_width : float or None
+            The line load ``F_t K_A / b``, N/m; None: no light-load correction
+            (:meth:`single_stiffness`).
+        **factors : float
+            ``C_M``, ``C_R``, ``C_B`` (1) of :meth:`single_stiffness`.
+
+        Returns
+        -------
+        float
+            ``c' · b``, N/m.
+
+        Raises
+        ------
+        ValueError
+            If ``load_per_width`` or a factor is not positive and finite.
+        TypeError
+            If a keyword of ``factors`` is not ``C_M``, ``C_R`` or ``C_B``.
+        """
         return self.single_stiffness(load_per_width, **factors) * self.face_width
 
     # -- mesh stiffness models --------------------------------------------------------
@@ -540,6 +702,8 @@ class GearPair:
                          load_per_width: float | None = None, **factors: float) -> "PairStiffness":
         """The rectangular-wave mesh stiffness of ε_α, per tooth pair.
 
+        Parameters
+        ----------
         ratio : float
             Stiffness in double contact over that in single contact (2: two identical
             pairs). For ratio ≠ 2 a pair carries ``ratio/2`` of the single-contact
@@ -549,6 +713,25 @@ class GearPair:
             equals ``c_γα · b`` (ISO's mean). False: the single-contact stiffness is
             ``c' · b`` (ISO's single-pair maximum), the mean then ``c'·b·((ε_α−1)·ratio
             + 2 − ε_α)``.
+        load_per_width : float or None
+            The line load ``F_t K_A / b``, N/m; None: no light-load correction
+            (:meth:`single_stiffness`).
+        **factors : float
+            ``C_M``, ``C_R``, ``C_B`` (1) of :meth:`single_stiffness`.
+
+        Returns
+        -------
+        PairStiffness
+            One pair's stiffness (N/m) over its contact of ε_α mesh periods, period
+            :attr:`mesh_period` (rad of pinion angle), no error.
+
+        Raises
+        ------
+        ValueError
+            If ``load_per_width``, ``ratio`` or a factor is not positive and finite, or
+            ``ratio`` is not 2 for ε_α ≥ 2 (:func:`rectangular_wave`).
+        TypeError
+            If a keyword of ``factors`` is not ``C_M``, ``C_R`` or ``C_B``.
         """
         single = None if scaled else self.pair_stiffness(load_per_width, **factors)
         mean = self.mean_mesh_stiffness(load_per_width, **factors) if scaled else None
@@ -562,7 +745,33 @@ class GearPair:
         of their rectangular waves, a staircase that converges to the trapezoid of the
         helical contact as slices grow. Its mean is that of :meth:`rectangular_wave`.
         The steps (1/slices of the pair stiffness) are below the mesh element's event
-        threshold and are interpolated."""
+        threshold and are interpolated.
+
+        Parameters
+        ----------
+        slices : int
+            Number of spur slices (positive integer, default 20).
+        ratio, scaled
+            As :meth:`rectangular_wave`.
+        load_per_width : float or None
+            The line load ``F_t K_A / b``, N/m; None: no light-load correction
+            (:meth:`single_stiffness`).
+        **factors : float
+            ``C_M``, ``C_R``, ``C_B`` (1) of :meth:`single_stiffness`.
+
+        Returns
+        -------
+        PairStiffness
+            One pair's stiffness, N/m, over rad of pinion angle, period
+            :attr:`mesh_period`.
+
+        Raises
+        ------
+        ValueError
+            If ``slices`` is not a positive integer, or as :meth:`rectangular_wave`.
+        TypeError
+            If a keyword of ``factors`` is not ``C_M``, ``C_R`` or ``C_B``.
+        """
         n = int(_positive(slices, "slices"))
         if n != slices:
             raise ValueError(f"slices must be a positive integer, got {slices!r}")
@@ -612,6 +821,25 @@ class PairStiffness:
 
     Build one with :meth:`GearPair.rectangular_wave`, :meth:`GearPair.sliced_stiffness`,
     :func:`rectangular_wave`, :func:`mesh_table`, or directly.
+
+    Parameters
+    ----------
+    period : float
+        The mesh period p, rad of pinion angle (2π/z_p; positive).
+    knots : sequence of float, shape (n + 1,)
+        Local phases of the segment ends, rad: from 0, increasing, to L ≥ p.
+    stiffness : array_like, shape (n, 4)
+        Ascending cubic coefficients of the stiffness per segment, N/m, N/m/rad,
+        N/m/rad², N/m/rad³.
+    error : array_like, shape (n, 4), or None
+        The same for the error, m, m/rad, ...; None: no error.
+
+    Raises
+    ------
+    ValueError
+        If ``period`` is not positive, the knots do not start at 0 and increase, a
+        coefficient array has another shape or is not finite, or ``L < p`` (contact
+        ratio below 1).
     """
 
     def __init__(self, period: float, knots: Sequence[float], stiffness: Any,
@@ -677,12 +905,34 @@ class PairStiffness:
         return self._eval(self.stiffness, s, True)
 
     def error_at(self, s: Any) -> np.ndarray:
-        """Pair error at local phase s, m (constant beyond the ends)."""
+        """Pair error at local phase s, m (constant beyond the ends).
+
+        Parameters
+        ----------
+        s : float or array_like
+            Local phases from the pair's start of contact, rad of pinion angle; any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            The error, m, shape of ``s``.
+        """
         return self._eval(self.error, s, False)
 
     def mesh(self, phi: Any) -> np.ndarray:
         """Mesh stiffness ``Σ_n k(φ − n p)`` at mesh phase φ, N/m (no defects; the
-        element also interpolates small jumps, see :meth:`gearcore.Model.add_gear_mesh`)."""
+        element also interpolates small jumps, see :meth:`gearcore.Model.add_gear_mesh`).
+
+        Parameters
+        ----------
+        phi : float or array_like
+            Mesh phases, rad of pinion angle; any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            The mesh stiffness, N/m, shape of ``phi``.
+        """
         phi = np.asarray(phi, dtype=float)
         frac = np.mod(phi, self.period)
         out = np.zeros_like(frac)
@@ -693,7 +943,18 @@ class PairStiffness:
     def harmonics(self, orders: Iterable[int]) -> np.ndarray:
         """Complex Fourier coefficients ``c_n = (1/p) ∫_0^p k_m(φ) e^{−i 2π n φ/p} dφ`` of
         the mesh stiffness (c_0 is the mean), by 24-point Gauss–Legendre quadrature on
-        every segment of the pair (exact to rounding for the orders of a few tens)."""
+        every segment of the pair (exact to rounding for the orders of a few tens).
+
+        Parameters
+        ----------
+        orders : iterable of int
+            Harmonic orders n (per mesh period; 0 is the mean).
+
+        Returns
+        -------
+        numpy.ndarray of complex, shape (len(orders),)
+            ``c_n``, N/m, in the order of ``orders``.
+        """
         x, w = np.polynomial.legendre.leggauss(24)
         orders = np.asarray(list(orders), dtype=float)
         out = np.zeros(orders.shape, dtype=complex)
@@ -712,7 +973,23 @@ class PairStiffness:
 
     # -- building -------------------------------------------------------------------
     def scaled(self, factor: float) -> "PairStiffness":
-        """The same pair with the stiffness times ``factor``."""
+        """The same pair with the stiffness times ``factor``.
+
+        Parameters
+        ----------
+        factor : float
+            Multiplier of the stiffness, 1 (positive); the error is unchanged.
+
+        Returns
+        -------
+        PairStiffness
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If ``factor`` is not positive and finite.
+        """
         return PairStiffness(self.period, self.knots, self.stiffness * _positive(factor, "factor"),
                              self.error)
 
@@ -727,7 +1004,28 @@ class PairStiffness:
         """This stiffness with the error profile (transmission error, profile
         modification; m, positive where material is missing) given at local phases s in
         [0, L]: a not-a-knot cubic spline through the points (linear for two), constant
-        beyond the first and last."""
+        beyond the first and last.
+
+        Parameters
+        ----------
+        s : sequence of float, shape (n,)
+            Local phases, rad of pinion angle, increasing within [0, L] (L the contact
+            length); n ≥ 2.
+        error : sequence of float, shape (n,)
+            The error there, m (finite).
+
+        Returns
+        -------
+        PairStiffness
+            The same stiffness (N/m) on the knots merged with ``s``, with this error
+            replacing the old one.
+
+        Raises
+        ------
+        ValueError
+            If ``s`` and ``error`` differ in length or have fewer than two values, ``s``
+            does not increase within [0, L], or an error is not finite.
+        """
         from scipy.interpolate import CubicSpline
 
         s = np.asarray(s, dtype=float)
@@ -755,7 +1053,27 @@ class PairStiffness:
     def superpose(parts: Sequence["PairStiffness"], shifts: Sequence[float]) -> "PairStiffness":
         """The sum of pairs ``parts[j]`` starting contact ``shifts[j] >= 0`` later (all of
         the same period, the first shift 0): a sliced helical pair. Errors are taken
-        from the first part."""
+        from the first part.
+
+        Parameters
+        ----------
+        parts : sequence of PairStiffness
+            The pairs to add, all of one period.
+        shifts : sequence of float
+            Start of contact of each part, rad of pinion angle (one per part, the first
+            0, none negative).
+
+        Returns
+        -------
+        PairStiffness
+            The summed stiffness, N/m, with the first part's error, m.
+
+        Raises
+        ------
+        ValueError
+            If the lengths differ or are zero, the shifts do not start at 0 or are
+            negative, or the periods differ.
+        """
         if not parts or len(parts) != len(shifts):
             raise ValueError("superpose needs one shift per part")
         p = parts[0].period
@@ -813,6 +1131,32 @@ def rectangular_wave(contact_ratio: float, period: float, *, mean: float | None 
 
     Its Fourier coefficients are ``c_0 = mean``, ``|c_n| = (ratio − 1) k_s |sin(π n (ε−1))|
     / (π n)`` (a pulse train of duty ε − 1).
+
+    Parameters
+    ----------
+    contact_ratio : float
+        ε, 1 (at least 1).
+    period : float
+        Mesh period p, rad of pinion angle (2π/z_p; positive).
+    mean : float or None
+        Mean mesh stiffness, N/m (positive); give this or ``single``.
+    single : float or None
+        Single-contact stiffness k_s, N/m (positive); give this or ``mean``.
+    ratio : float
+        Double- over single-contact stiffness, 1 (positive; other than 2 only for
+        1 ≤ ε < 2). Default 2.
+
+    Returns
+    -------
+    PairStiffness
+        One pair's stiffness, N/m, over its contact of ε·p, no error.
+
+    Raises
+    ------
+    ValueError
+        If ``contact_ratio`` is below 1, ``period``, ``ratio``, ``mean`` or ``single``
+        is not positive, not exactly one of ``mean`` and ``single`` is given, or
+        ``ratio`` is not 2 for ε ≥ 2.
     """
     eps = _real(contact_ratio, "contact_ratio")
     if eps < 1.0:
@@ -840,17 +1184,34 @@ def mesh_table(phases: Sequence[float], stiffness: Sequence[float], period: floa
                contact_ratio: float | None = None) -> PairStiffness:
     """A mesh stiffness given over one mesh period, as tooth pairs.
 
+    Parameters
+    ----------
     phases : list of float
         Mesh phases in [0, period), increasing (rad of pinion angle; 0 = start of contact
         of pinion tooth 0); at least 3.
     stiffness : list of float
         The mesh stiffness there, N/m (> 0). Interpolated by a periodic cubic spline
         (smooth, C², periodic).
+    period : float
+        The mesh period p, rad of pinion angle (2π/z_p; positive).
     contact_ratio : float or None
         ``None``: one virtual pair per mesh period carries the whole mesh stiffness
         (pairs tile the period; their entry and exit jumps cancel, so no events). ε ≥ 1:
         pairs of contact length ε·p, sharing the mesh stiffness equally while several
         are in contact — per-pair separation and defects then act on the actual pairs.
+
+    Returns
+    -------
+    PairStiffness
+        One pair's stiffness, N/m, over its contact (p or ε·p), no error; its
+        :meth:`PairStiffness.mesh` reproduces the spline.
+
+    Raises
+    ------
+    ValueError
+        If ``period`` is not positive, ``phases`` and ``stiffness`` differ in length or
+        have fewer than 3 values, ``phases`` do not increase within [0, period), a
+        stiffness is not positive and finite, or ``contact_ratio`` is below 1.
     """
     from scipy.interpolate import CubicSpline
 
@@ -940,6 +1301,28 @@ class RackErrors:
     Limits: |f_j| and |Δa| at most :data:`RACK_PITCH_LIMIT` · pitch, |P_j| at most
     :data:`RACK_POSITION_LIMIT` · pitch (ValueError beyond); the mesh also refuses a
     Δa that closes its backlash (``b + 2 Δa sin α < 0``).
+
+    Parameters
+    ----------
+    pitch : float
+        The rack pitch, m (positive; the pair's rack pitch for a mesh).
+    pitch_deviations : dict[int, float] or None
+        ``{tooth: f_j}``, m; None: none.
+    centre_steps : sequence of (position, step)
+        Centre-distance steps: from rack position ξ = ``position`` (m) on, Δa grows by
+        ``step`` (m).
+    centre_drifts : sequence of (start, end, change)
+        Smoothstep ramps of Δa by ``change`` (m) from ξ = ``start`` to ``end`` (m,
+        ``end > start``).
+    history : sequence of str
+        Notes of the builder calls that made the object (for display).
+
+    Raises
+    ------
+    ValueError
+        If ``pitch`` is not positive, a tooth index is not an integer, a value is not
+        finite, a drift's end does not lie beyond its start, or a limit above is
+        exceeded.
     """
 
     def __init__(self, pitch: float, *, pitch_deviations: Any = None,
@@ -988,7 +1371,24 @@ class RackErrors:
 
     # -- builders --------------------------------------------------------------------
     def with_pitch_deviations(self, deviations: Any) -> "RackErrors":
-        """Add per-tooth pitch deviations ``{tooth: f_j}`` (m)."""
+        """Add per-tooth pitch deviations ``{tooth: f_j}`` (m).
+
+        Parameters
+        ----------
+        deviations : dict[int, float]
+            ``{tooth: f_j}``, m, added to any deviation the tooth already has.
+
+        Returns
+        -------
+        RackErrors
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If a tooth is not an integer, a deviation is not finite, or a limit of
+            :class:`RackErrors` is exceeded.
+        """
         out = dict(self.pitch_deviations)
         for j, f in dict(deviations).items():
             j = _tooth(j, "tooth")
@@ -998,7 +1398,29 @@ class RackErrors:
     def with_pitch_gap(self, tooth: int, gap: float, spread: Sequence[float] = ()) -> "RackErrors":
         """A gap (m, > 0 opens) at the joint before ``tooth``: that tooth's pitch grows by
         ``gap``; ``spread[k]`` (fractions) adds ``spread[k] · gap`` to the pitches k + 1
-        teeth on each side (wear spreading the gap to the neighbours, seed §3.2.2)."""
+        teeth on each side (wear spreading the gap to the neighbours, seed §3.2.2).
+
+        Parameters
+        ----------
+        tooth : int
+            The rack tooth after the joint.
+        gap : float
+            The gap, m (positive opens the joint).
+        spread : sequence of float
+            Fractions (1) of ``gap`` added to the pitches of the k + 1-th teeth on each
+            side; empty: none.
+
+        Returns
+        -------
+        RackErrors
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If ``tooth`` is not an integer, a value is not finite, or a limit of
+            :class:`RackErrors` is exceeded.
+        """
         j = _tooth(tooth, "tooth")
         g = _real(gap, "gap")
         dev = {j: g}
@@ -1012,7 +1434,31 @@ class RackErrors:
                           seed: int) -> "RackErrors":
         """Random pitch micro-variation on teeth ``first_tooth .. first_tooth+count−1``:
         deviations uniform in [−amplitude, amplitude] (m) from
-        ``numpy.random.default_rng(seed)`` (the same seed, the same rack)."""
+        ``numpy.random.default_rng(seed)`` (the same seed, the same rack).
+
+        Parameters
+        ----------
+        first_tooth : int
+            The first rack tooth varied.
+        count : int
+            How many consecutive teeth (positive).
+        amplitude : float
+            Largest |deviation|, m (non-negative).
+        seed : int
+            Seed of the random generator.
+
+        Returns
+        -------
+        RackErrors
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If a tooth, ``count`` or ``seed`` is not an integer, ``count`` is not
+            positive, ``amplitude`` is negative or not finite, or a limit of
+            :class:`RackErrors` is exceeded.
+        """
         j0 = _tooth(first_tooth, "first_tooth")
         n = _tooth(count, "count")
         if n < 1:
@@ -1027,7 +1473,26 @@ class RackErrors:
 
     def with_centre_distance_step(self, tooth: int, step: float) -> "RackErrors":
         """The rack beyond the joint before ``tooth`` sits ``step`` (m) further from the
-        gear (a misaligned splice, seed §3.2.1)."""
+        gear (a misaligned splice, seed §3.2.1).
+
+        Parameters
+        ----------
+        tooth : int
+            The rack tooth after the joint.
+        step : float
+            The centre-distance step, m (positive: further from the gear).
+
+        Returns
+        -------
+        RackErrors
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If ``tooth`` is not an integer, ``step`` is not finite, or the
+            centre-distance limit of :class:`RackErrors` is exceeded.
+        """
         j = _tooth(tooth, "tooth")
         st = _real(step, "step")
         return self._with(f"centre_distance_step(tooth={j}, step={st!r})",
@@ -1037,7 +1502,28 @@ class RackErrors:
                                    change: float) -> "RackErrors":
         """A gradual centre-distance change of ``change`` (m) from tooth ``first_tooth`` to
         ``last_tooth`` (a smoothstep ramp, C¹, staying at ``change`` beyond: bending or
-        a sloping mounting surface, seed §3.2.1)."""
+        a sloping mounting surface, seed §3.2.1).
+
+        Parameters
+        ----------
+        first_tooth, last_tooth : int
+            The ramp runs from ξ = ``first_tooth · pitch`` to ``last_tooth · pitch``
+            (m); ``last_tooth > first_tooth``.
+        change : float
+            The centre-distance change over the ramp, m.
+
+        Returns
+        -------
+        RackErrors
+            A new object.
+
+        Raises
+        ------
+        ValueError
+            If a tooth is not an integer, ``last_tooth`` does not exceed
+            ``first_tooth``, ``change`` is not finite, or the centre-distance limit of
+            :class:`RackErrors` is exceeded.
+        """
         a, b = _tooth(first_tooth, "first_tooth"), _tooth(last_tooth, "last_tooth")
         if not b > a:
             raise ValueError(f"last_tooth must exceed first_tooth, got {first_tooth!r}, {last_tooth!r}")
@@ -1053,11 +1539,38 @@ class RackErrors:
 
     # -- evaluation ------------------------------------------------------------------
     def joint_position(self, tooth: int) -> float:
-        """Position of the joint before ``tooth``: ``(tooth − ½) · pitch``, m."""
+        """Position of the joint before ``tooth``: ``(tooth − ½) · pitch``, m.
+
+        Parameters
+        ----------
+        tooth : int
+            A rack tooth index.
+
+        Returns
+        -------
+        float
+            ξ of the joint, m.
+
+        Raises
+        ------
+        ValueError
+            If ``tooth`` is not an integer.
+        """
         return (_tooth(tooth, "tooth") - 0.5) * self.pitch
 
     def tooth_position(self, teeth: Any) -> np.ndarray:
-        """Cumulative position error ``P_j`` (m) of rack teeth ``teeth``."""
+        """Cumulative position error ``P_j`` (m) of rack teeth ``teeth``.
+
+        Parameters
+        ----------
+        teeth : int or array_like of int
+            Rack tooth indices; any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``P_j``, m, shape of ``teeth``.
+        """
         j = np.asarray(teeth)
         if not self.pitch_deviations:
             return np.zeros(j.shape)
@@ -1068,7 +1581,18 @@ class RackErrors:
 
     def centre_distance(self, xi: Any) -> np.ndarray:
         """Centre-distance deviation ``Δa(ξ)`` (m) at rack positions ξ (m); a step
-        counts from its joint on (``ξ ≥ joint``)."""
+        counts from its joint on (``ξ ≥ joint``).
+
+        Parameters
+        ----------
+        xi : float or array_like
+            Positions along the rack, m; any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            Δa, m, shape of ``xi``.
+        """
         x = np.asarray(xi, dtype=float)
         out = np.zeros(x.shape)
         for pos, step in self.centre_steps:
@@ -1079,7 +1603,13 @@ class RackErrors:
         return out
 
     def centre_knots(self) -> list[float]:
-        """Positions (m) where Δa changes form: the steps and the drifts' ends."""
+        """Positions (m) where Δa changes form: the steps and the drifts' ends.
+
+        Returns
+        -------
+        list of float
+            The positions, m, sorted, without repeats.
+        """
         pts = [p for p, _ in self.centre_steps] + [v for a, b, _ in self.centre_drifts for v in (a, b)]
         return sorted(set(pts))
 
@@ -1106,7 +1636,21 @@ class RackErrors:
 
     def plot(self, teeth: Sequence[int] | None = None, ax: Any = None):
         """Tooth position error P_j and centre-distance deviation Δa (µm) along the rack
-        (m); returns the figure."""
+        (m); returns the figure.
+
+        Parameters
+        ----------
+        teeth : (int, int) or None
+            First and last rack tooth shown; None: five teeth beyond the deviated teeth
+            and the centre-distance knots.
+        ax : matplotlib.axes.Axes or None
+            Axes to draw on; None: a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure of ``ax``.
+        """
         import matplotlib.pyplot as plt
 
         if ax is None:
@@ -1134,7 +1678,30 @@ def rack_mesh_phase_offset(pair: "GearPair", gear_angle: float, carrier_position
     ``carrier_position`` (m) in the rack's frame (ξ, :class:`RackErrors`), the mesh phase
     must satisfy ``ξ = rack_tooth · pitch − r (φ − s_P)`` (the rolling kinematics of
     :meth:`gearcore.Model.add_rack_mesh`), so ``φ = s_P + (rack_tooth · pitch − ξ)/r``
-    and the offset is ``φ − gear_angle``."""
+    and the offset is ``φ − gear_angle``.
+
+    Parameters
+    ----------
+    pair : GearPair
+        A gear with a :class:`Rack`.
+    gear_angle : float
+        The gear's absolute angle, rad.
+    carrier_position : float
+        The gear centre's position ξ in the rack's frame, m.
+    rack_tooth : int
+        The rack tooth that is pair 0's (default 0).
+
+    Returns
+    -------
+    float
+        The phase offset, rad of gear angle.
+
+    Raises
+    ------
+    ValueError
+        If ``pair`` is not a GearPair with a rack, ``rack_tooth`` is not an integer, or
+        an angle or position is not finite.
+    """
     if not isinstance(pair, GearPair) or not pair.is_rack:
         raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
     r = pair.pinion.pitch_radius
@@ -1154,7 +1721,30 @@ def gear_mesh_phase_offset(pair: "GearPair", line_angle: float, tooth0_angle: fl
     phase s_P, :attr:`GearPair.pitch_point_phase`) when tooth 0's leading (drive) flank,
     ``τ = s_w1/(2 r_w1)`` ahead of its centreline, lies on the line of centres: at
     ``θ* = sense·(line_angle − tooth0_angle) − τ``. The offset makes
-    ``φ = θ + offset = s_P`` there, reduced into [0, 2π)."""
+    ``φ = θ + offset = s_P`` there, reduced into [0, 2π).
+
+    Parameters
+    ----------
+    pair : GearPair
+        A pair of two gears.
+    line_angle : float
+        Physical angle of the line of centres from pinion to gear, rad.
+    tooth0_angle : float
+        Physical angle of the centreline of pinion tooth 0 at θ = 0, rad.
+    sense : int
+        +1 if the pinion's positive rotation is counter-clockwise, −1 otherwise.
+
+    Returns
+    -------
+    float
+        The phase offset, rad of pinion angle, in [0, 2π).
+
+    Raises
+    ------
+    ValueError
+        If ``pair`` is not a GearPair of two gears, ``sense`` is not ±1, or an angle is
+        not finite.
+    """
     if not isinstance(pair, GearPair) or pair.is_rack:
         raise ValueError(f"pair must be a gearcore.gears.GearPair of two gears, got {pair!r}")
     if sense not in (1, -1):
@@ -1186,6 +1776,31 @@ def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> dict[
     direction and the flank normal at P, the check of Eq. 3; both α at N1); ``delta_v``, the normal
     impact velocity ``n_P · (ω × OP − v_rack)`` (m/s; zero at N1, where the action is
     conjugate: the difference of Eq. 4's normal velocities at P and N1).
+
+    Parameters
+    ----------
+    pair : GearPair
+        A gear with a :class:`Rack`.
+    shift : float
+        How far the rack tooth is ahead of its place, m, in [0, :data:`RACK_PITCH_LIMIT`
+        · pitch].
+    speed : float
+        Rack speed, m/s (positive; default 1); only ``delta_v`` depends on it, in
+        proportion.
+
+    Returns
+    -------
+    dict[str, float]
+        ``P``, ``N1`` ((x, y), m), ``radius_P`` (m), ``engagement_angle`` and
+        ``normal_angle`` (rad), ``delta_v`` (m/s) as above, plus ``roll_length`` (σ at
+        P, m) and ``rotation_early`` (``ψ_N1 − ψ_P``, rad: how much earlier than
+        nominal the gear meets the tooth).
+
+    Raises
+    ------
+    ValueError
+        If ``pair`` is not a GearPair with a rack, ``shift`` is outside its range,
+        ``speed`` is not positive, or no contact point is found.
     """
     from scipy.optimize import fsolve
 
@@ -1242,6 +1857,8 @@ class ToothDefect:
     ``seeds/000``): while the damaged tooth is in contact its pair loses
     ``ΔK = width · k_unit`` of stiffness.
 
+    Parameters
+    ----------
     gear : ``"pinion"`` or ``"gear"``
         The member whose tooth is damaged.
     tooth : int
@@ -1255,6 +1872,13 @@ class ToothDefect:
     k_unit : float or None
         Stiffness per unit face width lost, N/m per m; ``None``: ``k_pair / b`` (the
         pair's stiffness scaled by ``1 − width/b``).
+
+    Raises
+    ------
+    ValueError
+        If ``gear`` is neither, ``tooth`` is not a non-negative integer, ``width`` or
+        ``k_unit`` is not positive and finite, or ``depth`` is not finite. (The face
+        width bound is checked by :meth:`gearcore.Model.add_gear_mesh`.)
     """
 
     gear: str
@@ -1276,7 +1900,13 @@ class ToothDefect:
             object.__setattr__(self, "k_unit", _positive(self.k_unit, "k_unit"))
 
     def row(self) -> tuple[str, int, float, float, float]:
-        """(gear, tooth, width, k_unit or 0, depth or 0) for the core."""
+        """(gear, tooth, width, k_unit or 0, depth or 0) for the core.
+
+        Returns
+        -------
+        tuple[str, int, float, float, float]
+            gear, tooth, width (m), k_unit (N/m per m; 0: the default), depth (m).
+        """
         return (self.gear, self.tooth, self.width, self.k_unit or 0.0, self.depth or 0.0)
 
     def __repr__(self) -> str:

@@ -48,13 +48,39 @@ class Model:
 
     # -- DOFs -------------------------------------------------------------------------
     def add_inertia(self, name: str, inertia: float) -> None:
-        """Add a rotational DOF with polar moment of inertia ``inertia`` (kg m^2)."""
+        """Add a rotational DOF with polar moment of inertia ``inertia`` (kg m^2).
+
+        Parameters
+        ----------
+        name : str
+            DOF name, unique among DOFs, elements and loads.
+        inertia : float
+            Polar moment of inertia, kg m² (positive, finite).
+
+        Raises
+        ------
+        ValueError
+            If ``name`` is empty or taken, or ``inertia`` is not positive and finite.
+        """
         args = (_checks.name(name, "name"), _checks.real(inertia, "inertia"))
         self._core.add_inertia(*args)
         self._record("add_inertia", args, {})
 
     def add_mass(self, name: str, mass: float) -> None:
-        """Add a translational DOF of mass ``mass`` (kg)."""
+        """Add a translational DOF of mass ``mass`` (kg).
+
+        Parameters
+        ----------
+        name : str
+            DOF name, unique among DOFs, elements and loads.
+        mass : float
+            Mass, kg (positive, finite).
+
+        Raises
+        ------
+        ValueError
+            If ``name`` is empty or taken, or ``mass`` is not positive and finite.
+        """
         args = (_checks.name(name, "name"), _checks.real(mass, "mass"))
         self._core.add_mass(*args)
         self._record("add_mass", args, {})
@@ -76,6 +102,12 @@ class Model:
         harmonics : list of (omega, amplitude, phase)
             omega in rad/s, amplitude in rad (m), phase in rad, *on position*: an angular
             acceleration amplitude ``a`` at ``omega`` is ``amplitude = a / omega**2``.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown, or a value is not a finite number or a harmonic not
+            an (omega, amplitude, phase) triple.
         """
         kw = {
             "position": _checks.real(position, "position"),
@@ -92,6 +124,22 @@ class Model:
 
         The nominal motion is the reference the solver integrates deviations from; the
         initial state stays on it unless :meth:`set_initial` moves it.
+
+        Parameters
+        ----------
+        dof : str
+            A free (not prescribed) DOF.
+        speed : float
+            Nominal speed at t = 0, rad/s (rotational) or m/s (translational).
+        acceleration : float
+            Constant nominal acceleration, rad/s² or m/s² (default 0).
+        position : float
+            Nominal position at t = 0, rad or m (default 0).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown or prescribed, or a value is not a finite number.
         """
         args = (_checks.name(dof, "dof"), _checks.real(speed, "speed"))
         kw = {
@@ -104,7 +152,22 @@ class Model:
     def set_initial(
         self, dof: str, *, position: float | None = None, velocity: float | None = None
     ) -> None:
-        """Set the absolute initial position (rad, m) and/or velocity (rad/s, m/s)."""
+        """Set the absolute initial position (rad, m) and/or velocity (rad/s, m/s).
+
+        Parameters
+        ----------
+        dof : str
+            A free (not prescribed) DOF.
+        position : float or None
+            Absolute position at t0, rad or m; None: on the nominal motion.
+        velocity : float or None
+            Absolute velocity at t0, rad/s or m/s; None: the nominal speed.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown or prescribed, or a value is not a finite number.
+        """
         kw = {
             "position": None if position is None else _checks.real(position, "position"),
             "velocity": None if velocity is None else _checks.real(velocity, "velocity"),
@@ -128,6 +191,25 @@ class Model:
         ``delta = arms[0]*q_a - arms[1]*q_b`` (``b=None``: ground). Stiffness in N/m or
         N m/rad of ``delta``, damping in N s/m or N m s/rad; with arms in m (a gear's base
         radius) ``delta`` is a length along the line of action.
+
+        Parameters
+        ----------
+        name : str
+            Element name, unique among DOFs, elements and loads.
+        a, b : str, str or None
+            The DOFs on either side (``b=None``: ground).
+        stiffness : float
+            N/m or N m/rad of ``delta``.
+        damping : float
+            N s/m or N m s/rad of ``delta'`` (default 0).
+        arms : (float, float)
+            ``delta = arms[0]*q_a - arms[1]*q_b``; m (base radii) or 1 (default (1, 1)).
+
+        Raises
+        ------
+        ValueError
+            If a name is unknown or taken, ``a`` and ``b`` are the same DOF, or a value
+            is negative, not finite, or (arms) not a pair of numbers.
         """
         arm_a, arm_b = _checks.arms(arms)
         kw = {
@@ -157,6 +239,27 @@ class Model:
         viscous in N m s/rad (N s/m), coulomb in N m (N), coulomb_speed in rad/s (m/s):
         the relative speed over which the Coulomb part is smoothed. Acts on the absolute
         relative speed, so a drag to ground on a DOF spinning at its nominal speed brakes it.
+
+        Parameters
+        ----------
+        name : str
+            Element name, unique among DOFs, elements and loads.
+        a, b : str, str or None
+            The DOFs on either side (``b=None``: ground).
+        viscous : float
+            N m s/rad or N s/m of ``delta'`` (default 0).
+        coulomb : float
+            Coulomb torque (N m) or force (N) (default 0).
+        coulomb_speed : float
+            Smoothing speed of the Coulomb part, rad/s or m/s (default 0.1; positive).
+        arms : (float, float)
+            ``delta = arms[0]*q_a - arms[1]*q_b``; m (base radii) or 1 (default (1, 1)).
+
+        Raises
+        ------
+        ValueError
+            If a name is unknown or taken, or a value is negative, not finite, or
+            (``coulomb_speed``) not positive.
         """
         arm_a, arm_b = _checks.arms(arms)
         kw = {
@@ -192,13 +295,36 @@ class Model:
         on the line of action, ``stiffness`` in N/m, ``damping`` in N s/m and ``backlash``
         in m; with unit arms they are N m/rad, N m s/rad and rad.
 
-        law : ``"elastobacklash"`` (default; Modelica's ElastoBacklash)
-            ``f = f_c + min(f_c, f_d)``, zero when ``f_c + f_d <= 0``
-            (``f_c = k p``, ``f_d = c delta'``): continuous at contact onset.
-        law : ``"kelvin_voigt"`` (Modelica's ElastoBacklash2)
-            ``f = max(0, f_c + f_d)``: jumps by ``c delta'`` at onset.
+        The contact laws (``law``): ``"elastobacklash"`` (default; Modelica's
+        ElastoBacklash) is ``f = f_c + min(f_c, f_d)``, zero when ``f_c + f_d <= 0``
+        (``f_c = k p``, ``f_d = c delta'``): continuous at contact onset.
+        ``"kelvin_voigt"`` (Modelica's ElastoBacklash2) is ``f = max(0, f_c + f_d)``:
+        it jumps by ``c delta'`` at onset.
 
         The contact surfaces ``delta = ±backlash/2`` are events located by the solver.
+
+        Parameters
+        ----------
+        name : str
+            Element name, unique among DOFs, elements and loads.
+        a, b : str, str or None
+            The DOFs on either side (``b=None``: ground).
+        stiffness : float
+            Contact stiffness, N/m (arms in m) or N m/rad (unit arms).
+        backlash : float
+            Total clearance of ``delta``, m or rad (non-negative).
+        damping : float
+            Contact damping, N s/m or N m s/rad (default 0).
+        arms : (float, float)
+            ``delta = arms[0]*q_a - arms[1]*q_b``; m (base radii) or 1 (default (1, 1)).
+        law : str
+            ``"elastobacklash"`` (default) or ``"kelvin_voigt"``, as above.
+
+        Raises
+        ------
+        ValueError
+            If ``law`` is neither, a name is unknown or taken, or a value is negative
+            or not finite.
         """
         arm_a, arm_b = _checks.arms(arms)
         if law not in ("elastobacklash", "kelvin_voigt"):
@@ -307,6 +433,14 @@ class Model:
         one. The linearization at rest (:func:`gearcore.linearize`) uses the idle
         stage's stiffness and viscous damping; friction is left out (stuck at rest, its
         regularized slope ``T_f/v_reg`` is an artefact of ``v_reg``).
+
+        Raises
+        ------
+        ValueError
+            If a name is unknown or taken, the stages are not positive and strictly
+            increasing, ``hysteresis_reading`` is neither value, both ``hysteresis`` and
+            ``friction`` are given, a per-stage list has the wrong length, or a value is
+            negative or not finite.
 
         Examples
         --------
@@ -464,6 +598,16 @@ class Model:
         (``impact`` / ``separation``). Pair entries and exits are located and CVODE
         re-initialized there (``stats["reinitializations"]``), but they are not
         contact events.
+
+        Raises
+        ------
+        ValueError
+            If ``pair`` is not a GearPair of two gears, a name is unknown or taken, the
+            DOFs are not rotational (``lateral``, ``extra_terms``: translational) or not
+            distinct, neither ``pair`` nor
+            ``stiffness`` (with ``base_radii`` and ``teeth``) is given, the stiffness
+            period is not 2π/z_p, ``defects`` need a face width or leave a pair below
+            5 % of its stiffness, or a value is negative or not finite.
 
         Examples
         --------
@@ -651,16 +795,39 @@ class Model:
             ``1/z_n2 = 0``); ``stiffness`` defaults to its rectangular wave.
         rack, carrier, normal : str or None
             Translational DOFs (see above).
+        stiffness : gearcore.gears.PairStiffness or None
+            One tooth pair's stiffness (N/m) and error (m) over its contact, in gear
+            angle (rad), period 2π/z; None: the pair's rectangular wave. As
+            :meth:`add_gear_mesh`.
         backlash : float
             Total backlash along the line of action, m (the rack pair has none of its own).
         damping : float
             Mean mesh damping, N s/m, on the DOF velocities.
+        law : str
+            ``"elastobacklash"`` (default) or ``"kelvin_voigt"``, per pair
+            (:meth:`add_clearance`).
+        phase_offset : float
+            rad of gear angle added to θ_gear (:func:`gearcore.gears.rack_mesh_phase_offset`).
         rack_tooth : int
             The rack tooth of pair 0.
         errors : gearcore.gears.RackErrors or None
+            The rack's pitch and centre-distance errors (m); None: a perfect rack.
+        error_in_damping : bool
+            As :meth:`add_gear_mesh`: True makes the damping act on ``δ' − e_j'``.
+        jump_threshold, jump_width : float
+            As :meth:`add_gear_mesh`: relative size of a stiffness jump (1, of the mean
+            mesh stiffness) that is an event, and the fraction of the mesh period (1)
+            over which smaller jumps are interpolated.
         extra_terms : list of (str, float)
-            Further translational DOFs of δ with their coefficients.
-        Other parameters as :meth:`add_gear_mesh`.
+            Further translational DOFs of δ with their coefficients (m/m).
+
+        Raises
+        ------
+        ValueError
+            If ``pair`` is not a GearPair with a Rack, ``gear`` is not rotational or
+            ``rack``/``carrier``/``normal``/``extra_terms`` not translational, the DOFs
+            are not distinct, ``errors`` has another pitch, or a value is negative or
+            not finite.
         """
         from gearcore import gears
 
@@ -760,7 +927,26 @@ class Model:
 
     def rack_mesh_offset(self, element: str, phi: Any) -> "Any":
         """The centre-distance backlash change ``2 sin α Δa`` (m) a rack mesh applies at
-        mesh phases ``phi`` (rad), as an array."""
+        mesh phases ``phi`` (rad), as an array.
+
+        Parameters
+        ----------
+        element : str
+            A rack mesh (:meth:`add_rack_mesh`).
+        phi : float or array_like
+            Mesh phases, rad (the gear angle plus the phase offset); any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            The backlash change, m, shape of ``phi`` (zeros without centre-distance
+            errors).
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown.
+        """
         x = np.asarray(phi, dtype=float)
         out = np.asarray(self._core.gear_mesh_offset(_checks.name(element, "element"),
                                                      x.ravel().tolist()))
@@ -793,13 +979,47 @@ class Model:
         """What the core made of a gear mesh: ``period`` (rad), ``contact_length``
         (rad), ``mean_stiffness`` and ``pair_stiffness`` (N/m), ``slots`` (pairs held),
         ``phase_points`` (events per mesh period, rad in [0, period)) and
-        ``bridged_jumps`` (interpolated stiffness jumps per pair)."""
+        ``bridged_jumps`` (interpolated stiffness jumps per pair).
+
+        Parameters
+        ----------
+        element : str
+            A gear or rack mesh.
+
+        Returns
+        -------
+        dict[str, Any]
+            The entries above.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown or not a mesh.
+        """
         return dict(self._core.gear_mesh_info(_checks.name(element, "element")))
 
     def gear_mesh_stiffness(self, element: str, phi: Any) -> "Any":
         """The mesh stiffness Σ k_j (defects and interpolated jumps included, N/m) of
         gear mesh ``element`` at mesh phases ``phi`` (rad; the pinion angle plus the
-        phase offset)."""
+        phase offset).
+
+        Parameters
+        ----------
+        element : str
+            A gear or rack mesh.
+        phi : float or array_like
+            Mesh phases, rad; any shape.
+
+        Returns
+        -------
+        numpy.ndarray
+            The mesh stiffness, N/m, shape of ``phi``.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown or not a mesh.
+        """
         x = np.asarray(phi, dtype=float)
         out = np.asarray(self._core.gear_mesh_stiffness(element, x.ravel().tolist()))
         return out.reshape(x.shape)
@@ -808,7 +1028,25 @@ class Model:
     def add_load(
         self, name: str, dof: str, *, mean: float = 0.0, harmonics: Harmonics = ()
     ) -> None:
-        """Torque (N m) or force (N) ``mean + sum(A*cos(omega*t + phase))`` on a free DOF."""
+        """Torque (N m) or force (N) ``mean + sum(A*cos(omega*t + phase))`` on a free DOF.
+
+        Parameters
+        ----------
+        name : str
+            Load name, unique among DOFs, elements and loads.
+        dof : str
+            The free DOF the load acts on (rotational: N m; translational: N).
+        mean : float
+            Mean torque (N m) or force (N) (default 0).
+        harmonics : list of (omega, amplitude, phase)
+            omega in rad/s, amplitude in N m (N), phase in rad.
+
+        Raises
+        ------
+        ValueError
+            If a name is unknown or taken, ``dof`` is prescribed, or a value is not a
+            finite number or a harmonic not a triple.
+        """
         kw = {
             "mean": _checks.real(mean, "mean"),
             "harmonics": _checks.harmonics(harmonics, "harmonics"),
@@ -872,6 +1110,12 @@ class Model:
         >>> m.set_speed("flywheel", 800 * gc.units.rpm)
         >>> m.add_angle_load("engine", "flywheel", mean=0.5,
         ...                  orders=[(1, 21.0, 0.0), (2, 8.0, 0.3)])
+
+        Raises
+        ------
+        ValueError
+            If a name is unknown or taken, ``dof`` is prescribed, ``reference`` is not
+            rotational, an order is not positive, or a value is not finite.
         """
         name = _checks.name(name, "name")
         dof = _checks.name(dof, "dof")
@@ -897,32 +1141,118 @@ class Model:
 
     @property
     def elements(self) -> list[str]:
+        """Names of all elements, in the order they were added."""
         return list(self._core.element_names)
 
     @property
     def loads(self) -> list[str]:
+        """Names of all loads, in the order they were added."""
         return list(self._core.load_names)
 
     def dof_kind(self, dof: str) -> str:
-        """``"rotational"`` or ``"translational"``."""
+        """``"rotational"`` or ``"translational"``.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF name.
+
+        Returns
+        -------
+        str
+            ``"rotational"`` (:meth:`add_inertia`) or ``"translational"``
+            (:meth:`add_mass`).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown.
+        """
         return self._core.dof_kinds[self._core.dof_index(dof)]
 
     def element_kind(self, element: str) -> str:
+        """The kind of ``element`` as the core names it (e.g. ``"spring"``).
+
+        Parameters
+        ----------
+        element : str
+            An element name.
+
+        Returns
+        -------
+        str
+            The element's kind.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown.
+        """
         return self._core.element_kinds[self._core.element_index(element)]
 
     def element_dofs(self, element: str) -> tuple[str, str | None]:
+        """The two DOFs ``element`` was added between.
+
+        Parameters
+        ----------
+        element : str
+            An element name.
+
+        Returns
+        -------
+        tuple[str, str or None]
+            ``(a, b)`` as given to the ``add_*`` method (``pinion, gear`` of a gear mesh,
+            ``gear, rack`` of a rack mesh); None for ground or a fixed rack.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown.
+        """
         self._core.element_index(element)  # raises for an unknown name
         return self._element_dofs[element]
 
     def inertia(self, dof: str) -> float:
-        """Inertia (kg m²) or mass (kg) of ``dof``."""
+        """Inertia (kg m²) or mass (kg) of ``dof``.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF name.
+
+        Returns
+        -------
+        float
+            kg m² (rotational) or kg (translational).
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown.
+        """
         for method, args, _ in self._calls:
             if method in ("add_inertia", "add_mass") and args[0] == dof:
                 return float(args[1])
         raise ValueError(f"unknown DOF {dof!r} (known: {self.dofs})")
 
     def nominal_speed(self, dof: str) -> float:
-        """The speed (rad/s, m/s) of ``dof``'s nominal motion at t = 0."""
+        """The speed (rad/s, m/s) of ``dof``'s nominal motion at t = 0.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF name (free or prescribed).
+
+        Returns
+        -------
+        float
+            rad/s or m/s; 0 when never set.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown.
+        """
         self.dof_kind(dof)  # raises for an unknown name
         speed = 0.0
         for method, args, kw in self._calls:
@@ -932,7 +1262,23 @@ class Model:
 
     def parameters(self, element: str) -> dict[str, Any]:
         """The keyword parameters ``element`` was added with (SI units), e.g.
-        ``{"stiffness": ..., "backlash": ..., "arms": (r_a, r_b), ...}``."""
+        ``{"stiffness": ..., "backlash": ..., "arms": (r_a, r_b), ...}``.
+
+        Parameters
+        ----------
+        element : str
+            An element name.
+
+        Returns
+        -------
+        dict[str, Any]
+            A copy of the keyword arguments, as validated (SI units).
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown.
+        """
         for method, args, kw in self._calls:
             if method.startswith("add_") and args[0] == element and method not in (
                     "add_inertia", "add_mass", "add_load", "add_angle_load"):
@@ -954,13 +1300,37 @@ class Model:
 
     def to_toml(self, simulation: dict[str, Any] | None = None) -> str:
         """This model as a TOML model file (:mod:`gearcore.modelfile`), optionally with
-        a [simulation] table; :func:`gearcore.load_model` reads it back exactly."""
+        a [simulation] table; :func:`gearcore.load_model` reads it back exactly.
+
+        Parameters
+        ----------
+        simulation : dict[str, Any] or None
+            Settings for the ``[simulation]`` table (keys among
+            :data:`gearcore.modelfile.SIMULATION_KEYS`, SI units); None: none.
+
+        Returns
+        -------
+        str
+            The TOML text.
+
+        Raises
+        ------
+        ValueError
+            If a ``simulation`` key is unknown or a value has no TOML form.
+        """
         from gearcore.modelfile import to_toml
 
         return to_toml(self, simulation)
 
     def copy(self) -> "Model":
-        """An independent copy (the C++ model is cloned)."""
+        """An independent copy (the C++ model is cloned).
+
+        Returns
+        -------
+        Model
+            A model with the same DOFs, elements and loads; changing one leaves the
+            other alone.
+        """
         other = Model.__new__(Model)
         other._core = self._core.copy()
         other._calls = list(self._calls)

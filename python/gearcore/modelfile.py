@@ -298,7 +298,31 @@ def _to_table(value: Any) -> Any:
 
 
 def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, Any]]:
-    """Parse a model file's text: (model, simulation settings)."""
+    """Parse a model file's text: (model, simulation settings).
+
+    Parameters
+    ----------
+    text : str
+        The TOML text of a model file (format in the module docstring; SI units).
+    source : str
+        What to call the text in messages (a file name), default ``"<string>"``.
+
+    Returns
+    -------
+    model : Model
+        The model the file describes.
+    settings : dict[str, Any]
+        The ``[simulation]`` table (keys among :data:`SIMULATION_KEYS`, SI units), empty
+        when the file has none.
+
+    Raises
+    ------
+    ValueError
+        If the text is not valid TOML, or has unknown tables, kinds or keys, missing
+        keys, unknown DOFs, non-finite numbers, oversized or too deeply nested arrays,
+        or values a Model method rejects: every problem of the text in one message,
+        each with the source, the key and its line.
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -403,7 +427,28 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
 
 def load_model(path: str | Path, *, with_settings: bool = False):
     """The model of a TOML file (see the module docstring); with ``with_settings`` the
-    pair (model, the [simulation] table as a dict)."""
+    pair (model, the [simulation] table as a dict).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The model file (UTF-8 TOML).
+    with_settings : bool
+        Return the ``[simulation]`` settings too (default False).
+
+    Returns
+    -------
+    Model or tuple[Model, dict[str, Any]]
+        The model; with ``with_settings`` the pair (model, settings), settings keyed as
+        :data:`SIMULATION_KEYS` in SI units (empty when the file has no
+        ``[simulation]`` table).
+
+    Raises
+    ------
+    ValueError
+        If the file cannot be read, or on any problem :func:`read_model` reports (all of
+        them in one message, with the file name and each key's line).
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -438,7 +483,28 @@ def _line(key: str, value: Any) -> str:
 
 
 def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
-    """The model as a TOML model file; :func:`read_model` of it gives the same model."""
+    """The model as a TOML model file; :func:`read_model` of it gives the same model.
+
+    Parameters
+    ----------
+    model : Model
+        The model to write (every DOF, element and load as it was built; SI units, each
+        line commented with its unit).
+    simulation : dict[str, Any] or None
+        Optional ``[simulation]`` settings (keys among :data:`SIMULATION_KEYS`, SI
+        units); None or empty writes no such table.
+
+    Returns
+    -------
+    str
+        The TOML text; floats written with ``repr`` so they read back bit for bit.
+
+    Raises
+    ------
+    ValueError
+        If ``model`` is not a :class:`gearcore.Model`, a ``simulation`` key is unknown,
+        or a value has no TOML form.
+    """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
     dofs: dict[str, dict[str, Any]] = {}

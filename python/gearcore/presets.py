@@ -26,9 +26,23 @@ def rattle_benchmark(case: str = "R2") -> Model:
     ground (viscous 1e-4 N m s/rad, Coulomb 0.05 N m, tanh speed 0.5 rad/s). Nominal
     speeds Ω and Ω·0.030/0.045; zero initial deviations.
 
-    case : ``"R1"`` (clutch 0.2 N m/deg: start-up impacts for about 0.2 s, then steady
+    Parameters
+    ----------
+    case : str
+        ``"R1"`` (clutch 0.2 N m/deg: start-up impacts for about 0.2 s, then steady
         contact; not chaotic) or ``"R2"`` (15.44 N m/deg: double-sided impacts
         throughout, chaotic: compare statistics, not trajectories).
+
+    Returns
+    -------
+    Model
+        DOFs ``flywheel`` (prescribed), ``input``, ``loose``; elements ``clutch``,
+        ``mesh``, ``drag``.
+
+    Raises
+    ------
+    ValueError
+        If ``case`` is not ``"R1"`` or ``"R2"``.
     """
     if case not in RATTLE_CLUTCH:
         raise ValueError(f"case must be one of {sorted(RATTLE_CLUTCH)}, got {case!r}")
@@ -117,6 +131,72 @@ def neutral_rattle(
       vehicle's 5-speed gearbox, typical values); mesh stiffness 2e8 N/m and damping
       200 N s/m (ElastoBacklash law); drag 0.05 N m Coulomb (tanh over 0.5 rad/s) plus
       1e-4 N m s/rad (oil churning at idle temperature, typical order).
+
+    Parameters
+    ----------
+    clutch_stiffness : float
+        Idle (pre-damper) stage stiffness, N m/deg (default 0.2; Table I's values are
+        :data:`PAPER_TABLE_I`).
+    idle_angle : float
+        Travel of the idle stage per side, deg (default 9).
+    main_stiffness : float
+        Main damper spring stiffness, N m/deg (default 15.44).
+    conventional : bool
+        The conventional clutch: the main spring alone throughout, no idle stage.
+    hysteresis : float
+        Hysteresis per stage, N m (default 1.2), read as ``hysteresis_reading`` says.
+    hysteresis_reading : str
+        ``"loop_height"`` (friction ±H/2, default) or ``"friction"`` (friction ±H).
+    speed : float
+        Nominal idle speed of flywheel and input, rad/s (default 800 rpm =
+        83.78 rad/s; the loose gear's is ``speed · r_input / r_loose``).
+    dominant_order : int
+        The engine order (1 or 2) with the main torque amplitude.
+    acceleration : float
+        Flywheel angular acceleration amplitude a rigid driveline would have, rad/s²
+        (default 300); the dominant order's torque amplitude is ``(j1 + j2) ·
+        acceleration``, N m.
+    secondary_ratio : float
+        The other order's torque amplitude as a fraction of the dominant one's, 1
+        (default 0.3).
+    crank_angle : bool
+        Harmonics of the flywheel's simulated angle (:meth:`Model.add_angle_load`)
+        instead of time-based harmonics at ``speed`` (:meth:`Model.add_load`).
+    j1 : float
+        Flywheel inertia, kg m² (default 0.0707).
+    j2 : float
+        Gearbox input inertia, kg m² (default 0.0047).
+    loose_inertia : float
+        Loose gear inertia, kg m² (default 5e-4).
+    r_input : float
+        Base radius of the driving gear on the input, m (default 0.030).
+    r_loose : float
+        Base radius of the loose gear, m (default 0.045).
+    backlash : float
+        Backlash as an angle of the loose gear, deg (default 0.18); the mesh
+        clearance is ``r_loose · backlash`` along the line of action, m.
+    mesh_stiffness : float
+        Mesh stiffness along the line of action, N/m (default 2e8).
+    mesh_damping : float
+        Mesh damping along the line of action, N s/m (default 200).
+    drag_coulomb : float
+        Coulomb drag torque on the loose gear, N m (default 0.05; tanh over 0.5 rad/s).
+    drag_viscous : float
+        Viscous drag on the loose gear, N m s/rad (default 1e-4).
+
+    Returns
+    -------
+    Model
+        DOFs ``flywheel``, ``input``, ``loose``; elements ``clutch``, ``mesh``,
+        ``drag``; load ``engine`` on the flywheel (mean torque balancing the drag at
+        the nominal speed, N m, plus orders 1 and 2).
+
+    Raises
+    ------
+    ValueError
+        If ``speed``, ``clutch_stiffness``, ``main_stiffness``, ``idle_angle`` or
+        ``acceleration`` is not positive, ``dominant_order`` is not 1 or 2, or a
+        Model method rejects a value (naming the argument).
     """
     m = Model()
     omega = _checks_positive(speed, "speed")
