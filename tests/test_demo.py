@@ -37,13 +37,13 @@ def _quick_studies(monkeypatch):
     from gearcore.studies.clutch_stiffness import VARIANTS
 
     clutch, defect = gearcore.studies.clutch_stiffness_sweep, gearcore.studies.tooth_defect_severity
-    rack = gearcore.studies.rack_defects
+    rack = gearcore.studies.rack_defects.run
     face = GEAR_PAIR_6DOF["face_width"]
     monkeypatch.setattr(gearcore.studies, "clutch_stiffness_sweep", lambda out, **kw: clutch(
         out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False))
     monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out, **kw: defect(
         out, widths=[0.0, 0.2 * face], quick=True, progress=False))
-    monkeypatch.setattr(gearcore.studies, "rack_defects", lambda out, **kw: rack(out, quick=True))
+    monkeypatch.setattr(gearcore.studies.rack_defects, "run", lambda out, **kw: rack(out, quick=True))
 
 RACK_FILES = ("rack_defects.md", "rack_defects.csv", "rack_acceleration.png", "rack_errors.png",
               "rack_severity.png")

@@ -43,10 +43,7 @@ import gearcore
 
 # Modules other engineers are editing while this sweep runs; the lead empties this set
 # after merging them.
-NOT_YET_SWEPT = {
-    "gearcore.cli",
-    "gearcore.demo",
-}
+NOT_YET_SWEPT: set[str] = set()  # every public module is swept
 
 
 def public_modules() -> list[str]:

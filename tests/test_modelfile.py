@@ -231,7 +231,7 @@ WHEEL = "{ teeth = 31, module = 0.003, pressure_angle = 0.349, face_width = 0.02
 
 
 @pytest.mark.parametrize("body, messages", [
-    (f"pair = {{ pinion = {GEAR} }}\n", [":14: element[0].pair: pair: missing key(s) ['gear']"]),
+    (f"pair = {{ pinion = {GEAR} }}\n", [":14: element[0].pair: pair needs exactly one of gear = { ... } (a gear pair) or rack"]),
     (f"pair = {{ pinion = {GEAR}, gear = {WHEEL}, colour = 1 }}\n",
      [":14: element[0].pair: pair: unknown key(s) ['colour']"]),
     (f"pair = {{ pinion = {GEAR.replace('20', '20.5')}, gear = {WHEEL} }}\n",
@@ -268,3 +268,74 @@ def test_a_gear_mesh_needs_its_gear_dof():
     text = GEAR_HEAD.replace("gear = 'g'\n", "") + f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\n"
     with pytest.raises(ValueError, match=r"element\[0\]: missing key 'gear' for kind 'gear_mesh'"):
         mf.read_model(text, "gear.toml")
+
+
+def test_the_dual_idler_rack_round_trips_and_simulates_identically():
+    # Rack meshes (a GearPair with a Rack, RackErrors with every kind of error, carrier
+    # DOF, extra terms) and a gear mesh with extra terms: the same file text, the same
+    # objects, bit-identical runs.
+    from gearcore import gears
+
+    pitch = gc.presets.dual_idler_geometry()["rack"].pitch
+    errors = (gears.RackErrors(pitch).with_pitch_gap(8, 1e-4, spread=[0.5])
+              .with_centre_distance_step(12, 2e-5))
+    errors = gears.RackErrors(pitch, pitch_deviations={**errors.pitch_deviations, 30: -2e-6},
+                              centre_steps=errors.centre_steps,
+                              centre_drifts=[(0.5, 0.9, 1e-5)])
+    m = gc.presets.dual_idler_rack(floating=True, errors=errors)
+    text, m2 = _round_trip(m, {"t_end": 0.01, "dt": 5e-5})
+    assert text.count('kind = "rack_mesh"') == 2 and "rack = {" in text
+    assert "centre_drifts = [[0.5, 0.9, 1e-05]]" in text
+    for e in ("rack_mesh_1", "rack_mesh_2", "gear_mesh_2"):
+        p, p2 = m.parameters(e), m2.parameters(e)
+        assert p2.keys() == p.keys(), e
+        for key in p:
+            assert p2[key] == p[key], (e, key)
+    assert m2.parameters("rack_mesh_1")["errors"] == errors
+    a, b = gc.simulate(m, 0.01, 5e-5), gc.simulate(m2, 0.01, 5e-5)
+    for dof in m.dofs:
+        assert np.array_equal(a.acceleration(dof), b.acceleration(dof)), dof
+    assert a.stats == b.stats
+
+
+RACK_HEAD = ("[[dof]]\nname = 'idler'\ninertia = 1e-2\n\n[[dof]]\nname = 'car'\nmass = 10.0\n\n"
+             "[[element]]\nname = 'rm'\nkind = 'rack_mesh'\ngear = 'idler'\n")
+RACK = "{ module = 0.008, pressure_angle = 0.349, face_width = 0.03 }"
+IDLER = "{ teeth = 19, module = 0.008, pressure_angle = 0.349, face_width = 0.03 }"
+
+
+@pytest.mark.parametrize("body, messages", [
+    (f"pair = {{ pinion = {IDLER}, gear = {IDLER}, rack = {RACK} }}\n",
+     [":13: element[0].pair: pair needs exactly one of gear"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {{ module = 0.008 }} }}\n",
+     [":13: element[0].pair: pair.rack: missing key(s) ['pressure_angle', 'face_width']"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nerrors = {{ pitch = 0.025, colour = 1 }}\n",
+     [":14: element[0].errors: errors: unknown key(s) ['colour']"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
+     "errors = { pitch = 0.025, pitch_deviations = [[1.5, 1e-5]] }\n",
+     [":14: element[0].errors: errors.pitch_deviations: tooth must be an integer, got 1.5"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
+     "errors = { pitch = 0.025, centre_steps = [[0.1]] }\n",
+     [":14: element[0].errors: errors.centre_steps must be an array of 2-element arrays"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'ghost'\n",
+     [":14: element[0].carrier: unknown DOF 'ghost'"]),
+    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nextra_terms = [['ghost', 1.0]]\n",
+     [":14: element[0].extra_terms: extra_terms: unknown DOF 'ghost'"]),
+])
+def test_malformed_rack_meshes_give_located_messages(body, messages):
+    with pytest.raises(ValueError) as info:
+        mf.read_model(RACK_HEAD + body, "rack.toml")
+    msg = str(info.value)
+    assert msg.startswith("rack.toml")
+    for part in messages:
+        assert part in msg, msg
+
+
+def test_a_rack_mesh_file_simulates():
+    text = RACK_HEAD + (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'car'\n"
+                        "backlash = 1e-4\ndamping = 500.0\n"
+                        "errors = { pitch = 0.025132741228718346, pitch_deviations = [[3, 1e-5]] }\n")
+    m = mf.read_model(text, "rack.toml")[0]
+    assert m.element_kind("rm") == "gear_mesh"
+    assert m.parameters("rm")["errors"].pitch_deviations == {3: 1e-5}
+    assert mf.read_model(mf.to_toml(m))[0].parameters("rm") == m.parameters("rm")

@@ -168,6 +168,10 @@ def test_bad_input():
         presets.dual_idler_rack(drive="motor")
     with pytest.raises(ValueError, match="speed"):
         presets.dual_idler_rack(speed=-1.0)
+    with pytest.raises(ValueError, match="speed must be a finite number, got 'x'"):
+        presets.dual_idler_rack(speed="x")
+    with pytest.raises(ValueError, match="float_stiffness must be a finite number, got nan"):
+        presets.dual_idler_rack(floating=True, float_stiffness=float("nan"))
     with pytest.raises(ValueError, match="overlap"):
         presets.dual_idler_rack(spacing=6)
     with pytest.raises(ValueError, match="cannot reach"):

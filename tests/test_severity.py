@@ -61,3 +61,11 @@ def test_bad_input():
         severity.velocity_rms(sol, "hx", band=(10, 5000))
     with pytest.raises(ValueError, match="at least one"):
         severity.vibration_severity(sol, [])
+    m = gc.Model()
+    m.add_inertia("shaft", 1.0)
+    m.prescribe("shaft", speed=10.0, harmonics=[(2 * math.pi * 50, 1e-3, 0.0)])
+    m.add_inertia("probe", 1.0)
+    m.add_spring("s", "shaft", "probe", stiffness=1.0)
+    rotating = gc.simulate(m, t_end=0.1, dt=1e-4)
+    with pytest.raises(ValueError, match="'shaft' must be a translational DOF"):
+        severity.velocity_rms(rotating, "shaft")

@@ -91,7 +91,7 @@ def _rack_study(args, out: str | None = None) -> int:
 
     out = out or args.out
     _out_dir(out)
-    df = rack_defects(out)
+    df = rack_defects.run(out)
     print(f"wrote {out}/rack_defects.md, rack_defects.csv and its figures "
           f"({len(df)} runs: {df.condition.nunique()} rack conditions, rigid and floating)")
     return 0
@@ -410,6 +410,19 @@ def _add_analyze_parser(sub) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run the ``gearcore`` command (see the module docstring).
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code: 0 done, 2 bad input (one line per problem on stderr, no
+        traceback), 1 the solver failed (the partial results are written).
+    """
     parser = argparse.ArgumentParser(
         prog="gearcore", description="Gear-train vibration simulation (SI units).")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -21,7 +21,22 @@ CASES = ("R1", "R2")
 
 
 def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
-    """Simulate R1 and R2; write rattle_<case>.csv, rattle.png and rattle.md into ``out``."""
+    """Simulate R1 and R2; write rattle_<case>.csv, rattle.png and rattle.md into ``out``.
+
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created if missing).
+    t_end, dt : float
+        End time and output step of each run, s.
+
+    Returns
+    -------
+    dict
+        Per case (``"R1"``, ``"R2"``): clutch stiffness (N m/deg), first natural
+        frequency (Hz), rattle index (–, over the last 80 % of the run), impacts per
+        second (1/s), solver steps and events.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -82,11 +97,25 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
 def run_main_job(out: str | Path, *, progress: bool = True) -> dict:
     """The README's main job: the benchmark cases, the clutch pre-damper study (into
     ``out/clutch``), the tooth defect study (into ``out/defect``) and the rack-defect
-    study (into ``out/rack``)."""
+    study (into ``out/rack``).
+
+    Parameters
+    ----------
+    out : str or Path
+        Output folder (created if missing).
+    progress : bool
+        Progress lines on stderr from the studies that report progress.
+
+    Returns
+    -------
+    dict
+        ``"benchmark"``: the rows of :func:`run_demo`; ``"clutch"``, ``"defect"``,
+        ``"rack"``: the studies' DataFrames.
+    """
     from gearcore.studies import clutch_stiffness_sweep, rack_defects, tooth_defect_severity
 
     rows = run_demo(out)
     clutch = clutch_stiffness_sweep(Path(out) / "clutch", progress=progress)
     defect = tooth_defect_severity(Path(out) / "defect", progress=progress)
-    rack = rack_defects(Path(out) / "rack")
+    rack = rack_defects.run(Path(out) / "rack")
     return {"benchmark": rows, "clutch": clutch, "defect": defect, "rack": rack}

@@ -1021,7 +1021,8 @@ class Model:
             If ``element`` is unknown or not a mesh.
         """
         x = np.asarray(phi, dtype=float)
-        out = np.asarray(self._core.gear_mesh_stiffness(element, x.ravel().tolist()))
+        out = np.asarray(self._core.gear_mesh_stiffness(_checks.name(element, "element"),
+                                                        x.ravel().tolist()))
         return out.reshape(x.shape)
 
     # -- loads ------------------------------------------------------------------------

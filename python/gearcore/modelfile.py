@@ -35,8 +35,15 @@ fields, m and rad), ``stiffness = { period = ..., knots = [...], stiffness = [[c
 c2, c3], ...], error = [[...]] }`` (:class:`gears.PairStiffness`: rad of pinion angle,
 cubics in N/m and m), ``defects = [{ gear = "pinion", tooth = 0, width = 0.004 }]``
 (:class:`gears.ToothDefect`, m) and ``lateral = ["pinion_y", "gear_y"]`` (``""`` for
-none). Floats are written with ``repr``, so a file reads back to the same objects bit
-for bit.
+none), ``extra_terms = [["housing_x", -0.357], ...]`` (further DOFs of the deflection with
+their coefficients). A rack mesh (``kind = "rack_mesh"``, :meth:`Model.add_rack_mesh`)
+names its ``gear`` DOF and the optional ``rack``, ``carrier`` and ``normal`` DOFs; its
+``pair`` has a ``rack = { module = ..., pressure_angle = ..., face_width = ... }`` table
+(:class:`gears.Rack`) in place of the gear, and its ``errors`` are the
+:class:`gears.RackErrors` table ``{ pitch = ..., pitch_deviations = [[tooth, m], ...],
+centre_steps = [[position m, step m], ...], centre_drifts = [[start m, end m, change
+m], ...] }``. Floats are written with ``repr``, so a file reads back to the same objects
+bit for bit.
 
 Reading never executes anything from the file (``tomllib`` data only; kinds map to a
 fixed set of Model methods). Each problem is reported once, with the file, the key and
@@ -182,7 +189,9 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
 # -- gear meshes: objects as tables ------------------------------------------------------
 _GEAR_FIELDS = {f.name: f.default for f in dataclasses.fields(gears.Gear)}
 _DEFECT_FIELDS = {f.name: f.default for f in dataclasses.fields(gears.ToothDefect)}
-_PAIR_KEYS = ("pinion", "gear", "centre_distance")
+_RACK_FIELDS = {f.name: f.default for f in dataclasses.fields(gears.Rack)}
+_PAIR_KEYS = ("pinion", "gear", "rack", "centre_distance")
+_RACK_ERROR_KEYS = ("pitch", "pitch_deviations", "centre_steps", "centre_drifts")
 _STIFFNESS_KEYS = ("period", "knots", "stiffness", "error")
 
 
@@ -217,10 +226,45 @@ def _gear_from(value: Any, what: str) -> gears.Gear:
 
 
 def _pair_from(value: Any) -> gears.GearPair:
-    d = _table(value, "pair", _PAIR_KEYS, ("pinion", "gear"))
+    d = _table(value, "pair", _PAIR_KEYS, ("pinion",))
+    if ("gear" in d) == ("rack" in d):
+        raise _Bad("pair needs exactly one of gear = { ... } (a gear pair) or "
+                   "rack = { ... } (a rack pair)")
     pinion = _gear_from(d["pinion"], "pair.pinion")
-    gear = _gear_from(d["gear"], "pair.gear")
-    return _build(gears.GearPair, "pair", pinion, gear, d.get("centre_distance"))
+    if "gear" in d:
+        mate = _gear_from(d["gear"], "pair.gear")
+    else:
+        required = [k for k, f in _RACK_FIELDS.items() if f is dataclasses.MISSING]
+        mate = _build(gears.Rack, "pair.rack", **_table(d["rack"], "pair.rack", _RACK_FIELDS,
+                                                        required))
+    return _build(gears.GearPair, "pair", pinion, mate, d.get("centre_distance"))
+
+
+def _rows(value: Any, what: str, width: int) -> list[tuple]:
+    if not (isinstance(value, list) and all(isinstance(r, list) and len(r) == width
+                                            for r in value)):
+        raise _Bad(f"{what} must be an array of {width}-element arrays, got {value!r}")
+    return [tuple(r) for r in value]
+
+
+def _rack_errors_from(value: Any) -> gears.RackErrors:
+    d = _table(value, "errors", _RACK_ERROR_KEYS, ("pitch",))
+    deviations = {}
+    for tooth, f in _rows(d.get("pitch_deviations", []), "errors.pitch_deviations", 2):
+        if isinstance(tooth, bool) or not isinstance(tooth, int):
+            raise _Bad(f"errors.pitch_deviations: tooth must be an integer, got {tooth!r}")
+        deviations[tooth] = f
+    return _build(gears.RackErrors, "errors", d["pitch"], pitch_deviations=deviations,
+                  centre_steps=_rows(d.get("centre_steps", []), "errors.centre_steps", 2),
+                  centre_drifts=_rows(d.get("centre_drifts", []), "errors.centre_drifts", 3))
+
+
+def _terms_from(value: Any, dofs: set[str]) -> list[tuple[str, float]]:
+    rows = _rows(value, "extra_terms", 2)
+    for dof, _ in rows:
+        if dof not in dofs:
+            raise _Bad(f"extra_terms: unknown DOF {dof!r} (known: {sorted(dofs)})")
+    return rows
 
 
 def _stiffness_from(value: Any) -> gears.PairStiffness:
@@ -254,7 +298,8 @@ def _gear_mesh_objects(problems: _Problems, index: int, kw: dict[str, Any],
     """A gear mesh's keyword arguments with its tables as :mod:`gearcore.gears` objects;
     None (after reporting, with the key's line) if one of them is malformed."""
     converters = {"pair": _pair_from, "stiffness": _stiffness_from, "defects": _defects_from,
-                  "lateral": lambda v: _lateral_from(v, dofs)}
+                  "lateral": lambda v: _lateral_from(v, dofs), "errors": _rack_errors_from,
+                  "extra_terms": lambda v: _terms_from(v, dofs)}
     out, ok = dict(kw), True
     for key, convert in converters.items():
         if key not in kw:
@@ -271,13 +316,24 @@ def _to_table(value: Any) -> Any:
     """A model argument as plain TOML data: gear objects as tables of their constructor
     arguments (defaults left out), tuples and arrays as lists, None in ``lateral`` as ""."""
     if isinstance(value, gears.GearPair):
-        out = {"pinion": _to_table(value.pinion), "gear": _to_table(value.gear)}
+        out = {"pinion": _to_table(value.pinion),
+               "rack" if value.is_rack else "gear": _to_table(value.gear)}
         centre = getattr(value, "_centre_distance_arg", None)
         if centre is not None:
             out["centre_distance"] = centre
         return out
-    if isinstance(value, gears.Gear) or isinstance(value, gears.ToothDefect):
-        defaults = _GEAR_FIELDS if isinstance(value, gears.Gear) else _DEFECT_FIELDS
+    if isinstance(value, gears.RackErrors):
+        out = {"pitch": value.pitch}
+        if value.pitch_deviations:
+            out["pitch_deviations"] = [[j, f] for j, f in value.pitch_deviations.items()]
+        if value.centre_steps:
+            out["centre_steps"] = _to_table(value.centre_steps)
+        if value.centre_drifts:
+            out["centre_drifts"] = _to_table(value.centre_drifts)
+        return out
+    if isinstance(value, (gears.Gear, gears.Rack, gears.ToothDefect)):
+        defaults = {gears.Gear: _GEAR_FIELDS, gears.Rack: _RACK_FIELDS,
+                    gears.ToothDefect: _DEFECT_FIELDS}[type(value)]
         return {k: getattr(value, k) for k, d in defaults.items()
                 if d is dataclasses.MISSING or getattr(value, k) != d}
     if isinstance(value, gears.PairStiffness):
@@ -339,6 +395,9 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
 
     model = Model()
     elements = _element_methods()
+    # A rack mesh has one positional DOF (the gear); rack, carrier, normal are keywords.
+    elements["rack_mesh"] = (Model.add_rack_mesh, ("gear",))
+    _KEYWORD_DOFS = ("rack", "carrier", "normal")
 
     def call(table, index, key, fn, *args, **kwargs):
         try:
@@ -402,17 +461,17 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
                 continue
             if not all(_check_value(problems, table, i, k, v) for k, v in e.items()):
                 continue
-            for key in dof_keys:
+            for key in dof_keys + (_KEYWORD_DOFS if kind == "rack_mesh" else ()):
                 dof = e.get(key)
                 if dof is not None and dof not in names_seen:
                     problems.add(table, i, key, f"unknown DOF {dof!r} (known: "
                                  f"{sorted(names_seen)})")
             positional = [e["name"]] + [e[k] for k in dof_keys if k in e]
-            if table == "element" and dof_keys[1] not in e:
+            if table == "element" and len(dof_keys) > 1 and dof_keys[1] not in e:
                 positional.append(None)
             kwargs = {k: v for k, v in e.items()
                       if k not in ("kind", "name", *dof_keys)}
-            if kind == "gear_mesh":
+            if kind in ("gear_mesh", "rack_mesh"):
                 kwargs = _gear_mesh_objects(problems, i, kwargs, names_seen)
                 if kwargs is None:
                     continue
@@ -522,8 +581,11 @@ def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
                 dofs[args[0]][f"initial_{k}"] = v
         elif method in ("add_load", "add_angle_load"):
             loads.append({"name": args[0], "kind": method[4:], "dof": args[1], **kw})
-        elif method == "add_gear_mesh":
-            entry = {"name": args[0], "kind": "gear_mesh", "pinion": args[1], "gear": args[2]}
+        elif method in ("add_gear_mesh", "add_rack_mesh"):
+            if method == "add_gear_mesh":
+                entry = {"name": args[0], "kind": "gear_mesh", "pinion": args[1], "gear": args[2]}
+            else:
+                entry = {"name": args[0], "kind": "rack_mesh", "gear": args[1]}
             for key, value in kw.items():
                 if key == "lateral":
                     value = ["" if v is None else v for v in value]

@@ -40,6 +40,7 @@ without a transient.
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any, Iterable
 
 import numpy as np
@@ -167,7 +168,16 @@ def _params(overrides: dict[str, Any]) -> dict[str, Any]:
     if unknown:
         raise ValueError(f"dual_idler_rack: unknown parameter(s) {unknown} (known: "
                          f"{sorted(DUAL_IDLER_RACK)})")
-    return {**DUAL_IDLER_RACK, **overrides}
+    out = {**DUAL_IDLER_RACK, **overrides}
+    # Numeric settings are numbers: a clear error naming the one that is not (the
+    # Model calls check the ranges).
+    for key, default in DUAL_IDLER_RACK.items():
+        if isinstance(default, float) and not isinstance(default, bool):
+            value = out[key]
+            if isinstance(value, bool) or not isinstance(value, numbers.Real) \
+                    or not math.isfinite(float(value)):
+                raise ValueError(f"dual_idler_rack: {key} must be a finite number, got {value!r}")
+    return out
 
 
 def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:

@@ -100,11 +100,16 @@ def velocity_rms(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
     Raises
     ------
     ValueError
-        As :func:`vibration_velocity`: a bad ``band``, a too coarse output step for it,
-        a ``window`` of fewer than 16 samples, an unknown ``dof``.
+        If ``dof`` is not a translational DOF; as :func:`vibration_velocity`: a bad
+        ``band``, a too coarse output step for it, a ``window`` of fewer than 16
+        samples, an unknown ``dof``.
     """
+    if sol.model.dof_kind(dof) != "translational":
+        raise ValueError(f"dof: {dof!r} must be a translational DOF (vibration velocity in "
+                         "mm/s)")
     t, v = vibration_velocity(sol, dof, band, window)
-    mean_sq = np.trapezoid(v * v, t) / (t[-1] - t[0])
+    v2 = v * v  # the trapezoidal rule (np.trapezoid is numpy >= 2 only)
+    mean_sq = float(np.sum(0.5 * (v2[1:] + v2[:-1]) * np.diff(t))) / (t[-1] - t[0])
     return 1e3 * math.sqrt(mean_sq)
 
 

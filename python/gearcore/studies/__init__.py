@@ -2,7 +2,7 @@
 figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report."""
 
 from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
-from gearcore.studies.rack_defects import run as rack_defects
+from gearcore.studies import rack_defects  # the module: rack_defects.run(out)
 from gearcore.studies.tooth_defect_severity import tooth_defect_severity
 
 __all__ = ["clutch_stiffness_sweep", "rack_defects", "tooth_defect_severity"]

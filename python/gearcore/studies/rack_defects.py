@@ -34,7 +34,7 @@ from gearcore import gears, presets
 from gearcore.severity import vibration_severity
 from gearcore.simulate import simulate
 
-__all__ = ["CONDITIONS", "PAPER_REDUCTION_PCT", "conditions", "run"]
+__all__ = ["CONDITIONS", "PAPER_REDUCTION_PCT", "conditions", "report", "run"]
 
 #: The paper's effective-vibration reductions by the floating idler (§5, Fig. 14), %.
 PAPER_REDUCTION_PCT = {"centre_distance_step": 57.01, "gradual_centre_distance": 5.3,
