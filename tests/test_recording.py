@@ -401,7 +401,7 @@ def test_zero_sampling_rate(tmp_path):
         gc.read_recording(path, fs=0)
     with pytest.raises(ValueError, match="give the sampling rate fs"):
         gc.read_recording(path)
-    with pytest.raises(ValueError, match="fs must be a positive number"):
+    with pytest.raises(ValueError, match="fs must be a positive finite number"):
         gc.Recording({"a": [1.0, 2.0]}, 0.0)
 
 

@@ -43,7 +43,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from gearcore import recording_io
+from gearcore import _checks, recording_io
 from gearcore.recording_io import G, read_recording
 
 __all__ = ["G", "MeasuredRattle", "Recording", "comparison_table", "plot_comparison",
@@ -91,15 +91,7 @@ def _count(value: Any, name: str, minimum: int) -> int:
 
 
 def _finite_positive(value: Any, name: str) -> float:
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a positive number, got {value!r}")
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not (math.isfinite(out) and out > 0.0):
-        raise ValueError(f"{name} must be a positive number, got {value!r}")
-    return out
+    return _checks.positive(value, name)  # the package's one positive-number check
 
 
 class Recording:
