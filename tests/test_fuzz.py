@@ -205,3 +205,27 @@ def test_random_sweeps_give_one_row_per_variant_never_a_crash(stiffness, damping
         assert (status == "invalid") == bad, (k, d, status, message)
         if status != "ok":
             assert message
+
+
+@settings(max_examples=30 * SCALE)
+@given(text=hs.text(alphabet=hs.sampled_from(list("0123456789.,-+e;\t\n abxyzNaninf\"'#")),
+                    max_size=300),
+       suffix=hs.sampled_from([".csv", ".wav", ".npz"]),
+       fs=hs.sampled_from([None, 0.0, -1.0, 1.0, 1e4, math.nan]))
+def test_random_recording_files_give_a_recording_or_a_value_error(tmp_path_factory, text,
+                                                                   suffix, fs):
+    # Hand-edited or truncated files: a Recording with finite sampling rate and equal
+    # channel lengths, or one ValueError naming the problem; never another exception.
+    path = tmp_path_factory.mktemp("rec") / f"file{suffix}"
+    if suffix == ".csv":
+        path.write_text(text)
+    else:
+        path.write_bytes(text.encode("utf-8", "replace"))
+    try:
+        rec = gc.read_recording(path, fs=fs) if fs is not None else gc.read_recording(path)
+    except ValueError as err:
+        assert str(err)
+        return
+    assert math.isfinite(rec.fs) and rec.fs > 0
+    lengths = {len(rec[c]) for c in rec.channels}
+    assert len(lengths) == 1

@@ -424,6 +424,8 @@ def test_other_malformed_input(tmp_path):
         gc.read_recording(tmp_path / "x.mat")
     rec = gc.Recording({"a": np.arange(4.0), "b": np.ones(4)}, 10.0)
     rec.to_wav(tmp_path / "two.wav")
+    with pytest.raises(ValueError, match=r"option\(s\) \['fs'\] do not apply to .wav files"):
+        gc.read_recording(tmp_path / "two.wav", fs=10.0)
     with pytest.raises(ValueError, match="names must give 2 distinct names"):
         gc.read_recording(tmp_path / "two.wav", names=["x"])
     with pytest.raises(ValueError, match="sensitivity of 'a' must be a number or like"):

@@ -26,6 +26,8 @@ units). The choices, stated once:
 
 from __future__ import annotations
 
+import inspect
+
 import json
 import math
 import re
@@ -693,10 +695,18 @@ def read_recording(path: str | Path, **options):
     Raises
     ------
     ValueError
-        If the suffix is none of .csv, .txt, .wav, .npz, or as the reader.
+        If the suffix is none of .csv, .txt, .wav, .npz, an option does not apply to
+        that format (e.g. ``fs`` for a WAV file, which carries its rate), or as the
+        reader.
     """
     suffix = Path(path).suffix.lower()
     if suffix not in _READERS:
         raise ValueError(f"{path}: unknown recording format {suffix!r} (known: "
                          f"{sorted(_READERS)})")
-    return _READERS[suffix](path, **options)
+    reader = _READERS[suffix]
+    known = [p for p in inspect.signature(reader).parameters if p != "path"]
+    unknown = sorted(set(options) - set(known))
+    if unknown:
+        raise ValueError(f"{path}: option(s) {unknown} do not apply to {suffix} files "
+                         f"(options: {known})")
+    return reader(path, **options)
