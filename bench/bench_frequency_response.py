@@ -178,3 +178,27 @@ def test_frequency_response_sweep_against_scipy():
           f"{[round(r, 2) for r in runs_sp]}  no-impact h1 error {error(h_sp):.2g}")
     for method, (t, _, _) in results.items():
         print(f"  ratio scipy / gearcore {method}: {t_sp / t:.1f}x")
+
+
+def test_a_family_of_sweeps_in_threads():
+    """Four forcing amplitudes (F_a = 0.01 … 0.04), each a 60-step up sweep through the
+    jump region: ``gc.frequency_responses(threads=2)`` against the four sweeps one after
+    the other in the same run. Medians of REPEATS."""
+    over = {"force.harmonics[0].amplitude": [0.01, 0.02, 0.03, 0.04]}
+    values = np.linspace(0.8, 0.95, 60)
+    settle = {"tol": TOL, "min_cycles": MIN_CYCLES, "max_cycles": MAX_CYCLES}
+
+    def serial():
+        return gc.frequency_responses(model(), over=over, threads=1, parameter=OMEGA,
+                                      values=values, settle=settle)
+
+    def threaded():
+        return gc.frequency_responses(model(), over=over, threads=2, parameter=OMEGA,
+                                      values=values, settle=settle)
+
+    t1, a = median_time(serial)
+    t2, b = median_time(threaded)
+    for f in a:
+        assert a[f].table["h1"].equals(b[f].table["h1"])  # the same rows, any thread count
+    print(f"\nfamily of 4 sweeps x 60 steps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
+          f"speed-up {t1 / t2:.2f}x")

@@ -6,6 +6,7 @@ import math
 
 import matplotlib
 import numpy as np
+import pandas as pd
 import pytest
 from scipy.integrate import solve_ivp
 
@@ -343,3 +344,30 @@ def test_plots_render_take_an_axes_and_label_units(tmp_path):
     with pytest.raises(ValueError, match="keep=True"):
         plain.plot_phase(0, "x")
     plt.close("all")
+
+
+def test_independent_sweeps_run_in_threads_and_equal_one_by_one_calls():
+    # A family of linear response curves over the forcing amplitude: each sweep equals
+    # its own frequency_response call exactly (independent, deterministic runs), and a
+    # linear system's amplitude scales with the force (to the settling tolerance).
+    w = np.linspace(15.0, 25.0, 4)
+    forces = [0.5, 1.0, 2.0]
+    family = gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": forces},
+                                    parameter=OMEGA, values=w, threads=3)
+    assert list(family) == forces
+    for f, r in family.items():
+        alone = gc.frequency_response(linear_sdof(force=f), parameter=OMEGA, values=w)
+        pd.testing.assert_frame_equal(r.table, alone.table)
+        np.testing.assert_allclose(r.table["h1"], [linear_amplitude(v, force=f) for v in w],
+                                   rtol=1e-5)
+    with pytest.raises(ValueError, match="over must be one"):
+        gc.frequency_responses(linear_sdof(), over={}, parameter=OMEGA, values=w)
+    with pytest.raises(ValueError, match="must hold finite numbers"):
+        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [math.nan]},
+                               parameter=OMEGA, values=w)
+    with pytest.raises(ValueError, match="threads must be a positive integer"):
+        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [1.0]},
+                               parameter=OMEGA, values=w, threads=0)
+    with pytest.raises(ValueError, match="direction"):
+        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [1.0]},
+                               parameter=OMEGA, values=w, direction="sideways")

@@ -11,7 +11,8 @@ from gearcore import (driveline, gears, indicators, metrics, modal, periodic, pl
                       units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
-from gearcore.frequency_response import FrequencyResponse, Settle, frequency_response
+from gearcore.frequency_response import (FrequencyResponse, Settle, frequency_response,
+                                         frequency_responses)
 from gearcore.linear import LinearModel, linearize, natural_frequencies
 from gearcore.model import Model
 from gearcore.modelfile import load_model
@@ -33,6 +34,7 @@ __all__ = [
     "__version__",
     "driveline",
     "frequency_response",
+    "frequency_responses",
     "gears",
     "linearize",
     "load_model",

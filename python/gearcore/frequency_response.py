@@ -36,7 +36,7 @@ from gearcore.sweep import STATS, _Parameters
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["FrequencyResponse", "Settle", "frequency_response"]
+__all__ = ["FrequencyResponse", "Settle", "frequency_response", "frequency_responses"]
 
 _CONTACT_KINDS = ("clearance", "gear_mesh")
 
@@ -604,6 +604,73 @@ def frequency_response(
     table = pd.DataFrame(rows, columns=columns)
     return FrequencyResponse(table, strobes, states, sols if keep else None, parameter,
                              output, unit, jump_fraction)
+
+
+def frequency_responses(
+    model: Model,
+    *,
+    over: Mapping[str, Sequence[float]],
+    threads: int | None = None,
+    **options: Any,
+) -> dict[float, FrequencyResponse]:
+    """Independent stepped sweeps, one per value of a second parameter (e.g. the forcing
+    amplitude of a family of frequency-response curves), run in threads.
+
+    Each sweep is :func:`frequency_response` of the model with ``over``'s parameter set
+    to one value; the sweeps share nothing, and :func:`gearcore.simulate` releases the
+    GIL, so they run concurrently. Every result equals the one-by-one call exactly.
+
+    Parameters
+    ----------
+    model : Model
+        The model (as :func:`frequency_response`).
+    over : dict
+        ``{name: values}``: one parameter (a name as in :func:`gearcore.sweep`, e.g.
+        ``"force.harmonics[0].amplitude"``) and its values (in the parameter's unit),
+        one sweep each.
+    threads : int, optional
+        Sweeps run at once (default: all cores, at most the number of values).
+    **options
+        The arguments of :func:`frequency_response` (``parameter``, ``values``,
+        ``direction``, ``settle``, ...), the same for every sweep.
+
+    Returns
+    -------
+    dict of float to FrequencyResponse
+        The sweep of each value of ``over``'s parameter, in the order given.
+
+    Raises
+    ------
+    ValueError
+        If ``over`` is not one name with a non-empty list of finite values, the name is
+        unknown, ``threads`` is not a positive integer, or as :func:`frequency_response`
+        (checked on the first sweep before the others start).
+    """
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    if not isinstance(model, Model):
+        raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
+    if not isinstance(over, Mapping) or len(over) != 1:
+        raise ValueError(f"over must be one {{name: values}} pair, got {over!r}")
+    (name, raw), = over.items()
+    try:
+        vals = [float(v) for v in raw]
+    except (TypeError, ValueError):
+        raise ValueError(f"over[{name!r}] must be a sequence of numbers, got {raw!r}") from None
+    if not vals or not all(math.isfinite(v) for v in vals):
+        raise ValueError(f"over[{name!r}] must hold finite numbers, got {raw!r}")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
+                                or threads < 1):
+        raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
+    params = _Parameters(model)
+    target = params.resolve(name)
+    models = [Model._replay(params.apply([target], [v])) for v in vals]
+    first = frequency_response(models[0], **options)  # bad options raise here, once
+    workers = min(threads or os.cpu_count() or 1, len(vals))
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        rest = list(pool.map(lambda m: frequency_response(m, **options), models[1:]))
+    return dict(zip(vals, [first, *rest]))
 
 
 def _output_contact(model: Model, output: str | None,
