@@ -196,8 +196,8 @@ def test_a_family_of_sweeps_in_threads():
         return gc.frequency_responses(model(), over=over, threads=2, parameter=OMEGA,
                                       values=values, settle=settle)
 
-    t1, a = median_time(serial)
-    t2, b = median_time(threaded)
+    t1, _, a = median_time(serial)
+    t2, _, b = median_time(threaded)
     for f in a:
         assert a[f].table["h1"].equals(b[f].table["h1"])  # the same rows, any thread count
     print(f"\nfamily of 4 sweeps x 60 steps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
