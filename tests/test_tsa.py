@@ -137,6 +137,17 @@ def test_noisy_pulse_train_triggers_once_per_pulse():
     assert np.max(np.abs(from_train.signal - direct.signal)) < 0.1
 
 
+def test_a_record_starting_on_a_rising_edge_keeps_its_first_pulse():
+    # A 0/1 pulse train whose record starts at 0.4 (between the quarter and the mid
+    # level, rising): its first mid-level crossing is a real pulse (sample 2 -> 3), the
+    # later ones follow lows as usual. Crossings interpolated linearly between samples.
+    t = np.arange(12) * 1e-3
+    train = np.array([0.4, 0.45, 0.48, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 1.0])
+    pulses = tsa._pulse_times(train, t)
+    expected = [2e-3 + (0.5 - 0.48) / (1.0 - 0.48) * 1e-3, 6.5e-3, 10.5e-3]
+    np.testing.assert_allclose(pulses, expected, rtol=0, atol=1e-15)
+
+
 def test_long_records_are_resampled_in_blocks(monkeypatch):
     # One revolution per block must give what one global spline gives.
     t, theta = ramp(2.0, 10.0, 12.0)

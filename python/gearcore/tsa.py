@@ -148,7 +148,10 @@ def _pulse_times(tacho: Any, times: np.ndarray) -> np.ndarray:
     # A pulse train: rising crossings of the level half-way between its extremes, placed
     # between samples by linear interpolation (resolution well below one sample). With
     # hysteresis: a crossing counts only if the train fell below the quarter level since
-    # the previous crossing, so noise on an edge does not trigger twice.
+    # the previous crossing, so noise on an edge does not trigger twice. The first
+    # crossing also counts without a low before it if the train was never above the mid
+    # level before it (the record starts on a rising edge, between the quarter and the
+    # mid level); noise on a falling edge at the start still does not trigger.
     lo, hi = float(arr.min()), float(arr.max())
     if hi == lo:
         raise ValueError(f"tacho is a constant pulse train (every sample {lo!r}): no pulses")
@@ -158,7 +161,10 @@ def _pulse_times(tacho: Any, times: np.ndarray) -> np.ndarray:
     last_low = np.searchsorted(low, i, side="right") - 1
     last_low_index = np.where(last_low >= 0, low[np.maximum(last_low, 0)], -1)
     previous = np.concatenate(([-1], i[:-1]))
-    i = i[last_low_index > previous]
+    keep = last_low_index > previous
+    if i.size and not keep[0] and arr[:i[0] + 1].max() < level:
+        keep[0] = True
+    i = i[keep]
     frac = (level - arr[i]) / (arr[i + 1] - arr[i])
     return times[i] + frac * (times[i + 1] - times[i])
 
