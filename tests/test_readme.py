@@ -17,3 +17,38 @@ def test_readme_tour_runs():
     assert sol.success and len(sol.t) == 10001
     assert (sol.events.kind == "impact").sum() > 0
     plt.close("all")
+
+
+def _block(marker: str) -> str:
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+    found = [b for b in blocks if marker in b]
+    assert len(found) == 1, f"README: one python block with {marker!r} expected"
+    return found[0]
+
+
+def test_readme_rack_drive_block_runs():
+    import gearcore as gc
+
+    scope: dict = {"gc": gc}
+    exec(compile(_block("dual_idler_rack("), "README.md", "exec"), scope)
+    v_s = gc.severity.vibration_severity(scope["sol"], ("housing_x", "housing_y"))["V_s"]
+    assert 0 < v_s < 100  # mm/s: the housing vibrates, at a plausible level
+
+
+def test_readme_frequency_response_block_runs(tmp_path, monkeypatch):
+    import numpy as np
+
+    import gearcore as gc
+
+    monkeypatch.chdir(tmp_path)  # the block saves frequency_response.png
+    scope: dict = {"gc": gc, "np": np}
+    exec(compile(_block("gc.frequency_response("), "README.md", "exec"), scope)
+    jumps = scope["resp"].jumps
+    # The block's comment: up 0.9075 -> 0.9100, down 0.8000 -> 0.7975.
+    assert set(jumps.direction) == {"up", "down"}
+    up = jumps[jumps.direction == "up"].iloc[0]
+    down = jumps[jumps.direction == "down"].iloc[0]
+    assert (up.from_value, up.to_value) == (0.9075, 0.91)
+    assert (down.from_value, down.to_value) == (0.8, 0.7975)
+    assert (tmp_path / "frequency_response.png").stat().st_size > 1000
+    plt.close("all")
