@@ -196,3 +196,26 @@ def test_no_orbit_is_reported_not_returned():
     with pytest.raises(ValueError, match="no periodic orbit"):
         periodic.continuation(backlash_oscillator(), parameter=OMEGA, start=0.85, stop=0.9,
                               guess=[-50.0, 30.0], tol=1e-14)
+
+
+def test_a_singular_newton_system_takes_the_least_squares_step():
+    # A forced free mass, m x'' = F cos(w t): over T = 2 pi / w the monodromy is
+    # [[1, T], [0, 1]], so M - I is singular (both multipliers exactly 1). The orbits are
+    # v(0) = 0 with any x(0) (x = x0 + F/(m w^2) (1 - cos w t)). From a drifting guess
+    # (v = 0.3 m/s) the least-squares Newton step removes the drift (the position stays
+    # free: any x0 is an orbit).
+    m = gc.Model()
+    m.add_mass("x", 2.0)
+    m.add_spring("none", "x", stiffness=0.0, damping=0.0)
+    m.add_load("push", "x", harmonics=[(4.0, 1.0, 0.0)])
+    orbit = periodic.periodic_orbit(m, period=2 * math.pi / 4.0, guess=[0.1, 0.3])
+    assert orbit.converged and orbit.iterations <= 4
+    assert abs(orbit.state[1]) < 1e-8                      # no drift: m/s
+    m.set_initial("x", position=float(orbit.state[0]), velocity=float(orbit.state[1]))
+    sol = gc.simulate(m, t_end=2 * math.pi / 4.0, dt=math.pi / 200, rtol=1e-10)
+    assert sol.position("x")[-1] == pytest.approx(orbit.state[0], abs=1e-8)  # periodic
+    # The monodromy to finite-difference accuracy; its double multiplier 1 is a Jordan
+    # block, whose eigenvalues move by sqrt(T * noise) ~ 5e-3 under 1e-5 noise.
+    np.testing.assert_allclose(orbit.monodromy, [[1.0, 2 * math.pi / 4.0], [0.0, 1.0]],
+                               atol=1e-4)
+    assert np.all(np.abs(orbit.multipliers - 1.0) < 2e-2)

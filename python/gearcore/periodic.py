@@ -198,8 +198,6 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
         finite numbers.
     gearcore.IntegrationError
         If a shooting run fails.
-    numpy.linalg.LinAlgError
-        If a Newton step's ``M - I`` is singular (a Floquet multiplier at exactly 1).
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
@@ -223,7 +221,9 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
         if residual <= tol:
             converged = True
             break
-        dx = np.linalg.solve(M - np.eye(n), -r)
+        # In scaled coordinates (the orbit's range per state), singular values of
+        # M - I below 1e-9 are finite-difference noise, not directions to step along.
+        dx = s * _newton_step((M - np.eye(n)) * s[None, :] / s[:, None], -r / s, rcond=1e-9)
         # Damped: no step larger than ten times the orbit's range (a far guess would
         # leave the basin in one jump).
         big = float(np.max(np.abs(dx) / s)) / 10.0
@@ -231,6 +231,20 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
     return PeriodicOrbit(x, T, periods, M, mu, converged, it, residual)
+
+
+def _newton_step(A: np.ndarray, b: np.ndarray, rcond: float | None = None) -> np.ndarray:
+    """Solve A dx = b. With ``rcond``, by least squares with singular values below
+    ``rcond`` times the largest dropped (a Floquet multiplier at 1: a rigid-body drift,
+    a fold), the minimum-norm step; a singular A always gets the least-squares step.
+    The iteration's residual test decides (a non-converged orbit is reported as such,
+    never as an orbit)."""
+    if rcond is not None:
+        return np.linalg.lstsq(A, b, rcond=rcond)[0]
+    try:
+        return np.linalg.solve(A, b)
+    except np.linalg.LinAlgError:
+        return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
 # -- continuation -------------------------------------------------------------------------
@@ -390,9 +404,6 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
     gearcore.IntegrationError
         If a run at the starting orbit, or a final measurement run of an orbit, fails
         (a failure inside the corrector halves the step instead).
-    numpy.linalg.LinAlgError
-        If a Newton system (the starting orbit's, or a corrector's bordered one) is
-        singular.
     """
     family = _Family(model, parameter, period)
     p0 = _checks.real(start, "start")
@@ -473,7 +484,7 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
                 break
             A = np.vstack([J, t])
             b = -np.append(G, t @ (zk - pred))
-            zk = zk + np.linalg.solve(A, b)
+            zk = zk + _newton_step(A, b)
         if not ok:
             ds *= 0.5
             if ds < ds_min:
