@@ -14,8 +14,11 @@ About 12 minutes (scipy's Radau alone takes 7).
 Measured (one run, 2 shared cores): gearcore (error rad/s, s) (7.9e-5, 1.43) (1.5e-5,
 2.48) (2.1e-6, 2.93) (2.9e-7, 3.78); best scipy at equal error RK45 18.6 s, RK45 26.5 s,
 LSODA 26.6 s: 7.5x, 9.1x, 7.0x; at the loosest error no scipy run is as loose (RK45's
-loosest, 1.6e-5, took 18.6 s: 13x). Half of gearcore's steps are CVODE's restarts after
-the 2000 stiffness events per second (order 1, small first step, about 100 steps each).
+loosest, 1.6e-5, took 18.6 s: 13x). The restarts at the stiffness events are not what
+costs: with every jump bridged instead (jump_threshold=10, no events) 0.2 s takes 117 500
+steps against 110 469 with the events (rtol 1e-8, 2026-12-13); the step is set by the
+accuracy of the lateral modes (the highest at 6.4 kHz), and CVODE's own vector and dense
+linear algebra is ~57 % of the instructions at 12 states (callgrind).
 """
 
 from __future__ import annotations
