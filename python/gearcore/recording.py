@@ -90,10 +90,6 @@ def _count(value: Any, name: str, minimum: int) -> int:
     return tsa._int(value, name, minimum)     # one integer check for the package
 
 
-def _finite_positive(value: Any, name: str) -> float:
-    return _checks.positive(value, name)  # the package's one positive-number check
-
-
 class Recording:
     """Uniformly sampled measured channels with units, metadata and a shaft reference.
 
@@ -135,7 +131,7 @@ class Recording:
         if not isinstance(data, Mapping) or not data:
             raise ValueError(f"data must be a non-empty mapping of channel name to samples, "
                              f"got {type(data).__name__}")
-        self._fs = _finite_positive(fs, "fs")
+        self._fs = _checks.positive(fs, "fs")
         self._data: dict[str, np.ndarray] = {}
         n = None
         for name, values in data.items():
@@ -944,10 +940,10 @@ class Recording:
                              "frequencies (Hz), not both")
         s = self.window(window)
         if frequencies is not None:
-            freqs = [_finite_positive(f, "frequencies") for f in np.atleast_1d(frequencies)]
+            freqs = [_checks.positive(f, "frequencies") for f in np.atleast_1d(frequencies)]
             return np.array([metrics.harmonic_amplitude(self.t[s], self[channel][s], f)
                              for f in freqs])
-        ks = np.array([_finite_positive(k, "orders") for k in np.atleast_1d(orders)])
+        ks = np.array([_checks.positive(k, "orders") for k in np.atleast_1d(orders)])
         theta = self.shaft_angle()[s]
         x = self[channel][s]
         ok = np.isfinite(theta)
@@ -1137,15 +1133,15 @@ class Recording:
                 raise ValueError(f"rattle: channel {c!r} is in {unit!r}, not an angular "
                                  "acceleration (rad/s²): divide a tangential acceleration by "
                                  "its radius first")
-        i4 = _finite_positive(inertia, "inertia")
-        td = _finite_positive(drag_torque, "drag_torque")
+        i4 = _checks.positive(inertia, "inertia")
+        td = _checks.positive(drag_torque, "drag_torque")
         try:
             pair = list(radii)
         except TypeError:
             pair = []
         if len(pair) != 2:
             raise ValueError(f"radii must be a pair (R3, R4) in m, got {radii!r}")
-        r3, r4 = (_finite_positive(r, "radii") for r in pair)
+        r3, r4 = (_checks.positive(r, "radii") for r in pair)
         s = self.window(window)
         t = self.t[s]
         gain = i4 * r3 / (td * r4)
@@ -1351,7 +1347,7 @@ class Recording:
         from gearcore import plotting
 
         x = self[channel]
-        seg = self.duration / 16 if segment is None else _finite_positive(segment, "segment")
+        seg = self.duration / 16 if segment is None else _checks.positive(segment, "segment")
         nper = max(16, min(int(round(seg * self._fs)), x.size))
         f, tt, sxx = spectrogram(x - np.mean(x), fs=self._fs, window="hann", nperseg=nper,
                                  noverlap=nper // 2, scaling="spectrum", mode="magnitude")

@@ -334,9 +334,7 @@ class Solution:
         ValueError
             If ``element`` is not an element of the model.
         """
-        if element not in self._element_index:
-            raise ValueError(f"unknown element {element!r} (known: {self._elements})")
-        return self._raw.mode[self._element_index[element]][:: self._k]
+        return self.mode(element)  # the same per-sample state, named for contacts
 
     @property
     def events(self) -> "pandas.DataFrame":
