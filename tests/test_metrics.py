@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import quad, simpson
 
 import gearcore as gc
 from gearcore import metrics, presets
@@ -18,8 +19,9 @@ def test_exact_acceleration_rms_does_not_depend_on_dt():
     coarse = gc.simulate(m, t_end=0.4, dt=1e-3)
     w = (0.1, 0.4)
     exact_fine, exact_coarse = fine.rms("loose", window=w), coarse.rms("loose", window=w)
-    # Same solver steps either way (output is interpolated): equal to rounding.
-    assert exact_coarse == pytest.approx(exact_fine, rel=1e-9)
+    # Same solver steps either way (output is interpolated), and the pieces an output time
+    # cuts a step into add up to the whole step: equal to rounding.
+    assert exact_coarse == pytest.approx(exact_fine, rel=1e-12)
     sampled = np.sqrt(np.mean(coarse.acceleration("loose")[coarse.window(w)] ** 2))
     assert abs(sampled / exact_fine - 1) > 5e-3  # the error the quadrature removes
 
@@ -32,9 +34,49 @@ def test_exact_rms_of_a_prescribed_harmonic():
     m.prescribe("shaft", speed=10.0, harmonics=[(omega, amp, 0.3)])
     m.add_spring("s", "shaft", "idler", stiffness=1.0)
     sol = gc.simulate(m, t_end=1.0, dt=1e-2)
-    # 7 whole periods: RMS of -A w^2 cos(wt + phi) is A w^2 / sqrt 2 (3-point Gauss on
-    # steps of at most T/8 integrates cos^2 to ~1e-9).
-    assert sol.rms("shaft") == pytest.approx(amp * omega**2 / math.sqrt(2), rel=1e-8)
+    # 7 whole periods: RMS of -A w^2 cos(wt + phi) is A w^2 / sqrt 2. Prescribed DOFs are
+    # integrated in closed form: to rounding.
+    assert sol.rms("shaft") == pytest.approx(amp * omega**2 / math.sqrt(2), rel=1e-13)
+
+
+def test_exact_rms_of_prescribed_harmonics_against_scipy_quad():
+    # Two terms at one frequency (their cross term has zero difference frequency), a
+    # third at another, a window of no whole number of periods.
+    terms = [(2 * math.pi * 7.0, 1e-3, 0.3), (2 * math.pi * 7.0, 4e-4, -1.1),
+             (2 * math.pi * 31.0, 2e-5, 2.0)]
+    m = gc.Model()
+    m.add_inertia("shaft", 1.0)
+    m.add_inertia("idler", 1.0)
+    m.prescribe("shaft", speed=10.0, harmonics=terms)
+    m.add_spring("s", "shaft", "idler", stiffness=1.0)
+    sol = gc.simulate(m, t_end=0.5, dt=1e-3)
+
+    def accel(t):
+        return sum(-a * w**2 * math.cos(w * t + p) for w, a, p in terms)
+
+    t0, t1 = 0.013, 0.389
+    mean_square = quad(lambda t: accel(t) ** 2, t0, t1, limit=200, epsabs=0, epsrel=1e-13)[0]
+    # quad converges to ~1e-13 here; the closed form is exact to rounding.
+    assert sol.rms("shaft", window=(t0, t1)) == pytest.approx(
+        math.sqrt(mean_square / (t1 - t0)), rel=1e-11)
+
+
+def test_exact_rms_of_a_free_oscillator_matches_its_own_fine_samples():
+    # The quadrature integrates the solver's own solution: against Simpson on 1e-5 s
+    # samples of the same run (smooth signal, w dt = 3e-3: Simpson's error ~1e-12), the
+    # difference is the dense output's own error, which shrinks with rtol.
+    w, x0 = 2 * math.pi * 50.0, 1e-3
+    m = gc.Model()
+    m.add_mass("x", 1.0)
+    m.add_spring("s", "x", stiffness=w * w)
+    m.set_initial("x", position=x0)
+    for rtol, tol in ((1e-6, 5e-6), (1e-10, 1e-9)):
+        sol = gc.simulate(m, t_end=1.0, dt=1e-5, rtol=rtol)
+        a = sol.acceleration("x")
+        sampled = math.sqrt(simpson(a * a, x=sol.t) / 1.0)
+        assert sol.rms("x") == pytest.approx(sampled, rel=tol)
+        # and against the closed form, to the solver's own amplitude error
+        assert sol.rms("x") == pytest.approx(x0 * w * w / math.sqrt(2), rel=3e3 * rtol)
 
 
 def _threshold_model(gain_factor: float):

@@ -134,6 +134,8 @@ Result run(double clutch, double rtol, double t_end, double dt, double max_step)
     // the element forces, per sample.
     std::vector<double> pos(3 * samples), vel(3 * samples), acc(3 * samples), frc(3 * samples);
     N_Vector y = N_VNew_Serial(4, ctx), tmp = N_VNew_Serial(4, ctx), atol = N_VNew_Serial(4, ctx);
+    // Fused vector operations, as the engine: one loop per linear combination.
+    for (N_Vector v : {y, tmp, atol}) N_VEnableFusedOps_Serial(v, SUNTRUE);
     double* yp = N_VGetArrayPointer(y);
     std::fill(yp, yp + 4, 0.0);
     // The engine's default atol: rtol * scale, position scale min(1e-6, backlash/|arm|),

@@ -13,10 +13,12 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <exception>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -144,42 +146,104 @@ void accumulate_stats(void* mem, SolverStats& total) {
     total.nonlinear_convergence_failures += v;
 }
 
-// Running integral of every DOF's squared acceleration along the solver's steps.
+// Running integral of every DOF's squared acceleration.
+//
+// Free DOFs: for each solver step, the accelerations at the step's three right-Radau
+// nodes (the derivative of CVODE's interpolating polynomial for the velocity states; no
+// model evaluation) define a quadratic in time on the step. Its square is integrated
+// exactly (3-point Gauss on the quadratic) over any part of the step, so an output time
+// inside the step costs no further dense output, the pieces of a step always add up to the
+// whole, and a whole step equals 3-point Radau quadrature (exact to degree 4). The end node
+// is the step's end: its rates serve the adaptive step cap. The step never straddles an
+// event. Prescribed DOFs: closed form from their harmonics, independent of the steps.
 class SquareIntegrals {
 public:
     SquareIntegrals(const Network& network, void* cvode, N_Vector scratch, double t0)
-        : network_(network), cvode_(cvode), scratch_(scratch), t_mark_(t0),
-          total_(static_cast<size_t>(network.num_dofs()), 0.0),
-          acc_(static_cast<size_t>(network.num_dofs()), 0.0) {}
+        : network_(network), cvode_(cvode), scratch_(scratch), t0_(t0), t_mark_(t0),
+          t_start_(t0), t_end_(t0), end_rates_(static_cast<size_t>(network.num_states()), 0.0) {
+        for (int i = 0; i < network.num_dofs(); ++i)
+            if (network.is_free(i)) free_.push_back(i);
+        total_.assign(free_.size(), 0.0);
+        coef_.assign(3 * free_.size(), 0.0);
+        node_acc_.assign(3 * free_.size(), 0.0);
+    }
 
-    // Extend to t, within the last step. 3-point Gauss-Legendre on the derivative of
-    // CVODE's interpolating polynomial (velocity states -> accelerations; no model
-    // evaluation, so it costs a few percent of a step). The step never straddles an event.
-    void advance_to(double t) {
-        const double half = 0.5 * (t - t_mark_);
-        if (!(half > 0.0)) return;
-        const double mid = t_mark_ + half;
-        static const double kNode = std::sqrt(0.6);
-        const double nodes[3] = {mid - kNode * half, mid, mid + kNode * half};
-        const double weights[3] = {5.0 / 9.0 * half, 8.0 / 9.0 * half, 5.0 / 9.0 * half};
+    // Sample the step CVODE just took, from the last mark to t_end (the step's end, or a
+    // root inside it).
+    void sample_step(double t_end) {
+        t_start_ = t_mark_;
+        t_end_ = t_end;
+        have_end_rates_ = false;
+        if (!(t_end > t_start_)) return;
+        static const double kRoot6 = std::sqrt(6.0);
+        const double nodes[3] = {(4.0 - kRoot6) / 10.0, (4.0 + kRoot6) / 10.0, 1.0};
+        const size_t m = free_.size();
         for (int g = 0; g < 3; ++g) {
-            if (CVodeGetDky(cvode_, nodes[g], 1, scratch_) != CV_SUCCESS) continue;
-            network_.accelerations_from_rates(nodes[g], N_VGetArrayPointer(scratch_), acc_.data());
-            for (size_t i = 0; i < total_.size(); ++i) total_[i] += weights[g] * acc_[i] * acc_[i];
+            const double t = g == 2 ? t_end : t_start_ + nodes[g] * (t_end - t_start_);
+            if (CVodeGetDky(cvode_, t, 1, scratch_) != CV_SUCCESS)  // inside the last step
+                throw std::logic_error("exact RMS: no dense output at t=" + format_value(t));
+            const double* ydot = N_VGetArrayPointer(scratch_);
+            for (size_t i = 0; i < m; ++i)
+                node_acc_[g * m + i] = network_.free_acceleration(free_[i], ydot);
+        }
+        const double* ydot = N_VGetArrayPointer(scratch_);
+        std::copy(ydot, ydot + end_rates_.size(), end_rates_.begin());
+        have_end_rates_ = true;
+        // Newton form through (x1, a1), (x2, a2), (1, a3), expanded to c0 + c1 u + c2 u^2.
+        const double x1 = nodes[0], x2 = nodes[1];
+        for (size_t i = 0; i < m; ++i) {
+            const double a1 = node_acc_[i], a2 = node_acc_[m + i], a3 = node_acc_[2 * m + i];
+            const double d1 = (a2 - a1) / (x2 - x1);
+            const double d2 = ((a3 - a2) / (1.0 - x2) - d1) / (1.0 - x1);
+            coef_[3 * i] = a1 - d1 * x1 + d2 * x1 * x2;
+            coef_[3 * i + 1] = d1 - d2 * (x1 + x2);
+            coef_[3 * i + 2] = d2;
+        }
+    }
+    // y' at the end of the sampled step; null if it was empty.
+    const double* end_rates() const { return have_end_rates_ ? end_rates_.data() : nullptr; }
+
+    // Extend to t, within the sampled step.
+    void advance_to(double t) {
+        const double span = t_end_ - t_start_;
+        const double half = 0.5 * (t - t_mark_);
+        if (!(half > 0.0) || !(span > 0.0)) return;
+        static const double kNode = std::sqrt(0.6);
+        const double mid = t_mark_ + half;
+        const double u[3] = {(mid - kNode * half - t_start_) / span, (mid - t_start_) / span,
+                             (mid + kNode * half - t_start_) / span};
+        const double w[3] = {5.0 / 9.0 * half, 8.0 / 9.0 * half, 5.0 / 9.0 * half};
+        for (size_t i = 0; i < free_.size(); ++i) {
+            const double* c = &coef_[3 * i];
+            double sum = 0.0;
+            for (int g = 0; g < 3; ++g) {
+                const double a = c[0] + u[g] * (c[1] + u[g] * c[2]);
+                sum += w[g] * a * a;
+            }
+            total_[i] += sum;
         }
         t_mark_ = t;
     }
+
+    // Write the integrals from t0 to the mark (the output time just reached) to sample k.
     void store(Solution& sol, long k) const {
-        for (size_t i = 0; i < total_.size(); ++i)
-            sol.acceleration_square_integral[i * static_cast<size_t>(sol.capacity) + k] = total_[i];
+        const size_t cap = static_cast<size_t>(sol.capacity);
+        for (size_t i = 0; i < free_.size(); ++i)
+            sol.acceleration_square_integral[static_cast<size_t>(free_[i]) * cap + k] = total_[i];
+        for (int i = 0; i < network_.num_dofs(); ++i)
+            if (!network_.is_free(i))
+                sol.acceleration_square_integral[static_cast<size_t>(i) * cap + k] =
+                    network_.prescribed_accel_square_integral(i, t0_, t_mark_);
     }
 
 private:
     const Network& network_;
     void* cvode_;
     N_Vector scratch_;
-    double t_mark_;
-    std::vector<double> total_, acc_;
+    double t0_, t_mark_, t_start_, t_end_;
+    bool have_end_rates_ = false;
+    std::vector<int> free_;
+    std::vector<double> total_, coef_, node_acc_, end_rates_;
 };
 
 long steps_so_far(void* mem, const SolverStats& before) {
@@ -272,6 +336,9 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
         h.work = N_VNew_Serial(n, h.context);
         h.quad = N_VNew_Serial(n, h.context);
         if (!h.y || !h.work || !h.quad) throw std::bad_alloc();
+        // Fused vector operations (CVODE's clones inherit them): a linear combination,
+        // as in every dense-output call, is one loop instead of one call per term.
+        for (N_Vector v : {h.y, h.work, h.quad}) N_VEnableFusedOps_Serial(v, SUNTRUE);
         std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(h.y));
         h.memory = CVodeCreate(lmm, h.context);
         if (!h.memory) throw std::bad_alloc();
@@ -309,26 +376,32 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
 
     double current_cap = max_step;
     std::vector<double> rates(static_cast<size_t>(n), 0.0);
-    auto update_cap = [&](double t, const double* state, bool have_dense_output) {
+    // known_rates: y' at t if the RMS quadrature already has it, else null.
+    auto update_cap = [&](double t, const double* state, bool have_dense_output,
+                          const double* known_rates) {
         if (!adaptive_cap) return;
         // y' from the dense output (cheaper than the right-hand side); at the start and
         // after a re-initialization there is none yet: keep the fixed cap.
-        if (!have_dense_output || CVodeGetDky(h.memory, t, 1, h.quad) != CV_SUCCESS) {
+        if (!have_dense_output ||
+            (!known_rates && CVodeGetDky(h.memory, t, 1, h.quad) != CV_SUCCESS)) {
             if (current_cap != max_step) {
                 check_setup(CVodeSetMaxStep(h.memory, max_step), "CVodeSetMaxStep");
                 current_cap = max_step;
             }
             return;
         }
-        std::copy(N_VGetArrayPointer(h.quad), N_VGetArrayPointer(h.quad) + n, rates.begin());
-        const double horizon = network.switching_horizon(t, state, rates.data());
+        if (!known_rates) {
+            std::copy(N_VGetArrayPointer(h.quad), N_VGetArrayPointer(h.quad) + n, rates.begin());
+            known_rates = rates.data();
+        }
+        const double horizon = network.switching_horizon(t, state, known_rates);
         const double cap = std::clamp(0.5 * horizon, max_step, kCapGrowth * max_step);
         if (cap != current_cap) {
             check_setup(CVodeSetMaxStep(h.memory, cap), "CVodeSetMaxStep");
             current_cap = cap;
         }
     };
-    update_cap(opt.t0, y0.data(), false);
+    update_cap(opt.t0, y0.data(), false, nullptr);
 
     SolverStats done;  // counters of CVODE runs closed by a re-initialization
     SquareIntegrals squares(network, h.memory, h.quad, opt.t0);
@@ -359,6 +432,7 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
             fail(flag, CVodeGetReturnFlagName(flag), message);
             break;
         }
+        if (opt.exact_rms) squares.sample_step(t_ret);
         while (k < samples && sample_time(k) <= t_ret) {
             const double tk = sample_time(k);
             if (CVodeGetDky(h.memory, tk, 0, h.work) != CV_SUCCESS)
@@ -403,7 +477,7 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
             if (last_step > 0.0)
                 check_setup(CVodeSetInitStep(h.memory, 0.1 * last_step), "CVodeSetInitStep");
         }
-        update_cap(t_ret, y, flag != CV_ROOT_RETURN);
+        update_cap(t_ret, y, flag != CV_ROOT_RETURN, opt.exact_rms ? squares.end_rates() : nullptr);
         if (opt.interrupted && steps_so_far(h.memory, done) >= next_poll) {
             next_poll += opt.interrupt_interval;
             if (opt.interrupted()) {

@@ -249,6 +249,15 @@ void Network::accelerations_from_rates(double t, const double* ydot, double* acc
     }
 }
 
+double Network::free_acceleration(int dof, const double* ydot) const {
+    const DofSlot& d = dofs_[static_cast<size_t>(dof)];
+    return ydot[num_free_ + d.state] + d.nominal.acceleration;
+}
+
+double Network::prescribed_accel_square_integral(int dof, double t0, double t1) const {
+    return harmonics_accel_square_integral(*dofs_[static_cast<size_t>(dof)].harmonics, t0, t1);
+}
+
 void Network::record(double t, const double* y, Solution& out, long k) {
     fill_kinematics(t, y);
     evaluate_elements(t);

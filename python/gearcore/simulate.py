@@ -78,11 +78,12 @@ def simulate(
         :class:`IntegrationError` (flag ``CHATTERING``) instead of grinding on. The
         default (200 in 10 us) is far above any physical impact rate.
     exact_rms : bool
-        Integrate every DOF's squared acceleration along the solver steps (3-point
-        Gauss-Legendre on the dense output, steps never straddling an event), so that
+        Integrate every DOF's squared acceleration along the solver steps (the
+        quadratic through the dense output at each step's 3 Radau nodes, integrated
+        exactly; steps never straddle an event; prescribed DOFs in closed form), so that
         :meth:`Solution.rms` of accelerations is exact whatever ``dt``: impacts last
-        ~0.1 ms and RMS from 1e-4 s samples is off by several %. Costs about a third
-        more time on small models; turn off for runs that need no RMS.
+        ~0.1 ms and RMS from 1e-4 s samples is off by several %. Costs about 10 % more
+        time on small models; turn off for runs that need no RMS.
     oversample : int
         Compute the output on a grid ``oversample`` times finer and decimate it to ``dt``
         with a zero-phase FIR low-pass (:class:`Solution` explains), so spectra and sound

@@ -216,8 +216,8 @@ class Solution:
         """Root mean square of a DOF's ``quantity`` over ``window`` (see :meth:`window`).
 
         For accelerations it is exact: the solver integrates acceleration² on every step
-        by Gauss-Legendre quadrature on its dense output, between events, so impacts of
-        0.1 ms count in full whatever the output step ``dt``. Positions and velocities,
+        from its dense output, between events (prescribed DOFs in closed form), so
+        impacts of 0.1 ms count in full whatever the output step ``dt``. Positions and velocities,
         which are continuous and smooth between events, use the output samples.
 
         Parameters

@@ -34,6 +34,32 @@ inline HarmonicValue evaluate_harmonics(const std::vector<Harmonic>& terms, doub
     return out;
 }
 
+// Integral over [t0, t1] of the square of the sum's second derivative, in closed form:
+// a = sum b_k cos(theta_k), b_k = -A_k w_k^2, and cos(x) cos(y) = (cos(x-y) + cos(x+y))/2,
+// each term integrated as  dt * cos(W t_mid + P) * sinc(W dt / 2)  (no cancellation when
+// W dt is small, and W = 0 for equal frequencies needs no special case).
+inline double harmonics_accel_square_integral(const std::vector<Harmonic>& terms, double t0,
+                                              double t1) {
+    const double dt = t1 - t0;
+    const double mid = 0.5 * (t0 + t1);
+    auto term = [&](double w, double p) {
+        const double x = 0.5 * w * dt;
+        const double sinc = std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x;
+        return dt * std::cos(w * mid + p) * sinc;
+    };
+    double sum = 0.0;
+    for (const Harmonic& j : terms) {
+        const double bj = j.amplitude * j.omega * j.omega;
+        for (const Harmonic& k : terms) {
+            const double bk = k.amplitude * k.omega * k.omega;
+            sum += 0.5 * bj * bk *
+                   (term(j.omega - k.omega, j.phase - k.phase) +
+                    term(j.omega + k.omega, j.phase + k.phase));
+        }
+    }
+    return sum;
+}
+
 inline double harmonics_value(const std::vector<Harmonic>& terms, double t) {
     double v = 0.0;
     for (const Harmonic& h : terms) v += h.amplitude * std::cos(h.omega * t + h.phase);

@@ -39,6 +39,11 @@ public:
     // Absolute accelerations of every DOF from the state derivative ydot at t (free DOFs)
     // and the imposed motion (prescribed DOFs); size num_dofs(). No element is evaluated.
     void accelerations_from_rates(double t, const double* ydot, double* acc) const;
+    // The same for one DOF, split by kind: a free DOF's from ydot; a prescribed DOF's
+    // squared acceleration integrated over [t0, t1] in closed form.
+    bool is_free(int dof) const { return dofs_[static_cast<size_t>(dof)].state >= 0; }
+    double free_acceleration(int dof, const double* ydot) const;
+    double prescribed_accel_square_integral(int dof, double t0, double t1) const;
 
     // Switching surfaces of all elements, concatenated (size num_surfaces()).
     int num_surfaces() const { return num_surfaces_; }

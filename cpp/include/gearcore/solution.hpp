@@ -37,8 +37,8 @@ struct Solution {
     long capacity = 0;  // samples requested
     long filled = 0;    // samples computed (less than capacity after a failure)
     std::vector<double> position, velocity, acceleration;  // [dof][sample], absolute
-    // Integral of acceleration^2 from t0 to each sample, by 3-point Gauss-Legendre
-    // quadrature on every solver step (steps never straddle an event): RMS values over
+    // Integral of acceleration^2 from t0 to each sample, step by step from the solver's
+    // dense output (steps never straddle an event; prescribed DOFs in closed form): RMS values over
     // any window of samples are exact to the integration tolerance, whatever dt is.
     std::vector<double> acceleration_square_integral;      // [dof][sample]
     bool exact_rms = false;  // whether acceleration_square_integral was computed
