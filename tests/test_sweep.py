@@ -317,3 +317,25 @@ def test_local_blocks_do_not_change_rows(monkeypatch):
     assert blocks.solution.notna().sum() == 2
     np.testing.assert_array_equal(blocks.solution[7].position("x"),
                                   whole.solution[7].position("x"))
+
+
+def test_fields_of_a_defect_are_parameters():
+    # "mesh.defects[0].width" steps into the ToothDefect dataclass; the variant's defect is
+    # rebuilt with dataclasses.replace, so its own validation runs (a negative width is an
+    # invalid row, not an exception).
+    from gearcore.presets_gears import defect, gear_pair_6dof
+
+    base = gear_pair_6dof(defects=defect(2e-3))
+    kw = dict(t_end=2e-3, dt=1e-4)
+    widths = [1e-3, 4e-3, -1e-3]
+    table = gc.sweep(base, {"mesh.defects[0].width": widths}, metrics=[gc.sweep.rms("gear")],
+                     progress=False, **kw)
+    assert list(table.status) == ["ok", "ok", "invalid"]
+    assert "width" in table.loc[2, "message"]
+    for i, w in enumerate(widths[:2]):
+        ref = gc.simulate(gear_pair_6dof(defects=defect(w)), **kw)
+        assert table.loc[i, "gear.rms"] == ref.rms("gear")
+    assert table.loc[0, "gear.rms"] != table.loc[1, "gear.rms"]  # the width reached the core
+    # An unknown field names the valid ones, the defect's among them.
+    with pytest.raises(ValueError, match=r"unknown parameter.*mesh\.defects\[0\]\.width"):
+        gc.sweep(base, {"mesh.defects[0].size": [1e-3]}, progress=False, **kw)

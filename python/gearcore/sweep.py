@@ -550,6 +550,16 @@ def _call_keys(method: str, args: tuple, kw: dict) -> list[tuple[str, tuple]]:
 
 
 @dataclasses.dataclass(frozen=True)
+class _Field:
+    """A step into a dataclass value (a ToothDefect's width): its field's name."""
+    name: str
+
+
+def _is_record(value: Any) -> bool:
+    return dataclasses.is_dataclass(value) and not isinstance(value, type)
+
+
+@dataclasses.dataclass(frozen=True)
 class _Target:
     call: int  # index into the model's recorded calls
     where: tuple  # ("arg", i) or ("kw", name)
@@ -585,7 +595,12 @@ class _Parameters:
         return out
 
     def _leaves(self, prefix: str, key: str, value: Any, out: list[str]) -> None:
-        if isinstance(value, Mapping):
+        if _is_record(value):
+            for f in dataclasses.fields(value):
+                v = getattr(value, f.name)
+                if isinstance(v, numbers.Real) and not isinstance(v, bool):
+                    out.append(f"{prefix}.{f.name}")
+        elif isinstance(value, Mapping):
             for k, v in value.items():
                 self._leaves(f"{prefix}.{k}", key, v, out)
         elif isinstance(value, (list, tuple)):
@@ -629,6 +644,12 @@ class _Parameters:
                     step = quoted if quoted is not None else field
                     if step not in value:
                         raise LookupError
+                elif field is not None and _is_record(value):
+                    if field not in {f.name for f in dataclasses.fields(value)}:
+                        raise LookupError
+                    path.append(_Field(field))
+                    value = getattr(value, field)
+                    continue
                 elif field is not None and isinstance(value, (list, tuple)) \
                         and field in _FIELDS.get(key, ()) and len(value) == len(_FIELDS[key]):
                     step = _FIELDS[key].index(field)
@@ -661,6 +682,9 @@ def _put(container: Any, path: tuple, value: Any) -> Any:
     if not path:
         return _plain(value)
     head, rest = path[0], path[1:]
+    if isinstance(head, _Field):  # replace() runs the dataclass's own validation
+        return dataclasses.replace(
+            container, **{head.name: _put(getattr(container, head.name), rest, value)})
     if isinstance(container, Mapping):
         out = dict(container)
         out[head] = _put(container[head], rest, value)
@@ -1119,7 +1143,8 @@ def sweep(
         arguments by index or field (``"engine.harmonics[0][1]"`` or
         ``"engine.harmonics[0].amplitude"``; fields omega/amplitude/phase of harmonics,
         order/amplitude/phase of engine orders, end_angle/stiffness of clutch stages; dict
-        keys as ``"clutch.hysteresis.drive[0]"``) and DOF values ``"<dof>.inertia"`` (or
+        keys as ``"clutch.hysteresis.drive[0]"``; fields of defects as
+        ``"mesh.defects[0].width"``) and DOF values ``"<dof>.inertia"`` (or
         ``.mass``), ``.speed``, ``.acceleration``, ``.position`` (nominal motion or
         prescribed motion), ``.harmonics[i].amplitude`` (prescribed),
         ``.initial_position``, ``.initial_velocity``. An unknown name raises ValueError
