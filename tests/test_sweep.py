@@ -333,7 +333,13 @@ def test_fields_of_a_defect_are_parameters():
     assert list(table.status) == ["ok", "ok", "invalid"]
     assert "width" in table.loc[2, "message"]
     for i, w in enumerate(widths[:2]):
-        ref = gc.simulate(gear_pair_6dof(defects=defect(w)), **kw)
+        # The preset with that width, started where the base model starts (the preset
+        # puts its static equilibrium, which the defect shifts, into the initial state).
+        ref_model = gear_pair_6dof(defects=defect(w))
+        for method, args, kwargs in base._calls:
+            if method == "set_initial":
+                ref_model.set_initial(*args, **kwargs)
+        ref = gc.simulate(ref_model, **kw)
         assert table.loc[i, "gear.rms"] == ref.rms("gear")
     assert table.loc[0, "gear.rms"] != table.loc[1, "gear.rms"]  # the width reached the core
     # An unknown field names the valid ones, the defect's among them.
