@@ -149,6 +149,7 @@ if(GEARCORE_TESTS)
     cpp/tests/test_gear_mesh.cpp
     cpp/tests/test_linearization.cpp
     cpp/tests/test_moments.cpp
+    cpp/tests/test_motion.cpp
     cpp/tests/test_simulate.cpp
   )
   target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core gearcore::c doctest::doctest

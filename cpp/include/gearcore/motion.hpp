@@ -35,26 +35,41 @@ inline HarmonicValue evaluate_harmonics(const std::vector<Harmonic>& terms, doub
 }
 
 // Integral over [t0, t1] of the square of the sum's second derivative, in closed form:
-// a = sum b_k cos(theta_k), b_k = -A_k w_k^2, and cos(x) cos(y) = (cos(x-y) + cos(x+y))/2,
-// each term integrated as  dt * cos(W t_mid + P) * sinc(W dt / 2)  (no cancellation when
-// W dt is small, and W = 0 for equal frequencies needs no special case).
+// a = sum b_k cos(theta_k), b_k = -A_k w_k^2, and cos x cos y = (cos(x-y) + cos(x+y)) / 2,
+// each term integrated as  dt * cos(W t_mid + P) * sinc(W dt / 2)  (W = w_j -/+ w_k): no
+// cancellation when W dt is small, and equal frequencies (W = 0) need no special case.
+// The pair's cosines and sines come from products of each term's, so the cost is one
+// sincos per term and interval plus products per pair.
 inline double harmonics_accel_square_integral(const std::vector<Harmonic>& terms, double t0,
                                               double t1) {
     const double dt = t1 - t0;
     const double mid = 0.5 * (t0 + t1);
-    auto term = [&](double w, double p) {
+    const size_t n = terms.size();
+    // Per term: cos/sin of its angle at mid and of half its angle over the interval.
+    std::vector<double> work(5 * n);
+    double *c = work.data(), *s = c + n, *ch = s + n, *sh = ch + n, *b = sh + n;
+    for (size_t j = 0; j < n; ++j) {
+        const Harmonic& h = terms[j];
+        c[j] = std::cos(h.omega * mid + h.phase);
+        s[j] = std::sin(h.omega * mid + h.phase);
+        ch[j] = std::cos(0.5 * h.omega * dt);
+        sh[j] = std::sin(0.5 * h.omega * dt);
+        b[j] = h.amplitude * h.omega * h.omega;
+    }
+    // dt * cos(W mid + P) * sin(x) / x with x = W dt / 2, sin(x) given.
+    auto term = [dt](double w, double cos_at_mid, double sin_x) {
         const double x = 0.5 * w * dt;
-        const double sinc = std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : std::sin(x) / x;
-        return dt * std::cos(w * mid + p) * sinc;
+        const double sinc = std::abs(x) < 1e-4 ? 1.0 - x * x / 6.0 : sin_x / x;
+        return dt * cos_at_mid * sinc;
     };
     double sum = 0.0;
-    for (const Harmonic& j : terms) {
-        const double bj = j.amplitude * j.omega * j.omega;
-        for (const Harmonic& k : terms) {
-            const double bk = k.amplitude * k.omega * k.omega;
-            sum += 0.5 * bj * bk *
-                   (term(j.omega - k.omega, j.phase - k.phase) +
-                    term(j.omega + k.omega, j.phase + k.phase));
+    for (size_t j = 0; j < n; ++j) {
+        for (size_t k = 0; k < n; ++k) {
+            const double diff = term(terms[j].omega - terms[k].omega, c[j] * c[k] + s[j] * s[k],
+                                     sh[j] * ch[k] - ch[j] * sh[k]);
+            const double plus = term(terms[j].omega + terms[k].omega, c[j] * c[k] - s[j] * s[k],
+                                     sh[j] * ch[k] + ch[j] * sh[k]);
+            sum += 0.5 * b[j] * b[k] * (diff + plus);
         }
     }
     return sum;
