@@ -8,7 +8,7 @@
   Radau, RK45, DOP853; plain scalar-Python right-hand side, the same max_step) at
   several rtol. Target: >= 10x faster than the best scipy method at equal error.
   Trajectory comparisons run gearcore with exact_rms=False: scipy computes no RMS
-  quadrature either (its cost, ~1.3x on R1, is in the floor test's last columns).
+  quadrature either (with the adaptive cap it is in the floor test's last columns).
 
     bash tools/dev.sh bench -k rattle -s
 """

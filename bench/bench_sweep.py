@@ -11,6 +11,9 @@ overhead of a tiny model.
   same fixed cap) on a fifth of the variants.
 * solve_ivp: LSODA at rtol 1e-8 (converged statistics, bench_rattle.py), one R2 run per
   block, its time per variant extrapolated to the sweep. Target: >= 18x on 2 threads.
+  The sweep also runs with method="adams" on a fifth of the variants (what LSODA itself
+  picks on this non-stiff problem; on 80 variants its means of L_beta, impacts,
+  free-flight fraction, RMS and kurtosis agree with BDF's within their standard errors).
 * Tiny model (1 mass, 10 output intervals): time per variant in a sweep vs per
   gc.simulate call in a loop.
 
@@ -76,8 +79,8 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
     blocks = min(5, VARIANTS // 2)
     repeats = max(3, min(20, VARIANTS // 50))
     times: dict[str, list[float]] = {k: [] for k in (
-        "sweep1", "sweep2", "like1", "like2", "floor1", "floor2", "lsoda")}
-    tables = []
+        "sweep1", "sweep2", "adams2", "like1", "like2", "floor1", "floor2", "lsoda")}
+    tables, adams_tables = [], []
     for b in range(blocks):
         block = {"mesh.damping": damping[b::blocks]}
         sub = {"mesh.damping": damping[b::5 * blocks]}
@@ -95,6 +98,10 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
         tables.append(one_a)
         times["sweep1"].append((t1a + t1b) / n)
         times["sweep2"].append((t2a + t2b) / n)
+        ta, adams = timed(lambda: gc.sweep(model, sub, threads=2, method="adams", **kw))
+        assert (adams.status == "ok").all()
+        adams_tables.append(adams)
+        times["adams2"].append(ta / n_sub)
         l1 = timed(lambda: gc.sweep(model, sub, threads=1, **like))[0]
         l2 = timed(lambda: gc.sweep(model, sub, threads=2, **like))[0]
         f1 = floor_processes(1, repeats, cap)
@@ -115,11 +122,14 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
     free_scipy = float(np.mean(np.abs(gc.presets.R_INPUT * s.y[0] - gc.presets.R_LOOSE * s.y[1])
                                [late] < gap))
     free_gc = float(np.median([t.free_flight_fraction.median() for t in tables]))
+    free_adams = float(np.median([t.free_flight_fraction.median() for t in adams_tables]))
     assert abs(free_scipy - free_gc) < 0.1  # chaotic: statistics, not trajectories
+    assert abs(free_scipy - free_adams) < 0.1
 
     labels = [
         ("sweep1", "sweep, defaults (exact RMS, adaptive cap), 1 thread"),
         ("sweep2", "sweep, defaults, 2 threads"),
+        ("adams2", "sweep, method='adams', 2 threads"),
         ("like1", "sweep, like for like (no RMS quadrature, fixed cap), 1 thread"),
         ("like2", "sweep, like for like, 2 threads"),
         ("floor1", "floor, 1 process"),
@@ -142,8 +152,9 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
     print(f"  like for like vs floor: 1 thread {med['like1'] / med['floor1']:.2f}, "
           f"2 threads vs 2 processes {med['like2'] / med['floor2']:.2f}")
     print(f"  LSODA loop vs sweep: 2 threads {med['lsoda'] / med['sweep2']:.1f}x, 1 thread "
-          f"{med['lsoda'] / med['sweep1']:.1f}x; free flight gearcore {free_gc:.3f}, "
-          f"LSODA {free_scipy:.3f}")
+          f"{med['lsoda'] / med['sweep1']:.1f}x; with Adams, 2 threads "
+          f"{med['lsoda'] / med['adams2']:.1f}x; free flight gearcore {free_gc:.3f} "
+          f"(Adams {free_adams:.3f}), LSODA {free_scipy:.3f}")
 
 
 def tiny_model():
