@@ -191,7 +191,7 @@ def test_atol_forms():
         (dict(t_end=1.0, dt=0.1, rtol=0.0), "rtol must be a positive"),
         (dict(t_end=1.0, dt=0.1, rtol=math.nan), "rtol must be a positive"),
         (dict(t_end=1.0, dt=0.1, max_step=-1.0), "max_step must be a positive"),
-        (dict(t_end=1.0, dt=0.1, max_steps=0), "max_steps must be a positive integer"),
+        (dict(t_end=1.0, dt=0.1, max_steps=0), "max_steps must be a positive integer or None"),
         (dict(t_end=1.0, dt=0.1, method="rk4"), "method must be 'bdf' or 'adams'"),
         (dict(t_end=1.0, dt=0.1, initial_state=[0.0]), "initial_state must have 2 entries"),
     ],
@@ -199,6 +199,17 @@ def test_atol_forms():
 def test_bad_simulate_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         gc.simulate(sdof(), **kwargs)
+
+
+def test_the_default_step_budget_grows_with_the_simulated_time():
+    # 550 000 steps (a 1 us cap over 0.55 s): more than the 500 000 a fixed budget allowed
+    # (the 6-DOF gear pair needs ~550 000 per simulated second at rtol 1e-8), within the
+    # default 5e6 per second.
+    m = sdof()
+    m.set_initial("x", position=1e-3)
+    sol = gc.simulate(m, t_end=0.55, dt=1e-2, max_step=1e-6, exact_rms=False)
+    assert sol.stats["steps"] > 500_000
+    assert sol.t[-1] == 0.55
 
 
 def test_too_few_steps_raise_integration_error_with_partial_solution():

@@ -262,8 +262,10 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
     if (!(opt.max_step >= 0.0))  // NaN fails too
         invalid("simulate: max_step must be positive (0 for the default), got " +
                 format_value(opt.max_step));
-    if (opt.max_steps <= 0)
-        invalid("simulate: max_steps must be positive, got " + std::to_string(opt.max_steps));
+    if (opt.max_steps < 0)
+        invalid("simulate: max_steps must be positive (0 for the default), got " +
+                std::to_string(opt.max_steps));
+    const long max_steps = opt.max_steps > 0 ? opt.max_steps : default_max_steps(opt.t0, opt.t_end);
     if (opt.max_window_events <= 0)
         invalid("simulate: max_window_events must be positive, got " +
                 std::to_string(opt.max_window_events));
@@ -418,9 +420,9 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
     };
 
     while (k < samples) {
-        if (steps_so_far(h.memory, done) >= opt.max_steps) {
+        if (steps_so_far(h.memory, done) >= max_steps) {
             fail(kTooManySteps, "CV_TOO_MUCH_WORK",
-                 "max_steps=" + std::to_string(opt.max_steps) + " steps taken before t_end");
+                 "max_steps=" + std::to_string(max_steps) + " steps taken before t_end");
             break;
         }
         sunrealtype t_ret = 0.0;

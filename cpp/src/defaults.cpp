@@ -1,4 +1,5 @@
 // Default tolerances, step cap and output grid: the documented rules of simulate.hpp.
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -7,6 +8,14 @@
 #include "gearcore/validate.hpp"
 
 namespace gearcore {
+
+long default_max_steps(double t0, double t_end) {
+    constexpr double kPerSecond = 5e6;
+    constexpr long kAtLeast = 500000;
+    const double budget = std::ceil(kPerSecond * std::abs(t_end - t0));
+    // Bounded so the conversion is defined (a 1e12 s run is not a real request anyway).
+    return budget < 1e15 ? std::max(kAtLeast, static_cast<long>(budget)) : 1000000000000000L;
+}
 
 std::vector<double> default_absolute_tolerances(const Model& model, double rtol) {
     require_positive(rtol, "rtol", "default_absolute_tolerances");

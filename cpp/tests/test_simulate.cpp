@@ -48,6 +48,24 @@ TEST_CASE("output grid validation") {
     CHECK(output_samples(0.0, 0.3, 0.1) == 4);  // 0.3/0.1 = 2.9999999999999996
 }
 
+TEST_CASE("the default step budget scales with the simulated time") {
+    CHECK(default_max_steps(0.0, 1.0) == 5000000);
+    CHECK(default_max_steps(2.0, 2.5) == 2500000);
+    CHECK(default_max_steps(0.0, 0.01) == 500000);  // at least
+    CHECK(default_max_steps(0.0, 1e300) == 1000000000000000L);
+    Model m;
+    m.add_mass("x", 1.0);
+    m.add_spring("s", "x", "", 1e4, 1.0);
+    m.set_initial("x", 1e-3, std::nullopt);
+    SimulationOptions opt;
+    CHECK(opt.max_steps == 0);  // the default
+    opt.t_end = 0.01;
+    opt.dt = 1e-3;
+    CHECK(simulate(m, opt).status == 0);
+    opt.max_steps = -1;
+    CHECK_THROWS_AS(simulate(m, opt), std::invalid_argument);
+}
+
 TEST_CASE("too few steps: failure status with the partial solution kept") {
     Model m;
     m.add_mass("x", 1.0);

@@ -23,7 +23,7 @@ def simulate(
     atol: float | Mapping[str, float | Sequence[float]] | None = None,
     method: str = "bdf",
     max_step: float | None = None,
-    max_steps: int = 500_000,
+    max_steps: int | None = None,
     initial_state: Sequence[float] | None = None,
     max_window_events: int = 200,
     event_window: float = 1e-5,
@@ -67,8 +67,10 @@ def simulate(
         could close at the current speed under twice the current acceleration
         (re-evaluated after every step, at most 50 times the fixed cap), which halves
         the steps of a rattling gear. No cap for a model without surfaces.
-    max_steps : int
-        Total step budget; exceeding it raises :class:`IntegrationError` (``CV_TOO_MUCH_WORK``).
+    max_steps : int or None
+        Total step budget; exceeding it raises :class:`IntegrationError`
+        (``CV_TOO_MUCH_WORK``). ``None``: 5 000 000 per simulated second, at least
+        500 000 (the 6-DOF gear pair takes ~550 000 per second at rtol 1e-8).
     initial_state : array or None
         Deviation state at ``t0`` (as returned by :meth:`Solution.final_state`), to
         continue a previous run; ``None`` uses the model's initial conditions.
@@ -120,8 +122,9 @@ def simulate(
         max_step_f = 0.0
     else:
         max_step_f = _checks.positive(max_step, "max_step")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps <= 0:
-        raise ValueError(f"max_steps must be a positive integer, got {max_steps!r}")
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(
+            max_steps, (int, np.integer)) or max_steps <= 0):
+        raise ValueError(f"max_steps must be a positive integer or None, got {max_steps!r}")
     if isinstance(max_window_events, bool) or not isinstance(max_window_events, (int, np.integer)) \
             or max_window_events <= 0:
         raise ValueError(f"max_window_events must be a positive integer, got {max_window_events!r}")
@@ -135,7 +138,7 @@ def simulate(
 
     raw = _core.simulate(model._core, t0_f, t_end_f, dt_f / int(oversample), rtol_f, atol_v,
                          method, max_step_f,
-                         int(max_steps), state, int(max_window_events), window,
+                         0 if max_steps is None else int(max_steps), state, int(max_window_events), window,
                          bool(exact_rms))
     solution = Solution(raw, model, int(oversample))
     if raw.status != 0:

@@ -1010,9 +1010,11 @@ def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
     if method not in ("bdf", "adams"):
         raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
     max_step = kw.get("max_step")
-    max_steps = kw.get("max_steps", 500_000)
+    max_steps = kw.get("max_steps")
     mwe = kw.get("max_window_events", 200)
     for v, what in ((max_steps, "max_steps"), (mwe, "max_window_events")):
+        if v is None and what == "max_steps":
+            continue  # the core's default, scaled with t_end - t0
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v <= 0:
             raise ValueError(f"{what} must be a positive integer, got {v!r}")
     if kw.get("oversample", 1) != 1:
@@ -1027,7 +1029,7 @@ def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
         "rtol": rtol,
         "method": method,
         "max_step": 0.0 if max_step is None else _checks.positive(max_step, "max_step"),
-        "max_steps": int(max_steps),
+        "max_steps": 0 if max_steps is None else int(max_steps),
         "initial_state": [] if initial is None else [_state(initial)],
         "max_window_events": int(mwe),
         "event_window": _checks.positive(kw.get("event_window", 1e-5), "event_window"),

@@ -84,7 +84,7 @@ typedef struct gearcore_options {
     double atol;     /* absolute tolerance of every state in SI units; 0 (default):
                         per-state defaults, rtol times each state's physical scale */
     double max_step; /* s, fixed step cap; 0 (default): the adaptive contact-aware cap */
-    long max_steps;  /* step budget (default 500000) */
+    long max_steps;  /* step budget; 0 (default): 5e6 per simulated second, at least 5e5 */
     int method;      /* GEARCORE_METHOD_BDF (default) or GEARCORE_METHOD_ADAMS */
     int exact_rms;   /* nonzero (default): integrate acceleration^2 along the steps, so
                         gearcore_solution_rms is exact whatever dt */

@@ -21,7 +21,7 @@ struct SimulationOptions {
     std::vector<double> atol;
     Method method = Method::bdf;
     double max_step = 0.0;  // 0: default_max_step()
-    long max_steps = 500000;
+    long max_steps = 0;  // 0: default_max_steps()
     // Deviation state at t0 (layout of Network); empty: the model's initial conditions.
     std::vector<double> initial_state;
     // Polled every `interrupt_interval` steps; returning true stops the run
@@ -61,6 +61,12 @@ std::vector<double> default_absolute_tolerances(const Model& model, double rtol)
 // closed), so a contact, which lasts about half that period, spans several steps.
 // Infinity (no cap) for a model without switching surfaces or without stiffness.
 double default_max_step(const Model& model);
+
+// Default step budget: 5e6 steps per simulated second, at least 5e5. It scales with the
+// run's length (the 6-DOF gear pair takes ~5.5e5 steps per second at rtol 1e-8, so a
+// fixed budget failed long runs) and still stops a run that crawls (a 1 s run gives up
+// after ~15 s of a small model's steps).
+long default_max_steps(double t0, double t_end);
 
 // Number of output samples for (t0, t_end, dt); throws if t_end - t0 is not a multiple
 // of dt within 1e-9 relative.
