@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from typing import Any, Iterable, Mapping
 
 
 def real(value: Any, name: str) -> float:
@@ -34,26 +34,36 @@ def optional_name(value: Any, what: str) -> str | None:
     return None if value is None else name(value, what)
 
 
-def harmonics(rows: Iterable[Any] | None, what: str) -> list[tuple[float, float, float]]:
-    """A list of (omega rad/s, amplitude, phase rad) triples."""
-    if rows is None:
-        return []
+def triples(rows: Any, what: str, fields: tuple[str, str, str],
+            units: tuple[str, str, str] = ("", "", "")) -> list[tuple[float, float, float]]:
+    """A list of real triples, e.g. (omega, amplitude, phase); ValueError naming the row
+    (``what[k]``) and the field."""
+    form = ", ".join(f"{f} {u}".strip() for f, u in zip(fields, units))
+    items = None
+    if not isinstance(rows, (str, bytes, Mapping)):
+        try:
+            items = list(rows)
+        except TypeError:
+            pass
+    if items is None:
+        raise ValueError(f"{what} must be a list of ({form}), got {rows!r}")
     out = []
-    try:
-        items = list(rows)
-    except TypeError:
-        raise ValueError(f"{what} must be a list of (omega, amplitude, phase), got {rows!r}") from None
     for k, row in enumerate(items):
         try:
             triple = tuple(row)
         except TypeError:
             triple = ()
         if len(triple) != 3:
-            raise ValueError(
-                f"{what}[{k}] must be a triple (omega rad/s, amplitude, phase rad), got {row!r}"
-            )
-        out.append(tuple(real(v, f"{what}[{k}][{i}]") for i, v in enumerate(triple)))
+            raise ValueError(f"{what}[{k}] must be a triple ({form}), got {row!r}")
+        out.append(tuple(real(v, f"{what}[{k}] {f}") for v, f in zip(triple, fields)))
     return out
+
+
+def harmonics(rows: Iterable[Any] | None, what: str) -> list[tuple[float, float, float]]:
+    """A list of (omega rad/s, amplitude, phase rad) triples; None: none."""
+    if rows is None:
+        return []
+    return triples(rows, what, ("omega", "amplitude", "phase"), ("rad/s", "", "rad"))
 
 
 def pair(value: Any, what: str, form: str) -> tuple[Any, Any]:

@@ -35,6 +35,8 @@ from typing import Any, Iterable, Sequence, Union
 
 import numpy as np
 
+from gearcore import _checks
+
 ISO_STIFFNESS_UNIT = 1e9
 """1 N/(mm·µm) in N/m²: the unit of ISO 6336's stiffness per unit face width."""
 
@@ -51,12 +53,8 @@ _ISO_C = (0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.0
 
 # -- argument checks ----------------------------------------------------------------------
 def _real(value: Any, name: str) -> float:
-    if isinstance(value, bool):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+    """A finite real number (:func:`gearcore._checks.real` plus finiteness)."""
+    out = _checks.real(value, name)
     if not math.isfinite(out):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return out

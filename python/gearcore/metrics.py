@@ -292,10 +292,21 @@ def isolation(sol: "Solution", source: str, target: str, frequency: float, *,
     t = sol.t[s]
     xs = getattr(sol, quantity)(source)[s]
     xt = getattr(sol, quantity)(target)[s]
-    a_in = harmonic_amplitude(t, xs, frequency)
-    scale = float(np.sqrt(np.mean((xs - xs.mean()) ** 2)))
-    if not a_in > 1e-9 * max(scale, 1e-300):
+    out, weak = _isolation_percent(harmonic_amplitude(t, xs, frequency),
+                                   harmonic_amplitude(t, xt, frequency), xs)
+    if weak.any():
         warnings.warn(f"isolation: {source!r} has no component at {frequency:g} Hz; result is NaN",
                       RuntimeWarning, stacklevel=2)
-        return math.nan
-    return 100.0 * (1.0 - harmonic_amplitude(t, xt, frequency) / a_in)
+    return float(out)
+
+
+def _isolation_percent(a_in: Any, a_out: Any, source: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``100 (1 - a_out / a_in)`` per harmonic, NaN where the source amplitude is below
+    1e-9 of the source signal's RMS (no such component); also that mask. Shared by
+    :func:`isolation` and :meth:`gearcore.Recording.isolation`."""
+    a_in, a_out = np.asarray(a_in, dtype=float), np.asarray(a_out, dtype=float)
+    scale = float(np.sqrt(np.mean((source - source.mean()) ** 2)))
+    weak = ~(a_in > 1e-9 * max(scale, 1e-300))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = np.where(weak, np.nan, 100.0 * (1.0 - a_out / np.where(weak, 1.0, a_in)))
+    return out, weak

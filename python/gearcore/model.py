@@ -1124,7 +1124,8 @@ class Model:
         kw = {
             "reference": ref,
             "mean": _checks.real(mean, "mean"),
-            "orders": _orders(orders, "orders"),
+            "orders": _checks.triples(orders, "orders", ("order", "amplitude", "phase"),
+                                      ("", "", "rad")),
         }
         self._core.add_angle_load(name, dof, ref, kw["mean"], kw["orders"])
         self._record("add_angle_load", (name, dof), kw)
@@ -1356,33 +1357,6 @@ class Model:
         self._element_dofs[name] = (a, b)
         args = (name, a) if b is None else (name, a, b)
         self._record(method, args, kw)
-
-
-# -- angle load argument forms -----------------------------------------------------------
-def _orders(rows: Any, what: str) -> list[tuple[float, float, float]]:
-    """A list of (order, amplitude, phase rad) triples; the core checks their values."""
-    if isinstance(rows, (str, bytes, Mapping)):
-        items = None
-    else:
-        try:
-            items = list(rows)
-        except TypeError:
-            items = None
-    if items is None:
-        raise ValueError(f"{what} must be a list of (order, amplitude, phase rad), got {rows!r}")
-    out = []
-    for k, row in enumerate(items):
-        try:
-            triple = tuple(row)
-        except TypeError:
-            triple = ()
-        if len(triple) != 3:
-            raise ValueError(f"{what}[{k}] must be a triple (order, amplitude, phase rad), "
-                             f"got {row!r}")
-        out.append((_checks.real(triple[0], f"{what}[{k}] order"),
-                    _checks.real(triple[1], f"{what}[{k}] amplitude"),
-                    _checks.real(triple[2], f"{what}[{k}] phase")))
-    return out
 
 
 # -- clutch damper argument forms ---------------------------------------------------------

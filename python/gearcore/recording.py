@@ -44,6 +44,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from gearcore import _checks, recording_io
+from gearcore.metrics import _isolation_percent
 from gearcore.recording_io import G, read_recording
 
 __all__ = ["G", "MeasuredRattle", "Recording", "comparison_table", "plot_comparison",
@@ -1079,14 +1080,10 @@ class Recording:
                                         window=window)
         a_out = self.harmonic_amplitudes(target, orders=orders, frequencies=frequencies,
                                          window=window)
-        x = self[source][self.window(window)]
-        scale = float(np.sqrt(np.mean((x - x.mean()) ** 2)))
-        weak = ~(a_in > 1e-9 * max(scale, 1e-300))
+        out, weak = _isolation_percent(a_in, a_out, self[source][self.window(window)])
         if np.any(weak):
             warnings.warn(f"isolation: {source!r} has no component at some of the requested "
                           "orders/frequencies; those results are NaN", RuntimeWarning, stacklevel=2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            out = np.where(weak, np.nan, 100.0 * (1.0 - a_out / np.where(weak, 1.0, a_in)))
         return float(out[0]) if scalar else out
 
     # -- rattle ---------------------------------------------------------------------------
