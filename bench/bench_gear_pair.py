@@ -107,7 +107,8 @@ def test_gear_pair_work_precision_against_solve_ivp():
     assert model.nominal_speed("pinion") * 20 / (2 * math.pi) == pytest.approx(1000.0)
     max_step = gc._core.default_max_step(model._core)
     # About 0.6 M steps per simulated second at rtol 1e-8 (the 6 kHz bearing and mesh
-    # modes, excited at every stiffness jump), beyond simulate's default step budget.
+    # modes, excited at every stiffness jump) and several M at the reference's 1e-10:
+    # more than the default budget of 5 M per simulated second.
     budget = 10 ** 8
     reference = gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-10, exact_rms=False,
                             max_steps=budget)
