@@ -3,6 +3,8 @@
 1 s at 3000 rpm (mesh frequency 1 kHz: 2000 stiffness events), output every 50 µs
 (20 kHz). Work-precision: error = max |gear speed - reference| over [0, 1] s against a
 gearcore run at rtol 1e-10; gearcore at several rtol (exact_rms=False, like scipy);
+and with method="adams" (at this step cap nothing is stiff: Adams takes ~2.4x fewer
+steps at rtol 1e-8, with Newton iterations; fixed-point iteration had doubled them);
 solve_ivp (LSODA, BDF, Radau, RK45, DOP853) with a plain scalar-Python right-hand side
 of the same equations (written out below, absolute pinion angle for the mesh phase, the
 rectangular wave, ElastoBacklash on the summed pair stiffness), the same max_step,
@@ -11,10 +13,11 @@ About 12 minutes (scipy's Radau alone takes 7).
 
     bash tools/dev.sh bench -k gear_pair -s
 
-Measured (one run, 2 shared cores): gearcore (error rad/s, s) (7.9e-5, 1.43) (1.5e-5,
-2.48) (2.1e-6, 2.93) (2.9e-7, 3.78); best scipy at equal error RK45 18.6 s, RK45 26.5 s,
-LSODA 26.6 s: 7.5x, 9.1x, 7.0x; at the loosest error no scipy run is as loose (RK45's
-loosest, 1.6e-5, took 18.6 s: 13x). The restarts at the stiffness events are not what
+Measured (2026-12-13, 2 shared cores): gearcore BDF (error rad/s, s) (7.0e-5, 1.45)
+(1.4e-5, 1.99) (2.1e-6, 2.65) (3.0e-7, 3.67); Adams (1.2e-4, 1.25) (1.6e-5, 1.69)
+(4.1e-6, 1.74) (5.7e-7, 2.25); best scipy at equal error (RK45, LSODA): BDF 12.4x, 13.2x,
+10.2x; Adams 14.4x, 17.9x, 19.7x. An earlier run, with scipy ~30 % faster, gave BDF
+7.0-9.1x. The restarts at the stiffness events are not what
 costs: with every jump bridged instead (jump_threshold=10, no events) 0.2 s takes 117 500
 steps against 110 469 with the events (rtol 1e-8, 2026-12-13); the step is set by the
 accuracy of the lateral modes (the highest at 6.4 kHz), and CVODE's own vector and dense
@@ -119,11 +122,13 @@ def test_gear_pair_work_precision_against_solve_ivp():
     def err(speed):
         return float(np.max(np.abs(speed - ref)))
 
-    curves = {"gearcore": []}
+    curves = {"gearcore": [], "gc adams": []}
     for rtol in (1e-5, 1e-6, 1e-7, 1e-8):
-        t, sol = median_time(lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=rtol,
-                                                      exact_rms=False, max_steps=budget))
-        curves["gearcore"].append((err(sol.velocity("gear")), t))
+        for name, method in (("gearcore", "bdf"), ("gc adams", "adams")):
+            t, sol = median_time(lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=rtol,
+                                                     method=method, exact_rms=False,
+                                                     max_steps=budget))
+            curves[name].append((err(sol.velocity("gear")), t))
     t_default, default = median_time(lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-8,
                                                           max_steps=budget))
 
@@ -163,15 +168,18 @@ def test_gear_pair_work_precision_against_solve_ivp():
         print(f"  {name:9s} " + "  ".join(f"({e:.1e}, {t:.3f})" for e, t in curve))
     print("  at equal error (interpolated on the 2-point curves): gearcore time, best scipy "
           "time (method), speed-up")
-    for e_gc, t_gc in curves["gearcore"]:
-        found = [(time_at(c, e_gc), n) for n, c in curves.items() if n != "gearcore"]
-        found = [(t, n) for t, n in found if t is not None]
-        if found:
-            best, name = min(found)
-            print(f"  err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s ({name}) -> {best / t_gc:.1f}x")
-        else:
-            print(f"  err {e_gc:.1e}: {t_gc:.3f} s; no scipy run reached it")
+    scipy_curves = {n: c for n, c in curves.items() if not n.startswith("g")}
+    for label in ("gearcore", "gc adams"):
+        for e_gc, t_gc in curves[label]:
+            found = [(time_at(c, e_gc), n) for n, c in scipy_curves.items()]
+            found = [(t, n) for t, n in found if t is not None]
+            if found:
+                best, name = min(found)
+                print(f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s ({name}) -> "
+                      f"{best / t_gc:.1f}x")
+            else:
+                print(f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s; no scipy run reached it")
     # Correctness inside the benchmark: the engine converges to its reference and the
     # scipy runs to the same solution.
-    assert curves["gearcore"][-1][0] < 1e-6
-    assert min(e for n, c in curves.items() if n != "gearcore" for e, _ in c) < 1e-6
+    assert curves["gearcore"][-1][0] < 1e-6 and curves["gc adams"][-1][0] < 1e-6
+    assert min(e for c in scipy_curves.values() for e, _ in c) < 1e-6

@@ -164,7 +164,7 @@ def test_c_api_error_paths_through_ctypes(installed):
     matrix is in cpp/tests/test_c_api.cpp)."""
     prefix, _ = installed
     lib = _c_api(prefix)
-    assert lib.gearcore_api_version() == 1
+    assert lib.gearcore_api_version() == 2
     assert lib.gearcore_model_create(None) == 1  # GEARCORE_ERROR_NULL_POINTER
     assert b"out is NULL" in lib.gearcore_last_error()
     model = ctypes.c_void_p()

@@ -165,7 +165,7 @@ void bind_simulate(py::module_& m) {
             opt.event_window = event_window;
             opt.exact_rms = exact_rms;
             // Ctrl-C: poll Python's signal handlers now and then, holding the GIL briefly.
-            opt.interrupted = [] {
+            opt.interrupted = [](double /*t*/) {
                 py::gil_scoped_acquire gil;
                 return PyErr_CheckSignals() != 0;
             };

@@ -227,8 +227,8 @@ void Batch::run_variant(std::size_t i) {
     const auto start = std::chrono::steady_clock::now();
     SimulationOptions opt = options_[options_.size() == 1 ? 0 : i];
     // A running simulation polls the batch's cancel flag (and the caller's own poll).
-    std::function<bool()> outer = std::move(opt.interrupted);
-    opt.interrupted = [this, &outer] { return cancel_.load() || (outer && outer()); };
+    std::function<bool(double)> outer = std::move(opt.interrupted);
+    opt.interrupted = [this, &outer](double t) { return cancel_.load() || (outer && outer(t)); };
     const std::vector<Reducer>& reducers = reducers_[reducers_.size() == 1 ? 0 : i];
     out.values.assign(num_reducers_, kNaN);
     try {

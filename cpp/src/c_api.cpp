@@ -18,6 +18,7 @@
 #include <utility>
 #include <vector>
 
+#include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
 #include "gearcore/simulate.hpp"
 #include "gearcore/validate.hpp"
@@ -162,6 +163,39 @@ std::vector<gearcore::Harmonic> harmonics(int n, const double* triples, const ch
     return out;
 }
 
+void check_law(int law) {
+    if (law != GEARCORE_LAW_ELASTOBACKLASH && law != GEARCORE_LAW_KELVIN_VOIGT)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             "law must be GEARCORE_LAW_ELASTOBACKLASH (0) or GEARCORE_LAW_KELVIN_VOIGT (1), got " +
+                 std::to_string(law));
+}
+
+std::vector<double> doubles(int n, const double* values, const char* count_arg,
+                            const char* values_arg) {
+    require_count(n, values, count_arg, values_arg);
+    return std::vector<double>(values, values + n);
+}
+
+// One tooth pair's profile: n pieces of 4 cubic coefficients on n + 1 knots.
+gearcore::PairProfile pair_profile(const gearcore_gear_mesh& g) {
+    if (g.n_segments < 1)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+             "mesh.n_segments must be >= 1, got " + std::to_string(g.n_segments));
+    require_pointer(g.knots, "mesh.knots");
+    require_pointer(g.stiffness, "mesh.stiffness");
+    const size_t n = static_cast<size_t>(g.n_segments);
+    gearcore::PairProfile p;
+    p.knots.assign(g.knots, g.knots + n + 1);
+    p.stiffness.resize(n);
+    p.error.resize(n, {0.0, 0.0, 0.0, 0.0});
+    for (size_t i = 0; i < n; ++i)
+        for (size_t c = 0; c < 4; ++c) {
+            p.stiffness[i][c] = g.stiffness[4 * i + c];
+            if (g.error) p.error[i][c] = g.error[4 * i + c];
+        }
+    return p;  // the values are checked by GearMesh
+}
+
 std::vector<gearcore::ClutchStage> stages(int n, const double* quadruples, const char* count_arg,
                                           const char* values_arg) {
     require_count(n, quadruples, count_arg, values_arg);
@@ -221,6 +255,75 @@ double exact_rms(const gearcore::Solution& sol, const char* dof, double t_from, 
                                                         sol.t[static_cast<size_t>(i0)]));
 }
 
+static_assert(GEARCORE_FLAG_INTERRUPTED == gearcore::kInterrupted, "flag values");
+static_assert(GEARCORE_FLAG_TOO_MUCH_WORK == gearcore::kTooManySteps, "flag values");
+static_assert(GEARCORE_FLAG_CHATTERING == gearcore::kChattering, "flag values");
+
+int simulate_model(const char* function, const gearcore_model* model,
+                   const gearcore_options* options, gearcore_poll_fn poll, void* user_data,
+                   gearcore_solution** out) {
+    return guarded(function, [&] {
+        require_pointer(out, "out");
+        *out = nullptr;
+        const gearcore::Model& m = model_of(model);
+        require_pointer(options, "options");
+        const gearcore_options& o = *options;
+
+        gearcore::SimulationOptions opt;
+        opt.t0 = o.t0;
+        opt.t_end = o.t_end;
+        opt.dt = o.dt;
+        opt.rtol = o.rtol;
+        if (!(std::isfinite(o.atol) && o.atol >= 0.0))
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "options.atol must be 0 (per-state defaults) or a positive finite number, got " +
+                     gearcore::format_value(o.atol));
+        if (o.atol > 0.0) opt.atol.assign(2 * static_cast<size_t>(m.num_free()), o.atol);
+        if (o.method != GEARCORE_METHOD_BDF && o.method != GEARCORE_METHOD_ADAMS)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "options.method must be GEARCORE_METHOD_BDF (0) or GEARCORE_METHOD_ADAMS (1), "
+                 "got " + std::to_string(o.method));
+        opt.method = o.method == GEARCORE_METHOD_ADAMS ? gearcore::Method::adams
+                                                       : gearcore::Method::bdf;
+        opt.max_step = o.max_step;
+        opt.max_steps = o.max_steps;
+        opt.exact_rms = o.exact_rms != 0;
+        if (poll) opt.interrupted = [poll, user_data](double t) { return poll(t, user_data) != 0; };
+        gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
+
+        m.check_complete();
+        // Refuse outputs beyond the budget before allocating them: the same count as
+        // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
+        const double samples = static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
+        const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
+                                         static_cast<double>(m.elements().size())) +
+                                  static_cast<double>(m.elements().size());
+        if (samples * per_sample > o.max_output_bytes)
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "the output would need " + gearcore::format_value(samples * per_sample) +
+                     " bytes (" + gearcore::format_value(samples) +
+                     " samples), above options.max_output_bytes = " +
+                     gearcore::format_value(o.max_output_bytes) + ": raise dt or shorten t_end");
+
+        auto* handle = new gearcore_solution{gearcore::simulate(m, opt)};
+        try {
+            solutions().add(handle);
+        } catch (...) {
+            delete handle;
+            throw;
+        }
+        *out = handle;
+        const gearcore::Solution& sol = handle->solution;
+        if (sol.status == gearcore::kInterrupted)
+            fail(GEARCORE_INTERRUPTED, "stopped by the poll callback at t=" +
+                                           gearcore::format_value(sol.t_reached) + " s");
+        if (!sol.ok())
+            fail(GEARCORE_ERROR_INTEGRATION,
+                 "integration failed at t=" + gearcore::format_value(sol.t_reached) + " s (" +
+                     sol.flag_name + "): " + sol.message);
+    });
+}
+
 }  // namespace
 
 extern "C" {
@@ -242,6 +345,7 @@ const char* gearcore_status_name(int status) {
         case GEARCORE_ERROR_INTEGRATION: return "GEARCORE_ERROR_INTEGRATION";
         case GEARCORE_ERROR_OUT_OF_MEMORY: return "GEARCORE_ERROR_OUT_OF_MEMORY";
         case GEARCORE_ERROR_INTERNAL: return "GEARCORE_ERROR_INTERNAL";
+        case GEARCORE_INTERRUPTED: return "GEARCORE_INTERRUPTED";
         default: return "unknown gearcore status";
     }
 }
@@ -342,13 +446,8 @@ int gearcore_model_add_clearance(gearcore_model* model, const char* name_, const
                                  double damping, double arm_a, double arm_b, int law) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
-        const char* law_name = law == GEARCORE_LAW_ELASTOBACKLASH  ? "elastobacklash"
-                               : law == GEARCORE_LAW_KELVIN_VOIGT ? "kelvin_voigt"
-                                                                  : nullptr;
-        if (law_name == nullptr)
-            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-                 "law must be GEARCORE_LAW_ELASTOBACKLASH (0) or GEARCORE_LAW_KELVIN_VOIGT "
-                 "(1), got " + std::to_string(law));
+        check_law(law);
+        const char* law_name = law == GEARCORE_LAW_ELASTOBACKLASH ? "elastobacklash" : "kelvin_voigt";
         m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness,
                         backlash, damping, arm_a, arm_b, law_name);
     });
@@ -365,6 +464,60 @@ int gearcore_model_add_clutch_damper(gearcore_model* model, const char* name_, c
                             stages(n_drive, drive, "n_drive", "drive"),
                             stages(n_coast, coast, "n_coast", "coast"), end_stop_stiffness,
                             friction_speed, arm_a, arm_b);
+    });
+}
+
+int gearcore_gear_mesh_init(gearcore_gear_mesh* mesh) {
+    return guarded(__func__, [&] {
+        require_pointer(mesh, "mesh");
+        const gearcore::GearMeshSpec d;  // the core's defaults, in one place
+        *mesh = gearcore_gear_mesh{};
+        mesh->backlash = d.backlash;
+        mesh->damping = d.damping;
+        mesh->law = d.law == gearcore::ContactLaw::kelvin_voigt ? GEARCORE_LAW_KELVIN_VOIGT
+                                                                : GEARCORE_LAW_ELASTOBACKLASH;
+        mesh->phase_offset = d.phase_offset;
+        mesh->face_width = d.face_width;
+        mesh->error_in_damping = d.error_in_damping ? 1 : 0;
+        mesh->jump_threshold = d.jump_threshold;
+        mesh->jump_width = d.jump_width;
+    });
+}
+
+int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const char* pinion,
+                                 const char* gear, const char* lateral_pinion,
+                                 const char* lateral_gear, const gearcore_gear_mesh* mesh) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        require_pointer(mesh, "mesh");
+        const gearcore_gear_mesh& g = *mesh;
+        gearcore::GearMeshSpec spec;
+        spec.base_radius_pinion = g.base_radius_pinion;
+        spec.base_radius_gear = g.base_radius_gear;
+        spec.teeth_pinion = g.teeth_pinion;
+        spec.teeth_gear = g.teeth_gear;
+        spec.profile = pair_profile(g);
+        spec.backlash = g.backlash;
+        spec.damping = g.damping;
+        check_law(g.law);
+        spec.law = g.law == GEARCORE_LAW_KELVIN_VOIGT ? gearcore::ContactLaw::kelvin_voigt
+                                                      : gearcore::ContactLaw::elastobacklash;
+        spec.phase_offset = g.phase_offset;
+        spec.pinion_errors =
+            doubles(g.n_pinion_errors, g.pinion_errors, "mesh.n_pinion_errors", "mesh.pinion_errors");
+        spec.gear_errors =
+            doubles(g.n_gear_errors, g.gear_errors, "mesh.n_gear_errors", "mesh.gear_errors");
+        require_count(g.n_defects, g.defects, "mesh.n_defects", "mesh.defects");
+        for (int k = 0; k < g.n_defects; ++k) {
+            const gearcore_tooth_defect& d = g.defects[k];
+            spec.defects.push_back({d.on_gear != 0, d.tooth, d.width, d.k_unit, d.depth});
+        }
+        spec.face_width = g.face_width;
+        spec.error_in_damping = g.error_in_damping != 0;
+        spec.jump_threshold = g.jump_threshold;
+        spec.jump_width = g.jump_width;
+        m.add_gear_mesh(name(name_, "name"), name(pinion, "pinion"), name(gear, "gear"),
+                        std::move(spec), optional_name(lateral_pinion), optional_name(lateral_gear));
     });
 }
 
@@ -429,62 +582,12 @@ int gearcore_options_init(gearcore_options* options) {
 
 int gearcore_simulate(const gearcore_model* model, const gearcore_options* options,
                       gearcore_solution** out) {
-    return guarded(__func__, [&] {
-        require_pointer(out, "out");
-        *out = nullptr;
-        const gearcore::Model& m = model_of(model);
-        require_pointer(options, "options");
-        const gearcore_options& o = *options;
+    return simulate_model(__func__, model, options, nullptr, nullptr, out);
+}
 
-        gearcore::SimulationOptions opt;
-        opt.t0 = o.t0;
-        opt.t_end = o.t_end;
-        opt.dt = o.dt;
-        opt.rtol = o.rtol;
-        if (!(std::isfinite(o.atol) && o.atol >= 0.0))
-            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-                 "options.atol must be 0 (per-state defaults) or a positive finite number, got " +
-                     gearcore::format_value(o.atol));
-        if (o.atol > 0.0) opt.atol.assign(2 * static_cast<size_t>(m.num_free()), o.atol);
-        if (o.method != GEARCORE_METHOD_BDF && o.method != GEARCORE_METHOD_ADAMS)
-            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-                 "options.method must be GEARCORE_METHOD_BDF (0) or GEARCORE_METHOD_ADAMS (1), "
-                 "got " + std::to_string(o.method));
-        opt.method = o.method == GEARCORE_METHOD_ADAMS ? gearcore::Method::adams
-                                                       : gearcore::Method::bdf;
-        opt.max_step = o.max_step;
-        opt.max_steps = o.max_steps;
-        opt.exact_rms = o.exact_rms != 0;
-        gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
-
-        m.check_complete();
-        // Refuse outputs beyond the budget before allocating them: the same count as
-        // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
-        const double samples = static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
-        const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
-                                         static_cast<double>(m.elements().size())) +
-                                  static_cast<double>(m.elements().size());
-        if (samples * per_sample > o.max_output_bytes)
-            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-                 "the output would need " + gearcore::format_value(samples * per_sample) +
-                     " bytes (" + gearcore::format_value(samples) +
-                     " samples), above options.max_output_bytes = " +
-                     gearcore::format_value(o.max_output_bytes) + ": raise dt or shorten t_end");
-
-        auto* handle = new gearcore_solution{gearcore::simulate(m, opt)};
-        try {
-            solutions().add(handle);
-        } catch (...) {
-            delete handle;
-            throw;
-        }
-        *out = handle;
-        const gearcore::Solution& sol = handle->solution;
-        if (!sol.ok())
-            fail(GEARCORE_ERROR_INTEGRATION,
-                 "integration failed at t=" + gearcore::format_value(sol.t_reached) + " s (" +
-                     sol.flag_name + "): " + sol.message);
-    });
+int gearcore_simulate_polled(const gearcore_model* model, const gearcore_options* options,
+                             gearcore_poll_fn poll, void* user_data, gearcore_solution** out) {
+    return simulate_model(__func__, model, options, poll, user_data, out);
 }
 
 int gearcore_solution_free(gearcore_solution* solution) {

@@ -482,7 +482,7 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
         update_cap(t_ret, y, flag != CV_ROOT_RETURN, opt.exact_rms ? squares.end_rates() : nullptr);
         if (opt.interrupted && steps_so_far(h.memory, done) >= next_poll) {
             next_poll += opt.interrupt_interval;
-            if (opt.interrupted()) {
+            if (opt.interrupted(t_ret)) {
                 fail(kInterrupted, "INTERRUPTED", "interrupted at t=" + format_value(t_ret));
                 break;
             }

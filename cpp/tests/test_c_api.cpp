@@ -3,6 +3,7 @@
 // instead of crashing.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -10,6 +11,9 @@
 #include <vector>
 
 #include "gearcore/gearcore_c.h"
+#include "gearcore/gear_mesh.hpp"
+#include "gearcore/model.hpp"
+#include "gearcore/simulate.hpp"
 
 namespace {
 
@@ -169,10 +173,87 @@ TEST_CASE("C API: a solver failure returns the partial solution and the CVODE fl
     double reached = 1.0;
     CHECK(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
     CHECK(gearcore_solution_status(sol, &flag, &reached) == GEARCORE_OK);
-    CHECK(flag < 0);
+    CHECK(flag == GEARCORE_FLAG_TOO_MUCH_WORK);
     CHECK(reached < 1.0);
     CHECK(n < 1001);
     CHECK(gearcore_solution_free(sol) == GEARCORE_OK);
+    gearcore_model_free(m);
+}
+
+namespace {
+
+struct Progress {
+    int calls = 0;
+    double last_t = -1.0;
+    bool increasing = true;
+    double stop_after = 1e300;  // s of simulated time
+};
+
+int record_progress(double t, void* user_data) {
+    auto* p = static_cast<Progress*>(user_data);
+    ++p->calls;
+    p->increasing = p->increasing && t > p->last_t;
+    p->last_t = t;
+    return t > p->stop_after ? 1 : 0;
+}
+
+}  // namespace
+
+TEST_CASE("C API: a poll callback sees the progress and can stop the run") {
+    gearcore_model* m = step_loaded_oscillator(1.0, 1e4, 1.0);
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 1.0;
+    opt.dt = 1e-3;
+    opt.max_step = 1e-4;  // 10 000 steps: about 50 polls
+    gearcore_solution* plain = nullptr;
+    REQUIRE(gearcore_simulate(m, &opt, &plain) == GEARCORE_OK);
+
+    // Never stopping: the same run as without a callback, bit for bit.
+    Progress watch;
+    gearcore_solution* polled = nullptr;
+    REQUIRE(gearcore_simulate_polled(m, &opt, record_progress, &watch, &polled) == GEARCORE_OK);
+    CHECK(watch.calls >= 40);
+    CHECK(watch.increasing);
+    CHECK(watch.last_t < 1.0);
+    const double *a = nullptr, *b = nullptr;
+    REQUIRE(gearcore_solution_signal(plain, "x", GEARCORE_POSITION, &a) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(polled, "x", GEARCORE_POSITION, &b) == GEARCORE_OK);
+    bool same = true;
+    for (long i = 0; i < 1001; ++i) same = same && a[i] == b[i];
+    CHECK(same);
+
+    // Stopping once past 0.3 s: the partial solution, flagged.
+    Progress stop;
+    stop.stop_after = 0.3;
+    gearcore_solution* part = nullptr;
+    CHECK(gearcore_simulate_polled(m, &opt, record_progress, &stop, &part) == GEARCORE_INTERRUPTED);
+    CHECK(contains(gearcore_last_error(), "stopped by the poll callback at t="));
+    REQUIRE(part != nullptr);
+    int flag = 0;
+    double reached = 0.0;
+    long n = 0;
+    CHECK(gearcore_solution_status(part, &flag, &reached) == GEARCORE_OK);
+    CHECK(flag == GEARCORE_FLAG_INTERRUPTED);
+    CHECK(reached > 0.3);
+    CHECK(reached < 0.4);
+    CHECK(reached == stop.last_t);
+    CHECK(gearcore_solution_num_samples(part, &n) == GEARCORE_OK);
+    CHECK(n > 300);
+    CHECK(n < 1001);
+    const double* c = nullptr;
+    REQUIRE(gearcore_solution_signal(part, "x", GEARCORE_POSITION, &c) == GEARCORE_OK);
+    bool prefix = true;
+    for (long i = 0; i < n; ++i) prefix = prefix && c[i] == a[i];
+    CHECK(prefix);  // what was computed is the full run's
+
+    // No callback: gearcore_simulate.
+    gearcore_solution* none = nullptr;
+    CHECK(gearcore_simulate_polled(m, &opt, nullptr, nullptr, &none) == GEARCORE_OK);
+    CHECK(gearcore_simulate_polled(m, &opt, record_progress, &watch, nullptr) ==
+          GEARCORE_ERROR_NULL_POINTER);
+    CHECK(std::string(gearcore_status_name(GEARCORE_INTERRUPTED)) == "GEARCORE_INTERRUPTED");
+    for (gearcore_solution* s : {plain, polled, part, none}) gearcore_solution_free(s);
     gearcore_model_free(m);
 }
 
@@ -414,4 +495,170 @@ TEST_CASE("C API: version and status names") {
     CHECK(std::string(gearcore_status_name(GEARCORE_ERROR_INTEGRATION)) ==
           "GEARCORE_ERROR_INTEGRATION");
     CHECK(std::string(gearcore_status_name(-42)) == "unknown gearcore status");
+}
+
+namespace {
+
+// A loaded gear pair with a rectangular-wave mesh (contact ratio 1.6), one tooth defect,
+// a pinion tooth error and a lateral pinion DOF: through the C API.
+struct MeshArrays {
+    double knots[2] = {0.0, 1.6 * 2.0 * M_PI / 20.0};
+    double stiffness[4] = {2e8, 0.0, 0.0, 0.0};
+    double pinion_errors[20] = {};
+    gearcore_tooth_defect defect{0, 3, 4e-3, 0.0, 0.0};
+    MeshArrays() { pinion_errors[7] = 5e-6; }
+};
+
+void fill_mesh(gearcore_gear_mesh& g, const MeshArrays& a) {
+    REQUIRE(gearcore_gear_mesh_init(&g) == GEARCORE_OK);
+    g.base_radius_pinion = 0.03;
+    g.base_radius_gear = 0.0465;
+    g.teeth_pinion = 20;
+    g.teeth_gear = 31;
+    g.n_segments = 1;
+    g.knots = a.knots;
+    g.stiffness = a.stiffness;
+    g.backlash = 1e-4;
+    g.damping = 400.0;
+    g.n_pinion_errors = 20;
+    g.pinion_errors = a.pinion_errors;
+    g.n_defects = 1;
+    g.defects = &a.defect;
+    g.face_width = 0.02;
+}
+
+gearcore_model* loaded_pair_c(const gearcore_gear_mesh& g) {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "pinion", 2e-3, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "gear", 5e-3, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_mass(m, "pinion_y", 2.0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_set_speed(m, "pinion", 100.0, 0.0, 0.0) == GEARCORE_OK);
+    REQUIRE(gearcore_model_set_speed(m, "gear", 100.0 * 20.0 / 31.0, 0.0, 0.0) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_spring(m, "bearing", "pinion_y", nullptr, 5e8, 300.0, 1.0, 1.0) ==
+            GEARCORE_OK);
+    REQUIRE(gearcore_model_add_load(m, "drive", "pinion", 20.0, 0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_load(m, "brake", "gear", -31.0, 0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_gear_mesh(m, "mesh", "pinion", "gear", "pinion_y", nullptr, &g) ==
+            GEARCORE_OK);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("C API: a gear mesh equals the C++ core's, bit for bit") {
+    MeshArrays arrays;
+    gearcore_gear_mesh g;
+    fill_mesh(g, arrays);
+    gearcore_model* cm = loaded_pair_c(g);
+
+    gearcore::Model m;  // the same model through the C++ API
+    m.add_inertia("pinion", 2e-3);
+    m.add_inertia("gear", 5e-3);
+    m.add_mass("pinion_y", 2.0);
+    m.set_speed("pinion", 100.0);
+    m.set_speed("gear", 100.0 * 20.0 / 31.0);
+    m.add_spring("bearing", "pinion_y", "", 5e8, 300.0);
+    m.add_load("drive", "pinion", 20.0, {});
+    m.add_load("brake", "gear", -31.0, {});
+    gearcore::GearMeshSpec s;
+    s.base_radius_pinion = 0.03;
+    s.base_radius_gear = 0.0465;
+    s.teeth_pinion = 20;
+    s.teeth_gear = 31;
+    s.profile.knots = {arrays.knots[0], arrays.knots[1]};
+    s.profile.stiffness = {{2e8, 0.0, 0.0, 0.0}};
+    s.profile.error = {{0.0, 0.0, 0.0, 0.0}};
+    s.backlash = 1e-4;
+    s.damping = 400.0;
+    s.pinion_errors.assign(arrays.pinion_errors, arrays.pinion_errors + 20);
+    s.defects = {{false, 3, 4e-3, 0.0, 0.0}};
+    s.face_width = 0.02;
+    m.add_gear_mesh("mesh", "pinion", "gear", s, "pinion_y", "");
+
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.05;
+    opt.dt = 1e-4;
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(cm, &opt, &sol) == GEARCORE_OK);
+    gearcore::SimulationOptions o;
+    o.t_end = 0.05;
+    o.dt = 1e-4;
+    const gearcore::Solution ref = gearcore::simulate(m, o);
+    REQUIRE(ref.ok());
+    const double *force = nullptr, *speed = nullptr;
+    REQUIRE(gearcore_solution_force(sol, "mesh", &force) == GEARCORE_OK);
+    REQUIRE(gearcore_solution_signal(sol, "gear", GEARCORE_VELOCITY, &speed) == GEARCORE_OK);
+    long n = 0;
+    REQUIRE(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
+    REQUIRE(n == ref.filled);
+    const int e = m.element_index("mesh"), d = m.dof_index("gear");
+    bool same = true;
+    double peak = 0.0;
+    for (long k = 0; k < n; ++k) {
+        same = same && force[k] == ref.force[static_cast<size_t>(e * ref.capacity + k)] &&
+               speed[k] == ref.velocity[static_cast<size_t>(d * ref.capacity + k)];
+        peak = std::max(peak, force[k]);
+    }
+    CHECK(same);
+    CHECK(peak > 31.0 / 0.0465);  // the mesh carries the load (and its dynamic part)
+    gearcore_stats stats;
+    REQUIRE(gearcore_solution_stats(sol, &stats) == GEARCORE_OK);
+    CHECK(stats.reinitializations > 20);  // the stiffness jumps are located events
+    gearcore_solution_free(sol);
+    gearcore_model_free(cm);
+}
+
+TEST_CASE("C API: gear mesh arguments are checked") {
+    MeshArrays arrays;
+    gearcore_gear_mesh g;
+    fill_mesh(g, arrays);
+    gearcore::GearMeshSpec defaults;
+    gearcore_gear_mesh fresh;
+    REQUIRE(gearcore_gear_mesh_init(&fresh) == GEARCORE_OK);
+    CHECK(fresh.jump_threshold == defaults.jump_threshold);
+    CHECK(fresh.jump_width == defaults.jump_width);
+    CHECK(fresh.law == GEARCORE_LAW_ELASTOBACKLASH);
+    CHECK(fresh.knots == nullptr);
+    CHECK(gearcore_gear_mesh_init(nullptr) == GEARCORE_ERROR_NULL_POINTER);
+
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "p", 2e-3, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "g", 5e-3, nullptr) == GEARCORE_OK);
+    auto add = [&](const gearcore_gear_mesh& spec, const char* lateral = nullptr) {
+        return gearcore_model_add_gear_mesh(m, "mesh", "p", "g", lateral, nullptr, &spec);
+    };
+    CHECK(gearcore_model_add_gear_mesh(m, "mesh", "p", "g", nullptr, nullptr, nullptr) ==
+          GEARCORE_ERROR_NULL_POINTER);
+    gearcore_gear_mesh bad = g;
+    bad.knots = nullptr;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "mesh.knots is NULL"));
+    bad = g;
+    bad.n_segments = 0;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "n_segments"));
+    bad = g;
+    bad.law = 5;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "law"));
+    bad = g;
+    bad.pinion_errors = nullptr;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    bad = g;
+    bad.n_pinion_errors = 19;  // one per tooth
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "pinion_errors"));
+    bad = g;
+    gearcore_tooth_defect wide{0, 3, 0.5, 0.0, 0.0};
+    bad.defects = &wide;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "width"));
+    CHECK(add(g, "nope") == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "nope"));
+    CHECK(add(g) == GEARCORE_OK);
+    CHECK(add(g) == GEARCORE_ERROR_INVALID_ARGUMENT);  // the name is taken
+    gearcore_model_free(m);
 }

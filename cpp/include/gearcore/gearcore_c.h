@@ -47,7 +47,7 @@
 extern "C" {
 #endif
 
-#define GEARCORE_C_API_VERSION 1
+#define GEARCORE_C_API_VERSION 2 /* 2: gearcore_simulate_polled, gear meshes */
 
 /* Status codes. */
 #define GEARCORE_OK 0
@@ -57,6 +57,14 @@ extern "C" {
 #define GEARCORE_ERROR_INTEGRATION 4      /* the solver failed; a partial solution exists */
 #define GEARCORE_ERROR_OUT_OF_MEMORY 5
 #define GEARCORE_ERROR_INTERNAL 6         /* an unexpected failure inside the library */
+#define GEARCORE_INTERRUPTED 7            /* the poll callback stopped the run; a partial
+                                             solution exists (gearcore_simulate_polled) */
+
+/* The run's flag (gearcore_solution_status) when gearcore itself stopped it; otherwise
+ * CVODE's own flag (0 on success, negative on failure). */
+#define GEARCORE_FLAG_INTERRUPTED (-1001)   /* the poll callback asked to stop */
+#define GEARCORE_FLAG_TOO_MUCH_WORK (-1002) /* options.max_steps steps before t_end */
+#define GEARCORE_FLAG_CHATTERING (-1004)    /* the chattering guard: too many events */
 
 /* Integration methods (gearcore_options.method). */
 #define GEARCORE_METHOD_BDF 0   /* stiff (default) */
@@ -179,6 +187,61 @@ GEARCORE_C_API int gearcore_model_add_clutch_damper(
     gearcore_model* model, const char* name, const char* a, const char* b, int n_drive,
     const double* drive, int n_coast, const double* coast, double end_stop_stiffness,
     double friction_speed, double arm_a, double arm_b);
+/* A localized tooth defect (pit, spall) across `width` m of the face of one tooth. */
+typedef struct gearcore_tooth_defect {
+    int on_gear;   /* 0: a pinion tooth, nonzero: a gear tooth */
+    int tooth;     /* its index (tooth 0 of each meets the other's tooth 0 at phase 0) */
+    double width;  /* m, 0 < width <= face_width */
+    double k_unit; /* N/m per m of face width lost; 0: the pair's stiffness / face_width */
+    double depth;  /* m, added to the error of every pair the tooth is in (0: none) */
+} gearcore_tooth_defect;
+
+/* A gear mesh (see gearcore/gear_mesh.hpp): the tooth pairs in contact, each with its own
+ * stiffness and error as functions of the mesh phase phi = theta_pinion + phase_offset
+ * (the pinion's simulated angle), on delta = r_b1 theta_p - r_b2 theta_g + y_p - y_g.
+ * Pair n starts contact at phi = n 2 pi / teeth_pinion. One pair's profile over its
+ * contact, in local phase s (rad of pinion angle) from 0: n_segments cubic pieces on
+ * knots[0..n_segments] (knots[0] = 0, increasing), piece i with coefficients
+ * c0..c3 in u = s - knots[i] (4 per piece): `stiffness` (N/m, may jump at knots) and
+ * `error` (m, continuous; NULL: zero). A rectangular-wave mesh of single-pair stiffness
+ * k and contact ratio eps is one piece: knots {0, eps 2 pi / teeth_pinion}, stiffness
+ * {k, 0, 0, 0}. Fill with gearcore_gear_mesh_init (the defaults), then set the fields. */
+typedef struct gearcore_gear_mesh {
+    double base_radius_pinion; /* m */
+    double base_radius_gear;   /* m */
+    int teeth_pinion;
+    int teeth_gear;
+    int n_segments;
+    const double* knots;       /* n_segments + 1 */
+    const double* stiffness;   /* 4 n_segments */
+    const double* error;       /* 4 n_segments, or NULL */
+    double backlash;           /* m along the line of action, total (default 0) */
+    double damping;            /* N s/m, mean mesh damping (default 0) */
+    int law;                   /* GEARCORE_LAW_* (default ElastoBacklash) */
+    double phase_offset;       /* rad of pinion angle (default 0) */
+    int n_pinion_errors;       /* per-tooth errors, m (default none) */
+    const double* pinion_errors;
+    int n_gear_errors;
+    const double* gear_errors;
+    int n_defects;             /* default none */
+    const gearcore_tooth_defect* defects;
+    double face_width;         /* m; needed with defects */
+    int error_in_damping;      /* nonzero: the damping force acts on delta - error too */
+    double jump_threshold;     /* summed stiffness jumps below this fraction of the mean
+                                  stiffness are bridged, not events (default 0.05) */
+    double jump_width;         /* fraction of a pitch a bridged jump is spread over (0.02) */
+} gearcore_gear_mesh;
+
+/* The defaults listed in gearcore_gear_mesh (radii, teeth and profile zero/NULL). */
+GEARCORE_C_API int gearcore_gear_mesh_init(gearcore_gear_mesh* mesh);
+/* Gear mesh between the rotational DOFs pinion and gear; lateral_pinion, lateral_gear:
+ * translational DOFs along the drive line of action (NULL or "": none). The arrays are
+ * copied. */
+GEARCORE_C_API int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name,
+                                                const char* pinion, const char* gear,
+                                                const char* lateral_pinion,
+                                                const char* lateral_gear,
+                                                const gearcore_gear_mesh* mesh);
 /* Load on a free DOF: mean + sum A cos(omega t + phase), N m or N. */
 GEARCORE_C_API int gearcore_model_add_load(gearcore_model* model, const char* name,
                                            const char* dof, double mean, int n_harmonics,
@@ -207,6 +270,18 @@ GEARCORE_C_API int gearcore_options_init(gearcore_options* options);
 GEARCORE_C_API int gearcore_simulate(const gearcore_model* model,
                                      const gearcore_options* options,
                                      gearcore_solution** out);
+/* Called by gearcore_simulate_polled about every 200 solver steps, on the calling
+ * thread, with the simulated time reached (s) and the caller's user_data: progress for
+ * long runs, and cancellation. Return 0 to go on, nonzero to stop the run. */
+typedef int (*gearcore_poll_fn)(double t_reached, void* user_data);
+/* gearcore_simulate with a poll callback (NULL: none, the same as gearcore_simulate). A
+ * run the callback stops returns GEARCORE_INTERRUPTED with the partial solution in *out
+ * (free it too; gearcore_solution_status gives GEARCORE_FLAG_INTERRUPTED and the time
+ * reached; its samples end at the last output time before it). */
+GEARCORE_C_API int gearcore_simulate_polled(const gearcore_model* model,
+                                            const gearcore_options* options,
+                                            gearcore_poll_fn poll, void* user_data,
+                                            gearcore_solution** out);
 /* Frees the solution (and every signal pointer obtained from it); NULL is allowed. */
 GEARCORE_C_API int gearcore_solution_free(gearcore_solution* solution);
 
@@ -245,8 +320,8 @@ GEARCORE_C_API int gearcore_solution_element_index(const gearcore_solution* solu
                                                    const char* element, int* out);
 GEARCORE_C_API int gearcore_solution_stats(const gearcore_solution* solution,
                                            gearcore_stats* out);
-/* The run's outcome: CVODE's flag (0 on success, negative on failure) and the time
- * reached, s. */
+/* The run's outcome: its flag (0 on success; GEARCORE_FLAG_* when gearcore stopped it,
+ * else CVODE's negative flag) and the time reached, s. */
 GEARCORE_C_API int gearcore_solution_status(const gearcore_solution* solution, int* flag,
                                             double* t_reached);
 

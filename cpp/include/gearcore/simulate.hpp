@@ -24,9 +24,9 @@ struct SimulationOptions {
     long max_steps = 0;  // 0: default_max_steps()
     // Deviation state at t0 (layout of Network); empty: the model's initial conditions.
     std::vector<double> initial_state;
-    // Polled every `interrupt_interval` steps; returning true stops the run
-    // (status kInterrupted, partial solution kept).
-    std::function<bool()> interrupted;
+    // Polled every `interrupt_interval` steps with the time reached, s; returning true
+    // stops the run (status kInterrupted, partial solution kept).
+    std::function<bool(double t)> interrupted;
     long interrupt_interval = 200;
     // Chattering guard: more than `max_window_events` mode changes within
     // `event_window` seconds of simulated time ends the run (status kChattering).
