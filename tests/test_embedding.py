@@ -112,6 +112,12 @@ def test_examples_default_to_r2(installed):
     c = _printed_index(exes["c"])
     assert cpp > 1.0  # a rattling loose gear accelerates more than the flywheel
     assert c == pytest.approx(cpp, rel=1e-9, abs=0.0)
+    # The C example runs through gearcore_simulate_polled: its callback's progress lines.
+    # (a poll about every 200 steps: a tenth may be skipped, the last one may not come)
+    shown = [int(p) for p in
+             re.findall(r"^progress +(\d+) %", _run([exes["c"]]).stderr, re.MULTILINE)]
+    assert len(shown) >= 5 and shown == sorted(set(shown)) and shown[-1] >= 80
+    assert all(p % 10 == 0 and 10 <= p <= 100 for p in shown)
 
 
 def test_installed_package_layout(installed):

@@ -5,7 +5,8 @@
  *
  * Prints "rattle_index <value>" with %.10g: RMS(loose-gear acceleration) /
  * RMS(flywheel acceleration) over [t_from, t_to], both exact, the same number as
- * gearcore.metrics.rattle(...).rattle_index in Python. */
+ * gearcore.metrics.rattle(...).rattle_index in Python. Progress goes to stderr, from
+ * the poll callback of gearcore_simulate_polled (which could also stop the run). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +26,22 @@ static int check(int status, const char* what) {
         fprintf(stderr, "%s failed: %s: %s\n", what, gearcore_status_name(status),
                 gearcore_last_error());
     return status;
+}
+
+/* Progress: one line on stderr per tenth of the run. */
+typedef struct progress {
+    double t_end;
+    int tenths_shown;
+} progress;
+
+static int show_progress(double t_reached, void* user_data) {
+    progress* p = (progress*)user_data;
+    const int tenths = (int)(10.0 * t_reached / p->t_end);
+    if (tenths > p->tenths_shown) {
+        p->tenths_shown = tenths;
+        fprintf(stderr, "progress %3d %% (t = %.3f s)\n", 10 * tenths, t_reached);
+    }
+    return 0; /* nonzero would stop the run (GEARCORE_INTERRUPTED, partial solution) */
 }
 
 static int build(gearcore_model* m, int r1) {
@@ -61,6 +78,7 @@ int main(int argc, char** argv) {
     gearcore_solution* sol = NULL;
     gearcore_options options;
     gearcore_stats stats;
+    progress shown;
     double ri = 0.0;
     int status;
 
@@ -76,7 +94,10 @@ int main(int argc, char** argv) {
     gearcore_options_init(&options); /* the defaults of gearcore.simulate */
     options.t_end = t_end;
     options.dt = 1e-4;
-    status = check(gearcore_simulate(model, &options, &sol), "simulate");
+    shown.t_end = t_end;
+    shown.tenths_shown = 0;
+    status = check(gearcore_simulate_polled(model, &options, show_progress, &shown, &sol),
+                   "simulate");
     gearcore_model_free(model);
     if (status == GEARCORE_OK)
         status = check(gearcore_solution_rattle_index(sol, "loose", "flywheel", t_from, t_to,
