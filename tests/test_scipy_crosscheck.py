@@ -1,4 +1,5 @@
-"""A 4-DOF driveline chain against scipy.integrate.solve_ivp on the same equations.
+"""A 4-DOF driveline chain and the R1 rattle case's exact RMS against
+scipy.integrate.solve_ivp on the same equations.
 
 The scipy side is written independently in absolute coordinates (no nominal motion), so
 it also checks the deviation-coordinate bookkeeping of the engine.
@@ -10,6 +11,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
+from rattle_reference import rattle_rhs
 
 J = [0.0707, 0.0047, 0.002, 5e-4]  # kg m^2
 K = [11.459, 3e3, 800.0]  # N m/rad
@@ -74,3 +76,27 @@ def test_chain_matches_solve_ivp():
     for i in range(4):
         np.testing.assert_allclose(sol.acceleration(f"j{i}"), acc[i], rtol=0,
                                    atol=1e-5 * np.max(np.abs(acc[i])) + 1e-6)
+
+
+def test_exact_rms_matches_a_scipy_quadrature_state():
+    """R1's exact RMS against an independent implementation: the same equations in
+    scalar Python (tests/rattle_reference.py) with the squared accelerations appended as
+    two quadrature states, integrated by DOP853 at rtol 1e-10 through every contact. At
+    rtol 1e-10 both agree to ~1e-6 (measured 5e-7 and 8e-7 over 0.1..0.3 s); 1e-5 leaves
+    room for scipy's own error. R1 is not chaotic, so the runs are comparable pointwise."""
+    model = gc.presets.rattle_benchmark("R1")
+    rhs, _ = rattle_rhs("R1")
+
+    def with_squares(t, y):
+        d = rhs(t, y[:4])
+        return d + [d[2] ** 2, d[3] ** 2]
+
+    t_end, window = 0.2, (0.05, 0.2)
+    ref = solve_ivp(with_squares, (0.0, t_end), [0.0] * 6, method="DOP853", rtol=1e-10,
+                    atol=1e-14, max_step=gc._core.default_max_step(model._core), t_eval=window)
+    assert ref.success
+    expected = np.sqrt((ref.y[4:, 1] - ref.y[4:, 0]) / (window[1] - window[0]))
+    sol = gc.simulate(model, t_end, 1e-4, rtol=1e-10)
+    got = [sol.rms("input", window=window), sol.rms("loose", window=window)]
+    np.testing.assert_allclose(got, expected, rtol=1e-5)
+    assert expected[1] > 100.0  # the loose gear's impacts are in it
