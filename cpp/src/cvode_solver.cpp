@@ -480,7 +480,8 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
                 check_setup(CVodeSetInitStep(h.memory, 0.1 * last_step), "CVodeSetInitStep");
         }
         update_cap(t_ret, y, flag != CV_ROOT_RETURN, opt.exact_rms ? squares.end_rates() : nullptr);
-        if (opt.interrupted && steps_so_far(h.memory, done) >= next_poll) {
+        // Not after the last sample: a finished run stays finished.
+        if (opt.interrupted && k < samples && steps_so_far(h.memory, done) >= next_poll) {
             next_poll += opt.interrupt_interval;
             if (opt.interrupted(t_ret)) {
                 fail(kInterrupted, "INTERRUPTED", "interrupted at t=" + format_value(t_ret));

@@ -13,8 +13,10 @@ long default_max_steps(double t0, double t_end) {
     constexpr double kPerSecond = 5e6;
     constexpr long kAtLeast = 500000;
     const double budget = std::ceil(kPerSecond * std::abs(t_end - t0));
-    // Bounded so the conversion is defined (a 1e12 s run is not a real request anyway).
-    return budget < 1e15 ? std::max(kAtLeast, static_cast<long>(budget)) : 1000000000000000L;
+    // Bounded so the conversion is defined where long has 32 bits too.
+    const double most = static_cast<double>(std::numeric_limits<long>::max() / 2);
+    return budget < most ? std::max(kAtLeast, static_cast<long>(budget))
+                         : std::numeric_limits<long>::max() / 2;
 }
 
 std::vector<double> default_absolute_tolerances(const Model& model, double rtol) {

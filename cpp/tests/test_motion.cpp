@@ -40,9 +40,9 @@ double reference_square_integral(const std::vector<Harmonic>& terms, double t0, 
 }  // namespace
 
 TEST_CASE("closed-form square integral of harmonic accelerations") {
-    // Equal frequencies (zero difference frequency), nearly equal ones (a difference
-    // frequency whose angle over the interval is ~1e-3 rad: the sinc branch), distinct
-    // ones, short and long intervals far from t = 0.
+    // Equal frequencies (zero difference frequency), nearly equal ones (difference
+    // frequency 1e-4 rad/s: the sinc series on the short intervals, the directly taken
+    // sine on the long ones), distinct ones, short and long intervals far from t = 0.
     const std::vector<Harmonic> terms = {
         {2 * M_PI * 7.0, 1e-3, 0.3}, {2 * M_PI * 7.0, 4e-4, -1.1},
         {2 * M_PI * 7.0 + 1e-4, 2e-4, 0.7}, {2 * M_PI * 31.0, 2e-5, 2.0}};
@@ -55,6 +55,14 @@ TEST_CASE("closed-form square integral of harmonic accelerations") {
         CHECK(got == doctest::Approx(want).epsilon(1e-11));
         CHECK(got > 0.0);
     }
+    // A slow beat: two equal terms in anti-phase 3e-7 rad/s apart over 1000 s. Their sum
+    // stays ~3e7 times smaller than either (its square integral against 500 b^2 each),
+    // so rounding of order eps * (each term) must not reach it: sin(W dt / 2) of the
+    // difference taken from products of the half-angles (~22 000 rad) fails this.
+    const double w = 2 * M_PI * 7.0;
+    const std::vector<Harmonic> beat = {{w, 1e-3, 0.2}, {w + 3e-7, 1e-3, 0.2 + M_PI}};
+    CHECK(gearcore::harmonics_accel_square_integral(beat, 0.0, 1000.0) ==
+          doctest::Approx(reference_square_integral(beat, 0.0, 1000.0)).epsilon(1e-6));
     CHECK(gearcore::harmonics_accel_square_integral(terms, 2.0, 2.0) == 0.0);
     CHECK(gearcore::harmonics_accel_square_integral({}, 0.0, 1.0) == 0.0);
     // One term over whole periods: (A w^2)^2 / 2 per second.

@@ -52,7 +52,7 @@ TEST_CASE("the default step budget scales with the simulated time") {
     CHECK(default_max_steps(0.0, 1.0) == 5000000);
     CHECK(default_max_steps(2.0, 2.5) == 2500000);
     CHECK(default_max_steps(0.0, 0.01) == 500000);  // at least
-    CHECK(default_max_steps(0.0, 1e300) == 1000000000000000L);
+    CHECK(default_max_steps(0.0, 1e300) == std::numeric_limits<long>::max() / 2);
     Model m;
     m.add_mass("x", 1.0);
     m.add_spring("s", "x", "", 1e4, 1.0);

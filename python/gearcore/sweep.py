@@ -1016,7 +1016,8 @@ def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
         if v is None and what == "max_steps":
             continue  # the core's default, scaled with t_end - t0
         if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v <= 0:
-            raise ValueError(f"{what} must be a positive integer, got {v!r}")
+            extra = " or None" if what == "max_steps" else ""
+            raise ValueError(f"{what} must be a positive integer{extra}, got {v!r}")
     if kw.get("oversample", 1) != 1:
         raise ValueError("sweep: oversample is not supported (peak, crest factor and kurtosis "
                          "read the solver's grid); simulate the variants you need anti-aliased "

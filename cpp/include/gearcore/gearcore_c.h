@@ -1,4 +1,4 @@
-/* gearcore C API, version 1: build a model, simulate it, read the signals.
+/* gearcore C API, version 2: build a model, simulate it, read the signals.
  *
  * A small, stable C interface over the C++ core (gearcore/model.hpp, simulate.hpp) for
  * test-bench software, HIL rigs and other languages (anything with a C FFI). The header
@@ -9,8 +9,9 @@
  *  - SI units throughout: rad, m, s, kg m^2, kg, N m, N (as in the C++ core).
  *  - Every function returns an int status: GEARCORE_OK (0) or one of the error codes
  *    below; results come back through out-pointers, which must not be NULL. On an error
- *    the out-pointers are left unchanged (except gearcore_simulate, see there) and
- *    gearcore_last_error() describes it. No C++ exception crosses this interface.
+ *    the out-pointers are left unchanged (except gearcore_simulate and
+ *    gearcore_simulate_polled, see there) and gearcore_last_error() describes it. No
+ *    C++ exception crosses this interface.
  *  - Handles are opaque. A handle that was never created, was already freed, or is of
  *    the other kind is reported as GEARCORE_ERROR_BAD_HANDLE (the library keeps a
  *    registry of live handles and checks it before touching one). A freed handle whose
@@ -272,7 +273,9 @@ GEARCORE_C_API int gearcore_simulate(const gearcore_model* model,
                                      gearcore_solution** out);
 /* Called by gearcore_simulate_polled about every 200 solver steps, on the calling
  * thread, with the simulated time reached (s) and the caller's user_data: progress for
- * long runs, and cancellation. Return 0 to go on, nonzero to stop the run. */
+ * long runs, and cancellation. Return 0 to go on, nonzero to stop the run. It must not
+ * change or free the model being simulated (the run reads it), and it is not called
+ * once the last sample is computed. */
 typedef int (*gearcore_poll_fn)(double t_reached, void* user_data);
 /* gearcore_simulate with a poll callback (NULL: none, the same as gearcore_simulate). A
  * run the callback stops returns GEARCORE_INTERRUPTED with the partial solution in *out

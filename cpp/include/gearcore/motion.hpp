@@ -39,7 +39,9 @@ inline HarmonicValue evaluate_harmonics(const std::vector<Harmonic>& terms, doub
 // each term integrated as  dt * cos(W t_mid + P) * sinc(W dt / 2)  (W = w_j -/+ w_k): no
 // cancellation when W dt is small, and equal frequencies (W = 0) need no special case.
 // The pair's cosines and sines come from products of each term's, so the cost is one
-// sincos per term and interval plus products per pair.
+// sincos per term and interval plus products per pair; except sin(W dt / 2) of a small
+// difference frequency, taken directly (from products of two large half-angles it would
+// carry their absolute rounding, ~eps w dt, into a small number).
 inline double harmonics_accel_square_integral(const std::vector<Harmonic>& terms, double t0,
                                               double t1) {
     const double dt = t1 - t0;
@@ -65,8 +67,11 @@ inline double harmonics_accel_square_integral(const std::vector<Harmonic>& terms
     double sum = 0.0;
     for (size_t j = 0; j < n; ++j) {
         for (size_t k = 0; k < n; ++k) {
-            const double diff = term(terms[j].omega - terms[k].omega, c[j] * c[k] + s[j] * s[k],
-                                     sh[j] * ch[k] - ch[j] * sh[k]);
+            const double w_diff = terms[j].omega - terms[k].omega;
+            const double x_diff = 0.5 * w_diff * dt;
+            const double diff = term(w_diff, c[j] * c[k] + s[j] * s[k],
+                                     std::abs(x_diff) < 1.0 ? std::sin(x_diff)
+                                                            : sh[j] * ch[k] - ch[j] * sh[k]);
             const double plus = term(terms[j].omega + terms[k].omega, c[j] * c[k] - s[j] * s[k],
                                      sh[j] * ch[k] + ch[j] * sh[k]);
             sum += 0.5 * b[j] * b[k] * (diff + plus);
