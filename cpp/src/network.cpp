@@ -226,27 +226,21 @@ int Network::update_modes(double t, const double* y, const int* crossing,
 }
 
 double Network::switching_horizon(double t, const double* y, const double* ydot) {
-    acc_scratch_.resize(dofs_.size());
-    fill_kinematics(t, y);
-    accelerations_from_rates(t, ydot, acc_scratch_.data());
+    fill_kinematics(t, y);  // also the prescribed DOFs' accelerations, into dev_acc_
     double horizon = std::numeric_limits<double>::infinity();
     for (size_t e = 0; e < elements_.size(); ++e) {
         const ElementSlot& s = elements_[e];
         if (s.law->num_surfaces() == 0) continue;
         double accel = 0.0;
-        for (const Term& term : s.terms) accel += term.coef * acc_scratch_[term.dof];
+        for (const Term& term : s.terms) {
+            const DofSlot& d = dofs_[static_cast<size_t>(term.dof)];
+            accel += term.coef * (d.state >= 0 ? free_acceleration(term.dof, ydot)
+                                               : dev_acc_[static_cast<size_t>(term.dof)]);
+        }
         horizon = std::min(horizon, s.law->time_to_surface(law_input(e, t), accel));
         if (horizon == 0.0) break;
     }
     return horizon;
-}
-
-void Network::accelerations_from_rates(double t, const double* ydot, double* acc) const {
-    for (size_t i = 0; i < dofs_.size(); ++i) {
-        const DofSlot& d = dofs_[i];
-        acc[i] = d.state >= 0 ? ydot[num_free_ + d.state] + d.nominal.acceleration
-                              : evaluate_harmonics(*d.harmonics, t).accel;
-    }
 }
 
 double Network::free_acceleration(int dof, const double* ydot) const {

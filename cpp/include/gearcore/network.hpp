@@ -36,11 +36,9 @@ public:
     // Absolute positions, velocities, accelerations of every DOF, element forces and
     // reactions of prescribed DOFs at (t, y), written to sample k of `out`.
     void record(double t, const double* y, Solution& out, long k);
-    // Absolute accelerations of every DOF from the state derivative ydot at t (free DOFs)
-    // and the imposed motion (prescribed DOFs); size num_dofs(). No element is evaluated.
-    void accelerations_from_rates(double t, const double* ydot, double* acc) const;
-    // The same for one DOF, split by kind: a free DOF's from ydot; a prescribed DOF's
-    // squared acceleration integrated over [t0, t1] in closed form.
+    // Accelerations from the state derivative ydot (no element is evaluated), by kind of
+    // DOF: a free DOF's absolute acceleration; a prescribed DOF's squared acceleration
+    // integrated over [t0, t1] in closed form.
     bool is_free(int dof) const { return dofs_[static_cast<size_t>(dof)].state >= 0; }
     double free_acceleration(int dof, const double* ydot) const;
     double prescribed_accel_square_integral(int dof, double t0, double t1) const;
@@ -101,7 +99,6 @@ private:
 
     // Scratch, one Network per simulation: no shared mutable state between threads.
     std::vector<double> dev_pos_, dev_vel_, dev_acc_, gen_force_;
-    std::vector<double> acc_scratch_;  // switching_horizon
     std::vector<LawOutput> law_out_;
     std::vector<int> modes_;
 };
