@@ -147,10 +147,12 @@ if(GEARCORE_TESTS)
     cpp/tests/test_clutch_damper.cpp
     cpp/tests/test_elements.cpp
     cpp/tests/test_gear_mesh.cpp
+    cpp/tests/test_grazing.cpp
     cpp/tests/test_linearization.cpp
     cpp/tests/test_moments.cpp
     cpp/tests/test_motion.cpp
     cpp/tests/test_simulate.cpp
+    cpp/tests/test_start_on_surface.cpp
   )
   target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core gearcore::c doctest::doctest
     gearcore_warnings)

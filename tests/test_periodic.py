@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import gearcore as gc
-from gearcore import periodic
+from gearcore import gears, periodic
 
 from test_frequency_response import OMEGA, backlash_oscillator, linear_sdof
 
@@ -164,6 +164,36 @@ def test_lyapunov_exponent_of_the_linear_oscillator_and_a_stable_orbit():
     # A complex pair: |mu| = exp(-zeta T) (Liouville), lambda = -zeta; the norm of the
     # rotating separation biases a finite average by O(1/cycles): 3 % at 300 cycles.
     assert lam == pytest.approx(math.log(abs(orbit.multipliers[0])) / T, rel=3e-2)
+
+
+def test_a_period_the_forcing_does_not_have_is_refused():
+    # Issue #21: forced at 0.8 s, a shooting period of 1.2345 s was accepted and the
+    # "orbit" reported stable. Two forcing cycles (a period-doubled orbit's T) are fine.
+    w = 2 * math.pi / 0.8
+    with pytest.raises(ValueError, match=r"period=1.2345 s is not a whole number of cycles"):
+        periodic.periodic_orbit(linear_sdof(w), period=1.2345)
+    orbit = periodic.periodic_orbit(linear_sdof(w), period=1.6)
+    assert orbit.converged
+
+
+def test_forcing_frequencies_of_loads_orders_and_meshes():
+    m = gc.Model()
+    m.add_inertia("crank", 0.1)
+    m.add_inertia("pinion", 1e-3)
+    m.add_inertia("gear", 4e-3)
+    m.set_speed("crank", 80.0)
+    m.set_speed("pinion", 80.0)
+    m.set_speed("gear", 40.0)
+    m.add_spring("shaft", "crank", "pinion", stiffness=1e4)
+    m.add_load("ripple", "crank", mean=0.0, harmonics=[(7.0, 1.0, 0.0)])
+    m.add_angle_load("engine", "crank", reference="crank", orders=[(1.5, 10.0, 0.0)])
+    p = 2 * math.pi / 20
+    m.add_gear_mesh("mesh", "pinion", "gear", base_radii=(0.03, 0.06), teeth=(20, 40),
+                    stiffness=gears.PairStiffness(p, [0.0, p], [[2e8, 0.0, 0.0, 0.0]]),
+                    pinion_errors=[1e-6] + [0.0] * 19)
+    # The ripple (7 rad/s), order 1.5 of the crank (120), the tooth frequency 20 x 80 and
+    # the pinion's rotation (80: its teeth carry errors).
+    assert sorted(m._core.forcing_frequencies()) == pytest.approx([7.0, 80.0, 120.0, 1600.0])
 
 
 @pytest.mark.parametrize("call, match", [

@@ -193,12 +193,30 @@ def test_atol_forms():
         (dict(t_end=1.0, dt=0.1, max_step=-1.0), "max_step must be a positive"),
         (dict(t_end=1.0, dt=0.1, max_steps=0), "max_steps must be a positive integer or None"),
         (dict(t_end=1.0, dt=0.1, method="rk4"), "method must be 'bdf' or 'adams'"),
+        # Issue #21: a string is not a boolean ("false" was truthy), and a count beyond
+        # the core's C long raised an OverflowError that named no argument.
+        (dict(t_end=1.0, dt=0.1, exact_rms="false"), "exact_rms must be True or False"),
+        (dict(t_end=1.0, dt=0.1, exact_rms=1), "exact_rms must be True or False"),
+        (dict(t_end=1.0, dt=0.1, max_steps=2**63), r"max_steps must be a positive integer"),
+        (dict(t_end=1.0, dt=0.1, max_steps=2**31), r"at most 2147483647\), got 2147483648"),
+        (dict(t_end=1.0, dt=0.1, max_window_events=2**63), "max_window_events must be"),
         (dict(t_end=1.0, dt=0.1, initial_state=[0.0]), "initial_state must have 2 entries"),
     ],
 )
 def test_bad_simulate_arguments(kwargs, message):
     with pytest.raises(ValueError, match=message):
         gc.simulate(sdof(), **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(exact_rms="false"), "exact_rms must be True or False"),
+    (dict(max_steps=2**63), "max_steps must be a positive integer"),
+    (dict(max_window_events=True), "max_window_events must be a positive integer"),
+])
+def test_sweep_validates_the_simulate_options_the_same_way(kwargs, message):
+    # One validator (simulate.checked_options) for simulate and every sweep.
+    with pytest.raises(ValueError, match=message):
+        gc.sweep(sdof(), {"x.mass": [1.0]}, t_end=0.1, dt=1e-2, progress=False, **kwargs)
 
 
 def test_the_default_step_budget_grows_with_the_simulated_time():

@@ -274,6 +274,7 @@ void bind_model(py::module_& m) {
             },
             py::arg("name"), py::arg("dof"), py::arg("reference"), py::arg("mean"),
             py::arg("orders"))
+        .def("forcing_frequencies", [](const Model& self) { return forcing_frequencies(self); })
         .def("dof_index", &Model::dof_index, py::arg("name"))
         .def("element_index", &Model::element_index, py::arg("name"))
         .def_property_readonly("num_free", &Model::num_free)

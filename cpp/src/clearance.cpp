@@ -79,6 +79,12 @@ void Clearance::surfaces(const LawInput& in, double* g) const {
     g[1] = in.delta + half - (in.mode < 0 ? band() : 0.0);  // negative flank: contact when < 0
 }
 
+void Clearance::surface_rates(const LawInput& in, double accel, double /*phase_accel*/,
+                              double* dg, double* d2g) const {
+    dg[0] = dg[1] = in.rate;  // both surfaces are delta minus a constant
+    d2g[0] = d2g[1] = accel;
+}
+
 double Clearance::time_to_surface(const LawInput& in, double accel) const {
     if (in.mode != 0) return 0.0;
     const double half = 0.5 * backlash_;

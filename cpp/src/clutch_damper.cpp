@@ -121,6 +121,12 @@ void ClutchDamper::surfaces(const LawInput& in, double* g) const {
     for (size_t s = 0; s < boundaries_.size(); ++s) g[s] = in.delta - boundaries_[s];
 }
 
+void ClutchDamper::surface_rates(const LawInput& in, double accel, double /*phase_accel*/,
+                                 double* dg, double* d2g) const {
+    std::fill(dg, dg + boundaries_.size(), in.rate);  // every surface is delta - boundary
+    std::fill(d2g, d2g + boundaries_.size(), accel);
+}
+
 double ClutchDamper::time_to_surface(const LawInput& in, double accel) const {
     const int last = static_cast<int>(regions_.size()) - 1;
     const int region = std::clamp(in.mode + idle_, 0, last);

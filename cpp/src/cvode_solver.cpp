@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
 #include <exception>
 #include <memory>
@@ -123,10 +124,18 @@ struct CvodeHandles {
 // for bit). Per thread, so nothing is shared between concurrent simulations.
 thread_local std::unique_ptr<CvodeHandles> t_reusable;
 
+// CVodeGetReturnFlagName returns a string the caller must free.
+std::string flag_name(int flag) {
+    char* name = CVodeGetReturnFlagName(flag);
+    std::string out = name ? name : "CV_UNKNOWN";
+    free(name);
+    return out;
+}
+
 void check_setup(int flag, const char* call) {
     if (flag != CV_SUCCESS)
         throw std::runtime_error(std::string("CVODE setup failed in ") + call + ": " +
-                                 CVodeGetReturnFlagName(flag));
+                                 flag_name(flag));
 }
 
 // CVodeReInit resets CVODE's counters, so they are added up at every re-initialization.
@@ -246,6 +255,147 @@ private:
     std::vector<double> total_, coef_, node_acc_, end_rates_;
 };
 
+// Crossings hidden inside one step (grazes). CVODE compares the signs of the surfaces at
+// the ends of each step only, so a contact approached with a small overlap, entered and
+// left within one step, goes unseen. The rule: after every step without a reported root,
+// a surface with the same sign at both ends whose rate points towards zero at the start
+// and away from it at the end has an extremum inside the step. Unless the cubic Hermite
+// interpolant of (g, g') at the ends keeps that extremum farther from zero than the dip
+// itself (a 100 % margin on the interpolant), the extremum is located on the dense
+// output (regula falsi on g', a few evaluations) and, where g has changed sign there,
+// the first crossing is located (Illinois on g of the dense output, to CVODE's own root
+// tolerance) and handled as a root. This finds every crossing of a surface whose g has
+// at most one extremum per step: g' has at most one zero in a step shorter than a
+// quarter of the shortest period of its motion, which the step cap ensures near a
+// surface (an eighth of the fastest contact period).
+class GrazeCheck {
+public:
+    GrazeCheck(Network& network, void* cvode, N_Vector scratch, int n_roots)
+        : network_(network), cvode_(cvode), scratch_(scratch),
+          g0_(n_roots), dg0_(n_roots), g1_(n_roots), dg1_(n_roots), g_(n_roots), dg_(n_roots) {}
+
+    // g and g' where the next step starts (t0, a re-initialization), in the current modes.
+    void restart(double t, const double* y) {
+        t0_ = t;
+        network_.surfaces_and_slopes(t, y, g0_.data(), dg0_.data());
+    }
+
+    // After a step to t1 (state y1) with no root reported: true if a crossing hidden in
+    // it was found, with its time, the state there in `state` and the directions in
+    // `crossing` (+1 rising, -1 falling, 0 elsewhere). Otherwise t1 becomes the start.
+    bool find(double t1, const double* y1, double* t_root, double* state, int* crossing) {
+        network_.surfaces_and_slopes(t1, y1, g1_.data(), dg1_.data());
+        const double span = t1 - t0_;
+        double first = t1;
+        int found = -1;
+        for (size_t i = 0; i < g0_.size() && span > 0.0; ++i) {
+            const double a = g0_[i], b = g1_[i];
+            if (a == 0.0 || b == 0.0 || (a > 0.0) != (b > 0.0)) continue;
+            const double side = a > 0.0 ? 1.0 : -1.0;
+            if (!(side * dg0_[i] < 0.0 && side * dg1_[i] > 0.0)) continue;
+            double t = 0.0;
+            if (hidden_crossing(i, side, span, &t) && t < first) {
+                first = t;
+                found = static_cast<int>(i);
+            }
+        }
+        if (found < 0) {
+            t0_ = t1;
+            g0_.swap(g1_);
+            dg0_.swap(dg1_);
+            return false;
+        }
+        *t_root = first;
+        dense_state(first);
+        std::copy(N_VGetArrayPointer(scratch_),
+                  N_VGetArrayPointer(scratch_) + network_.num_states(), state);
+        network_.surfaces_and_slopes(first, state, g_.data(), dg_.data());
+        for (size_t i = 0; i < g0_.size(); ++i) {
+            const bool changed = g0_[i] != 0.0 && (g_[i] == 0.0 || (g_[i] > 0.0) != (g0_[i] > 0.0));
+            crossing[i] = changed ? (g0_[i] < 0.0 ? 1 : -1) : 0;
+        }
+        crossing[found] = g0_[static_cast<size_t>(found)] < 0.0 ? 1 : -1;
+        return true;
+    }
+
+private:
+    void dense_state(double t) {
+        if (CVodeGetDky(cvode_, t, 0, scratch_) != CV_SUCCESS)  // inside the last step
+            throw std::logic_error("graze check: no dense output at t=" + format_value(t));
+    }
+    // g_i and g_i' of the dense output at t.
+    void probe(size_t i, double t, double* g, double* dg) {
+        dense_state(t);
+        network_.surfaces_and_slopes(t, N_VGetArrayPointer(scratch_), g_.data(), dg_.data());
+        *g = g_[i];
+        *dg = dg_[i];
+    }
+
+    bool hidden_crossing(size_t i, double side, double span, double* t_root) {
+        const double ga = g0_[i], gb = g1_[i];
+        const double sa = dg0_[i] * span, sb = dg1_[i] * span;  // slopes per unit of u
+        // The extremum of the Hermite cubic near the zero of its linearly interpolated slope.
+        double u = sa / (sa - sb);
+        const double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+        const double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+        const double estimate = h00 * ga + h10 * sa + h01 * gb + h11 * sb;
+        const double nearer = side * std::min(side * ga, side * gb);
+        if (side * estimate > 0.0 && std::abs(estimate) > std::abs(estimate - nearer)) return false;
+        // Regula falsi on g' between the ends, for the extremum.
+        double ta = t0_, tb = t0_ + span, da = dg0_[i], db = dg1_[i];
+        double t_cross = -1.0;
+        for (int it = 0; it < 8; ++it) {
+            double t = ta + (tb - ta) * da / (da - db);
+            t = std::clamp(t, ta + 0.01 * (tb - ta), tb - 0.01 * (tb - ta));
+            double g, dg;
+            probe(i, t, &g, &dg);
+            if (!(side * g > 0.0)) {
+                t_cross = t;
+                break;
+            }
+            if (side * dg < 0.0) {
+                ta = t;
+                da = dg;
+            } else {
+                tb = t;
+                db = dg;
+            }
+            if (tb - ta <= 1e-6 * span) break;
+        }
+        if (t_cross < 0.0) return false;
+        // Illinois between the step's start (side) and t_cross (the other side, or 0).
+        double lo = t0_, hi = t_cross, glo = ga, ghi = 0.0, unused = 0.0;
+        probe(i, hi, &ghi, &unused);
+        const double tolerance = 100.0 * 2.2e-16 * (std::abs(hi) + span);
+        int kept = 0;
+        for (int it = 0; it < 100 && hi - lo > tolerance; ++it) {
+            double t = glo == ghi ? 0.5 * (lo + hi) : hi - ghi * (hi - lo) / (ghi - glo);
+            t = std::clamp(t, lo + 0.5 * tolerance, hi - 0.5 * tolerance);
+            double g;
+            probe(i, t, &g, &unused);
+            if (side * g > 0.0) {
+                lo = t;
+                glo = g;
+                if (kept == -1) ghi *= 0.5;
+                kept = -1;
+            } else {
+                hi = t;
+                ghi = g;
+                if (kept == 1) glo *= 0.5;
+                kept = 1;
+            }
+        }
+        *t_root = hi;  // as CVODE: the first point past the crossing
+        return true;
+    }
+
+    Network& network_;
+    void* cvode_;
+    N_Vector scratch_;
+    double t0_ = 0.0;
+    std::vector<double> g0_, dg0_, g1_, dg1_, g_, dg_;
+};
+
 long steps_so_far(void* mem, const SolverStats& before) {
     long v = 0;
     CVodeGetNumSteps(mem, &v);
@@ -309,7 +459,9 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
 
     const int n_roots = network.num_surfaces();
     std::vector<int> crossing(n_roots, 0);
-    network.update_modes(opt.t0, y0.data(), crossing.data());
+    // Surfaces zero at the last (re)start with no departure decided yet (at rest).
+    std::vector<int> undecided;
+    network.start_modes(opt.t0, y0.data(), crossing.data(), nullptr, &undecided);
     network.record(opt.t0, y0.data(), sol, 0);
     sol.filled = 1;
     sol.t_reached = opt.t0;
@@ -407,6 +559,8 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
 
     SolverStats done;  // counters of CVODE runs closed by a re-initialization
     SquareIntegrals squares(network, h.memory, h.quad, opt.t0);
+    GrazeCheck grazes(network, h.memory, h.work, n_roots);
+    if (n_roots > 0) grazes.restart(opt.t0, y0.data());
     double* y = N_VGetArrayPointer(h.y);
     double* tmp = N_VGetArrayPointer(h.work);
     long k = 1;
@@ -426,14 +580,25 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
             break;
         }
         sunrealtype t_ret = 0.0;
-        const int flag = CVode(h.memory, opt.t_end, h.y, &t_ret, CV_ONE_STEP);
+        int flag = CVode(h.memory, opt.t_end, h.y, &t_ret, CV_ONE_STEP);
+        bool grazed = false;
         if (cb.error) std::rethrow_exception(cb.error);
         if (flag < 0) {
             std::string message = cb.cvode_message;
             if (cb.non_finite) message += " (the model returned a non-finite value)";
-            fail(flag, CVodeGetReturnFlagName(flag), message);
+            fail(flag, flag_name(flag), message);
             break;
         }
+        // A crossing hidden inside the step: back up to it and handle it as a root.
+        if (n_roots > 0 && flag != CV_ROOT_RETURN) {
+            double t_root = 0.0;
+            if (grazes.find(t_ret, y, &t_root, y, crossing.data())) {
+                t_ret = t_root;
+                flag = CV_ROOT_RETURN;
+                grazed = true;
+            }
+        }
+        if (cb.error) std::rethrow_exception(cb.error);
         if (opt.exact_rms) squares.sample_step(t_ret);
         while (k < samples && sample_time(k) <= t_ret) {
             const double tk = sample_time(k);
@@ -449,9 +614,19 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
         if (opt.exact_rms) squares.advance_to(t_ret);
         sol.filled = k;
         sol.t_reached = t_ret;
+        // A surface that started at zero at rest is watched here: CVODE reports no root
+        // when it leaves zero, so its side is read at the end of the step it left in
+        // (the state departs from rest, so the step's law differed by O(h^3) at most).
+        bool restart = flag == CV_ROOT_RETURN;
+        int changed = 0;
+        if (!restart && !undecided.empty())
+            restart = network.settle_undecided(t_ret, y, undecided, &sol.events, &changed);
         if (flag == CV_ROOT_RETURN) {
-            check_setup(CVodeGetRootInfo(h.memory, crossing.data()), "CVodeGetRootInfo");
-            const int changed = network.update_modes(t_ret, y, crossing.data(), &sol.events);
+            if (!grazed)
+                check_setup(CVodeGetRootInfo(h.memory, crossing.data()), "CVodeGetRootInfo");
+            changed = network.start_modes(t_ret, y, crossing.data(), &sol.events, &undecided);
+        }
+        if (restart) {
             sol.stats.events += changed;
             for (int c = 0; c < changed; ++c) recent_events.push_back(t_ret);
             while (!recent_events.empty() && recent_events.front() < t_ret - opt.event_window)
@@ -473,13 +648,14 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
             accumulate_stats(h.memory, done);
             ++done.reinitializations;
             check_setup(CVodeReInit(h.memory, t_ret, h.y), "CVodeReInit");
+            grazes.restart(t_ret, y);
             // Restart at a tenth of the last step instead of CVODE's cautious estimate
             // (often ~1e-13 s right at a surface): fewer restart steps, and no noise-level
             // steps that could flip a fresh contact.
             if (last_step > 0.0)
                 check_setup(CVodeSetInitStep(h.memory, 0.1 * last_step), "CVodeSetInitStep");
         }
-        update_cap(t_ret, y, flag != CV_ROOT_RETURN, opt.exact_rms ? squares.end_rates() : nullptr);
+        update_cap(t_ret, y, !restart, opt.exact_rms ? squares.end_rates() : nullptr);
         // Not after the last sample: a finished run stays finished.
         if (opt.interrupted && k < samples && steps_so_far(h.memory, done) >= next_poll) {
             next_poll += opt.interrupt_interval;

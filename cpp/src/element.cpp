@@ -16,6 +16,12 @@ double Element::rest_damping() const { return evaluate(LawInput{}).d_rate; }
 
 int Element::mode_for(const LawInput& /*in*/, const int* /*crossing*/) const { return 0; }
 
+void Element::surface_rates(const LawInput& /*in*/, double /*accel*/, double /*phase_accel*/,
+                            double* dg, double* d2g) const {
+    std::fill(dg, dg + num_surfaces(), 0.0);
+    std::fill(d2g, d2g + num_surfaces(), 0.0);
+}
+
 double Element::time_to_surface(const LawInput& /*in*/, double /*accel*/) const {
     return num_surfaces() > 0 ? 0.0 : std::numeric_limits<double>::infinity();
 }

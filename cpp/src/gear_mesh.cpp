@@ -532,6 +532,7 @@ GearMesh::OffsetValue GearMesh::offset_value(double phi, int interval) const {
     v.dde = poly_dd(off.error[i], u);
     v.b = poly(off.backlash[i], u);
     v.db = poly_d(off.backlash[i], u);
+    v.ddb = poly_dd(off.backlash[i], u);
     return v;
 }
 
@@ -629,6 +630,43 @@ void GearMesh::surfaces(const LawInput& in, double* g) const {
     }
     const int first = k + 2 * slots_;
     for (size_t i = 0; i < offset_jumps_.size(); ++i) g[first + i] = phi - offset_jumps_[i];
+}
+
+void GearMesh::surface_rates(const LawInput& in, double accel, double phase_accel, double* dg,
+                             double* d2g) const {
+    // The derivatives of surfaces(), term by term, with phi' = phase_rate and
+    // phi'' = phase_accel (the mode, hence the pieces and the band, held fixed).
+    const double phi = mesh_phase(in);
+    const double w = in.phase_rate, a = phase_accel;
+    const int k = num_phase();
+    const double scale = kPi / period_;
+    for (int i = 0; i < k; ++i) {
+        const double arg = scale * (phi - phase_points_[i]);
+        const double c = std::cos(arg), s = std::sin(arg);
+        dg[i] = c * scale * w;
+        d2g[i] = c * scale * a - s * scale * scale * w * w;
+    }
+    const OffsetValue off = offset_value(phi, offset_interval(in.mode));
+    for (int slot = 0; slot < slots_; ++slot) {
+        const long n = slot_pair(slot, phi);
+        double e, de, dde;
+        error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+        // g = delta - e(phi) -/+ b(phi)/2: e and b change with phi only.
+        const double e1 = de + off.de, e2 = dde + off.dde;
+        const double rate = in.rate - e1 * w;
+        const double curvature = accel - e2 * w * w - e1 * a;
+        const double half_rate = 0.5 * off.db * w;
+        const double half_curvature = 0.5 * (off.ddb * w * w + off.db * a);
+        dg[k + 2 * slot] = rate - half_rate;
+        d2g[k + 2 * slot] = curvature - half_curvature;
+        dg[k + 2 * slot + 1] = rate + half_rate;
+        d2g[k + 2 * slot + 1] = curvature + half_curvature;
+    }
+    const int first = k + 2 * slots_;
+    for (size_t i = 0; i < offset_jumps_.size(); ++i) {
+        dg[first + i] = w;
+        d2g[first + i] = a;
+    }
 }
 
 int GearMesh::mode_for(const LawInput& in, const int* crossing) const {

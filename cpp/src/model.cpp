@@ -1,6 +1,7 @@
 #include "gearcore/model.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <utility>
 
@@ -277,6 +278,37 @@ void Model::add_angle_load(const std::string& name, const std::string& dof,
 void Model::check_complete() const {
     if (dofs_.empty()) invalid("model has no DOFs: add one with add_inertia or add_mass");
     if (num_free() == 0) invalid("model has no free DOF: every DOF is prescribed");
+}
+
+std::vector<double> forcing_frequencies(const Model& model) {
+    std::vector<double> out;
+    auto add = [&out](double w) {
+        if (std::abs(w) > 0.0 && std::isfinite(w)) out.push_back(std::abs(w));
+    };
+    for (const Dof& d : model.dofs())
+        for (const Harmonic& h : d.harmonics)
+            if (h.amplitude != 0.0) add(h.omega);
+    for (const Load& l : model.loads()) {
+        for (const Harmonic& h : l.harmonics)
+            if (h.amplitude != 0.0) add(h.omega);
+        if (l.reference >= 0)
+            for (const EngineOrder& o : l.orders)
+                if (o.amplitude != 0.0) add(o.order * model.dofs()[l.reference].nominal.speed);
+    }
+    for (const ElementPtr& e : model.elements()) {
+        const auto* mesh = dynamic_cast<const GearMesh*>(e.get());
+        if (!mesh) continue;
+        const GearMeshSpec& spec = mesh->spec();
+        const double pinion = model.dofs()[mesh->phase_dof()].nominal.speed;
+        add(spec.teeth_pinion * pinion);
+        bool pinion_teeth = !spec.pinion_errors.empty(), gear_teeth = !spec.gear_errors.empty();
+        for (const ToothDefect& d : spec.defects) (d.on_gear ? gear_teeth : pinion_teeth) = true;
+        if (pinion_teeth) add(pinion);
+        // The gear turns at z_p/z_g of the pinion's rate on a consistent nominal motion.
+        if (gear_teeth && !spec.rack)
+            add(pinion * spec.teeth_pinion / static_cast<double>(spec.teeth_gear));
+    }
+    return out;
 }
 
 }  // namespace gearcore

@@ -225,6 +225,95 @@ int Network::update_modes(double t, const double* y, const int* crossing,
     return changed;
 }
 
+int Network::start_modes(double t, const double* y, const int* crossing,
+                         std::vector<Event>* changes, std::vector<int>* undecided) {
+    if (undecided) undecided->clear();
+    if (num_surfaces_ == 0) return 0;
+    const size_t m = static_cast<size_t>(num_surfaces_);
+    start_g_.resize(m);
+    start_dir_.assign(crossing, crossing + m);
+    surfaces(t, y, start_g_.data());
+    bool any_zero = false;
+    for (size_t i = 0; i < m; ++i) any_zero = any_zero || (start_g_[i] == 0.0 && start_dir_[i] == 0);
+    if (any_zero) {
+        // The accelerations in the current modes: on a surface at rest the contact
+        // force is zero on both sides (the laws are continuous there), so the
+        // provisional mode does not bias them; a moving surface is decided by its rate.
+        start_ydot_.resize(static_cast<size_t>(num_states()));
+        derivatives(t, y, start_ydot_.data());  // also fill_kinematics for law_input
+        start_dg_.resize(m);
+        start_d2g_.resize(m);
+        for (size_t e = 0; e < elements_.size(); ++e) {
+            const ElementSlot& s = elements_[e];
+            const int count = s.law->num_surfaces();
+            if (count == 0) continue;
+            bool zero_here = false;
+            for (int i = 0; i < count; ++i) {
+                const size_t at = static_cast<size_t>(s.surface_offset + i);
+                zero_here = zero_here || (start_g_[at] == 0.0 && start_dir_[at] == 0);
+            }
+            if (!zero_here) continue;
+            double accel = 0.0;
+            for (const Term& term : s.terms)
+                accel += term.coef * absolute_acceleration(term.dof, start_ydot_.data());
+            const double phase_accel =
+                s.phase_dof >= 0 ? absolute_acceleration(s.phase_dof, start_ydot_.data()) : 0.0;
+            s.law->surface_rates(law_input(e, t), accel, phase_accel,
+                                 start_dg_.data() + s.surface_offset,
+                                 start_d2g_.data() + s.surface_offset);
+            for (int i = 0; i < count; ++i) {
+                const size_t at = static_cast<size_t>(s.surface_offset + i);
+                if (!(start_g_[at] == 0.0 && start_dir_[at] == 0)) continue;
+                const double dg = start_dg_[at], d2g = start_d2g_[at];
+                if (dg != 0.0) start_dir_[at] = dg > 0.0 ? 1 : -1;
+                else if (d2g != 0.0) start_dir_[at] = d2g > 0.0 ? 1 : -1;
+                else if (undecided) undecided->push_back(static_cast<int>(at));
+            }
+        }
+    }
+    return update_modes(t, y, start_dir_.data(), changes);
+}
+
+bool Network::settle_undecided(double t, const double* y, std::vector<int>& undecided,
+                               std::vector<Event>* changes, int* reported) {
+    *reported = 0;
+    if (undecided.empty()) return false;
+    const size_t m = static_cast<size_t>(num_surfaces_);
+    start_g_.resize(m);
+    surfaces(t, y, start_g_.data());
+    start_dir_.assign(m, 0);
+    bool left = false;
+    std::vector<int> still;
+    for (int i : undecided) {
+        const double g = start_g_[static_cast<size_t>(i)];
+        if (g == 0.0) {
+            still.push_back(i);
+        } else {
+            start_dir_[static_cast<size_t>(i)] = g > 0.0 ? 1 : -1;
+            left = true;
+        }
+    }
+    undecided.swap(still);
+    if (!left) return false;
+    const std::vector<int> before = modes_;
+    *reported = update_modes(t, y, start_dir_.data(), changes);
+    return modes_ != before;
+}
+
+void Network::surfaces_and_slopes(double t, const double* y, double* g, double* dg) {
+    if (num_surfaces_ == 0) return;
+    fill_kinematics(t, y);
+    start_d2g_.resize(static_cast<size_t>(num_surfaces_));
+    for (size_t e = 0; e < elements_.size(); ++e) {
+        const ElementSlot& s = elements_[e];
+        if (s.law->num_surfaces() == 0) continue;
+        const LawInput in = law_input(e, t);
+        s.law->surfaces(in, g + s.surface_offset);
+        s.law->surface_rates(in, 0.0, 0.0, dg + s.surface_offset,
+                             start_d2g_.data() + s.surface_offset);
+    }
+}
+
 double Network::switching_horizon(double t, const double* y, const double* ydot) {
     fill_kinematics(t, y);  // also the prescribed DOFs' accelerations, into dev_acc_
     double horizon = std::numeric_limits<double>::infinity();
@@ -232,15 +321,17 @@ double Network::switching_horizon(double t, const double* y, const double* ydot)
         const ElementSlot& s = elements_[e];
         if (s.law->num_surfaces() == 0) continue;
         double accel = 0.0;
-        for (const Term& term : s.terms) {
-            const DofSlot& d = dofs_[static_cast<size_t>(term.dof)];
-            accel += term.coef * (d.state >= 0 ? free_acceleration(term.dof, ydot)
-                                               : dev_acc_[static_cast<size_t>(term.dof)]);
-        }
+        for (const Term& term : s.terms) accel += term.coef * absolute_acceleration(term.dof, ydot);
         horizon = std::min(horizon, s.law->time_to_surface(law_input(e, t), accel));
         if (horizon == 0.0) break;
     }
     return horizon;
+}
+
+double Network::absolute_acceleration(int dof, const double* ydot) const {
+    const DofSlot& d = dofs_[static_cast<size_t>(dof)];
+    return d.state >= 0 ? free_acceleration(dof, ydot)
+                        : d.nominal.acceleration + dev_acc_[static_cast<size_t>(dof)];
 }
 
 double Network::free_acceleration(int dof, const double* ydot) const {

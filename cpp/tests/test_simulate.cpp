@@ -83,3 +83,21 @@ TEST_CASE("too few steps: failure status with the partial solution kept") {
     CHECK(sol.t_reached > 0.0);
     CHECK(sol.t_reached < 1.0);
 }
+
+TEST_CASE("a CVODE failure reports its flag name (and, under LeakSanitizer, frees it)") {
+    // A load that overflows to inf: every step attempt sees a non-finite right-hand side
+    // (recoverable), until CVODE gives up. CVodeGetReturnFlagName's string is the
+    // caller's to free: this run leaked it on every failure before (issue #21).
+    Model m;
+    m.add_mass("x", 1.0);
+    m.add_spring("s", "x", "", 1e4, 1.0);
+    m.add_load("f", "x", 0.0, {{10.0, 1e308, 0.0}, {10.0, 1e308, 0.0}});
+    SimulationOptions opt;
+    opt.t_end = 1.0;
+    opt.dt = 1e-3;
+    const Solution sol = simulate(m, opt);
+    CHECK_FALSE(sol.ok());
+    CHECK(sol.flag_name.rfind("CV_", 0) == 0);
+    CHECK(sol.flag_name != "CV_TOO_MUCH_WORK");
+    CHECK(sol.message.find("non-finite") != std::string::npos);
+}

@@ -208,6 +208,7 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
     fd_step = _checks.positive(fd_step, "fd_step")
     opts = _options(rtol, simulate_kwargs)
     x = _guess(model, guess)
+    _check_period(model, T)
     f = _Map(model, T, periods, opts)
     n = len(x)
     converged, residual, it = False, math.inf, 0
@@ -231,6 +232,19 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
     mu = np.linalg.eigvals(M)
     mu = mu[np.argsort(-np.abs(mu))]
     return PeriodicOrbit(x, T, periods, M, mu, converged, it, residual)
+
+
+def _check_period(model: Model, period: float) -> None:
+    """Refuse a period that is not a whole number of cycles of every forcing frequency
+    (issue #21: 1.2345 s on a model forced at 0.8 s converged to a "stable orbit" of a map
+    that is not the model's period map)."""
+    for w in model._core.forcing_frequencies():
+        cycles = period * w / (2 * math.pi)
+        if abs(cycles - round(cycles)) > 1e-6 * max(1.0, cycles) or round(cycles) < 1:
+            raise ValueError(
+                f"period={period!r} s is not a whole number of cycles of the forcing at "
+                f"{w / (2 * math.pi):.6g} Hz ({cycles:.6g} cycles; its period is "
+                f"{2 * math.pi / w:.6g} s)")
 
 
 def _newton_step(A: np.ndarray, b: np.ndarray, rcond: float | None = None) -> np.ndarray:

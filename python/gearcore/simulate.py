@@ -112,23 +112,13 @@ def simulate(
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
-    rtol_f = _checks.positive(rtol, "rtol")
-    t_end_f = _checks.real(t_end, "t_end")
-    dt_f = _checks.real(dt, "dt")
-    t0_f = _checks.real(t0, "t0")
-    if method not in ("bdf", "adams"):
-        raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
-    if max_step is None:
-        max_step_f = 0.0
-    else:
-        max_step_f = _checks.positive(max_step, "max_step")
-    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(
-            max_steps, (int, np.integer)) or max_steps <= 0):
-        raise ValueError(f"max_steps must be a positive integer or None, got {max_steps!r}")
-    if isinstance(max_window_events, bool) or not isinstance(max_window_events, (int, np.integer)) \
-            or max_window_events <= 0:
-        raise ValueError(f"max_window_events must be a positive integer, got {max_window_events!r}")
-    window = _checks.positive(event_window, "event_window")
+    opt = checked_options(t0=t0, t_end=t_end, dt=dt, rtol=rtol, method=method,
+                          max_step=max_step, max_steps=max_steps,
+                          max_window_events=max_window_events, event_window=event_window,
+                          exact_rms=exact_rms)
+    rtol_f, t_end_f, dt_f, t0_f = opt["rtol"], opt["t_end"], opt["dt"], opt["t0"]
+    max_step_f = opt["max_step"]
+    window = opt["event_window"]
     if isinstance(oversample, bool) or not isinstance(oversample, (int, np.integer)) \
             or not 1 <= oversample <= 64:
         raise ValueError(f"oversample must be an integer in 1..64, got {oversample!r}")
@@ -137,9 +127,8 @@ def simulate(
     state = [] if initial_state is None else _state(initial_state)
 
     raw = _core.simulate(model._core, t0_f, t_end_f, dt_f / int(oversample), rtol_f, atol_v,
-                         method, max_step_f,
-                         0 if max_steps is None else int(max_steps), state, int(max_window_events), window,
-                         bool(exact_rms))
+                         opt["method"], max_step_f, opt["max_steps"], state,
+                         opt["max_window_events"], window, opt["exact_rms"])
     solution = Solution(raw, model, int(oversample))
     if raw.status != 0:
         stats = solution.stats
@@ -148,6 +137,58 @@ def simulate(
             flag=raw.flag_name, t=raw.t_reached, stats=stats, solution=solution,
         )
     return solution
+
+
+# The largest step budget and event-window count the core's C long takes on every
+# platform it builds for (32-bit long on Windows).
+_MAX_COUNT = 2**31 - 1
+
+
+def _flag(value: object, name: str) -> bool:
+    """A boolean option: True/False only (a string such as "false" is refused, not truthy)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise ValueError(f"{name} must be True or False, got {value!r}")
+
+
+def _count(value: object, name: str, *, none_ok: bool = False) -> int:
+    """A positive integer option, range-checked for the core (None: the core's default, 0)."""
+    if value is None and none_ok:
+        return 0
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
+            or not 0 < value <= _MAX_COUNT:
+        extra = " or None" if none_ok else ""
+        raise ValueError(f"{name} must be a positive integer{extra} (at most {_MAX_COUNT}), "
+                         f"got {value!r}")
+    return int(value)
+
+
+def checked_options(*, t0: object, t_end: object, dt: object, rtol: object, method: object,
+                    max_step: object, max_steps: object, max_window_events: object,
+                    event_window: object, exact_rms: object) -> dict:
+    """The solver options of :func:`simulate` (and of every variant of a sweep), validated
+    once, in the form the core takes: floats, ``max_step`` 0 and ``max_steps`` 0 for the
+    defaults.
+
+    Raises
+    ------
+    ValueError
+        An option of the wrong type or out of range, named with its value.
+    """
+    if method not in ("bdf", "adams"):
+        raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
+    return {
+        "t0": _checks.real(t0, "t0"),
+        "t_end": _checks.real(t_end, "t_end"),
+        "dt": _checks.real(dt, "dt"),
+        "rtol": _checks.positive(rtol, "rtol"),
+        "method": method,
+        "max_step": 0.0 if max_step is None else _checks.positive(max_step, "max_step"),
+        "max_steps": _count(max_steps, "max_steps", none_ok=True),
+        "max_window_events": _count(max_window_events, "max_window_events"),
+        "event_window": _checks.positive(event_window, "event_window"),
+        "exact_rms": _flag(exact_rms, "exact_rms"),
+    }
 
 
 def output_bytes_per_sample(model: Model) -> int:

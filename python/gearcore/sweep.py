@@ -58,7 +58,8 @@ from gearcore import _checks, _core
 from gearcore.errors import SweepInterrupted
 from gearcore.metrics import DEFAULT_IMPACT_SPEED, _drag_torque_on
 from gearcore.model import Model
-from gearcore.simulate import _absolute_tolerances, _state, output_bytes_per_sample
+from gearcore.simulate import (_absolute_tolerances, _state, checked_options,
+                               output_bytes_per_sample)
 from gearcore.solution import Solution
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -1005,37 +1006,18 @@ def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
     if unknown:
         raise TypeError(f"sweep() got unexpected keyword argument(s) {unknown}; simulate "
                         f"options are {list(_SIMULATE_OPTIONS)}")
-    rtol = _checks.positive(kw.get("rtol", 1e-8), "rtol")
-    method = kw.get("method", "bdf")
-    if method not in ("bdf", "adams"):
-        raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
-    max_step = kw.get("max_step")
-    max_steps = kw.get("max_steps")
-    mwe = kw.get("max_window_events", 200)
-    for v, what in ((max_steps, "max_steps"), (mwe, "max_window_events")):
-        if v is None and what == "max_steps":
-            continue  # the core's default, scaled with t_end - t0
-        if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v <= 0:
-            extra = " or None" if what == "max_steps" else ""
-            raise ValueError(f"{what} must be a positive integer{extra}, got {v!r}")
     if kw.get("oversample", 1) != 1:
         raise ValueError("sweep: oversample is not supported (peak, crest factor and kurtosis "
                          "read the solver's grid); simulate the variants you need anti-aliased "
                          "with gearcore.simulate(..., oversample=k)")
+    options = checked_options(
+        t0=kw.get("t0", 0.0), t_end=t_end, dt=dt, rtol=kw.get("rtol", 1e-8),
+        method=kw.get("method", "bdf"), max_step=kw.get("max_step"),
+        max_steps=kw.get("max_steps"), max_window_events=kw.get("max_window_events", 200),
+        event_window=kw.get("event_window", 1e-5), exact_rms=kw.get("exact_rms", True))
+    options["dt"] = _checks.positive(dt, "dt")
     initial = kw.get("initial_state")
-    options = {
-        "t0": _checks.real(kw.get("t0", 0.0), "t0"),
-        "t_end": _checks.real(t_end, "t_end"),
-        "dt": _checks.positive(dt, "dt"),
-        "rtol": rtol,
-        "method": method,
-        "max_step": 0.0 if max_step is None else _checks.positive(max_step, "max_step"),
-        "max_steps": 0 if max_steps is None else int(max_steps),
-        "initial_state": [] if initial is None else [_state(initial)],
-        "max_window_events": int(mwe),
-        "event_window": _checks.positive(kw.get("event_window", 1e-5), "event_window"),
-        "exact_rms": bool(kw.get("exact_rms", True)),
-    }
+    options["initial_state"] = [] if initial is None else [_state(initial)]
     # The output grid must exist (checked once here, not per variant).
     _core_samples = _core_output_samples(options["t0"], options["t_end"], options["dt"])
     options["samples"] = _core_samples

@@ -38,6 +38,8 @@ public:
     int num_surfaces() const override { return 2; }
     void surfaces(const LawInput& in, double* g) const override;
     int mode_for(const LawInput& in, const int* crossing) const override;
+    void surface_rates(const LawInput& in, double accel, double phase_accel, double* dg,
+                       double* d2g) const override;
     // In free flight, the time to close the nearer gap; in contact 0 (fixed cap).
     double time_to_surface(const LawInput& in, double accel) const override;
 

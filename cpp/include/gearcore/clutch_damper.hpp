@@ -72,6 +72,8 @@ public:
     int num_surfaces() const override { return static_cast<int>(boundaries_.size()); }
     void surfaces(const LawInput& in, double* g) const override;
     int mode_for(const LawInput& in, const int* crossing) const override;
+    void surface_rates(const LawInput& in, double accel, double phase_accel, double* dg,
+                       double* d2g) const override;
     // The time to reach the nearer boundary of the current stage.
     double time_to_surface(const LawInput& in, double accel) const override;
 

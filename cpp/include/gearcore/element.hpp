@@ -66,6 +66,16 @@ public:
     // reported (+1 rising, -1 falling, 0 not crossed), which decides ties at g == 0.
     virtual int mode_for(const LawInput& in, const int* crossing) const;
 
+    // First and second time derivatives of every surface along the motion, from the
+    // input's delta, rate, phase and phase_rate and the accelerations delta'' and
+    // phase'' (the mode held fixed). The solver reads them where a surface is exactly
+    // zero without a crossing reported (at t0 and after a re-initialization): CVODE
+    // deactivates such a root and never reports the state leaving it, so the mode must
+    // already be the side the state departs to, the sign of the first non-zero
+    // derivative. Elements with surfaces override it; the default writes zeros.
+    virtual void surface_rates(const LawInput& in, double accel, double phase_accel,
+                               double* dg, double* d2g) const;
+
     // A lower bound on the time before the deflection can reach one of the element's
     // switching surfaces, from the current delta, rate and acceleration `accel`
     // (delta''); the solver lets its steps grow up to half of it. 0: no bound known (in

@@ -143,6 +143,8 @@ public:
     }
     void surfaces(const LawInput& in, double* g) const override;
     int mode_for(const LawInput& in, const int* crossing) const override;
+    void surface_rates(const LawInput& in, double accel, double phase_accel, double* dg,
+                       double* d2g) const override;
     double time_to_surface(const LawInput& in, double accel) const override;
     int phase_dof() const override { return pinion_; }
     int reported_mode(const LawInput& in) const override;
@@ -195,9 +197,9 @@ private:
     double tooth_error(long n) const;
     int code_of(int mode) const;
     int digit(int mode, int slot) const;
-    // The offset in interval `interval` (continued beyond it) at phi: e, e', e'', b, b'.
+    // The offset in interval `interval` (continued beyond it) at phi: e, e', e'', b, b', b''.
     struct OffsetValue {
-        double e = 0.0, de = 0.0, dde = 0.0, b = 0.0, db = 0.0;
+        double e = 0.0, de = 0.0, dde = 0.0, b = 0.0, db = 0.0, ddb = 0.0;
     };
     OffsetValue offset_value(double phi, int interval) const;
     int interval_behind(double phi) const;  // jump points <= phi

@@ -155,4 +155,12 @@ private:
     std::vector<Load> loads_;
 };
 
+// The angular frequencies (rad/s, > 0) of everything that forces `model` periodically on
+// its nominal motion: load and prescribed harmonics, engine orders times their reference
+// DOF's nominal speed, and each gear mesh's tooth frequency z_p * Omega_p (with the pinion's
+// and the gear's rotation rates when their teeth carry errors or defects). A periodic
+// orbit's period must be a whole number of cycles of each. Aperiodic forcing (a rack's
+// errors along its length, a nominal acceleration) is not listed.
+std::vector<double> forcing_frequencies(const Model& model);
+
 }  // namespace gearcore

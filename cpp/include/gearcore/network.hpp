@@ -56,6 +56,28 @@ public:
     int update_modes(double t, const double* y, const int* crossing,
                      std::vector<Event>* changes = nullptr);
 
+    // update_modes where the integration (re)starts: at t0 and after every
+    // re-initialization. A surface exactly at zero with no crossing reported is decided
+    // by the side the motion departs to: the sign of its first non-zero time derivative
+    // (Element::surface_rates, with the accelerations of the right-hand side at (t, y)).
+    // CVODE deactivates a root that is zero at a start and never reports the state
+    // leaving it, so a mode chosen by strict inequalities there (a backlash-0 contact
+    // pushed closed) would stay wrong for the whole run. Surfaces whose value, rate and
+    // curvature are all zero (at rest, unforced) are appended to `undecided` (global
+    // surface indices): the solver settles them with settle_undecided once they leave 0.
+    int start_modes(double t, const double* y, const int* crossing, std::vector<Event>* changes,
+                    std::vector<int>* undecided);
+    // For the `undecided` surfaces of the last start that are no longer zero at (t, y):
+    // their side decides the mode (update_modes with that crossing), and they leave the
+    // list. Returns true if any element's mode changed (the solver re-initializes then).
+    bool settle_undecided(double t, const double* y, std::vector<int>& undecided,
+                          std::vector<Event>* changes, int* reported);
+
+    // Every surface's value g and time derivative g' at (t, y) in the current modes
+    // (Element::surface_rates; g' needs no acceleration): the solver's check for a
+    // crossing pair hidden inside one step (a graze).
+    void surfaces_and_slopes(double t, const double* y, double* g, double* dg);
+
     // The shortest time, over the elements with switching surfaces, before the state at
     // (t, y) can reach one of them (Element::time_to_surface); 0 if some element gives
     // no bound (a contact closed), infinity without surfaces.
@@ -88,6 +110,8 @@ private:
     void evaluate_elements(double t);  // elements and loads into gen_force_
     // Nominal + deviation after fill_kinematics: what angle loads and phase DOFs read.
     double absolute_position(int dof, double t) const;
+    // Absolute acceleration of a DOF after fill_kinematics, from the state derivative.
+    double absolute_acceleration(int dof, const double* ydot) const;
     LawInput law_input(size_t e, double t) const;
 
     Model model_;  // owned copy: a Network outlives the caller's edits
@@ -101,6 +125,8 @@ private:
     std::vector<double> dev_pos_, dev_vel_, dev_acc_, gen_force_;
     std::vector<LawOutput> law_out_;
     std::vector<int> modes_;
+    std::vector<double> start_g_, start_dg_, start_d2g_, start_ydot_;
+    std::vector<int> start_dir_;
 };
 
 }  // namespace gearcore
