@@ -94,6 +94,12 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     if (spec_.teeth_gear < 1)
         invalid(where + ": teeth_gear must be a positive integer, got " +
                 std::to_string(spec_.teeth_gear));
+    // Tables per tooth are allocated below: refuse sizes no gear has before allocating
+    // (INT_MAX teeth through the C API took 24 GB).
+    for (int teeth : {spec_.teeth_pinion, spec_.teeth_gear})
+        if (teeth > kMaxTeeth)
+            invalid(where + ": at most " + std::to_string(kMaxTeeth) + " teeth per gear, got " +
+                    std::to_string(teeth));
     require_non_negative(spec_.backlash, "backlash", where);
     require_non_negative(spec_.damping, "damping", where);
     require_finite(spec_.phase_offset, "phase_offset", where);
@@ -168,6 +174,11 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
                     "force in the damping), got " + format_value(left) + " then " +
                     format_value(right) + " at s = " + format_value(prof.knots[i]));
     }
+    // The mode packs 3 flank states per slot: a contact ratio beyond kMaxContactRatio
+    // (no real gear exceeds ~4) would overflow it.
+    if (!(length_ / period_ <= kMaxContactRatio))
+        invalid(where + ": the contact ratio (contact length / mesh period) must be at most " +
+                format_value(kMaxContactRatio) + ", got " + format_value(length_ / period_));
     slots_ = static_cast<int>(std::floor(length_ / period_ * (1.0 + 1e-12))) + 2;
     gap_ = slots_ * period_ - length_;
 

@@ -2,6 +2,7 @@
 // derivatives against finite differences, defects, and a simulation against the law.
 #include <doctest/doctest.h>
 
+#include <climits>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -473,5 +474,15 @@ TEST_CASE("mesh offset validation") {
     s.offset.backlash = {{0.0, 0.0, 0.0, 0.0}};
     s.offset.knots = {0.0, 0.0};
     CHECK_THROWS_WITH_AS(GearMesh("m", 0, 1, s), doctest::Contains("offset knots must increase"),
+                         std::invalid_argument);
+}
+
+TEST_CASE("size limits are checked before allocating: teeth, contact ratio") {
+    GearMeshSpec s = spec_for(rectangular(2e8, 1.6, 20));
+    s.teeth_gear = INT_MAX;  // 24 GB of per-tooth tables before the limit (issue #21)
+    CHECK_THROWS_WITH_AS(GearMesh("mesh", 0, 1, s), doctest::Contains("at most 100000 teeth"),
+                         std::invalid_argument);
+    GearMeshSpec wide = spec_for(rectangular(2e8, 11.0, 20));
+    CHECK_THROWS_WITH_AS(GearMesh("mesh", 0, 1, wide), doctest::Contains("at most 10"),
                          std::invalid_argument);
 }

@@ -127,6 +127,10 @@ struct GearMeshSpec {
 
 class GearMesh final : public Element {
 public:
+    // Size limits checked before anything is allocated (std::invalid_argument beyond).
+    static constexpr int kMaxTeeth = 100000;
+    static constexpr double kMaxContactRatio = 10.0;
+
     // pinion, gear: DOF indices of the two rotational DOFs. Throws std::invalid_argument
     // naming the argument and its value.
     GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec);
