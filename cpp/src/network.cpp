@@ -56,6 +56,14 @@ Network::Network(const Model& model) : model_(model) {
         slot.phase_state = slot.phase_dof >= 0 ? dofs_[slot.phase_dof].state : -1;
         elements_.push_back(std::move(slot));
     }
+    // The surfaces read prescribed kinematics only if an element with surfaces acts on a
+    // prescribed DOF (or follows one's phase); otherwise their evaluation, at every step
+    // end and inside root finding, skips the prescribed harmonics.
+    for (const ElementSlot& slot : elements_) {
+        if (slot.law->num_surfaces() == 0) continue;
+        for (int state : slot.state) surfaces_read_prescribed_ = surfaces_read_prescribed_ || state < 0;
+        if (slot.phase_dof >= 0 && slot.phase_state < 0) surfaces_read_prescribed_ = true;
+    }
     const size_t n = dofs_.size();
     dev_pos_.assign(n, 0.0);
     dev_vel_.assign(n, 0.0);
@@ -91,6 +99,18 @@ void Network::fill_kinematics(double t, const double* y) {
             dev_acc_[i] = h.accel;
         }
         gen_force_[i] = 0.0;
+    }
+}
+
+void Network::fill_surface_kinematics(double t, const double* y) {
+    if (surfaces_read_prescribed_) {
+        fill_kinematics(t, y);
+        return;
+    }
+    for (int s = 0; s < num_free_; ++s) {
+        const size_t i = static_cast<size_t>(free_dofs_[s]);
+        dev_pos_[i] = y[s];
+        dev_vel_[i] = y[num_free_ + s];
     }
 }
 
@@ -194,7 +214,7 @@ void Network::jacobian(double t, const double* y, double* jac, int ld) {
 
 void Network::surfaces(double t, const double* y, double* g) {
     if (num_surfaces_ == 0) return;
-    fill_kinematics(t, y);
+    fill_surface_kinematics(t, y);
     for (size_t e = 0; e < elements_.size(); ++e)
         if (elements_[e].law->num_surfaces() > 0)
             elements_[e].law->surfaces(law_input(e, t), g + elements_[e].surface_offset);
@@ -302,7 +322,7 @@ bool Network::settle_undecided(double t, const double* y, std::vector<int>& unde
 
 void Network::surfaces_and_slopes(double t, const double* y, double* g, double* dg) {
     if (num_surfaces_ == 0) return;
-    fill_kinematics(t, y);
+    fill_surface_kinematics(t, y);
     start_d2g_.resize(static_cast<size_t>(num_surfaces_));
     for (size_t e = 0; e < elements_.size(); ++e) {
         const ElementSlot& s = elements_[e];
@@ -315,7 +335,7 @@ void Network::surfaces_and_slopes(double t, const double* y, double* g, double* 
 }
 
 double Network::switching_horizon(double t, const double* y, const double* ydot) {
-    fill_kinematics(t, y);  // also the prescribed DOFs' accelerations, into dev_acc_
+    fill_surface_kinematics(t, y);  // with the prescribed accelerations where surfaces need them
     double horizon = std::numeric_limits<double>::infinity();
     for (size_t e = 0; e < elements_.size(); ++e) {
         const ElementSlot& s = elements_[e];

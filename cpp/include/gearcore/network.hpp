@@ -107,6 +107,9 @@ private:
     };
 
     void fill_kinematics(double t, const double* y);
+    // What the surfaces read: fill_kinematics, or the free DOFs alone when no element
+    // with surfaces touches a prescribed DOF.
+    void fill_surface_kinematics(double t, const double* y);
     void evaluate_elements(double t);  // elements and loads into gen_force_
     // Nominal + deviation after fill_kinematics: what angle loads and phase DOFs read.
     double absolute_position(int dof, double t) const;
@@ -120,6 +123,7 @@ private:
     std::vector<int> free_dofs_;
     int num_free_ = 0;
     int num_surfaces_ = 0;
+    bool surfaces_read_prescribed_ = false;
 
     // Scratch, one Network per simulation: no shared mutable state between threads.
     std::vector<double> dev_pos_, dev_vel_, dev_acc_, gen_force_;
