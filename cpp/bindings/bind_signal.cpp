@@ -5,7 +5,6 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
@@ -103,7 +102,7 @@ double stat_of(const sig::Moments& m, Stat s, double ddof) {
     switch (s) {
         case Stat::mean: return sig::mean(m);
         case Stat::variance: return sig::variance(m, ddof);
-        case Stat::std: return std::sqrt(sig::variance(m, ddof));
+        case Stat::std: return sig::standard_deviation(m, ddof);
         case Stat::rms: return sig::rms(m);
         case Stat::peak: return sig::peak(m);
         case Stat::peak_to_peak: return sig::peak_to_peak(m);
@@ -169,7 +168,7 @@ py::tuple moments(const py::array& x, int axis, bool omit, int threads) {
     using Field = double (*)(const sig::Moments&);
     static const Field fields[] = {
         sig::mean,
-        [](const sig::Moments& m) { return std::sqrt(sig::variance(m, 0.0)); },
+        [](const sig::Moments& m) { return sig::standard_deviation(m, 0.0); },
         sig::rms,
         [](const sig::Moments& m) { return m.count ? m.min : kNaN; },
         [](const sig::Moments& m) { return m.count ? m.max : kNaN; },
@@ -212,18 +211,12 @@ py::tuple standardized_moment(const py::array& x, int axis, int k, bool omit, in
             l.length * static_cast<std::int64_t>(ms.size()) < (1 << 18) ? 1 : threads,
             [&](std::int64_t i) {
                 const auto& m = ms[static_cast<std::size_t>(i)];
-                const double var = m.count ? m.m2 / static_cast<double>(m.count) : kNaN;
-                if (m.count == 0 || std::isnan(m.mean) || sig::is_constant(m)) {
-                    values[static_cast<std::size_t>(i)] = kNaN;
-                    return;
-                }
                 const auto off = l.offsets[static_cast<std::size_t>(i)];
-                const double mk =
-                    f64 ? sig::central_moment(static_cast<const double*>(x.data()) + off, l.length,
-                                              l.stride, m.mean, k, omit)
-                        : sig::central_moment(static_cast<const float*>(x.data()) + off, l.length,
-                                              l.stride, m.mean, k, omit);
-                values[static_cast<std::size_t>(i)] = mk / std::pow(var, 0.5 * k);
+                values[static_cast<std::size_t>(i)] =
+                    f64 ? sig::standardized_moment(static_cast<const double*>(x.data()) + off,
+                                                   l.length, l.stride, m, k, omit)
+                        : sig::standardized_moment(static_cast<const float*>(x.data()) + off,
+                                                   l.length, l.stride, m, k, omit);
             });
     }
     const Flags f = flags_of(ms);

@@ -17,6 +17,15 @@ constexpr int kChunkLevel = 5;
 constexpr std::int64_t kChunkBlocks = std::int64_t{1} << kChunkLevel;
 constexpr std::int64_t kChunk = kBlock * kChunkBlocks;
 
+// The range of |x - mean| (and of the difference of two block means in a merge) that the
+// unscaled path takes: 4th powers within 2^+-800, so sums over up to 2^63 samples and
+// the merge's products of counts (n^2 m2, n delta^4) neither overflow nor underflow, and
+// anything smaller than 2^-200 that does underflow is negligible beside the rest.
+constexpr int kDevExponent = 200;
+constexpr double kMaxDev = 0x1p200, kMinDev = 0x1p-200;
+// |x| above 2^1000: a block sum of 2048 samples (2^11) could overflow.
+constexpr double kMaxValue = 0x1p1000;
+
 // Pairwise (binary-counter) merging of partial reductions in order: the rounding error
 // grows with log(blocks), not with their number. Items pushed with equal `level` are
 // equal-sized siblings; a ragged last item is pushed with level -1. Defined in
@@ -37,9 +46,9 @@ private:
     Moments reduce(const double* x, std::int64_t n, std::int64_t stride, bool omit_nan);     \
     Moments reduce(const float* x, std::int64_t n, std::int64_t stride, bool omit_nan);      \
     double central_moment(const double* x, std::int64_t n, std::int64_t stride,              \
-                          double center, int k, bool omit_nan);                              \
+                          double center, int k, bool omit_nan, int scale);                   \
     double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center, \
-                          int k, bool omit_nan);                                             \
+                          int k, bool omit_nan, int scale);                                  \
     }
 GEARCORE_DECLARE_KERNELS(kernel_base)
 GEARCORE_DECLARE_KERNELS(kernel_avx2)

@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -126,4 +127,74 @@ TEST_CASE("NaN propagates or is omitted; constant signals are flagged") {
     CHECK(sig::mean(k) == 0.1);
     CHECK(std::isnan(sig::kurtosis(k)));
     CHECK(sig::crest_factor(k) == doctest::Approx(1.0));
+}
+
+TEST_CASE("extreme magnitudes: overflow, underflow and denormals are scaled away") {
+    // The long-double two-pass is the reference: its range (1e+-4932) holds 1e300^4 and
+    // the denormals of double as normal numbers.
+    if (std::numeric_limits<long double>::max_exponent < 4 * 1024) return;  // long double = double
+    const std::vector<double> gauss = gaussian(5000, 0.0, 11);
+    const double offset_and_spread[][2] = {
+        {0.0, 1e300},        // every power of the deviations overflows
+        {0.5e200, 1e200},    // m2 overflows
+        {1e160, 1e152},      // offset 1e8 x the spread: m4 ~ 1e608
+        {0.0, 1e-300},       // d^2 underflows
+        {1e-310, 1e-312},    // denormal samples
+    };
+    for (const auto& os : offset_and_spread) {
+        CAPTURE(os[0]);
+        CAPTURE(os[1]);
+        std::vector<double> x(gauss.size());
+        for (std::size_t i = 0; i < x.size(); ++i) x[i] = os[0] + os[1] * gauss[i];
+        const auto m = sig::reduce(x.data(), static_cast<std::int64_t>(x.size()), 1, false);
+        // The reference in long double, the statistics from its sums.
+        long double s = 0;
+        for (double v : x) s += v;
+        const long double n = static_cast<long double>(x.size()), mu = s / n;
+        long double m2 = 0, m4 = 0, m8 = 0, sq = 0;
+        for (double v : x) {
+            const long double d = v - mu, d2 = d * d;
+            m2 += d2, m4 += d2 * d2, m8 += d2 * d2 * d2 * d2, sq += static_cast<long double>(v) * v;
+        }
+        const double std_ref = static_cast<double>(std::sqrt(m2 / n));
+        const double kurt_ref = static_cast<double>(n * m4 / (m2 * m2));
+        const double m8_ref = static_cast<double>(n * n * n * m8 / (m2 * m2 * m2 * m2));
+        const double rms_ref = static_cast<double>(std::sqrt(sq / n));
+        CHECK_FALSE(sig::is_constant(m));
+        // Relative 1e-13 (rounding of sums of 5000 terms) where the mean is not far above
+        // the spread; at the offset of 1e8, the block means' rounding (1e-8 of the
+        // spread) enters the merge: 1e-8 (measured 3e-10, as for the same data at ~1).
+        // Denormal results (1e-312) are rounded to their grid step, 5e-324 ~ 5e-12 of them.
+        const bool offset = os[0] / os[1] > 1e6;
+        const double std_tol = offset ? 1e-8 : os[1] < 1e-308 ? 1e-10 : 1e-13;
+        const double ratio_tol = offset ? 1e-6 : 1e-12;
+        CHECK(sig::standard_deviation(m) == doctest::Approx(std_ref).epsilon(std_tol));
+        CHECK(sig::rms(m) == doctest::Approx(rms_ref).epsilon(os[1] < 1e-308 ? 1e-12 : 1e-13));
+        CHECK(sig::kurtosis(m) == doctest::Approx(kurt_ref).epsilon(ratio_tol));
+        const auto len = static_cast<std::int64_t>(x.size());
+        const double m8a = sig::standardized_moment(x.data(), len, 1, m, 8, false);
+        CHECK(m8a == doctest::Approx(m8_ref).epsilon(ratio_tol));
+        // Two parts merged equal the whole, however their scales differ.
+        const auto a = sig::reduce(x.data(), 1234, 1, false);
+        const auto b = sig::reduce(x.data() + 1234, len - 1234, 1, false);
+        const auto ab = sig::merge(a, b);
+        CHECK(sig::kurtosis(ab) == doctest::Approx(kurt_ref).epsilon(ratio_tol));
+        CHECK(sig::standard_deviation(ab) == doctest::Approx(std_ref).epsilon(std_tol));
+    }
+    // The example, a constant signal at the edge of the range, and a signal whose
+    // only spread is between two constant blocks of denormals.
+    const std::vector<double> big(10, 1e200);
+    const auto mb = sig::reduce(big.data(), 10, 1, false);
+    CHECK(sig::rms(mb) == 1e200);
+    CHECK(sig::is_constant(mb));
+    const std::vector<double> edge(3000, -1.7e308);
+    const auto me = sig::reduce(edge.data(), 3000, 1, false);
+    CHECK(sig::mean(me) == -1.7e308);
+    CHECK(sig::rms(me) == 1.7e308);
+    std::vector<double> two(8192, 1e-310);
+    std::fill(two.begin() + 4096, two.end(), 3e-310);
+    const auto mt = sig::reduce(two.data(), 8192, 1, false);
+    CHECK_FALSE(sig::is_constant(mt));
+    CHECK(sig::kurtosis(mt) == doctest::Approx(1.0).epsilon(1e-14));
+    CHECK(sig::standard_deviation(mt) == doctest::Approx(1e-310).epsilon(1e-10));
 }

@@ -101,11 +101,21 @@ def _variances(history: Any, name: str) -> np.ndarray:
                      f"got shape {arr.shape}")
 
 
-def _normalized_fourth(x: np.ndarray, reference_variance: float) -> float:
-    """Fourth central moment of x over a squared reference variance."""
+def _normalized_fourth(x: np.ndarray, variances: np.ndarray, with_own: bool) -> float:
+    """Fourth central moment of x over the squared mean of ``variances`` (and of x's own
+    variance, with ``with_own``).
+
+    Formed in units of x's variance, ``kurtosis / mean(v / var(x))^2``: m4 = kurtosis
+    std^4 and the squared variances overflow (or underflow) far inside the range where
+    the ratio is representable (a spread of 1e80 gives m4 ~ 1e320).
+    """
     m = gs.moments(x)
-    m4 = m.kurtosis * m.std ** 4
-    return float(m4 / reference_variance ** 2)
+    s = m.std
+    if not s > 0.0:  # constant: the kurtosis is already NaN (with its warning)
+        return float(m.kurtosis)
+    relative = np.asarray(variances, dtype=np.float64) / s / s
+    mean_relative = (np.sum(relative) + (1.0 if with_own else 0.0)) / (relative.size + with_own)
+    return float(m.kurtosis / mean_relative ** 2)
 
 
 def _mesh_order(teeth: Any, n: int) -> int:
@@ -261,8 +271,7 @@ def na4(residual: Any, history: Any = None) -> float:
     """
     r = _signal_1d(residual, "residual")
     earlier = _variances(history, "history")
-    mean_var = (np.sum(earlier) + gs.var(r)) / (earlier.size + 1)
-    return _normalized_fourth(r, mean_var)
+    return _normalized_fourth(r, earlier, with_own=True)
 
 
 def na4_star(residual: Any, baseline: Any) -> float:
@@ -297,7 +306,7 @@ def na4_star(residual: Any, baseline: Any) -> float:
     base = _variances(baseline, "baseline")
     if base.size == 0:
         raise ValueError("baseline must hold at least one healthy record, got none")
-    return _normalized_fourth(r, float(np.mean(base)))
+    return _normalized_fourth(r, base, with_own=False)
 
 
 def mesh_envelope(x: Any, teeth: int, *, half_width: int | None = None) -> np.ndarray:
@@ -381,8 +390,7 @@ def nb4(x: Any, teeth: int, *, history: Any = None, half_width: int | None = Non
     """
     env = mesh_envelope(_signal_1d(x, "x"), teeth, half_width=half_width)
     earlier = _variances(history, "history")
-    mean_var = (np.sum(earlier) + gs.var(env)) / (earlier.size + 1)
-    return _normalized_fourth(env, mean_var)
+    return _normalized_fourth(env, earlier, with_own=True)
 
 
 def energy_ratio(difference: Any, regular: Any):

@@ -12,6 +12,15 @@ Sandia report SAND2008-6212). A signal riding on an offset of 1e9 keeps its kurt
 ~1e-7 relative, where raw power sums lose every digit. Results do not depend on the
 number of threads, bit for bit.
 
+Every statistic is finite wherever its value is representable in float64: a block whose
+values or deviations are beyond ~2^+-200 (their 4th powers would over- or underflow), or
+beyond 2^1000, or denormal, is first scaled by a power of two (exact), as BLAS ``nrm2``
+does, and its central sums are kept in that scale; ordinary signals never take that path.
+So the RMS of values of 1e200 is 1e200, the kurtosis of data of spread 1e152 about 1e160
+is right (to the ~1e-8 of the spread that the block means' rounding costs at that
+offset), and the RMS of denormals is not 0. A variance that is not representable (1e400)
+is inf; its standard deviation (1e200) is still returned.
+
 Conventions
 -----------
 * Moments are the population (biased) estimators, as ``scipy.stats`` defaults.
@@ -21,7 +30,9 @@ Conventions
   ``"raise"`` (ValueError) or ``"omit"`` (NaNs are skipped).
 * A constant signal has no defined skewness, kurtosis or higher standardized moment:
   the result is NaN and a :class:`DegenerateSignalWarning` says so. Its crest factor is
-  1 unless it is all zeros (NaN: 0/0).
+  1 unless it is all zeros (NaN: 0/0). A signal counts as constant when its standard
+  deviation is at most 4 eps |mean| (variation at the rounding level of the mean),
+  whatever its magnitude.
 * ``threads`` (default: all cores) splits batches of signals, or a single long signal,
   over C++ threads with the GIL released.
 """
@@ -222,7 +233,8 @@ def std(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propaga
 
 
 def rms(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None):
-    """Root mean square ``sqrt(mean(x^2))``, formed as ``sqrt(mean^2 + variance)``.
+    """Root mean square ``sqrt(mean(x^2))``, formed as ``sqrt(mean^2 + variance)``
+    (scaled by a power of two where a square would over- or underflow).
 
     Parameters
     ----------

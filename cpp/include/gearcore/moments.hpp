@@ -4,13 +4,23 @@
 // reduced in two passes (its mean first, then sums of powers of the deviations from
 // it), and blocks are merged with the pairwise formulas of Chan, Golub & LeVeque (1979)
 // and Pebay (2008, Sandia report SAND2008-6212). Raw power sums are never formed.
+//
+// Correct at every magnitude whose result is representable: where the deviations' powers
+// would overflow or underflow (|x - mean| beyond 2^+-200, |x| beyond 2^1000, denormal
+// data), a block's samples are scaled by a power of two first, which is exact, and the
+// central sums are kept in that scale (Moments::scale), as BLAS nrm2 does for a norm.
+// Ordinary signals never leave the unscaled path.
 #pragma once
 
 #include <cstdint>
 
 namespace gearcore::signal {
 
-// Reduction of one signal. m2..m4 are sums of (x - mean)^k over the counted samples.
+// Reduction of one signal. m2..m4 are sums of ((x - mean) 2^-scale)^k over the counted
+// samples: the true central sums are m_k 2^(k scale), which may not be representable
+// although the statistics are (a variance of 1e400, an m4 of 1e608 for a kurtosis of 3).
+// mean, min and max are unscaled; mean_scaled is the mean in units of 2^scale, the same
+// as mean where scale is 0 and more precise where mean is denormal (what merges use).
 struct Moments {
     std::int64_t count = 0;      // samples counted (NaNs excluded when omitted)
     std::int64_t nan_count = 0;  // NaN samples seen
@@ -20,6 +30,8 @@ struct Moments {
     double m4 = 0.0;
     double min = 0.0;
     double max = 0.0;
+    int scale = 0;             // power of two of the deviations in m2..m4; 0 ordinarily
+    double mean_scaled = 0.0;  // mean 2^-scale
 };
 
 // Merge the reductions of two disjoint parts of a signal.
@@ -39,18 +51,31 @@ void reduce_batch(const double* base, const std::int64_t* offsets, std::int64_t 
 void reduce_batch(const float* base, const std::int64_t* offsets, std::int64_t num_signals,
                   std::int64_t n, std::int64_t stride, bool omit_nan, int threads, Moments* out);
 
-// Mean of (x - center)^k over the non-NaN samples (k >= 1), for standardized moments of
-// any order (M6A, M8A use k = 6, 8). A second pass over the data, blocked like reduce.
+// Mean of (x 2^-scale - center)^k over the non-NaN samples (k >= 1), for standardized
+// moments of any order (M6A, M8A use k = 6, 8); center is in units of 2^scale (with scale
+// 0: the mean of (x - center)^k). A second pass over the data, blocked like reduce. The
+// samples are scaled before the subtraction (exact for a power of two), so neither the
+// deviations nor their powers overflow where the scaled result is representable.
 double central_moment(const double* x, std::int64_t n, std::int64_t stride, double center,
-                      int k, bool omit_nan);
+                      int k, bool omit_nan, int scale = 0);
 double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center,
-                      int k, bool omit_nan);
+                      int k, bool omit_nan, int scale = 0);
+
+// mean((x - mean)^k) / std^k of the signal that m reduces (m = reduce(x, n, stride,
+// omit_nan)); NaN where kurtosis is. Computed in a power-of-two scale chosen from the
+// largest |x - mean|, so it is finite wherever the ratio is representable (k <= 64).
+double standardized_moment(const double* x, std::int64_t n, std::int64_t stride,
+                           const Moments& m, int k, bool omit_nan);
+double standardized_moment(const float* x, std::int64_t n, std::int64_t stride,
+                           const Moments& m, int k, bool omit_nan);
 
 // Statistics derived from a reduction. NaN where undefined: no samples, NaN samples under
 // propagation, or a constant signal for the normalized moments (see is_constant).
 bool is_constant(const Moments& m);
 double mean(const Moments& m);
 double variance(const Moments& m, double ddof = 0.0);
+double standard_deviation(const Moments& m, double ddof = 0.0);  // not sqrt(variance): that
+                                                                 // overflows first
 double rms(const Moments& m);
 double peak(const Moments& m);
 double peak_to_peak(const Moments& m);
