@@ -5,6 +5,8 @@
 #   bash tools/dev.sh bench        run the benchmarks in bench/
 #   bash tools/dev.sh sanitize     the C++ tests under AddressSanitizer (with leak
 #                                  checks) + UndefinedBehaviorSanitizer, in build/asan
+#   bash tools/dev.sh lint         ruff (lint + format), clang-format, codespell, mypy:
+#                                  the hooks of .pre-commit-config.yaml, run over the tree
 # Each command installs what it needs (Debian packages, a virtual environment in .venv,
 # the build in build/dev, reused by pip, ctest and later runs).
 set -euo pipefail
@@ -15,6 +17,8 @@ APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
 PY_BUILD=("scikit-build-core>=0.10" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
 PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
+# Formatters pinned exactly: another version formats differently and CI would flip.
+PY_LINT=("ruff==0.17.8" "clang-format==23.1.5" "codespell==2.4.3" "mypy==2.5.0" "pre-commit>=3")
 VENV=.venv
 BUILD_DIR=build/dev
 
@@ -41,7 +45,8 @@ ensure_venv() {
   if [ ! -f "$VENV/.deps-ok" ] || [ pyproject.toml -nt "$VENV/.deps-ok" ] || [ tools/dev.sh -nt "$VENV/.deps-ok" ]; then
     log "installing Python packages into $VENV"
     "$VENV/bin/python" -m pip install -q --upgrade pip
-    "$VENV/bin/python" -m pip install -q "${PY_BUILD[@]}" "${PY_RUNTIME[@]}" "${PY_TEST[@]}"
+    "$VENV/bin/python" -m pip install -q "${PY_BUILD[@]}" "${PY_RUNTIME[@]}" "${PY_TEST[@]}" \
+      "${PY_LINT[@]}"
     touch "$VENV/.deps-ok"
   fi
 }
@@ -82,6 +87,18 @@ case "$cmd" in
     build
     MPLBACKEND=Agg "$VENV/bin/python" -m pytest bench -q "$@"
     ;;
+  lint)
+    ensure_venv
+    export PATH="$PWD/$VENV/bin:$PATH"
+    log "ruff check, ruff format --check, clang-format, codespell, mypy"
+    ruff check python tests bench examples
+    ruff format --check python tests bench examples
+    git ls-files -z 'cpp/*.cpp' 'cpp/*.hpp' 'cpp/*.h' 'examples/*.c' 'examples/*.cpp' \
+      | xargs -0 clang-format --dry-run -Werror
+    codespell --toml pyproject.toml python tests bench examples cpp docs tools .ci README.md \
+      RELIABILITY.md
+    mypy
+    ;;
   sanitize)
     ensure_apt
     ensure_venv  # for its cmake and ninja
@@ -95,7 +112,7 @@ case "$cmd" in
       build/asan/gearcore_cpp_tests
     ;;
   *)
-    sed -n '2,10p' "$0"
+    sed -n '2,12p' "$0"
     exit 2
     ;;
 esac
