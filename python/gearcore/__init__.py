@@ -6,13 +6,14 @@ coordinates; this package builds models, runs them and reads the results. SI uni
 everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
-from gearcore import (driveline, gears, indicators, metrics, modal, periodic, plotting,
-                      plotting_response, presets, recording, severity, signal, spectrum, tsa,
-                      units)
+from gearcore import (driveline, gears, indicators, limits, metrics, modal, periodic,
+                      plotting, plotting_response, presets, recording, severity, signal,
+                      spectrum, tsa, units)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
 from gearcore.frequency_response import (FrequencyResponse, Settle, frequency_response,
                                          frequency_responses)
+from gearcore.limits import set_limits
 from gearcore.linear import LinearModel, linearize, natural_frequencies
 from gearcore.model import Model
 from gearcore.modelfile import load_model
@@ -36,6 +37,7 @@ __all__ = [
     "frequency_response",
     "frequency_responses",
     "gears",
+    "limits",
     "linearize",
     "load_model",
     "load_solution",
@@ -50,6 +52,7 @@ __all__ = [
     "presets",
     "read_recording",
     "recording",
+    "set_limits",
     "severity",
     "signal",
     "spectrum",

@@ -3,7 +3,24 @@
 from __future__ import annotations
 
 import math
+import re
 from typing import Any, Iterable, Mapping
+
+# Characters a name may not hold: C0 and C1 controls and DEL (a TOML model file cannot
+# hold them unescaped, terminals and CSV headers mangle them), line and paragraph
+# separators (str.splitlines breaks on them, so a model file's line numbers would shift)
+# and lone surrogates (no UTF-8 form: such a model could be neither written nor saved).
+_NOT_IN_NAMES = re.compile("[\x00-\x1f\x7f-\x9f\u2028\u2029\ud800-\udfff]")
+
+
+def brief(value: Any, limit: int = 200) -> str:
+    """``repr(value)`` cut to about ``limit`` characters, for messages: a hostile file's
+    value can be megabytes long, and the repr of an int of more than 4300 digits raises."""
+    if isinstance(value, int) and value.bit_length() > 128:
+        # str() of an int is quadratic in its digits, and refused past 4300 of them.
+        return f"<an integer of about {int(value.bit_length() * 0.30103) + 1} digits>"
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 def real(value: Any, name: str) -> float:
@@ -13,7 +30,10 @@ def real(value: Any, name: str) -> float:
     try:
         out = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a real number, got {value!r}") from None
+        raise ValueError(f"{name} must be a real number, got {brief(value)}") from None
+    except OverflowError:  # an int beyond the float range (1e400 written as an integer)
+        raise ValueError(f"{name} must be a real number in the float range, got "
+                         f"{brief(value)}") from None
     return out
 
 
@@ -25,8 +45,14 @@ def positive(value: Any, name: str) -> float:
 
 
 def name(value: Any, what: str) -> str:
+    """``value`` as a name: a non-empty string without control characters (see
+    ``_NOT_IN_NAMES``); ValueError naming ``what`` and the value otherwise."""
     if not isinstance(value, str) or not value:
-        raise ValueError(f"{what} must be a non-empty string, got {value!r}")
+        raise ValueError(f"{what} must be a non-empty string, got {brief(value)}")
+    bad = _NOT_IN_NAMES.search(value)
+    if bad:
+        raise ValueError(f"{what} must not contain control characters (U+{ord(bad.group()):04X} "
+                         f"at index {bad.start()}), got {brief(value)}")
     return value
 
 

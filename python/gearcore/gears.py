@@ -35,7 +35,7 @@ from typing import Any, Iterable, Sequence, Union
 
 import numpy as np
 
-from gearcore import _checks
+from gearcore import _checks, limits
 
 ISO_STIFFNESS_UNIT = 1e9
 """1 N/(mm·µm) in N/m²: the unit of ISO 6336's stiffness per unit face width."""
@@ -87,6 +87,8 @@ def _teeth(value: Any, name: str = "teeth") -> int:
         z = int(v)
     if z < MIN_TEETH:
         raise ValueError(f"{name} must be at least {MIN_TEETH} (too few teeth), got {value!r}")
+    if z > limits.get().max_teeth:  # the core allocates per tooth: 1e9 teeth is 15 GB
+        raise limits.refuse(name, z, "max_teeth")
     return z
 
 
@@ -161,7 +163,8 @@ class Gear(_Toothing):
     Parameters
     ----------
     teeth : int
-        Number of teeth, at least :data:`MIN_TEETH`.
+        Number of teeth, at least :data:`MIN_TEETH` and at most
+        :mod:`gearcore.limits` ``max_teeth`` (100 000 by default).
     module : float
         Normal module m_n, m.
     pressure_angle : float
@@ -181,8 +184,8 @@ class Gear(_Toothing):
     Raises
     ------
     ValueError
-        If ``teeth`` is not an integer of at least :data:`MIN_TEETH`, ``module``,
-        ``face_width``, ``addendum`` or ``dedendum`` is not positive and finite,
+        If ``teeth`` is not an integer of at least :data:`MIN_TEETH` (at most
+        ``max_teeth``, :mod:`gearcore.limits`), ``module``, ``face_width``, ``addendum`` or ``dedendum`` is not positive and finite,
         ``pressure_angle`` is outside [1e-3, π/3) rad, ``helix_angle`` outside
         (−π/3, π/3) rad, or ``profile_shift`` is not finite.
     """

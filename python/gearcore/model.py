@@ -12,7 +12,7 @@ from typing import Any, Iterable, Mapping, Sequence, Union
 
 import numpy as np
 
-from gearcore import _checks, _core
+from gearcore import _checks, _core, limits
 
 Harmonics = Iterable[Sequence[float]]
 PerStage = Union[float, Sequence[float], Mapping[str, Union[float, Sequence[float]]]]
@@ -60,7 +60,8 @@ class Model:
         Raises
         ------
         ValueError
-            If ``name`` is empty or taken, or ``inertia`` is not positive and finite.
+            If ``name`` is empty, taken or holds control characters, or ``inertia`` is
+            not positive and finite.
         """
         args = (_checks.name(name, "name"), _checks.real(inertia, "inertia"))
         self._core.add_inertia(*args)
@@ -79,7 +80,8 @@ class Model:
         Raises
         ------
         ValueError
-            If ``name`` is empty or taken, or ``mass`` is not positive and finite.
+            If ``name`` is empty, taken or holds control characters, or ``mass`` is not
+            positive and finite.
         """
         args = (_checks.name(name, "name"), _checks.real(mass, "mass"))
         self._core.add_mass(*args)
@@ -208,8 +210,9 @@ class Model:
         Raises
         ------
         ValueError
-            If a name is unknown or taken, ``a`` and ``b`` are the same DOF, or a value
-            is negative, not finite, or (arms) not a pair of numbers.
+            If a name is unknown, taken or holds control characters, ``a`` and ``b`` are
+            the same DOF, or a value is negative, not finite, or (arms) not a pair of
+            numbers.
         """
         arm_a, arm_b = _checks.arms(arms)
         kw = {
@@ -258,8 +261,8 @@ class Model:
         Raises
         ------
         ValueError
-            If a name is unknown or taken, or a value is negative, not finite, or
-            (``coulomb_speed``) not positive.
+            If a name is unknown, taken or holds control characters, or a value is
+            negative, not finite, or (``coulomb_speed``) not positive.
         """
         arm_a, arm_b = _checks.arms(arms)
         kw = {
@@ -437,10 +440,10 @@ class Model:
         Raises
         ------
         ValueError
-            If a name is unknown or taken, the stages are not positive and strictly
-            increasing, ``hysteresis_reading`` is neither value, both ``hysteresis`` and
-            ``friction`` are given, a per-stage list has the wrong length, or a value is
-            negative or not finite.
+            If a name is unknown, taken or holds control characters, the stages are not
+            positive and strictly increasing, ``hysteresis_reading`` is neither value,
+            both ``hysteresis`` and ``friction`` are given, a per-stage list has the
+            wrong length, or a value is negative or not finite.
 
         Examples
         --------
@@ -602,12 +605,14 @@ class Model:
         Raises
         ------
         ValueError
-            If ``pair`` is not a GearPair of two gears, a name is unknown or taken, the
-            DOFs are not rotational (``lateral``, ``extra_terms``: translational) or not
-            distinct, neither ``pair`` nor
-            ``stiffness`` (with ``base_radii`` and ``teeth``) is given, the stiffness
-            period is not 2π/z_p, ``defects`` need a face width or leave a pair below
-            5 % of its stiffness, or a value is negative or not finite.
+            If ``pair`` is not a GearPair of two gears, a name is unknown, taken or
+            holds control characters, the DOFs are not rotational (``lateral``,
+            ``extra_terms``: translational) or not distinct, neither ``pair`` nor
+            ``stiffness`` (with ``base_radii`` and ``teeth``) is given, ``teeth`` exceed
+            ``max_teeth`` (:mod:`gearcore.limits`), the stiffness period is not 2π/z_p,
+            a defect's tooth is not one of its gear's, ``defects`` need a face width or
+            leave a pair below 5 % of its stiffness, or a value is negative or not
+            finite.
 
         Examples
         --------
@@ -691,6 +696,12 @@ class Model:
         for i, d in enumerate(defect_list):
             if not isinstance(d, gears.ToothDefect):
                 raise ValueError(f"defects[{i}] must be a gearcore.gears.ToothDefect, got {d!r}")
+            # The core checks the range too, but a tooth index beyond its integer type
+            # would reach it as a pybind11 TypeError.
+            z = z1 if d.gear == "pinion" else z2
+            if d.tooth >= z:
+                raise ValueError(f"gear mesh {name!r}, defects[{i}]: tooth must lie in "
+                                 f"[0, {z - 1}] ({d.gear} teeth), got {_checks.brief(d.tooth)}")
         if defect_list:
             kw["defects"] = defect_list
         if not isinstance(error_in_damping, bool):
@@ -826,8 +837,9 @@ class Model:
         ValueError
             If ``pair`` is not a GearPair with a Rack, ``gear`` is not rotational or
             ``rack``/``carrier``/``normal``/``extra_terms`` not translational, the DOFs
-            are not distinct, ``errors`` has another pitch, or a value is negative or
-            not finite.
+            are not distinct, ``errors`` has another pitch or deviated rack teeth
+            spanning more than ``max_teeth`` (:mod:`gearcore.limits`), a name holds
+            control characters, or a value is negative or not finite.
         """
         from gearcore import gears
 
@@ -891,6 +903,11 @@ class Model:
                                  f"{pitch!r} m")
             kw["errors"] = errors
             span = errors.deviated_teeth
+            if span is not None and span[1] - span[0] + 3 > limits.get().max_teeth:
+                # One error per rack tooth from the first to the last deviated one: two
+                # deviations a billion teeth apart would be 8 GB.
+                raise limits.refuse(f"errors: the deviated rack teeth {span[0]}..{span[1]}",
+                                    span[1] - span[0] + 3, "max_teeth", " teeth")
             if span is not None:
                 teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
                 first = j0 - int(teeth[0])
@@ -1045,8 +1062,8 @@ class Model:
         Raises
         ------
         ValueError
-            If a name is unknown or taken, ``dof`` is prescribed, or a value is not a
-            finite number or a harmonic not a triple.
+            If a name is unknown, taken or holds control characters, ``dof`` is
+            prescribed, or a value is not a finite number or a harmonic not a triple.
         """
         kw = {
             "mean": _checks.real(mean, "mean"),
@@ -1115,8 +1132,9 @@ class Model:
         Raises
         ------
         ValueError
-            If a name is unknown or taken, ``dof`` is prescribed, ``reference`` is not
-            rotational, an order is not positive, or a value is not finite.
+            If a name is unknown, taken or holds control characters, ``dof`` is
+            prescribed, ``reference`` is not rotational, an order is not positive, or a
+            value is not finite.
         """
         name = _checks.name(name, "name")
         dof = _checks.name(dof, "dof")
