@@ -47,7 +47,11 @@ bit for bit.
 
 Reading never executes anything from the file (``tomllib`` data only; kinds map to a
 fixed set of Model methods). Each problem is reported once, with the file, the key and
-its line: all problems of a file together in one ValueError.
+its line: all problems of a file together in one ValueError. Sizes are checked before
+they cost anything (:mod:`gearcore.limits`): the file's size before it is read, the
+parts of its dotted keys and the nesting of its arrays and tables before it is parsed
+(a linear pre-scan; ``tomllib`` is quadratic in the first and recursive in the second),
+array lengths and teeth before the model is built.
 """
 
 from __future__ import annotations
@@ -55,6 +59,7 @@ from __future__ import annotations
 import dataclasses
 import inspect
 import math
+import os
 import re
 import tomllib
 from pathlib import Path
@@ -62,7 +67,7 @@ from typing import Any
 
 import numpy as np
 
-from gearcore import gears
+from gearcore import _checks, gears, limits
 from gearcore.model import Model
 
 __all__ = ["SIMULATION_KEYS", "load_model", "read_model", "to_toml"]
@@ -74,8 +79,17 @@ SIMULATION_KEYS = {"t_end": "s", "dt": "s", "t0": "s", "rtol": "–", "method": 
 _DOF_KEYS = {"name", "inertia", "mass", "speed", "acceleration", "position",
              "prescribe", "initial_position", "initial_velocity"}
 _PRESCRIBE_KEYS = {"position", "speed", "harmonics"}
-_MAX_ARRAY = 100_000  # entries per array: a model file is not a data file
 _MAX_DEPTH = 4  # nesting of tables and arrays (a gear mesh's pair: table > table > value)
+# Keys whose values name things (DOFs, elements, kinds): strings, checked before they are
+# looked up (a table there is unhashable).
+_NAME_KEYS = ("name", "kind", "a", "b", "pinion", "gear", "dof", "reference", "rack",
+              "carrier", "normal")
+#: Types of the [simulation] values (checked on reading; simulate checks their ranges).
+_SIMULATION_TYPES = {"t_end": "number", "dt": "number", "t0": "number", "rtol": "number",
+                     "method": "string", "max_step": "number", "max_steps": "integer",
+                     "exact_rms": "boolean", "oversample": "integer"}
+_FLOAT_INT = 2**1024  # the smallest integer float() refuses
+_MAX_PROBLEMS = 100  # reported of one file (the rest counted)
 _UNITS = {
     "inertia": "kg m²", "mass": "kg", "speed": "rad/s or m/s", "acceleration": "rad/s² or m/s²",
     "position": "rad or m", "initial_position": "rad or m", "initial_velocity": "rad/s or m/s",
@@ -123,7 +137,10 @@ class _Problems:
     """Collects one message per problem, with the line of the key in the file."""
 
     def __init__(self, source: str, text: str):
-        self.source, self.lines, self.messages = source, text.splitlines(), []
+        # TOML breaks lines at "\n" only (str.splitlines also at \x1c, \x85, \u2028, ...,
+        # which may sit in strings and comments and would shift every later line).
+        self.source, self.lines, self.messages = source, text.split("\n"), []
+        self.count = 0
         # Line (1-based) of each [[table]] header occurrence, in order.
         self.headers: dict[str, list[int]] = {}
         for i, line in enumerate(self.lines, 1):
@@ -150,6 +167,9 @@ class _Problems:
         return start
 
     def add(self, table: str, index: int, key: str | None, message: str) -> None:
+        self.count += 1
+        if self.count > _MAX_PROBLEMS:  # a hostile file can have millions
+            return
         line = self.line_of(table, index, key)
         where = f"{self.source}:{line}" if line else self.source
         label = f"{table}[{index}]" + (f".{key}" if key else "")
@@ -157,14 +177,24 @@ class _Problems:
 
     def raise_if_any(self) -> None:
         if self.messages:
-            raise ValueError("\n".join(self.messages))
+            more = self.count - len(self.messages)
+            tail = [f"{self.source}: ... and {more} more problem(s)"] if more else []
+            raise ValueError("\n".join(self.messages + tail))
 
 
 def _check_value(problems: _Problems, table: str, index: int, key: str, value: Any) -> bool:
     """Numbers finite, arrays bounded, no nested tables where values belong."""
+    max_array = limits.get().max_model_array
+
     def walk(v, depth=0):
         if isinstance(v, bool) or isinstance(v, str):
             return True
+        if isinstance(v, int) and not -_FLOAT_INT < v < _FLOAT_INT:
+            # Every number of a model is a float or a small count: an integer beyond the
+            # float range would raise OverflowError wherever it is converted.
+            problems.add(table, index, key, f"integer {_checks.brief(v)} is beyond the "
+                         "float range")
+            return False
         if isinstance(v, (int, float)):
             if not math.isfinite(v):
                 problems.add(table, index, key, f"must be finite, got {v!r}")
@@ -174,16 +204,70 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
             problems.add(table, index, key, f"nested deeper than {_MAX_DEPTH} levels")
             return False
         if isinstance(v, list):
-            if len(v) > _MAX_ARRAY:
+            if len(v) > max_array:
                 problems.add(table, index, key, f"array of {len(v)} entries exceeds "
-                             f"{_MAX_ARRAY}")
+                             f"{max_array} (max_model_array, gearcore.limits)")
                 return False
             return all(walk(x, depth + 1) for x in v)
         if isinstance(v, dict):
             return all(walk(x, depth + 1) for x in v.values())
-        problems.add(table, index, key, f"unsupported value {v!r}")
+        problems.add(table, index, key, f"unsupported value {_checks.brief(v)}")
         return False
     return walk(value)
+
+
+# -- the pre-scan: sizes checked before tomllib -------------------------------------------
+# tomllib needs time and memory quadratic in the parts of a dotted key (a 40 KB key: 5 GB,
+# 20 s) and recurses once per nested array or inline table (RecursionError). Both are
+# measured first, on the text without its strings and comments: each alternative below
+# matches from its opening quote to the closing one or, unterminated, to the end of its
+# line (of the text for a multi-line string), so one pass is linear in the text, and the
+# possessive quantifiers never backtrack.
+_STRINGS_AND_COMMENTS = re.compile(
+    r'"""(?:[^"\\]++|\\[\s\S]|"{1,2}+(?!"))*+(?:"{3,5}|\\?\Z)'  # multi-line basic string
+    r"|'''(?:[^']++|'{1,2}+(?!'))*+(?:'{3,5}|\Z)"              # multi-line literal string
+    r'|"(?:[^"\\\n]++|\\.)*+(?:"|\\?$)'                          # basic string
+    r"|'[^'\n]*+(?:'|$)"                                         # literal string
+    r"|#[^\n]*+",                                                # comment
+    re.M)
+# A dotted key (or number): parts joined by dots. The look-behind starts a match only at
+# the beginning of a part, so each character is visited a bounded number of times.
+_DOTTED = re.compile(r"(?<![\w-])[\w-]++(?:[ \t]*+\.[ \t]*+[\w-]++)++")
+
+
+def _structure(text: str) -> tuple[int, int]:
+    """(most parts of a dotted key, deepest nesting of arrays, tables and inline tables)
+    of a TOML text, strings and comments left out (a string stands for one key part)."""
+    bare = _STRINGS_AND_COMMENTS.sub(lambda m: "" if m.group()[0] == "#" else "S", text)
+    parts = max((m.group().count(".") + 1 for m in _DOTTED.finditer(bare)), default=1)
+    # Brackets are ASCII, so their UTF-8 bytes are unambiguous. An unmatched closing
+    # bracket (the running sum going negative) is a syntax error tomllib stops at.
+    b = np.frombuffer(bare.encode("utf-8", "surrogatepass"), dtype=np.uint8)
+    opening = (b == ord("[")) | (b == ord("{"))
+    at = np.flatnonzero(opening | (b == ord("]")) | (b == ord("}")))
+    depth = np.cumsum(np.where(opening[at], 1, -1), dtype=np.int64)
+    return parts, int(depth.max(initial=0))
+
+
+def _parse(text: str, source: str) -> dict[str, Any]:
+    """``tomllib.loads(text)`` after the size checks; every failure a ValueError naming
+    ``source``."""
+    lim = limits.get()
+    if len(text) > lim.max_model_file_bytes:
+        raise limits.refuse(f"{source}: the model file", len(text), "max_model_file_bytes",
+                            " characters")
+    parts, depth = _structure(text)
+    if parts > lim.max_toml_depth:
+        raise limits.refuse(f"{source}: a dotted key", parts, "max_toml_depth", " parts")
+    if depth > lim.max_toml_depth:
+        raise limits.refuse(f"{source}: nesting of arrays and tables", depth,
+                            "max_toml_depth", " levels")
+    try:
+        return tomllib.loads(text)
+    except ValueError as exc:  # TOMLDecodeError; also an integer of > 4300 digits
+        raise ValueError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:  # should the pre-scan ever miss a nesting
+        raise ValueError(f"{source}: not valid TOML: nested too deeply") from None
 
 
 # -- gear meshes: objects as tables ------------------------------------------------------
@@ -262,6 +346,8 @@ def _rack_errors_from(value: Any) -> gears.RackErrors:
 def _terms_from(value: Any, dofs: set[str]) -> list[tuple[str, float]]:
     rows = _rows(value, "extra_terms", 2)
     for dof, _ in rows:
+        if not isinstance(dof, str):
+            raise _Bad(f"extra_terms: a DOF name must be a string, got {_checks.brief(dof)}")
         if dof not in dofs:
             raise _Bad(f"extra_terms: unknown DOF {dof!r} (known: {sorted(dofs)})")
     return rows
@@ -374,15 +460,20 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
     Raises
     ------
     ValueError
-        If the text is not valid TOML, or has unknown tables, kinds or keys, missing
-        keys, unknown DOFs, non-finite numbers, oversized or too deeply nested arrays,
-        or values a Model method rejects: every problem of the text in one message,
-        each with the source, the key and its line.
+        If the text is longer than ``max_model_file_bytes`` or has dotted keys or
+        nesting deeper than ``max_toml_depth`` (:mod:`gearcore.limits`; checked before
+        parsing), is not valid TOML, or has unknown tables, kinds or keys, missing keys,
+        values of the wrong type (a table where a name or number belongs, ...), unknown
+        DOFs, non-finite numbers or integers beyond the float range, oversized
+        (``max_model_array``) or too deeply nested arrays, or values a Model method
+        rejects (teeth above ``max_teeth``, names with control characters, ...): every
+        problem of the text in one message (the first 100 of them), each with the
+        source, the key and its line.
     """
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source}: not valid TOML: {exc}") from None
+    if not isinstance(text, str):
+        raise ValueError(f"text must be the model file's text (str), got "
+                         f"{type(text).__name__}")
+    data = _parse(text, source)
     problems = _Problems(source, text)
     unknown_tables = set(data) - {"dof", "element", "load", "simulation"}
     for key in sorted(unknown_tables):
@@ -391,6 +482,19 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
         if table in data and not isinstance(data[table], list):
             problems.add(table, 0, None, f"must be an array of tables: write [[{table}]]")
             data.pop(table)
+        for i, entry in enumerate(data.get(table, [])):
+            if not isinstance(entry, dict):
+                problems.add(table, i, None, f"must be a table (write [[{table}]] and its "
+                             f"keys), got {_checks.brief(entry)}")
+    if "simulation" in data and not isinstance(data["simulation"], dict):
+        problems.add("simulation", 0, None, "must be a table: write [simulation]")
+    problems.raise_if_any()
+    for table in ("dof", "element", "load"):
+        for i, entry in enumerate(data.get(table, [])):
+            for key in _NAME_KEYS:
+                if key in entry and not isinstance(entry[key], str):
+                    problems.add(table, i, key, f"must be a string (a name), got "
+                                 f"{_checks.brief(entry[key])}")
     problems.raise_if_any()
 
     model = Model()
@@ -402,7 +506,7 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
     def call(table, index, key, fn, *args, **kwargs):
         try:
             fn(model, *args, **kwargs)
-        except (ValueError, TypeError) as exc:
+        except (ValueError, TypeError, OverflowError) as exc:
             problems.add(table, index, key, str(exc))
 
     names_seen: set[str] = set()
@@ -480,8 +584,29 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
     settings = dict(data.get("simulation", {}))
     for key in sorted(set(settings) - set(SIMULATION_KEYS)):
         problems.add("simulation", 0, key, f"unknown key (allowed: {sorted(SIMULATION_KEYS)})")
+    for key, kind in _SIMULATION_TYPES.items():
+        if key in settings and not _is_a(settings[key], kind):
+            problems.add("simulation", 0, key, f"must be {_ARTICLE[kind]} {kind}, got "
+                         f"{_checks.brief(settings[key])}")
+        elif key in settings:
+            _check_value(problems, "simulation", 0, key, settings[key])
     problems.raise_if_any()
     return model, settings
+
+
+_ARTICLE = {"number": "a", "string": "a", "integer": "an", "boolean": "a"}
+
+
+def _is_a(value: Any, kind: str) -> bool:
+    if kind == "boolean":
+        return isinstance(value, bool)
+    if kind == "string":
+        return isinstance(value, str)
+    if isinstance(value, bool):
+        return False
+    if kind == "integer":  # 1e6 steps written as a float is a count too
+        return isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+    return isinstance(value, (int, float))
 
 
 def load_model(path: str | Path, *, with_settings: bool = False):
@@ -505,19 +630,46 @@ def load_model(path: str | Path, *, with_settings: bool = False):
     Raises
     ------
     ValueError
-        If the file cannot be read, or on any problem :func:`read_model` reports (all of
-        them in one message, with the file name and each key's line).
+        If the file cannot be read, is larger than ``max_model_file_bytes``
+        (:mod:`gearcore.limits`, checked before it is read) or not UTF-8, or on any
+        problem :func:`read_model` reports (all of them in one message, with the file
+        name and each key's line).
     """
     path = Path(path)
+    limit = limits.get().max_model_file_bytes
     try:
-        text = path.read_text(encoding="utf-8")
+        with open(path, "rb") as f:
+            size = os.fstat(f.fileno()).st_size
+            if size > limit:
+                raise limits.refuse(f"{path}: the model file", size, "max_model_file_bytes",
+                                    " bytes")
+            # At most one byte past the limit: a FIFO or /dev/zero has no size to stat.
+            raw = f.read(limit + 1)
     except OSError as exc:
-        raise ValueError(f"{path}: cannot read: {exc.strerror}") from None
+        raise ValueError(f"{path}: cannot read: {exc.strerror or exc}") from None
+    if len(raw) > limit:
+        raise limits.refuse(f"{path}: the model file", f"more than {limit}",
+                            "max_model_file_bytes", " bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ValueError(f"{path}:{line}: not UTF-8 text (byte {exc.start}: "
+                         f"{raw[exc.start:exc.start + 1]!r})") from None
     model, settings = read_model(text, str(path))
     return (model, settings) if with_settings else model
 
 
 # -- writing ------------------------------------------------------------------------------
+_TOML_ESCAPE = re.compile(r'[\\"\x00-\x1f\x7f]')
+_TOML_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+
+
+def _toml_escape(match: re.Match) -> str:
+    c = match.group()
+    return _TOML_ESCAPES.get(c, f"\\u{ord(c):04X}")
+
+
 def _toml_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
@@ -526,7 +678,8 @@ def _toml_value(v: Any) -> str:
     if isinstance(v, float):
         return repr(v)
     if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        # Control characters escaped: TOML forbids them raw in a basic string.
+        return '"' + _TOML_ESCAPE.sub(_toml_escape, v) + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):
