@@ -26,15 +26,18 @@ units). The choices, stated once:
 
 from __future__ import annotations
 
+import contextlib
 import inspect
-
 import json
 import math
 import re
+import struct
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
+
+from gearcore import _checks, limits
 
 __all__ = ["TO_SI", "read_csv", "read_npz", "read_recording", "read_wav", "write_csv",
            "write_npz", "write_wav"]
@@ -106,7 +109,8 @@ def _per_channel(option: Any, names: Sequence[str], what: str) -> dict[str, Any]
     if option is None:
         return {}
     if isinstance(option, Mapping):
-        unknown = [k for k in option if k not in names]
+        known = set(names)
+        unknown = [k for k in option if k not in known]
         if unknown:
             raise ValueError(f"{what} names unknown channel(s) {unknown} (channels: "
                              f"{list(names)})")
@@ -170,31 +174,44 @@ def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivit
 
 # -- column selection --------------------------------------------------------------------
 
-def _pick(spec: Any, columns: list[str], what: str) -> str:
-    """A column by name or 0-based index."""
+def _listing(columns: Sequence[str], most: int = 20) -> str:
+    """The column names for a message; the first ``most`` of a long list."""
+    if len(columns) <= most:
+        return str(list(columns))
+    return "[" + ", ".join(map(repr, columns[:most])) + f", ... ({len(columns)} in all)]"
+
+
+def _pick(spec: Any, columns: list[str], what: str,
+          names: Mapping[str, int] | None = None) -> str:
+    """A column by name or 0-based index; ``names`` (column -> index) makes the look-up
+    O(1), for files with thousands of channels."""
     if isinstance(spec, (int, np.integer)) and not isinstance(spec, bool):
         if not 0 <= int(spec) < len(columns):
             raise ValueError(f"{what}: column index {spec} is out of range (the file has "
-                             f"{len(columns)} columns: {columns})")
+                             f"{len(columns)} columns: {_listing(columns)})")
         return columns[int(spec)]
     if isinstance(spec, str):
-        if spec in columns:
+        known = names if names is not None else columns
+        if spec in known:
             return spec
-        if spec.isdigit() and int(spec) < len(columns) and spec not in columns:
+        if spec.isdigit() and int(spec) < len(columns):
             return columns[int(spec)]
-        raise ValueError(f"{what}: no column {spec!r} (columns: {columns})")
-    raise ValueError(f"{what} must be a column name or index, got {spec!r}")
+        raise ValueError(f"{what}: no column {spec!r} (columns: {_listing(columns)})")
+    raise ValueError(f"{what} must be a column name or index, got {_checks.brief(spec)}")
 
 
-def _selection(channels: Any, columns: list[str], exclude: Sequence[str]) -> list[str]:
+def _selection(channels: Any, columns: list[str], exclude: Sequence[str],
+               names: Mapping[str, int] | None = None) -> list[str]:
     if channels is None:
         return [c for c in columns if c not in exclude]
     specs = [channels] if isinstance(channels, (str, int, np.integer)) else list(channels)
     if not specs:
         raise ValueError("channels must name at least one column")
-    picked = [_pick(s, columns, "channels") for s in specs]
-    duplicated = sorted({p for p in picked if picked.count(p) > 1})
-    if duplicated:
+    names = names if names is not None else {c: i for i, c in enumerate(columns)}
+    picked = [_pick(s, columns, "channels", names) for s in specs]
+    if len(set(picked)) != len(picked):
+        seen: set[str] = set()
+        duplicated = sorted({p for p in picked if p in seen or seen.add(p)})
         raise ValueError(f"channels lists {duplicated} more than once")
     return picked
 
@@ -432,36 +449,116 @@ def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | N
     Raises
     ------
     ValueError
-        A missing or unreadable file, a wrong number of names, an unknown channel. Also:
-        a non-positive ``full_scale``, invalid ``units``/``sensitivity``, or what
-        :class:`gearcore.Recording` refuses.
+        A missing or unreadable file (no RIFF header, no fmt or data chunk, zero
+        channels or block size, an unsupported format), more than ``max_channels``
+        channels, a file or its kept channels as float64 above ``max_data_bytes``
+        (:mod:`gearcore.limits`, checked before the samples are read), a wrong number
+        of names, an unknown channel. Also: a non-positive ``full_scale``, invalid
+        ``units``/``sensitivity``, or what :class:`gearcore.Recording` refuses. The
+        message starts with the file name.
     """
-    import scipy.io.wavfile
-
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
-    try:
-        rate, data = scipy.io.wavfile.read(path)
-    except (ValueError, EOFError) as err:
-        raise ValueError(f"{path}: not a readable WAV file ({err})") from None
-    data = data.reshape(data.shape[0], -1)
-    count = data.shape[1]
+    with _in_file(path):
+        return _read_wav(path, channels=channels, names=names, tacho=tacho, angle=angle,
+                         pulses_per_rev=pulses_per_rev, units=units, sensitivity=sensitivity,
+                         full_scale=full_scale, metadata=metadata)
+
+
+def _wav_format(raw: bytes, path: Path) -> tuple[int, int, int]:
+    """(channels, block align, offset of the data chunk) of a WAV file, checked before
+    scipy reads it: scipy divides by the first two (ZeroDivisionError on a zero) and
+    returns unassigned locals (UnboundLocalError) when its chunk walk ends before a fmt
+    or data chunk."""
+    if len(raw) < 12 or raw[:4] not in (b"RIFF", b"RIFX", b"RF64") or raw[8:12] != b"WAVE":
+        raise ValueError(f"{path}: not a WAV file (no RIFF/RIFX/RF64 WAVE header)")
+    order = ">" if raw[:4] == b"RIFX" else "<"
+    riff_end = len(raw) if raw[:4] == b"RF64" else min(
+        len(raw), struct.unpack(order + "I", raw[4:8])[0] + 8)
+    pos, fmt = 12, None
+    while pos + 8 <= riff_end:
+        chunk, size = raw[pos:pos + 4], struct.unpack(order + "I", raw[pos + 4:pos + 8])[0]
+        if chunk == b"fmt ":
+            if size < 16 or pos + 24 > len(raw):
+                raise ValueError(f"{path}: not a readable WAV file (fmt chunk of {size} bytes)")
+            _, channels, _, _, align, bits = struct.unpack(order + "HHIIHH",
+                                                           raw[pos + 8:pos + 24])
+            fmt = (channels, align, bits)
+        elif chunk == b"data":
+            if fmt is None:
+                break
+            channels, align, bits = fmt
+            if channels < 1 or align < channels or bits < 1:
+                raise ValueError(f"{path}: not a readable WAV file ({channels} channels, block "
+                                 f"align {align} bytes, {bits} bits per sample)")
+            if channels > limits.get().max_channels:
+                raise limits.refuse(f"{path}: channels", channels, "max_channels")
+            return channels, align, pos
+        pos += 8 + size + (size & 1)  # chunks are padded to an even size
+    raise ValueError(f"{path}: not a readable WAV file (no "
+                     f"{'fmt' if fmt is None else 'data'} chunk)")
+
+
+def _read_wav(path: Path, *, channels, names, tacho, angle, pulses_per_rev, units,
+              sensitivity, full_scale, metadata):
+    import io
+
+    import scipy.io.wavfile
+
+    lim = limits.get()
+    size = path.stat().st_size
+    if size > lim.max_data_bytes:
+        raise limits.refuse(f"{path}: the WAV file", size, "max_data_bytes", " bytes")
+    raw = path.read_bytes()
+    count, align, at = _wav_format(raw, path)
+    usable = (len(raw) - at - 8) // align * align  # whole sample frames in the file
+    if raw[:4] != b"RF64":  # (its sizes are in the ds64 chunk; read as they are)
+        # The data chunk as scipy should see it: whole sample frames, no more than the
+        # file holds (a truncated recording, or a header claiming 4 GB, reads what is
+        # there, as np.fromfile on the path did), and the RIFF size to match.
+        order = ">" if raw[:4] == b"RIFX" else "<"
+        claimed = struct.unpack(order + "I", raw[at + 4:at + 8])[0]
+        usable = min(claimed // align * align, usable)
+        if usable != claimed:
+            raw = (raw[:4] + struct.pack(order + "I", at + usable) + raw[8:at + 4]
+                   + struct.pack(order + "I", usable) + raw[at + 8:at + 8 + usable])
     if names is None:
         columns = [f"ch{i}" for i in range(count)]
     else:
         columns = [str(n) for n in names]
         if len(columns) != count or len(set(columns)) != count:
             raise ValueError(f"names must give {count} distinct names (the file has {count} "
-                             f"channels), got {list(names)}")
-    extra = [_pick(s, columns, w) for s, w in ((tacho, "tacho"), (angle, "angle")) if s is not None]
-    keep = _selection(channels, columns, [])
+                             f"channels), got {_checks.brief(list(names))}")
+    index = {c: i for i, c in enumerate(columns)}  # O(1) look-ups: linear in the channels
+    extra = [_pick(s, columns, w, index) for s, w in ((tacho, "tacho"), (angle, "angle"))
+             if s is not None]
+    keep = _selection(channels, columns, [], index)
     keep += [e for e in extra if e not in keep]
+    # The float64 copies of the kept channels, bounded by the samples the file can hold.
+    converted = (usable // align) * len(keep) * 8
+    if converted > lim.max_data_bytes:
+        raise limits.refuse(f"{path}: {len(keep)} channel(s) as float64", converted,
+                            "max_data_bytes", " bytes")
     scale = _per_channel(full_scale, columns, "full_scale")
+    factors = {name: _positive(_checks.real(scale.get(name, 1.0), f"full_scale of {name!r}"),
+                               f"full_scale of {name!r}") for name in keep}
+    try:
+        # From memory, not the path: scipy sizes np.fromfile by the data chunk's header,
+        # which can claim 4 GB (RF64: any size) in a small file; from a buffer it reads
+        # only what is there.
+        rate, data = scipy.io.wavfile.read(io.BytesIO(raw))
+    except (ValueError, EOFError, struct.error, ZeroDivisionError, UnboundLocalError) as err:
+        raise ValueError(f"{path}: not a readable WAV file ({err})") from None
+    if data.ndim == 1:
+        data = data[:, None]
+    if data.shape[1] != count:
+        raise ValueError(f"{path}: not a readable WAV file ({data.shape[1]} channels read, "
+                         f"{count} declared)")
     numeric = {}
     for name in keep:     # channel by channel: only the kept ones are converted
-        factor = _positive(float(scale.get(name, 1.0)), f"full_scale of {name!r}")
-        samples = _pcm_to_float(np.ascontiguousarray(data[:, columns.index(name)]))
+        factor = factors[name]
+        samples = _pcm_to_float(np.ascontiguousarray(data[:, index[name]]))
         numeric[name] = samples * factor if factor != 1.0 else samples
     meta = {"wav_dtype": str(data.dtype)}
     meta.update(metadata or {})
@@ -579,35 +676,49 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
     Raises
     ------
     ValueError
-        If the file is missing or unreadable, ``fs`` in it is not a scalar, an array is
-        unknown, not 1-D numeric or not finite, the channels differ in length, the timing
-        is missing, doubled or not uniform, or :class:`gearcore.Recording` refuses the
-        rest.
+        If the file is missing or unreadable (corrupt, truncated, members that are not
+        arrays, Python objects: never unpickled), its arrays exceed ``max_data_bytes``
+        as float64 or number more than ``max_channels`` (:mod:`gearcore.limits`: checked
+        from the headers, before any data is read), ``fs`` in it is not a real scalar,
+        its metadata is not of the types :func:`write_npz` writes, an array is unknown,
+        not 1-D real (integer or float) or not finite, the channels differ in length,
+        the timing is missing, doubled or not uniform, or :class:`gearcore.Recording`
+        refuses the rest. The message starts with the file name.
     """
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such file")
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (ValueError, OSError, EOFError) as err:
-        raise ValueError(f"{path}: not a readable NPZ file ({err})") from None
+    with _in_file(path):
+        return _read_npz(path, channels=channels, fs=fs, time=time, tacho=tacho, angle=angle,
+                         pulses_per_rev=pulses_per_rev, units=units, sensitivity=sensitivity,
+                         metadata=metadata)
+
+
+def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, units,
+              sensitivity, metadata):
+    from gearcore import _npzfile
+
+    arrays = _npzfile.read_arrays(path)
     stored: dict[str, Any] = {}
     if _META_KEY in arrays:
-        stored = json.loads(str(arrays.pop(_META_KEY)))
+        stored = _stored_metadata(_npzfile.json_member(arrays, _META_KEY, str(path)), path)
+        arrays.pop(_META_KEY)
     file_fs = arrays.pop("fs", None)
     if fs is None and file_fs is not None:
-        if file_fs.shape != ():
-            raise ValueError(f"{path}: 'fs' must be a scalar, got shape {file_fs.shape}")
+        if file_fs.shape != () or file_fs.dtype.kind not in "iuf":
+            raise ValueError(f"{path}: 'fs' must be a real scalar (Hz), got dtype "
+                             f"{file_fs.dtype} shape {file_fs.shape}")
         fs = float(file_fs)
     time_name = time if time is not None else ("t" if "t" in arrays and fs is None else None)
     columns = [k for k in arrays if k != time_name]
     for name in columns + ([time_name] if time_name else []):
         if name not in arrays:
             raise ValueError(f"{path}: no array {name!r} (arrays: {list(arrays)})")
-        if arrays[name].ndim != 1 or not np.issubdtype(arrays[name].dtype, np.number):
-            raise ValueError(f"{path}: array {name!r} must be one-dimensional and numeric, got "
-                             f"dtype {arrays[name].dtype} shape {arrays[name].shape}")
+        # Real numbers only: a complex channel would lose its imaginary part silently.
+        if arrays[name].ndim != 1 or arrays[name].dtype.kind not in "iuf":
+            raise ValueError(f"{path}: array {name!r} must be one-dimensional and numeric "
+                             f"(integer or float), got dtype {arrays[name].dtype} shape "
+                             f"{arrays[name].shape}")
+    if not columns:
+        raise ValueError(f"{path}: no channel arrays (arrays: {list(arrays)})")
     keep = _selection(channels, columns, [])
     tacho = tacho if tacho is not None else stored.get("tacho")
     angle = angle if angle is not None else stored.get("angle")
@@ -633,6 +744,45 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
     ppr = pulses_per_rev if pulses_per_rev is not None else stored.get("pulses_per_rev", 1)
     return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho,
                   angle=angle, pulses_per_rev=ppr, metadata=meta, source=str(path))
+
+
+# Types of the metadata a file written by write_npz carries (a hand-made or hostile one
+# may carry anything): key -> (accepted types, what to say).
+_STORED = {
+    "units": (dict, "an object of unit strings"),
+    "tacho": ((str, int, type(None)), "a channel name or index"),
+    "angle": ((str, int, type(None)), "a channel name or index"),
+    "pulses_per_rev": (int, "an integer"),
+    "t0": ((int, float), "a number (s)"),
+    "metadata": (dict, "an object"),
+}
+
+
+def _stored_metadata(stored: dict[str, Any], path: Path) -> dict[str, Any]:
+    for key, (types, form) in _STORED.items():
+        value = stored.get(key)
+        if key not in stored or (value is None and key in ("tacho", "angle")):
+            continue
+        if isinstance(value, bool) or not isinstance(value, types):
+            raise ValueError(f"{path}: {_META_KEY}.{key} must be {form}, got "
+                             f"{_checks.brief(value)}")
+    for channel, unit in stored.get("units", {}).items():
+        if not isinstance(unit, str):
+            raise ValueError(f"{path}: {_META_KEY}.units[{channel!r}] must be a string, got "
+                             f"{_checks.brief(unit)}")
+    return stored
+
+
+@contextlib.contextmanager
+def _in_file(path: Path) -> Iterator[None]:
+    """A ValueError raised inside names the file (once): the Recording constructor's and
+    the option checks' messages do not."""
+    try:
+        yield
+    except ValueError as exc:
+        if str(exc).startswith(str(path)):
+            raise
+        raise ValueError(f"{path}: {exc}") from None
 
 
 def write_npz(rec, path: str | Path) -> Path:
