@@ -19,17 +19,89 @@
 
 Exit codes: 0 done, 2 bad input (a one-line message per problem, no traceback), 1 the
 solver failed (the partial results are written).
+
+Outputs go under ``--out`` only. Files there of the same names as this run's outputs are
+overwritten, and the command says so (``gearcore: note: overwrote N earlier output(s)``
+on stderr, with their names); other files are left alone. File names made from names in
+the model or the data (a sweep's figure per metric, ``analyze``'s ``tsa_<channel>.png``)
+keep letters, digits and ``. _ + -`` and replace every other character (``/``, ``..``
+at the start, ...) by ``_``, so they never leave the folder; a name changed that way is
+reported. A ``--set`` of a name given twice is an error.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import re
 import sys
 from pathlib import Path
 
 
 class _InputError(Exception):
     """A user error: reported in one line, exit code 2."""
+
+
+# Characters kept in file names made from model or data names; the rest become "_".
+_UNSAFE = re.compile(r"[^A-Za-z0-9._+-]")
+_MAX_STEM = 100  # characters of such a stem (file systems allow 255 bytes a name)
+_OVERWRITES = "; earlier outputs of the same names are overwritten, and listed"
+
+
+def _file_name(out: Path, stem: str, suffix: str, used: set[str]) -> Path:
+    """``out / (safe stem + suffix)``: ``stem`` (a DOF, element or channel name) with
+    unsafe characters replaced and leading dots made ``_`` (no ``..``, no hidden files),
+    made unique among ``used`` (case-insensitively) and checked to stay inside ``out``
+    (an existing symlink there pointing elsewhere is refused)."""
+    safe = _UNSAFE.sub("_", stem)[:_MAX_STEM]
+    safe = re.sub(r"^\.+", lambda m: "_" * len(m.group()), safe) or "_"
+    name, k = safe + suffix, 2
+    while name.lower() in used:
+        name, k = f"{safe}-{k}{suffix}", k + 1
+    used.add(name.lower())
+    path = out / name
+    if path.resolve().parent != out.resolve():
+        raise _InputError(f"{path}: resolves outside the output folder {str(out)!r} (a "
+                          "symbolic link?); remove it or choose another --out")
+    return path
+
+
+def _snapshot(out: Path) -> dict[str, tuple[int, int]]:
+    """(mtime ns, size) of the files in ``out`` and two levels of subfolders (the demo
+    writes into ``clutch/``, ``defect/``, ``rack/``), at most 10 000 of them: the
+    overwritten ones are those that changed."""
+    files: dict[str, tuple[int, int]] = {}
+    if not out.is_dir():
+        return files
+    base = len(out.parts)
+    for folder, subfolders, names in os.walk(out):
+        if len(Path(folder).parts) - base >= 2:
+            subfolders[:] = []
+        for name in names:
+            path = os.path.join(folder, name)
+            try:
+                st = os.lstat(path)
+            except OSError:
+                continue
+            files[os.path.relpath(path, out)] = (st.st_mtime_ns, st.st_size)
+            if len(files) >= 10_000:
+                return files
+    return files
+
+
+def _report_overwritten(out: Path, before: dict[str, tuple[int, int]]) -> None:
+    changed = []
+    for rel, old in before.items():
+        try:
+            st = os.lstat(out / rel)
+        except OSError:
+            continue
+        if (st.st_mtime_ns, st.st_size) != old:
+            changed.append(rel)
+    if changed:
+        shown = ", ".join(sorted(changed)[:8]) + (", ..." if len(changed) > 8 else "")
+        print(f"gearcore: note: overwrote {len(changed)} earlier output(s) in {out}: {shown}",
+              file=sys.stderr)
 
 
 def _out_dir(path: str) -> Path:
@@ -217,6 +289,9 @@ def _sweep(args) -> int:
         name, _, spec = item.partition("=")
         if not spec:
             raise _InputError(f"--set expects name=values, got {item!r}")
+        if name.strip() in parameters:  # the second would silently replace the first
+            raise _InputError(f"--set {name.strip()} is given twice (the second: {item!r}); "
+                              "give each parameter once")
         parameters[name.strip()] = _values(spec.strip(), name)
     window = None
     if args.window:
@@ -234,13 +309,22 @@ def _sweep(args) -> int:
     (out / "sweep.md").write_text(table.to_markdown() if _has_tabulate() else
                                   table.to_string(), encoding="utf-8")
     first = next(iter(parameters))
+    used = {"sweep.csv", "sweep.md"}
+    renamed = []
     for column in [c for c in table.columns if c.endswith((".rms", ".impacts_per_s"))]:
+        # The column names a DOF or element of the model file: "../x" or "/etc/x" must
+        # not become a path.
+        path = _file_name(out, column, ".png", used)
+        if path.name != f"{column}.png":
+            renamed.append(f"{column!r} -> {path.name}")
         fig = plotting.plot_sweep(table, first, column, logx=_is_log(parameters[first]))
-        fig.savefig(out / f"{column}.png", dpi=100)
+        fig.savefig(path, dpi=100)
         plt.close(fig)
     failed = int((table["status"] != "ok").sum())
     print(f"wrote {out}/sweep.csv, sweep.md and a figure per metric ({len(table)} variants"
           + (f", {failed} failed)" if failed else ")"))
+    if renamed:
+        print("figure names made safe: " + "; ".join(renamed))
     return 0
 
 
@@ -338,6 +422,7 @@ def _analyze(args) -> int:
         raise _InputError("--orders and --teeth need a shaft reference: --tacho COL or --angle COL")
     out = _out_dir(args.out)
     written: list[str] = []
+    used = {"summary.md"}
 
     def table(frame, stem: str, title: str) -> str:
         frame.to_csv(out / f"{stem}.csv")
@@ -377,7 +462,9 @@ def _analyze(args) -> int:
         sections.append(table(rec.indicator_table(teeth=args.teeth, window=window), "indicators",
                               f"Gear condition indicators ({args.teeth} teeth)"))
         for c in rec.signals:
-            figure(rec.plot_tsa(c, window=window), f"tsa_{c}")
+            # Channel names come from the file (a CSV header): made safe as file names.
+            name = _file_name(out, f"tsa_{c}", ".png", used).name[:-len(".png")]
+            figure(rec.plot_tsa(c, window=window), name)
     (out / "summary.md").write_text("\n".join(sections), encoding="utf-8")
     written.append("summary.md")
     print(f"wrote {out}/" + ", ".join(written))
@@ -406,7 +493,8 @@ def _add_analyze_parser(sub) -> None:
                    help="vibration isolation %% between two channels at --orders")
     p.add_argument("--teeth", type=int, help="teeth of the gear on the reference shaft: TSA "
                    "and condition indicators")
-    p.add_argument("--out", default="out/analyze", help="output folder (default: out/analyze)")
+    p.add_argument("--out", default="out/analyze",
+                   help=f"output folder (default: out/analyze){_OVERWRITES}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -424,21 +512,28 @@ def main(argv: list[str] | None = None) -> int:
         traceback), 1 the solver failed (the partial results are written).
     """
     parser = argparse.ArgumentParser(
-        prog="gearcore", description="Gear-train vibration simulation (SI units).")
+        prog="gearcore", description="Gear-train vibration simulation (SI units).",
+        epilog="Outputs go under --out only; files there of the same names are overwritten "
+               "and listed on stderr; file names made from model or data names keep only "
+               "letters, digits and . _ + - . Exit codes: 0 done, 2 bad input, 1 the solver "
+               "failed (partial results written).")
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="the main job: benchmark cases, clutch, defect and rack "
                                        "studies")
-    demo.add_argument("--out", default="out/demo", help="output folder (default: out/demo)")
+    demo.add_argument("--out", default="out/demo",
+                      help=f"output folder (default: out/demo){_OVERWRITES}")
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
     study.add_argument("name", choices=["clutch", "rattle", "defect", "rack", "all"],
                        help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
                             "defect size vs condition indicators; rack: rack errors vs "
                             "vibration severity, rigid vs floating idler; all: every study, "
                             "each in its subfolder")
-    study.add_argument("--out", default="out/study", help="output folder (default: out/study)")
+    study.add_argument("--out", default="out/study",
+                       help=f"output folder (default: out/study){_OVERWRITES}")
     run = sub.add_parser("run", help="simulate a TOML model file; write CSV, PNG, Markdown")
     run.add_argument("model", help="the model file (see gearcore.modelfile)")
-    run.add_argument("--out", default="out/run", help="output folder (default: out/run)")
+    run.add_argument("--out", default="out/run",
+                     help=f"output folder (default: out/run){_OVERWRITES}")
     run.add_argument("--t-end", type=float, help="end time, s (overrides the file)")
     run.add_argument("--dt", type=float, help="output step, s (overrides the file)")
     modal_cmd = sub.add_parser("modal", help="natural frequencies and damping of a model file")
@@ -447,7 +542,8 @@ def main(argv: list[str] | None = None) -> int:
     sweep_cmd = sub.add_parser("sweep", help="a grid of variants of a model file; CSV, Markdown, PNG")
     sweep_cmd.add_argument("model", help="the model file")
     sweep_cmd.add_argument("--set", action="append", default=[], metavar="NAME=VALUES",
-                           help="a parameter and its values: start:stop:count[:log] or v1,v2,...")
+                           help="a parameter and its values: start:stop:count[:log] or "
+                                "v1,v2,... (each parameter once)")
     sweep_cmd.add_argument("--rms", action="append", default=[], metavar="DOF",
                            help="exact RMS acceleration of a DOF (repeatable)")
     sweep_cmd.add_argument("--impacts", action="append", default=[], metavar="ELEMENT",
@@ -455,15 +551,21 @@ def main(argv: list[str] | None = None) -> int:
     sweep_cmd.add_argument("--window", help="t_from,t_to in s for the metrics")
     sweep_cmd.add_argument("--t-end", type=float, help="end time, s (overrides the file)")
     sweep_cmd.add_argument("--dt", type=float, help="output step, s (overrides the file)")
-    sweep_cmd.add_argument("--out", default="out/sweep", help="output folder (default: out/sweep)")
+    sweep_cmd.add_argument("--out", default="out/sweep",
+                           help=f"output folder (default: out/sweep){_OVERWRITES}")
     _add_analyze_parser(sub)
     args = parser.parse_args(argv)
 
     handlers = {"demo": _demo, "study": _study, "run": _run, "modal": _modal, "sweep": _sweep}
     handlers["analyze"] = _analyze
+    out = Path(args.out) if getattr(args, "out", None) else None
+    before = _snapshot(out) if out is not None else {}
     try:
         return handlers[args.command](args)
     except (_InputError, ValueError, OSError) as exc:
         for line in str(exc).splitlines() or [type(exc).__name__]:
             print(f"gearcore: error: {line}", file=sys.stderr)
         return 2
+    finally:
+        if before:
+            _report_overwritten(out, before)
