@@ -237,8 +237,9 @@ _DOTTED = re.compile(r"(?<![\w-])[\w-]++(?:[ \t]*+\.[ \t]*+[\w-]++)++")
 
 def _structure(text: str) -> tuple[int, int]:
     """(most parts of a dotted key, deepest nesting of arrays, tables and inline tables)
-    of a TOML text, strings and comments left out (a string stands for one key part)."""
-    bare = _STRINGS_AND_COMMENTS.sub(lambda m: "" if m.group()[0] == "#" else "S", text)
+    of a TOML text, strings and comments left out (each becomes one key part "S": a
+    comment so only where TOML has no key, and a constant replacement is C-speed)."""
+    bare = _STRINGS_AND_COMMENTS.sub("S", text)
     parts = max((m.group().count(".") + 1 for m in _DOTTED.finditer(bare)), default=1)
     # Brackets are ASCII, so their UTF-8 bytes are unambiguous. An unmatched closing
     # bracket (the running sum going negative) is a syntax error tomllib stops at.
