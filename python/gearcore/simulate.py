@@ -170,6 +170,17 @@ def checked_options(*, t0: object, t_end: object, dt: object, rtol: object, meth
     once, in the form the core takes: floats, ``max_step`` 0 and ``max_steps`` 0 for the
     defaults.
 
+    Parameters
+    ----------
+    t0, t_end, dt, rtol, method, max_step, max_steps, max_window_events, event_window, exact_rms
+        As :func:`simulate`.
+
+    Returns
+    -------
+    dict
+        The options by name: floats for the times and tolerances, ints for the counts,
+        a bool for ``exact_rms``.
+
     Raises
     ------
     ValueError
