@@ -107,6 +107,7 @@ if(GEARCORE_PYTHON)
     cpp/bindings/bind_linear.cpp
     cpp/bindings/bind_signal.cpp
     cpp/bindings/bind_sweep.cpp
+    cpp/bindings/bind_window.cpp
   )
   target_link_libraries(_core PRIVATE gearcore::core gearcore_warnings)
   # Component 'python': the only one the wheel installs (pyproject.toml install.components).
@@ -153,6 +154,7 @@ if(GEARCORE_TESTS)
     cpp/tests/test_motion.cpp
     cpp/tests/test_simulate.cpp
     cpp/tests/test_start_on_surface.cpp
+    cpp/tests/test_window.cpp
   )
   target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core gearcore::c doctest::doctest
     gearcore_warnings)

@@ -11,6 +11,7 @@
 #include "gearcore/moments.hpp"
 #include "gearcore/parallel.hpp"
 #include "gearcore/validate.hpp"
+#include "gearcore/window.hpp"
 
 namespace gearcore {
 
@@ -77,23 +78,16 @@ SampleRange window_samples(const Solution& sol, const Reducer& reducer) {
     if (n < 2) invalid("reducer " + std::string(kind_name(reducer.kind)) + "(" + reducer.target +
                        "): the solution has fewer than two samples");
     if (reducer.whole_run) return {0, n - 1};
-    // Solution.window (python/gearcore/solution.py): edges at the nearest samples.
     const double* t = sol.t.data();
-    const double dt = t[1] - t[0];
-    const double lo = t[0] - 0.5 * dt, hi = t[n - 1] + 0.5 * dt;
-    if (!(lo <= reducer.t_from && reducer.t_from < reducer.t_to && reducer.t_to <= hi))
-        invalid("reducer window (" + format_value(reducer.t_from) + ", " +
-                format_value(reducer.t_to) + ") s must be increasing and inside the computed "
-                "samples [" + format_value(t[0]) + ", " + format_value(t[n - 1]) + "] s");
-    auto index = [&](double v) {
-        const long i = static_cast<long>(std::lower_bound(t, t + n, v - 0.5 * dt) - t);
-        return std::clamp(i, 0L, n - 1);
-    };
-    const SampleRange r{index(reducer.t_from), index(reducer.t_to)};
-    if (r.last <= r.first)
-        invalid("reducer window (" + format_value(reducer.t_from) + ", " +
-                format_value(reducer.t_to) + ") s holds fewer than two samples");
-    return r;
+    const SampleWindow w =
+        sample_window([t](long i) { return t[i]; }, n, reducer.t_from, reducer.t_to);
+    const std::string window = "reducer window (" + format_value(reducer.t_from) + ", " +
+                               format_value(reducer.t_to) + ") s";
+    if (w.status == WindowStatus::outside)
+        invalid(window + " must be increasing and inside the computed samples [" +
+                format_value(t[0]) + ", " + format_value(t[n - 1]) + "] s");
+    if (w.status == WindowStatus::too_few) invalid(window + " holds fewer than two samples");
+    return {w.first, w.last};
 }
 
 double reduce(const Solution& sol, const Reducer& reducer) {

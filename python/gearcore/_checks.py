@@ -106,3 +106,27 @@ def pair(value: Any, what: str, form: str) -> tuple[Any, Any]:
 def arms(value: Any, what: str = "arms") -> tuple[float, float]:
     a, b = pair(value, what, "(arm_a, arm_b)")
     return real(a, f"{what}[0]"), real(b, f"{what}[1]")
+
+
+def window(value: Any) -> tuple[float, float]:
+    """A time window ``(t_from, t_to)`` in s as two floats; ValueError otherwise."""
+    try:
+        t_from, t_to = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"window must be a pair (t_from, t_to) in s, got {value!r}") from None
+    return t_from, t_to
+
+
+def window_slice(found: tuple[int, int, str], t_from: float, t_to: float, *, inside: str,
+                 what: str = "window") -> slice:
+    """The slice of a window found by the core's rule (``_core.sample_window`` or
+    ``_core.sample_window_uniform``: edges at the nearest samples, at least two), or the
+    ValueError saying why there is none; ``inside`` names the span (e.g. "the computed
+    samples [0, 1] s")."""
+    first, last, status = found
+    if status == "outside":
+        raise ValueError(f"{what} ({t_from:g}, {t_to:g}) s must be increasing and inside "
+                         f"{inside}")
+    if status == "too_few":
+        raise ValueError(f"{what} ({t_from:g}, {t_to:g}) s holds fewer than two samples")
+    return slice(first, last + 1)

@@ -43,7 +43,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from gearcore import _checks, recording_io
+from gearcore import _checks, _core, recording_io
 from gearcore.metrics import _isolation_percent
 from gearcore.recording_io import G, read_recording
 
@@ -450,20 +450,12 @@ class Recording:
         """
         if window is None:
             return slice(0, self._n)
-        try:
-            t_from, t_to = (float(v) for v in window)
-        except (TypeError, ValueError):
-            raise ValueError(f"window must be a pair (t_from, t_to) in s, got {window!r}") from None
+        t_from, t_to = _checks.window(window)
         dt = 1.0 / self._fs
         t_last = self._t0 + (self._n - 1) * dt
-        if not (self._t0 - 0.5 * dt <= t_from < t_to <= t_last + 0.5 * dt):
-            raise ValueError(f"window ({t_from:g}, {t_to:g}) s must be increasing and inside the "
-                             f"recording [{self._t0:g}, {t_last:g}] s")
-        i0 = int(np.clip(math.floor((t_from - self._t0) * self._fs + 0.5), 0, self._n - 1))
-        i1 = int(np.clip(math.floor((t_to - self._t0) * self._fs + 0.5), 0, self._n - 1))
-        if i1 <= i0:
-            raise ValueError(f"window ({t_from:g}, {t_to:g}) s holds fewer than two samples")
-        return slice(i0, i1 + 1)
+        found = _core.sample_window_uniform(self._t0, dt, self._n, t_last, t_from, t_to)
+        return _checks.window_slice(found, t_from, t_to,
+                                    inside=f"the recording [{self._t0:g}, {t_last:g}] s")
 
     # -- statistics ---------------------------------------------------------------------
     def rms(self, channel: str, *, window: Sequence[float] | None = None) -> float:

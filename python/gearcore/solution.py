@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
 
+from gearcore import _checks, _core
+
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
     from gearcore.model import Model
@@ -195,21 +197,10 @@ class Solution:
         n = len(t)
         if window is None:
             return slice(0, n)
-        try:
-            t_from, t_to = (float(v) for v in window)
-        except (TypeError, ValueError):
-            raise ValueError(f"window must be a pair (t_from, t_to) in s, got {window!r}") from None
-        dt = (t[1] - t[0]) if n > 1 else 0.0
-        lo, hi = t[0] - 0.5 * dt, t[n - 1] + 0.5 * dt
-        if not (lo <= t_from < t_to <= hi):
-            raise ValueError(
-                f"window ({t_from:g}, {t_to:g}) s must be increasing and inside the computed "
-                f"samples [{t[0]:g}, {t[n - 1]:g}] s")
-        i0 = int(np.clip(np.searchsorted(t[:n], t_from - 0.5 * dt), 0, n - 1))
-        i1 = int(np.clip(np.searchsorted(t[:n], t_to - 0.5 * dt), 0, n - 1))
-        if i1 <= i0:
-            raise ValueError(f"window ({t_from:g}, {t_to:g}) s holds fewer than two samples")
-        return slice(i0, i1 + 1)
+        t_from, t_to = _checks.window(window)
+        found = _core.sample_window(t, t_from, t_to)
+        return _checks.window_slice(found, t_from, t_to,
+                                    inside=f"the computed samples [{t[0]:g}, {t[n - 1]:g}] s")
 
     def rms(self, dof: str, quantity: str = "acceleration", *,
             window: Sequence[float] | None = None) -> float:

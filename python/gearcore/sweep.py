@@ -1044,15 +1044,9 @@ def _check_windows(metrics: list[_Metric], options: dict) -> None:
         w = getattr(metric.spec, "window", None)
         if w is None:
             continue
-        lo, hi = t0 - 0.5 * dt, t_last + 0.5 * dt
-        if not (lo <= w[0] < w[1] <= hi):
-            raise ValueError(f"metric {metric.names[0]!r}: window ({w[0]:g}, {w[1]:g}) s must "
-                             f"lie inside the run [{t0:g}, {t_last:g}] s")
-        i0 = int(np.clip(math.ceil((w[0] - 0.5 * dt - t0) / dt), 0, n - 1))
-        i1 = int(np.clip(math.ceil((w[1] - 0.5 * dt - t0) / dt), 0, n - 1))
-        if i1 <= i0:
-            raise ValueError(f"metric {metric.names[0]!r}: window ({w[0]:g}, {w[1]:g}) s holds "
-                             "fewer than two output samples")
+        found = _core.sample_window_uniform(t0, dt, n, t_last, w[0], w[1])
+        _checks.window_slice(found, w[0], w[1], what=f"metric {metric.names[0]!r}: window",
+                             inside=f"the run [{t0:g}, {t_last:g}] s")
 
 
 def _keep(keep: Any, n: int) -> frozenset:
