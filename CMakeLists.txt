@@ -40,6 +40,7 @@ add_library(gearcore_core STATIC
   cpp/src/moments.cpp
   cpp/src/model.cpp
   cpp/src/network.cpp
+  cpp/src/rattle.cpp
   cpp/src/solution.cpp
   cpp/src/spring_damper.cpp
 )
@@ -107,7 +108,7 @@ if(GEARCORE_PYTHON)
     cpp/bindings/bind_linear.cpp
     cpp/bindings/bind_signal.cpp
     cpp/bindings/bind_sweep.cpp
-    cpp/bindings/bind_window.cpp
+    cpp/bindings/bind_queries.cpp
   )
   target_link_libraries(_core PRIVATE gearcore::core gearcore_warnings)
   # Component 'python': the only one the wheel installs (pyproject.toml install.components).
@@ -152,6 +153,7 @@ if(GEARCORE_TESTS)
     cpp/tests/test_linearization.cpp
     cpp/tests/test_moments.cpp
     cpp/tests/test_motion.cpp
+    cpp/tests/test_rattle.cpp
     cpp/tests/test_simulate.cpp
     cpp/tests/test_start_on_surface.cpp
     cpp/tests/test_window.cpp

@@ -8,7 +8,7 @@ void bind_simulate(py::module_& m);
 void bind_linear(py::module_& m);
 void bind_signal(py::module_& m);
 void bind_sweep(py::module_& m);
-void bind_window(py::module_& m);
+void bind_queries(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
     m.doc() = "gearcore C++ core: network model, CVODE integration, linearization";
@@ -17,5 +17,5 @@ PYBIND11_MODULE(_core, m) {
     bind_linear(m);
     bind_signal(m);
     bind_sweep(m);
-    bind_window(m);
+    bind_queries(m);
 }

@@ -98,13 +98,10 @@ double reduce(const Solution& sol, const Reducer& reducer) {
         if (d < 0) invalid(std::string(kind_name(reducer.kind)) + ": unknown DOF '" +
                            reducer.target + "'");
         const std::size_t row = static_cast<std::size_t>(d) * cap;
-        const auto first = static_cast<std::size_t>(r.first), last = static_cast<std::size_t>(r.last);
+        const auto first = static_cast<std::size_t>(r.first);
         if ((reducer.kind == ReducerKind::rms || reducer.kind == ReducerKind::scaled_rms) &&
             sol.exact_rms) {
-            // Solution.rms: the quadrature of acceleration^2 between the edge samples.
-            const double* cum = sol.acceleration_square_integral.data() + row;
-            const double value = std::sqrt(std::max(cum[last] - cum[first], 0.0) /
-                                           (sol.t[last] - sol.t[first]));
+            const double value = exact_rms(sol, static_cast<int>(d), r.first, r.last);
             return reducer.kind == ReducerKind::scaled_rms ? reducer.scale * value : value;
         }
         const signal::Moments m = signal::reduce(sol.acceleration.data() + row + first,

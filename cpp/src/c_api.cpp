@@ -20,8 +20,10 @@
 
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
+#include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
 #include "gearcore/validate.hpp"
+#include "gearcore/window.hpp"
 
 struct gearcore_model {
     gearcore::Model model;
@@ -218,30 +220,23 @@ long index_in(const std::vector<std::string>& names, const std::string& wanted, 
     return static_cast<long>(it - names.begin());
 }
 
-// The samples of the window [t_from, t_to]: edges at the nearest samples, exactly as
-// gearcore.Solution.window in Python (so both give the same RMS to the last bit).
+// The samples of the window [t_from, t_to]: gearcore::sample_window, the rule of every
+// window in gearcore (so the C API and Python give the same RMS to the last bit).
 std::pair<long, long> window(const gearcore::Solution& sol, double t_from, double t_to) {
     const long n = sol.filled;
     if (n < 2) fail(GEARCORE_ERROR_INVALID_ARGUMENT, "the solution holds fewer than two samples");
     const double* t = sol.t.data();
-    const double dt = t[1] - t[0];
-    const double lo = t[0] - 0.5 * dt, hi = t[n - 1] + 0.5 * dt;
-    if (!(lo <= t_from && t_from < t_to && t_to <= hi))
+    const gearcore::SampleWindow w =
+        gearcore::sample_window([t](long i) { return t[i]; }, n, t_from, t_to);
+    const std::string span = "window (" + gearcore::format_value(t_from) + ", " +
+                             gearcore::format_value(t_to) + ") s";
+    if (w.status == gearcore::WindowStatus::outside)
         fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-             "window (" + gearcore::format_value(t_from) + ", " + gearcore::format_value(t_to) +
-                 ") s must be increasing and inside the computed samples [" +
+             span + " must be increasing and inside the computed samples [" +
                  gearcore::format_value(t[0]) + ", " + gearcore::format_value(t[n - 1]) + "] s");
-    auto first_at_or_after = [&](double x) {
-        const long i = static_cast<long>(std::lower_bound(t, t + n, x) - t);
-        return std::min(i, n - 1);
-    };
-    const long i0 = first_at_or_after(t_from - 0.5 * dt);
-    const long i1 = first_at_or_after(t_to - 0.5 * dt);
-    if (i1 <= i0)
-        fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-             "window (" + gearcore::format_value(t_from) + ", " + gearcore::format_value(t_to) +
-                 ") s holds fewer than two samples");
-    return {i0, i1};
+    if (w.status == gearcore::WindowStatus::too_few)
+        fail(GEARCORE_ERROR_INVALID_ARGUMENT, span + " holds fewer than two samples");
+    return {w.first, w.last};
 }
 
 double exact_rms(const gearcore::Solution& sol, const char* dof, double t_from, double t_to) {
@@ -250,9 +245,7 @@ double exact_rms(const gearcore::Solution& sol, const char* dof, double t_from, 
              "the run was simulated with exact_rms = 0: no acceleration^2 integral");
     const long i = index_in(sol.dof_names, name(dof, "dof"), "DOF");
     const auto [i0, i1] = window(sol, t_from, t_to);
-    const double* cum = sol.acceleration_square_integral.data() + i * sol.capacity;
-    return std::sqrt(std::max(cum[i1] - cum[i0], 0.0) / (sol.t[static_cast<size_t>(i1)] -
-                                                        sol.t[static_cast<size_t>(i0)]));
+    return gearcore::exact_rms(sol, static_cast<int>(i), i0, i1);
 }
 
 static_assert(GEARCORE_FLAG_INTERRUPTED == gearcore::kInterrupted, "flag values");
@@ -670,7 +663,7 @@ int gearcore_solution_rattle_index(const gearcore_solution* solution, const char
         const double num = exact_rms(sol, loose, t_from, t_to);
         const double den = exact_rms(sol, reference, t_from, t_to);
         require_pointer(out, "out");
-        *out = den > 0.0 ? num / den : std::numeric_limits<double>::quiet_NaN();
+        *out = gearcore::rattle_index(num, den);
     });
 }
 

@@ -1,5 +1,11 @@
 #include "gearcore/solution.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "gearcore/validate.hpp"
+
 namespace gearcore {
 
 void Solution::allocate(long samples, int dofs, int elements) {
@@ -14,6 +20,26 @@ void Solution::allocate(long samples, int dofs, int elements) {
     reaction.assign(n * dofs, 0.0);
     force.assign(n * elements, 0.0);
     mode.assign(n * elements, 0);
+}
+
+double exact_rms(const double* square_integral, const double* t, long n, long first,
+                 long last) {
+    if (!(0 <= first && first < last && last < n))
+        invalid("exact RMS: samples " + std::to_string(first) + ".." + std::to_string(last) +
+                " must be increasing within the " + std::to_string(n) + " computed");
+    // The integral is monotone; rounding may leave a tiny negative difference.
+    return std::sqrt(std::max(square_integral[last] - square_integral[first], 0.0) /
+                     (t[last] - t[first]));
+}
+
+double exact_rms(const Solution& sol, int dof, long first, long last) {
+    if (!sol.exact_rms)
+        invalid("exact RMS: the run was simulated without exact_rms (no acceleration^2 integral)");
+    if (dof < 0 || dof >= static_cast<int>(sol.dof_names.size()))
+        invalid("exact RMS: no DOF " + std::to_string(dof));
+    return exact_rms(sol.acceleration_square_integral.data() +
+                         static_cast<size_t>(dof) * static_cast<size_t>(sol.capacity),
+                     sol.t.data(), sol.filled, first, last);
 }
 
 }  // namespace gearcore

@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
+from gearcore import _core
+
 if TYPE_CHECKING:  # pragma: no cover
     from gearcore.solution import Solution
 
@@ -90,25 +92,7 @@ class RattleMetrics:
 
 def _drag_torque_on(model, loose_gear: str) -> float:
     """Drag torque (N m) on ``loose_gear`` from its drag elements at the nominal speeds."""
-    total = 0.0
-    found = False
-    for name in model.elements:
-        if model.element_kind(name) != "drag":
-            continue
-        a, b = model.element_dofs(name)
-        if loose_gear not in (a, b):
-            continue
-        p = model.parameters(name)
-        arm_a, arm_b = p["arms"]
-        rate = arm_a * model.nominal_speed(a) - (arm_b * model.nominal_speed(b) if b else 0.0)
-        f = p["viscous"] * rate + p["coulomb"] * math.tanh(rate / p["coulomb_speed"])
-        coef = arm_a if loose_gear == a else arm_b
-        total += abs(coef * f)
-        found = True
-    if not found:
-        raise ValueError(
-            f"rattle: no drag element acts on {loose_gear!r}; pass drag_torque= (N m)")
-    return total
+    return float(_core.nominal_drag_torque(model._core, loose_gear))
 
 
 def rattle(
@@ -181,11 +165,11 @@ def rattle(
     s = sol.window(window)
     t = sol.t[s]
     t_from, t_to = float(t[0]), float(t[-1])
-    gain = i4 * r3 / (td * r4)
+    gain = _core.rattle_gain(i4, r3, td, r4)
     acc_rms_driving = sol.rms(driving_gear, window=(t_from, t_to))
     beta_rms = gain * acc_rms_driving
     ref_rms = sol.rms(reference, window=(t_from, t_to))
-    rattle_index = sol.rms(loose_gear, window=(t_from, t_to)) / ref_rms if ref_rms > 0 else math.nan
+    rattle_index = _core.rattle_index(sol.rms(loose_gear, window=(t_from, t_to)), ref_rms)
 
     events = sol.events
     mine = events[(events.element == mesh) & (events.time >= t_from) & (events.time <= t_to)]
@@ -200,9 +184,7 @@ def rattle(
     if state == 0:
         free += t_to - last
     span = t_to - t_from
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        l_beta = 20.0 * math.log10(beta_rms * math.sqrt(2.0)) if beta_rms > 0 else -math.inf
+    l_beta = _core.rattle_level(beta_rms)
     return RattleMetrics(
         beta_rms=beta_rms, l_beta=l_beta, rattle_index=rattle_index, impacts=impacts,
         impacts_per_s=impacts / span, free_flight_fraction=float(free / span), drag_torque=td,

@@ -1133,7 +1133,7 @@ class Recording:
         r3, r4 = (_checks.positive(r, "radii") for r in pair)
         s = self.window(window)
         t = self.t[s]
-        gain = i4 * r3 / (td * r4)
+        gain = _core.rattle_gain(i4, r3, td, r4)
         beta = gain * self[driving_gear][s]
         beta_rms = self.rms(driving_gear, window=window) * gain
         if (loose_gear is None) != (reference is None):
@@ -1141,8 +1141,8 @@ class Recording:
         ri = math.nan
         if loose_gear is not None:
             ref = self.rms(reference, window=window)
-            ri = self.rms(loose_gear, window=window) / ref if ref > 0 else math.nan
-        l_beta = 20.0 * math.log10(beta_rms * math.sqrt(2.0)) if beta_rms > 0 else -math.inf
+            ri = _core.rattle_index(self.rms(loose_gear, window=window), ref)
+        l_beta = _core.rattle_level(beta_rms)
         return MeasuredRattle(beta_rms=beta_rms, l_beta=l_beta, rattle_index=ri,
                               drag_torque=td, threshold_acceleration=1.0 / gain,
                               window=(float(t[0]), float(t[-1])), t=t, beta=beta)

@@ -248,10 +248,9 @@ class Solution:
 
             return float(signal.rms(self.acceleration(dof)[s]))
         if quantity == "acceleration":
-            cum = self._raw.acceleration_square_integral[i]
-            t = self._raw.t
-            first, last = s.start * self._k, (s.stop - 1) * self._k
-            return float(np.sqrt(max(cum[last] - cum[first], 0.0) / (t[last] - t[first])))
+            # On the solver's grid: k samples per output sample when oversampled.
+            return float(_core.exact_rms(self._raw.acceleration_square_integral[i], self._raw.t,
+                                         s.start * self._k, (s.stop - 1) * self._k))
         if quantity not in ("position", "velocity"):
             raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
         from gearcore import signal

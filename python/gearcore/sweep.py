@@ -227,7 +227,7 @@ class _Rattle(_Spec):
             else float(self.drag_torque)
         if not (math.isfinite(td) and td > 0):
             raise ValueError(f"rattle: drag_torque must be positive, got {td!r}")
-        return i4 * r3 / (td * r4), td
+        return _core.rattle_gain(i4, r3, td, r4), td
 
     def prepare(self, model):
         gain, td = self.gain(model)
@@ -240,8 +240,8 @@ class _Rattle(_Spec):
         if not math.isfinite(beta_rms):
             l_beta = ri = math.nan
         else:
-            l_beta = 20.0 * math.log10(beta_rms * math.sqrt(2.0)) if beta_rms > 0 else -math.inf
-            ri = loose / ref if ref > 0 else math.nan
+            l_beta = _core.rattle_level(beta_rms)
+            ri = _core.rattle_index(loose, ref)
         return [beta_rms, l_beta, ri, int(n) if math.isfinite(n) else n, rate, free,
                 td, 1.0 / gain]
 

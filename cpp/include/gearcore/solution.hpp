@@ -61,4 +61,12 @@ struct Solution {
     bool ok() const { return status == 0; }
 };
 
+// The exact RMS acceleration of DOF `dof` over samples first..last (first < last < filled)
+// from the solver's quadrature of a^2: sqrt((I(last) - I(first)) / (t(last) - t(first))).
+// Requires a run with exact_rms; throws std::invalid_argument otherwise.
+double exact_rms(const Solution& sol, int dof, long first, long last);
+// The same from one DOF's running integral of a^2 and the sample times (n samples each):
+// what a Solution saved to a file still has.
+double exact_rms(const double* square_integral, const double* t, long n, long first, long last);
+
 }  // namespace gearcore

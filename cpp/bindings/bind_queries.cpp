@@ -1,0 +1,77 @@
+// The solution queries every caller shares, each computed once in the core: the samples
+// a time window covers, the exact RMS, the rattle arithmetic.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+#include "gearcore/rattle.hpp"
+#include "gearcore/solution.hpp"
+#include "gearcore/window.hpp"
+
+namespace py = pybind11;
+using gearcore::SampleWindow;
+using gearcore::WindowStatus;
+
+namespace {
+
+const char* status_name(WindowStatus s) {
+    switch (s) {
+        case WindowStatus::ok: return "ok";
+        case WindowStatus::outside: return "outside";
+        case WindowStatus::too_few: return "too_few";
+    }
+    return "ok";
+}
+
+std::tuple<long, long, std::string> result(const SampleWindow& w) {
+    return {w.first, w.last, status_name(w.status)};
+}
+
+}  // namespace
+
+void bind_queries(py::module_& m) {
+    m.def(
+        "sample_window",
+        [](py::array_t<double, py::array::c_style | py::array::forcecast> t, double t_from,
+           double t_to) {
+            const auto view = t.unchecked<1>();
+            const double* data = view.data(0);
+            return result(gearcore::sample_window([data](long i) { return data[i]; },
+                                                  static_cast<long>(view.shape(0)), t_from, t_to));
+        },
+        py::arg("t"), py::arg("t_from"), py::arg("t_to"));
+    m.def(
+        "sample_window_uniform",
+        [](double t0, double dt, long n, double t_last, double t_from, double t_to) {
+            return result(gearcore::sample_window(gearcore::UniformGrid{t0, dt, n, t_last}, n,
+                                                  t_from, t_to));
+        },
+        py::arg("t0"), py::arg("dt"), py::arg("n"), py::arg("t_last"), py::arg("t_from"),
+        py::arg("t_to"));
+    m.def(
+        "exact_rms",
+        [](py::array_t<double, py::array::c_style | py::array::forcecast> square_integral,
+           py::array_t<double, py::array::c_style | py::array::forcecast> t, long first,
+           long last) {
+            const auto cum = square_integral.unchecked<1>();
+            const auto times = t.unchecked<1>();
+            if (cum.shape(0) != times.shape(0))
+                throw std::invalid_argument("exact_rms: square_integral and t differ in length");
+            return gearcore::exact_rms(cum.data(0), times.data(0),
+                                       static_cast<long>(times.shape(0)), first, last);
+        },
+        py::arg("square_integral"), py::arg("t"), py::arg("first"), py::arg("last"));
+    m.def("rattle_gain", &gearcore::rattle_gain, py::arg("loose_inertia"),
+          py::arg("driving_radius"), py::arg("drag_torque"), py::arg("loose_radius"));
+    m.def("rattle_level", &gearcore::rattle_level, py::arg("beta_rms"));
+    m.def("rattle_index", &gearcore::rattle_index, py::arg("loose_rms"), py::arg("reference_rms"));
+    m.def(
+        "nominal_drag_torque",
+        [](const gearcore::Model& model, const std::string& dof) {
+            return gearcore::nominal_drag_torque(model, model.dof_index(dof));
+        },
+        py::arg("model"), py::arg("dof"));
+}

@@ -1,0 +1,28 @@
+// Rattle criteria of the neutral-rattle paper (Wang et al., seeds/001): the arithmetic
+// every caller (Python's metrics and recordings, the sweep reducers, the C API) shares.
+#pragma once
+
+#include "gearcore/model.hpp"
+
+namespace gearcore {
+
+// beta = gain * theta3'' with gain = I4 R3 / (T_d4 R4): the driving gear's acceleration
+// over the loose gear's threshold acceleration T_d4 R4 / (I4 R3). The callers validate
+// the arguments (a drag torque must be positive).
+double rattle_gain(double loose_inertia, double driving_radius, double drag_torque,
+                   double loose_radius);
+
+// L_beta = 20 log10(beta_rms sqrt 2) dB (the paper's beta_rms / 0.707): 0 dB is a
+// sinusoidal beta of amplitude 1, the threshold; -inf for 0, NaN stays NaN.
+double rattle_level(double beta_rms);
+
+// RI = rms(loose gear acceleration) / rms(reference acceleration); NaN if the reference
+// does not move.
+double rattle_index(double loose_rms, double reference_rms);
+
+// The drag torque (N m or N) on DOF `dof` at the nominal speeds: the sum over the drag
+// elements acting on it of |c f(delta'_nominal)|, c its coefficient. Throws
+// std::invalid_argument naming the DOF when no drag element acts on it.
+double nominal_drag_torque(const Model& model, int dof);
+
+}  // namespace gearcore

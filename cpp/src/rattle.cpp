@@ -1,0 +1,50 @@
+#include "gearcore/rattle.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "gearcore/drag.hpp"
+#include "gearcore/validate.hpp"
+
+namespace gearcore {
+
+double rattle_gain(double loose_inertia, double driving_radius, double drag_torque,
+                   double loose_radius) {
+    return loose_inertia * driving_radius / (drag_torque * loose_radius);
+}
+
+double rattle_level(double beta_rms) {
+    if (std::isnan(beta_rms)) return beta_rms;
+    if (!(beta_rms > 0.0)) return -std::numeric_limits<double>::infinity();
+    return 20.0 * std::log10(beta_rms * std::sqrt(2.0));
+}
+
+double rattle_index(double loose_rms, double reference_rms) {
+    return reference_rms > 0.0 ? loose_rms / reference_rms
+                               : std::numeric_limits<double>::quiet_NaN();
+}
+
+double nominal_drag_torque(const Model& model, int dof) {
+    double total = 0.0;
+    bool found = false;
+    for (const ElementPtr& e : model.elements()) {
+        const auto* drag = dynamic_cast<const Drag*>(e.get());
+        if (!drag) continue;
+        double rate = 0.0, coef = 0.0;
+        for (const Term& term : drag->terms()) {
+            rate += term.coef * model.dofs()[term.dof].nominal.speed;
+            if (term.dof == dof) coef += term.coef;
+        }
+        if (coef == 0.0) continue;
+        LawInput in;
+        in.rate = rate;
+        total += std::abs(coef * drag->evaluate(in).force);
+        found = true;
+    }
+    if (!found)
+        invalid("rattle: no drag element acts on '" + model.dofs()[dof].name +
+                "'; pass drag_torque= (N m)");
+    return total;
+}
+
+}  // namespace gearcore
