@@ -1,0 +1,253 @@
+"""gearcore C++ core: network model, CVODE integration, linearization.
+
+Type stub of the pybind11 module built from cpp/bindings/*.cpp. First generated with
+pybind11-stubgen, then curated by hand: the dictionaries the bindings build are TypedDicts,
+the arrays carry their dtype. ``tests/test_typing.py`` checks it against the built module
+(``python -m mypy.stubtest gearcore._core``); change it with the bindings.
+
+Scalar arguments are what pybind11's casters accept: a C++ ``double`` takes any object
+with ``__float__`` or ``__index__`` (Python and numpy numbers), an integer any object with
+``__int__`` or ``__index__``; a ``std::vector`` or ``std::array`` any sequence (its length
+checked at the call for an array).
+"""
+
+from collections.abc import Callable, Sequence
+from typing import SupportsFloat, SupportsIndex, SupportsInt, TypeAlias, TypedDict, type_check_only
+
+import numpy as np
+import numpy.typing as npt
+
+_Float: TypeAlias = SupportsFloat | SupportsIndex  # a C++ double
+_Int: TypeAlias = SupportsInt | SupportsIndex  # a C++ int or long
+# std::vector<std::array<double, 3>> rows: (frequency rad/s or order, amplitude, phase rad).
+_Harmonics: TypeAlias = Sequence[Sequence[_Float]]
+# std::vector<std::array<double, 4>> rows: clutch stages (end_angle rad, stiffness N m/rad,
+# friction N m, damping N m s/rad) or cubic spline pieces (c0, c1, c2, c3).
+_Rows4: TypeAlias = Sequence[Sequence[_Float]]
+# Tooth defects: (side "pinion" | "gear", tooth, width m, k_unit N/m/m (0: default), depth m).
+_Defect: TypeAlias = tuple[str, _Int, _Float, _Float, _Float]
+# A 1-D input (a float statistic) or an N-D one (an array of the other axes).
+_Values: TypeAlias = float | npt.NDArray[np.float64]
+_Counts: TypeAlias = int | npt.NDArray[np.int64]
+
+# Every bound class has pybind11's metaclass (pybind11_builtins.pybind11_type, a subclass of
+# type that no stub can import): named here so that stubtest sees a metaclass.
+@type_check_only
+class _pybind11_type(type): ...
+
+@type_check_only
+class _GearMeshInfo(TypedDict):
+    period: float
+    contact_length: float
+    mean_stiffness: float
+    pair_stiffness: float
+    slots: int
+    phase_points: list[float]
+    bridged_jumps: int
+    offset_jumps: list[float]
+
+@type_check_only
+class _LinearMatrices(TypedDict):
+    mass: npt.NDArray[np.float64]  # the diagonal of M, (n,)
+    stiffness: npt.NDArray[np.float64]  # (n, n)
+    damping: npt.NDArray[np.float64]  # (n, n)
+    free_dofs: list[int]  # the model DOF index of each row
+    rigid_body_modes: int
+    element_stiffness: list[float]  # per element, model order
+
+@type_check_only
+class _StatsDict(TypedDict):
+    steps: int
+    rhs_evals: int
+    jac_evals: int
+    root_evals: int
+    events: int
+    error_test_failures: int
+    nonlinear_convergence_failures: int
+    reinitializations: int
+
+@type_check_only
+class _EventTable(TypedDict):
+    t: npt.NDArray[np.float64]
+    element: npt.NDArray[np.intc]
+    from_mode: npt.NDArray[np.intc]
+    to_mode: npt.NDArray[np.intc]
+    rate: npt.NDArray[np.float64]
+
+@type_check_only
+class _BatchResult(TypedDict):
+    done: npt.NDArray[np.bool_]  # (variants,)
+    status: npt.NDArray[np.intc]  # (variants,)
+    flag: list[str]
+    message: list[str]
+    t_reached: npt.NDArray[np.float64]  # (variants,)
+    seconds: npt.NDArray[np.float64]  # (variants,)
+    stats: npt.NDArray[np.longlong]  # (variants, 8), columns STATS_FIELDS
+    values: npt.NDArray[np.float64]  # (variants, reducers)
+    interrupted: bool
+
+class Model(metaclass=_pybind11_type):
+    def __init__(self) -> None: ...
+    def copy(self) -> Model: ...
+    def add_inertia(self, name: str, inertia: _Float) -> int: ...
+    def add_mass(self, name: str, mass: _Float) -> int: ...
+    def prescribe(self, dof: str, position: _Float, speed: _Float,
+                  harmonics: _Harmonics) -> None: ...
+    def set_speed(self, dof: str, speed: _Float, acceleration: _Float,
+                  position: _Float) -> None: ...
+    def set_initial(self, dof: str, position: _Float | None, velocity: _Float | None) -> None: ...
+    def add_spring(self, name: str, a: str, b: str | None, stiffness: _Float, damping: _Float,
+                   arm_a: _Float, arm_b: _Float) -> None: ...
+    def add_drag(self, name: str, a: str, b: str | None, viscous: _Float, coulomb: _Float,
+                 coulomb_speed: _Float, arm_a: _Float, arm_b: _Float) -> None: ...
+    def add_clearance(self, name: str, a: str, b: str | None, stiffness: _Float,
+                      backlash: _Float, damping: _Float, arm_a: _Float, arm_b: _Float,
+                      law: str) -> None: ...
+    def add_clutch_damper(self, name: str, a: str, b: str | None, drive: _Rows4, coast: _Rows4,
+                          end_stop_stiffness: _Float, friction_speed: _Float, arm_a: _Float,
+                          arm_b: _Float) -> None: ...
+    def add_gear_mesh(self, name: str, pinion: str, gear: str, r_pinion: _Float,
+                      r_gear: _Float, z_pinion: _Int, z_gear: _Int, knots: Sequence[_Float],
+                      stiffness: _Rows4, error: _Rows4, backlash: _Float, damping: _Float,
+                      law: str, phase_offset: _Float, pinion_errors: Sequence[_Float],
+                      gear_errors: Sequence[_Float], defects: Sequence[_Defect],
+                      face_width: _Float, error_in_damping: bool, jump_threshold: _Float,
+                      jump_width: _Float, lateral_pinion: str, lateral_gear: str) -> None: ...
+    def add_mesh(self, name: str, pinion: str, gear: str, rack: bool, r_pinion: _Float,
+                 r_gear: _Float, z_pinion: _Int, z_gear: _Int, knots: Sequence[_Float],
+                 stiffness: _Rows4, error: _Rows4, backlash: _Float, damping: _Float, law: str,
+                 phase_offset: _Float, pinion_errors: Sequence[_Float],
+                 gear_errors: Sequence[_Float], rack_errors: Sequence[_Float],
+                 rack_first_tooth: _Int, offset_knots: Sequence[_Float], offset_error: _Rows4,
+                 offset_backlash: _Rows4, defects: Sequence[_Defect], face_width: _Float,
+                 error_in_damping: bool, jump_threshold: _Float, jump_width: _Float,
+                 terms: Sequence[tuple[str, _Float]]) -> None: ...
+    def gear_mesh_offset(self, name: str,
+                         phi: Sequence[_Float]) -> list[tuple[float, float]]: ...
+    def gear_mesh_info(self, name: str) -> _GearMeshInfo: ...
+    def gear_mesh_stiffness(self, name: str, phi: Sequence[_Float]) -> list[float]: ...
+    def add_load(self, name: str, dof: str, mean: _Float, harmonics: _Harmonics) -> None: ...
+    def add_angle_load(self, name: str, dof: str, reference: str, mean: _Float,
+                       orders: _Harmonics) -> None: ...
+    def forcing_frequencies(self) -> list[float]: ...
+    def dof_index(self, name: str) -> int: ...
+    def element_index(self, name: str) -> int: ...
+    @property
+    def num_free(self) -> int: ...
+    @property
+    def dof_names(self) -> list[str]: ...
+    @property
+    def dof_kinds(self) -> list[str]: ...  # "rotational" | "translational"
+    @property
+    def prescribed(self) -> list[bool]: ...
+    @property
+    def element_names(self) -> list[str]: ...
+    @property
+    def element_kinds(self) -> list[str]: ...
+    @property
+    def load_names(self) -> list[str]: ...
+
+class SolverStats(metaclass=_pybind11_type):
+    def as_dict(self) -> _StatsDict: ...
+
+class Event(metaclass=_pybind11_type):
+    @property
+    def t(self) -> float: ...
+    @property
+    def element(self) -> int: ...
+    @property
+    def from_mode(self) -> int: ...
+    @property
+    def to_mode(self) -> int: ...
+    @property
+    def rate(self) -> float: ...
+
+class Solution(metaclass=_pybind11_type):
+    """Signals are read-only views into the C++ solution: (channels, filled) for the
+    channel arrays, (filled,) for ``t``."""
+
+    @property
+    def dof_names(self) -> list[str]: ...
+    @property
+    def element_names(self) -> list[str]: ...
+    @property
+    def prescribed(self) -> list[bool]: ...
+    @property
+    def status(self) -> int: ...
+    @property
+    def flag_name(self) -> str: ...
+    @property
+    def message(self) -> str: ...
+    @property
+    def t_reached(self) -> float: ...
+    @property
+    def final_state(self) -> list[float]: ...
+    @property
+    def stats(self) -> SolverStats: ...
+    @property
+    def filled(self) -> int: ...
+    @property
+    def capacity(self) -> int: ...
+    @property
+    def t(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def position(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def acceleration(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def exact_rms(self) -> bool: ...
+    @property
+    def acceleration_square_integral(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def reaction(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def mode(self) -> npt.NDArray[np.int8]: ...  # (elements, filled)
+    @property
+    def event_table(self) -> _EventTable: ...
+    @property
+    def force(self) -> npt.NDArray[np.float64]: ...  # (elements, filled)
+
+class Reducer(metaclass=_pybind11_type):
+    # window: (t_from, t_to) s, any sequence of two numbers; None: the whole run.
+    def __init__(self, kind: str, target: str, window: Sequence[_Float] | None = None,
+                 threshold: _Float = 0.0, scale: _Float = 1.0) -> None: ...
+    @property
+    def target(self) -> str: ...
+    @property
+    def scale(self) -> float: ...
+
+INTERRUPTED: int
+VARIANT_ERROR: int
+STATS_FIELDS: tuple[str, str, str, str, str, str, str, str]
+
+def simulate(model: Model, t0: _Float, t_end: _Float, dt: _Float, rtol: _Float,
+             atol: Sequence[_Float], method: str, max_step: _Float, max_steps: _Int,
+             initial_state: Sequence[_Float], max_window_events: _Int, event_window: _Float,
+             exact_rms: bool) -> Solution: ...
+def run_batch(models: Sequence[Model], t0: _Float, t_end: _Float, dt: _Float, rtol: _Float,
+              atol: Sequence[Sequence[_Float]], method: str, max_step: _Float, max_steps: _Int,
+              initial_state: Sequence[Sequence[_Float]], max_window_events: _Int,
+              event_window: _Float, exact_rms: bool, reducers: Sequence[Reducer],
+              scales: npt.ArrayLike | None, threads: _Int, keep: Sequence[bool],
+              on_done: Callable[[int, Solution | None], object] | None,
+              poll_interval: _Float = 0.05) -> _BatchResult: ...
+def linearize_at_rest(model: Model) -> _LinearMatrices: ...
+def linearize(model: Model, open_clearances: bool,
+              deflection: Sequence[_Float]) -> _LinearMatrices: ...
+def element_terms(model: Model) -> list[list[tuple[int, float]]]: ...
+def natural_frequencies(model: Model) -> npt.NDArray[np.float64]: ...
+def default_max_step(model: Model) -> float: ...
+def default_absolute_tolerances(model: Model, rtol: _Float) -> list[float]: ...
+
+# x: a native float32 or float64 array (checked at the call), any shape and strides.
+def signal_stat(x: npt.NDArray[np.float32 | np.float64], axis: _Int, name: str, omit: bool,
+                ddof: _Float, threads: _Int) -> tuple[_Values, int, int, int]:
+    """One statistic per signal along axis; returns (values, n_with_nan, n_constant, n_empty)."""
+def signal_moments(
+    x: npt.NDArray[np.float32 | np.float64], axis: _Int, omit: bool, threads: _Int,
+) -> tuple[tuple[_Counts, _Values, _Values, _Values, _Values, _Values, _Values, _Values,
+                 _Values, _Values, _Values], int, int, int]: ...
+def signal_standardized_moment(x: npt.NDArray[np.float32 | np.float64], axis: _Int, k: _Int,
+                               omit: bool, threads: _Int) -> tuple[_Values, int, int, int]: ...
