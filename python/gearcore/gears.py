@@ -31,9 +31,10 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence, Union
+from typing import Any, Iterable, Sequence, TypedDict, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from gearcore import _checks
 
@@ -142,6 +143,12 @@ def inverse_involute(value: float) -> float:
 class _Toothing:
     """Transverse quantities shared by gears and racks (needs module, pressure_angle,
     helix_angle)."""
+
+    # Declared for the type checker: the dataclass fields of Gear and Rack (_Toothing is
+    # no dataclass, so these add no fields).
+    module: float
+    pressure_angle: float
+    helix_angle: float
 
     @property
     def transverse_module(self) -> float:
@@ -352,7 +359,9 @@ class GearPair:
         self.gear = gear
         self.is_rack = isinstance(gear, Rack)
         alpha_t = pinion.transverse_pressure_angle
-        if self.is_rack:
+        self._alpha_w: float
+        self._a_w: float | None  # None exactly for a rack
+        if isinstance(gear, Rack):
             if centre_distance is not None:
                 raise ValueError("centre_distance does not apply to a rack pair, got "
                                  f"{centre_distance!r}")
@@ -365,20 +374,20 @@ class GearPair:
             alpha_w0 = inverse_involute(inv_w)
             a_w0 = (pinion.base_radius + gear.base_radius) / math.cos(alpha_w0)
             if centre_distance is None:
-                self._alpha_w, self._a_w = alpha_w0, a_w0
+                alpha_w, a_w = alpha_w0, a_w0
             else:
                 a_w = _positive(centre_distance, "centre_distance")
                 if a_w < a_w0 * (1.0 - 1e-12):
                     raise ValueError(
                         f"centre_distance must be at least the zero-backlash distance "
                         f"{a_w0!r} m of these profile shifts, got {centre_distance!r}")
-                self._alpha_w = math.acos((pinion.base_radius + gear.base_radius) / a_w)
-                self._a_w = a_w
+                alpha_w = math.acos((pinion.base_radius + gear.base_radius) / a_w)
+            self._alpha_w, self._a_w = alpha_w, a_w
         self._centre_distance_arg = centre_distance
         # Interference: the path of contact must stay between the base tangency points.
         sw = math.sin(self._alpha_w)
         ra1, rb1 = pinion.tip_radius, pinion.base_radius
-        if self.is_rack:
+        if isinstance(gear, Rack):
             rack_part = (gear.addendum - pinion.profile_shift) * pinion.module / math.sin(alpha_t)
             if rack_part > rb1 * math.tan(alpha_t) * (1.0 + 1e-12):
                 raise ValueError(
@@ -387,7 +396,7 @@ class GearPair:
                     f"{pinion.profile_shift!r}): raise the pinion's profile_shift")
         else:
             ra2, rb2 = gear.tip_radius, gear.base_radius
-            line = self._a_w * sw
+            line = a_w * sw
             for who, (ra, rb) in (("gear", (ra2, rb2)), ("pinion", (ra1, rb1))):
                 if math.sqrt(ra * ra - rb * rb) > line * (1.0 + 1e-12):
                     other = "pinion" if who == "gear" else "gear"
@@ -412,7 +421,8 @@ class GearPair:
     @property
     def ratio(self) -> float:
         """Gear ratio z_2 / z_1 (infinite for a rack)."""
-        return math.inf if self.is_rack else self.gear.teeth / self.pinion.teeth
+        gear = self.gear
+        return math.inf if isinstance(gear, Rack) else gear.teeth / self.pinion.teeth
 
     @property
     def working_pressure_angle(self) -> float:
@@ -442,15 +452,17 @@ class GearPair:
     @property
     def line_of_action_length(self) -> float:
         """Length of the path of contact g_α, m."""
-        p = self.pinion
+        p, gear = self.pinion, self.gear
         ra1, rb1 = p.tip_radius, p.base_radius
         first = math.sqrt(ra1 * ra1 - rb1 * rb1)
-        if self.is_rack:
+        if isinstance(gear, Rack):
             alpha_t = p.transverse_pressure_angle
             return (first - rb1 * math.tan(alpha_t)
-                    + (self.gear.addendum - p.profile_shift) * p.module / math.sin(alpha_t))
-        ra2, rb2 = self.gear.tip_radius, self.gear.base_radius
-        return first + math.sqrt(ra2 * ra2 - rb2 * rb2) - self._a_w * math.sin(self._alpha_w)
+                    + (gear.addendum - p.profile_shift) * p.module / math.sin(alpha_t))
+        a_w = self._a_w
+        assert a_w is not None  # set in __init__ for every pair with a gear
+        ra2, rb2 = gear.tip_radius, gear.base_radius
+        return first + math.sqrt(ra2 * ra2 - rb2 * rb2) - a_w * math.sin(self._alpha_w)
 
     @property
     def overlap_ratio(self) -> float:
@@ -469,13 +481,13 @@ class GearPair:
         tip line crosses the line of action, to the pitch point) over r_b1. Approach
         ``√(r_a2² − r_b2²) − r_b2 tan α_wt`` for a gear, ``(h_a,rack − x_1) m_n / sin α_t``
         for a rack (ISO 21771's path of contact split at the pitch point)."""
-        p = self.pinion
-        if self.is_rack:
-            approach = (self.gear.addendum - p.profile_shift) * p.module / math.sin(
+        p, gear = self.pinion, self.gear
+        if isinstance(gear, Rack):
+            approach = (gear.addendum - p.profile_shift) * p.module / math.sin(
                 p.transverse_pressure_angle)
         else:
-            rb2 = self.gear.base_radius
-            approach = (math.sqrt(self.gear.tip_radius ** 2 - rb2 ** 2)
+            rb2 = gear.base_radius
+            approach = (math.sqrt(gear.tip_radius ** 2 - rb2 ** 2)
                         - rb2 * math.tan(self._alpha_w))
         return approach / p.base_radius
 
@@ -483,7 +495,9 @@ class GearPair:
     def working_pitch_radii(self) -> tuple[float, float]:
         """(r_w1, r_w2) = r_b/cos α_wt, m (the rack's is infinite)."""
         r1 = self.pinion.base_radius / math.cos(self._alpha_w)
-        return r1, (math.inf if self.is_rack else self.gear.base_radius / math.cos(self._alpha_w))
+        gear = self.gear
+        return r1, (math.inf if isinstance(gear, Rack)
+                    else gear.base_radius / math.cos(self._alpha_w))
 
     @property
     def mesh_period(self) -> float:
@@ -493,9 +507,10 @@ class GearPair:
     @property
     def base_radii(self) -> tuple[float, float]:
         """(r_b1, r_b2), m: the coefficients of δ = r_b1 θ_p − r_b2 θ_g."""
-        if self.is_rack:
+        gear = self.gear
+        if isinstance(gear, Rack):
             raise ValueError("a rack has no base radius; the rack mesh is not a gear mesh")
-        return self.pinion.base_radius, self.gear.base_radius
+        return self.pinion.base_radius, gear.base_radius
 
     def working_tooth_half_angle(self, member: int) -> float:
         """Half the tooth thickness on the working pitch circle as an angle,
@@ -518,7 +533,7 @@ class GearPair:
             If the gear (member 1) is a rack.
         """
         g = self.pinion if member == 0 else self.gear
-        if self.is_rack and member == 1:
+        if isinstance(g, Rack):
             raise ValueError("a rack has no working pitch circle")
         return (g.transverse_thickness / (2.0 * g.pitch_radius)
                 + involute(g.transverse_pressure_angle) - involute(self._alpha_w))
@@ -530,11 +545,12 @@ class GearPair:
         circular backlash ``j_wt = p_wt − s_w1 − s_w2`` with
         ``s_wi = 2 r_wi (s_ti/(2 r_i) + inv α_t − inv α_wt)`` (ISO 21771, Eq. 36) as
         ``j_wt cos α_wt``."""
-        if self.is_rack or self._centre_distance_arg is None:
+        gear = self.gear
+        if isinstance(gear, Rack) or self._centre_distance_arg is None:
             return 0.0
         aw, at = self._alpha_w, self.pinion.transverse_pressure_angle
         total = 0.0
-        for g in (self.pinion, self.gear):
+        for g in (self.pinion, gear):
             r_w = g.base_radius / math.cos(aw)
             total += 2.0 * r_w * (g.transverse_thickness / (2.0 * g.pitch_radius)
                                   + involute(at) - involute(aw))
@@ -556,8 +572,9 @@ class GearPair:
         """
         c = _ISO_C
         zn1, x1 = self.pinion.virtual_teeth, self.pinion.profile_shift
-        inv_zn2 = 0.0 if self.is_rack else 1.0 / self.gear.virtual_teeth
-        x2 = 0.0 if self.is_rack else self.gear.profile_shift
+        gear = self.gear
+        inv_zn2 = 0.0 if isinstance(gear, Rack) else 1.0 / gear.virtual_teeth
+        x2 = 0.0 if isinstance(gear, Rack) else gear.profile_shift
         q = (c[0] + c[1] / zn1 + c[2] * inv_zn2 + c[3] * x1 + c[4] * x1 / zn1 + c[5] * x2
              + c[6] * x2 * inv_zn2 + c[7] * x1 * x1 + c[8] * x2 * x2)
         return ISO_STIFFNESS_UNIT / q
@@ -840,7 +857,7 @@ class PairStiffness:
         ratio below 1).
     """
 
-    def __init__(self, period: float, knots: Sequence[float], stiffness: Any,
+    def __init__(self, period: float, knots: npt.ArrayLike, stiffness: Any,
                  error: Any = None):
         self.period = _positive(period, "period")
         k = np.asarray(knots, dtype=float)
@@ -1026,25 +1043,25 @@ class PairStiffness:
         """
         from scipy.interpolate import CubicSpline
 
-        s = np.asarray(s, dtype=float)
+        x = np.asarray(s, dtype=float)
         e = np.asarray(error, dtype=float)
-        if s.ndim != 1 or s.shape != e.shape or s.size < 2:
+        if x.ndim != 1 or x.shape != e.shape or x.size < 2:
             raise ValueError(f"s and error must be equal-length lists of at least two values, "
-                             f"got {s.size} and {e.size}")
-        if not (np.all(np.diff(s) > 0) and s[0] >= 0.0 and s[-1] <= self.contact_length * (1 + 1e-12)):
-            raise ValueError(f"s must increase within [0, L = {self.contact_length!r}], got {s.tolist()!r}")
+                             f"got {x.size} and {e.size}")
+        if not (np.all(np.diff(x) > 0) and x[0] >= 0.0 and x[-1] <= self.contact_length * (1 + 1e-12)):
+            raise ValueError(f"s must increase within [0, L = {self.contact_length!r}], got {x.tolist()!r}")
         if not np.all(np.isfinite(e)):
             raise ValueError("error must be finite")
-        knots = np.unique(np.concatenate([self.knots, s]))
+        knots = np.unique(np.concatenate([self.knots, x]))
         k_c, _ = self._resampled(knots)
-        spline = CubicSpline(s, e, bc_type="not-a-knot" if s.size > 3 else "natural")
+        spline = CubicSpline(x, e, bc_type="not-a-knot" if x.size > 3 else "natural")
         mid = 0.5 * (knots[:-1] + knots[1:])
-        inside = (mid > s[0]) & (mid < s[-1])
-        j = np.clip(np.searchsorted(s, mid, side="right") - 1, 0, s.size - 2)
-        desc = spline.c[:, j].T  # descending powers about s[j]
-        e_c = _shift(desc[:, ::-1], knots[:-1] - s[j])
+        inside = (mid > x[0]) & (mid < x[-1])
+        j = np.clip(np.searchsorted(x, mid, side="right") - 1, 0, x.size - 2)
+        desc = spline.c[:, j].T  # descending powers about x[j]
+        e_c = _shift(desc[:, ::-1], knots[:-1] - x[j])
         first, last = np.array([e[0], 0, 0, 0.0]), np.array([e[-1], 0, 0, 0.0])
-        e_c = np.where(inside[:, None], e_c, np.where((mid <= s[0])[:, None], first, last))
+        e_c = np.where(inside[:, None], e_c, np.where((mid <= x[0])[:, None], first, last))
         return PairStiffness(self.period, knots, k_c, e_c)
 
     @staticmethod
@@ -1178,7 +1195,7 @@ def rectangular_wave(contact_ratio: float, period: float, *, mean: float | None 
     return PairStiffness(p, knots, [[shared, 0, 0, 0], [k_s, 0, 0, 0], [shared, 0, 0, 0]])
 
 
-def mesh_table(phases: Sequence[float], stiffness: Sequence[float], period: float, *,
+def mesh_table(phases: npt.ArrayLike, stiffness: npt.ArrayLike, period: float, *,
                contact_ratio: float | None = None) -> PairStiffness:
     """A mesh stiffness given over one mesh period, as tooth pairs.
 
@@ -1348,8 +1365,8 @@ class RackErrors:
             pos, step = (_real(v, f"centre_steps[{k}]") for v in row)
             steps.append((pos, step))
         drifts = []
-        for k, row in enumerate(centre_drifts):
-            a, b, change = (_real(v, f"centre_drifts[{k}]") for v in row)
+        for k, drift in enumerate(centre_drifts):
+            a, b, change = (_real(v, f"centre_drifts[{k}]") for v in drift)
             if not b > a:
                 raise ValueError(f"centre_drifts[{k}]: the end {b!r} m must lie beyond the start {a!r} m")
             drifts.append((a, b, change))
@@ -1362,8 +1379,9 @@ class RackErrors:
                              f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m")
 
     def _with(self, note: str, **changes: Any) -> "RackErrors":
-        kw = {"pitch_deviations": self.pitch_deviations, "centre_steps": self.centre_steps,
-              "centre_drifts": self.centre_drifts}
+        kw: dict[str, Any] = {"pitch_deviations": self.pitch_deviations,
+                              "centre_steps": self.centre_steps,
+                              "centre_drifts": self.centre_drifts}
         kw.update(changes)
         return RackErrors(self.pitch, history=self.history + (note,), **kw)
 
@@ -1700,7 +1718,7 @@ def rack_mesh_phase_offset(pair: "GearPair", gear_angle: float, carrier_position
         If ``pair`` is not a GearPair with a rack, ``rack_tooth`` is not an integer, or
         an angle or position is not finite.
     """
-    if not isinstance(pair, GearPair) or not pair.is_rack:
+    if not isinstance(pair, GearPair) or not isinstance(pair.gear, Rack):
         raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
     r = pair.pinion.pitch_radius
     phi = pair.pitch_point_phase + (_tooth(rack_tooth, "rack_tooth") * pair.gear.pitch
@@ -1752,7 +1770,20 @@ def gear_mesh_phase_offset(pair: "GearPair", line_angle: float, tooth0_angle: fl
     return float(np.mod(pair.pitch_point_phase - theta, 2.0 * math.pi))
 
 
-def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> dict[str, float]:
+class _OfflineContact(TypedDict):
+    """What :func:`offline_contact` returns (for the type checker)."""
+
+    P: tuple[float, float]
+    N1: tuple[float, float]
+    radius_P: float
+    engagement_angle: float
+    normal_angle: float
+    delta_v: float
+    roll_length: float
+    rotation_early: float
+
+
+def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> _OfflineContact:
     """Premature (off-line) contact of a gear driving a rack whose tooth is ``shift`` (m,
     > 0) ahead of its place, towards the incoming gear tooth (a pitch error; the seed's
     Fig. 2 and Eqs. 3–5, whose points are defined only in the figure: derived here).
@@ -1802,7 +1833,7 @@ def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> dict[
     """
     from scipy.optimize import fsolve
 
-    if not isinstance(pair, GearPair) or not pair.is_rack:
+    if not isinstance(pair, GearPair) or not isinstance(pair.gear, Rack):
         raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
     d = _real(shift, "shift")
     if not 0.0 <= d <= RACK_PITCH_LIMIT * pair.gear.pitch:

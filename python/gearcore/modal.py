@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 import numpy as np
 
 from gearcore import _core
 from gearcore.model import Model
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
 
 __all__ = ["Modes", "campbell", "modal", "state_space"]
 
@@ -82,7 +85,7 @@ class Modes:
         """Undamped natural frequencies, Hz, shape (m,): ``omega / 2π``."""
         return self.omega / (2 * math.pi)
 
-    def table(self) -> "pandas.DataFrame":  # noqa: F821
+    def table(self) -> "pandas.DataFrame":
         """One row per mode: frequencies, damping and the dominant DOF and element.
 
         Returns
@@ -415,7 +418,7 @@ class Campbell:
     lines: dict        #: excitation label → order
     crossings: list    #: dicts: speed_rad_s, speed_rpm, excitation, order, mode, frequency_hz
 
-    def table(self) -> "pandas.DataFrame":  # noqa: F821
+    def table(self) -> "pandas.DataFrame":
         """The crossings as a table, by increasing speed.
 
         Returns

@@ -22,7 +22,7 @@ stiffness is ISO 6336-1's (:mod:`gearcore.gears`), not the paper's potential-ene
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable
+from typing import Any
 
 from gearcore import gears, units
 from gearcore.model import Model
@@ -211,4 +211,4 @@ def defect(width: float, tooth: int = 0, gear: str = "pinion") -> list[gears.Too
     return [] if width == 0 else [gears.ToothDefect(gear, tooth, width)]
 
 
-__all__: Iterable[str] = ["GEAR_PAIR_6DOF", "defect", "gear_pair_6dof", "mesh_deflection"]
+__all__: list[str] = ["GEAR_PAIR_6DOF", "defect", "gear_pair_6dof", "mesh_deflection"]

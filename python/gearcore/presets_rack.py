@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any, Iterable
+from typing import Any
 
 import numpy as np
 
@@ -144,6 +144,7 @@ def dual_idler_geometry(**overrides: Any) -> dict[str, Any]:
         raise ValueError(f"spacing {s_n!r} pitches ({s:.4f} m) lets the idlers' tips "
                          f"({idler.tip_radius:.4f} m) overlap")
     a_w = gear_pair.centre_distance
+    assert a_w is not None  # a pair of two gears (no rack) has a centre distance
     if s / 2 >= a_w:
         raise ValueError(f"spacing {s_n!r} pitches ({s:.4f} m): the safety gear (centre "
                          f"distance {a_w:.4f} m) cannot reach both idlers")
@@ -277,7 +278,7 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     k_y = float(p["guide_stiffness"])
     m.add_spring("guide", "housing_y", stiffness=k_y,
                  damping=2 * float(p["guide_damping_ratio"]) * math.sqrt(k_y * m_housing))
-    springs = [("housing_y", None, k_y)]
+    springs: list[tuple[str, str | None, float]] = [("housing_y", None, k_y)]
     if floating:
         k_f = float(p["float_stiffness"])
         c_f = 2 * float(p["float_damping_ratio"]) * math.sqrt(k_f * m_i)
@@ -411,5 +412,5 @@ def housing_severity(sol: Any, **kw: Any) -> dict[str, float]:
     return vibration_severity(sol, ("housing_x", "housing_y"), **kw)
 
 
-__all__: Iterable[str] = ["DUAL_IDLER_RACK", "dual_idler_geometry", "dual_idler_rack",
-                          "housing_severity"]
+__all__: list[str] = ["DUAL_IDLER_RACK", "dual_idler_geometry", "dual_idler_rack",
+                      "housing_severity"]

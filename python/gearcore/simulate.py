@@ -6,6 +6,7 @@ import math
 from typing import Mapping, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from gearcore import _checks, _core
 from gearcore.errors import IntegrationError
@@ -24,7 +25,7 @@ def simulate(
     method: str = "bdf",
     max_step: float | None = None,
     max_steps: int | None = None,
-    initial_state: Sequence[float] | None = None,
+    initial_state: npt.ArrayLike | None = None,
     max_window_events: int = 200,
     event_window: float = 1e-5,
     exact_rms: bool = True,
@@ -227,7 +228,7 @@ def _check_output_size(model: Model, t0: float, t_end: float, dt: float, oversam
             "t_end, or raise max_output_bytes")
 
 
-def _state(values: Sequence[float]) -> list[float]:
+def _state(values: npt.ArrayLike) -> list[float]:
     arr = np.asarray(values, dtype=float)
     if arr.ndim != 1:
         raise ValueError(f"initial_state must be a 1-D array, got shape {arr.shape}")

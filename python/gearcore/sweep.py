@@ -50,7 +50,8 @@ import os
 import re
 import sys
 import time
-from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping, Sequence, Union
+from typing import (TYPE_CHECKING, Any, Callable, Generic, Iterable, Mapping, ParamSpec,
+                    Sequence, TypeVar, Union, cast)
 
 import numpy as np
 
@@ -473,6 +474,35 @@ def rattle(*, driving_gear: str, loose_gear: str, reference: str, mesh: str,
                    _speed(impact_speed, "rattle"))
 
 
+_P = ParamSpec("_P")
+_R = TypeVar("_R")
+
+
+class _WithMetrics(Generic[_P, _R]):
+    """The type of :func:`sweep` for the type checker: the function, with the metric
+    constructors above attached (``gc.sweep.rms(...)``). Only a cast target: no instance
+    is made; the attributes take the constructors' own signatures."""
+
+    rms = staticmethod(rms)
+    peak = staticmethod(peak)
+    crest_factor = staticmethod(crest_factor)
+    kurtosis = staticmethod(kurtosis)
+    impacts = staticmethod(impacts)
+    free_flight = staticmethod(free_flight)
+    rattle = staticmethod(rattle)
+
+    def __call__(self, *args: _P.args, **kwargs: _P.kwargs) -> _R:
+        raise NotImplementedError
+
+
+def _with_metrics(f: Callable[_P, _R]) -> _WithMetrics[_P, _R]:
+    """``f`` with the metric constructors attached as attributes (the decorator of
+    :func:`sweep`)."""
+    for g in (rms, peak, crest_factor, kurtosis, impacts, free_flight, rattle):
+        setattr(f, g.__name__, g)
+    return cast("_WithMetrics[_P, _R]", f)
+
+
 @dataclasses.dataclass(frozen=True)
 class _Metric:
     """A metric with its column names: a built-in spec or a Python callable."""
@@ -608,8 +638,8 @@ class _Parameters:
             fields = _FIELDS.get(key)
             for i, v in enumerate(value):
                 if fields and isinstance(v, (list, tuple)) and len(v) == len(fields):
-                    for f in fields:
-                        out.append(f"{prefix}[{i}].{f}")
+                    for field in fields:
+                        out.append(f"{prefix}[{i}].{field}")
                 else:
                     self._leaves(f"{prefix}[{i}]", key, v, out)
         else:
@@ -793,6 +823,8 @@ class _Job:
 
     def __init__(self, model: Any, names: list[str], metrics: list[_Metric], options: dict,
                  atol: Any):
+        self.model: Model | None  # exactly one of model and factory is set
+        self.factory: Callable[..., Any] | None
         self.names = names
         self.metrics = metrics
         self.options = options
@@ -835,10 +867,12 @@ class _Job:
 
     def build(self, values: Sequence[Any], seed: Any) -> Model:
         if self.factory is None:
+            model = self.model
+            assert model is not None  # __init__ sets exactly one of model and factory
             if self._params is None:
-                self._params = _Parameters(self.model)
+                self._params = _Parameters(model)
             if not self.names:
-                return self.model
+                return model
             return Model._replay(self._params.apply(self.targets, values))
         kwargs = dict(zip(self.names, values))
         if self.wants_rng:
@@ -894,7 +928,7 @@ def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
                 for spec in specs for kind, target, window, threshold in spec.reducers()]
     callables = [mt for mt in job.metrics if not isinstance(mt.spec, _Spec)]
     keep_flags = [bool(callables) or indices[pos] in keep for pos in built]
-    extra: dict[int, dict] = {}
+    extra: dict[int, tuple[dict, str]] = {}
     solutions: dict[int, Solution] = {}
 
     def on_done(k: int, raw: Any) -> None:
@@ -1095,6 +1129,7 @@ def _frame(names: list[str], values: list[tuple], rows: dict[int, dict],
     return df
 
 
+@_with_metrics
 def sweep(
     model: Model | Callable[..., Model],
     parameters: Mapping[str, Any] | "pandas.DataFrame" | None = None,
@@ -1355,9 +1390,3 @@ def _run_chunk_threads(job: _Job, indices: list[int], values: list[tuple], seeds
     if interrupted:
         raise KeyboardInterrupt
     return rows
-
-
-# gc.sweep.rms(...), gc.sweep.rattle(...): the metric constructors hang off the function.
-for _f in (rms, peak, crest_factor, kurtosis, impacts, free_flight, rattle):
-    setattr(sweep, _f.__name__, _f)
-del _f

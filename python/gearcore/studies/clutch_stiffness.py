@@ -14,12 +14,15 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence, TypedDict
 
 import numpy as np
 
 from gearcore import driveline, metrics, presets, spectrum, units
 from gearcore.simulate import simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
 
 __all__ = ["clutch_stiffness_sweep", "first_principles", "PAPER_TABLE_I_RESULTS"]
 
@@ -40,10 +43,22 @@ VARIANTS = (
     ("order 2, loop height", 2, "loop_height"),
     ("order 2, friction", 2, "friction"),
 )
-MESH = dict(driving_gear="input", loose_gear="loose", reference="flywheel", mesh="mesh")
 
 
-def first_principles() -> "pandas.DataFrame":  # noqa: F821
+class _Mesh(TypedDict):
+    """The keyword arguments of :func:`gearcore.metrics.rattle` that name the mesh."""
+
+    driving_gear: str
+    loose_gear: str
+    reference: str
+    mesh: str
+
+
+MESH: _Mesh = {"driving_gear": "input", "loose_gear": "loose", "reference": "flywheel",
+               "mesh": "mesh"}
+
+
+def first_principles() -> "pandas.DataFrame":
     """The paper's closed-form numbers recomputed: resonance stiffness, natural
     frequencies and frequency ratios, next to the values it prints.
 
@@ -133,7 +148,7 @@ def clutch_stiffness_sweep(
     dt: float = 1e-4,
     threads: int | None = None,
     progress: bool = True,
-) -> "pandas.DataFrame":  # noqa: F821
+) -> "pandas.DataFrame":
     """Run Table I under every reading and Table III; write the study into ``out``.
 
     Parameters
@@ -182,7 +197,8 @@ def clutch_stiffness_sweep(
     """
     import pandas as pd
 
-    window = (0.5 * t_end, t_end) if window is None else tuple(window)
+    # (*window,): tuple(window) (a list given for the pair becomes a tuple), typed as a pair.
+    window = (0.5 * t_end, t_end) if window is None else (*window,)
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)  # fail before the runs, not after
     variants = list(variants)
@@ -243,7 +259,7 @@ def clutch_stiffness_sweep(
 
 
 # -- outputs ------------------------------------------------------------------------------
-def _transition(sub: "pandas.DataFrame") -> str:  # noqa: F821
+def _transition(sub: "pandas.DataFrame") -> str:
     """Where L_beta changes sign along decreasing k_t (the paper: between 0.5 and 0.4)."""
     s = sub.sort_values("k_t_nm_per_deg", ascending=False)
     k, lb = s["k_t_nm_per_deg"].to_numpy(), s["l_beta_db"].to_numpy()
@@ -260,7 +276,7 @@ def _transition(sub: "pandas.DataFrame") -> str:  # noqa: F821
             f"N m/deg" + ("" if stays else " (and rises above 0 dB again for softer ones)"))
 
 
-def _markdown_table(df: "pandas.DataFrame", columns: Sequence[str], fmt: str = "{:.3g}") -> list[str]:  # noqa: F821
+def _markdown_table(df: "pandas.DataFrame", columns: Sequence[str], fmt: str = "{:.3g}") -> list[str]:
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for _, row in df[list(columns)].iterrows():
         cells = [fmt.format(v) if isinstance(v, (float, np.floating)) else str(v) for v in row]
@@ -268,7 +284,7 @@ def _markdown_table(df: "pandas.DataFrame", columns: Sequence[str], fmt: str = "
     return lines
 
 
-def report(df: "pandas.DataFrame", window: tuple[float, float]) -> str:  # noqa: F821
+def report(df: "pandas.DataFrame", window: tuple[float, float]) -> str:
     """The study's Markdown report, generated from its DataFrame.
 
     Parameters

@@ -26,13 +26,16 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gearcore import gears, presets
 from gearcore.severity import vibration_severity
 from gearcore.simulate import simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
 
 __all__ = ["CONDITIONS", "PAPER_REDUCTION_PCT", "conditions", "report", "run"]
 
@@ -93,7 +96,7 @@ def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> d
             "impacts": impacts, "_sol": sol}
 
 
-def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":  # noqa: F821
+def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":
     """Run the study, write ``rack_defects.csv``, ``rack_defects.md`` and the figures
     (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``) under
     ``out``; return the DataFrame (one row per condition and variant, with the paper's
@@ -174,7 +177,7 @@ def _offline(errors: gears.RackErrors) -> float:
     return gears.offline_contact(geo["rack_pair"], step, speed=SPEED)["delta_v"]
 
 
-def report(df: "pandas.DataFrame", t_end: float,  # noqa: F821
+def report(df: "pandas.DataFrame", t_end: float,
            cd_sign: dict[str, float] | None = None) -> str:
     """The Markdown comparison with the paper's conclusions, computed from ``df`` (and
     ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease).
@@ -231,10 +234,10 @@ def report(df: "pandas.DataFrame", t_end: float,  # noqa: F821
               "and the safety gear; a centre-distance change Δa only opens the backlash, "
               "moving the drive flank by Δa sin α (0.34 Δa) without straining the loop."]
     red = {c: flo.loc[c].reduction_pct for c in CONDITIONS}
-    best = max(red, key=red.get)
-    worst = min(red, key=red.get)
-    paper_best = max(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.get)
-    paper_worst = min(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.get)
+    best = max(red, key=red.__getitem__)
+    worst = min(red, key=red.__getitem__)
+    paper_best = max(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
+    paper_worst = min(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
     lines += [f"2. *The floating idler helps most against pitch errors* (§5.3; the paper: "
               f"{paper_best.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_best]} %, least "
               f"{paper_worst.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_worst]} %): here the "

@@ -35,7 +35,7 @@ import os
 import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any, Sequence
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
@@ -43,6 +43,9 @@ from gearcore import gears, indicators, spectrum, tsa
 from gearcore import signal as gs
 from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
 from gearcore.simulate import simulate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
 
 __all__ = ["DEFAULT_FRACTIONS", "SENSOR", "report", "smooth_stiffness", "tooth_defect_severity",
            "verdicts"]
@@ -107,7 +110,7 @@ def tooth_defect_severity(
     smooth: bool = True,
     threads: int | None = None,
     progress: bool = True,
-) -> "pandas.DataFrame":  # noqa: F821
+) -> "pandas.DataFrame":
     """Simulate the 6-DOF gear pair with a pinion-tooth defect of each width; tabulate
     the indicators and write the study into ``out``.
 
@@ -238,7 +241,8 @@ def tooth_defect_severity(
 
     # Threads, not gearcore.sweep: the sweep has no anti-aliased output (oversample),
     # and the TSA indicators need every signal anyway. simulate releases the GIL.
-    variants = [{}] + ([{"stiffness": smooth_stiffness(overrides)}] if smooth else [])
+    variants: list[dict[str, Any]] = [{}] + ([{"stiffness": smooth_stiffness(overrides)}]
+                                             if smooth else [])
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
         runs = list(pool.map(run, [(w, extra) for extra in variants for w in ws]))
     settings = {
