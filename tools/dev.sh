@@ -5,6 +5,7 @@
 #   bash tools/dev.sh bench        run the benchmarks in bench/
 #   bash tools/dev.sh sanitize     the C++ tests under AddressSanitizer (with leak
 #                                  checks) + UndefinedBehaviorSanitizer, in build/asan
+#   bash tools/dev.sh typecheck    mypy over python/gearcore (pyproject.toml [tool.mypy])
 # Each command installs what it needs (Debian packages, a virtual environment in .venv,
 # the build in build/dev, reused by pip, ctest and later runs).
 set -euo pipefail
@@ -14,7 +15,8 @@ APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
               libsundials-dev doctest-dev)
 PY_BUILD=("scikit-build-core>=0.10" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
 PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
-PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
+MYPY="mypy>=1.10"
+PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]" "$MYPY")
 VENV=.venv
 BUILD_DIR=build/dev
 
@@ -94,8 +96,17 @@ case "$cmd" in
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       build/asan/gearcore_cpp_tests
     ;;
+  typecheck)
+    # No build: the compiled module's types come from python/gearcore/_core.pyi.
+    ensure_apt
+    ensure_venv
+    "$VENV/bin/python" -m mypy --version >/dev/null 2>&1 \
+      || "$VENV/bin/python" -m pip install -q "$MYPY"
+    log "mypy (configuration: pyproject.toml [tool.mypy])"
+    "$VENV/bin/python" -m mypy "$@"
+    ;;
   *)
-    sed -n '2,10p' "$0"
+    sed -n '2,11p' "$0"
     exit 2
     ;;
 esac
