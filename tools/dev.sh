@@ -7,6 +7,7 @@
 #                                  checks) + UndefinedBehaviorSanitizer, in build/asan
 #   bash tools/dev.sh lint         ruff (lint + format), clang-format, codespell, mypy:
 #                                  the hooks of .pre-commit-config.yaml, run over the tree
+#   bash tools/dev.sh typecheck    mypy alone (pyproject.toml [tool.mypy]; no build)
 # Each command installs what it needs (Debian packages, a virtual environment in .venv,
 # the build in build/dev, reused by pip, ctest and later runs).
 set -euo pipefail
@@ -17,7 +18,8 @@ APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
 PY_BUILD=("scikit-build-core>=0.10" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
 PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
-# Formatters pinned exactly: another version formats differently and CI would flip.
+# Pinned exactly: another formatter version formats differently and CI would flip; mypy
+# also serves tests/test_typing.py (stubtest).
 PY_LINT=("ruff==0.17.8" "clang-format==23.1.5" "codespell==2.4.3" "mypy==2.5.0" "pre-commit>=3")
 VENV=.venv
 BUILD_DIR=build/dev
@@ -110,6 +112,13 @@ case "$cmd" in
     "$VENV/bin/cmake" --build build/asan --target gearcore_cpp_tests
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       build/asan/gearcore_cpp_tests
+    ;;
+  typecheck)
+    # No build: the compiled module's types come from python/gearcore/_core.pyi.
+    ensure_apt
+    ensure_venv
+    log "mypy (configuration: pyproject.toml [tool.mypy])"
+    "$VENV/bin/python" -m mypy "$@"
     ;;
   *)
     sed -n '2,12p' "$0"
