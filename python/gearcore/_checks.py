@@ -81,7 +81,8 @@ def triples(rows: Any, what: str, fields: tuple[str, str, str],
             triple = ()
         if len(triple) != 3:
             raise ValueError(f"{what}[{k}] must be a triple ({form}), got {row!r}")
-        out.append(tuple(real(v, f"{what}[{k}] {f}") for v, f in zip(triple, fields)))
+        a, b, c = (real(v, f"{what}[{k}] {f}") for v, f in zip(triple, fields))
+        out.append((a, b, c))
     return out
 
 

@@ -31,7 +31,7 @@ _CORRUPT = (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error, lzma.
             NotImplementedError, RuntimeError, struct.error, OverflowError)
 _MAX_HEADER = 10_000  # bytes of a .npy header (numpy's default limit)
 # numpy < 1.24 has no max_header_size (and no limit).
-_HEADER_KW = ({"max_header_size": _MAX_HEADER}
+_HEADER_KW: dict[str, Any] = ({"max_header_size": _MAX_HEADER}
               if "max_header_size" in inspect.signature(np.lib.format.read_array).parameters
               else {})
 _EXTRA_MEMBERS = 8  # besides the channels: fs, t, metadata; a solution's fixed members
@@ -99,11 +99,11 @@ def read_arrays(path: str | Path, what: str = "a readable NPZ file") -> dict[str
         members = zf.infolist()
         if len(members) > lim.max_channels + _EXTRA_MEMBERS:
             raise limits.refuse(f"{where}: arrays", len(members), "max_channels")
-        names = [m.filename[:-4] if m.filename.endswith(".npy") else None for m in members]
-        for m, name in zip(members, names):
-            if name is None:
+        for m in members:
+            if not m.filename.endswith(".npy"):
                 raise ValueError(f"{where}: member {m.filename!r} is not a .npy array (not "
                                  f"{what})")
+        names = [m.filename[:-4] for m in members]
         seen: set[str] = set()
         for name in names:
             if name in seen:
@@ -132,7 +132,7 @@ def read_arrays(path: str | Path, what: str = "a readable NPZ file") -> dict[str
                 raise ValueError(f"{where}: array {name!r} is truncated: its header claims "
                                  f"{count * dtype.itemsize} bytes of data, the member holds "
                                  f"{max(m.file_size - start, 0)}")
-        out = {}
+        out: dict[str, np.ndarray] = {}
         for m, name in zip(members, names):
             try:
                 with zf.open(m) as fp:

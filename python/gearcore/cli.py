@@ -567,5 +567,5 @@ def main(argv: list[str] | None = None) -> int:
             print(f"gearcore: error: {line}", file=sys.stderr)
         return 2
     finally:
-        if before:
+        if before and out is not None:
             _report_overwritten(out, before)

@@ -111,7 +111,7 @@ class Model:
             If ``dof`` is unknown, or a value is not a finite number or a harmonic not
             an (omega, amplitude, phase) triple.
         """
-        kw = {
+        kw: dict[str, Any] = {
             "position": _checks.real(position, "position"),
             "speed": _checks.real(speed, "speed"),
             "harmonics": _checks.harmonics(harmonics, "harmonics"),
@@ -144,7 +144,7 @@ class Model:
             If ``dof`` is unknown or prescribed, or a value is not a finite number.
         """
         args = (_checks.name(dof, "dof"), _checks.real(speed, "speed"))
-        kw = {
+        kw: dict[str, Any] = {
             "acceleration": _checks.real(acceleration, "acceleration"),
             "position": _checks.real(position, "position"),
         }
@@ -170,7 +170,7 @@ class Model:
         ValueError
             If ``dof`` is unknown or prescribed, or a value is not a finite number.
         """
-        kw = {
+        kw: dict[str, Any] = {
             "position": None if position is None else _checks.real(position, "position"),
             "velocity": None if velocity is None else _checks.real(velocity, "velocity"),
         }
@@ -215,7 +215,7 @@ class Model:
             numbers.
         """
         arm_a, arm_b = _checks.arms(arms)
-        kw = {
+        kw: dict[str, Any] = {
             "stiffness": _checks.real(stiffness, "stiffness"),
             "damping": _checks.real(damping, "damping"),
             "arms": (arm_a, arm_b),
@@ -265,7 +265,7 @@ class Model:
             negative, not finite, or (``coulomb_speed``) not positive.
         """
         arm_a, arm_b = _checks.arms(arms)
-        kw = {
+        kw: dict[str, Any] = {
             "viscous": _checks.real(viscous, "viscous"),
             "coulomb": _checks.real(coulomb, "coulomb"),
             "coulomb_speed": _checks.real(coulomb_speed, "coulomb_speed"),
@@ -332,7 +332,7 @@ class Model:
         arm_a, arm_b = _checks.arms(arms)
         if law not in ("elastobacklash", "kelvin_voigt"):
             raise ValueError(f"law must be 'elastobacklash' or 'kelvin_voigt', got {law!r}")
-        kw = {
+        kw: dict[str, Any] = {
             "stiffness": _checks.real(stiffness, "stiffness"),
             "backlash": _checks.real(backlash, "backlash"),
             "damping": _checks.real(damping, "damping"),
@@ -638,6 +638,7 @@ class Model:
                                  "two rotational DOFs")
             kw["pair"] = pair
             r1, r2 = pair.base_radii
+            assert isinstance(pair.gear, gears.Gear)  # not a rack (checked above)
             z1, z2 = pair.pinion.teeth, pair.gear.teeth
             if base_radii is not None or teeth is not None:
                 raise ValueError("give base_radii and teeth only without pair (the pair sets them)")
@@ -678,7 +679,7 @@ class Model:
             kw["law"] = law
         if phase_offset != 0.0:
             kw["phase_offset"] = _checks.real(phase_offset, "phase_offset")
-        errs = {}
+        errs: dict[str, list[float]] = {}
         for what, value, z in (("pinion_errors", pinion_errors, z1), ("gear_errors", gear_errors, z2)):
             if value is None:
                 errs[what] = []
@@ -863,6 +864,7 @@ class Model:
         rb = pair.pinion.base_radius
         z = pair.pinion.teeth
         r = pair.pinion.pitch_radius
+        assert isinstance(pair.gear, gears.Rack)  # pair.is_rack (checked above)
         pitch = pair.gear.pitch
         if stiffness is not None:
             if not isinstance(stiffness, gears.PairStiffness):
@@ -1065,7 +1067,7 @@ class Model:
             If a name is unknown, taken or holds control characters, ``dof`` is
             prescribed, or a value is not a finite number or a harmonic not a triple.
         """
-        kw = {
+        kw: dict[str, Any] = {
             "mean": _checks.real(mean, "mean"),
             "harmonics": _checks.harmonics(harmonics, "harmonics"),
         }
@@ -1139,7 +1141,7 @@ class Model:
         name = _checks.name(name, "name")
         dof = _checks.name(dof, "dof")
         ref = dof if reference is None else _checks.name(reference, "reference")
-        kw = {
+        kw: dict[str, Any] = {
             "reference": ref,
             "mean": _checks.real(mean, "mean"),
             "orders": _checks.triples(orders, "orders", ("order", "amplitude", "phase"),

@@ -63,7 +63,7 @@ import os
 import re
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, cast
 
 import numpy as np
 
@@ -139,7 +139,8 @@ class _Problems:
     def __init__(self, source: str, text: str):
         # TOML breaks lines at "\n" only (str.splitlines also at \x1c, \x85, \u2028, ...,
         # which may sit in strings and comments and would shift every later line).
-        self.source, self.lines, self.messages = source, text.split("\n"), []
+        self.source, self.lines = source, text.split("\n")
+        self.messages: list[str] = []
         self.count = 0
         # Line (1-based) of each [[table]] header occurrence, in order.
         self.headers: dict[str, list[int]] = {}
@@ -552,7 +553,7 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
                 problems.add(table, i, "kind", f"unknown kind {kind!r} (known: {sorted(methods)})")
                 continue
             fn, dof_keys = methods[kind]
-            params = inspect.signature(fn).parameters
+            params = inspect.signature(cast(Callable[..., Any], fn)).parameters
             allowed = {p for p in params if p != "self"}
             for key in sorted(set(e) - allowed - {"kind"}):
                 problems.add(table, i, key, f"unknown key for kind {kind!r} "
@@ -577,9 +578,10 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             kwargs = {k: v for k, v in e.items()
                       if k not in ("kind", "name", *dof_keys)}
             if kind in ("gear_mesh", "rack_mesh"):
-                kwargs = _gear_mesh_objects(problems, i, kwargs, names_seen)
-                if kwargs is None:
+                objects = _gear_mesh_objects(problems, i, kwargs, names_seen)
+                if objects is None:
                     continue
+                kwargs = objects
             call(table, i, None, fn, *positional, **kwargs)
 
     settings = dict(data.get("simulation", {}))

@@ -153,6 +153,7 @@ class Recording:
             arr.setflags(write=False)
             self._data[name] = arr
             n = arr.size
+        assert n is not None  # at least one channel (checked above)
         self._n = int(n)
         units = dict(units or {})
         unknown = [k for k in units if k not in self._data]
@@ -167,9 +168,9 @@ class Recording:
             raise ValueError(f"t0 must be finite, got {t0!r}")
         if tacho is not None and angle is not None:
             raise ValueError("give a tacho channel or an angle channel, not both")
-        for what, name in (("tacho", tacho), ("angle", angle)):
-            if name is not None and name not in self._data:
-                raise ValueError(f"{what}={name!r} is not a channel (channels: {self.channels})")
+        for what, ref in (("tacho", tacho), ("angle", angle)):
+            if ref is not None and ref not in self._data:
+                raise ValueError(f"{what}={ref!r} is not a channel (channels: {self.channels})")
         self._tacho, self._angle_name = tacho, angle
         self._ppr = _count(pulses_per_rev, "pulses_per_rev", 1)
         self.metadata: dict[str, Any] = dict(metadata or {})
@@ -936,6 +937,7 @@ class Recording:
             freqs = [_checks.positive(f, "frequencies") for f in np.atleast_1d(frequencies)]
             return np.array([metrics.harmonic_amplitude(self.t[s], self[channel][s], f)
                              for f in freqs])
+        assert orders is not None  # exactly one of orders and frequencies (checked above)
         ks = np.array([_checks.positive(k, "orders") for k in np.atleast_1d(orders)])
         theta = self.shaft_angle()[s]
         x = self[channel][s]
@@ -1021,8 +1023,9 @@ class Recording:
         import pandas as pd
 
         names = self._names(channels)
-        keys = ([f"order {k:g}" for k in np.atleast_1d(orders)] if orders is not None
-                else [f"{f:g} Hz" for f in np.atleast_1d(frequencies)])
+        asked = orders if orders is not None else frequencies
+        unit = "order {:g}" if orders is not None else "{:g} Hz"
+        keys = [unit.format(k) for k in np.atleast_1d(np.asarray(asked, dtype=float))]
         rows = {c: self.harmonic_amplitudes(c, orders=orders, frequencies=frequencies,
                                             window=window) for c in names}
         frame = pd.DataFrame.from_dict(rows, orient="index", columns=keys)
@@ -1067,7 +1070,7 @@ class Recording:
         RuntimeWarning
             Where ``source`` has no component at a requested order or frequency.
         """
-        scalar = np.ndim(orders if orders is not None else frequencies) == 0
+        scalar = np.ndim(np.asarray(orders if orders is not None else frequencies)) == 0
         a_in = self.harmonic_amplitudes(source, orders=orders, frequencies=frequencies,
                                         window=window)
         a_out = self.harmonic_amplitudes(target, orders=orders, frequencies=frequencies,
@@ -1139,7 +1142,7 @@ class Recording:
         if (loose_gear is None) != (reference is None):
             raise ValueError("give both loose_gear and reference for the rattle index, or neither")
         ri = math.nan
-        if loose_gear is not None:
+        if loose_gear is not None and reference is not None:
             ref = self.rms(reference, window=window)
             ri = _core.rattle_index(self.rms(loose_gear, window=window), ref)
         l_beta = _core.rattle_level(beta_rms)
@@ -1244,7 +1247,7 @@ class Recording:
         for c in names:
             f, a = self.spectrum(c, window=window)
             (ax.semilogy if log else ax.plot)(f, a, lw=0.8, label=c)
-        _mark_orders(ax, orders, speed / _TWO_PI if orders else 1.0)
+        _mark_orders(ax, orders, speed / _TWO_PI if orders and speed else 1.0)
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"amplitude [{self._unit_label(names)}]")
         ax.set_xlim(0, fmax if fmax else self._fs / 2)

@@ -33,7 +33,7 @@ import math
 import re
 import struct
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -210,8 +210,10 @@ def _selection(channels: Any, columns: list[str], exclude: Sequence[str],
     names = names if names is not None else {c: i for i, c in enumerate(columns)}
     picked = [_pick(s, columns, "channels", names) for s in specs]
     if len(set(picked)) != len(picked):
-        seen: set[str] = set()
-        duplicated = sorted({p for p in picked if p in seen or seen.add(p)})
+        counts: dict[Any, int] = {}
+        for p in picked:
+            counts[p] = counts.get(p, 0) + 1
+        duplicated = sorted(p for p, k in counts.items() if k > 1)
         raise ValueError(f"channels lists {duplicated} more than once")
     return picked
 
@@ -748,7 +750,7 @@ def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, u
 
 # Types of the metadata a file written by write_npz carries (a hand-made or hostile one
 # may carry anything): key -> (accepted types, what to say).
-_STORED = {
+_STORED: dict[str, tuple[type | tuple[type, ...], str]] = {
     "units": (dict, "an object of unit strings"),
     "tacho": ((str, int, type(None)), "a channel name or index"),
     "angle": ((str, int, type(None)), "a channel name or index"),
@@ -808,8 +810,9 @@ def write_npz(rec, path: str | Path) -> Path:
     meta = {"units": rec.units, "tacho": rec.tacho, "angle": rec.angle_channel,
             "pulses_per_rev": rec.pulses_per_rev, "t0": rec.t0,
             "metadata": {k: v for k, v in rec.metadata.items() if _jsonable(v)}}
-    np.savez(path, fs=np.float64(rec.fs), **{c: rec[c] for c in rec.channels},
-             **{_META_KEY: np.array(json.dumps(meta))})
+    arrays = {"fs": np.float64(rec.fs), **{c: rec[c] for c in rec.channels},
+              _META_KEY: np.array(json.dumps(meta))}
+    np.savez(path, **arrays)
     return path
 
 
@@ -823,7 +826,7 @@ def _jsonable(value: Any) -> bool:
 
 # -- any ---------------------------------------------------------------------------------
 
-_READERS = {".csv": read_csv, ".txt": read_csv, ".wav": read_wav, ".npz": read_npz}
+_READERS: dict[str, Callable[..., Any]] = {".csv": read_csv, ".txt": read_csv, ".wav": read_wav, ".npz": read_npz}
 
 
 def read_recording(path: str | Path, **options):

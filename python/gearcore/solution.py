@@ -9,6 +9,8 @@ import numpy as np
 from gearcore import _checks, _core
 
 if TYPE_CHECKING:  # pragma: no cover
+    from pathlib import Path
+
     import pandas
     from gearcore.model import Model
 
@@ -392,7 +394,7 @@ class Solution:
         """True when the integration reached ``t_end``."""
         return self._raw.status == 0
 
-    def save(self, path) -> "Path":  # noqa: F821
+    def save(self, path) -> Path:
         """Write the solution (signals, events, statistics, the model) to an NPZ file;
         :func:`gearcore.load_solution` reads it back with the whole API.
 
@@ -638,6 +640,7 @@ class Solution:
             f, a = spectrum.amplitude_spectrum(x - np.mean(x), fs)
             (ax.semilogy if log else ax.plot)(f, a, lw=0.8, label=d)
         for n in orders:
+            assert speed is not None  # orders need a speed (checked above)
             f_n = n * speed / (2 * np.pi)
             ax.axvline(f_n, color="grey", lw=0.6, ls=":")
             ax.annotate(f"{n:g}×", (f_n, 1.0), xycoords=("data", "axes fraction"),

@@ -56,8 +56,10 @@ def save_solution(sol, path: str | Path) -> Path:
     events = raw.event_table
     arrays.update({f"event_{k}": np.asarray(v) for k, v in events.items()})
     arrays["final_state"] = np.asarray(raw.final_state, dtype=float)
-    np.savez_compressed(path, meta=np.array(json.dumps(meta)),
-                        model=np.array(to_toml(sol.model)), **arrays)
+    arrays["meta"] = np.array(json.dumps(meta))
+    arrays["model"] = np.array(to_toml(sol.model))
+    # numpy's stub checks **arrays against allow_pickle: bool as well; they are arrays.
+    np.savez_compressed(path, **arrays)  # type: ignore[arg-type]
     return path
 
 
