@@ -35,12 +35,22 @@ ACCELERATION = 300.0
 def scipy_l_beta(k_t: float, rtol: float, max_step: float) -> float:
     rhs, _ = neutral_rattle_rhs(k_t, 1, ACCELERATION)
     t = np.arange(0.0, T_END + DT / 2, DT)
-    ref = solve_ivp(rhs, (0.0, T_END), [0.0] * 6, method="LSODA", t_eval=t, rtol=rtol,
-                    atol=rtol * 1e-6, max_step=max_step)
+    ref = solve_ivp(
+        rhs,
+        (0.0, T_END),
+        [0.0] * 6,
+        method="LSODA",
+        t_eval=t,
+        rtol=rtol,
+        atol=rtol * 1e-6,
+        max_step=max_step,
+    )
     assert ref.success, ref.message
     late = t >= WINDOW[0]
     acc = np.array([rhs(ti, yi)[4] for ti, yi in zip(t[late], ref.y[:, late].T)])
-    td = 1e-4 * (presets.PAPER_IDLE_SPEED * 2 / 3) + 0.05 * math.tanh(presets.PAPER_IDLE_SPEED * 2 / 3 / 0.5)
+    td = 1e-4 * (presets.PAPER_IDLE_SPEED * 2 / 3) + 0.05 * math.tanh(
+        presets.PAPER_IDLE_SPEED * 2 / 3 / 0.5
+    )
     gain = 5e-4 * presets.R_INPUT / (td * presets.R_LOOSE)
     return 20 * math.log10(gain * math.sqrt(np.mean(acc**2)) * math.sqrt(2))
 
@@ -48,8 +58,14 @@ def scipy_l_beta(k_t: float, rtol: float, max_step: float) -> float:
 def gearcore_l_beta(k_t: float, rtol: float) -> float:
     model = presets.neutral_rattle(clutch_stiffness=k_t, acceleration=ACCELERATION)
     sol = gc.simulate(model, t_end=T_END, dt=DT, rtol=rtol)
-    return metrics.rattle(sol, driving_gear="input", loose_gear="loose", reference="flywheel",
-                          mesh="mesh", window=WINDOW).l_beta
+    return metrics.rattle(
+        sol,
+        driving_gear="input",
+        loose_gear="loose",
+        reference="flywheel",
+        mesh="mesh",
+        window=WINDOW,
+    ).l_beta
 
 
 def timed_sweep(fn, rtol):
@@ -65,8 +81,7 @@ def test_clutch_study_against_solve_ivp():
     model = presets.neutral_rattle(acceleration=ACCELERATION)
     max_step = gc._core.default_max_step(model._core)
     gc_runs = {r: timed_sweep(gearcore_l_beta, r) for r in (1e-7, 1e-8, 1e-9)}
-    sp_runs = {r: timed_sweep(lambda k, rt: scipy_l_beta(k, rt, max_step), r)
-               for r in (1e-6, 1e-7)}
+    sp_runs = {r: timed_sweep(lambda k, rt: scipy_l_beta(k, rt, max_step), r) for r in (1e-6, 1e-7)}
 
     def converged(runs):
         tight = runs[min(runs)][1]
@@ -75,12 +90,16 @@ def test_clutch_study_against_solve_ivp():
                 return r
         return min(runs)
 
-    print("\ntool, rtol, time for the ten runs s, L_beta dB per k_t "
-          + " ".join(f"{k:g}" for k in presets.PAPER_TABLE_I))
+    print(
+        "\ntool, rtol, time for the ten runs s, L_beta dB per k_t "
+        + " ".join(f"{k:g}" for k in presets.PAPER_TABLE_I)
+    )
     for name, runs in (("gearcore", gc_runs), ("solve_ivp LSODA", sp_runs)):
         for r, (t, lb) in sorted(runs.items(), reverse=True):
             print(f"  {name:16s} {r:.0e}  {t:6.2f}  " + " ".join(f"{v:6.2f}" for v in lb))
     r_gc, r_sp = converged(gc_runs), converged(sp_runs)
     t_gc, t_sp = gc_runs[r_gc][0], sp_runs[r_sp][0]
-    print(f"  converged: gearcore at {r_gc:.0e} {t_gc:.2f} s, LSODA at {r_sp:.0e} {t_sp:.2f} s: "
-          f"{t_sp / t_gc:.1f}x; at the same rtol 1e-7: {sp_runs[1e-7][0] / gc_runs[1e-7][0]:.1f}x")
+    print(
+        f"  converged: gearcore at {r_gc:.0e} {t_gc:.2f} s, LSODA at {r_sp:.0e} {t_sp:.2f} s: "
+        f"{t_sp / t_gc:.1f}x; at the same rtol 1e-7: {sp_runs[1e-7][0] / gc_runs[1e-7][0]:.1f}x"
+    )

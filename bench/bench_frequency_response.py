@@ -45,10 +45,15 @@ def model():
 
 
 def run_gearcore(rtol, method):
-    r = gc.frequency_response(model(), parameter=OMEGA, values=VALUES, direction="both",
-                              rtol=rtol, method=method,
-                              settle={"tol": TOL, "min_cycles": MIN_CYCLES,
-                                      "max_cycles": MAX_CYCLES})
+    r = gc.frequency_response(
+        model(),
+        parameter=OMEGA,
+        values=VALUES,
+        direction="both",
+        rtol=rtol,
+        method=method,
+        settle={"tol": TOL, "min_cycles": MIN_CYCLES, "max_cycles": MAX_CYCLES},
+    )
     return r.table["h1"].to_numpy(), r.table["status"].tolist(), r.table["regime"].to_numpy()
 
 
@@ -60,24 +65,29 @@ def _cycle(state, W, rtol):
     def surface(level, direction):
         def g(t, y):
             return y[0] - level
+
         g.terminal, g.direction = True, direction
         return g
 
-    watch = {1: [surface(1.0, -1)], -1: [surface(-1.0, 1)],
-             0: [surface(1.0, 1), surface(-1.0, -1)]}
+    watch = {1: [surface(1.0, -1)], -1: [surface(-1.0, 1)], 0: [surface(1.0, 1), surface(-1.0, -1)]}
     after = {(1, 0): 0, (-1, 0): 0, (0, 0): 1, (0, 1): -1}
 
     def rhs(t, y):
         x, v = y[0], y[1]
         force = (x - side) if side else 0.0
-        return [v, -2 * ZETA * v - force + FM + FA * np.cos(W * t),
-                x * np.cos(W * t), x * np.sin(W * t)]
+        return [
+            v,
+            -2 * ZETA * v - force + FM + FA * np.cos(W * t),
+            x * np.cos(W * t),
+            x * np.sin(W * t),
+        ]
 
     t, y = 0.0, np.array([state[0], state[1], 0.0, 0.0])
     lo, hi = y[:2].copy(), y[:2].copy()
     while t < T:
-        sol = solve_ivp(rhs, (t, T), y, method="DOP853", rtol=rtol, atol=rtol * 1e-3,
-                        events=watch[side])
+        sol = solve_ivp(
+            rhs, (t, T), y, method="DOP853", rtol=rtol, atol=rtol * 1e-3, events=watch[side]
+        )
         t, y = sol.t[-1], sol.y[:, -1].copy()
         lo = np.minimum(lo, sol.y[:2].min(axis=1))
         hi = np.maximum(hi, sol.y[:2].max(axis=1))
@@ -126,7 +136,7 @@ def median_time(fn, repeats=REPEATS):
 
 def test_frequency_response_sweep_against_scipy():
     steps = np.array(list(VALUES) + list(VALUES[::-1]))
-    exact = FA / np.abs(1 - steps ** 2 + 2j * ZETA * steps)
+    exact = FA / np.abs(1 - steps**2 + 2j * ZETA * steps)
     results = {}
     for method in ("bdf", "adams"):
         t, runs, (h, status, regime) = median_time(lambda: run_gearcore(1e-8, method))
@@ -151,8 +161,9 @@ def test_frequency_response_sweep_against_scipy():
             chosen = rtol
             break
     assert chosen is not None, "scipy reached gearcore's accuracy at none of the tolerances"
-    t_rest, runs_rest, _ = median_time(lambda: run_scipy(chosen), REPEATS - 1) \
-        if REPEATS > 1 else (first, [], None)
+    t_rest, runs_rest, _ = (
+        median_time(lambda: run_scipy(chosen), REPEATS - 1) if REPEATS > 1 else (first, [], None)
+    )
     runs_sp = [first] + runs_rest
     t_sp = statistics.median(runs_sp)
     # The same answer on every step, impacting ones included (both settled to 1e-6),
@@ -169,13 +180,19 @@ def test_frequency_response_sweep_against_scipy():
         assert np.all(up[VALUES < 0.905] < 0.1) and np.all(up[VALUES > 0.913] > 0.15)
         assert np.all(down[(w_down > 0.8021) & (w_down < 0.85)] > 0.2)
         assert np.all(down[w_down < 0.794] < 0.06)
-    print(f"\n200-step up/down sweep of the backlash oscillator, median of {REPEATS} runs "
-          f"({(~away).sum()} steps near the folds not compared):")
+    print(
+        f"\n200-step up/down sweep of the backlash oscillator, median of {REPEATS} runs "
+        f"({(~away).sum()} steps near the folds not compared):"
+    )
     for method, (t, runs, h) in results.items():
-        print(f"  gearcore.frequency_response {method} rtol 1e-8: {t:6.2f} s "
-              f"{[round(r, 2) for r in runs]}  no-impact h1 error {error(h):.2g}")
-    print(f"  scipy solve_ivp DOP853 + events rtol {chosen:g}: {t_sp:6.2f} s "
-          f"{[round(r, 2) for r in runs_sp]}  no-impact h1 error {error(h_sp):.2g}")
+        print(
+            f"  gearcore.frequency_response {method} rtol 1e-8: {t:6.2f} s "
+            f"{[round(r, 2) for r in runs]}  no-impact h1 error {error(h):.2g}"
+        )
+    print(
+        f"  scipy solve_ivp DOP853 + events rtol {chosen:g}: {t_sp:6.2f} s "
+        f"{[round(r, 2) for r in runs_sp]}  no-impact h1 error {error(h_sp):.2g}"
+    )
     for method, (t, _, _) in results.items():
         print(f"  ratio scipy / gearcore {method}: {t_sp / t:.1f}x")
 
@@ -189,16 +206,20 @@ def test_a_family_of_sweeps_in_threads():
     settle = {"tol": TOL, "min_cycles": MIN_CYCLES, "max_cycles": MAX_CYCLES}
 
     def serial():
-        return gc.frequency_responses(model(), over=over, threads=1, parameter=OMEGA,
-                                      values=values, settle=settle)
+        return gc.frequency_responses(
+            model(), over=over, threads=1, parameter=OMEGA, values=values, settle=settle
+        )
 
     def threaded():
-        return gc.frequency_responses(model(), over=over, threads=2, parameter=OMEGA,
-                                      values=values, settle=settle)
+        return gc.frequency_responses(
+            model(), over=over, threads=2, parameter=OMEGA, values=values, settle=settle
+        )
 
     t1, _, a = median_time(serial)
     t2, _, b = median_time(threaded)
     for f in a:
         assert a[f].table["h1"].equals(b[f].table["h1"])  # the same rows, any thread count
-    print(f"\nfamily of 4 sweeps x 60 steps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
-          f"speed-up {t1 / t2:.2f}x")
+    print(
+        f"\nfamily of 4 sweeps x 60 steps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
+        f"speed-up {t1 / t2:.2f}x"
+    )

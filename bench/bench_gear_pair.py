@@ -68,8 +68,12 @@ def scipy_rhs(model):
     cc = mesh["damping"] / wave.mean
     half = 0.5 * mesh["backlash"]
     slope = par("motor_slip")["viscous"]
-    t_motor = next(kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "motor_torque")
-    t_load = next(kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "load_torque")
+    t_motor = next(
+        kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "motor_torque"
+    )
+    t_load = next(
+        kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "load_torque"
+    )
 
     def rhs(t, y):
         dm, dp, dg, dl, yp, yg, vm, vp, vg, vl, vyp, vyg = y
@@ -88,21 +92,33 @@ def scipy_rhs(model):
         s1 = k1 * (dm - dp) + c1 * (vm - vp)
         s2 = k2 * (dg - dl) + c2 * (vg - vl)
         motor = t_motor - slope * (w["motor"] + vm)
-        return [vm, vp, vg, vl, vyp, vyg,
-                (motor - s1) / j["motor"],
-                (s1 - rb1 * f) / j["pinion"],
-                (rb2 * f - s2) / j["gear"],
-                (s2 + t_load) / j["load"],
-                (-kb * yp - cbp * vyp - f) / j["pinion_y"],
-                (-kb * yg - cbg * vyg + f) / j["gear_y"]]
+        return [
+            vm,
+            vp,
+            vg,
+            vl,
+            vyp,
+            vyg,
+            (motor - s1) / j["motor"],
+            (s1 - rb1 * f) / j["pinion"],
+            (rb2 * f - s2) / j["gear"],
+            (s2 + t_load) / j["load"],
+            (-kb * yp - cbp * vyp - f) / j["pinion_y"],
+            (-kb * yg - cbg * vyg + f) / j["gear_y"],
+        ]
 
     return rhs
 
 
 def initial_deviation(model):
-    pos = {method_args[0]: kw.get("position") for method, method_args, kw in model._calls
-           if method == "set_initial"}
-    return [pos.get(n) or 0.0 for n in ("motor", "pinion", "gear", "load", "pinion_y", "gear_y")] + [0.0] * 6
+    pos = {
+        method_args[0]: kw.get("position")
+        for method, method_args, kw in model._calls
+        if method == "set_initial"
+    }
+    return [
+        pos.get(n) or 0.0 for n in ("motor", "pinion", "gear", "load", "pinion_y", "gear_y")
+    ] + [0.0] * 6
 
 
 def test_gear_pair_work_precision_against_solve_ivp():
@@ -112,9 +128,10 @@ def test_gear_pair_work_precision_against_solve_ivp():
     # About 0.6 M steps per simulated second at rtol 1e-8 (the 6 kHz bearing and mesh
     # modes, excited at every stiffness jump) and several M at the reference's 1e-10:
     # more than the default budget of 5 M per simulated second.
-    budget = 10 ** 8
-    reference = gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-10, exact_rms=False,
-                            max_steps=budget)
+    budget = 10**8
+    reference = gc.simulate(
+        model, t_end=T_END, dt=DT, rtol=1e-10, exact_rms=False, max_steps=budget
+    )
     ref = reference.velocity("gear")
     assert np.all(reference.contact("mesh") == 1)
     w_g = model.nominal_speed("gear")
@@ -125,24 +142,46 @@ def test_gear_pair_work_precision_against_solve_ivp():
     curves = {"gearcore": [], "gc adams": []}
     for rtol in (1e-5, 1e-6, 1e-7, 1e-8):
         for name, method in (("gearcore", "bdf"), ("gc adams", "adams")):
-            t, sol = median_time(lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=rtol,
-                                                     method=method, exact_rms=False,
-                                                     max_steps=budget))
+            t, sol = median_time(
+                lambda: gc.simulate(
+                    model,
+                    t_end=T_END,
+                    dt=DT,
+                    rtol=rtol,
+                    method=method,
+                    exact_rms=False,
+                    max_steps=budget,
+                )
+            )
             curves[name].append((err(sol.velocity("gear")), t))
-    t_default, default = median_time(lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-8,
-                                                          max_steps=budget))
+    t_default, default = median_time(
+        lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-8, max_steps=budget)
+    )
 
     rhs = scipy_rhs(model)
     y0 = initial_deviation(model)
     t_eval = reference.t
-    scipy_rtols = {"RK45": (1e-6, 1e-8), "DOP853": (1e-7, 1e-9), "LSODA": (1e-7, 1e-9),
-                   "BDF": (1e-6,), "Radau": (1e-6,)}
+    scipy_rtols = {
+        "RK45": (1e-6, 1e-8),
+        "DOP853": (1e-7, 1e-9),
+        "LSODA": (1e-7, 1e-9),
+        "BDF": (1e-6,),
+        "Radau": (1e-6,),
+    }
     for method, rtols in scipy_rtols.items():
         curves[method] = []
         for rtol in rtols:
             t0 = time.perf_counter()
-            s = solve_ivp(rhs, (0, T_END), y0, method=method, rtol=rtol, atol=rtol * 1e-6,
-                          max_step=max_step, t_eval=t_eval)
+            s = solve_ivp(
+                rhs,
+                (0, T_END),
+                y0,
+                method=method,
+                rtol=rtol,
+                atol=rtol * 1e-6,
+                max_step=max_step,
+                t_eval=t_eval,
+            )
             elapsed = time.perf_counter() - t0
             if s.success:
                 curves[method].append((err(s.y[8] + w_g), elapsed))
@@ -158,16 +197,22 @@ def test_gear_pair_work_precision_against_solve_ivp():
             return None
         return float(np.exp(np.interp(math.log(target), errs, times)))
 
-    print(f"\n6-DOF gear pair, 1 s at 1 kHz mesh frequency, max_step {max_step:.2e} s; "
-          f"reference: {reference.stats['steps']} steps, "
-          f"{reference.stats['reinitializations']} re-initializations")
-    print(f"  gearcore defaults (rtol 1e-8, exact RMS, adaptive cap): {t_default:.3f} s, "
-          f"{default.stats['steps']} steps")
+    print(
+        f"\n6-DOF gear pair, 1 s at 1 kHz mesh frequency, max_step {max_step:.2e} s; "
+        f"reference: {reference.stats['steps']} steps, "
+        f"{reference.stats['reinitializations']} re-initializations"
+    )
+    print(
+        f"  gearcore defaults (rtol 1e-8, exact RMS, adaptive cap): {t_default:.3f} s, "
+        f"{default.stats['steps']} steps"
+    )
     print("  work-precision (error rad/s, seconds):")
     for name, curve in curves.items():
         print(f"  {name:9s} " + "  ".join(f"({e:.1e}, {t:.3f})" for e, t in curve))
-    print("  at equal error (interpolated on the 2-point curves): gearcore time, best scipy "
-          "time (method), speed-up")
+    print(
+        "  at equal error (interpolated on the 2-point curves): gearcore time, best scipy "
+        "time (method), speed-up"
+    )
     scipy_curves = {n: c for n, c in curves.items() if not n.startswith("g")}
     for label in ("gearcore", "gc adams"):
         for e_gc, t_gc in curves[label]:
@@ -175,8 +220,10 @@ def test_gear_pair_work_precision_against_solve_ivp():
             found = [(t, n) for t, n in found if t is not None]
             if found:
                 best, name = min(found)
-                print(f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s ({name}) -> "
-                      f"{best / t_gc:.1f}x")
+                print(
+                    f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s ({name}) -> "
+                    f"{best / t_gc:.1f}x"
+                )
             else:
                 print(f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s; no scipy run reached it")
     # Correctness inside the benchmark: the engine converges to its reference and the

@@ -53,15 +53,21 @@ def test_instructions_engine_against_the_floor(tmp_path):
     print("\ninstructions per 1 s run at rtol 1e-8 (callgrind), steps in brackets:")
     for case in ("R1", "R2"):
         cap = gc._core.default_max_step(gc.presets.rattle_benchmark(case)._core)
-        floor, words = callgrind([str(FLOOR), case, "1e-8", "1.0", "1e-4", repr(cap), "1"],
-                                       None, tmp_path / "floor.out")
+        floor, words = callgrind(
+            [str(FLOOR), case, "1e-8", "1.0", "1e-4", repr(cap), "1"], None, tmp_path / "floor.out"
+        )
         floor_steps = words[1]  # seconds, steps, events, speed
         counts = {}
         for mode in ("like", "defaults"):
-            counts[mode] = callgrind([sys.executable, str(script), case, mode],
-                                     "gearcore::simulate*", tmp_path / f"{mode}.out")
+            counts[mode] = callgrind(
+                [sys.executable, str(script), case, mode],
+                "gearcore::simulate*",
+                tmp_path / f"{mode}.out",
+            )
         (like, (like_steps,)), (default, (default_steps,)) = counts["like"], counts["defaults"]
-        print(f"  {case}: floor {floor / 1e6:.0f} M ({floor_steps}); like for like "
-              f"{like / 1e6:.0f} M ({like_steps}) = {like / floor:.2f}x; defaults "
-              f"{default / 1e6:.0f} M ({default_steps}) = {default / floor:.2f}x")
+        print(
+            f"  {case}: floor {floor / 1e6:.0f} M ({floor_steps}); like for like "
+            f"{like / 1e6:.0f} M ({like_steps}) = {like / floor:.2f}x; defaults "
+            f"{default / 1e6:.0f} M ({default_steps}) = {default / floor:.2f}x"
+        )
         assert like < 1.3 * floor  # a regression guard with room; the target is 1.2x

@@ -22,18 +22,28 @@ import gearcore as gc
 CASES = {
     "rattle_benchmark R1": (lambda: gc.presets.rattle_benchmark("R1"), 1.0, 1e-4, "loose"),
     "rattle_benchmark R2": (lambda: gc.presets.rattle_benchmark("R2"), 0.5, 1e-4, "loose"),
-    "neutral_rattle k=0.2": (lambda: gc.presets.neutral_rattle(clutch_stiffness=0.2), 1.0,
-                             1e-4, "loose"),
-    "neutral_rattle k=15": (lambda: gc.presets.neutral_rattle(clutch_stiffness=15), 1.0,
-                            1e-4, "loose"),
+    "neutral_rattle k=0.2": (
+        lambda: gc.presets.neutral_rattle(clutch_stiffness=0.2),
+        1.0,
+        1e-4,
+        "loose",
+    ),
+    "neutral_rattle k=15": (
+        lambda: gc.presets.neutral_rattle(clutch_stiffness=15),
+        1.0,
+        1e-4,
+        "loose",
+    ),
     "dual_idler_rack": (lambda: gc.presets.dual_idler_rack(), 0.2, 1e-4, None),
     "gear_pair_6dof": (lambda: gc.presets.gear_pair_6dof(), 0.1, 5e-5, "gear"),
 }
 
 
 def test_bdf_against_adams_on_the_presets():
-    print(f"\n  {'preset':22s} {'BDF s':>8s} {'steps':>7s} {'Adams s':>8s} {'steps':>7s} "
-          f"{'speed-up':>8s}  RMS BDF / Adams")
+    print(
+        f"\n  {'preset':22s} {'BDF s':>8s} {'steps':>7s} {'Adams s':>8s} {'steps':>7s} "
+        f"{'speed-up':>8s}  RMS BDF / Adams"
+    )
     for name, (build, t_end, dt, dof) in CASES.items():
         model = build()
         dof = dof or model.dofs[-1]
@@ -46,7 +56,9 @@ def test_bdf_against_adams_on_the_presets():
                 times[method].append(time.perf_counter() - t)
         med = {k: statistics.median(v) for k, v in times.items()}
         rms = {k: s.rms(dof, window=(0.5 * t_end, t_end)) for k, s in sols.items()}
-        print(f"  {name:22s} {med['bdf']:8.3f} {sols['bdf'].stats['steps']:7d} "
-              f"{med['adams']:8.3f} {sols['adams'].stats['steps']:7d} "
-              f"{med['bdf'] / med['adams']:7.2f}x  {rms['bdf']:.6g} / {rms['adams']:.6g} ({dof})")
+        print(
+            f"  {name:22s} {med['bdf']:8.3f} {sols['bdf'].stats['steps']:7d} "
+            f"{med['adams']:8.3f} {sols['adams'].stats['steps']:7d} "
+            f"{med['bdf'] / med['adams']:7.2f}x  {rms['bdf']:.6g} / {rms['adams']:.6g} ({dof})"
+        )
         assert abs(rms["adams"] / rms["bdf"] - 1) < 0.1  # statistics, for the chaotic cases

@@ -32,6 +32,7 @@ import gearcore as gc
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 from rattle_reference import r1_rhs, rattle_rhs  # noqa: E402  (shared with the tests)
+
 FLOOR = ROOT / "build" / "dev" / "gearcore_rattle_floor"
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "7"))
 
@@ -66,22 +67,36 @@ def test_engine_against_the_bare_cvode_floor(case, tmp_path):
     rows = []
     for rtol in (1e-8, 1e-10):
         # Interleave to share the machine's noise.
-        t_gc, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol,
-                                                    exact_rms=False, max_step=max_step))
-        t_default, default = median_time(
-            lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol))
+        t_gc, sol = median_time(
+            lambda: gc.simulate(
+                model, t_end=1.0, dt=1e-4, rtol=rtol, exact_rms=False, max_step=max_step
+            )
+        )
+        t_default, default = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol))
         traj = tmp_path / "floor.bin"
         t_floor, steps, events, _ = run_floor(case, rtol, max_step, trajectory=traj)
         floor_speed = np.fromfile(traj)
         if case == "R1":  # not chaotic: the two programs must agree pointwise
             assert np.max(np.abs(floor_speed - sol.velocity("loose"))) < 1e-3
         assert abs(sol.stats["steps"] - steps) < 0.05 * steps
-        rows.append((rtol, t_gc, t_floor, t_gc / t_floor, sol.stats["steps"], steps,
-                     t_default / t_floor, default.stats["steps"]))
-    print(f"\n{case}: rtol, gearcore s, floor s, ratio, steps gearcore, steps floor | "
-          "defaults (exact RMS, adaptive cap): time / floor, steps")
+        rows.append(
+            (
+                rtol,
+                t_gc,
+                t_floor,
+                t_gc / t_floor,
+                sol.stats["steps"],
+                steps,
+                t_default / t_floor,
+                default.stats["steps"],
+            )
+        )
+    print(
+        f"\n{case}: rtol, gearcore s, floor s, ratio, steps gearcore, steps floor | "
+        "defaults (exact RMS, adaptive cap): time / floor, steps"
+    )
     for r in rows:
-        print("  %.0e  %.4f  %.4f  %.3f  %d  %d | %.3f  %d" % r)
+        print("  {:.0e}  {:.4f}  {:.4f}  {:.3f}  {}  {} | {:.3f}  {}".format(*r))
 
 
 def test_work_precision_r1_against_solve_ivp(tmp_path):
@@ -95,22 +110,36 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
 
     curves = {"gearcore": [], "floor": []}
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
-        t, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol,
-                                                      exact_rms=False), 5)
+        t, sol = median_time(
+            lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=rtol, exact_rms=False), 5
+        )
         curves["gearcore"].append((err(sol.velocity("loose")), t))
         traj = tmp_path / "floor.bin"
         tf, *_ = run_floor("R1", rtol, max_step, 5, traj)
         curves["floor"].append((err(np.fromfile(traj)), tf))
 
     rhs, w4n = r1_rhs()
-    scipy_rtols = {"RK45": (1e-6, 1e-8, 1e-10), "DOP853": (1e-7, 1e-9, 1e-11),
-                   "LSODA": (1e-7, 1e-9, 1e-11), "BDF": (1e-6, 1e-8), "Radau": (1e-6, 1e-8)}
+    scipy_rtols = {
+        "RK45": (1e-6, 1e-8, 1e-10),
+        "DOP853": (1e-7, 1e-9, 1e-11),
+        "LSODA": (1e-7, 1e-9, 1e-11),
+        "BDF": (1e-6, 1e-8),
+        "Radau": (1e-6, 1e-8),
+    }
     for method, rtols in scipy_rtols.items():
         curves[method] = []
         for rtol in rtols:
             t0 = time.perf_counter()
-            s = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method=method, rtol=rtol, atol=rtol * 1e-6,
-                          max_step=max_step, t_eval=t_eval)
+            s = solve_ivp(
+                rhs,
+                (0, 1),
+                [0, 0, 0, 0],
+                method=method,
+                rtol=rtol,
+                atol=rtol * 1e-6,
+                max_step=max_step,
+                t_eval=t_eval,
+            )
             elapsed = time.perf_counter() - t0
             if s.success:
                 curves[method].append((err(s.y[3] + w4n), elapsed))
@@ -129,7 +158,9 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
         print(f"  {name:9s} " + "  ".join(f"({e:.1e}, {t:.3f})" for e, t in curve))
     print("  at equal error: gearcore time, best scipy time, speed-up")
     for e_gc, t_gc in curves["gearcore"]:
-        scipy_times = [time_at(c, e_gc) for n, c in curves.items() if n not in ("gearcore", "floor")]
+        scipy_times = [
+            time_at(c, e_gc) for n, c in curves.items() if n not in ("gearcore", "floor")
+        ]
         scipy_times = [t for t in scipy_times if t is not None]
         if scipy_times:
             best = min(scipy_times)
@@ -142,21 +173,32 @@ def test_r2_wall_time_per_simulated_second():
     gearcore vs the floor vs LSODA (the best scipy method on R1), impact rates compared."""
     model = gc.presets.rattle_benchmark("R2")
     max_step = gc._core.default_max_step(model._core)
-    t_gc, sol = median_time(lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-8,
-                                                  exact_rms=False), 5)
+    t_gc, sol = median_time(
+        lambda: gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-8, exact_rms=False), 5
+    )
     t_floor, *_ = run_floor("R2", 1e-8, max_step, 5)
     rhs, _ = rattle_rhs("R2")
     t0 = time.perf_counter()
-    s = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method="LSODA", rtol=1e-8, atol=1e-14,
-                  max_step=max_step, t_eval=sol.t)
+    s = solve_ivp(
+        rhs,
+        (0, 1),
+        [0, 0, 0, 0],
+        method="LSODA",
+        rtol=1e-8,
+        atol=1e-14,
+        max_step=max_step,
+        t_eval=sol.t,
+    )
     t_lsoda = time.perf_counter() - t0
     assert s.success
     gap = 0.5 * 0.045 * 0.18 * gc.units.deg
     free = lambda d2, d4: np.abs(gc.presets.R_INPUT * d2 - gc.presets.R_LOOSE * d4) < gap
     frac_gc = np.mean(sol.contact("mesh")[sol.t >= 0.2] == 0)
     frac_scipy = np.mean(free(s.y[0], s.y[1])[sol.t >= 0.2])
-    print(f"\nR2 per simulated second at rtol 1e-8: gearcore {t_gc:.3f} s, floor {t_floor:.3f} s, "
-          f"LSODA {t_lsoda:.3f} s; gearcore/floor {t_gc / t_floor:.2f}, LSODA/gearcore "
-          f"{t_lsoda / t_gc:.1f}; fraction of time in free flight gearcore {frac_gc:.3f}, "
-          f"LSODA {frac_scipy:.3f}")
+    print(
+        f"\nR2 per simulated second at rtol 1e-8: gearcore {t_gc:.3f} s, floor {t_floor:.3f} s, "
+        f"LSODA {t_lsoda:.3f} s; gearcore/floor {t_gc / t_floor:.2f}, LSODA/gearcore "
+        f"{t_lsoda / t_gc:.1f}; fraction of time in free flight gearcore {frac_gc:.3f}, "
+        f"LSODA {frac_scipy:.3f}"
+    )
     assert abs(frac_gc - frac_scipy) < 0.1  # chaotic: statistics, not trajectories

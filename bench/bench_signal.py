@@ -83,16 +83,27 @@ def test_batch_threads_against_two_processes():
     x = np.random.default_rng(1).standard_normal((1000, 10_000))
     one = median_time(lambda: gc.signal.kurtosis(x, threads=1), REPEATS)
     two = median_time(lambda: gc.signal.kurtosis(x, threads=2), REPEATS)
-    np.testing.assert_array_equal(gc.signal.kurtosis(x, threads=1), gc.signal.kurtosis(x, threads=2))
+    np.testing.assert_array_equal(
+        gc.signal.kurtosis(x, threads=1), gc.signal.kurtosis(x, threads=2)
+    )
     # Two independent processes doing the 1-thread batch at the same time: the speed-up
     # the machine allows (memory bandwidth, other tenants).
     loops = 10
-    solo = float(subprocess.run([sys.executable, "-c", _WORKER, str(loops)], check=True,
-                                capture_output=True, text=True).stdout)
-    procs = [subprocess.Popen([sys.executable, "-c", _WORKER, str(loops)],
-                              stdout=subprocess.PIPE, text=True) for _ in range(2)]
+    solo = float(
+        subprocess.run(
+            [sys.executable, "-c", _WORKER, str(loops)], check=True, capture_output=True, text=True
+        ).stdout
+    )
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", _WORKER, str(loops)], stdout=subprocess.PIPE, text=True
+        )
+        for _ in range(2)
+    ]
     pair = max(float(p.communicate()[0]) for p in procs)
     capacity = 2 * solo / pair
-    print(f"\nbatch 1000 x 1e4: 1 thread {one * 1e3:.1f} ms, 2 threads {two * 1e3:.1f} ms, "
-          f"speed-up {one / two:.2f}x; two processes give {capacity:.2f}x "
-          f"(threads reach {one / two / capacity:.0%} of it)")
+    print(
+        f"\nbatch 1000 x 1e4: 1 thread {one * 1e3:.1f} ms, 2 threads {two * 1e3:.1f} ms, "
+        f"speed-up {one / two:.2f}x; two processes give {capacity:.2f}x "
+        f"(threads reach {one / two / capacity:.0%} of it)"
+    )

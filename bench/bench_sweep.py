@@ -46,8 +46,11 @@ RATTLE = dict(driving_gear="input", loose_gear="loose", reference="flywheel", me
 
 
 def metrics():
-    return [gc.sweep.rattle(window=WINDOW, **RATTLE), gc.sweep.rms("loose", window=WINDOW),
-            gc.sweep.kurtosis("loose", window=WINDOW)]
+    return [
+        gc.sweep.rattle(window=WINDOW, **RATTLE),
+        gc.sweep.rms("loose", window=WINDOW),
+        gc.sweep.kurtosis("loose", window=WINDOW),
+    ]
 
 
 def timed(fn):
@@ -78,16 +81,17 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
     t_eval = np.linspace(0.0, T_END, int(round(T_END / DT)) + 1)
     blocks = min(5, VARIANTS // 2)
     repeats = max(3, min(20, VARIANTS // 50))
-    times: dict[str, list[float]] = {k: [] for k in (
-        "sweep1", "sweep2", "adams2", "like1", "like2", "floor1", "floor2", "lsoda")}
+    times: dict[str, list[float]] = {
+        k: [] for k in ("sweep1", "sweep2", "adams2", "like1", "like2", "floor1", "floor2", "lsoda")
+    }
     tables, adams_tables = [], []
     for b in range(blocks):
         block = {"mesh.damping": damping[b::blocks]}
-        sub = {"mesh.damping": damping[b::5 * blocks]}
+        sub = {"mesh.damping": damping[b :: 5 * blocks]}
         n, n_sub = len(block["mesh.damping"]), len(sub["mesh.damping"])
         # A B B A within the block: a drift of the machine's load cancels in the ratios.
         half = {"mesh.damping": block["mesh.damping"][: n // 2]}
-        rest = {"mesh.damping": block["mesh.damping"][n // 2:]}
+        rest = {"mesh.damping": block["mesh.damping"][n // 2 :]}
         t1a, one_a = timed(lambda: gc.sweep(model, half, threads=1, **kw))
         t2a, two_a = timed(lambda: gc.sweep(model, half, threads=2, **kw))
         t2b, two_b = timed(lambda: gc.sweep(model, rest, threads=2, **kw))
@@ -111,16 +115,27 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
         times["like2"].append(l2 / n_sub)
         times["floor1"].append(f1)
         times["floor2"].append(f2)
-        t, s = timed(lambda: solve_ivp(rhs, (0, T_END), [0, 0, 0, 0], method="LSODA", rtol=1e-8,
-                                       atol=1e-14, max_step=cap, t_eval=t_eval))
+        t, s = timed(
+            lambda: solve_ivp(
+                rhs,
+                (0, T_END),
+                [0, 0, 0, 0],
+                method="LSODA",
+                rtol=1e-8,
+                atol=1e-14,
+                max_step=cap,
+                t_eval=t_eval,
+            )
+        )
         assert s.success
         times["lsoda"].append(t)
     med = {k: statistics.median(v) for k, v in times.items()}
     # LSODA at rtol 1e-8 has converged statistics (bench_rattle.py): compare free flight.
     gap = 0.5 * 0.045 * 0.18 * gc.units.deg
     late = t_eval >= WINDOW[0]
-    free_scipy = float(np.mean(np.abs(gc.presets.R_INPUT * s.y[0] - gc.presets.R_LOOSE * s.y[1])
-                               [late] < gap))
+    free_scipy = float(
+        np.mean(np.abs(gc.presets.R_INPUT * s.y[0] - gc.presets.R_LOOSE * s.y[1])[late] < gap)
+    )
     free_gc = float(np.median([t.free_flight_fraction.median() for t in tables]))
     free_adams = float(np.median([t.free_flight_fraction.median() for t in adams_tables]))
     assert abs(free_scipy - free_gc) < 0.1  # chaotic: statistics, not trajectories
@@ -136,25 +151,35 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
         ("floor2", "floor, 2 independent processes"),
         ("lsoda", "solve_ivp LSODA loop (rtol 1e-8), 1 process"),
     ]
-    print(f"\nR2, {T_END} s per variant, {VARIANTS} variants in {blocks} interleaved blocks "
-          f"(like for like on a fifth; floor median of {repeats} runs per process; LSODA one "
-          "run per block); medians over the blocks:")
+    print(
+        f"\nR2, {T_END} s per variant, {VARIANTS} variants in {blocks} interleaved blocks "
+        f"(like for like on a fifth; floor median of {repeats} runs per process; LSODA one "
+        "run per block); medians over the blocks:"
+    )
     print(f"  {'':64s} {'s/variant':>10s} {'variants/s':>11s}")
     for key, name in labels:
         print(f"  {name:64s} {med[key]:10.4f} {1 / med[key]:11.2f}")
     ratio = [a / b for a, b in zip(times["sweep1"], times["sweep2"])]
     floor_ratio = [a / b for a, b in zip(times["floor1"], times["floor2"])]
-    print(f"  per block, 2 threads vs 1: sweep {min(ratio):.2f}..{max(ratio):.2f}x, floor "
-          f"{min(floor_ratio):.2f}..{max(floor_ratio):.2f}x")
-    print(f"  2 threads vs 1: sweep {med['sweep1'] / med['sweep2']:.2f}x (like for like "
-          f"{med['like1'] / med['like2']:.2f}x); floor 2 processes vs 1: "
-          f"{med['floor1'] / med['floor2']:.2f}x")
-    print(f"  like for like vs floor: 1 thread {med['like1'] / med['floor1']:.2f}, "
-          f"2 threads vs 2 processes {med['like2'] / med['floor2']:.2f}")
-    print(f"  LSODA loop vs sweep: 2 threads {med['lsoda'] / med['sweep2']:.1f}x, 1 thread "
-          f"{med['lsoda'] / med['sweep1']:.1f}x; with Adams, 2 threads "
-          f"{med['lsoda'] / med['adams2']:.1f}x; free flight gearcore {free_gc:.3f} "
-          f"(Adams {free_adams:.3f}), LSODA {free_scipy:.3f}")
+    print(
+        f"  per block, 2 threads vs 1: sweep {min(ratio):.2f}..{max(ratio):.2f}x, floor "
+        f"{min(floor_ratio):.2f}..{max(floor_ratio):.2f}x"
+    )
+    print(
+        f"  2 threads vs 1: sweep {med['sweep1'] / med['sweep2']:.2f}x (like for like "
+        f"{med['like1'] / med['like2']:.2f}x); floor 2 processes vs 1: "
+        f"{med['floor1'] / med['floor2']:.2f}x"
+    )
+    print(
+        f"  like for like vs floor: 1 thread {med['like1'] / med['floor1']:.2f}, "
+        f"2 threads vs 2 processes {med['like2'] / med['floor2']:.2f}"
+    )
+    print(
+        f"  LSODA loop vs sweep: 2 threads {med['lsoda'] / med['sweep2']:.1f}x, 1 thread "
+        f"{med['lsoda'] / med['sweep1']:.1f}x; with Adams, 2 threads "
+        f"{med['lsoda'] / med['adams2']:.1f}x; free flight gearcore {free_gc:.3f} "
+        f"(Adams {free_adams:.3f}), LSODA {free_scipy:.3f}"
+    )
 
 
 def tiny_model():
@@ -171,9 +196,11 @@ def test_sweep_overhead_per_variant_of_a_tiny_model():
     params = {"s.stiffness": np.linspace(0.9e4, 1.1e4, n)}
     kw = dict(t_end=1e-3, dt=1e-4, rtol=1e-6, progress=False)
     times = {}
-    for label, threads, mets in (("1 thread, no metric", 1, None),
-                                 ("2 threads, no metric", 2, None),
-                                 ("1 thread, rms + peak", 1, [gc.sweep.rms("x"), gc.sweep.peak("x")])):
+    for label, threads, mets in (
+        ("1 thread, no metric", 1, None),
+        ("2 threads, no metric", 2, None),
+        ("1 thread, rms + peak", 1, [gc.sweep.rms("x"), gc.sweep.peak("x")]),
+    ):
         samples = []
         for _ in range(3):
             t, table = timed(lambda: gc.sweep(m, params, threads=threads, metrics=mets, **kw))

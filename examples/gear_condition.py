@@ -17,12 +17,14 @@ rng = np.random.default_rng(0)
 history = []
 for fault in (0.0, 0.5, 1.0, 2.0):
     x = np.cos(teeth * angle) + 0.3 * np.cos(2 * teeth * angle)
-    x += fault * np.exp(-(((angle % (2 * np.pi)) - 1.0) / 0.02) ** 2)  # the damaged tooth
+    x += fault * np.exp(-((((angle % (2 * np.pi)) - 1.0) / 0.02) ** 2))  # the damaged tooth
     x += 0.5 * rng.standard_normal(t.size)
     avg = gc.tsa.synchronous_average(x, t=t, angle=angle)
     parts = gc.tsa.decompose(avg, teeth)
     history.append(float(np.var(parts.residual)))
     fm4 = gc.indicators.fm4(parts.difference)
     na4 = gc.indicators.na4(parts.residual, history)
-    print(f"fault {fault:3.1f}: raw kurtosis {gc.signal.kurtosis(x):4.2f}, "
-          f"FM4 {fm4:5.2f}, NA4 {na4:5.2f}")
+    print(
+        f"fault {fault:3.1f}: raw kurtosis {gc.signal.kurtosis(x):4.2f}, "
+        f"FM4 {fm4:5.2f}, NA4 {na4:5.2f}"
+    )

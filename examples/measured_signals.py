@@ -38,32 +38,50 @@ for dof in ("flywheel", "input", "loose"):
     columns[dof] = 10.0 * (acc + 0.02 * np.std(acc) * rng.standard_normal(t.size))
 path = out / "bench.csv"
 header = ",".join(columns)
-np.savetxt(path, np.column_stack(list(columns.values())), delimiter=",", header=header,
-           comments="", fmt="%.9g")
+np.savetxt(
+    path,
+    np.column_stack(list(columns.values())),
+    delimiter=",",
+    header=header,
+    comments="",
+    fmt="%.9g",
+)
 
 # -- read and analyse it -----------------------------------------------------------------
 sensitivity = {dof: "10 mV/rad/s²" for dof in ("flywheel", "input", "loose")}
 measured = gc.read_recording(path, time="t", tacho="tacho", sensitivity=sensitivity)
 # Like for like: the simulation through the same code path and the same kind of shaft
 # reference (a synthetic once-per-revolution tacho on the crank).
-simulated = gc.Recording.from_solution(sol, ["flywheel", "input", "loose"], tacho="flywheel",
-                                       window=window)
+simulated = gc.Recording.from_solution(
+    sol, ["flywheel", "input", "loose"], tacho="flywheel", window=window
+)
 print(measured)
 print(f"crank speed from the tacho: {gc.units.to_rpm(measured.mean_speed()):.1f} rpm")
 
 orders = [1, 2]
-r_sim = gc.metrics.rattle(sol, driving_gear="input", loose_gear="loose", reference="flywheel",
-                          mesh="mesh", window=window)
+r_sim = gc.metrics.rattle(
+    sol, driving_gear="input", loose_gear="loose", reference="flywheel", mesh="mesh", window=window
+)
 numbers = {}
 for label, rec in (("simulated", simulated), ("measured", measured)):
     iso = rec.isolation("flywheel", "input", orders=orders)
     amps = rec.harmonic_amplitudes("flywheel", orders=orders)
-    r = rec.rattle("input", inertia=model.inertia("loose"), drag_torque=r_sim.drag_torque,
-                   radii=(gc.presets.R_INPUT, gc.presets.R_LOOSE), loose_gear="loose",
-                   reference="flywheel")
-    numbers[label] = {"flywheel order 1 [rad/s²]": amps[0], "flywheel order 2 [rad/s²]": amps[1],
-                      "isolation order 1 [%]": iso[0], "isolation order 2 [%]": iso[1],
-                      "L_beta [dB]": r.l_beta, "rattle index [-]": r.rattle_index}
+    r = rec.rattle(
+        "input",
+        inertia=model.inertia("loose"),
+        drag_torque=r_sim.drag_torque,
+        radii=(gc.presets.R_INPUT, gc.presets.R_LOOSE),
+        loose_gear="loose",
+        reference="flywheel",
+    )
+    numbers[label] = {
+        "flywheel order 1 [rad/s²]": amps[0],
+        "flywheel order 2 [rad/s²]": amps[1],
+        "isolation order 1 [%]": iso[0],
+        "isolation order 2 [%]": iso[1],
+        "L_beta [dB]": r.l_beta,
+        "rattle index [-]": r.rattle_index,
+    }
 table = comparison_table(numbers["simulated"], numbers["measured"])
 print(table.to_string(float_format=lambda v: f"{v:.4g}"))
 print(f"L_beta from the simulation's exact RMS: {r_sim.l_beta:+.2f} dB")
@@ -71,12 +89,15 @@ print(f"L_beta from the simulation's exact RMS: {r_sim.l_beta:+.2f} dB")
 # 800 rpm: 0.046 rad) that a tacho once per revolution cannot; the input's order 2 then
 # reads differently (sidebands of its order 1): compare through the same kind of reference.
 encoder = gc.Recording.from_solution(sol, ["flywheel", "input"], angle="flywheel", window=window)
-print(f"input order 2: {encoder.harmonic_amplitudes('input', orders=orders)[1]:.4g} rad/s² in "
-      f"the exact angle, {simulated.harmonic_amplitudes('input', orders=orders)[1]:.4g} in "
-      "the tacho's")
+print(
+    f"input order 2: {encoder.harmonic_amplitudes('input', orders=orders)[1]:.4g} rad/s² in "
+    f"the exact angle, {simulated.harmonic_amplitudes('input', orders=orders)[1]:.4g} in "
+    "the tacho's"
+)
 
-fig = plot_spectra([(simulated, "input", "simulated"), (measured, "input", "measured")],
-                   orders=True, xmax=20)
+fig = plot_spectra(
+    [(simulated, "input", "simulated"), (measured, "input", "measured")], orders=True, xmax=20
+)
 fig.savefig(out / "measured_vs_simulated.png", dpi=100)
 fig = plot_comparison(table)
 fig.savefig(out / "comparison.png", dpi=100)

@@ -49,8 +49,7 @@ def rattle_rhs(case):
     return rhs, w4n
 
 
-def neutral_rattle_rhs(clutch_stiffness=0.2, dominant_order=2, acceleration=150.0,
-                       idle_angle=9.0):
+def neutral_rattle_rhs(clutch_stiffness=0.2, dominant_order=2, acceleration=150.0, idle_angle=9.0):
     """(rhs, nominal speeds) of presets.neutral_rattle with its defaults otherwise, written
     out from the paper's quantities: torque-driven flywheel, two-stage clutch (idle stage,
     main 15.44 N m/deg) with friction ±H/2 regularized by tanh over 1e-3 rad/s, the

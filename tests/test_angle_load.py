@@ -38,8 +38,9 @@ def test_prescribed_reference_equals_time_load_at_order_frequencies():
         m.add_angle_load("engine", "flywheel", reference="crank", mean=T_MEAN, orders=ORDERS)
 
     def by_time(m):
-        m.add_load("engine", "flywheel", mean=T_MEAN,
-                   harmonics=[(n * OMEGA, a, ph) for n, a, ph in ORDERS])
+        m.add_load(
+            "engine", "flywheel", mean=T_MEAN, harmonics=[(n * OMEGA, a, ph) for n, a, ph in ORDERS]
+        )
 
     kw = dict(t_end=0.3, dt=1e-3, rtol=1e-10)
     a = gc.simulate(driveline(by_angle), **kw)
@@ -57,8 +58,12 @@ def test_prescribed_reference_equals_time_load_at_order_frequencies():
         dev_b = b.position(dof) - OMEGA * b.t
         assert np.max(np.abs(dev_b)) > 0.1  # the excitation is there
         np.testing.assert_allclose(dev_a, dev_b, rtol=0, atol=1e-8)
-        np.testing.assert_allclose(a.acceleration(dof), b.acceleration(dof), rtol=0,
-                                   atol=1e-7 * np.max(np.abs(b.acceleration(dof))))
+        np.testing.assert_allclose(
+            a.acceleration(dof),
+            b.acceleration(dof),
+            rtol=0,
+            atol=1e-7 * np.max(np.abs(b.acceleration(dof))),
+        )
 
 
 def scipy_rhs(t, y, mean, orders):
@@ -79,8 +84,16 @@ def test_self_referenced_engine_torque_matches_solve_ivp():
 
     t_end = 0.5
     sol = gc.simulate(driveline(by_angle), t_end=t_end, dt=1e-3, rtol=1e-11)
-    ref = solve_ivp(scipy_rhs, (0, t_end), [0.3, 0.0, OMEGA + 2.0, OMEGA], method="DOP853",
-                    t_eval=sol.t, rtol=1e-12, atol=1e-12, args=(T_MEAN, ORDERS))
+    ref = solve_ivp(
+        scipy_rhs,
+        (0, t_end),
+        [0.3, 0.0, OMEGA + 2.0, OMEGA],
+        method="DOP853",
+        t_eval=sol.t,
+        rtol=1e-12,
+        atol=1e-12,
+        args=(T_MEAN, ORDERS),
+    )
     assert ref.success
     for i, dof in enumerate(("flywheel", "input")):
         # Angles reach ~42 rad. gearcore's error here is proportional to its rtol
@@ -91,14 +104,26 @@ def test_self_referenced_engine_torque_matches_solve_ivp():
         np.testing.assert_allclose(sol.position(dof), ref.y[i], rtol=0, atol=3e-8)
         np.testing.assert_allclose(sol.velocity(dof), ref.y[2 + i], rtol=0, atol=3e-7)
     acc = np.array([scipy_rhs(t, ref.y[:, k], T_MEAN, ORDERS)[2] for k, t in enumerate(sol.t)])
-    np.testing.assert_allclose(sol.acceleration("flywheel"), acc, rtol=0,
-                               atol=1e-6 * np.max(np.abs(acc)))
+    np.testing.assert_allclose(
+        sol.acceleration("flywheel"), acc, rtol=0, atol=1e-6 * np.max(np.abs(acc))
+    )
     # Sanity of the test: a time load at n*Omega gives a visibly different answer.
-    timed = gc.simulate(driveline(lambda m: (
-        m.add_load("engine", "flywheel", mean=T_MEAN,
-                   harmonics=[(n * OMEGA, a, ph + n * 0.3) for n, a, ph in ORDERS]),
-        m.set_initial("flywheel", position=0.3, velocity=OMEGA + 2.0))),
-        t_end=t_end, dt=1e-3, rtol=1e-10)
+    timed = gc.simulate(
+        driveline(
+            lambda m: (
+                m.add_load(
+                    "engine",
+                    "flywheel",
+                    mean=T_MEAN,
+                    harmonics=[(n * OMEGA, a, ph + n * 0.3) for n, a, ph in ORDERS],
+                ),
+                m.set_initial("flywheel", position=0.3, velocity=OMEGA + 2.0),
+            )
+        ),
+        t_end=t_end,
+        dt=1e-3,
+        rtol=1e-10,
+    )
     assert np.max(np.abs(timed.position("flywheel") - ref.y[0])) > 1e-3
 
 
@@ -126,8 +151,9 @@ def test_load_follows_the_reference_angle_through_a_speed_ramp(ramp):
     load = sol.acceleration("probe") * j_probe
     theta = sol.position("crank")
     if ramp == "nominal":
-        np.testing.assert_allclose(theta, 0.1 + (w0 + 5.0) * sol.t + 0.5 * alpha * sol.t**2,
-                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(
+            theta, 0.1 + (w0 + 5.0) * sol.t + 0.5 * alpha * sol.t**2, rtol=0, atol=1e-9
+        )
     np.testing.assert_allclose(load, amp * np.cos(n * theta + ph), rtol=0, atol=1e-9 * amp)
     k = np.nonzero(np.sign(load[:-1]) * np.sign(load[1:]) < 0)[0]
     frac = load[k] / (load[k] - load[k + 1])
@@ -162,8 +188,10 @@ def test_repr_round_trips_and_reference_defaults_to_the_dof():
     m.add_angle_load("driven", "flywheel", reference="crank", orders=[(2, 3.0, 0.0)])
     assert m.loads == ["engine", "driven"]
     text = repr(m)
-    assert ("m.add_angle_load('engine', 'flywheel', reference='flywheel', mean=1.0, "
-            "orders=[(1.0, 21.0, 0.4), (0.5, 2.0, 0.0)])") in text
+    assert (
+        "m.add_angle_load('engine', 'flywheel', reference='flywheel', mean=1.0, "
+        "orders=[(1.0, 21.0, 0.4), (0.5, 2.0, 0.0)])"
+    ) in text
     scope = {"gearcore": gc}
     exec(text, scope)
     assert repr(scope["m"]) == text
@@ -178,7 +206,10 @@ def test_repr_round_trips_and_reference_defaults_to_the_dof():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        (dict(orders=[(0.0, 1.0, 0.0)]), r"orders\[0\]: order must be a positive finite number, got 0"),
+        (
+            dict(orders=[(0.0, 1.0, 0.0)]),
+            r"orders\[0\]: order must be a positive finite number, got 0",
+        ),
         (dict(orders=[(1, 1, 0), (-1.0, 1.0, 0.0)]), r"orders\[1\]: order must be a positive"),
         (dict(orders=[(math.nan, 1.0, 0.0)]), r"order must be a positive finite number, got nan"),
         (dict(orders=[(1.0, math.inf, 0.0)]), r"orders\[0\]: amplitude must be finite, got inf"),

@@ -107,18 +107,22 @@ def elastobacklash_restitution(k, c, m):
     return abs(state(t_end)[1])
 
 
-@pytest.mark.parametrize("law, reference", [
-    ("kelvin_voigt", kelvin_voigt_restitution),
-    ("elastobacklash", elastobacklash_restitution),
-])
+@pytest.mark.parametrize(
+    "law, reference",
+    [
+        ("kelvin_voigt", kelvin_voigt_restitution),
+        ("elastobacklash", elastobacklash_restitution),
+    ],
+)
 @pytest.mark.parametrize("zeta", [0.02, 0.1, 0.3])
 def test_energy_loss_of_a_single_impact_matches_the_law(law, reference, zeta):
     c = 2 * zeta * math.sqrt(K * MASS)
     v0 = 0.5
     # Wide gap: one impact on the positive flank, then free flight back.
     # Reaches the wall at 0.02 s, back at the centre by 0.045 s.
-    sol = gc.simulate(wall_model(law, damping=c, backlash=0.02, v0=v0), t_end=0.03, dt=1e-5,
-                      rtol=1e-11)
+    sol = gc.simulate(
+        wall_model(law, damping=c, backlash=0.02, v0=v0), t_end=0.03, dt=1e-5, rtol=1e-11
+    )
     assert (sol.events.kind == "impact").sum() == 1
     e_out = abs(sol.velocity("x")[-1]) / v0
     assert e_out == pytest.approx(reference(K, c, MASS), rel=1e-6)
@@ -137,8 +141,9 @@ def test_the_mesh_force_never_pulls(case):
 def test_elastobacklash_is_continuous_at_onset_and_kelvin_voigt_jumps():
     for law, jump in [("elastobacklash", False), ("kelvin_voigt", True)]:
         c = 2 * 0.1 * math.sqrt(K * MASS)
-        sol = gc.simulate(wall_model(law, damping=c, backlash=0.02, v0=0.5), t_end=0.0205,
-                          dt=1e-7, rtol=1e-11)
+        sol = gc.simulate(
+            wall_model(law, damping=c, backlash=0.02, v0=0.5), t_end=0.0205, dt=1e-7, rtol=1e-11
+        )
         f = sol.force("gap")
         onset = np.argmax(sol.contact("gap") != 0)
         first = abs(f[onset])
@@ -149,8 +154,10 @@ def test_elastobacklash_is_continuous_at_onset_and_kelvin_voigt_jumps():
 def test_r1_error_falls_as_rtol_tightens_and_r2_statistics_converge():
     m = gc.presets.rattle_benchmark("R1")
     ref = gc.simulate(m, t_end=1.0, dt=1e-4, rtol=1e-12).velocity("loose")
-    errors = [np.max(np.abs(gc.simulate(m, t_end=1.0, dt=1e-4, rtol=r).velocity("loose") - ref))
-              for r in (1e-7, 1e-8, 1e-9, 1e-10)]
+    errors = [
+        np.max(np.abs(gc.simulate(m, t_end=1.0, dt=1e-4, rtol=r).velocity("loose") - ref))
+        for r in (1e-7, 1e-8, 1e-9, 1e-10)
+    ]
     assert all(a > b for a, b in zip(errors, errors[1:])), errors
     assert errors[-1] < 1e-3  # rad/s on a 56 rad/s gear after ~90 start-up impacts
 
@@ -186,8 +193,9 @@ def test_backlash_oscillator_has_two_coexisting_steady_states():
     period = 2 * math.pi / omega
     results = []
     for x0 in (1.1, 1.35):
-        sol = gc.simulate(backlash_oscillator(omega, x0), t_end=400 * period, dt=period / 50,
-                          rtol=1e-9)
+        sol = gc.simulate(
+            backlash_oscillator(omega, x0), t_end=400 * period, dt=period / 50, rtol=1e-9
+        )
         last = slice(-50 * 20, None)  # the last 20 periods
         t, x = sol.t[last], sol.position("x")[last]
         # First-harmonic amplitude by least squares (a sampled peak-to-peak is biased).
@@ -220,8 +228,7 @@ def test_chattering_guard_raises_integration_error():
     """A ball bouncing on a damped floor under gravity: impacts accumulate (Zeno)."""
     m = gc.Model()
     m.add_mass("ball", 1.0)
-    m.add_clearance("floor", "ball", stiffness=1e7, backlash=0.0, damping=2e3,
-                    law="kelvin_voigt")
+    m.add_clearance("floor", "ball", stiffness=1e7, backlash=0.0, damping=2e3, law="kelvin_voigt")
     m.add_load("gravity", "ball", mean=-9.81)
     m.set_initial("ball", position=1e-3)
     # A guard this strict (3 events per 10 ms) turns the bouncing into a clear error.
@@ -243,8 +250,16 @@ def test_r1_matches_solve_ivp_over_the_whole_second():
     model = gc.presets.rattle_benchmark("R1")
     sol = gc.simulate(model, t_end=1.0, dt=1e-4, rtol=1e-11)
     max_step = gc._core.default_max_step(model._core)
-    ref = solve_ivp(rhs, (0, 1), [0, 0, 0, 0], method="DOP853", rtol=1e-10, atol=1e-13,
-                    max_step=max_step, t_eval=sol.t)
+    ref = solve_ivp(
+        rhs,
+        (0, 1),
+        [0, 0, 0, 0],
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-13,
+        max_step=max_step,
+        t_eval=sol.t,
+    )
     assert ref.success
     err = np.max(np.abs(ref.y[3] + w4n - sol.velocity("loose")))
     # ~90 start-up impacts amplify differences; 1e-4 rad/s of 56 rad/s (2e-6) is the

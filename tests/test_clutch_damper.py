@@ -19,6 +19,7 @@ K_STOP = 1e4
 
 def curve(delta, drive=DRIVE, coast=COAST, k_stop=K_STOP):
     """The piecewise-linear spring torque, written out independently by its knots."""
+
     def knots(stages):
         x, y = [0.0], [0.0]
         for end, k in stages:
@@ -65,20 +66,21 @@ def test_static_curve_of_a_slow_twist_through_both_end_stops():
 def test_hysteresis_loop_height_and_the_two_readings():
     omega, amp = 0.5, 7 * deg  # inside the idle stage
     for reading, friction in [("loop_height", 0.6), ("friction", 1.2)]:
-        m = twist_rig(amp, omega, drive_stages=DRIVE, hysteresis=1.2,
-                      hysteresis_reading=reading)
+        m = twist_rig(amp, omega, drive_stages=DRIVE, hysteresis=1.2, hysteresis_reading=reading)
         sol = gc.simulate(m, t_end=2 * math.pi / omega, dt=2 * math.pi / omega / 5000)
         delta = sol.position("a") - sol.position("b")
         rate = sol.velocity("a") - sol.velocity("b")
         f = sol.force("cd")
         v = gc.model.CLUTCH_FRICTION_SPEED
-        np.testing.assert_allclose(f - friction * np.tanh(rate / v), curve(delta, DRIVE, DRIVE),
-                                   rtol=0, atol=1e-9)
+        np.testing.assert_allclose(
+            f - friction * np.tanh(rate / v), curve(delta, DRIVE, DRIVE), rtol=0, atol=1e-9
+        )
         # Sliding (|rate| >> v_reg) the curve is offset by exactly +-T_f: the loop is 2 T_f
         # high, i.e. H under "loop_height", 2H under "friction".
         sliding = np.abs(rate) > 100 * v
-        np.testing.assert_allclose(np.abs(f - curve(delta, DRIVE, DRIVE))[sliding], friction,
-                                   rtol=1e-12)
+        np.testing.assert_allclose(
+            np.abs(f - curve(delta, DRIVE, DRIVE))[sliding], friction, rtol=1e-12
+        )
 
 
 def loop_energy(sol):
@@ -94,9 +96,11 @@ def test_friction_loop_area_is_4_tf_a(form):
     friction dissipates 4 T_f A (Coulomb); the regularization takes ~(pi^2/24)(v_reg/wA)^2
     of it, 1e-10 here (v_reg = 1e-4 against wA = 5.5 rad/s)."""
     omega, amp, tf = 2 * math.pi * 10, 5 * deg, 0.6
-    clutch = {"friction": dict(friction=tf),
-              "hysteresis": dict(hysteresis=2 * tf),
-              "per_stage": dict(friction=[tf, 3.0])}[form]
+    clutch = {
+        "friction": dict(friction=tf),
+        "hysteresis": dict(hysteresis=2 * tf),
+        "per_stage": dict(friction=[tf, 3.0]),
+    }[form]
     m = twist_rig(amp, omega, drive_stages=DRIVE, friction_speed=1e-4, **clutch)
     period = 2 * math.pi / omega
     sol = gc.simulate(m, t_end=period, dt=period / 20000)
@@ -128,28 +132,43 @@ def test_a_large_friction_speed_turns_hysteresis_into_viscous_damping():
 
 def test_stage_boundaries_are_events_at_their_deflection():
     omega, amp = 2.0, 25 * deg
-    m = twist_rig(amp, omega, drive_stages=DRIVE, coast_stages=COAST, end_stop_stiffness=K_STOP,
-                  friction=0.3)
+    m = twist_rig(
+        amp, omega, drive_stages=DRIVE, coast_stages=COAST, end_stop_stiffness=K_STOP, friction=0.3
+    )
     sol = gc.simulate(m, t_end=2 * math.pi / omega, dt=2 * math.pi / omega / 5000)
     ev = sol.events
     assert list(ev.element.unique()) == ["cd"]
     # delta = A cos(wt) (- the heavy DOF's < 1e-8 rad): out through the drive boundaries,
     # back through all four, out again through the coast ones.
     delta_at = amp * np.cos(omega * ev.time.to_numpy())
-    boundary = {(0, 1): DRIVE[0][0], (1, 2): DRIVE[1][0], (0, -1): -COAST[0][0],
-                (-1, -2): -COAST[1][0]}
-    expected = [boundary[tuple(sorted((a, b), key=abs))]
-                for a, b in zip(ev.from_mode, ev.to_mode)]
+    boundary = {
+        (0, 1): DRIVE[0][0],
+        (1, 2): DRIVE[1][0],
+        (0, -1): -COAST[0][0],
+        (-1, -2): -COAST[1][0],
+    }
+    expected = [boundary[tuple(sorted((a, b), key=abs))] for a, b in zip(ev.from_mode, ev.to_mode)]
     # Located to ~1e-14 s; 1e-7 rad allows the heavy DOF's motion, a boundary or mode
     # mix-up is off by degrees.
     np.testing.assert_allclose(delta_at, expected, rtol=0, atol=1e-7)
     assert list(zip(ev.from_mode, ev.to_mode)) == [
-        (2, 1), (1, 0), (0, -1), (-1, -2), (-2, -1), (-1, 0), (0, 1), (1, 2)]
+        (2, 1),
+        (1, 0),
+        (0, -1),
+        (-1, -2),
+        (-2, -1),
+        (-1, 0),
+        (0, 1),
+        (1, 2),
+    ]
     # The mode channel is the stage of the sampled twist (samples within 1e-6 rad of a
     # boundary are left out: there either side is right).
     delta = sol.position("a") - sol.position("b")
-    stage = np.select([delta > DRIVE[1][0], delta > DRIVE[0][0], delta >= -COAST[0][0],
-                       delta >= -COAST[1][0]], [2, 1, 0, -1], -2)
+    stage = np.select(
+        [delta > DRIVE[1][0], delta > DRIVE[0][0], delta >= -COAST[0][0], delta >= -COAST[1][0]],
+        [2, 1, 0, -1],
+        -2,
+    )
     edges = np.array([b for b in boundary.values()])
     clear = np.min(np.abs(delta[:, None] - edges[None, :]), axis=1) > 1e-6
     np.testing.assert_array_equal(sol.contact("cd")[clear], stage[clear])
@@ -201,16 +220,30 @@ def driveline():
     m.add_inertia("flywheel", J1)
     m.add_inertia("input", J2)
     m.add_load("engine", "flywheel", harmonics=[(W, X_TORQUE, 0.0)])
-    m.add_clutch_damper("clutch", "flywheel", "input", drive_stages=XSTAGES,
-                        end_stop_stiffness=X_STOP, hysteresis=2 * X_TF, damping=X_C,
-                        friction_speed=X_V)
+    m.add_clutch_damper(
+        "clutch",
+        "flywheel",
+        "input",
+        drive_stages=XSTAGES,
+        end_stop_stiffness=X_STOP,
+        hysteresis=2 * X_TF,
+        damping=X_C,
+        friction_speed=X_V,
+    )
     return m
 
 
 def test_two_inertia_driveline_agrees_with_solve_ivp():
     sol = gc.simulate(driveline(), t_end=X_END, dt=1e-4, rtol=1e-10)
-    ref = solve_ivp(driveline_rhs, (0, X_END), [0.0, 0.0, 0.0, 0.0], method="LSODA",
-                    t_eval=sol.t, rtol=1e-11, atol=1e-13)
+    ref = solve_ivp(
+        driveline_rhs,
+        (0, X_END),
+        [0.0, 0.0, 0.0, 0.0],
+        method="LSODA",
+        t_eval=sol.t,
+        rtol=1e-11,
+        atol=1e-13,
+    )
     assert ref.success
     twist = ref.y[0] - ref.y[1]
     assert twist.max() > XSTAGES[0][0] and twist.min() < -XSTAGES[0][0]  # main stage reached
@@ -221,8 +254,9 @@ def test_two_inertia_driveline_agrees_with_solve_ivp():
         # (seen: 1.4e-8). 1e-6 leaves margin; a friction read as H instead of H/2, or a
         # boundary shifted by 0.01°, is off by 1e-3 or more.
         np.testing.assert_allclose(sol.velocity(dof), ref.y[2 + i], rtol=0, atol=1e-6 * scale)
-        np.testing.assert_allclose(sol.position(dof), ref.y[i], rtol=0,
-                                   atol=1e-6 * np.abs(ref.y[i]).max())
+        np.testing.assert_allclose(
+            sol.position(dof), ref.y[i], rtol=0, atol=1e-6 * np.abs(ref.y[i]).max()
+        )
 
 
 @pytest.mark.parametrize("rtol", [1e-5, 1e-7, 1e-9])
@@ -241,8 +275,9 @@ def test_linearization_uses_the_idle_stage_and_leaves_friction_out():
     m = gc.Model()
     m.add_inertia("flywheel", J1)
     m.add_inertia("input", J2)
-    m.add_clutch_damper("clutch", "flywheel", "input", drive_stages=DRIVE, hysteresis=1.2,
-                        damping=0.05)
+    m.add_clutch_damper(
+        "clutch", "flywheel", "input", drive_stages=DRIVE, hysteresis=1.2, damping=0.05
+    )
     lin = gc.linearize(m)
     k = 0.2 * nm_per_deg
     np.testing.assert_allclose(lin.stiffness, [[k, -k], [-k, k]])
@@ -256,8 +291,15 @@ def test_repr_rebuilds_the_clutch_damper():
     m = gc.Model()
     m.add_inertia("flywheel", J1)
     m.add_inertia("input", J2)
-    m.add_clutch_damper("clutch", "flywheel", "input", drive_stages=DRIVE, coast_stages=COAST,
-                        hysteresis={"drive": [1.2, 2.0], "coast": 1.0}, damping=[0.0, 0.1])
+    m.add_clutch_damper(
+        "clutch",
+        "flywheel",
+        "input",
+        drive_stages=DRIVE,
+        coast_stages=COAST,
+        hysteresis={"drive": [1.2, 2.0], "coast": 1.0},
+        damping=[0.0, 0.1],
+    )
     text = repr(m)
     assert "m.add_clutch_damper('clutch', 'flywheel', 'input', drive_stages=[(" in text
     scope = {"gearcore": gc}
@@ -265,30 +307,59 @@ def test_repr_rebuilds_the_clutch_damper():
     assert repr(scope["m"]) == text
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(drive_stages=[(10 * deg, 11.0), (5 * deg, 800.0)]),
-     r"clutch_damper 'cd': drive_stages\[1\] end_angle must be greater"),
-    (dict(drive_stages=[(10 * deg, 11.0), (10 * deg, 800.0)]), r"drive_stages\[1\] end_angle"),
-    (dict(drive_stages=[(-0.1, 11.0)]), r"drive_stages\[0\] end_angle must be a positive .* -0\.1"),
-    (dict(drive_stages=[(0.1, -11.0)]), r"drive_stages\[0\] stiffness must be a positive .* -11"),
-    (dict(drive_stages=[(0.1, 11.0)], coast_stages=[(0.1, 11.0), (0.2, -5.0)]),
-     r"coast_stages\[1\] stiffness"),
-    (dict(drive_stages=[]), r"drive_stages needs at least one stage"),
-    (dict(drive_stages=[(0.1,)]), r"drive_stages\[0\] must be a pair"),
-    (dict(drive_stages=[(0.1, 11.0)], friction=-0.5), r"friction must be a non-negative .* -0\.5"),
-    (dict(drive_stages=DRIVE, friction=[0.5, -1.0]), r"friction\[1\] must be a non-negative"),
-    (dict(drive_stages=[(0.1, 11.0)], hysteresis=-1.2), r"hysteresis must be a non-negative"),
-    (dict(drive_stages=[(0.1, 11.0)], damping=-1.0), r"damping must be a non-negative"),
-    (dict(drive_stages=DRIVE, hysteresis=[1.2]), r"hysteresis must have one value per stage \(2\)"),
-    (dict(drive_stages=DRIVE, hysteresis=1.2, friction=0.6), r"hysteresis or friction, not both"),
-    (dict(drive_stages=DRIVE, hysteresis=1.2, hysteresis_reading="height"),
-     r"hysteresis_reading must be 'loop_height' or 'friction', got 'height'"),
-    (dict(drive_stages=DRIVE, coast_stages=COAST[:1], friction=[0.5, 0.6]),
-     r"friction: a list applies to both sides"),
-    (dict(drive_stages=DRIVE, friction={"drive": 0.5}), r"keys 'drive' and 'coast'"),
-    (dict(drive_stages=DRIVE, friction_speed=0.0), r"friction_speed must be a positive .* 0"),
-    (dict(drive_stages=DRIVE, end_stop_stiffness=-1.0), r"end_stop_stiffness must be a positive"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (
+            dict(drive_stages=[(10 * deg, 11.0), (5 * deg, 800.0)]),
+            r"clutch_damper 'cd': drive_stages\[1\] end_angle must be greater",
+        ),
+        (dict(drive_stages=[(10 * deg, 11.0), (10 * deg, 800.0)]), r"drive_stages\[1\] end_angle"),
+        (
+            dict(drive_stages=[(-0.1, 11.0)]),
+            r"drive_stages\[0\] end_angle must be a positive .* -0\.1",
+        ),
+        (
+            dict(drive_stages=[(0.1, -11.0)]),
+            r"drive_stages\[0\] stiffness must be a positive .* -11",
+        ),
+        (
+            dict(drive_stages=[(0.1, 11.0)], coast_stages=[(0.1, 11.0), (0.2, -5.0)]),
+            r"coast_stages\[1\] stiffness",
+        ),
+        (dict(drive_stages=[]), r"drive_stages needs at least one stage"),
+        (dict(drive_stages=[(0.1,)]), r"drive_stages\[0\] must be a pair"),
+        (
+            dict(drive_stages=[(0.1, 11.0)], friction=-0.5),
+            r"friction must be a non-negative .* -0\.5",
+        ),
+        (dict(drive_stages=DRIVE, friction=[0.5, -1.0]), r"friction\[1\] must be a non-negative"),
+        (dict(drive_stages=[(0.1, 11.0)], hysteresis=-1.2), r"hysteresis must be a non-negative"),
+        (dict(drive_stages=[(0.1, 11.0)], damping=-1.0), r"damping must be a non-negative"),
+        (
+            dict(drive_stages=DRIVE, hysteresis=[1.2]),
+            r"hysteresis must have one value per stage \(2\)",
+        ),
+        (
+            dict(drive_stages=DRIVE, hysteresis=1.2, friction=0.6),
+            r"hysteresis or friction, not both",
+        ),
+        (
+            dict(drive_stages=DRIVE, hysteresis=1.2, hysteresis_reading="height"),
+            r"hysteresis_reading must be 'loop_height' or 'friction', got 'height'",
+        ),
+        (
+            dict(drive_stages=DRIVE, coast_stages=COAST[:1], friction=[0.5, 0.6]),
+            r"friction: a list applies to both sides",
+        ),
+        (dict(drive_stages=DRIVE, friction={"drive": 0.5}), r"keys 'drive' and 'coast'"),
+        (dict(drive_stages=DRIVE, friction_speed=0.0), r"friction_speed must be a positive .* 0"),
+        (
+            dict(drive_stages=DRIVE, end_stop_stiffness=-1.0),
+            r"end_stop_stiffness must be a positive",
+        ),
+    ],
+)
 def test_bad_input_names_the_argument(kwargs, message):
     m = gc.Model()
     m.add_inertia("a", 1.0)

@@ -54,8 +54,14 @@ def test_rattle_index_of_a_linear_driveline_is_its_transmissibility():
 def _l_beta(**kw):
     m = presets.neutral_rattle(**kw)
     sol = gc.simulate(m, t_end=1.0, dt=1e-4)
-    return metrics.rattle(sol, driving_gear="input", loose_gear="loose", reference="flywheel",
-                          mesh="mesh", window=(0.5, 1.0))
+    return metrics.rattle(
+        sol,
+        driving_gear="input",
+        loose_gear="loose",
+        reference="flywheel",
+        mesh="mesh",
+        window=(0.5, 1.0),
+    )
 
 
 def test_preset_named_behaviours():
@@ -74,7 +80,8 @@ def test_preset_named_behaviours():
     losses = p["viscous"] * w4**2 + p["coulomb"] * math.tanh(w4 / p["coulomb_speed"]) * w4
     assert driveline.nominal_losses(m) == pytest.approx(losses, rel=1e-12)
     assert driveline.mean_torque_for_balance(m, "flywheel") == pytest.approx(
-        losses / presets.PAPER_IDLE_SPEED, rel=1e-12)
+        losses / presets.PAPER_IDLE_SPEED, rel=1e-12
+    )
 
 
 def test_preset_bad_input():
@@ -88,14 +95,23 @@ def test_preset_bad_input():
 
 def test_study_writes_its_files_and_a_generated_report(tmp_path):
     variants = clutch_stiffness.VARIANTS[:2]
-    df = clutch_stiffness_sweep(tmp_path, stiffnesses=(15.44, 0.2), variants=variants,
-                                t_end=0.6, progress=False)
+    df = clutch_stiffness_sweep(
+        tmp_path, stiffnesses=(15.44, 0.2), variants=variants, t_end=0.6, progress=False
+    )
     assert len(df) == 4
     assert set(df["variant"]) == {v[0] for v in variants}
-    for name in ("clutch_sweep.csv", "clutch_sweep.md", "clutch_table3.csv",
-                 "clutch_first_principles.csv", "clutch_lbeta.png", "clutch_time.png",
-                 "clutch_spectra.png", "clutch_contact.png", "clutch_conventional.wav",
-                 "clutch_predamper.wav"):
+    for name in (
+        "clutch_sweep.csv",
+        "clutch_sweep.md",
+        "clutch_table3.csv",
+        "clutch_first_principles.csv",
+        "clutch_lbeta.png",
+        "clutch_time.png",
+        "clutch_spectra.png",
+        "clutch_contact.png",
+        "clutch_conventional.wav",
+        "clutch_predamper.wav",
+    ):
         assert (tmp_path / name).stat().st_size > 0, name
     text = (tmp_path / "clutch_sweep.md").read_text(encoding="utf-8")
     window = (0.3, 0.6)
@@ -128,8 +144,9 @@ def test_preset_agrees_with_an_independent_solve_ivp_model():
     from rattle_reference import neutral_rattle_rhs
 
     # A 0.5° idle stage so that the clutch changes stage within the short window.
-    m = presets.neutral_rattle(clutch_stiffness=0.2, dominant_order=1, acceleration=150,
-                               idle_angle=0.5)
+    m = presets.neutral_rattle(
+        clutch_stiffness=0.2, dominant_order=1, acceleration=150, idle_angle=0.5
+    )
     sol = gc.simulate(m, t_end=0.08, dt=1e-4, rtol=1e-10)
     events = sol.events
     assert set(events.element) == {"clutch", "mesh"}  # both kinds happen in the window
@@ -138,8 +155,16 @@ def test_preset_agrees_with_an_independent_solve_ivp_model():
     stage = sol.mode("clutch")
     assert stage.min() >= -1 and stage.max() <= 1 and (stage != 0).any()
     rhs, nominal = neutral_rattle_rhs(0.2, 1, 150, idle_angle=0.5)
-    ref = solve_ivp(rhs, (0, 0.08), [0.0] * 6, method="Radau", t_eval=sol.t, rtol=1e-10,
-                    atol=1e-13, max_step=2e-5)
+    ref = solve_ivp(
+        rhs,
+        (0, 0.08),
+        [0.0] * 6,
+        method="Radau",
+        t_eval=sol.t,
+        rtol=1e-10,
+        atol=1e-13,
+        max_step=2e-5,
+    )
     assert ref.success
     for i, (dof, tol) in enumerate([("flywheel", 1e-6), ("input", 1e-4), ("loose", 2e-3)]):
         want = ref.y[3 + i]
@@ -156,4 +181,6 @@ def test_crank_angle_excitation_matches_time_based_at_steady_idle():
     assert crank.model.loads == ["engine"]
     assert "add_angle_load" in repr(crank.model)
     w = (0.25, 0.5)
-    assert crank.rms("flywheel", window=w) == pytest.approx(timed.rms("flywheel", window=w), rel=1e-2)
+    assert crank.rms("flywheel", window=w) == pytest.approx(
+        timed.rms("flywheel", window=w), rel=1e-2
+    )

@@ -23,8 +23,14 @@ def study(tmp_path_factory):
 
 def test_the_study_writes_its_files(study):
     out, df = study
-    for name in ("defect_severity.csv", "defect_severity.md", "defect_time.png",
-                 "defect_spectra.png", "defect_indicators.png", "defect_severity_smooth.csv"):
+    for name in (
+        "defect_severity.csv",
+        "defect_severity.md",
+        "defect_time.png",
+        "defect_spectra.png",
+        "defect_indicators.png",
+        "defect_severity_smooth.csv",
+    ):
         assert (out / name).stat().st_size > 0, name
     assert list(df["width_m"]) == WIDTHS
     assert df.attrs["settings"]["revolutions"] == 3  # quick
@@ -101,8 +107,9 @@ def test_the_indicators_match_an_independent_reduction(study):
     assert row["peak"] == np.max(np.abs(x))  # the same samples, bit for bit
     # Moments: numpy/scipy two-pass against the C++ blocked kernel: rounding only.
     assert row["rms"] == pytest.approx(np.sqrt(np.mean(x**2)), rel=1e-12)
-    assert row["crest_factor"] == pytest.approx(np.max(np.abs(x)) / np.sqrt(np.mean(x**2)),
-                                                rel=1e-12)
+    assert row["crest_factor"] == pytest.approx(
+        np.max(np.abs(x)) / np.sqrt(np.mean(x**2)), rel=1e-12
+    )
     assert row["kurtosis"] == pytest.approx(kurtosis(x, fisher=False), rel=1e-10)
     # The anti-aliased samples keep the content below the Nyquist frequency: their RMS
     # is below the exact one (the solver's quadrature of a², all frequencies) but within
@@ -120,7 +127,8 @@ def test_the_markdown_verdicts_match_the_numbers(study):
         "The crest factor rises with the defect size",
         "The kurtosis rises with the defect size",
         "Kurtosis is a better indicator than the crest factor (a larger relative rise at "
-        "every defect size)"]
+        "every defect size)",
+    ]
     expected = [bool(np.all(np.diff(df[k]) > 0)) for k in ("peak", "crest_factor", "kurtosis")]
     k_rise = df["kurtosis_ratio"].iloc[1:] - 1
     c_rise = df["crest_factor_ratio"].iloc[1:] - 1
@@ -129,8 +137,11 @@ def test_the_markdown_verdicts_match_the_numbers(study):
     smooth = df.attrs["smooth"]
     for table in (df, smooth):
         for x in table.attrs["verdicts"]:
-            word = ("Rises" if x["holds"] else "Does not rise monotonically") \
-                if x["claim"].startswith("(not") else ("Holds" if x["holds"] else "Does not hold")
+            word = (
+                ("Rises" if x["holds"] else "Does not rise monotonically")
+                if x["claim"].startswith("(not")
+                else ("Holds" if x["holds"] else "Does not hold")
+            )
             assert f"* **{word}** — {x['claim']}: {x['evidence']}." in text
     assert smooth.attrs["verdicts"][2]["holds"] == bool(np.all(np.diff(smooth["kurtosis"]) > 0))
     assert "## The same with a smooth mesh stiffness" in text
@@ -152,28 +163,38 @@ def test_verdicts_follow_a_changed_table(study):
     assert v[3]["holds"] is True
 
 
-@pytest.mark.parametrize("widths, match", [
-    ([], "empty"),
-    ([0.0], "at least one defect width > 0"),
-    ([-0.001], r"widths\[0\]"),
-    ([0.0, FACE], r"widths\[1\].*face width"),
-    ([0.0, 2 * FACE], r"widths\[1\]"),
-    ([0.001, 0.001], "repeated"),
-    (["wide"], r"widths\[0\] must be a number"),
-    ([float("nan")], r"widths\[0\]"),
-    (0.002, "list of defect widths"),
-])
+@pytest.mark.parametrize(
+    "widths, match",
+    [
+        ([], "empty"),
+        ([0.0], "at least one defect width > 0"),
+        ([-0.001], r"widths\[0\]"),
+        ([0.0, FACE], r"widths\[1\].*face width"),
+        ([0.0, 2 * FACE], r"widths\[1\]"),
+        ([0.001, 0.001], "repeated"),
+        (["wide"], r"widths\[0\] must be a number"),
+        ([float("nan")], r"widths\[0\]"),
+        (0.002, "list of defect widths"),
+    ],
+)
 def test_bad_widths_are_value_errors(widths, match, tmp_path):
     with pytest.raises(ValueError, match=match):
         tooth_defect_severity(tmp_path, widths=widths, quick=True, progress=False)
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"revolutions": 0}, "revolutions"), ({"settle": 0}, "settle"), ({"dt": -1.0}, "dt"),
-    ({"noise": -0.1}, "noise"), ({"revolutions": 2.5}, "revolutions"),
-    ({"model": {"colour": 1}}, "unknown parameter"), ({"model": {"defects": []}}, "defects"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"revolutions": 0}, "revolutions"),
+        ({"settle": 0}, "settle"),
+        ({"dt": -1.0}, "dt"),
+        ({"noise": -0.1}, "noise"),
+        ({"revolutions": 2.5}, "revolutions"),
+        ({"model": {"colour": 1}}, "unknown parameter"),
+        ({"model": {"defects": []}}, "defects"),
+    ],
+)
 def test_bad_settings_are_value_errors(kw, match):
     with pytest.raises(ValueError, match=match):
         tooth_defect_severity(None, **kw, progress=False)
@@ -185,8 +206,11 @@ def test_cli_study_defect(tmp_path, capsys, monkeypatch):
 
     # The command runs the study; a quick run of two widths keeps the test short.
     full = gearcore.studies.tooth_defect_severity
-    monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out: full(
-        out, widths=[0.0, 0.2 * FACE], quick=True, progress=False))
+    monkeypatch.setattr(
+        gearcore.studies,
+        "tooth_defect_severity",
+        lambda out: full(out, widths=[0.0, 0.2 * FACE], quick=True, progress=False),
+    )
     assert main(["study", "defect", "--out", str(tmp_path / "d")]) == 0
     assert (tmp_path / "d" / "defect_severity.md").stat().st_size > 0
     assert "conclusions hold" in capsys.readouterr().out

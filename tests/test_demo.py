@@ -39,22 +39,43 @@ def _quick_studies(monkeypatch):
     clutch, defect = gearcore.studies.clutch_stiffness_sweep, gearcore.studies.tooth_defect_severity
     rack = gearcore.studies.rack_defects.run
     face = GEAR_PAIR_6DOF["face_width"]
-    monkeypatch.setattr(gearcore.studies, "clutch_stiffness_sweep", lambda out, **kw: clutch(
-        out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False))
-    monkeypatch.setattr(gearcore.studies, "tooth_defect_severity", lambda out, **kw: defect(
-        out, widths=[0.0, 0.2 * face], quick=True, progress=False))
-    monkeypatch.setattr(gearcore.studies.rack_defects, "run", lambda out, **kw: rack(out, quick=True))
+    monkeypatch.setattr(
+        gearcore.studies,
+        "clutch_stiffness_sweep",
+        lambda out, **kw: clutch(
+            out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False
+        ),
+    )
+    monkeypatch.setattr(
+        gearcore.studies,
+        "tooth_defect_severity",
+        lambda out, **kw: defect(out, widths=[0.0, 0.2 * face], quick=True, progress=False),
+    )
+    monkeypatch.setattr(
+        gearcore.studies.rack_defects, "run", lambda out, **kw: rack(out, quick=True)
+    )
 
-RACK_FILES = ("rack_defects.md", "rack_defects.csv", "rack_acceleration.png", "rack_errors.png",
-              "rack_severity.png")
+
+RACK_FILES = (
+    "rack_defects.md",
+    "rack_defects.csv",
+    "rack_acceleration.png",
+    "rack_errors.png",
+    "rack_severity.png",
+)
 
 
 def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeypatch):
     _quick_studies(monkeypatch)
     assert main(["study", "all", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "clutch" / "clutch_sweep.md").stat().st_size > 0
-    for name in ("defect_severity.md", "defect_severity.csv", "defect_time.png",
-                 "defect_spectra.png", "defect_indicators.png"):
+    for name in (
+        "defect_severity.md",
+        "defect_severity.csv",
+        "defect_time.png",
+        "defect_spectra.png",
+        "defect_indicators.png",
+    ):
         assert (tmp_path / "defect" / name).stat().st_size > 0
     for name in RACK_FILES:
         assert (tmp_path / "rack" / name).stat().st_size > 0

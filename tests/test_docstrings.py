@@ -181,8 +181,13 @@ def test_the_walk_covers_the_package():
     # A walk that found nothing would pass everything: the swept modules must be there,
     # the private and not-yet-swept ones must not.
     names = public_modules()
-    for expected in ("gearcore.sweep", "gearcore.solution", "gearcore.units",
-                     "gearcore.studies", "gearcore.studies.clutch_stiffness"):
+    for expected in (
+        "gearcore.sweep",
+        "gearcore.solution",
+        "gearcore.units",
+        "gearcore.studies",
+        "gearcore.studies.clutch_stiffness",
+    ):
         assert expected in names
     assert "gearcore._checks" not in names and "gearcore.__main__" not in names
     assert not NOT_YET_SWEPT & set(names)
@@ -194,6 +199,7 @@ def test_the_walk_covers_the_package():
 
 
 # The rules themselves, on small functions made for them: each rule can fail.
+
 
 def _undocumented(a):
     return a
@@ -245,8 +251,10 @@ def _no_returns(a):
         Value; the text below the entry line, indented, is not an entry
         b : not a name
     """
+
     def inner():
         return 1  # the nested function's return, not this one's
+
     inner()
     return 2 * a
 
@@ -314,21 +322,29 @@ class _Error(RuntimeError):
     pass
 
 
-@pytest.mark.parametrize("func, expected", [
-    (_Record, ["f: no docstring"]),
-    (_Error, ["f: no docstring"]),
-    (_Holder, []),
-    (_undocumented, ["f: no docstring"]),
-    (_prose_only, ["f: no Parameters section (parameters a, b)",
-                   "f: returns a value but has no Returns section"]),
-    (_shared_entry, []),
-    (_stale, ["f: Parameters names b, not parameters"]),
-    (_no_returns, ["f: returns a value but has no Returns section"]),
-    (_returns_none, []),
-    (_generator, ["f: yields but has no Yields section"]),
-    (_Holder.scale, []),
-    (_Holder.make, []),
-])
+@pytest.mark.parametrize(
+    "func, expected",
+    [
+        (_Record, ["f: no docstring"]),
+        (_Error, ["f: no docstring"]),
+        (_Holder, []),
+        (_undocumented, ["f: no docstring"]),
+        (
+            _prose_only,
+            [
+                "f: no Parameters section (parameters a, b)",
+                "f: returns a value but has no Returns section",
+            ],
+        ),
+        (_shared_entry, []),
+        (_stale, ["f: Parameters names b, not parameters"]),
+        (_no_returns, ["f: returns a value but has no Returns section"]),
+        (_returns_none, []),
+        (_generator, ["f: yields but has no Yields section"]),
+        (_Holder.scale, []),
+        (_Holder.make, []),
+    ],
+)
 def test_the_rules_catch_what_they_say(func, expected):
     assert problems("f", func) == expected
 

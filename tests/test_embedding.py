@@ -56,8 +56,18 @@ def _build_dir(tmp: Path, cmake: str) -> Path:
     if (dev / "CMakeCache.txt").is_file():
         return dev
     core = tmp / "core-build"
-    _run([cmake, "-S", ROOT, "-B", core, *_generator(), "-DCMAKE_BUILD_TYPE=Release",
-          "-DGEARCORE_PYTHON=OFF"])
+    _run(
+        [
+            cmake,
+            "-S",
+            ROOT,
+            "-B",
+            core,
+            *_generator(),
+            "-DCMAKE_BUILD_TYPE=Release",
+            "-DGEARCORE_PYTHON=OFF",
+        ]
+    )
     return core
 
 
@@ -76,9 +86,19 @@ def installed(tmp_path_factory):
     for example, exe in (("cpp", "rattle_index"), ("c", "rattle_index_c")):
         out = tmp / f"example-{example}"
         flags = "-Wall -Wextra -pedantic -Werror"  # the public headers compile cleanly
-        _run([cmake, "-S", ROOT / "examples" / example, "-B", out, *_generator(),
-              "-DCMAKE_BUILD_TYPE=Release", f"-DCMAKE_PREFIX_PATH={prefix}",
-              f"-DCMAKE_{'CXX' if example == 'cpp' else 'C'}_FLAGS={flags}"])
+        _run(
+            [
+                cmake,
+                "-S",
+                ROOT / "examples" / example,
+                "-B",
+                out,
+                *_generator(),
+                "-DCMAKE_BUILD_TYPE=Release",
+                f"-DCMAKE_PREFIX_PATH={prefix}",
+                f"-DCMAKE_{'CXX' if example == 'cpp' else 'C'}_FLAGS={flags}",
+            ]
+        )
         _run([cmake, "--build", out])
         exes[example] = out / exe
     return prefix, exes
@@ -94,8 +114,14 @@ def _printed_index(exe: Path, *args) -> float:
 def test_examples_match_the_python_api(installed):
     _, exes = installed
     sol = gc.simulate(gc.presets.rattle_benchmark(CASE), t_end=T_END, dt=1e-4)
-    expected = gc.metrics.rattle(sol, driving_gear="input", loose_gear="loose",
-                                 reference="flywheel", mesh="mesh", window=WINDOW).rattle_index
+    expected = gc.metrics.rattle(
+        sol,
+        driving_gear="input",
+        loose_gear="loose",
+        reference="flywheel",
+        mesh="mesh",
+        window=WINDOW,
+    ).rattle_index
     assert 0.01 < expected < 1.0  # in contact: the loose gear follows the input, no rattle
     for example, exe in exes.items():
         got = _printed_index(exe, CASE, T_END, *WINDOW)
@@ -114,8 +140,9 @@ def test_examples_default_to_r2(installed):
     assert c == pytest.approx(cpp, rel=1e-9, abs=0.0)
     # The C example runs through gearcore_simulate_polled: its callback's progress lines.
     # (a poll about every 200 steps: a tenth may be skipped, the last one may not come)
-    shown = [int(p) for p in
-             re.findall(r"^progress +(\d+) %", _run([exes["c"]]).stderr, re.MULTILINE)]
+    shown = [
+        int(p) for p in re.findall(r"^progress +(\d+) %", _run([exes["c"]]).stderr, re.MULTILINE)
+    ]
     assert len(shown) >= 5 and shown == sorted(set(shown)) and shown[-1] >= 80
     assert all(p % 10 == 0 and 10 <= p <= 100 for p in shown)
 
@@ -137,8 +164,11 @@ def test_installed_package_layout(installed):
 
 def test_wheel_holds_no_cpp_development_files():
     files = importlib.metadata.files("gearcore-nvh") or []
-    dev = [str(f) for f in files
-           if f.suffix in (".h", ".hpp", ".a", ".cmake") or "libgearcore" in f.name]
+    dev = [
+        str(f)
+        for f in files
+        if f.suffix in (".h", ".hpp", ".a", ".cmake") or "libgearcore" in f.name
+    ]
     assert dev == []
     assert any(f.name.startswith("_core") for f in files)
 
@@ -148,11 +178,24 @@ def test_c_header_is_c89_clean(installed, tmp_path):
     cc = _tool("cc") or _tool("gcc")
     assert cc, "no C compiler"
     src = tmp_path / "c89.c"
-    src.write_text('#include "gearcore/gearcore_c.h"\n'
-                   "int main(void) { gearcore_options o; (void)o;\n"
-                   "  return gearcore_api_version() == GEARCORE_C_API_VERSION ? 0 : 1; }\n")
-    _run([cc, "-std=c89", "-pedantic-errors", "-Wall", "-Wextra", "-Werror", "-fsyntax-only",
-          f"-I{prefix / 'include'}", src])
+    src.write_text(
+        '#include "gearcore/gearcore_c.h"\n'
+        "int main(void) { gearcore_options o; (void)o;\n"
+        "  return gearcore_api_version() == GEARCORE_C_API_VERSION ? 0 : 1; }\n"
+    )
+    _run(
+        [
+            cc,
+            "-std=c89",
+            "-pedantic-errors",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-fsyntax-only",
+            f"-I{prefix / 'include'}",
+            src,
+        ]
+    )
 
 
 def _c_api(prefix: Path) -> ctypes.CDLL:
@@ -160,8 +203,12 @@ def _c_api(prefix: Path) -> ctypes.CDLL:
     lib.gearcore_last_error.restype = ctypes.c_char_p
     lib.gearcore_model_create.argtypes = [ctypes.POINTER(ctypes.c_void_p)]
     lib.gearcore_model_free.argtypes = [ctypes.c_void_p]
-    lib.gearcore_model_add_inertia.argtypes = [ctypes.c_void_p, ctypes.c_char_p,
-                                               ctypes.c_double, ctypes.POINTER(ctypes.c_int)]
+    lib.gearcore_model_add_inertia.argtypes = [
+        ctypes.c_void_p,
+        ctypes.c_char_p,
+        ctypes.c_double,
+        ctypes.POINTER(ctypes.c_int),
+    ]
     return lib
 
 

@@ -32,8 +32,15 @@ def test_parametric_work_closes_the_energy_balance():
     m.add_inertia("gear", JG)
     m.prescribe("pinion", speed=omega)
     m.set_speed("gear", omega * RB1 / RB2)
-    m.add_gear_mesh("mesh", "pinion", "gear", base_radii=(RB1, RB2), teeth=(Z, 40),
-                    stiffness=table, backlash=0.0)
+    m.add_gear_mesh(
+        "mesh",
+        "pinion",
+        "gear",
+        base_radii=(RB1, RB2),
+        teeth=(Z, 40),
+        stiffness=table,
+        backlash=0.0,
+    )
     m.set_initial("gear", velocity=omega * RB1 / RB2 + 1e-3)  # a small disturbance
     sol = gc.simulate(m, t_end=0.02, dt=2e-7, rtol=1e-11)
 

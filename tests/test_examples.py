@@ -13,9 +13,14 @@ EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 @pytest.mark.parametrize("script", sorted(p.name for p in EXAMPLES.glob("*.py")))
 def test_example_runs(script, tmp_path):
-    run = subprocess.run([sys.executable, str(EXAMPLES / script), str(tmp_path)],
-                         capture_output=True, text=True, timeout=300, cwd=tmp_path,
-                         env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin"})
+    run = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+        env={"MPLBACKEND": "Agg", "PATH": "/usr/bin:/bin"},
+    )
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip()
     if script == "idle_rattle.py":

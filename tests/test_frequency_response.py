@@ -28,7 +28,7 @@ def linear_sdof(omega=20.0, *, m=2.0, k=800.0, zeta=0.05, force=1.0, mean=0.0):
 
 def linear_amplitude(omega, *, m=2.0, k=800.0, zeta=0.05, force=1.0):
     c = 2 * zeta * math.sqrt(k * m)
-    return force / abs(k - m * omega ** 2 + 1j * c * omega)
+    return force / abs(k - m * omega**2 + 1j * c * omega)
 
 
 def backlash_oscillator(omega=0.9):
@@ -47,8 +47,9 @@ def backlash_oscillator(omega=0.9):
 # -- linear SDOF: the analytic frequency response -----------------------------------------
 def test_linear_stepped_response_equals_the_analytic_one():
     w = np.linspace(12.0, 28.0, 9)  # around the natural frequency 20 rad/s
-    r = gc.frequency_response(linear_sdof(), parameter=OMEGA, values=w, direction="both",
-                              rtol=1e-10)
+    r = gc.frequency_response(
+        linear_sdof(), parameter=OMEGA, values=w, direction="both", rtol=1e-10
+    )
     t = r.table
     assert len(t) == 18 and (t["status"] == "settled").all()
     assert (t["period"] == 1).all() and (t["period_label"] == "1T").all()
@@ -70,8 +71,9 @@ def test_linear_stepped_response_equals_the_analytic_one():
 
 
 def test_mean_load_gives_the_static_offset_and_bifurcation_points_collapse():
-    r = gc.frequency_response(linear_sdof(mean=8.0), parameter=OMEGA, values=[15.0, 25.0],
-                              rtol=1e-10)
+    r = gc.frequency_response(
+        linear_sdof(mean=8.0), parameter=OMEGA, values=[15.0, 25.0], rtol=1e-10
+    )
     np.testing.assert_allclose(r.table["mean"], 8.0 / 800.0, rtol=1e-6)
     # A 1T orbit: every stroboscopic sample is the same point.
     for s in r.strobes:
@@ -85,8 +87,9 @@ def test_a_subharmonic_response_is_detected_as_2T():
     m2.add_mass("x", 2.0)
     m2.add_spring("spring", "x", stiffness=800.0, damping=2 * 0.05 * 40.0)
     m2.add_load("force", "x", harmonics=[(20.0, 1.0, 0.0), (10.0, 0.5, 0.0)])
-    r = gc.frequency_response(m2, parameter=OMEGA, values=[20.0], period=2 * np.pi / 20.0,
-                              rtol=1e-10)
+    r = gc.frequency_response(
+        m2, parameter=OMEGA, values=[20.0], period=2 * np.pi / 20.0, rtol=1e-10
+    )
     row = r.table.iloc[0]
     assert row["status"] == "settled" and row["period"] == 2 and row["period_label"] == "2T"
     # Two distinct stroboscopic points, alternating.
@@ -101,8 +104,9 @@ def test_a_subharmonic_response_is_detected_as_2T():
 @pytest.fixture(scope="module")
 def both_ways():
     values = np.round(np.arange(0.85, 0.9501, 0.01), 4)
-    return gc.frequency_response(backlash_oscillator(), parameter=OMEGA, values=values,
-                                 direction="both")
+    return gc.frequency_response(
+        backlash_oscillator(), parameter=OMEGA, values=values, direction="both"
+    )
 
 
 def test_backlash_up_sweep_jumps_up_between_0p90_and_0p91(both_ways):
@@ -135,8 +139,13 @@ def down_fine(both_ways):
     # Continue down from the down sweep's last state (0.85, impacting branch), finely.
     values = np.round(np.arange(0.7925, 0.84751, 0.0025), 4)
     last = both_ways.table.index[-1]
-    return gc.frequency_response(backlash_oscillator(), parameter=OMEGA, values=values,
-                                 direction="down", initial_state=both_ways.states[last])
+    return gc.frequency_response(
+        backlash_oscillator(),
+        parameter=OMEGA,
+        values=values,
+        direction="down",
+        initial_state=both_ways.states[last],
+    )
 
 
 def test_backlash_down_sweep_jumps_down_between_0p80_and_0p7975(down_fine):
@@ -148,8 +157,9 @@ def test_backlash_down_sweep_jumps_down_between_0p80_and_0p7975(down_fine):
     assert (t[t[OMEGA] >= 0.80]["regime"] == "single_sided").all()
     below = t[t[OMEGA] <= 0.7975]
     assert (below["regime"] == "no_impact").all()
-    np.testing.assert_allclose(below["h1"], 0.02 / np.abs(1 - below[OMEGA] ** 2
-                                                           + 0.1j * below[OMEGA]), rtol=1e-5)
+    np.testing.assert_allclose(
+        below["h1"], 0.02 / np.abs(1 - below[OMEGA] ** 2 + 0.1j * below[OMEGA]), rtol=1e-5
+    )
 
 
 def test_double_sided_impacts_are_classified_from_the_located_events():
@@ -190,13 +200,13 @@ def _scipy_cycle(state, W):
     def surface(level, direction):
         def g(t, y):
             return y[0] - level
+
         g.terminal, g.direction = True, direction
         return g
 
     # Per side, the crossings that leave it (directional, so a restart on the surface
     # does not find the event it starts on).
-    watch = {1: [surface(1.0, -1)], -1: [surface(-1.0, 1)],
-             0: [surface(1.0, 1), surface(-1.0, -1)]}
+    watch = {1: [surface(1.0, -1)], -1: [surface(-1.0, 1)], 0: [surface(1.0, 1), surface(-1.0, -1)]}
     after = {(1, 0): 0, (-1, 0): 0, (0, 0): 1, (0, 1): -1}  # (side, which event) -> side
 
     def rhs(t, y):
@@ -207,8 +217,7 @@ def _scipy_cycle(state, W):
 
     t, y = 0.0, np.array([state[0], state[1], 0.0, 0.0])
     while t < T:
-        sol = solve_ivp(rhs, (t, T), y, method="DOP853", rtol=1e-11, atol=1e-13,
-                        events=watch[side])
+        sol = solve_ivp(rhs, (t, T), y, method="DOP853", rtol=1e-11, atol=1e-13, events=watch[side])
         t, y = sol.t[-1], sol.y[:, -1].copy()
         if sol.status == 1:
             which = next(i for i, e in enumerate(sol.t_events) if len(e))
@@ -231,7 +240,7 @@ def _scipy_step(state, W, tol=1e-6, max_cycles=400):
 def test_an_independent_scipy_sweep_confirms_both_jumps(both_ways, down_fine):
     # Up: at 0.90 from the analytic no-impact orbit (contact throughout, so linear:
     # x = 1.1 + Re(X exp(i W t)), X = F_a/(1 - W^2 + 2 i zeta W)), then 0.91: the jump.
-    X = FA / (1 - 0.90 ** 2 + 2j * ZETA * 0.90)
+    X = FA / (1 - 0.90**2 + 2j * ZETA * 0.90)
     s, h_90 = _scipy_step(np.array([1.1 + X.real, (1j * 0.90 * X).real]), 0.90)
     s, h_91 = _scipy_step(s, 0.91)
     # Down: from the equilibrium at 0.92 (above the jump only the impacting orbit exists)
@@ -245,8 +254,11 @@ def test_an_independent_scipy_sweep_confirms_both_jumps(both_ways, down_fine):
     up = both_ways.table.set_index([both_ways.table["direction"], OMEGA])["h1"]
     fine = down_fine.table.set_index(OMEGA)["h1"]
     # Both settle to 1e-6 of the range; gearcore integrates at rtol 1e-8: 1e-5 relative.
-    np.testing.assert_allclose([up[("up", 0.90)], up[("up", 0.91)], fine[0.80], fine[0.7975]],
-                               [h_90, h_91, h_80, h_7975], rtol=1e-5)
+    np.testing.assert_allclose(
+        [up[("up", 0.90)], up[("up", 0.91)], fine[0.80], fine[0.7975]],
+        [h_90, h_91, h_80, h_7975],
+        rtol=1e-5,
+    )
 
 
 def test_results_do_not_depend_on_the_tolerance_once_converged(both_ways):
@@ -254,9 +266,15 @@ def test_results_do_not_depend_on_the_tolerance_once_converged(both_ways):
     down = t[t["direction"] == "down"].set_index(OMEGA)
     row = t.index[(t["direction"] == "down") & (t[OMEGA] == 0.87)][0]
     values = [0.86, 0.87]  # run down: 0.87 first, from the loose run's state there
-    tight = gc.frequency_response(backlash_oscillator(), parameter=OMEGA, values=values,
-                                  direction="down", initial_state=both_ways.states[row],
-                                  rtol=1e-11, settle={"tol": 1e-8})
+    tight = gc.frequency_response(
+        backlash_oscillator(),
+        parameter=OMEGA,
+        values=values,
+        direction="down",
+        initial_state=both_ways.states[row],
+        rtol=1e-11,
+        settle={"tol": 1e-8},
+    )
     tt = tight.table.set_index(OMEGA)
     assert (tt["status"] == "settled").all()
     # The loose run settled to 1e-6 of the range at rtol 1e-8, the tight one to 1e-8 at
@@ -269,46 +287,50 @@ def test_results_do_not_depend_on_the_tolerance_once_converged(both_ways):
 
 # -- statuses and bad input ---------------------------------------------------------------
 def test_bad_steps_get_a_status_and_the_sweep_goes_on():
-    r = gc.frequency_response(linear_sdof(), parameter=OMEGA, values=[15.0, -3.0, 0.0, 25.0],
-                              rtol=1e-9)
+    r = gc.frequency_response(
+        linear_sdof(), parameter=OMEGA, values=[15.0, -3.0, 0.0, 25.0], rtol=1e-9
+    )
     t = r.table
     assert list(t["status"]) == ["settled", "invalid", "invalid", "settled"]
     assert "period" in t["message"].iloc[1] and np.isnan(t["h1"].iloc[1])
     np.testing.assert_allclose(t["h1"].iloc[3], linear_amplitude(25.0), rtol=1e-5)
-    failed = gc.frequency_response(linear_sdof(), parameter=OMEGA, values=[15.0],
-                                   max_steps=5)
+    failed = gc.frequency_response(linear_sdof(), parameter=OMEGA, values=[15.0], max_steps=5)
     assert failed.table["status"].iloc[0] == "failed"
     assert "CV_TOO_MUCH_WORK" in failed.table["message"].iloc[0]
-    unsettled = gc.frequency_response(linear_sdof(), parameter=OMEGA, values=[15.0],
-                                      settle=gc.Settle(tol=1e-15, max_cycles=16))
+    unsettled = gc.frequency_response(
+        linear_sdof(), parameter=OMEGA, values=[15.0], settle=gc.Settle(tol=1e-15, max_cycles=16)
+    )
     row = unsettled.table.iloc[0]
     assert row["status"] == "not_settled" and row["period_label"] == "aperiodic"
     assert "16 cycles" in row["message"] and np.isfinite(row["h1"])
     assert unsettled.table["cycles"].iloc[0] == 16
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"parameter": "force.harmonics[3].omega"}, "unknown parameter"),
-    ({"values": []}, "values"),
-    ({"values": [1.0, np.nan]}, "finite"),
-    ({"values": "abc"}, "values"),
-    ({"values": [1.0, "fast"]}, "values"),
-    ({"direction": "sideways"}, "direction"),
-    ({"settle": {"tol": -1}}, "settle.tol"),
-    ({"settle": {"speed": 3}}, "settle"),
-    ({"settle": 5}, "settle"),
-    ({"settle": {"max_cycles": 4, "min_cycles": 8}}, "max_cycles"),
-    ({"measure": 0}, "measure"),
-    ({"samples_per_cycle": 4}, "samples_per_cycle"),
-    ({"output": "nothing"}, "output"),
-    ({"contact": "spring"}, "contact"),
-    ({"initial_state": [1.0]}, "initial_state"),
-    ({"period": -1.0}, "period"),
-    ({"jump_fraction": 0}, "jump_fraction"),
-    ({"rtol": 0}, "rtol"),
-    ({"t_end": 3}, "unknown arguments"),
-    ({"parameter": "spring.stiffness"}, "period"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"parameter": "force.harmonics[3].omega"}, "unknown parameter"),
+        ({"values": []}, "values"),
+        ({"values": [1.0, np.nan]}, "finite"),
+        ({"values": "abc"}, "values"),
+        ({"values": [1.0, "fast"]}, "values"),
+        ({"direction": "sideways"}, "direction"),
+        ({"settle": {"tol": -1}}, "settle.tol"),
+        ({"settle": {"speed": 3}}, "settle"),
+        ({"settle": 5}, "settle"),
+        ({"settle": {"max_cycles": 4, "min_cycles": 8}}, "max_cycles"),
+        ({"measure": 0}, "measure"),
+        ({"samples_per_cycle": 4}, "samples_per_cycle"),
+        ({"output": "nothing"}, "output"),
+        ({"contact": "spring"}, "contact"),
+        ({"initial_state": [1.0]}, "initial_state"),
+        ({"period": -1.0}, "period"),
+        ({"jump_fraction": 0}, "jump_fraction"),
+        ({"rtol": 0}, "rtol"),
+        ({"t_end": 3}, "unknown arguments"),
+        ({"parameter": "spring.stiffness"}, "period"),
+    ],
+)
 def test_bad_input_raises_a_clear_error(kwargs, match):
     m = linear_sdof()
     m.add_load("other", "x", harmonics=[(7.0, 1.0, 0.0)])  # two frequencies: no inferred T
@@ -323,13 +345,24 @@ def test_bad_input_raises_a_clear_error(kwargs, match):
 def test_plots_render_take_an_axes_and_label_units(tmp_path):
     import matplotlib.pyplot as plt
 
-    r = gc.frequency_response(backlash_oscillator(), parameter=OMEGA, values=[0.90, 0.92],
-                              direction="both", keep=True, measure=4)
+    r = gc.frequency_response(
+        backlash_oscillator(),
+        parameter=OMEGA,
+        values=[0.90, 0.92],
+        direction="both",
+        keep=True,
+        measure=4,
+    )
     fig, ax = plt.subplots()
     assert r.plot_response(ax=ax) is fig
     assert "[m]" in ax.get_ylabel() and "[rad/s]" in ax.get_xlabel()
-    for f in (r.plot_response("rms"), r.plot_bifurcation(), r.plot_bifurcation(direction="up"),
-              r.plot_phase(1, "x"), r.plot_poincare(1, "x")):
+    for f in (
+        r.plot_response("rms"),
+        r.plot_bifurcation(),
+        r.plot_bifurcation(direction="up"),
+        r.plot_phase(1, "x"),
+        r.plot_poincare(1, "x"),
+    ):
         f.savefig(tmp_path / "p.png")
         a = f.axes[0]
         assert "[" in a.get_xlabel() and "[" in a.get_ylabel()
@@ -352,22 +385,42 @@ def test_independent_sweeps_run_in_threads_and_equal_one_by_one_calls():
     # linear system's amplitude scales with the force (to the settling tolerance).
     w = np.linspace(15.0, 25.0, 4)
     forces = [0.5, 1.0, 2.0]
-    family = gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": forces},
-                                    parameter=OMEGA, values=w, threads=3)
+    family = gc.frequency_responses(
+        linear_sdof(),
+        over={"force.harmonics[0].amplitude": forces},
+        parameter=OMEGA,
+        values=w,
+        threads=3,
+    )
     assert list(family) == forces
     for f, r in family.items():
         alone = gc.frequency_response(linear_sdof(force=f), parameter=OMEGA, values=w)
         pd.testing.assert_frame_equal(r.table, alone.table)
-        np.testing.assert_allclose(r.table["h1"], [linear_amplitude(v, force=f) for v in w],
-                                   rtol=1e-5)
+        np.testing.assert_allclose(
+            r.table["h1"], [linear_amplitude(v, force=f) for v in w], rtol=1e-5
+        )
     with pytest.raises(ValueError, match="over must be one"):
         gc.frequency_responses(linear_sdof(), over={}, parameter=OMEGA, values=w)
     with pytest.raises(ValueError, match="must hold finite numbers"):
-        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [math.nan]},
-                               parameter=OMEGA, values=w)
+        gc.frequency_responses(
+            linear_sdof(),
+            over={"force.harmonics[0].amplitude": [math.nan]},
+            parameter=OMEGA,
+            values=w,
+        )
     with pytest.raises(ValueError, match="threads must be a positive integer"):
-        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [1.0]},
-                               parameter=OMEGA, values=w, threads=0)
+        gc.frequency_responses(
+            linear_sdof(),
+            over={"force.harmonics[0].amplitude": [1.0]},
+            parameter=OMEGA,
+            values=w,
+            threads=0,
+        )
     with pytest.raises(ValueError, match="direction"):
-        gc.frequency_responses(linear_sdof(), over={"force.harmonics[0].amplitude": [1.0]},
-                               parameter=OMEGA, values=w, direction="sideways")
+        gc.frequency_responses(
+            linear_sdof(),
+            over={"force.harmonics[0].amplitude": [1.0]},
+            parameter=OMEGA,
+            values=w,
+            direction="sideways",
+        )

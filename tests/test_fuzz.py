@@ -39,20 +39,40 @@ def models(draw):
         if kind == "spring":
             m.add_spring(name, f"j{i}", b, stiffness=draw(decades), damping=draw(decades) * 1e-3)
         elif kind == "drag":
-            m.add_drag(name, f"j{i}", b, viscous=draw(decades) * 1e-3,
-                       coulomb=draw(decades) * 1e-3, coulomb_speed=draw(decades) * 1e-3)
+            m.add_drag(
+                name,
+                f"j{i}",
+                b,
+                viscous=draw(decades) * 1e-3,
+                coulomb=draw(decades) * 1e-3,
+                coulomb_speed=draw(decades) * 1e-3,
+            )
         elif kind == "clearance":
-            m.add_clearance(name, f"j{i}", b, stiffness=draw(decades),
-                            backlash=draw(decades) * 1e-6, damping=draw(decades) * 1e-3,
-                            law=draw(hs.sampled_from(["elastobacklash", "kelvin_voigt"])))
+            m.add_clearance(
+                name,
+                f"j{i}",
+                b,
+                stiffness=draw(decades),
+                backlash=draw(decades) * 1e-6,
+                damping=draw(decades) * 1e-3,
+                law=draw(hs.sampled_from(["elastobacklash", "kelvin_voigt"])),
+            )
         else:
             first = draw(hs.floats(0.01, 0.5))
-            m.add_clutch_damper(name, f"j{i}", b,
-                                drive_stages=[(first, draw(decades)), (2 * first, draw(decades))],
-                                hysteresis=draw(decades) * 1e-3)
+            m.add_clutch_damper(
+                name,
+                f"j{i}",
+                b,
+                drive_stages=[(first, draw(decades)), (2 * first, draw(decades))],
+                hysteresis=draw(decades) * 1e-3,
+            )
     omega = draw(hs.floats(0.1, 1e3))
-    m.add_load("drive", "j0", mean=draw(hs.floats(-10, 10)),
-               harmonics=[(omega, draw(hs.floats(0, 10)), 0.0)])
+    m.add_load(
+        "drive",
+        "j0",
+        mean=draw(hs.floats(-10, 10)),
+        harmonics=[(omega, draw(hs.floats(0, 10)), 0.0)],
+    )
     return m
 
 
@@ -77,10 +97,14 @@ def test_random_models_give_a_result_or_a_documented_error(model, t_end):
 
 
 @settings(max_examples=40 * SCALE)
-@given(x=hnp.arrays(hs.sampled_from([np.float32, np.float64]),
-                    hnp.array_shapes(min_dims=1, max_dims=3, min_side=1, max_side=30),
-                    elements=hs.floats(allow_nan=True, allow_infinity=True, width=32)),
-       policy=hs.sampled_from(["propagate", "omit", "raise"]))
+@given(
+    x=hnp.arrays(
+        hs.sampled_from([np.float32, np.float64]),
+        hnp.array_shapes(min_dims=1, max_dims=3, min_side=1, max_side=30),
+        elements=hs.floats(allow_nan=True, allow_infinity=True, width=32),
+    ),
+    policy=hs.sampled_from(["propagate", "omit", "raise"]),
+)
 def test_random_signals_give_a_result_or_a_documented_error(x, policy):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", gc.signal.DegenerateSignalWarning)
@@ -102,11 +126,16 @@ def test_invalid_models_and_options_raise_value_error():
     m = gc.Model()
     m.add_inertia("a", 1.0)
     m.add_spring("s", "a", stiffness=1.0)
-    for kwargs in ({"t_end": -1.0, "dt": 0.1}, {"t_end": 1.0, "dt": 0.0},
-                   {"t_end": 1.0, "dt": 0.3}, {"t_end": 1.0, "dt": 0.1, "rtol": 2.0},
-                   {"t_end": 1.0, "dt": 0.1, "max_steps": 0},
-                   {"t_end": 1.0, "dt": 0.1, "atol": -1.0},
-                   {"t_end": math.inf, "dt": 0.1}, {"t_end": 1.0, "dt": math.nan}):
+    for kwargs in (
+        {"t_end": -1.0, "dt": 0.1},
+        {"t_end": 1.0, "dt": 0.0},
+        {"t_end": 1.0, "dt": 0.3},
+        {"t_end": 1.0, "dt": 0.1, "rtol": 2.0},
+        {"t_end": 1.0, "dt": 0.1, "max_steps": 0},
+        {"t_end": 1.0, "dt": 0.1, "atol": -1.0},
+        {"t_end": math.inf, "dt": 0.1},
+        {"t_end": 1.0, "dt": math.nan},
+    ):
         try:
             gc.simulate(m, **kwargs)
         except ValueError:
@@ -127,14 +156,20 @@ def gear_models(draw):
     z1 = draw(hs.integers(3, 60) if wild else hs.integers(17, 60))
     z2 = draw(hs.integers(3, 150) if wild else hs.integers(17, 150))
     shift = draw(hs.floats(-0.5, 0.8) if wild else hs.floats(0.0, 0.5))
-    pair = gc.gears.GearPair(gc.gears.Gear(z1, module, alpha, face, profile_shift=shift),
-                             gc.gears.Gear(z2, module, alpha, face))
+    pair = gc.gears.GearPair(
+        gc.gears.Gear(z1, module, alpha, face, profile_shift=shift),
+        gc.gears.Gear(z2, module, alpha, face),
+    )
     defects = []
     for _ in range(draw(hs.sampled_from([0, 0, 1, 2]))):
-        defects.append(gc.gears.ToothDefect(draw(hs.sampled_from(["pinion", "gear"])),
-                                            draw(hs.integers(0, z2 + 2) if wild else hs.integers(0, 10)),
-                                            draw(hs.floats(0.01, 1.2) if wild else hs.floats(0.01, 0.3)) * face,
-                                            depth=draw(hs.sampled_from([None, 1e-6, -1e-6]))))
+        defects.append(
+            gc.gears.ToothDefect(
+                draw(hs.sampled_from(["pinion", "gear"])),
+                draw(hs.integers(0, z2 + 2) if wild else hs.integers(0, 10)),
+                draw(hs.floats(0.01, 1.2) if wild else hs.floats(0.01, 0.3)) * face,
+                depth=draw(hs.sampled_from([None, 1e-6, -1e-6])),
+            )
+        )
     m = gc.Model()
     r1, r2 = pair.base_radii
     inertias = hs.floats(-2, 2).map(lambda e: 1e-3 * 10.0**e)
@@ -144,14 +179,20 @@ def gear_models(draw):
     m.set_speed("pinion", w)
     m.set_speed("gear", w * r1 / r2)
     errors = draw(hs.sampled_from([None, "pinion", "gear"]))
-    m.add_gear_mesh("mesh", "pinion", "gear", pair=pair,
-                    backlash=draw(hs.sampled_from([0.0, 1e-6, 1e-4, 1e-3])),
-                    damping=draw(decades) * 1e-2,
-                    law=draw(hs.sampled_from(["elastobacklash", "kelvin_voigt"])),
-                    phase_offset=draw(hs.floats(-10.0, 10.0)),
-                    pinion_errors=[1e-6 * (i % 3) for i in range(z1)] if errors == "pinion" else None,
-                    gear_errors=[-1e-6 * (i % 2) for i in range(z2)] if errors == "gear" else None,
-                    defects=defects, jump_threshold=draw(hs.sampled_from([0.05, 0.5, 1e-6])))
+    m.add_gear_mesh(
+        "mesh",
+        "pinion",
+        "gear",
+        pair=pair,
+        backlash=draw(hs.sampled_from([0.0, 1e-6, 1e-4, 1e-3])),
+        damping=draw(decades) * 1e-2,
+        law=draw(hs.sampled_from(["elastobacklash", "kelvin_voigt"])),
+        phase_offset=draw(hs.floats(-10.0, 10.0)),
+        pinion_errors=[1e-6 * (i % 3) for i in range(z1)] if errors == "pinion" else None,
+        gear_errors=[-1e-6 * (i % 2) for i in range(z2)] if errors == "gear" else None,
+        defects=defects,
+        jump_threshold=draw(hs.sampled_from([0.05, 0.5, 1e-6])),
+    )
     m.add_load("drive", "pinion", mean=draw(hs.floats(-100.0, 100.0)))
     m.add_load("brake", "gear", mean=draw(hs.floats(-100.0, 100.0)))
     return m, 2 * math.pi / (z1 * w)
@@ -179,11 +220,13 @@ def test_random_gear_meshes_give_a_result_or_a_documented_error(data):
 
 
 @settings(max_examples=15 * SCALE)
-@given(stiffness=hs.lists(hs.one_of(decades, hs.sampled_from([0.0, -1.0, math.nan, math.inf])),
-                          min_size=1, max_size=6),
-       damping=hs.lists(hs.one_of(decades, hs.sampled_from([-1.0, math.nan])),
-                        min_size=1, max_size=3),
-       threads=hs.integers(1, 5))
+@given(
+    stiffness=hs.lists(
+        hs.one_of(decades, hs.sampled_from([0.0, -1.0, math.nan, math.inf])), min_size=1, max_size=6
+    ),
+    damping=hs.lists(hs.one_of(decades, hs.sampled_from([-1.0, math.nan])), min_size=1, max_size=3),
+    threads=hs.integers(1, 5),
+)
 def test_random_sweeps_give_one_row_per_variant_never_a_crash(stiffness, damping, threads):
     # Values the model rejects (negative, NaN, inf) become "invalid" rows; stiff ones may
     # fail ("failed" rows, max_steps): every variant has a row and the sweep goes on.
@@ -192,15 +235,21 @@ def test_random_sweeps_give_one_row_per_variant_never_a_crash(stiffness, damping
     m.add_spring("s", "x", stiffness=1e3, damping=0.5)
     m.add_clearance("gap", "x", stiffness=1e6, backlash=1e-4, damping=1.0)
     m.add_load("f", "x", harmonics=[(50.0, 1.0, 0.0)])
-    df = gc.sweep(m, {"s.stiffness": stiffness, "gap.damping": damping}, t_end=0.02,
-                  dt=1e-3, metrics=[gc.sweep.rms("x"), gc.sweep.impacts("gap")],
-                  threads=threads, progress=False, max_steps=5_000)
+    df = gc.sweep(
+        m,
+        {"s.stiffness": stiffness, "gap.damping": damping},
+        t_end=0.02,
+        dt=1e-3,
+        metrics=[gc.sweep.rms("x"), gc.sweep.impacts("gap")],
+        threads=threads,
+        progress=False,
+        max_steps=5_000,
+    )
     assert len(df) == len(stiffness) * len(damping)
     assert set(df.status) <= {"ok", "failed", "invalid"}
     ok = df.status == "ok"
     assert np.all(np.isfinite(df.loc[ok, "x.rms"]))
-    for k, d, status, message in zip(df["s.stiffness"], df["gap.damping"], df.status,
-                                     df.message):
+    for k, d, status, message in zip(df["s.stiffness"], df["gap.damping"], df.status, df.message):
         bad = not (math.isfinite(k) and k >= 0 and math.isfinite(d) and d >= 0)
         assert (status == "invalid") == bad, (k, d, status, message)
         if status != "ok":
@@ -208,12 +257,16 @@ def test_random_sweeps_give_one_row_per_variant_never_a_crash(stiffness, damping
 
 
 @settings(max_examples=30 * SCALE)
-@given(text=hs.text(alphabet=hs.sampled_from(list("0123456789.,-+e;\t\n abxyzNaninf\"'#")),
-                    max_size=300),
-       suffix=hs.sampled_from([".csv", ".wav", ".npz"]),
-       fs=hs.sampled_from([None, 0.0, -1.0, 1.0, 1e4, math.nan]))
-def test_random_recording_files_give_a_recording_or_a_value_error(tmp_path_factory, text,
-                                                                   suffix, fs):
+@given(
+    text=hs.text(
+        alphabet=hs.sampled_from(list("0123456789.,-+e;\t\n abxyzNaninf\"'#")), max_size=300
+    ),
+    suffix=hs.sampled_from([".csv", ".wav", ".npz"]),
+    fs=hs.sampled_from([None, 0.0, -1.0, 1.0, 1e4, math.nan]),
+)
+def test_random_recording_files_give_a_recording_or_a_value_error(
+    tmp_path_factory, text, suffix, fs
+):
     # Hand-edited or truncated files: a Recording with finite sampling rate and equal
     # channel lengths, or one ValueError naming the problem; never another exception.
     path = tmp_path_factory.mktemp("rec") / f"file{suffix}"

@@ -30,14 +30,15 @@ def run(x0, v0, *, backlash, force, law, damping):
 
 
 @settings(max_examples=30 * SCALE)
-@given(backlash=hs.sampled_from([0.0, 1e-6, 1e-3, 0.1]),
-       flank=hs.sampled_from([1.0, -1.0]),
-       v0=hs.sampled_from([0.0, 0.0, 1e-3, -1e-3, 1.0, -1.0]),
-       force=hs.sampled_from([0.0, 0.0, 1.0, -1.0, 100.0, -100.0]),
-       law=hs.sampled_from(["elastobacklash", "kelvin_voigt"]),
-       damping=hs.sampled_from([0.0, 5.0]))
-def test_a_start_on_a_flank_equals_a_start_a_hair_inside(backlash, flank, v0, force, law,
-                                                          damping):
+@given(
+    backlash=hs.sampled_from([0.0, 1e-6, 1e-3, 0.1]),
+    flank=hs.sampled_from([1.0, -1.0]),
+    v0=hs.sampled_from([0.0, 0.0, 1e-3, -1e-3, 1.0, -1.0]),
+    force=hs.sampled_from([0.0, 0.0, 1.0, -1.0, 100.0, -100.0]),
+    law=hs.sampled_from(["elastobacklash", "kelvin_voigt"]),
+    damping=hs.sampled_from([0.0, 5.0]),
+)
+def test_a_start_on_a_flank_equals_a_start_a_hair_inside(backlash, flank, v0, force, law, damping):
     on = flank * backlash / 2
     scale = backlash + abs(force) / 1e4 + abs(v0) * 0.01 + 1e-6
     inside = on - flank * 1e-12 * scale

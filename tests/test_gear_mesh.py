@@ -22,8 +22,18 @@ def constant_stiffness(k):
     return gears.mesh_table([0.0, P / 3, 2 * P / 3], [k, k, k], P)
 
 
-def driven_gear_model(omega, *, torque=20.0, damping=500.0, defects=(), pinion_errors=None,
-                      law="elastobacklash", stiffness=None, backlash=1e-4, **mesh):
+def driven_gear_model(
+    omega,
+    *,
+    torque=20.0,
+    damping=500.0,
+    defects=(),
+    pinion_errors=None,
+    law="elastobacklash",
+    stiffness=None,
+    backlash=1e-4,
+    **mesh,
+):
     """Pinion prescribed at constant speed; the gear free, loaded by a viscous drag that
     takes `torque` (pinion side) at the nominal speed."""
     m = gc.Model()
@@ -33,8 +43,19 @@ def driven_gear_model(omega, *, torque=20.0, damping=500.0, defects=(), pinion_e
     m.prescribe("pinion", speed=omega)
     m.set_speed("gear", w_g)
     m.add_drag("load", "gear", viscous=torque * RB2 / RB1 / w_g)
-    m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, stiffness=stiffness, backlash=backlash,
-                    damping=damping, defects=defects, pinion_errors=pinion_errors, law=law, **mesh)
+    m.add_gear_mesh(
+        "mesh",
+        "pinion",
+        "gear",
+        pair=PAIR,
+        stiffness=stiffness,
+        backlash=backlash,
+        damping=damping,
+        defects=defects,
+        pinion_errors=pinion_errors,
+        law=law,
+        **mesh,
+    )
     return m
 
 
@@ -48,8 +69,16 @@ def test_static_transmission_error_is_T_over_rb_k(offset, level):
         m.add_inertia("gear", J_G)
         m.prescribe("gear")  # held
         m.add_load("T", "pinion", mean=T)
-        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, stiffness=stiffness, backlash=b,
-                        damping=3000.0, phase_offset=offset)
+        m.add_gear_mesh(
+            "mesh",
+            "pinion",
+            "gear",
+            pair=PAIR,
+            stiffness=stiffness,
+            backlash=b,
+            damping=3000.0,
+            phase_offset=offset,
+        )
         sol = gc.simulate(m, t_end=0.02, dt=1e-4, rtol=1e-10)
         theta = sol.position("pinion")[-1]
         phi = theta + offset
@@ -124,7 +153,7 @@ def test_phase_stays_locked_to_the_teeth_when_speed_varies():
     w_g = omega * RB1 / RB2
     m.set_speed("pinion", omega)
     m.set_speed("gear", w_g)
-    m.set_initial("pinion", position=0.5 * b / RB1 + T / (RB1 ** 2 * wave.mean))
+    m.set_initial("pinion", position=0.5 * b / RB1 + T / (RB1**2 * wave.mean))
     # A torque fluctuation at 30 Hz that swings the pair by ±0.1 rad against its inertia
     # and the load's viscous drag (both seen at the pinion).
     j_eff = J_P + J_G * (RB1 / RB2) ** 2
@@ -172,8 +201,9 @@ def test_per_pair_separation_under_light_load():
     m.set_speed("gear", omega * RB1 / RB2)
     m.set_initial("gear", position=-(0.5 * b + 2.5e-6) / RB2)
     m.add_load("brake", "gear", mean=-F * RB2)
-    m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, backlash=b, damping=2e4,
-                    pinion_errors=errors)
+    m.add_gear_mesh(
+        "mesh", "pinion", "gear", pair=PAIR, backlash=b, damping=2e4, pinion_errors=errors
+    )
     t_end = round(5.5 * P / omega, 4)
     sol = gc.simulate(m, t_end=t_end, dt=1e-4)
     delta = RB1 * sol.position("pinion") - RB2 * sol.position("gear")
@@ -277,9 +307,18 @@ def test_matches_solve_ivp_on_a_two_dof_gear_pair_with_backlash():
             ev.terminal = True
         # The step cap keeps a free flight from stepping over a short excursion
         # through a surface (both ends on one side: no sign change to detect).
-        res = solve_ivp(rhs, (t, t_end), y, method="DOP853", rtol=1e-12, atol=1e-15,
-                        args=(k, side), events=(phase_event, drive_surface, coast_surface),
-                        dense_output=True, max_step=5e-6)
+        res = solve_ivp(
+            rhs,
+            (t, t_end),
+            y,
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-15,
+            args=(k, side),
+            events=(phase_event, drive_surface, coast_surface),
+            dense_output=True,
+            max_step=5e-6,
+        )
         grid = sol.t[(sol.t >= t) & (sol.t <= res.t[-1])]
         ts.append(grid)
         ws.append(res.sol(grid)[3])
@@ -303,8 +342,13 @@ def test_matches_solve_ivp_on_a_two_dof_gear_pair_with_backlash():
 
 
 def test_executable_repr_and_replay():
-    m = driven_gear_model(50.0, defects=[gears.ToothDefect("pinion", 3, 0.004, depth=1e-6)],
-                          pinion_errors=[1e-6] * 20, phase_offset=0.1, jump_threshold=0.1)
+    m = driven_gear_model(
+        50.0,
+        defects=[gears.ToothDefect("pinion", 3, 0.004, depth=1e-6)],
+        pinion_errors=[1e-6] * 20,
+        phase_offset=0.1,
+        jump_threshold=0.1,
+    )
     text = repr(m)
     assert "m.add_gear_mesh('mesh', 'pinion', 'gear', pair=gearcore.gears.GearPair(" in text
     scope = {"gearcore": gc}
@@ -318,13 +362,16 @@ def test_executable_repr_and_replay():
     assert info["slots"] == 3 and len(info["phase_points"]) == 2
     # Pair 3 alone in single contact, its pinion tooth 20 % spalled.
     assert m.gear_mesh_stiffness("mesh", [3.7 * P])[0] == pytest.approx(
-        0.8 * PAIR.rectangular_wave().maximum)
+        0.8 * PAIR.rectangular_wave().maximum
+    )
 
 
 def test_sliced_helical_mesh_runs_without_phase_events():
     beta = 20 * deg
-    hp = gears.GearPair(gears.Gear(20, 3e-3, 20 * deg, 0.02, helix_angle=beta),
-                        gears.Gear(31, 3e-3, 20 * deg, 0.02, helix_angle=beta))
+    hp = gears.GearPair(
+        gears.Gear(20, 3e-3, 20 * deg, 0.02, helix_angle=beta),
+        gears.Gear(31, 3e-3, 20 * deg, 0.02, helix_angle=beta),
+    )
     k = hp.sliced_stiffness(30)
     runs = {}
     for thr in (0.05, 0.0):
@@ -335,8 +382,16 @@ def test_sliced_helical_mesh_runs_without_phase_events():
         m.prescribe("pinion", speed=100.0)
         m.set_speed("gear", 100.0 * r1 / r2)
         m.add_drag("load", "gear", viscous=20.0 * r2 / r1 / (100.0 * r1 / r2))
-        m.add_gear_mesh("mesh", "pinion", "gear", pair=hp, stiffness=k, backlash=1e-4,
-                        damping=800.0, jump_threshold=thr)
+        m.add_gear_mesh(
+            "mesh",
+            "pinion",
+            "gear",
+            pair=hp,
+            stiffness=k,
+            backlash=1e-4,
+            damping=800.0,
+            jump_threshold=thr,
+        )
         runs[thr] = gc.simulate(m, t_end=0.03, dt=1e-4)
         info = m.gear_mesh_info("mesh")
         assert (len(info["phase_points"]) == 0) == (thr > 0)
@@ -362,19 +417,36 @@ def test_bad_gear_mesh_input_names_the_argument():
         return m
 
     cases = [
-        (dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 20, 0.002)]), r"tooth must lie in \[0, 19\]"),
-        (dict(pair=PAIR, defects=[gears.ToothDefect("gear", 31, 0.002)]), r"tooth must lie in \[0, 30\]"),
-        (dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 2, 0.03)]), "must not exceed the face width"),
-        (dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 2, 0.0195)]), "at least 5 % must remain"),
-        (dict(pair=PAIR, stiffness=gears.rectangular_wave(1.6, 2 * math.pi / 21, mean=1e8)), "period"),
+        (
+            dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 20, 0.002)]),
+            r"tooth must lie in \[0, 19\]",
+        ),
+        (
+            dict(pair=PAIR, defects=[gears.ToothDefect("gear", 31, 0.002)]),
+            r"tooth must lie in \[0, 30\]",
+        ),
+        (
+            dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 2, 0.03)]),
+            "must not exceed the face width",
+        ),
+        (
+            dict(pair=PAIR, defects=[gears.ToothDefect("pinion", 2, 0.0195)]),
+            "at least 5 % must remain",
+        ),
+        (
+            dict(pair=PAIR, stiffness=gears.rectangular_wave(1.6, 2 * math.pi / 21, mean=1e8)),
+            "period",
+        ),
         (dict(stiffness=PAIR.rectangular_wave()), "without pair"),
         (dict(pair=PAIR, pinion_errors=[0.0] * 19), r"one value per tooth \(20\)"),
         (dict(pair=PAIR, lateral=("gear", None)), "must be translational"),
         (dict(pair=PAIR, law="coulomb"), "law must be"),
         (dict(pair=PAIR, backlash=-1.0), "backlash"),
         (dict(pair="PAIR"), "pair must be a gearcore.gears.GearPair"),
-        (dict(base_radii=(0.03, 0.04), teeth=(20.5, 31), stiffness=PAIR.rectangular_wave()),
-         r"teeth\[0\] must be an integer"),
+        (
+            dict(base_radii=(0.03, 0.04), teeth=(20.5, 31), stiffness=PAIR.rectangular_wave()),
+            r"teeth\[0\] must be an integer",
+        ),
     ]
     for kw, message in cases:
         m = model()
@@ -416,8 +488,7 @@ def test_kurtosis_and_crest_factor_rise_with_the_defect():
     """The seed's conclusion on its own model class (the full study is a later issue)."""
     out = []
     for fraction in (0.0, 0.2, 0.4):
-        m = gc.presets.gear_pair_6dof(
-            defects=gc.presets_gears.defect(fraction * 0.023, tooth=3))
+        m = gc.presets.gear_pair_6dof(defects=gc.presets_gears.defect(fraction * 0.023, tooth=3))
         sol = gc.simulate(m, t_end=0.12, dt=5e-5, rtol=1e-7)
         a = sol.acceleration("gear_y")[sol.window((0.04, 0.12))]
         out.append((gc.signal.kurtosis(a), gc.signal.crest_factor(a)))
@@ -446,7 +517,9 @@ def test_event_logic_converges_as_the_tolerance_tightens():
         sol = gc.simulate(m, t_end=0.02, dt=1e-5, rtol=rtol)
         assert len(sol.events) == n_ref
         assert np.allclose(sol.events.time, ref.events.time, atol=1e-6 if rtol > 1e-7 else 1e-8)
-        assert sol.stats["reinitializations"] == pytest.approx(ref.stats["reinitializations"], abs=2)
+        assert sol.stats["reinitializations"] == pytest.approx(
+            ref.stats["reinitializations"], abs=2
+        )
         errors.append(np.max(np.abs(sol.velocity("gear") - ref.velocity("gear"))))
     assert errors[0] > 10 * errors[1] > 100 * errors[2]  # measured 4e-3, 1.4e-4, 3e-6
     assert errors[2] < 1e-5  # rad/s, of a speed range of about 20
@@ -465,8 +538,16 @@ def test_extra_terms_enter_delta_and_are_checked():
         m.prescribe("gear")
         m.prescribe("slider", position=y if with_term else 0.0)
         m.add_load("T", "pinion", mean=T)
-        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, stiffness=constant_stiffness(k),
-                        backlash=b, damping=50.0, extra_terms=[("slider", c)])
+        m.add_gear_mesh(
+            "mesh",
+            "pinion",
+            "gear",
+            pair=PAIR,
+            stiffness=constant_stiffness(k),
+            backlash=b,
+            damping=50.0,
+            extra_terms=[("slider", c)],
+        )
         theta = (0.5 * b + T / RB1 / k - (c * y if with_term else 0.0)) / RB1
         m.set_initial("pinion", position=theta)
         sol = gc.simulate(m, t_end=0.01, dt=1e-4)
@@ -481,7 +562,8 @@ def test_extra_terms_enter_delta_and_are_checked():
     with pytest.raises(ValueError, match="translational"):
         m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, extra_terms=[("gear", 1.0)])
     with pytest.raises(ValueError, match="already one of the mesh's DOFs"):
-        m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR,
-                        extra_terms=[("slider", 1.0), ("slider", 2.0)])
+        m.add_gear_mesh(
+            "mesh", "pinion", "gear", pair=PAIR, extra_terms=[("slider", 1.0), ("slider", 2.0)]
+        )
     with pytest.raises(ValueError, match="coefficient"):
         m.add_gear_mesh("mesh", "pinion", "gear", pair=PAIR, extra_terms=[("slider", "x")])

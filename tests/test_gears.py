@@ -16,8 +16,11 @@ deg = math.pi / 180
 
 
 def spur_pair(z1=20, z2=31, m=3e-3, b=0.02, x1=0.0, x2=0.0, **kw):
-    return gears.GearPair(gears.Gear(z1, m, 20 * deg, b, profile_shift=x1),
-                          gears.Gear(z2, m, 20 * deg, b, profile_shift=x2), **kw)
+    return gears.GearPair(
+        gears.Gear(z1, m, 20 * deg, b, profile_shift=x1),
+        gears.Gear(z2, m, 20 * deg, b, profile_shift=x2),
+        **kw,
+    )
 
 
 def test_spur_geometry_by_hand():
@@ -32,8 +35,7 @@ def test_spur_geometry_by_hand():
     assert pair.centre_distance == pytest.approx(0.0765, rel=1e-14)
     assert pair.working_pressure_angle == pytest.approx(20 * deg, rel=1e-13)
     # eps_alpha = (sqrt(ra1² − rb1²) + sqrt(ra2² − rb2²) − a sin α) / (π m cos α)
-    g = (math.sqrt(0.033 ** 2 - rb1 ** 2) + math.sqrt(0.0495 ** 2 - rb2 ** 2)
-         - 0.0765 * math.sin(20 * deg))
+    g = math.sqrt(0.033**2 - rb1**2) + math.sqrt(0.0495**2 - rb2**2) - 0.0765 * math.sin(20 * deg)
     assert pair.line_of_action_length == pytest.approx(g, rel=1e-13)
     assert pair.contact_ratio == pytest.approx(g / (math.pi * 3e-3 * math.cos(20 * deg)), rel=1e-13)
     assert pair.contact_ratio == pytest.approx(1.6088, abs=1e-4)
@@ -47,8 +49,9 @@ def test_involute_and_its_inverse():
     for a in (1e-3, 0.2, 20 * deg, 0.9, 1.4):
         assert gears.inverse_involute(gears.involute(a)) == pytest.approx(a, rel=1e-13)
     v = 0.0234
-    assert gears.inverse_involute(v) == pytest.approx(brentq(lambda a: math.tan(a) - a - v, 1e-6, 1.5),
-                                                      rel=1e-13)
+    assert gears.inverse_involute(v) == pytest.approx(
+        brentq(lambda a: math.tan(a) - a - v, 1e-6, 1.5), rel=1e-13
+    )
 
 
 def test_profile_shifted_pair_working_angle_and_centre_distance():
@@ -64,7 +67,7 @@ def test_profile_shifted_pair_working_angle_and_centre_distance():
     # Tip radii grow by x m; the contact ratio by the same formula at a_w, α_w.
     ra1, ra2 = (z1 / 2 + 1 + x1) * m, (z2 / 2 + 1 + x2) * m
     rb1, rb2 = z1 * m / 2 * math.cos(20 * deg), z2 * m / 2 * math.cos(20 * deg)
-    g = math.sqrt(ra1 ** 2 - rb1 ** 2) + math.sqrt(ra2 ** 2 - rb2 ** 2) - a_w * math.sin(alpha_w)
+    g = math.sqrt(ra1**2 - rb1**2) + math.sqrt(ra2**2 - rb2**2) - a_w * math.sin(alpha_w)
     assert pair.contact_ratio == pytest.approx(g / (math.pi * m * math.cos(20 * deg)), rel=1e-12)
 
 
@@ -98,8 +101,7 @@ def test_rack_pair_geometry_by_hand():
     pinion = gears.Gear(z, m, 20 * deg, 0.05, profile_shift=x)
     pair = gears.GearPair(pinion, gears.Rack(m, 20 * deg, 0.05))
     rb, ra = z * m / 2 * math.cos(20 * deg), (z / 2 + 1 + x) * m
-    g = (math.sqrt(ra ** 2 - rb ** 2) - rb * math.tan(20 * deg)
-         + (1.0 - x) * m / math.sin(20 * deg))
+    g = math.sqrt(ra**2 - rb**2) - rb * math.tan(20 * deg) + (1.0 - x) * m / math.sin(20 * deg)
     assert pair.contact_ratio == pytest.approx(g / (math.pi * m * math.cos(20 * deg)), rel=1e-13)
     assert pair.gear.pitch == pytest.approx(math.pi * m)  # 25.1327 mm, the seed's rack pitch
     assert pair.gear.pitch == pytest.approx(25.1327e-3, abs=1e-7)
@@ -128,18 +130,32 @@ def test_iso_stiffness_with_profile_shift_helix_and_rack():
     g = gears.Gear(47, 2.5e-3, 20 * deg, 0.02, helix_angle=beta, profile_shift=x2)
     pair = gears.GearPair(p, g)
     zn1, zn2 = p.virtual_teeth, g.virtual_teeth
-    q = (0.04723 + 0.15551 / zn1 + 0.25791 / zn2 - 0.00635 * x1 - 0.11654 * x1 / zn1
-         - 0.00193 * x2 - 0.24188 * x2 / zn2 + 0.00529 * x1 ** 2 + 0.00182 * x2 ** 2)
+    q = (
+        0.04723
+        + 0.15551 / zn1
+        + 0.25791 / zn2
+        - 0.00635 * x1
+        - 0.11654 * x1 / zn1
+        - 0.00193 * x2
+        - 0.24188 * x2 / zn2
+        + 0.00529 * x1**2
+        + 0.00182 * x2**2
+    )
     assert pair.theoretical_single_stiffness() == pytest.approx(1e9 / q, rel=1e-14)
-    assert pair.single_stiffness() == pytest.approx(1e9 / q * 0.8 * 0.975 * math.cos(beta), rel=1e-14)
+    assert pair.single_stiffness() == pytest.approx(
+        1e9 / q * 0.8 * 0.975 * math.cos(beta), rel=1e-14
+    )
     # A rack: 1/z_n2 = 0 and x2 = 0.
-    rp = gears.GearPair(gears.Gear(15, 8e-3, 20 * deg, 0.05, profile_shift=0.2951),
-                        gears.Rack(8e-3, 20 * deg, 0.05))
-    qr = 0.04723 + 0.15551 / 15 - 0.00635 * 0.2951 - 0.11654 * 0.2951 / 15 + 0.00529 * 0.2951 ** 2
+    rp = gears.GearPair(
+        gears.Gear(15, 8e-3, 20 * deg, 0.05, profile_shift=0.2951), gears.Rack(8e-3, 20 * deg, 0.05)
+    )
+    qr = 0.04723 + 0.15551 / 15 - 0.00635 * 0.2951 - 0.11654 * 0.2951 / 15 + 0.00529 * 0.2951**2
     assert rp.theoretical_single_stiffness() == pytest.approx(1e9 / qr, rel=1e-14)
     # Another basic rack: C_B = [1 + 0.5 (1.2 − 1.4)] [1 − 0.02 (20 − 25)] per member.
-    p25 = gears.GearPair(gears.Gear(20, 3e-3, 25 * deg, 0.02, dedendum=1.4),
-                         gears.Gear(31, 3e-3, 25 * deg, 0.02, dedendum=1.4))
+    p25 = gears.GearPair(
+        gears.Gear(20, 3e-3, 25 * deg, 0.02, dedendum=1.4),
+        gears.Gear(31, 3e-3, 25 * deg, 0.02, dedendum=1.4),
+    )
     assert p25.basic_rack_factor() == pytest.approx(0.9 * 1.1, rel=1e-14)
 
 
@@ -148,9 +164,10 @@ def test_light_load_correction():
     c = pair.single_stiffness()
     assert pair.single_stiffness(load_per_width=2e5) == c  # >= 100 N/mm: none
     assert pair.single_stiffness(load_per_width=1e5) == c
-    assert pair.single_stiffness(load_per_width=4e4) == pytest.approx(c * 0.4 ** 0.25, rel=1e-14)
+    assert pair.single_stiffness(load_per_width=4e4) == pytest.approx(c * 0.4**0.25, rel=1e-14)
     assert pair.mesh_stiffness_iso(load_per_width=4e4) == pytest.approx(
-        pair.mesh_stiffness_iso() * 0.4 ** 0.25, rel=1e-14)
+        pair.mesh_stiffness_iso() * 0.4**0.25, rel=1e-14
+    )
 
 
 @pytest.mark.parametrize("ratio", [2.0, 1.6, 2.5])
@@ -161,7 +178,9 @@ def test_rectangular_wave_mean_and_fourier_coefficients(ratio):
     assert wave.mean == pytest.approx(pair.mean_mesh_stiffness(), rel=1e-14)
     k_s = pair.mean_mesh_stiffness() / ((eps - 1) * ratio + 2 - eps)
     # Levels: ratio k_s in double contact ([0, (eps-1) p) of each period), k_s in single.
-    assert wave.mesh([0.01 * p, 0.7 * p, 5.9 * p]) == pytest.approx([ratio * k_s, k_s, k_s], rel=1e-13)
+    assert wave.mesh([0.01 * p, 0.7 * p, 5.9 * p]) == pytest.approx(
+        [ratio * k_s, k_s, k_s], rel=1e-13
+    )
     # Fourier: c_n = (ratio − 1) k_s (1 − e^{−i 2π n d}) / (i 2π n), d = eps − 1.
     n = np.arange(1, 12)
     d = eps - 1
@@ -207,15 +226,19 @@ def test_mesh_table_periodic_interpolation():
 
 def test_slicing_converges_to_a_smooth_stiffness():
     beta = 20 * deg
-    pair = gears.GearPair(gears.Gear(23, 2e-3, 20 * deg, 0.018, helix_angle=beta),
-                          gears.Gear(41, 2e-3, 20 * deg, 0.018, helix_angle=beta))
+    pair = gears.GearPair(
+        gears.Gear(23, 2e-3, 20 * deg, 0.018, helix_angle=beta),
+        gears.Gear(41, 2e-3, 20 * deg, 0.018, helix_angle=beta),
+    )
     p = pair.mesh_period
     phi = np.linspace(0.0, p, 4001)
     prev, diffs = None, []
     for n in (5, 10, 20, 40, 80):
         k = pair.sliced_stiffness(n)
         assert k.mean == pytest.approx(pair.mean_mesh_stiffness(), rel=1e-12)
-        assert k.contact_ratio == pytest.approx(pair.contact_ratio + pair.overlap_ratio * (n - 1) / n)
+        assert k.contact_ratio == pytest.approx(
+            pair.contact_ratio + pair.overlap_ratio * (n - 1) / n
+        )
         km = k.mesh(phi)
         if prev is not None:
             diffs.append(np.max(np.abs(km - prev)))
@@ -244,8 +267,11 @@ def test_error_profile():
 
 
 def test_reprs_rebuild_equal_objects():
-    pair = gears.GearPair(gears.Gear(20, 3e-3, 20 * deg, 0.02, profile_shift=0.2),
-                          gears.Gear(31, 3e-3, 20 * deg, 0.021), centre_distance=0.078)
+    pair = gears.GearPair(
+        gears.Gear(20, 3e-3, 20 * deg, 0.02, profile_shift=0.2),
+        gears.Gear(31, 3e-3, 20 * deg, 0.021),
+        centre_distance=0.078,
+    )
     scope = {"gearcore": gc}
     assert eval(repr(pair), scope) == pair
     k = pair.rectangular_wave(1.7).with_error([0.0, 0.1, 0.3], [1e-6, 0.0, 2e-6])
@@ -302,24 +328,34 @@ def test_tooth_defect_arguments():
         gears.ToothDefect("pinion", 1, 0.0)
 
 
-@given(z1=st.integers(14, 60), z2=st.integers(14, 150), x1=st.floats(0.0, 0.5),
-       x2=st.floats(-0.2, 0.5), beta=st.floats(0.0, 30.0), ratio=st.floats(1.2, 3.0))
+@given(
+    z1=st.integers(14, 60),
+    z2=st.integers(14, 150),
+    x1=st.floats(0.0, 0.5),
+    x2=st.floats(-0.2, 0.5),
+    beta=st.floats(0.0, 30.0),
+    ratio=st.floats(1.2, 3.0),
+)
 def test_geometry_identities_and_wave_mean(z1, z2, x1, x2, beta, ratio):
     m_n, b = 2e-3, 0.02
     try:
-        pair = gears.GearPair(gears.Gear(z1, m_n, 20 * deg, b, beta * deg, x1),
-                              gears.Gear(z2, m_n, 20 * deg, b, beta * deg, x2))
+        pair = gears.GearPair(
+            gears.Gear(z1, m_n, 20 * deg, b, beta * deg, x1),
+            gears.Gear(z2, m_n, 20 * deg, b, beta * deg, x2),
+        )
     except ValueError:
         return  # interference or eps_alpha < 1 for this combination: rejected, fine
     alpha_t = pair.pinion.transverse_pressure_angle
     a_ref = (z1 + z2) * pair.pinion.transverse_module / 2
     # a_w cos α_wt = a cos α_t (ISO 21771, Eq. 60); the base pitch is common.
     assert pair.centre_distance * math.cos(pair.working_pressure_angle) == pytest.approx(
-        a_ref * math.cos(alpha_t), rel=1e-12)
+        a_ref * math.cos(alpha_t), rel=1e-12
+    )
     assert pair.pinion.base_pitch == pytest.approx(pair.gear.base_pitch, rel=1e-12)
     assert pair.contact_ratio >= 1.0
     if pair.contact_ratio < 2.0:
         wave = pair.rectangular_wave(ratio)
         assert wave.mean == pytest.approx(pair.mean_mesh_stiffness(), rel=1e-12)
         assert np.mean(wave.mesh(np.linspace(0, pair.mesh_period, 20001)[:-1])) == pytest.approx(
-            wave.mean, rel=2e-4)
+            wave.mean, rel=2e-4
+        )

@@ -16,9 +16,9 @@ from gearcore import tsa
 
 Z = 23
 N = 1024
-THETA = 2 * np.pi * np.arange(N) / N      # one revolution, as a TSA grid
+THETA = 2 * np.pi * np.arange(N) / N  # one revolution, as a TSA grid
 FS = 40960.0
-F_SHAFT = 10.0                            # 4096 samples per revolution
+F_SHAFT = 10.0  # 4096 samples per revolution
 
 
 def gear(theta: np.ndarray, fault: float = 0.0) -> np.ndarray:
@@ -36,6 +36,7 @@ def gear(theta: np.ndarray, fault: float = 0.0) -> np.ndarray:
 # Every TSA grid below holds whole periods of its tones, so sums over the grid are exact
 # and the closed forms hold to rounding (1e-12). The grid of 1024 points visits every
 # phase 2 pi k / 1024 of a tone of odd order, so its extremes are sampled exactly too.
+
 
 def test_fm0_of_mesh_tones():
     # A pure mesh tone: peak-to-peak 2A over amplitude A.
@@ -70,8 +71,9 @@ def test_energy_ratio_sideband_level_factor_and_index():
     std = math.sqrt(a * a / 2 + 2 * (a * m / 2) ** 2 / 2 + b * b / 2)
     assert ind.sideband_level_factor(x, Z) == pytest.approx(a * m / std, rel=1e-12)
     y = a * np.cos(Z * THETA) * (1.0 + m * np.cos(THETA))
-    assert ind.sideband_level_factor(y, Z) == pytest.approx(m / math.sqrt(0.5 + m * m / 4),
-                                                            rel=1e-12)
+    assert ind.sideband_level_factor(y, Z) == pytest.approx(
+        m / math.sqrt(0.5 + m * m / 4), rel=1e-12
+    )
 
 
 def test_na4_is_the_fourth_moment_over_the_run_mean_variance():
@@ -83,7 +85,7 @@ def test_na4_is_the_fourth_moment_over_the_run_mean_variance():
     # Zakrajsek (1993): the mean over records 1..M of the variances, the current included.
     earlier = [rng.normal(0.0, s, N) for s in (1.0, 1.5)]
     mean_var = (np.var(earlier[0]) + np.var(earlier[1]) + np.var(r)) / 3
-    expected = m4 / mean_var ** 2
+    expected = m4 / mean_var**2
     assert ind.na4(r, [np.var(e) for e in earlier]) == pytest.approx(expected, rel=1e-12)
     assert ind.na4(r, np.stack(earlier)) == pytest.approx(expected, rel=1e-12)
     assert ind.na4(r, earlier) == pytest.approx(expected, rel=1e-12)
@@ -91,7 +93,8 @@ def test_na4_is_the_fourth_moment_over_the_run_mean_variance():
     # NA4*: over a healthy baseline's mean variance only (Decker et al. 1994).
     assert ind.na4_star(r, [1.0, 3.0]) == pytest.approx(m4 / 4.0, rel=1e-12)
     assert ind.na4_star(r, earlier) == pytest.approx(
-        m4 / ((np.var(earlier[0]) + np.var(earlier[1])) / 2) ** 2, rel=1e-12)
+        m4 / ((np.var(earlier[0]) + np.var(earlier[1])) / 2) ** 2, rel=1e-12
+    )
 
 
 def test_nb4_of_an_amplitude_modulated_mesh_tone():
@@ -106,7 +109,8 @@ def test_nb4_of_an_amplitude_modulated_mesh_tone():
     # With earlier records (envelope variances), NA4's normalization.
     m4 = np.mean((env - env.mean()) ** 4)
     assert ind.nb4(x, Z, history=[0.01, 0.03]) == pytest.approx(
-        m4 / ((0.04 + np.var(env)) / 3) ** 2, rel=1e-10)
+        m4 / ((0.04 + np.var(env)) / 3) ** 2, rel=1e-10
+    )
     # A band narrower than the modulation order leaves a constant envelope: the kurtosis
     # is undefined and gearcore.signal says so.
     np.testing.assert_allclose(ind.mesh_envelope(x, Z, half_width=3), a, rtol=0, atol=1e-12)
@@ -115,6 +119,7 @@ def test_nb4_of_an_amplitude_modulated_mesh_tone():
 
 
 # -- a fault that grows over a run ---------------------------------------------------------
+
 
 def _run(sizes, seed0):
     """Each record: 20 revolutions of the gear with its own Gaussian noise (sigma 0.5,
@@ -126,9 +131,14 @@ def _run(sizes, seed0):
     for j, size in enumerate(sizes):
         x = gear(theta, size) + np.random.default_rng(seed0 + j).normal(0.0, 0.5, t.size)
         avg = tsa.synchronous_average(x, angle=theta)
-        row = ind.condition_indicators(avg, Z, raw=x, history=history,
-                                       envelope_history=envelopes,
-                                       baseline=history[:3] if j >= 3 else None)
+        row = ind.condition_indicators(
+            avg,
+            Z,
+            raw=x,
+            history=history,
+            envelope_history=envelopes,
+            baseline=history[:3] if j >= 3 else None,
+        )
         history.append(row["residual_variance"])
         envelopes.append(row["envelope_variance"])
         rows.append(row)
@@ -168,14 +178,20 @@ def test_condition_indicators_match_the_functions():
     x = gear(theta, 1.0) + np.random.default_rng(5).normal(0.0, 0.3, t.size)
     avg = tsa.synchronous_average(x, angle=theta)
     parts = tsa.decompose(avg, Z)
-    got = ind.condition_indicators(avg, Z, raw=x, history=[0.01], baseline=[0.02],
-                                   envelope_history=[0.001])
+    got = ind.condition_indicators(
+        avg, Z, raw=x, history=[0.01], baseline=[0.02], envelope_history=[0.001]
+    )
     moments = gs.moments(x)
     expected = {
-        "rms": moments.rms, "crest_factor": moments.crest_factor, "kurtosis": moments.kurtosis,
-        "fm0": ind.fm0(avg, Z), "fm4": ind.fm4(parts.difference),
-        "m6a": ind.m6a(parts.difference), "m8a": ind.m8a(parts.difference),
-        "na4": ind.na4(parts.residual, [0.01]), "na4_star": ind.na4_star(parts.residual, [0.02]),
+        "rms": moments.rms,
+        "crest_factor": moments.crest_factor,
+        "kurtosis": moments.kurtosis,
+        "fm0": ind.fm0(avg, Z),
+        "fm4": ind.fm4(parts.difference),
+        "m6a": ind.m6a(parts.difference),
+        "m8a": ind.m8a(parts.difference),
+        "na4": ind.na4(parts.residual, [0.01]),
+        "na4_star": ind.na4_star(parts.residual, [0.02]),
         "nb4": ind.nb4(avg, Z, history=[0.001]),
         "energy_ratio": ind.energy_ratio(parts.difference, parts.regular),
         "sideband_level_factor": ind.sideband_level_factor(avg, Z),
@@ -195,6 +211,7 @@ def test_condition_indicators_match_the_functions():
 
 
 # -- bad input ------------------------------------------------------------------------------
+
 
 def test_bad_input_names_the_argument():
     x = np.cos(Z * THETA)
@@ -225,7 +242,7 @@ def test_bad_input_names_the_argument():
     noisy = x + np.random.default_rng(1).normal(0.0, 0.1, N)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        ind.condition_indicators(noisy, Z)                 # no stray warnings
+        ind.condition_indicators(noisy, Z)  # no stray warnings
     # A pure mesh tone (a noise-free healthy gear): the difference and residual signals
     # are FFT rounding and the mesh envelope is constant; those indicators are NaN, each
     # with a warning, instead of moments of rounding noise.

@@ -46,7 +46,7 @@ def test_chain_against_scipy_eigh(inertias, k0, grounded):
     lin = gc.linearize(m)
     assert lin.rigid_body_modes == (0 if grounded else 1)
     lam = scipy.linalg.eigh(lin.stiffness, np.diag(lin.mass), eigvals_only=True)
-    ref = np.sqrt(np.clip(lam[lin.rigid_body_modes:], 0, None))
+    ref = np.sqrt(np.clip(lam[lin.rigid_body_modes :], 0, None))
     # eigh and Eigen's generalized solver agree to rounding relative to the largest mode.
     np.testing.assert_allclose(gc.natural_frequencies(m), ref, rtol=1e-7, atol=1e-9 * ref.max())
 

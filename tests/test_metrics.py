@@ -42,8 +42,11 @@ def test_exact_rms_of_a_prescribed_harmonic():
 def test_exact_rms_of_prescribed_harmonics_against_scipy_quad():
     # Two terms at one frequency (their cross term has zero difference frequency), a
     # third at another, a window of no whole number of periods.
-    terms = [(2 * math.pi * 7.0, 1e-3, 0.3), (2 * math.pi * 7.0, 4e-4, -1.1),
-             (2 * math.pi * 31.0, 2e-5, 2.0)]
+    terms = [
+        (2 * math.pi * 7.0, 1e-3, 0.3),
+        (2 * math.pi * 7.0, 4e-4, -1.1),
+        (2 * math.pi * 31.0, 2e-5, 2.0),
+    ]
     m = gc.Model()
     m.add_inertia("shaft", 1.0)
     m.add_inertia("idler", 1.0)
@@ -58,7 +61,8 @@ def test_exact_rms_of_prescribed_harmonics_against_scipy_quad():
     mean_square = quad(lambda t: accel(t) ** 2, t0, t1, limit=200, epsabs=0, epsrel=1e-13)[0]
     # quad converges to ~1e-13 here; the closed form is exact to rounding.
     assert sol.rms("shaft", window=(t0, t1)) == pytest.approx(
-        math.sqrt(mean_square / (t1 - t0)), rel=1e-11)
+        math.sqrt(mean_square / (t1 - t0)), rel=1e-11
+    )
 
 
 def test_exact_rms_of_a_free_oscillator_matches_its_own_fine_samples():
@@ -92,8 +96,15 @@ def _threshold_model(gain_factor: float):
     m.prescribe("input", speed=omega, harmonics=[(w, gain_factor * a_threshold / w**2, 0.0)])
     m.set_speed("loose", omega * r3 / r4)
     # Mesh damping ratio ~0.2 so the start-up bounces die out within ~20 ms.
-    m.add_clearance("mesh", "input", "loose", stiffness=2e8, damping=3000.0,
-                    backlash=r4 * 0.18 * gc.units.deg, arms=(r3, r4))
+    m.add_clearance(
+        "mesh",
+        "input",
+        "loose",
+        stiffness=2e8,
+        damping=3000.0,
+        backlash=r4 * 0.18 * gc.units.deg,
+        arms=(r3, r4),
+    )
     m.add_drag("drag", "loose", coulomb=0.05, coulomb_speed=0.5)
     return m, td, a_threshold
 
@@ -101,8 +112,14 @@ def _threshold_model(gain_factor: float):
 def test_rattle_threshold_is_zero_db():
     m, td, a_threshold = _threshold_model(1.0)
     sol = gc.simulate(m, t_end=0.4, dt=1e-4)
-    r = metrics.rattle(sol, driving_gear="input", loose_gear="loose", reference="input",
-                       mesh="mesh", window=(0.0, 0.4))  # 10 whole periods
+    r = metrics.rattle(
+        sol,
+        driving_gear="input",
+        loose_gear="loose",
+        reference="input",
+        mesh="mesh",
+        window=(0.0, 0.4),
+    )  # 10 whole periods
     assert r.drag_torque == pytest.approx(td, rel=1e-12)
     assert r.threshold_acceleration == pytest.approx(a_threshold, rel=1e-12)
     assert r.beta_rms == pytest.approx(1 / math.sqrt(2), rel=1e-8)
@@ -113,8 +130,9 @@ def test_rattle_threshold_is_zero_db():
 def test_rattle_above_and_below_threshold():
     quiet = gc.simulate(_threshold_model(0.5)[0], t_end=0.4, dt=1e-4)
     loud = gc.simulate(_threshold_model(3.0)[0], t_end=0.4, dt=1e-4)
-    kw = dict(driving_gear="input", loose_gear="loose", reference="input", mesh="mesh",
-              window=(0.1, 0.4))
+    kw = dict(
+        driving_gear="input", loose_gear="loose", reference="input", mesh="mesh", window=(0.1, 0.4)
+    )
     rq, rl = metrics.rattle(quiet, **kw), metrics.rattle(loud, **kw)
     assert rq.l_beta == pytest.approx(20 * math.log10(0.5), abs=1e-6)
     assert rq.impacts == 0 and rq.free_flight_fraction < 0.01
@@ -233,6 +251,7 @@ def test_oversampled_signals_keep_their_ends():
     over = gc.simulate(m, t_end=0.2, dt=1e-3, oversample=8)
     np.testing.assert_allclose(over.position("shaft"), plain.position("shaft"), rtol=0, atol=2e-6)
     np.testing.assert_allclose(over.velocity("shaft"), plain.velocity("shaft"), rtol=0, atol=1e-4)
-    np.testing.assert_allclose(over.acceleration("shaft"), plain.acceleration("shaft"),
-                               rtol=0, atol=3e-3)
+    np.testing.assert_allclose(
+        over.acceleration("shaft"), plain.acceleration("shaft"), rtol=0, atol=3e-3
+    )
     assert np.all(np.diff(over.position("shaft")) > 0)  # the angle never runs back

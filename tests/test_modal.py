@@ -57,7 +57,7 @@ def test_chain_matches_eigh_of_hand_assembled_matrices():
     m.add_spring("ground", "d0", stiffness=20.0)
     kk = np.zeros((4, 4))
     for i, ki in enumerate(k):
-        kk[i:i + 2, i:i + 2] += ki * np.array([[1, -1], [-1, 1]])
+        kk[i : i + 2, i : i + 2] += ki * np.array([[1, -1], [-1, 1]])
     kk[0, 0] += 20.0
     want = np.sqrt(scipy.linalg.eigh(kk, np.diag(j), eigvals_only=True))
     np.testing.assert_allclose(modal(m).omega, want, rtol=1e-10)
@@ -72,17 +72,19 @@ def test_open_clearances_free_the_loose_gear_and_operating_points_pick_the_stage
     # Open mesh: the flywheel-input pair alone, free-free on the idle-stage spring.
     k_idle = 0.2 * units.nm_per_deg
     assert opened.omega[0] == pytest.approx(
-        driveline.free_free_frequency(k_idle, presets.PAPER_J1, presets.PAPER_J2), rel=1e-10)
+        driveline.free_free_frequency(k_idle, presets.PAPER_J1, presets.PAPER_J2), rel=1e-10
+    )
     # Twisted past the 9° idle stage: the main spring's 15.44 N m/deg.
     main = modal(model, clearances="open", deflections={"clutch": 12 * units.deg})
-    assert main.omega[0] == pytest.approx(driveline.free_free_frequency(
-        15.44 * units.nm_per_deg, presets.PAPER_J1, presets.PAPER_J2), rel=1e-10)
+    assert main.omega[0] == pytest.approx(
+        driveline.free_free_frequency(15.44 * units.nm_per_deg, presets.PAPER_J1, presets.PAPER_J2),
+        rel=1e-10,
+    )
     assert set(closed.table().columns) >= {"frequency_hz", "damping_ratio", "dominant_dof"}
 
 
 def test_campbell_crossing_at_the_papers_resonance():
-    k = driveline.resonance_stiffness(presets.PAPER_IDLE_SPEED, presets.PAPER_J1,
-                                      presets.PAPER_J2)
+    k = driveline.resonance_stiffness(presets.PAPER_IDLE_SPEED, presets.PAPER_J1, presets.PAPER_J2)
     model = two_inertias(k=k, j1=presets.PAPER_J1, j2=presets.PAPER_J2)
     speeds = np.linspace(300, 3000, 50) * units.rpm
     diagram = campbell(model, speeds, orders=(1, 2), mesh_orders={"mesh": 23})
@@ -100,9 +102,9 @@ def test_state_space_poles_and_static_gain():
     m.add_inertia("b", 1.0)
     m.add_spring("s", "a", "b", stiffness=100.0, damping=1.0)
     m.add_spring("g", "a", stiffness=50.0, damping=0.5)
-    a, b, c, d, names = state_space(m, inputs=["b"], outputs=[("a", "position"),
-                                                             ("b", "position"),
-                                                             ("b", "acceleration")])
+    a, b, c, d, names = state_space(
+        m, inputs=["b"], outputs=[("a", "position"), ("b", "position"), ("b", "acceleration")]
+    )
     modes = modal(m)
     poles = np.linalg.eigvals(a)
     upper = np.sort(np.abs(poles[poles.imag > 0].imag))
@@ -117,8 +119,9 @@ def test_state_space_poles_and_static_gain():
 def test_plots_and_bad_input(tmp_path):
     model = presets.neutral_rattle()
     modal(model).plot_shapes().savefig(tmp_path / "shapes.png", dpi=60)
-    campbell(model, np.linspace(500, 3000, 20) * units.rpm).plot().savefig(tmp_path / "c.png",
-                                                                           dpi=60)
+    campbell(model, np.linspace(500, 3000, 20) * units.rpm).plot().savefig(
+        tmp_path / "c.png", dpi=60
+    )
     assert (tmp_path / "shapes.png").stat().st_size > 0
     with pytest.raises(ValueError, match="clearances"):
         modal(model, clearances="half")
@@ -163,5 +166,6 @@ def test_rigid_body_detection_with_a_free_sub_chain():
     assert modes.omega.size == 3
     assert np.min(np.abs(modes.omega - math.sqrt(20.0))) < 1e-12  # c-d: sqrt(2k/J)
     want = np.sqrt(np.linalg.eigvalsh(np.array([[20.0, -10.0], [-10.0, 10.0]])))
-    np.testing.assert_allclose(sorted(set(np.round(modes.omega, 12)) - {round(math.sqrt(20), 12)}),
-                               want, rtol=1e-10)  # a-b against ground
+    np.testing.assert_allclose(
+        sorted(set(np.round(modes.omega, 12)) - {round(math.sqrt(20), 12)}), want, rtol=1e-10
+    )  # a-b against ground

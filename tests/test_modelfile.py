@@ -20,11 +20,15 @@ def every_kind():
     m.set_speed("b", 50.0)
     m.set_initial("x", position=1e-4, velocity=0.01)
     m.add_spring("shaft", "drive", "a", stiffness=500.0, damping=0.1)
-    m.add_clutch_damper("clutch", "a", "b", drive_stages=[(0.1, 50.0), (0.3, 800.0)],
-                        coast_stages=[(0.05, 40.0)],
-                        hysteresis={"drive": [0.5, 1.0], "coast": [0.4]})
-    m.add_clearance("gap", "x", stiffness=1e6, backlash=1e-3, damping=5.0,
-                    law="kelvin_voigt")
+    m.add_clutch_damper(
+        "clutch",
+        "a",
+        "b",
+        drive_stages=[(0.1, 50.0), (0.3, 800.0)],
+        coast_stages=[(0.05, 40.0)],
+        hysteresis={"drive": [0.5, 1.0], "coast": [0.4]},
+    )
+    m.add_clearance("gap", "x", stiffness=1e6, backlash=1e-3, damping=5.0, law="kelvin_voigt")
     m.add_drag("churn", "b", viscous=1e-4, coulomb=0.02, coulomb_speed=0.3)
     m.add_spring("mount", "x", stiffness=1e3)
     m.add_load("push", "x", mean=1.0, harmonics=[(30.0, 0.5, 0.0)])
@@ -49,25 +53,42 @@ def test_round_trip_of_every_kind_is_exact(tmp_path):
     assert "# kg m²" in text and "# N m/rad" in text  # units stated per key
 
 
-@pytest.mark.parametrize("text, messages", [
-    ("[[dof]]\nname = 'a'\ninertia = 'heavy'\n", ["dof[0]", "inertia"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\ncolour = 'red'\n", [":4: dof[0].colour: unknown key"]),
-    ("[[dof]]\nname = 'a'\ninertia = -1.0\n", ["inertia", "-1"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'spring'\n"
-     "a = 'a'\nb = 'ghost'\nstiffness = 1.0\n", [":9: element[0].b: unknown DOF 'ghost'"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'rubber'\na = 'a'\n",
-     [":7: element[0].kind: unknown kind 'rubber'"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'spring'\na = 'a'\n",
-     ["element[0]: missing key 'stiffness'"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\n[simulation]\nt_end = 1.0\nspeedup = 3\n",
-     ["simulation[0].speedup: unknown key"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\n[[load]]\nname = 'l'\nkind = 'load'\ndof = 'a'\n"
-     "harmonics = [" + ", ".join(["[1.0, 1.0, 0.0]"] * 100_001) + "]\n",
-     ["harmonics: array of 100001 entries"]),
-    ("[[dof]\nname = 'a'\n", ["not valid TOML", "line 1"]),
-    ("[dof]\nname = 'a'\ninertia = 1.0\n", ["write [[dof]]"]),
-    ("[[dof]]\nname = 'a'\ninertia = 1.0\nmass = 2.0\n", ["exactly one of inertia"]),
-])
+@pytest.mark.parametrize(
+    "text, messages",
+    [
+        ("[[dof]]\nname = 'a'\ninertia = 'heavy'\n", ["dof[0]", "inertia"]),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\ncolour = 'red'\n",
+            [":4: dof[0].colour: unknown key"],
+        ),
+        ("[[dof]]\nname = 'a'\ninertia = -1.0\n", ["inertia", "-1"]),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'spring'\n"
+            "a = 'a'\nb = 'ghost'\nstiffness = 1.0\n",
+            [":9: element[0].b: unknown DOF 'ghost'"],
+        ),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'rubber'\na = 'a'\n",
+            [":7: element[0].kind: unknown kind 'rubber'"],
+        ),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\n\n[[element]]\nname = 's'\nkind = 'spring'\na = 'a'\n",
+            ["element[0]: missing key 'stiffness'"],
+        ),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\n[simulation]\nt_end = 1.0\nspeedup = 3\n",
+            ["simulation[0].speedup: unknown key"],
+        ),
+        (
+            "[[dof]]\nname = 'a'\ninertia = 1.0\n[[load]]\nname = 'l'\nkind = 'load'\ndof = 'a'\n"
+            "harmonics = [" + ", ".join(["[1.0, 1.0, 0.0]"] * 100_001) + "]\n",
+            ["harmonics: array of 100001 entries"],
+        ),
+        ("[[dof]\nname = 'a'\n", ["not valid TOML", "line 1"]),
+        ("[dof]\nname = 'a'\ninertia = 1.0\n", ["write [[dof]]"]),
+        ("[[dof]]\nname = 'a'\ninertia = 1.0\nmass = 2.0\n", ["exactly one of inertia"]),
+    ],
+)
 def test_malformed_files_give_one_clear_message_each(text, messages):
     with pytest.raises(ValueError) as info:
         mf.read_model(text, "bad.toml")
@@ -78,8 +99,10 @@ def test_malformed_files_give_one_clear_message_each(text, messages):
 
 
 def test_all_problems_reported_together():
-    text = ("[[dof]]\nname = 'a'\ninertia = 1.0\nfoo = 1\n\n[[element]]\nname = 's'\n"
-            "kind = 'spring'\na = 'a'\nstiffness = 1.0\nbar = 2\n")
+    text = (
+        "[[dof]]\nname = 'a'\ninertia = 1.0\nfoo = 1\n\n[[element]]\nname = 's'\n"
+        "kind = 'spring'\na = 'a'\nstiffness = 1.0\nbar = 2\n"
+    )
     with pytest.raises(ValueError) as info:
         mf.read_model(text, "m.toml")
     lines = str(info.value).splitlines()
@@ -87,8 +110,7 @@ def test_all_problems_reported_together():
 
 
 def test_no_code_runs_from_a_file():
-    text = ("[[dof]]\nname = \"__import__('os').system('touch /tmp/pwned')\"\n"
-            "inertia = 1.0\n")
+    text = "[[dof]]\nname = \"__import__('os').system('touch /tmp/pwned')\"\ninertia = 1.0\n"
     m, _ = mf.read_model(text)
     assert m.dofs == ["__import__('os').system('touch /tmp/pwned')"]  # just a name
 
@@ -123,8 +145,9 @@ def test_cli_exit_codes(tmp_path, capsys):
     assert "--t-end" in capsys.readouterr().err
     # A solver failure: exit 1, the partial signals written.
     starved = tmp_path / "starved.toml"
-    starved.write_text(mf.to_toml(gc.presets.rattle_benchmark("R2"),
-                                  {"t_end": 0.5, "dt": 1e-4, "max_steps": 200}))
+    starved.write_text(
+        mf.to_toml(gc.presets.rattle_benchmark("R2"), {"t_end": 0.5, "dt": 1e-4, "max_steps": 200})
+    )
     assert main(["run", str(starved), "--out", str(tmp_path / "s")]) == 1
     assert (tmp_path / "s" / "signals.csv").stat().st_size > 0
     assert "solver failed" in capsys.readouterr().err
@@ -136,16 +159,45 @@ def test_cli_sweep(tmp_path, capsys):
     path = tmp_path / "r2.toml"
     path.write_text(mf.to_toml(gc.presets.rattle_benchmark("R2"), {"t_end": 0.1, "dt": 1e-4}))
     out = tmp_path / "sweep"
-    code = main(["sweep", str(path), "--set", "clutch.stiffness=100:900:3", "--rms", "loose",
-                 "--impacts", "mesh", "--window", "0.05,0.1", "--out", str(out)])
+    code = main(
+        [
+            "sweep",
+            str(path),
+            "--set",
+            "clutch.stiffness=100:900:3",
+            "--rms",
+            "loose",
+            "--impacts",
+            "mesh",
+            "--window",
+            "0.05,0.1",
+            "--out",
+            str(out),
+        ]
+    )
     assert code == 0, capsys.readouterr().err
     text = (out / "sweep.csv").read_text()
     assert "clutch.stiffness" in text and "loose.rms" in text
     assert (out / "loose.rms.png").stat().st_size > 0
-    assert main(["sweep", str(path), "--set", "clutch.stiffness=1:x", "--rms", "loose",
-                 "--out", str(out)]) == 2
-    assert main(["sweep", str(path), "--set", "clutch.stiff=1,2", "--rms", "loose",
-                 "--out", str(out)]) == 2
+    assert (
+        main(
+            [
+                "sweep",
+                str(path),
+                "--set",
+                "clutch.stiffness=1:x",
+                "--rms",
+                "loose",
+                "--out",
+                str(out),
+            ]
+        )
+        == 2
+    )
+    assert (
+        main(["sweep", str(path), "--set", "clutch.stiff=1,2", "--rms", "loose", "--out", str(out)])
+        == 2
+    )
     assert "clutch.stiff" in capsys.readouterr().err
 
 
@@ -162,8 +214,10 @@ def test_gear_pair_6dof_with_defects_round_trips_and_simulates_identically():
     from gearcore import gears
     from gearcore.presets_gears import gear_pair_6dof
 
-    defects = [gears.ToothDefect("pinion", 0, 0.0046),
-               gears.ToothDefect("gear", 7, 0.002, depth=2e-6, k_unit=5e9)]
+    defects = [
+        gears.ToothDefect("pinion", 0, 0.0046),
+        gears.ToothDefect("gear", 7, 0.002, depth=2e-6, k_unit=5e9),
+    ]
     m = gear_pair_6dof(defects=defects)
     settings = {"t_end": 0.02, "dt": 5e-5}
     text, m2 = _round_trip(m, settings)
@@ -188,8 +242,12 @@ def test_every_gear_mesh_option_round_trips():
     pair = gears.GearPair(pinion, wheel, centre_distance=0.0665)
     P = pair.mesh_period
     phases = np.arange(8) * P / 8
-    table = gears.mesh_table(phases, 3e8 * (1 + 0.1 * np.cos(2 * np.pi * phases / P)), P,
-                             contact_ratio=pair.contact_ratio)
+    table = gears.mesh_table(
+        phases,
+        3e8 * (1 + 0.1 * np.cos(2 * np.pi * phases / P)),
+        P,
+        contact_ratio=pair.contact_ratio,
+    )
     table = table.with_error([0.0, table.contact_length], [1e-6, -1e-6])
     m = gc.Model()
     m.add_inertia("p", 1e-4)
@@ -198,17 +256,36 @@ def test_every_gear_mesh_option_round_trips():
     m.set_speed("p", 100.0)
     m.set_speed("g", 100.0 * pair.base_radii[0] / pair.base_radii[1])
     m.add_spring("bearing", "gy", stiffness=1e8, damping=500.0)
-    m.add_gear_mesh("mesh", "p", "g", pair=pair, stiffness=table, backlash=5e-5, damping=400.0,
-                    law="kelvin_voigt", phase_offset=0.01,
-                    pinion_errors=[1e-6] + [0.0] * 18, gear_errors=[0.0] * 46 + [-2e-6],
-                    defects=[gears.ToothDefect("pinion", 3, 0.003, depth=1e-6)],
-                    error_in_damping=True, jump_threshold=0.1, jump_width=0.03,
-                    lateral=(None, "gy"), face_width=0.015)
+    m.add_gear_mesh(
+        "mesh",
+        "p",
+        "g",
+        pair=pair,
+        stiffness=table,
+        backlash=5e-5,
+        damping=400.0,
+        law="kelvin_voigt",
+        phase_offset=0.01,
+        pinion_errors=[1e-6] + [0.0] * 18,
+        gear_errors=[0.0] * 46 + [-2e-6],
+        defects=[gears.ToothDefect("pinion", 3, 0.003, depth=1e-6)],
+        error_in_damping=True,
+        jump_threshold=0.1,
+        jump_width=0.03,
+        lateral=(None, "gy"),
+        face_width=0.015,
+    )
     # Without a pair: base radii, teeth and a rectangular wave of its own.
     m.add_inertia("q", 1e-4)
-    m.add_gear_mesh("bare", "g", "q", base_radii=(0.04, 0.02), teeth=(40, 20),
-                    stiffness=gears.rectangular_wave(1.6, 2 * np.pi / 40, mean=2e8),
-                    backlash=1e-4)
+    m.add_gear_mesh(
+        "bare",
+        "g",
+        "q",
+        base_radii=(0.04, 0.02),
+        teeth=(40, 20),
+        stiffness=gears.rectangular_wave(1.6, 2 * np.pi / 40, mean=2e8),
+        backlash=1e-4,
+    )
     m.add_load("drive", "p", mean=5.0)
     settings = {"t_end": 0.01, "dt": 1e-4}
     text, m2 = _round_trip(m, settings)
@@ -224,37 +301,72 @@ def test_every_gear_mesh_option_round_trips():
     assert np.array_equal(a.force("mesh"), b.force("mesh"))
 
 
-GEAR_HEAD = ("[[dof]]\nname = 'p'\ninertia = 1e-4\n\n[[dof]]\nname = 'g'\ninertia = 1e-3\n\n"
-             "[[element]]\nname = 'mesh'\nkind = 'gear_mesh'\npinion = 'p'\ngear = 'g'\n")
+GEAR_HEAD = (
+    "[[dof]]\nname = 'p'\ninertia = 1e-4\n\n[[dof]]\nname = 'g'\ninertia = 1e-3\n\n"
+    "[[element]]\nname = 'mesh'\nkind = 'gear_mesh'\npinion = 'p'\ngear = 'g'\n"
+)
 GEAR = "{ teeth = 20, module = 0.003, pressure_angle = 0.349, face_width = 0.02 }"
 WHEEL = "{ teeth = 31, module = 0.003, pressure_angle = 0.349, face_width = 0.02 }"
 
 
-@pytest.mark.parametrize("body, messages", [
-    (f"pair = {{ pinion = {GEAR} }}\n", [":14: element[0].pair: pair needs exactly one of gear = { ... } (a gear pair) or rack"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL}, colour = 1 }}\n",
-     [":14: element[0].pair: pair: unknown key(s) ['colour']"]),
-    (f"pair = {{ pinion = {GEAR.replace('20', '20.5')}, gear = {WHEEL} }}\n",
-     [":14: element[0].pair: pair.pinion:", "teeth"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {{ teeth = 31 }} }}\n",
-     [":14: element[0].pair: pair.gear: missing key(s) ['module', 'pressure_angle', 'face_width']"]),
-    ("pair = 3\n", [":14: element[0].pair: pair must be a table"]),
-    ("teeth = [20, 31]\nbase_radii = [0.03, 0.045]\nstiffness = { period = 0.314 }\n",
-     [":16: element[0].stiffness: stiffness: missing key(s) ['knots', 'stiffness']"]),
-    ("teeth = [20, 31]\nbase_radii = [0.03, 0.045]\n"
-     "stiffness = { period = 0.3141592653589793, knots = [0.0, 0.5], stiffness = [[1e8, 0.0]] }\n",
-     [":16: element[0].stiffness: stiffness:", "shape"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'rack', tooth = 0, "
-     "width = 0.001 }]\n", [":15: element[0].defects: defects[0]:", "'rack'"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', "
-     "width = 0.001 }]\n", [":15: element[0].defects: defects[0]: missing key(s) ['tooth']"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', tooth = 99, "
-     "width = 0.001 }]\n", ["element[0]:", "99"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['ghost', '']\n",
-     [":15: element[0].lateral: lateral: unknown DOF 'ghost'"]),
-    (f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['p']\n",
-     [":15: element[0].lateral: lateral must be two DOF names"]),
-])
+@pytest.mark.parametrize(
+    "body, messages",
+    [
+        (
+            f"pair = {{ pinion = {GEAR} }}\n",
+            [
+                ":14: element[0].pair: pair needs exactly one of gear = { ... } (a gear pair) or rack"
+            ],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL}, colour = 1 }}\n",
+            [":14: element[0].pair: pair: unknown key(s) ['colour']"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR.replace('20', '20.5')}, gear = {WHEEL} }}\n",
+            [":14: element[0].pair: pair.pinion:", "teeth"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {{ teeth = 31 }} }}\n",
+            [
+                ":14: element[0].pair: pair.gear: missing key(s) ['module', 'pressure_angle', 'face_width']"
+            ],
+        ),
+        ("pair = 3\n", [":14: element[0].pair: pair must be a table"]),
+        (
+            "teeth = [20, 31]\nbase_radii = [0.03, 0.045]\nstiffness = { period = 0.314 }\n",
+            [":16: element[0].stiffness: stiffness: missing key(s) ['knots', 'stiffness']"],
+        ),
+        (
+            "teeth = [20, 31]\nbase_radii = [0.03, 0.045]\n"
+            "stiffness = { period = 0.3141592653589793, knots = [0.0, 0.5], stiffness = [[1e8, 0.0]] }\n",
+            [":16: element[0].stiffness: stiffness:", "shape"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'rack', tooth = 0, "
+            "width = 0.001 }]\n",
+            [":15: element[0].defects: defects[0]:", "'rack'"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', "
+            "width = 0.001 }]\n",
+            [":15: element[0].defects: defects[0]: missing key(s) ['tooth']"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\ndefects = [{{ gear = 'pinion', tooth = 99, "
+            "width = 0.001 }]\n",
+            ["element[0]:", "99"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['ghost', '']\n",
+            [":15: element[0].lateral: lateral: unknown DOF 'ghost'"],
+        ),
+        (
+            f"pair = {{ pinion = {GEAR}, gear = {WHEEL} }}\nlateral = ['p']\n",
+            [":15: element[0].lateral: lateral must be two DOF names"],
+        ),
+    ],
+)
 def test_malformed_gear_meshes_give_located_messages(body, messages):
     with pytest.raises(ValueError) as info:
         mf.read_model(GEAR_HEAD + body, "gear.toml")
@@ -277,11 +389,17 @@ def test_the_dual_idler_rack_round_trips_and_simulates_identically():
     from gearcore import gears
 
     pitch = gc.presets.dual_idler_geometry()["rack"].pitch
-    errors = (gears.RackErrors(pitch).with_pitch_gap(8, 1e-4, spread=[0.5])
-              .with_centre_distance_step(12, 2e-5))
-    errors = gears.RackErrors(pitch, pitch_deviations={**errors.pitch_deviations, 30: -2e-6},
-                              centre_steps=errors.centre_steps,
-                              centre_drifts=[(0.5, 0.9, 1e-5)])
+    errors = (
+        gears.RackErrors(pitch)
+        .with_pitch_gap(8, 1e-4, spread=[0.5])
+        .with_centre_distance_step(12, 2e-5)
+    )
+    errors = gears.RackErrors(
+        pitch,
+        pitch_deviations={**errors.pitch_deviations, 30: -2e-6},
+        centre_steps=errors.centre_steps,
+        centre_drifts=[(0.5, 0.9, 1e-5)],
+    )
     m = gc.presets.dual_idler_rack(floating=True, errors=errors)
     text, m2 = _round_trip(m, {"t_end": 0.01, "dt": 5e-5})
     assert text.count('kind = "rack_mesh"') == 2 and "rack = {" in text
@@ -298,30 +416,49 @@ def test_the_dual_idler_rack_round_trips_and_simulates_identically():
     assert a.stats == b.stats
 
 
-RACK_HEAD = ("[[dof]]\nname = 'idler'\ninertia = 1e-2\n\n[[dof]]\nname = 'car'\nmass = 10.0\n\n"
-             "[[element]]\nname = 'rm'\nkind = 'rack_mesh'\ngear = 'idler'\n")
+RACK_HEAD = (
+    "[[dof]]\nname = 'idler'\ninertia = 1e-2\n\n[[dof]]\nname = 'car'\nmass = 10.0\n\n"
+    "[[element]]\nname = 'rm'\nkind = 'rack_mesh'\ngear = 'idler'\n"
+)
 RACK = "{ module = 0.008, pressure_angle = 0.349, face_width = 0.03 }"
 IDLER = "{ teeth = 19, module = 0.008, pressure_angle = 0.349, face_width = 0.03 }"
 
 
-@pytest.mark.parametrize("body, messages", [
-    (f"pair = {{ pinion = {IDLER}, gear = {IDLER}, rack = {RACK} }}\n",
-     [":13: element[0].pair: pair needs exactly one of gear"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {{ module = 0.008 }} }}\n",
-     [":13: element[0].pair: pair.rack: missing key(s) ['pressure_angle', 'face_width']"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nerrors = {{ pitch = 0.025, colour = 1 }}\n",
-     [":14: element[0].errors: errors: unknown key(s) ['colour']"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
-     "errors = { pitch = 0.025, pitch_deviations = [[1.5, 1e-5]] }\n",
-     [":14: element[0].errors: errors.pitch_deviations: tooth must be an integer, got 1.5"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
-     "errors = { pitch = 0.025, centre_steps = [[0.1]] }\n",
-     [":14: element[0].errors: errors.centre_steps must be an array of 2-element arrays"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'ghost'\n",
-     [":14: element[0].carrier: unknown DOF 'ghost'"]),
-    (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nextra_terms = [['ghost', 1.0]]\n",
-     [":14: element[0].extra_terms: extra_terms: unknown DOF 'ghost'"]),
-])
+@pytest.mark.parametrize(
+    "body, messages",
+    [
+        (
+            f"pair = {{ pinion = {IDLER}, gear = {IDLER}, rack = {RACK} }}\n",
+            [":13: element[0].pair: pair needs exactly one of gear"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {{ module = 0.008 }} }}\n",
+            [":13: element[0].pair: pair.rack: missing key(s) ['pressure_angle', 'face_width']"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nerrors = {{ pitch = 0.025, colour = 1 }}\n",
+            [":14: element[0].errors: errors: unknown key(s) ['colour']"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
+            "errors = { pitch = 0.025, pitch_deviations = [[1.5, 1e-5]] }\n",
+            [":14: element[0].errors: errors.pitch_deviations: tooth must be an integer, got 1.5"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\n"
+            "errors = { pitch = 0.025, centre_steps = [[0.1]] }\n",
+            [":14: element[0].errors: errors.centre_steps must be an array of 2-element arrays"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'ghost'\n",
+            [":14: element[0].carrier: unknown DOF 'ghost'"],
+        ),
+        (
+            f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\nextra_terms = [['ghost', 1.0]]\n",
+            [":14: element[0].extra_terms: extra_terms: unknown DOF 'ghost'"],
+        ),
+    ],
+)
 def test_malformed_rack_meshes_give_located_messages(body, messages):
     with pytest.raises(ValueError) as info:
         mf.read_model(RACK_HEAD + body, "rack.toml")
@@ -332,9 +469,11 @@ def test_malformed_rack_meshes_give_located_messages(body, messages):
 
 
 def test_a_rack_mesh_file_simulates():
-    text = RACK_HEAD + (f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'car'\n"
-                        "backlash = 1e-4\ndamping = 500.0\n"
-                        "errors = { pitch = 0.025132741228718346, pitch_deviations = [[3, 1e-5]] }\n")
+    text = RACK_HEAD + (
+        f"pair = {{ pinion = {IDLER}, rack = {RACK} }}\ncarrier = 'car'\n"
+        "backlash = 1e-4\ndamping = 500.0\n"
+        "errors = { pitch = 0.025132741228718346, pitch_deviations = [[3, 1e-5]] }\n"
+    )
     m = mf.read_model(text, "rack.toml")[0]
     assert m.element_kind("rm") == "gear_mesh"
     assert m.parameters("rm")["errors"].pitch_deviations == {3: 1e-5}

@@ -5,18 +5,25 @@ twice is an error (issue #21)."""
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import pytest
+import tomllib
 
 import gearcore as gc
 from gearcore import gears
 from gearcore import modelfile as mf
 from gearcore.cli import main
 
-BAD = ["a\x00b", "line\nbreak", "tab\there", "esc\x1b[31m", "del\x7f", "c1\x85",
-       "sep\u2028x", "surrogate\ud800"]
+BAD = [
+    "a\x00b",
+    "line\nbreak",
+    "tab\there",
+    "esc\x1b[31m",
+    "del\x7f",
+    "c1\x85",
+    "sep\u2028x",
+    "surrogate\ud800",
+]
 
 
 def _two():
@@ -37,20 +44,28 @@ CALLS = {
     "add_spring a": ("a", lambda m, bad: m.add_spring("s", bad, "g", stiffness=1.0)),
     "add_spring b": ("b", lambda m, bad: m.add_spring("s", "p", bad, stiffness=1.0)),
     "add_drag": ("name", lambda m, bad: m.add_drag(bad, "p", viscous=1.0)),
-    "add_clearance": ("name", lambda m, bad: m.add_clearance(bad, "p", "g", stiffness=1.0,
-                                                             backlash=0.1)),
-    "add_clutch_damper": ("name", lambda m, bad: m.add_clutch_damper(
-        bad, "p", "g", drive_stages=[(0.1, 50.0)])),
+    "add_clearance": (
+        "name",
+        lambda m, bad: m.add_clearance(bad, "p", "g", stiffness=1.0, backlash=0.1),
+    ),
+    "add_clutch_damper": (
+        "name",
+        lambda m, bad: m.add_clutch_damper(bad, "p", "g", drive_stages=[(0.1, 50.0)]),
+    ),
     "add_gear_mesh": ("name", lambda m, bad: m.add_gear_mesh(bad, "p", "g", pair=PAIR)),
-    "add_gear_mesh lateral": ("lateral[0]", lambda m, bad: m.add_gear_mesh(
-        "mesh", "p", "g", pair=PAIR, lateral=(bad, None))),
+    "add_gear_mesh lateral": (
+        "lateral[0]",
+        lambda m, bad: m.add_gear_mesh("mesh", "p", "g", pair=PAIR, lateral=(bad, None)),
+    ),
     "add_rack_mesh": ("name", lambda m, bad: m.add_rack_mesh(bad, "p", pair=RACK)),
     "add_rack_mesh rack": ("rack", lambda m, bad: m.add_rack_mesh("r", "p", pair=RACK, rack=bad)),
     "add_load": ("name", lambda m, bad: m.add_load(bad, "p", mean=1.0)),
     "add_load dof": ("dof", lambda m, bad: m.add_load("l", bad, mean=1.0)),
     "add_angle_load": ("name", lambda m, bad: m.add_angle_load(bad, "p", mean=1.0)),
-    "add_angle_load reference": ("reference", lambda m, bad: m.add_angle_load(
-        "l", "p", reference=bad, mean=1.0)),
+    "add_angle_load reference": (
+        "reference",
+        lambda m, bad: m.add_angle_load("l", "p", reference=bad, mean=1.0),
+    ),
     "prescribe": ("dof", lambda m, bad: m.prescribe(bad, speed=1.0)),
 }
 
@@ -68,7 +83,7 @@ def test_names_with_control_characters_are_refused(method, bad):
 
 
 def test_names_beyond_ascii_still_work_and_round_trip(tmp_path):
-    name = "Zahnrad ü → 歯車 (5 %) \"q\" \\ ."
+    name = 'Zahnrad ü → 歯車 (5 %) "q" \\ .'
     m = gc.Model()
     m.add_inertia(name, 1.0)
     m.add_inertia("b", 1.0)
@@ -82,7 +97,7 @@ def test_names_beyond_ascii_still_work_and_round_trip(tmp_path):
 
 def test_toml_strings_escape_control_characters():
     # Names cannot hold them any more, but the writer stays valid for any string.
-    text = "a\x00b\n\t\x1b\x7f\"\\"
+    text = 'a\x00b\n\t\x1b\x7f"\\'
     assert tomllib.loads(f"x = {mf._toml_value(text)}")["x"] == text
 
 
@@ -110,15 +125,29 @@ def _files(folder):
 def test_sweep_figures_stay_in_out_whatever_the_dof_names(tmp_path, capsys):
     path, outside = _escaping_model(tmp_path)
     out = tmp_path / "work" / "out"
-    args = ["sweep", str(path), "--set", "k0.stiffness=50,100", "--rms", "../escape",
-            "--rms", str(outside / "abs"), "--rms", "../escape.", "--out", str(out)]
+    args = [
+        "sweep",
+        str(path),
+        "--set",
+        "k0.stiffness=50,100",
+        "--rms",
+        "../escape",
+        "--rms",
+        str(outside / "abs"),
+        "--rms",
+        "../escape.",
+        "--out",
+        str(out),
+    ]
     assert main(args) == 0, capsys.readouterr().err
     stdout = capsys.readouterr().out
     abs_stem = str(outside / "abs").replace("/", "_")
-    assert _files(out) == sorted(["sweep.csv", "sweep.md", "___escape.rms.png",
-                                  f"{abs_stem}.rms.png", "___escape..rms.png"])
+    assert _files(out) == sorted(
+        ["sweep.csv", "sweep.md", "___escape.rms.png", f"{abs_stem}.rms.png", "___escape..rms.png"]
+    )
     assert _files(outside) == [] and _files(tmp_path / "work") == [
-        f"out/{f}" for f in _files(out)]                 # nothing beside or above out
+        f"out/{f}" for f in _files(out)
+    ]  # nothing beside or above out
     assert not (tmp_path / "escape.rms.png").exists()
     assert "figure names made safe: '../escape.rms' -> ___escape.rms.png" in stdout
     # A second run into the same folder says what it overwrote.
@@ -131,7 +160,7 @@ def test_sweep_figures_stay_in_out_whatever_the_dof_names(tmp_path, capsys):
 def test_sweep_file_names_are_unique_and_refuse_symlinks_out(tmp_path):
     from pathlib import Path
 
-    from gearcore.cli import _InputError, _file_name
+    from gearcore.cli import _file_name, _InputError
 
     used: set[str] = set()
     names = [_file_name(tmp_path, s, ".png", used).name for s in ("a/b", "a_b", "A_B", "..", "")]
@@ -146,8 +175,20 @@ def test_sweep_file_names_are_unique_and_refuse_symlinks_out(tmp_path):
 def test_a_second_set_of_the_same_name_is_an_error(tmp_path, capsys):
     path = tmp_path / "r2.toml"
     path.write_text(mf.to_toml(gc.presets.rattle_benchmark("R2"), {"t_end": 0.02, "dt": 1e-4}))
-    rc = main(["sweep", str(path), "--set", "clutch.stiffness=100,200", "--set",
-               "clutch.stiffness=300", "--rms", "loose", "--out", str(tmp_path / "o")])
+    rc = main(
+        [
+            "sweep",
+            str(path),
+            "--set",
+            "clutch.stiffness=100,200",
+            "--set",
+            "clutch.stiffness=300",
+            "--rms",
+            "loose",
+            "--out",
+            str(tmp_path / "o"),
+        ]
+    )
     assert rc == 2
     err = capsys.readouterr().err
     assert "--set clutch.stiffness is given twice (the second: 'clutch.stiffness=300')" in err
@@ -164,8 +205,10 @@ def test_run_says_what_it_overwrote_and_leaves_other_files(tmp_path, capsys):
     assert "overwrote" not in capsys.readouterr().err
     assert main(["run", str(path), "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert ("overwrote 4 earlier output(s) in " + str(out) + ": force.png, signals.csv, "
-            "summary.md, velocity.png") in err
+    assert (
+        "overwrote 4 earlier output(s) in " + str(out) + ": force.png, signals.csv, "
+        "summary.md, velocity.png"
+    ) in err
     assert (out / "mine.txt").read_text() == "keep"
 
 
@@ -174,12 +217,27 @@ def test_analyze_tsa_figures_stay_in_out_whatever_the_channel_names(tmp_path, ca
     fs, teeth = 2048.0, 7
     t = np.arange(int(2 * fs)) / fs
     theta = -1.0 + 2 * np.pi * 10 * t
-    rec = gc.Recording({"../../evil": np.cos(teeth * theta), "/abs/x": np.sin(theta),
-                        "tacho": np.sin(theta)}, fs, tacho="tacho")
+    rec = gc.Recording(
+        {"../../evil": np.cos(teeth * theta), "/abs/x": np.sin(theta), "tacho": np.sin(theta)},
+        fs,
+        tacho="tacho",
+    )
     src = rec.to_csv(tmp_path / "rec.csv")
     out = tmp_path / "deep" / "out"
-    rc = main(["analyze", str(src), "--time", "t", "--tacho", "tacho", "--teeth", str(teeth),
-               "--out", str(out)])
+    rc = main(
+        [
+            "analyze",
+            str(src),
+            "--time",
+            "t",
+            "--tacho",
+            "tacho",
+            "--teeth",
+            str(teeth),
+            "--out",
+            str(out),
+        ]
+    )
     assert rc == 0, capsys.readouterr().err
     names = _files(out)
     assert "tsa_.._.._evil.png" in names and "tsa__abs_x.png" in names  # no "/" left

@@ -12,8 +12,9 @@ from gearcore import plotting
 
 @pytest.fixture(scope="module")
 def sol():
-    return gc.simulate(gc.presets.neutral_rattle(clutch_stiffness=0.2, idle_angle=0.5),
-                       t_end=0.2, dt=1e-4)
+    return gc.simulate(
+        gc.presets.neutral_rattle(clutch_stiffness=0.2, idle_angle=0.5), t_end=0.2, dt=1e-4
+    )
 
 
 def _png(fig, tmp_path, name):
@@ -28,8 +29,9 @@ def test_solution_plots_render(sol, tmp_path):
     _png(sol.plot_force("mesh"), tmp_path, "force")
     _png(sol.plot_phase("loose"), tmp_path, "phase")
     _png(sol.plot_phase("loose", deviation=False), tmp_path, "phase_abs")
-    fig = sol.plot_spectrum(["flywheel", "input"], orders=[1, 2],
-                            speed=gc.presets.PAPER_IDLE_SPEED, fmax=200)
+    fig = sol.plot_spectrum(
+        ["flywheel", "input"], orders=[1, 2], speed=gc.presets.PAPER_IDLE_SPEED, fmax=200
+    )
     assert "2×" in [t.get_text() for t in fig.axes[0].texts]
     _png(fig, tmp_path, "spectrum")
     _png(sol.plot_spectrogram("input", fmax=500), tmp_path, "spectrogram")
@@ -51,11 +53,33 @@ def test_plots_take_an_axes_and_reject_bad_input(sol):
 
 
 def test_sweep_plots_render(tmp_path):
-    table = pd.DataFrame([{"k": k, "friction": f, "l_beta": k - 2 * f}
-                          for k in (0.1, 0.3, 1.0, 3.0) for f in (0.2, 0.6, 1.2)])
-    _png(plotting.plot_sweep(table, "k", "l_beta", by="friction", logx=True, threshold=0.0,
-                             xlabel="k_t [N m/deg]", ylabel="L_beta [dB]"), tmp_path, "sweep")
-    _png(plotting.plot_map(table, "k", "friction", "l_beta", logx=True, contour=0.0,
-                           label="L_beta [dB]"), tmp_path, "map")
+    table = pd.DataFrame(
+        [
+            {"k": k, "friction": f, "l_beta": k - 2 * f}
+            for k in (0.1, 0.3, 1.0, 3.0)
+            for f in (0.2, 0.6, 1.2)
+        ]
+    )
+    _png(
+        plotting.plot_sweep(
+            table,
+            "k",
+            "l_beta",
+            by="friction",
+            logx=True,
+            threshold=0.0,
+            xlabel="k_t [N m/deg]",
+            ylabel="L_beta [dB]",
+        ),
+        tmp_path,
+        "sweep",
+    )
+    _png(
+        plotting.plot_map(
+            table, "k", "friction", "l_beta", logx=True, contour=0.0, label="L_beta [dB]"
+        ),
+        tmp_path,
+        "map",
+    )
     with pytest.raises(ValueError, match="no column"):
         plotting.plot_map(table, "k", "nope", "l_beta")

@@ -41,8 +41,17 @@ def carrier_model(*, zeta=0.1, force=2000.0, errors=None, harmonics=(), x0=None)
     m_eq = M / math.cos(ALPHA) ** 2
     c = 2 * zeta * math.sqrt(K * m_eq)
     off = gears.rack_mesh_phase_offset(PAIR, gear_angle=0.0, carrier_position=0.0)
-    m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="carrier", stiffness=constant_stiffness(),
-                    backlash=B, damping=c, errors=errors, phase_offset=off)
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=PAIR,
+        carrier="carrier",
+        stiffness=constant_stiffness(),
+        backlash=B,
+        damping=c,
+        errors=errors,
+        phase_offset=off,
+    )
     m.add_load("push", "carrier", mean=force, harmonics=harmonics)
     # Static equilibrium: f = F / cos α, δ = b/2 + f/k, δ = cos α x (θ on its nominal).
     x_static = (0.5 * B + force / math.cos(ALPHA) / K) / math.cos(ALPHA)
@@ -81,7 +90,7 @@ def test_centre_distance_step_response_peak(zeta):
     step = da * math.sin(ALPHA)
     assert before[-1] - before[0] == pytest.approx(0.0, abs=1e-6 * abs(step))
     overshoot = (after.min() - before[-1]) / step
-    expected = 1 + math.exp(-zeta * math.pi / math.sqrt(1 - zeta ** 2))
+    expected = 1 + math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
     # The output grid (2 µs) samples the peak of a 1.2 ms period within 1e-4 relative;
     # 2e-3 covers that and the solver tolerance.
     assert overshoot == pytest.approx(expected, rel=2e-3)
@@ -106,7 +115,11 @@ def test_harmonic_response_amplitude_and_phase():
         dev = sol.position("carrier") - V * sol.t
         tail = sol.t > t_end - 5 * period  # the transient (e^-ζωt) is gone by then
         amp = 0.5 * (dev[tail].max() - dev[tail].min())
-        X = F0 / (K * math.cos(ALPHA) ** 2) / math.sqrt((1 - ratio ** 2) ** 2 + (2 * zeta * ratio) ** 2)
+        X = (
+            F0
+            / (K * math.cos(ALPHA) ** 2)
+            / math.sqrt((1 - ratio**2) ** 2 + (2 * zeta * ratio) ** 2)
+        )
         # 200 samples per period catch the extremes within 1.3e-4 relative.
         assert amp == pytest.approx(X, rel=1e-3)
 
@@ -147,8 +160,17 @@ def test_pitch_error_is_cos_alpha_P_per_tooth():
     m.add_mass("probe", 1.0)  # the solver needs a state: an idle oscillator
     m.add_spring("probe_spring", "probe", stiffness=1.0)
     off = gears.rack_mesh_phase_offset(PAIR, 0.0, 0.0)
-    m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="carrier", stiffness=constant_stiffness(),
-                    backlash=B, damping=1e3, errors=errs, phase_offset=off)
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=PAIR,
+        carrier="carrier",
+        stiffness=constant_stiffness(),
+        backlash=B,
+        damping=1e3,
+        errors=errs,
+        phase_offset=off,
+    )
     sol = gc.simulate(m, t_end=0.4, dt=1e-4)
     f = sol.force("mesh")
     early = f[sol.t < 3 * PITCH / V]
@@ -175,20 +197,30 @@ def test_error_profiles_reproduce_exactly():
     gap = gears.RackErrors(PITCH).with_pitch_gap(20, 1e-4, spread=(0.5, 0.25))
     assert gap.pitch_deviations == {18: 0.25e-4, 19: 0.5e-4, 20: 1e-4, 21: 0.5e-4, 22: 0.25e-4}
     # Centre distance: a step from its joint on, a smoothstep drift between its teeth.
-    cd = gears.RackErrors(PITCH).with_centre_distance_step(8, 3e-5).with_centre_distance_drift(20, 30, -2e-5)
+    cd = (
+        gears.RackErrors(PITCH)
+        .with_centre_distance_step(8, 3e-5)
+        .with_centre_distance_drift(20, 30, -2e-5)
+    )
     xs = np.array([7.4, 7.6, 19.0, 25.0, 31.0]) * PITCH
     np.testing.assert_allclose(cd.centre_distance(xs), [0.0, 3e-5, 3e-5, 2e-5, 1e-5], rtol=1e-12)
     assert cd.centre_knots() == pytest.approx([7.5 * PITCH, 20 * PITCH, 30 * PITCH])
 
 
 def test_mesh_offset_is_two_sin_alpha_delta_a_at_the_contact_position():
-    cd = gears.RackErrors(PITCH).with_centre_distance_step(8, 3e-5).with_centre_distance_drift(20, 30, -2e-5)
+    cd = (
+        gears.RackErrors(PITCH)
+        .with_centre_distance_step(8, 3e-5)
+        .with_centre_distance_drift(20, 30, -2e-5)
+    )
     m, _ = carrier_model(errors=cd)
     off = gears.rack_mesh_phase_offset(PAIR, 0.0, 0.0)
     xi = np.linspace(0.0, 40 * PITCH, 401) + 1e-7  # off the joint itself
     phi = PAIR.pitch_point_phase - xi / R  # ξ = −r (φ − s_P)
     got = m.rack_mesh_offset("mesh", phi)
-    np.testing.assert_allclose(got, 2 * math.sin(ALPHA) * cd.centre_distance(xi), rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(
+        got, 2 * math.sin(ALPHA) * cd.centre_distance(xi), rtol=1e-9, atol=1e-15
+    )
     assert off == pytest.approx(PAIR.pitch_point_phase)
 
 
@@ -196,7 +228,7 @@ def test_rack_stiffness_iso_has_no_rack_teeth_term():
     # ISO 6336-1 Eq. 73 with 1/z_n2 = 0, x_2 = 0 (mm·µm/N).
     c = gears._ISO_C
     zn1, x1 = GEAR.virtual_teeth, 0.0
-    q = c[0] + c[1] / zn1 + c[3] * x1 + c[4] * x1 / zn1 + c[7] * x1 ** 2
+    q = c[0] + c[1] / zn1 + c[3] * x1 + c[4] * x1 / zn1 + c[7] * x1**2
     assert PAIR.theoretical_single_stiffness() == pytest.approx(1e9 / q, rel=1e-12)
 
 
@@ -213,11 +245,18 @@ def test_bad_input():
     m.add_inertia("gear", 0.01)
     m.add_mass("carrier", M)
     with pytest.raises(ValueError, match="closes the backlash"):
-        m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="carrier", backlash=1e-5,
-                        errors=gears.RackErrors(PITCH).with_centre_distance_step(2, -1e-4))
+        m.add_rack_mesh(
+            "mesh",
+            "gear",
+            pair=PAIR,
+            carrier="carrier",
+            backlash=1e-5,
+            errors=gears.RackErrors(PITCH).with_centre_distance_step(2, -1e-4),
+        )
     with pytest.raises(ValueError, match="must be the rack's pitch"):
-        m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="carrier",
-                        errors=gears.RackErrors(1.01 * PITCH))
+        m.add_rack_mesh(
+            "mesh", "gear", pair=PAIR, carrier="carrier", errors=gears.RackErrors(1.01 * PITCH)
+        )
     with pytest.raises(ValueError, match="translational"):
         m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="gear")
     with pytest.raises(ValueError, match="rotational"):
@@ -245,7 +284,9 @@ def test_offline_contact_geometry_by_hand():
         assert py == pytest.approx(y_t, abs=1e-15)  # on the rack's tip line, before N1
         assert px < x_n1
         # On the involute: |OP|² = r_b² + σ² (σ the roll length), off the line of action.
-        assert o["radius_P"] ** 2 == pytest.approx(GEAR.base_radius ** 2 + o["roll_length"] ** 2, rel=1e-12)
+        assert o["radius_P"] ** 2 == pytest.approx(
+            GEAR.base_radius**2 + o["roll_length"] ** 2, rel=1e-12
+        )
         # Eq. 3 (γ = π − atan(OK/KP) − asin(OQ/OP)) equals the angle from the vectors.
         assert o["engagement_angle"] == pytest.approx(o["normal_angle"], abs=1e-9)
         # Δv by hand: the flank normal n_P at angle γ below +x, ω × OP − v.
@@ -269,8 +310,15 @@ def test_moving_rack_dof_static_force():
     m.add_mass("rack", 30.0)
     m.prescribe("gear", speed=V / R)
     m.set_speed("rack", V)
-    m.add_rack_mesh("mesh", "gear", pair=PAIR, rack="rack", stiffness=constant_stiffness(),
-                    backlash=B, damping=2e3)
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=PAIR,
+        rack="rack",
+        stiffness=constant_stiffness(),
+        backlash=B,
+        damping=2e3,
+    )
     m.add_load("hold", "rack", mean=-F)
     m.set_initial("rack", position=-(0.5 * B + F / math.cos(ALPHA) / K) / math.cos(ALPHA))
     sol = gc.simulate(m, t_end=0.05, dt=1e-4)

@@ -47,12 +47,17 @@ def test_gear_mesh_phase_offset_by_hand():
     off = gears.gear_mesh_phase_offset(gp, lam, psi0, sense)
     tau = gp.working_tooth_half_angle(0)
     theta = sense * (lam - psi0) - tau
-    assert math.fmod(theta + off - gp.pitch_point_phase, 2 * math.pi) == pytest.approx(0.0, abs=1e-12)
+    assert math.fmod(theta + off - gp.pitch_point_phase, 2 * math.pi) == pytest.approx(
+        0.0, abs=1e-12
+    )
     # τ by hand: s_t/(2r) + inv α_t − inv α_wt.
     g = GEO["safety"]
     inv = lambda a: math.tan(a) - a  # noqa: E731
-    expected = (math.pi / 2 + 2 * 0.2951 * math.tan(20 * gc.units.deg)) / g.teeth + inv(
-        20 * gc.units.deg) - inv(gp.working_pressure_angle)
+    expected = (
+        (math.pi / 2 + 2 * 0.2951 * math.tan(20 * gc.units.deg)) / g.teeth
+        + inv(20 * gc.units.deg)
+        - inv(gp.working_pressure_angle)
+    )
     assert tau == pytest.approx(expected, rel=1e-12)
 
 
@@ -72,9 +77,9 @@ def test_free_fall_follows_its_nominal_acceleration():
     sol = gc.simulate(m, t_end=0.05, dt=1e-4)
     gp = GEO["gear_pair"]
     r = GEO["idler"].pitch_radius
-    j = lambda g: 0.5 * STEEL_DENSITY * math.pi * g.pitch_radius ** 4 * 0.03  # noqa: E731
+    j = lambda g: 0.5 * STEEL_DENSITY * math.pi * g.pitch_radius**4 * 0.03  # noqa: E731
     rb_ratio = GEO["idler"].base_radius / GEO["safety"].base_radius
-    m_eq = total_mass() + (2 * j(GEO["idler"]) + j(GEO["safety"]) * rb_ratio ** 2) / r ** 2
+    m_eq = total_mass() + (2 * j(GEO["idler"]) + j(GEO["safety"]) * rb_ratio**2) / r**2
     a = total_mass() * GRAVITY / m_eq
     np.testing.assert_allclose(sol.acceleration("housing_x"), a, rtol=1e-6)
     # The idlers' inertia torque J α / r_b preloads their rack meshes (plus the safety
@@ -111,8 +116,9 @@ def test_soft_floating_idler_load_split_is_the_compliance_split():
     # e_2 − e_1 = g cos α, and cos α (f_1 + f_2) = W.
     g, k_f = 1e-6, 1e8  # both idlers stay loaded (f_2 > 0 needs g cos α < C_1 F ≈ 1.7 µm)
     errs = gears.RackErrors(PITCH).with_pitch_gap(0, g)
-    m = presets.dual_idler_rack(floating=True, errors=errs, mesh_model="constant",
-                                float_stiffness=k_f)
+    m = presets.dual_idler_rack(
+        floating=True, errors=errs, mesh_model="constant", float_stiffness=k_f
+    )
     sol = gc.simulate(m, t_end=0.08, dt=1e-4)  # the housing moves 1.6 pitches: idler 1 stays behind
     f1, f2 = sol.force("rack_mesh_1")[-1], sol.force("rack_mesh_2")[-1]
     ca, sa = math.cos(ALPHA), math.sin(ALPHA)
@@ -139,19 +145,26 @@ def test_study_quick_run_writes_its_outputs(tmp_path):
     df = rack_defects.run(tmp_path, quick=True)
     assert sorted(df.condition.unique()) == sorted(rack_defects.CONDITIONS)
     assert len(df) == 8
-    for name in ("rack_defects.csv", "rack_defects.md", "rack_acceleration.png",
-                 "rack_errors.png", "rack_severity.png"):
+    for name in (
+        "rack_defects.csv",
+        "rack_defects.md",
+        "rack_acceleration.png",
+        "rack_errors.png",
+        "rack_severity.png",
+    ):
         assert (tmp_path / name).stat().st_size > 0
     rigid = df[df.variant == "rigid"].set_index("condition")
     flo = df[df.variant == "floating"].set_index("condition")
     for c in rack_defects.CONDITIONS:
         assert flo.loc[c].reduction_pct == pytest.approx(
-            100 * (1 - flo.loc[c].V_s_mm_s / rigid.loc[c].V_s_mm_s), rel=1e-12)
+            100 * (1 - flo.loc[c].V_s_mm_s / rigid.loc[c].V_s_mm_s), rel=1e-12
+        )
         assert flo.loc[c].paper_reduction_pct == rack_defects.PAPER_REDUCTION_PCT[c]
     # The off-line Δv is that of the largest tooth-to-tooth step (the gap itself here).
     pair = dual_idler_geometry()["rack_pair"]
     assert rigid.loc["pitch_gap"].offline_delta_v_m_s == pytest.approx(
-        gears.offline_contact(pair, 0.1e-3, speed=0.5)["delta_v"], rel=1e-12)
+        gears.offline_contact(pair, 0.1e-3, speed=0.5)["delta_v"], rel=1e-12
+    )
     assert rigid.loc["random_pitch"].approach_speed_max_m_s > 0
     md = (tmp_path / "rack_defects.md").read_text()
     assert f"{flo.loc['pitch_gap'].reduction_pct:.1f}" in md

@@ -16,7 +16,7 @@ from gearcore import signal as gs
 from gearcore.recording import G, comparison_table, plot_comparison, plot_spectra, to_markdown
 
 FS = 20480.0
-Z = 23                                   # teeth of the gear on the reference shaft
+Z = 23  # teeth of the gear on the reference shaft
 
 
 def gear(theta: np.ndarray) -> np.ndarray:
@@ -24,8 +24,12 @@ def gear(theta: np.ndarray) -> np.ndarray:
     sideband and a local tooth fault at 1 rad."""
     mesh = np.cos(Z * theta) + 0.4 * np.cos(2 * Z * theta + 0.3)
     d = np.angle(np.exp(1j * (theta - 1.0)))
-    return (mesh + 0.3 * np.sin(theta) + 0.1 * np.cos((Z + 1) * theta)
-            + 0.5 * np.exp(-0.5 * (d / 0.05) ** 2) * np.cos(Z * theta))
+    return (
+        mesh
+        + 0.3 * np.sin(theta)
+        + 0.1 * np.cos((Z + 1) * theta)
+        + 0.5 * np.exp(-0.5 * (d / 0.05) ** 2) * np.cos(Z * theta)
+    )
 
 
 def ramp(duration: float, f0: float, f1: float, theta0: float = -1.0):
@@ -39,14 +43,21 @@ def ramp(duration: float, f0: float, f1: float, theta0: float = -1.0):
 def synthetic(seed: int = 0, duration: float = 1.0) -> gc.Recording:
     rng = np.random.default_rng(seed)
     t, theta = ramp(duration, 9.0, 12.0)
-    return gc.Recording({"acc": gear(theta) + 0.05 * rng.standard_normal(t.size),
-                         "mic": 0.2 * np.sin(2 * np.pi * 440 * t) + 0.01 * rng.standard_normal(t.size),
-                         "tacho": np.sin(theta)},
-                        FS, units={"acc": "m/s²", "mic": "Pa", "tacho": "V"}, tacho="tacho",
-                        metadata={"bench": "A"})
+    return gc.Recording(
+        {
+            "acc": gear(theta) + 0.05 * rng.standard_normal(t.size),
+            "mic": 0.2 * np.sin(2 * np.pi * 440 * t) + 0.01 * rng.standard_normal(t.size),
+            "tacho": np.sin(theta),
+        },
+        FS,
+        units={"acc": "m/s²", "mic": "Pa", "tacho": "V"},
+        tacho="tacho",
+        metadata={"bench": "A"},
+    )
 
 
 # -- readers: round trips -----------------------------------------------------------------
+
 
 def test_csv_round_trip_is_exact(tmp_path):
     rec = synthetic()
@@ -79,17 +90,24 @@ def test_wav_float32_and_int16_round_trip(tmp_path):
     rec.to_wav(tmp_path / "f.wav")
     back = gc.Recording.from_wav(tmp_path / "f.wav", names=["acc", "mic", "tacho"], tacho="tacho")
     assert back.fs == FS
-    for c in rec.channels:       # IEEE float32: the samples rounded to float32, exactly
+    for c in rec.channels:  # IEEE float32: the samples rounded to float32, exactly
         np.testing.assert_array_equal(back[c], rec[c].astype(np.float32).astype(np.float64))
     # Statistics of float32-rounded samples: 2^-24 relative per sample.
-    np.testing.assert_allclose(back.statistics(["acc", "mic"]).drop(columns="unit").to_numpy(float),
-                               rec.statistics(["acc", "mic"]).drop(columns="unit").to_numpy(float),
-                               rtol=1e-6)
+    np.testing.assert_allclose(
+        back.statistics(["acc", "mic"]).drop(columns="unit").to_numpy(float),
+        rec.statistics(["acc", "mic"]).drop(columns="unit").to_numpy(float),
+        rtol=1e-6,
+    )
 
     full = {"acc": 4.0, "mic": 0.5, "tacho": 1.0}
     rec.to_wav(tmp_path / "i.wav", dtype="int16", full_scale=full)
-    back = gc.read_recording(tmp_path / "i.wav", names=["acc", "mic", "tacho"],
-                             full_scale=full, tacho="tacho", channels=["acc"])
+    back = gc.read_recording(
+        tmp_path / "i.wav",
+        names=["acc", "mic", "tacho"],
+        full_scale=full,
+        tacho="tacho",
+        channels=["acc"],
+    )
     assert back.channels == ["acc", "tacho"]
     # 16-bit PCM: within half a step (2^-15 of full scale) of the value.
     step = full["acc"] / 32768
@@ -117,13 +135,21 @@ def test_foreign_npz_with_a_time_array(tmp_path):
 
 
 def test_sensitivity_and_units_to_si(tmp_path):
-    mv = np.array([0.0, 50.0, -100.0, 200.0])          # mV at 100 mV/g
+    mv = np.array([0.0, 50.0, -100.0, 200.0])  # mV at 100 mV/g
     deg = np.array([0.0, 90.0, 180.0, 270.0])
     path = tmp_path / "s.csv"
-    path.write_text("acc,enc,rpm\n" + "\n".join(f"{a},{d},{r}" for a, d, r in
-                                                   zip(mv, deg, [600, 600, 600, 600])) + "\n")
-    rec = gc.read_recording(path, fs=10.0, sensitivity={"acc": "100 mV/g"},
-                            units={"enc": "deg", "rpm": "rpm"}, angle="enc")
+    path.write_text(
+        "acc,enc,rpm\n"
+        + "\n".join(f"{a},{d},{r}" for a, d, r in zip(mv, deg, [600, 600, 600, 600]))
+        + "\n"
+    )
+    rec = gc.read_recording(
+        path,
+        fs=10.0,
+        sensitivity={"acc": "100 mV/g"},
+        units={"enc": "deg", "rpm": "rpm"},
+        angle="enc",
+    )
     np.testing.assert_allclose(rec["acc"], mv / 100.0 * G, rtol=1e-15)
     np.testing.assert_allclose(rec["enc"], np.radians(deg), rtol=1e-15)
     np.testing.assert_allclose(rec["rpm"], 20 * np.pi, rtol=1e-15)
@@ -143,6 +169,7 @@ def test_sensitivity_and_units_to_si(tmp_path):
 
 # -- shaft reference, TSA, order spectrum -------------------------------------------------
 
+
 def test_tsa_from_a_tacho_at_varying_speed_matches_the_angle_domain_truth():
     # A 9 -> 12 Hz ramp; the tacho is a sine of the shaft angle (rising zero crossing at
     # angle 0 each revolution). Constant angular acceleration: the cubic spline through
@@ -150,9 +177,10 @@ def test_tsa_from_a_tacho_at_varying_speed_matches_the_angle_domain_truth():
     t, theta = ramp(2.0, 9.0, 12.0)
     rec = gc.Recording({"acc": gear(theta), "tacho": np.sin(theta)}, FS, tacho="tacho")
     avg = rec.synchronous_average("acc")
-    assert avg.revolutions == 20                    # 21 pulses: 2*pi*(9*2 + 3) - 1 rad
-    np.testing.assert_allclose(rec.pulse_times(), np.interp(2 * np.pi * np.arange(21), theta, t),
-                               rtol=0, atol=2e-8)  # linear interpolation of the zero crossing
+    assert avg.revolutions == 20  # 21 pulses: 2*pi*(9*2 + 3) - 1 rad
+    np.testing.assert_allclose(
+        rec.pulse_times(), np.interp(2 * np.pi * np.arange(21), theta, t), rtol=0, atol=2e-8
+    )  # linear interpolation of the zero crossing
     peak = np.max(np.abs(gear(avg.angle)))
     # 1e-6 of the peak: the pulse-time error (~1e-8 s) times the mesh slope, and the
     # angle resampling (cubic spline, ~90 samples per mesh period).
@@ -167,7 +195,7 @@ def test_tsa_from_a_tacho_at_varying_speed_matches_the_angle_domain_truth():
 
 def test_square_tacho_with_several_pulses_per_rev():
     t, theta = ramp(2.0, 9.0, 12.0)
-    train = (np.mod(4 * theta, 2 * np.pi) < np.pi).astype(float) * 5.0   # 4 pulses/rev, 5 V
+    train = (np.mod(4 * theta, 2 * np.pi) < np.pi).astype(float) * 5.0  # 4 pulses/rev, 5 V
     rec = gc.Recording({"acc": gear(theta), "tacho": train}, FS, tacho="tacho", pulses_per_rev=4)
     avg = rec.synchronous_average("acc")
     # A square edge is placed half-way between two samples: up to 1/(2 fs) off, i.e.
@@ -176,7 +204,7 @@ def test_square_tacho_with_several_pulses_per_rev():
     np.testing.assert_allclose(avg.signal, gear(avg.angle), rtol=0, atol=0.06)
     # A window that starts mid-revolution: the average still starts at a once-per-rev
     # pulse (index a multiple of 4), so it stays aligned to the shaft's angle 0.
-    t5 = float(np.interp(5 * np.pi / 2, theta, t))       # pulse 5 is the window's first
+    t5 = float(np.interp(5 * np.pi / 2, theta, t))  # pulse 5 is the window's first
     late = rec.synchronous_average("acc", window=(t5 - 1e-3, 1.99))
     assert late.revolutions < avg.revolutions
     np.testing.assert_allclose(late.signal, gear(late.angle), rtol=0, atol=0.06)
@@ -201,6 +229,7 @@ def test_order_spectrum_reads_order_amplitudes_at_varying_speed():
 
 # -- harmonics and isolation -------------------------------------------------------------
 
+
 def test_isolation_is_exact_for_known_harmonic_amplitudes():
     # Flywheel and gearbox input, engine orders 1 and 2 (cf. the clutch paper's Table III):
     # a joint least-squares fit of the orders reads each amplitude exactly, at any speed.
@@ -219,19 +248,23 @@ def test_isolation_is_exact_for_known_harmonic_amplitudes():
     assert rec.harmonic_amplitude("input", order=1) == pytest.approx(60.0, rel=2e-2)  # alone
     only = rec.select(["input"])
     assert only.channels == ["input", "crank"] and only.angle_channel == "crank"
-    np.testing.assert_array_equal(only.harmonic_amplitudes("input", orders=[1, 2]),
-                                  rec.harmonic_amplitudes("input", orders=[1, 2]))
+    np.testing.assert_array_equal(
+        only.harmonic_amplitudes("input", orders=[1, 2]),
+        rec.harmonic_amplitudes("input", orders=[1, 2]),
+    )
     table = rec.harmonics(["flywheel", "input"], orders=[1, 2])
-    np.testing.assert_allclose(table.loc["input", ["order 1", "order 2"]].to_numpy(float),
-                               [60.0, 6.0], rtol=1e-10)
+    np.testing.assert_allclose(
+        table.loc["input", ["order 1", "order 2"]].to_numpy(float), [60.0, 6.0], rtol=1e-10
+    )
     # At constant speed the frequency path (gearcore.metrics.harmonic_amplitude) agrees:
     # over a whole number of periods the two tones are orthogonal on the samples.
-    t = np.arange(int(FS)) / FS                     # 1 s: 25 and 50 periods
+    t = np.arange(int(FS)) / FS  # 1 s: 25 and 50 periods
     src = 300 * np.cos(2 * np.pi * 25 * t) + 120 * np.cos(2 * np.pi * 50 * t + 1)
     tgt = 60 * np.sin(2 * np.pi * 25 * t) + 6 * np.cos(2 * np.pi * 50 * t)
     rec = gc.Recording({"s": src, "t": tgt}, FS)
-    np.testing.assert_allclose(rec.isolation("s", "t", frequencies=[25, 50]), [80.0, 95.0],
-                               rtol=1e-10)
+    np.testing.assert_allclose(
+        rec.isolation("s", "t", frequencies=[25, 50]), [80.0, 95.0], rtol=1e-10
+    )
     assert rec.harmonic_amplitude("t", frequency=25) == pytest.approx(60.0, rel=1e-12)
     with pytest.raises(ValueError, match="give orders .* or frequencies"):
         rec.harmonic_amplitudes("t")
@@ -247,6 +280,7 @@ def test_isolation_without_the_harmonic_is_nan_with_a_warning():
 
 # -- rattle, statistics ------------------------------------------------------------------
 
+
 def test_rattle_threshold_of_a_sinusoidal_driving_gear():
     # DESIGN §1A: driving-gear acceleration amplitude T_d R4 / (I4 R3) is beta = 1 in
     # amplitude: beta_rms = 1/sqrt 2, L_beta = 0 dB (whole periods: exact to rounding).
@@ -255,8 +289,9 @@ def test_rattle_threshold_of_a_sinusoidal_driving_gear():
     t = np.arange(int(FS)) / FS
     acc3 = amp * np.sin(2 * np.pi * 40 * t)
     rec = gc.Recording({"in": acc3, "loose": 3 * acc3, "fly": 0.5 * acc3}, FS)
-    r = rec.rattle("in", inertia=i4, drag_torque=td, radii=(r3, r4), loose_gear="loose",
-                   reference="fly")
+    r = rec.rattle(
+        "in", inertia=i4, drag_torque=td, radii=(r3, r4), loose_gear="loose", reference="fly"
+    )
     assert r.beta_rms == pytest.approx(1 / math.sqrt(2), rel=1e-12)
     assert r.l_beta == pytest.approx(0.0, abs=1e-10)
     assert r.rattle_index == pytest.approx(6.0, rel=1e-12)
@@ -274,7 +309,7 @@ def test_statistics_are_the_signal_kernels():
     m = gs.moments(rec["acc"][s])
     assert table.loc["acc", "kurtosis"] == m.kurtosis and table.loc["acc", "rms"] == m.rms
     assert table.loc["acc", "count"] == s.stop - s.start == 2049
-    assert list(table.index) == ["acc", "mic"]        # the tacho is not a signal
+    assert list(table.index) == ["acc", "mic"]  # the tacho is not a signal
     assert rec.rms("mic") == gs.rms(rec["mic"])
     frame = rec.to_pandas()
     assert list(frame.columns) == rec.channels and frame.index[1] == 1 / FS
@@ -283,9 +318,10 @@ def test_statistics_are_the_signal_kernels():
 
 # -- from a simulation; comparison ---------------------------------------------------------
 
+
 def _two_inertias():
     m = gc.Model()
-    omega = 80.0                                      # rad/s
+    omega = 80.0  # rad/s
     m.add_inertia("flywheel", 0.07)
     m.add_inertia("input", 0.005)
     m.prescribe("flywheel", speed=omega, harmonics=[(2 * omega, 1e-3, 0.0)])
@@ -320,15 +356,17 @@ def test_from_solution_matches_the_solution_analyses():
     assert rec.mean_speed() == pytest.approx(omega, abs=2.6e-3)
     # A synthetic tacho (2 pulses/rev) rises where the simulated angle crosses k pi: its
     # pulses within half a sample (the square edge's placement) of the exact crossings.
-    tach = gc.Recording.from_solution(sol, "input", tacho="flywheel", pulses_per_rev=2,
-                                      window=(0.2, 1.0))
+    tach = gc.Recording.from_solution(
+        sol, "input", tacho="flywheel", pulses_per_rev=2, window=(0.2, 1.0)
+    )
     assert tach.channels == ["input", "flywheel.tacho"] and tach.signals == ["input"]
     theta, t = sol.position("flywheel")[s], sol.t[s]
     k = np.arange(math.ceil(theta[0] / np.pi), math.floor(theta[-1] / np.pi) + 1)
     pulses = tach.pulse_times()
-    assert pulses.size in (k.size, k.size - 1)    # the first needs a low sample before it
-    np.testing.assert_allclose(pulses, np.interp(k[-pulses.size:] * np.pi, theta, t),
-                               rtol=0, atol=0.5e-4 + 1e-12)
+    assert pulses.size in (k.size, k.size - 1)  # the first needs a low sample before it
+    np.testing.assert_allclose(
+        pulses, np.interp(k[-pulses.size :] * np.pi, theta, t), rtol=0, atol=0.5e-4 + 1e-12
+    )
 
 
 def test_comparison_table_and_figures():
@@ -342,21 +380,27 @@ def test_comparison_table_and_figures():
     with pytest.raises(ValueError, match="no quantity in common"):
         comparison_table({"a": 1.0}, {"b": 2.0})
 
-    fig = plot_comparison(table)               # relative to the simulation
+    fig = plot_comparison(table)  # relative to the simulation
     heights = [p.get_height() for p in fig.axes[0].patches]
     np.testing.assert_allclose(heights, [1, 1, 1, 1.25, 1.1, 0.0], rtol=1e-14)
     assert fig.axes[0].get_ylabel() == "value / |simulated| [-]"
     raw = plot_comparison(table, relative=False)
-    np.testing.assert_allclose([p.get_height() for p in raw.axes[0].patches],
-                               [2.0, 3.0, 3.5, 2.5, 3.3, 0.0], rtol=1e-14)
+    np.testing.assert_allclose(
+        [p.get_height() for p in raw.axes[0].patches], [2.0, 3.0, 3.5, 2.5, 3.3, 0.0], rtol=1e-14
+    )
     rec = synthetic(duration=0.5)
     other = synthetic(seed=1, duration=0.5)
     fig = plot_spectra([(rec, "acc", "simulated"), (other, "acc", "measured")], orders=True)
     ax = fig.axes[0]
     assert [line.get_label() for line in ax.get_lines()] == ["simulated", "measured"]
     assert "order" in ax.get_xlabel() and "m/s²" in ax.get_ylabel()
-    for fig in (rec.plot_time(), rec.plot_spectrum(orders=[23]), rec.plot_order_spectrum(),
-                rec.plot_tsa("acc"), rec.plot_spectrogram("acc", fmax=1000)):
+    for fig in (
+        rec.plot_time(),
+        rec.plot_spectrum(orders=[23]),
+        rec.plot_order_spectrum(),
+        rec.plot_tsa("acc"),
+        rec.plot_spectrogram("acc", fmax=1000),
+    ):
         assert fig.axes[0].get_xlabel() and "[" in fig.axes[0].get_ylabel()
     _, ax = plt.subplots()
     assert rec.plot_time("mic", ax=ax) is ax.figure
@@ -367,13 +411,14 @@ def test_indicator_table_per_channel():
     rec = synthetic(duration=1.0)
     table = rec.indicator_table("acc", teeth=Z)
     assert table.loc["acc", "revolutions"] == 10
-    assert table.loc["acc", "fm4"] > 3.5                 # the tooth fault
+    assert table.loc["acc", "fm4"] > 3.5  # the tooth fault
     assert table.loc["acc", "kurtosis"] == gs.kurtosis(rec["acc"])
     pd.testing.assert_frame_equal(rec.indicator_table("acc", teeth=Z, as_frame=True), table)
     assert rec.select("acc").channels == rec.select(["acc"]).channels
 
 
 # -- malformed input: one clear error each --------------------------------------------------
+
 
 def _csv(tmp_path, text: str):
     path = tmp_path / "bad.csv"
@@ -443,8 +488,9 @@ def test_other_malformed_input(tmp_path):
     with pytest.raises(ValueError, match="give the sampling rate fs"):
         gc.read_recording(tmp_path / "nofs.npz")
     with pytest.raises(ValueError, match="pulses_per_rev must be an integer >= 1, got 0"):
-        gc.Recording({"a": np.ones(4), "b": [0.0, 1.0, 0.0, 1.0]}, 10.0, tacho="b",
-                     pulses_per_rev=0)
+        gc.Recording(
+            {"a": np.ones(4), "b": [0.0, 1.0, 0.0, 1.0]}, 10.0, tacho="b", pulses_per_rev=0
+        )
     with pytest.raises(ValueError, match="WAV needs an integer sampling rate"):
         gc.Recording({"a": np.ones(4)}, 10.5).to_wav(tmp_path / "r.wav")
     with pytest.raises(ValueError, match="angle channel 'a' must increase"):
@@ -469,9 +515,12 @@ def test_readme_measured_signals_block_runs(tmp_path, monkeypatch):
     sol, _ = _two_inertias()
     s = sol.window(None)
     theta = sol.position("flywheel")
-    columns = {"t": sol.t, "tacho": 5.0 * (np.mod(theta, 2 * np.pi) < 0.3),
-               "flywheel": 10 * sol.acceleration("flywheel")[s],
-               "input": 10 * sol.acceleration("input")[s] + np.cos(23 * theta)}
+    columns = {
+        "t": sol.t,
+        "tacho": 5.0 * (np.mod(theta, 2 * np.pi) < 0.3),
+        "flywheel": 10 * sol.acceleration("flywheel")[s],
+        "input": 10 * sol.acceleration("input")[s] + np.cos(23 * theta),
+    }
     monkeypatch.chdir(tmp_path)
     gc.Recording({k: v for k, v in columns.items() if k != "t"}, 1e4).to_csv("bench.csv")
     scope = {"gc": gc, "sol": sol}

@@ -31,8 +31,9 @@ def gearcore_model():
         m.set_speed(f"j{i}", w)
     m.add_spring("k0", "j0", "j1", stiffness=K[0], damping=C[0])
     m.add_spring("k1", "j1", "j2", stiffness=K[1], damping=C[1])
-    m.add_spring("mesh", "j2", "j3", stiffness=K[2] / RATIO[0] ** 2, damping=C[2] / RATIO[0] ** 2,
-                 arms=RATIO)
+    m.add_spring(
+        "mesh", "j2", "j3", stiffness=K[2] / RATIO[0] ** 2, damping=C[2] / RATIO[0] ** 2, arms=RATIO
+    )
     m.add_drag("drag", "j3", viscous=DRAG[0], coulomb=DRAG[1], coulomb_speed=DRAG[2])
     amp, om, ph = T_DRIVE
     m.add_load("engine", "j0", mean=0.05, harmonics=[(om, amp, ph)])
@@ -63,8 +64,7 @@ def test_chain_matches_solve_ivp():
     sol = gc.simulate(gearcore_model(), t_end=0.5, dt=1e-3, rtol=1e-10)
     y0 = np.zeros(8)
     y0[4:] = [W0, W0 + 0.5, W0, W0 * RATIO[0] / RATIO[1]]
-    ref = solve_ivp(scipy_rhs, (0, 0.5), y0, method="DOP853", t_eval=sol.t, rtol=1e-12,
-                    atol=1e-12)
+    ref = solve_ivp(scipy_rhs, (0, 0.5), y0, method="DOP853", t_eval=sol.t, rtol=1e-12, atol=1e-12)
     assert ref.success
     for i in range(4):
         # Angles reach ~40 rad; both solvers run at rtol <= 1e-10, so 1e-8 rad absolute
@@ -74,8 +74,9 @@ def test_chain_matches_solve_ivp():
     # Accelerations: the model's own right-hand side at the samples.
     acc = np.array([scipy_rhs(t, ref.y[:, k])[4:] for k, t in enumerate(sol.t)]).T
     for i in range(4):
-        np.testing.assert_allclose(sol.acceleration(f"j{i}"), acc[i], rtol=0,
-                                   atol=1e-5 * np.max(np.abs(acc[i])) + 1e-6)
+        np.testing.assert_allclose(
+            sol.acceleration(f"j{i}"), acc[i], rtol=0, atol=1e-5 * np.max(np.abs(acc[i])) + 1e-6
+        )
 
 
 def test_exact_rms_matches_a_scipy_quadrature_state():
@@ -92,8 +93,16 @@ def test_exact_rms_matches_a_scipy_quadrature_state():
         return d + [d[2] ** 2, d[3] ** 2]
 
     t_end, window = 0.2, (0.05, 0.2)
-    ref = solve_ivp(with_squares, (0.0, t_end), [0.0] * 6, method="DOP853", rtol=1e-10,
-                    atol=1e-14, max_step=gc._core.default_max_step(model._core), t_eval=window)
+    ref = solve_ivp(
+        with_squares,
+        (0.0, t_end),
+        [0.0] * 6,
+        method="DOP853",
+        rtol=1e-10,
+        atol=1e-14,
+        max_step=gc._core.default_max_step(model._core),
+        t_eval=window,
+    )
     assert ref.success
     expected = np.sqrt((ref.y[4:, 1] - ref.y[4:, 0]) / (window[1] - window[0]))
     sol = gc.simulate(model, t_end, 1e-4, rtol=1e-10)

@@ -2,7 +2,6 @@
 
 import math
 
-import numpy as np
 import pytest
 
 import gearcore as gc
@@ -43,7 +42,9 @@ def test_out_of_band_motion_and_the_nominal_travel_are_removed():
     # 2 Hz is below ISO's 10 Hz edge: a 4th-order filter applied twice leaves (2/10)^8.
     base, _ = shaken()
     slow, _ = shaken(slow=1e-3)  # 1 mm at 2 Hz: 12.6 mm/s of velocity amplitude
-    assert severity.velocity_rms(slow, "hx") == pytest.approx(severity.velocity_rms(base, "hx"), rel=1e-2)
+    assert severity.velocity_rms(slow, "hx") == pytest.approx(
+        severity.velocity_rms(base, "hx"), rel=1e-2
+    )
     # A mass on its nominal constant-acceleration motion (the free-fall form): V ≈ 0.
     m = gc.Model()
     m.add_mass("fall", 2.0)

@@ -67,8 +67,16 @@ def test_statistics_match_scipy_on_random_shapes(x, axis_pick):
 def test_moments_is_every_statistic_at_once():
     x = np.random.default_rng(1).standard_normal((5, 3000))
     m = gs.moments(x)
-    for name in ("mean", "std", "rms", "peak", "peak_to_peak", "crest_factor", "skewness",
-                 "kurtosis"):
+    for name in (
+        "mean",
+        "std",
+        "rms",
+        "peak",
+        "peak_to_peak",
+        "crest_factor",
+        "skewness",
+        "kurtosis",
+    ):
         np.testing.assert_allclose(getattr(m, name), getattr(gs, name)(x), rtol=1e-15)
     assert m.count.tolist() == [3000] * 5
     assert gs.moments(x[0]).count == 3000
@@ -128,8 +136,9 @@ def test_threads_do_not_change_results():
 def test_non_contiguous_views_and_other_dtypes():
     base = np.random.default_rng(5).standard_normal((40, 60))
     view = base[::3, ::-2]
-    np.testing.assert_allclose(gs.kurtosis(view, axis=0),
-                               st.kurtosis(view, axis=0, fisher=False), rtol=1e-12)
+    np.testing.assert_allclose(
+        gs.kurtosis(view, axis=0), st.kurtosis(view, axis=0, fisher=False), rtol=1e-12
+    )
     ints = np.arange(100, dtype=np.int16)
     assert gs.mean(ints) == pytest.approx(49.5)
     assert gs.rms([3.0, 4.0]) == pytest.approx(np.sqrt(12.5))
@@ -143,8 +152,9 @@ def test_nan_policies():
     assert np.isnan(prop[0]) and prop[1] == 3.0
     omit = gs.mean(x, nan_policy="omit")
     assert omit[0] == pytest.approx(2.5)
-    np.testing.assert_allclose(gs.kurtosis(x, nan_policy="omit"),
-                               st.kurtosis(x, axis=-1, nan_policy="omit", fisher=False))
+    np.testing.assert_allclose(
+        gs.kurtosis(x, nan_policy="omit"), st.kurtosis(x, axis=-1, nan_policy="omit", fisher=False)
+    )
     with pytest.raises(ValueError, match="NaN"):
         gs.rms(x, nan_policy="raise")
     with pytest.warns(gs.DegenerateSignalWarning, match="no samples"):

@@ -53,7 +53,7 @@ class Exact:
 
     def central(self, k: int) -> Fraction:
         """mean((x - mean)^k)."""
-        return Fraction(sum(d ** k for d in self.dev), self.n ** (k + 1) << (SHIFT * k))
+        return Fraction(sum(d**k for d in self.dev), self.n ** (k + 1) << (SHIFT * k))
 
     def var(self) -> Fraction:
         return self.central(2)
@@ -106,9 +106,11 @@ def check(got: float, exact: Fraction, rtol: float, what: str, floor_steps: int 
     assert math.isfinite(got), f"{what}: got {got!r}, exact {want!r}"
     err = abs(Fraction(got) - exact)
     bound = Fraction(rtol) * abs(exact) + floor_steps * Fraction(TINY)
-    assert err <= bound, (f"{what}: got {got!r}, exact {want!r}, "
-                          f"relative error {float(err / abs(exact)) if exact else float(err):.3g}"
-                          f" > {rtol:g}")
+    assert err <= bound, (
+        f"{what}: got {got!r}, exact {want!r}, "
+        f"relative error {float(err / abs(exact)) if exact else float(err):.3g}"
+        f" > {rtol:g}"
+    )
 
 
 def check_ratio(got: float, exact: Fraction, rtol: float, what: str) -> None:
@@ -117,7 +119,8 @@ def check_ratio(got: float, exact: Fraction, rtol: float, what: str) -> None:
     assert math.isfinite(got), f"{what}: got {got!r}, exact {to_float(exact)!r}"
     err = abs(Fraction(got) - exact)
     assert err <= Fraction(rtol) * max(abs(exact), 1), (
-        f"{what}: got {got!r}, exact {to_float(exact)!r}, error {float(err):.3g}")
+        f"{what}: got {got!r}, exact {to_float(exact)!r}, error {float(err):.3g}"
+    )
 
 
 def _cases() -> dict[str, np.ndarray]:
@@ -167,7 +170,7 @@ RTOL = {
     "std": 1e-13,
     "rms": 1e-13,
     "peak": 0.0,
-    "peak_to_peak": 2 ** -53,
+    "peak_to_peak": 2**-53,
     "crest_factor": 1e-13,
     "ratio": 1e-12,
 }
@@ -198,8 +201,12 @@ def test_first_and_second_order_statistics_are_exact_to_rounding(case, exact):
     err = abs(Fraction(gs.mean(x)) - ref.mean())
     assert err <= Fraction(RTOL["mean"]) * scale + 4 * Fraction(TINY), f"mean: {gs.mean(x)!r}"
     check(gs.var(x), ref.var(), rtol_for(case, "var"), "var")
-    check(gs.var(x, ddof=1), ref.var() * Fraction(ref.n, ref.n - 1), rtol_for(case, "var"),
-          "var ddof=1")
+    check(
+        gs.var(x, ddof=1),
+        ref.var() * Fraction(ref.n, ref.n - 1),
+        rtol_for(case, "var"),
+        "var ddof=1",
+    )
     check(gs.std(x), ref.std(), rtol_for(case, "std"), "std")
     check(gs.rms(x), ref.rms(), RTOL["rms"], "rms")
     check(gs.peak(x), ref.peak(), RTOL["peak"], "peak", floor_steps=0)
@@ -213,12 +220,18 @@ def test_normalized_moments_are_exact_to_rounding(case, exact):
     rtol = rtol_for(case, "ratio")
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # a "constant signal" warning fails the test
-        got = {"skewness": gs.skewness(x), "kurtosis": gs.kurtosis(x),
-               "excess kurtosis": gs.kurtosis(x, fisher=True)}
+        got = {
+            "skewness": gs.skewness(x),
+            "kurtosis": gs.kurtosis(x),
+            "excess kurtosis": gs.kurtosis(x, fisher=True),
+        }
         for k in (3, 4, 5, 6, 8):
             got[f"standardized_moment k={k}"] = gs.standardized_moment(x, k)
-    want = {"skewness": ref.standardized(3), "kurtosis": ref.standardized(4),
-            "excess kurtosis": ref.standardized(4) - 3}
+    want = {
+        "skewness": ref.standardized(3),
+        "kurtosis": ref.standardized(4),
+        "excess kurtosis": ref.standardized(4) - 3,
+    }
     for k in (3, 4, 5, 6, 8):
         want[f"standardized_moment k={k}"] = ref.standardized(k)
     for name, value in got.items():
@@ -283,8 +296,17 @@ def test_kurtosis_around_1e160_is_not_constant():
 # (value, also test two values one ulp apart). At 1e-310 and 2^-1074 one ulp is a step
 # of the denormal grid, 5e-14 .. 100% of the value: the data vary at their own
 # resolution and every statistic of them is computable, so that is not "constant".
-@pytest.mark.parametrize("value, ulp_apart", [(1e160, True), (1e300, True), (-1.7e308, True),
-                                              (1e-300, True), (1e-310, False), (TINY, False)])
+@pytest.mark.parametrize(
+    "value, ulp_apart",
+    [
+        (1e160, True),
+        (1e300, True),
+        (-1.7e308, True),
+        (1e-300, True),
+        (1e-310, False),
+        (TINY, False),
+    ],
+)
 def test_constant_signals_stay_constant_at_every_magnitude(value, ulp_apart):
     # Exactly constant, and constant but for the mean's rounding (one ulp apart): the
     # normalized moments are undefined there (cf. scipy.stats), NaN with the warning.
@@ -328,8 +350,13 @@ def test_threads_and_batches_at_the_extremes():
         k = -math.frexp(scale)[1]
         assert one.kurtosis == gs.kurtosis(np.ldexp(x, k))
         assert one.std == np.ldexp(gs.std(np.ldexp(x, k)), -k)
-    batch = np.stack([1e300 * rng.standard_normal(20_000), 1e-305 * rng.standard_normal(20_000),
-                      rng.standard_normal(20_000)])
+    batch = np.stack(
+        [
+            1e300 * rng.standard_normal(20_000),
+            1e-305 * rng.standard_normal(20_000),
+            rng.standard_normal(20_000),
+        ]
+    )
     each = [gs.kurtosis(row) for row in batch]
     assert gs.kurtosis(batch, threads=2).tolist() == each
     assert np.all(np.isfinite(each))
@@ -338,8 +365,14 @@ def test_threads_and_batches_at_the_extremes():
 def test_mixed_magnitudes_in_one_signal():
     # Blocks of very different scales merged: 1e-300 noise, then 1e300 noise, then zeros.
     rng = np.random.default_rng(11)
-    x = np.concatenate([1e-300 * rng.standard_normal(3000), 1e300 * rng.standard_normal(3000),
-                        np.zeros(3000), np.full(2500, 1e-310)])
+    x = np.concatenate(
+        [
+            1e-300 * rng.standard_normal(3000),
+            1e300 * rng.standard_normal(3000),
+            np.zeros(3000),
+            np.full(2500, 1e-310),
+        ]
+    )
     ref = Exact(x)
     check(gs.std(x), ref.std(), 1e-13, "std")
     check(gs.rms(x), ref.rms(), 1e-13, "rms")
@@ -366,7 +399,7 @@ def test_indicators_at_the_extremes(case, exact):
         check_ratio(indicators.na4(x), ref.standardized(4), rtol, "NA4")
         var = to_float(ref.var())
         if 0.0 < var < math.inf and var * 4 < math.inf:
-            check_ratio(indicators.na4_star(x, [4 * var]), ref.standardized(4) / 16, rtol,
-                        "NA4*")
-            check_ratio(indicators.na4(x, [var, 7 * var]), ref.standardized(4) / 9, rtol,
-                        "NA4 with history")
+            check_ratio(indicators.na4_star(x, [4 * var]), ref.standardized(4) / 16, rtol, "NA4*")
+            check_ratio(
+                indicators.na4(x, [var, 7 * var]), ref.standardized(4) / 9, rtol, "NA4 with history"
+            )

@@ -89,6 +89,7 @@ def test_spinning_inertia_with_drag_to_ground_decelerates_analytically():
 
 def test_inconsistent_initial_speed_equals_consistent_nominal_plus_deviation():
     """The nominal motion is a reference only: the physics must not depend on it."""
+
     def build(nominal):
         m = gc.Model()
         m.add_inertia("a", 0.02)
@@ -121,12 +122,15 @@ def test_prescribed_dof_returns_imposed_motion_and_reaction():
     m.add_spring("shaft", "drive", "load", stiffness=300.0, damping=0.02)
     sol = gc.simulate(m, t_end=0.2, dt=1e-4)
     t = sol.t
-    np.testing.assert_allclose(sol.position("drive"), 0.1 + w * t + amp * np.cos(omega * t + 0.3),
-                               rtol=0, atol=1e-12)
-    np.testing.assert_allclose(sol.velocity("drive"), w - amp * omega * np.sin(omega * t + 0.3),
-                               rtol=0, atol=1e-10)
-    np.testing.assert_allclose(sol.acceleration("drive"),
-                               -amp * omega**2 * np.cos(omega * t + 0.3), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(
+        sol.position("drive"), 0.1 + w * t + amp * np.cos(omega * t + 0.3), rtol=0, atol=1e-12
+    )
+    np.testing.assert_allclose(
+        sol.velocity("drive"), w - amp * omega * np.sin(omega * t + 0.3), rtol=0, atol=1e-10
+    )
+    np.testing.assert_allclose(
+        sol.acceleration("drive"), -amp * omega**2 * np.cos(omega * t + 0.3), rtol=0, atol=1e-8
+    )
     # Reaction = J q'' + shaft torque: what the drive must supply.
     expected = 0.07 * sol.acceleration("drive") + sol.force("shaft")
     np.testing.assert_allclose(sol.reaction("drive"), expected, rtol=1e-12, atol=1e-12)
@@ -152,8 +156,9 @@ def test_continuation_from_final_state_matches_one_run():
     m.add_load("f", "x", harmonics=[(120.0, 3.0, 0.0)])
     whole = gc.simulate(m, t_end=0.4, dt=1e-3, rtol=1e-10)
     first = gc.simulate(m, t_end=0.2, dt=1e-3, rtol=1e-10)
-    second = gc.simulate(m, t0=0.2, t_end=0.4, dt=1e-3, rtol=1e-10,
-                         initial_state=first.final_state())
+    second = gc.simulate(
+        m, t0=0.2, t_end=0.4, dt=1e-3, rtol=1e-10, initial_state=first.final_state()
+    )
     scale = np.max(np.abs(whole.position("x")))
     assert second.t[0] == pytest.approx(0.2)
     assert np.max(np.abs(second.position("x") - whole.position("x")[200:])) < 1e-6 * scale
@@ -208,11 +213,14 @@ def test_bad_simulate_arguments(kwargs, message):
         gc.simulate(sdof(), **kwargs)
 
 
-@pytest.mark.parametrize("kwargs, message", [
-    (dict(exact_rms="false"), "exact_rms must be True or False"),
-    (dict(max_steps=2**63), "max_steps must be a positive integer"),
-    (dict(max_window_events=True), "max_window_events must be a positive integer"),
-])
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        (dict(exact_rms="false"), "exact_rms must be True or False"),
+        (dict(max_steps=2**63), "max_steps must be a positive integer"),
+        (dict(max_window_events=True), "max_window_events must be a positive integer"),
+    ],
+)
 def test_sweep_validates_the_simulate_options_the_same_way(kwargs, message):
     # One validator (simulate.checked_options) for simulate and every sweep.
     with pytest.raises(ValueError, match=message):
@@ -245,8 +253,9 @@ def test_too_few_steps_raise_integration_error_with_partial_solution():
     assert "t=" in str(err) and "CV_TOO_MUCH_WORK" in str(err)
     # The partial samples are the same as those of a complete run.
     full = gc.simulate(m, t_end=1.0, dt=1e-3)
-    np.testing.assert_allclose(part.position("x"), full.position("x")[: len(part.t)],
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        part.position("x"), full.position("x")[: len(part.t)], rtol=0, atol=1e-9
+    )
 
 
 def test_unknown_names_on_the_solution():

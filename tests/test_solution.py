@@ -21,9 +21,11 @@ def test_to_pandas_and_csv(tmp_path):
 
 def test_plots_render_to_png(tmp_path):
     sol = gc.simulate(gc.presets.rattle_benchmark("R2"), t_end=0.05, dt=1e-4)
-    for fig in (sol.plot_time(["input", "loose"], "velocity"),
-                sol.plot_time("loose", "acceleration", t_range=(0.01, 0.04)),
-                sol.plot_force("mesh")):
+    for fig in (
+        sol.plot_time(["input", "loose"], "velocity"),
+        sol.plot_time("loose", "acceleration", t_range=(0.01, 0.04)),
+        sol.plot_force("mesh"),
+    ):
         assert isinstance(fig, matplotlib.figure.Figure)
         ax = fig.axes[0]
         assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel()  # units on both axes
@@ -53,8 +55,13 @@ def test_save_and_load_keep_the_whole_api(tmp_path):
     np.testing.assert_array_equal(back.mode("clutch"), sol.mode("clutch"))
     assert back.events.equals(sol.events)
     assert back.stats == sol.stats and back.success
-    kw = dict(driving_gear="input", loose_gear="loose", reference="flywheel", mesh="mesh",
-              window=(0.05, 0.1))
+    kw = dict(
+        driving_gear="input",
+        loose_gear="loose",
+        reference="flywheel",
+        mesh="mesh",
+        window=(0.05, 0.1),
+    )
     assert gc.metrics.rattle(back, **kw).l_beta == gc.metrics.rattle(sol, **kw).l_beta
     assert repr(back) == repr(sol)
     np.testing.assert_array_equal(back.final_state(), sol.final_state())

@@ -43,11 +43,19 @@ def test_sweep_row_at_backlash_zero_agrees_with_backlash_1e_12():
     w = 100.0
     m.prescribe("driver", speed=w, harmonics=[(2 * w, 1e-4, 0.0)])
     m.set_speed("gear", w * 0.03 / 0.045)
-    m.add_clearance("mesh", "driver", "gear", stiffness=2e8, damping=200.0,
-                    backlash=1e-4, arms=(0.030, 0.045))
+    m.add_clearance(
+        "mesh", "driver", "gear", stiffness=2e8, damping=200.0, backlash=1e-4, arms=(0.030, 0.045)
+    )
     m.add_load("drag", "gear", mean=-2.0)
-    table = gc.sweep(m, {"mesh.backlash": [0.0, 1e-12]}, t_end=0.1, dt=1e-4,
-                     metrics=[gc.sweep.rms("gear")], progress=False, rtol=1e-9)
+    table = gc.sweep(
+        m,
+        {"mesh.backlash": [0.0, 1e-12]},
+        t_end=0.1,
+        dt=1e-4,
+        metrics=[gc.sweep.rms("gear")],
+        progress=False,
+        rtol=1e-9,
+    )
     assert list(table["status"]) == ["ok", "ok"]
     rms = table.filter(like="rms").to_numpy()[:, 0]
     # 1e-12 m against a ~1e-7 m static deflection (2 N m / 0.045 m / 2e8 N/m): 1e-5
@@ -75,9 +83,16 @@ def test_rack_mesh_started_on_the_flank_under_load():
     m.set_speed("carrier", v)
     off = gears.rack_mesh_phase_offset(pair, gear_angle=0.0, carrier_position=0.0)
     m_eq = 20.0 / math.cos(alpha) ** 2
-    m.add_rack_mesh("mesh", "gear", pair=pair, carrier="carrier",
-                    stiffness=gears.PairStiffness(p, [0.0, p], [[k, 0.0, 0.0, 0.0]]),
-                    backlash=0.0, damping=0.2 * math.sqrt(k * m_eq), phase_offset=off)
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=pair,
+        carrier="carrier",
+        stiffness=gears.PairStiffness(p, [0.0, p], [[k, 0.0, 0.0, 0.0]]),
+        backlash=0.0,
+        damping=0.2 * math.sqrt(k * m_eq),
+        phase_offset=off,
+    )
     m.add_load("push", "carrier", mean=2000.0)
     sol = gc.simulate(m, t_end=0.02, dt=1e-5, rtol=1e-9)
     assert sol.success

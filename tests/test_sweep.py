@@ -6,7 +6,6 @@ import concurrent.futures as cf
 import math
 import multiprocessing
 import pickle
-import threading
 import time
 
 import numpy as np
@@ -32,8 +31,15 @@ def r2(clutch=15.44, backlash_deg=0.18, drag_coulomb=0.05):
     m.set_speed("input", w)
     m.set_speed("loose", w * 0.030 / 0.045)
     m.add_spring("clutch", "flywheel", "input", stiffness=clutch * units.nm_per_deg, damping=0.05)
-    m.add_clearance("mesh", "input", "loose", stiffness=2e8, damping=200.0,
-                    backlash=0.045 * backlash_deg * units.deg, arms=(0.030, 0.045))
+    m.add_clearance(
+        "mesh",
+        "input",
+        "loose",
+        stiffness=2e8,
+        damping=200.0,
+        backlash=0.045 * backlash_deg * units.deg,
+        arms=(0.030, 0.045),
+    )
     m.add_drag("drag", "loose", viscous=1e-4, coulomb=drag_coulomb, coulomb_speed=0.5)
     return m
 
@@ -42,11 +48,16 @@ RATTLE = dict(driving_gear="input", loose_gear="loose", reference="flywheel", me
 
 
 def metrics(window=WINDOW):
-    return [gc.sweep.rms("loose", window=window), gc.sweep.rms("input"),
-            gc.sweep.peak("loose", window=window), gc.sweep.crest_factor("loose"),
-            gc.sweep.kurtosis("loose", window=window), gc.sweep.impacts("mesh"),
-            gc.sweep.free_flight("mesh", window=window),
-            gc.sweep.rattle(window=window, **RATTLE)]
+    return [
+        gc.sweep.rms("loose", window=window),
+        gc.sweep.rms("input"),
+        gc.sweep.peak("loose", window=window),
+        gc.sweep.crest_factor("loose"),
+        gc.sweep.kurtosis("loose", window=window),
+        gc.sweep.impacts("mesh"),
+        gc.sweep.free_flight("mesh", window=window),
+        gc.sweep.rattle(window=window, **RATTLE),
+    ]
 
 
 def speed_range(sol):
@@ -67,8 +78,14 @@ def test_rows_equal_one_by_one_simulate_and_metrics_exactly():
     backlash = [0.18, 0.25]
     kt = [c * units.nm_per_deg for c in clutch]
     bl = [0.045 * b * units.deg for b in backlash]
-    table = gc.sweep(r2(), {"clutch.stiffness": kt, "mesh.backlash": bl}, t_end=T_END, dt=DT,
-                     metrics=metrics() + [speed_range], progress=False)
+    table = gc.sweep(
+        r2(),
+        {"clutch.stiffness": kt, "mesh.backlash": bl},
+        t_end=T_END,
+        dt=DT,
+        metrics=metrics() + [speed_range],
+        progress=False,
+    )
     assert list(table.index) == [0, 1, 2, 3]
     assert (table.status == "ok").all() and (table.flag == "CV_SUCCESS").all()
     i = 0
@@ -101,8 +118,10 @@ def test_rows_equal_one_by_one_simulate_and_metrics_exactly():
 
 
 def test_thread_count_and_a_process_pool_do_not_change_rows():
-    params = {"clutch.stiffness": [150.0, 400.0, 900.0],
-              "mesh.damping": lambda rng: rng.uniform(100.0, 300.0)}  # drawn per variant
+    params = {
+        "clutch.stiffness": [150.0, 400.0, 900.0],
+        "mesh.damping": lambda rng: rng.uniform(100.0, 300.0),
+    }  # drawn per variant
     kw = dict(t_end=0.05, dt=1e-4, metrics=metrics((0.02, 0.05)), progress=False, seed=7)
     one = gc.sweep(r2(), params, threads=1, **kw)
     two = gc.sweep(r2(), params, threads=2, **kw)
@@ -124,9 +143,15 @@ def test_failures_are_rows_and_the_sweep_goes_on():
             raise RuntimeError("no")
         return 1.0
 
-    table = gc.sweep(tiny(), {"s.stiffness": [1e4, -5.0, 1e12, 2e4]}, t_end=0.1, dt=1e-3,
-                     max_steps=600, metrics={"rms": gc.sweep.rms("x"), "boom": boom},
-                     progress=False)
+    table = gc.sweep(
+        tiny(),
+        {"s.stiffness": [1e4, -5.0, 1e12, 2e4]},
+        t_end=0.1,
+        dt=1e-3,
+        max_steps=600,
+        metrics={"rms": gc.sweep.rms("x"), "boom": boom},
+        progress=False,
+    )
     assert list(table.status) == ["ok", "invalid", "failed", "metric_error"]
     assert table.loc[0, "boom"] == 1.0 and math.isfinite(table.loc[0, "rms"])
     assert "stiffness" in table.loc[1, "message"]
@@ -141,11 +166,17 @@ def test_failures_are_rows_and_the_sweep_goes_on():
 
 def test_parameter_names_grid_zip_dataframe_and_aliases():
     m = gc.presets.neutral_rattle(clutch_stiffness=0.2)
-    names = ["engine.harmonics[0].amplitude", "clutch.drive_stages[0].stiffness",
-             "loose.inertia", "input.speed", "clutch.hysteresis"]
+    names = [
+        "engine.harmonics[0].amplitude",
+        "clutch.drive_stages[0].stiffness",
+        "loose.inertia",
+        "input.speed",
+        "clutch.hysteresis",
+    ]
     kw = dict(t_end=0.02, dt=1e-3, progress=False, metrics=[gc.sweep.rms("loose")])
-    zipped = gc.sweep(m, {n: [v, v] for n, v in zip(names, [20.0, 3.0, 6e-4, 80.0, 1.0])},
-                      grid=False, **kw)
+    zipped = gc.sweep(
+        m, {n: [v, v] for n, v in zip(names, [20.0, 3.0, 6e-4, 80.0, 1.0])}, grid=False, **kw
+    )
     assert len(zipped) == 2 and (zipped.status == "ok").all()
     # The model the variant ran: rebuilt with the values in place.
     table = gc.sweep(m, {"engine.harmonics[0][1]": [20.0]}, keep=True, **kw)
@@ -160,8 +191,9 @@ def test_parameter_names_grid_zip_dataframe_and_aliases():
     rows = pd.DataFrame({"loose.inertia": [5e-4, 6e-4], "clutch.hysteresis": [1.2, 0.6]})
     framed = gc.sweep(m, rows, **kw)
     assert list(framed["clutch.hysteresis"]) == [1.2, 0.6]
-    assert len(gc.sweep(m, {"loose.inertia": [1e-4, 2e-4], "clutch.hysteresis": [1, 2, 3]},
-                        **kw)) == 6
+    assert (
+        len(gc.sweep(m, {"loose.inertia": [1e-4, 2e-4], "clutch.hysteresis": [1, 2, 3]}, **kw)) == 6
+    )
     # No parameters: the model itself.
     assert len(gc.sweep(m, {}, **kw)) == 1
 
@@ -175,8 +207,9 @@ def test_bad_parameters_and_options_raise_one_clear_error():
         with pytest.raises(ValueError, match="unknown parameter"):
             gc.sweep(m, {bad: [1.0]}, **kw)
     with pytest.raises(ValueError, match="name the same value"):
-        gc.sweep(m, {"flywheel.harmonics[0][1]": [1.0],
-                     "flywheel.harmonics[0].amplitude": [1.0]}, **kw)
+        gc.sweep(
+            m, {"flywheel.harmonics[0][1]": [1.0], "flywheel.harmonics[0].amplitude": [1.0]}, **kw
+        )
     with pytest.raises(ValueError, match="sequence of values"):
         gc.sweep(m, {"clutch.stiffness": 3.0}, **kw)
     with pytest.raises(ValueError, match="same length"):
@@ -190,8 +223,9 @@ def test_bad_parameters_and_options_raise_one_clear_error():
     with pytest.raises(ValueError, match="no contact"):
         gc.sweep(m, {}, metrics=[gc.sweep.impacts("clutch")], **kw)
     with pytest.raises(ValueError, match="appears twice"):
-        gc.sweep(m, {}, metrics=[gc.sweep.rms("loose"), gc.sweep.rms("loose", window=(0, 0.01))],
-                 **kw)
+        gc.sweep(
+            m, {}, metrics=[gc.sweep.rms("loose"), gc.sweep.rms("loose", window=(0, 0.01))], **kw
+        )
     with pytest.raises(ValueError, match="oversample"):
         gc.sweep(m, {}, oversample=4, **kw)
 
@@ -236,9 +270,15 @@ def test_ctrl_c_raises_sweep_interrupted_with_the_finished_rows():
 
     start = time.perf_counter()
     with pytest.raises(gc.SweepInterrupted) as info:
-        gc.sweep(r2(), {"clutch.stiffness": np.linspace(100.0, 900.0, 200)}, t_end=0.5,
-                 dt=1e-3, metrics=[gc.sweep.rms("loose"), speed_range_then_ctrl_c], threads=2,
-                 progress=False)
+        gc.sweep(
+            r2(),
+            {"clutch.stiffness": np.linspace(100.0, 900.0, 200)},
+            t_end=0.5,
+            dt=1e-3,
+            metrics=[gc.sweep.rms("loose"), speed_range_then_ctrl_c],
+            threads=2,
+            progress=False,
+        )
     # Responsiveness, not speed: without the interrupt the sweep runs ~100 s.
     assert time.perf_counter() - start < 40.0
     assert isinstance(info.value, KeyboardInterrupt)
@@ -247,8 +287,9 @@ def test_ctrl_c_raises_sweep_interrupted_with_the_finished_rows():
     assert (partial.status == "ok").all()
     assert partial["v_max"].notna().all()
     first = partial.index[0]
-    sol = gc.simulate(r2(clutch=partial.loc[first, "clutch.stiffness"] / units.nm_per_deg),
-                      0.5, 1e-3)
+    sol = gc.simulate(
+        r2(clutch=partial.loc[first, "clutch.stiffness"] / units.nm_per_deg), 0.5, 1e-3
+    )
     assert partial.loc[first, "loose.rms"] == pytest.approx(sol.rms("loose"), rel=1e-12)
 
 
@@ -268,12 +309,16 @@ def test_a_progress_bar_on_a_terminal_only(monkeypatch, capsys):
 def test_a_dask_local_cluster_equals_the_local_run():
     # dask is a test dependency (tools/dev.sh installs it): a missing install fails here.
     import distributed
+
     params = {"clutch.stiffness": [150.0, 400.0, 900.0, 1200.0]}
     kw = dict(t_end=0.05, dt=1e-4, metrics=metrics((0.02, 0.05)), progress=False)
     local = gc.sweep(r2(), params, **kw)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, \
-            distributed.Client(cluster) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
         remote = gc.sweep(r2(), params, executor=client.get_executor(), **kw)
     pd.testing.assert_frame_equal(local, remote, check_exact=True)
 
@@ -289,13 +334,29 @@ def test_huge_sweeps_are_refused_up_front_with_the_reason():
         gc.sweep(tiny(), huge, t_end=0.01, dt=1e-3, metrics=[gc.sweep.rms("x")])
     # Kept solutions: 3 x 1e7 samples x 57 bytes (1 DOF, 1 element) > 1 GB.
     with pytest.raises(ValueError, match=r"3 kept solutions .*max_output_bytes=1e\+09"):
-        gc.sweep(tiny(), {"s.stiffness": [1e4, 2e4, 3e4]}, t_end=10.0, dt=1e-6, keep=True,
-                 max_output_bytes=1e9, metrics=[gc.sweep.rms("x")], threads=1)
+        gc.sweep(
+            tiny(),
+            {"s.stiffness": [1e4, 2e4, 3e4]},
+            t_end=10.0,
+            dt=1e-6,
+            keep=True,
+            max_output_bytes=1e9,
+            metrics=[gc.sweep.rms("x")],
+            threads=1,
+        )
     with pytest.raises(ValueError, match="max_output_bytes"):
         gc.sweep(tiny(), {"s.stiffness": [1e4]}, t_end=0.01, dt=1e-3, max_output_bytes=-1)
     # The same sweep within the budget runs.
-    df = gc.sweep(tiny(), {"s.stiffness": [1e4, 2e4, 3e4]}, t_end=0.01, dt=1e-3, keep=True,
-                  metrics=[gc.sweep.rms("x")], threads=1, progress=False)
+    df = gc.sweep(
+        tiny(),
+        {"s.stiffness": [1e4, 2e4, 3e4]},
+        t_end=0.01,
+        dt=1e-3,
+        keep=True,
+        metrics=[gc.sweep.rms("x")],
+        threads=1,
+        progress=False,
+    )
     assert (df.status == "ok").all() and df.solution.notna().all()
 
 
@@ -307,16 +368,20 @@ def test_local_blocks_do_not_change_rows(monkeypatch):
     sweep_module = sys.modules["gearcore.sweep"]  # the module; gc.sweep is the function
 
     params = {"s.stiffness": np.linspace(1e4, 5e4, 11)}
-    kw = dict(t_end=0.05, dt=1e-3, metrics=[gc.sweep.rms("x"), gc.sweep.peak("x"),
-                                              lambda sol: float(sol.position("x")[-1])],
-              threads=2, progress=False, keep=[0, 7])
+    kw = dict(
+        t_end=0.05,
+        dt=1e-3,
+        metrics=[gc.sweep.rms("x"), gc.sweep.peak("x"), lambda sol: float(sol.position("x")[-1])],
+        threads=2,
+        progress=False,
+        keep=[0, 7],
+    )
     whole = gc.sweep(tiny(), params, **kw)
     monkeypatch.setattr(sweep_module, "LOCAL_BLOCK", 3)
     blocks = gc.sweep(tiny(), params, **kw)
     pd.testing.assert_frame_equal(whole.drop(columns="solution"), blocks.drop(columns="solution"))
     assert blocks.solution.notna().sum() == 2
-    np.testing.assert_array_equal(blocks.solution[7].position("x"),
-                                  whole.solution[7].position("x"))
+    np.testing.assert_array_equal(blocks.solution[7].position("x"), whole.solution[7].position("x"))
 
 
 def test_fields_of_a_defect_are_parameters():
@@ -328,8 +393,13 @@ def test_fields_of_a_defect_are_parameters():
     base = gear_pair_6dof(defects=defect(2e-3))
     kw = dict(t_end=2e-3, dt=1e-4)
     widths = [1e-3, 4e-3, -1e-3]
-    table = gc.sweep(base, {"mesh.defects[0].width": widths}, metrics=[gc.sweep.rms("gear")],
-                     progress=False, **kw)
+    table = gc.sweep(
+        base,
+        {"mesh.defects[0].width": widths},
+        metrics=[gc.sweep.rms("gear")],
+        progress=False,
+        **kw,
+    )
     assert list(table.status) == ["ok", "ok", "invalid"]
     assert "width" in table.loc[2, "message"]
     for i, w in enumerate(widths[:2]):

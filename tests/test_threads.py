@@ -57,8 +57,12 @@ def test_a_reused_solver_equals_a_fresh_one():
 
     # The last warm-up run has events (its restarts set CVODE's initial step) and a
     # looser tolerance.
-    for model, kw in ((smooth, {"max_step": 1e-5}), (smooth, {"method": "adams"}),
-                      (smooth, {"rtol": 1e-10}), (r2, {"rtol": 1e-6, "max_step": 2e-6})):
+    for model, kw in (
+        (smooth, {"max_step": 1e-5}),
+        (smooth, {"method": "adams"}),
+        (smooth, {"rtol": 1e-10}),
+        (r2, {"rtol": 1e-6, "max_step": 2e-6}),
+    ):
         gc.simulate(model, t_end=0.02, dt=1e-3, **kw)
     reused = run()
     fresh = {}

@@ -12,9 +12,9 @@ import gearcore as gc
 from gearcore import signal as gs
 from gearcore import tsa
 
-Z = 23                      # teeth of the gear on the synchronized shaft
-FS = 40960.0                # Hz
-F_SHAFT = 10.0              # Hz: exactly 4096 samples per revolution
+Z = 23  # teeth of the gear on the synchronized shaft
+FS = 40960.0  # Hz
+F_SHAFT = 10.0  # Hz: exactly 4096 samples per revolution
 N_REV = 4096
 
 
@@ -24,7 +24,7 @@ def gear(theta: np.ndarray, fault: float = 0.0) -> np.ndarray:
     about one tooth at 1 rad (a tooth fault of size ``fault``)."""
     mesh = np.cos(Z * theta) + 0.5 * np.cos(2 * Z * theta + 0.3)
     x = (1.0 + 0.05 * np.cos(theta)) * mesh + 0.4 * np.sin(theta) + 0.2 * np.sin(2 * theta + 1.0)
-    d = np.angle(np.exp(1j * (theta - 1.0)))          # angle from the fault, -pi..pi
+    d = np.angle(np.exp(1j * (theta - 1.0)))  # angle from the fault, -pi..pi
     return x + fault * np.exp(-0.5 * (d / 0.05) ** 2) * np.cos(Z * theta)
 
 
@@ -37,12 +37,13 @@ def ramp(duration: float, f0: float, f1: float) -> tuple[np.ndarray, np.ndarray]
 
 # -- the average ------------------------------------------------------------------------
 
+
 def test_constant_speed_average_is_the_synchronous_waveform():
     t = np.arange(int(5.5 * FS)) / FS
     theta = 2 * np.pi * F_SHAFT * t
     avg = tsa.synchronous_average(gear(theta, 1.0), angle=theta, fs=FS)
-    assert avg.revolutions == 54                  # 5.5 s at 10 Hz: 54 whole revolutions
-    assert avg.samples_per_rev == N_REV           # 4096 intervals per rev: not doubled
+    assert avg.revolutions == 54  # 5.5 s at 10 Hz: 54 whole revolutions
+    assert avg.samples_per_rev == N_REV  # 4096 intervals per rev: not doubled
     assert avg.start_angle == 0.0
     assert avg.shaft_frequency == pytest.approx(F_SHAFT, rel=1e-12)
     np.testing.assert_allclose(avg.angle, 2 * np.pi * np.arange(N_REV) / N_REV, rtol=0, atol=1e-15)
@@ -58,7 +59,7 @@ def test_average_starts_at_a_whole_turn_of_the_absolute_angle():
     theta = 2 * np.pi * F_SHAFT * t + 7.0
     avg = tsa.synchronous_average(gear(theta), angle=theta, samples_per_rev=1000)
     assert avg.start_angle == pytest.approx(4 * np.pi)
-    assert math.isnan(avg.shaft_frequency)        # no times given
+    assert math.isnan(avg.shaft_frequency)  # no times given
     # Off-grid samples: the cubic spline's error for these waveforms (>= 89 samples per
     # period of the highest order 46) is ~ (2 pi / 89)^4 / 384 ~ 6e-8 of the amplitude.
     np.testing.assert_allclose(avg.signal, gear(avg.angle), rtol=0, atol=1e-6)
@@ -111,8 +112,9 @@ def test_tacho_pulse_train_with_several_pulses_per_rev():
     t, theta = ramp(2.0, 10.0, 12.0)
     theta = theta + 0.3
     x = gear(theta, 0.5)
-    train = tsa.synchronous_average(x, t=t, tacho=np.sin(4 * theta), pulses_per_rev=4,
-                                    samples_per_rev=2048)
+    train = tsa.synchronous_average(
+        x, t=t, tacho=np.sin(4 * theta), pulses_per_rev=4, samples_per_rev=2048
+    )
     direct = tsa.synchronous_average(x, angle=theta, samples_per_rev=2048)
     assert train.revolutions == direct.revolutions == 21
     np.testing.assert_allclose(train.signal, np.roll(direct.signal, -512), rtol=0, atol=1e-6)
@@ -130,7 +132,7 @@ def test_noisy_pulse_train_triggers_once_per_pulse():
     x = gear(theta, 0.5)
     rng = np.random.default_rng(7)
     train = 0.5 + 0.5 * np.tanh(np.sin(theta) / 0.05) + rng.normal(0.0, 0.02, t.size)
-    assert np.sum(np.diff((train > 0.5).astype(int)) == 1) >= 28    # not 22: the noise
+    assert np.sum(np.diff((train > 0.5).astype(int)) == 1) >= 28  # not 22: the noise
     from_train = tsa.synchronous_average(x, fs=FS, tacho=train, samples_per_rev=2048)
     direct = tsa.synchronous_average(x, angle=theta, samples_per_rev=2048)
     assert from_train.revolutions == direct.revolutions == 21
@@ -191,14 +193,25 @@ def test_channels_share_the_timing():
 
 # -- regular / residual / difference ------------------------------------------------------
 
+
 def test_decomposition_keeps_exactly_the_defined_orders():
     n = 1024
     theta = 2 * np.pi * np.arange(n) / n
-    parts = {                          # order -> amplitude
-        0: 0.7, 1: 0.4, 2: 0.3, 3: 0.25, 5: 0.2,          # mean, shaft orders, other
-        Z - 1: 0.11, Z: 1.0, Z + 1: 0.12, Z + 2: 0.05,    # mesh, its sidebands
-        2 * Z - 1: 0.06, 2 * Z: 0.5, 2 * Z + 1: 0.07,
-        10 * Z: 0.1, 10 * Z + 1: 0.03,                    # a high mesh harmonic
+    parts = {  # order -> amplitude
+        0: 0.7,
+        1: 0.4,
+        2: 0.3,
+        3: 0.25,
+        5: 0.2,  # mean, shaft orders, other
+        Z - 1: 0.11,
+        Z: 1.0,
+        Z + 1: 0.12,
+        Z + 2: 0.05,  # mesh, its sidebands
+        2 * Z - 1: 0.06,
+        2 * Z: 0.5,
+        2 * Z + 1: 0.07,
+        10 * Z: 0.1,
+        10 * Z + 1: 0.03,  # a high mesh harmonic
     }
     comp = {o: a * np.cos(o * theta + 0.1 * o) for o, a in parts.items()}
     x = sum(comp.values())
@@ -218,8 +231,9 @@ def test_decomposition_keeps_exactly_the_defined_orders():
 
     # Options: fewer harmonics, more shaft orders, second-order sidebands.
     d2 = tsa.decompose(x, Z, shaft_harmonics=3, mesh_harmonics=1, sidebands=2)
-    np.testing.assert_allclose(d2.regular, comp[0] + comp[1] + comp[2] + comp[3] + comp[Z],
-                               rtol=0, atol=atol)
+    np.testing.assert_allclose(
+        d2.regular, comp[0] + comp[1] + comp[2] + comp[3] + comp[Z], rtol=0, atol=atol
+    )
     kept = [o for o in parts if o not in (0, 1, 2, 3, Z, Z - 1, Z + 1, Z + 2)]
     np.testing.assert_allclose(d2.difference, sum(comp[o] for o in kept), rtol=0, atol=atol)
 
@@ -265,9 +279,12 @@ _X = np.sin(_THETA)
         (dict(angle=_THETA, t=_T[::-1]), "t must be strictly increasing"),
         (dict(tacho=[0.0, 0.1, 0.2]), "tacho needs the sample rate fs or the sample times t"),
         (dict(fs=FS, tacho=[0.0, 0.2, 0.1]), "tacho must be strictly increasing"),
-        (dict(fs=FS, tacho=[0.0, 0.1], pulses_per_rev=2), "at least one whole revolution, "
-         r"got none \(tacho has 2 pulse"),
-        (dict(fs=FS, tacho=[0.0, 5.0]), "tacho has 1 pulse"),   # 5 s: after the record
+        (
+            dict(fs=FS, tacho=[0.0, 0.1], pulses_per_rev=2),
+            "at least one whole revolution, "
+            r"got none \(tacho has 2 pulse",
+        ),
+        (dict(fs=FS, tacho=[0.0, 5.0]), "tacho has 1 pulse"),  # 5 s: after the record
         (dict(fs=FS, tacho=[0.0, 0.1], pulses_per_rev=0), "pulses_per_rev must be an integer"),
         (dict(fs=FS, tacho=np.ones_like(_T)), "tacho is a constant pulse train"),
         (dict(fs=FS, tacho=[0.0, np.nan, 0.2]), "tacho must be finite, got nan at flat index 1"),
@@ -321,12 +338,12 @@ def test_tsa_of_a_simulation_with_its_exact_shaft_angle():
     average keeps the engine orders (1 dominant, 2 at 0.3 of its torque) that excite it."""
     import gearcore as gc
 
-    model = gc.presets.neutral_rattle(clutch_stiffness=15.44, dominant_order=1,
-                                      acceleration=150)
+    model = gc.presets.neutral_rattle(clutch_stiffness=15.44, dominant_order=1, acceleration=150)
     sol = gc.simulate(model, t_end=1.2, dt=1e-4)
     late = sol.t >= 0.2
-    avg = gc.tsa.synchronous_average(sol.acceleration("flywheel")[late], t=sol.t[late],
-                                     angle=sol.position("flywheel")[late])
+    avg = gc.tsa.synchronous_average(
+        sol.acceleration("flywheel")[late], t=sol.t[late], angle=sol.position("flywheel")[late]
+    )
     assert avg.revolutions >= 12
     assert avg.shaft_frequency == pytest.approx(800 / 60, rel=0.02)
     orders, amp = gc.spectrum.order_spectrum(avg)

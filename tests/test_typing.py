@@ -34,12 +34,24 @@ def test_stub_and_marker_are_installed():
 
 
 def test_stubtest(tmp_path):
-    pytest.importorskip("mypy.stubtest", reason="mypy is not installed "
-                        "(bash tools/dev.sh test installs it)")
+    pytest.importorskip(
+        "mypy.stubtest", reason="mypy is not installed (bash tools/dev.sh test installs it)"
+    )
     # Run away from the source tree: the installed package is the one checked.
     proc = subprocess.run(
-        [sys.executable, "-m", "mypy.stubtest", "gearcore._core", "--concise",
-         "--strict-type-check-only", "--allowlist", str(ALLOWLIST)],
-        cwd=tmp_path, capture_output=True, text=True, timeout=600,
+        [
+            sys.executable,
+            "-m",
+            "mypy.stubtest",
+            "gearcore._core",
+            "--concise",
+            "--strict-type-check-only",
+            "--allowlist",
+            str(ALLOWLIST),
+        ],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=600,
     )
     assert proc.returncode == 0, f"stubtest found differences:\n{proc.stdout}{proc.stderr}"

@@ -4,9 +4,9 @@
 
 #include <array>
 #include <memory>
-#include <utility>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
 
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
@@ -87,19 +87,18 @@ void bind_model(py::module_& m) {
         .def(
             "add_spring",
             [](Model& self, const std::string& name, const std::string& a,
-               const std::optional<std::string>& b, double stiffness, double damping,
-               double arm_a, double arm_b) {
+               const std::optional<std::string>& b, double stiffness, double damping, double arm_a,
+               double arm_b) {
                 self.add_spring(name, a, or_ground(b), stiffness, damping, arm_a, arm_b);
             },
-            py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"),
-            py::arg("damping"), py::arg("arm_a"), py::arg("arm_b"))
+            py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"), py::arg("damping"),
+            py::arg("arm_a"), py::arg("arm_b"))
         .def(
             "add_drag",
             [](Model& self, const std::string& name, const std::string& a,
                const std::optional<std::string>& b, double viscous, double coulomb,
                double coulomb_speed, double arm_a, double arm_b) {
-                self.add_drag(name, a, or_ground(b), viscous, coulomb, coulomb_speed, arm_a,
-                              arm_b);
+                self.add_drag(name, a, or_ground(b), viscous, coulomb, coulomb_speed, arm_a, arm_b);
             },
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("viscous"), py::arg("coulomb"),
             py::arg("coulomb_speed"), py::arg("arm_a"), py::arg("arm_b"))
@@ -111,14 +110,12 @@ void bind_model(py::module_& m) {
                 self.add_clearance(name, a, or_ground(b), stiffness, backlash, damping, arm_a,
                                    arm_b, law);
             },
-            py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"),
-            py::arg("backlash"), py::arg("damping"), py::arg("arm_a"), py::arg("arm_b"),
-            py::arg("law"))
+            py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"), py::arg("backlash"),
+            py::arg("damping"), py::arg("arm_a"), py::arg("arm_b"), py::arg("law"))
         .def(
             "add_clutch_damper",
             [](Model& self, const std::string& name, const std::string& a,
-               const std::optional<std::string>& b,
-               const std::vector<std::array<double, 4>>& drive,
+               const std::optional<std::string>& b, const std::vector<std::array<double, 4>>& drive,
                const std::vector<std::array<double, 4>>& coast, double end_stop_stiffness,
                double friction_speed, double arm_a, double arm_b) {
                 self.add_clutch_damper(name, a, or_ground(b), to_stages(drive), to_stages(coast),
@@ -179,8 +176,8 @@ void bind_model(py::module_& m) {
                const std::vector<double>& rack_errors, long rack_first_tooth,
                const std::vector<double>& offset_knots, const std::vector<Cubic>& offset_error,
                const std::vector<Cubic>& offset_backlash, const std::vector<DefectRow>& defects,
-               double face_width, bool error_in_damping, double jump_threshold,
-               double jump_width, const std::vector<std::pair<std::string, double>>& terms) {
+               double face_width, bool error_in_damping, double jump_threshold, double jump_width,
+               const std::vector<std::pair<std::string, double>>& terms) {
                 gearcore::GearMeshSpec spec;
                 spec.base_radius_pinion = r_pinion;
                 spec.base_radius_gear = r_gear;
@@ -212,12 +209,11 @@ void bind_model(py::module_& m) {
             py::arg("name"), py::arg("pinion"), py::arg("gear"), py::arg("rack"),
             py::arg("r_pinion"), py::arg("r_gear"), py::arg("z_pinion"), py::arg("z_gear"),
             py::arg("knots"), py::arg("stiffness"), py::arg("error"), py::arg("backlash"),
-            py::arg("damping"), py::arg("law"), py::arg("phase_offset"),
-            py::arg("pinion_errors"), py::arg("gear_errors"), py::arg("rack_errors"),
-            py::arg("rack_first_tooth"), py::arg("offset_knots"), py::arg("offset_error"),
-            py::arg("offset_backlash"), py::arg("defects"), py::arg("face_width"),
-            py::arg("error_in_damping"), py::arg("jump_threshold"), py::arg("jump_width"),
-            py::arg("terms"))
+            py::arg("damping"), py::arg("law"), py::arg("phase_offset"), py::arg("pinion_errors"),
+            py::arg("gear_errors"), py::arg("rack_errors"), py::arg("rack_first_tooth"),
+            py::arg("offset_knots"), py::arg("offset_error"), py::arg("offset_backlash"),
+            py::arg("defects"), py::arg("face_width"), py::arg("error_in_damping"),
+            py::arg("jump_threshold"), py::arg("jump_width"), py::arg("terms"))
         .def(
             "gear_mesh_offset",
             [](const Model& self, const std::string& name, const std::vector<double>& phi) {

@@ -19,9 +19,12 @@ namespace {
 
 const char* status_name(WindowStatus s) {
     switch (s) {
-        case WindowStatus::ok: return "ok";
-        case WindowStatus::outside: return "outside";
-        case WindowStatus::too_few: return "too_few";
+        case WindowStatus::ok:
+            return "ok";
+        case WindowStatus::outside:
+            return "outside";
+        case WindowStatus::too_few:
+            return "too_few";
     }
     return "ok";
 }
@@ -46,8 +49,8 @@ void bind_queries(py::module_& m) {
     m.def(
         "sample_window_uniform",
         [](double t0, double dt, long n, double t_last, double t_from, double t_to) {
-            return result(gearcore::sample_window(gearcore::UniformGrid{t0, dt, n, t_last}, n,
-                                                  t_from, t_to));
+            return result(
+                gearcore::sample_window(gearcore::UniformGrid{t0, dt, n, t_last}, n, t_from, t_to));
         },
         py::arg("t0"), py::arg("dt"), py::arg("n"), py::arg("t_last"), py::arg("t_from"),
         py::arg("t_to"));

@@ -82,11 +82,11 @@ std::vector<sig::Moments> reduce_all(const py::array& x, const Layout& l, bool o
     const auto n_signals = static_cast<std::int64_t>(l.offsets.size());
     py::gil_scoped_release release;
     if (x.itemsize() == 8) {
-        sig::reduce_batch(static_cast<const double*>(x.data()), l.offsets.data(), n_signals, l.length,
-                          l.stride, omit, threads, out.data());
+        sig::reduce_batch(static_cast<const double*>(x.data()), l.offsets.data(), n_signals,
+                          l.length, l.stride, omit, threads, out.data());
     } else {
-        sig::reduce_batch(static_cast<const float*>(x.data()), l.offsets.data(), n_signals, l.length,
-                          l.stride, omit, threads, out.data());
+        sig::reduce_batch(static_cast<const float*>(x.data()), l.offsets.data(), n_signals,
+                          l.length, l.stride, omit, threads, out.data());
     }
     return out;
 }
@@ -100,15 +100,24 @@ void require_float(const py::array& x) {
 
 double stat_of(const sig::Moments& m, Stat s, double ddof) {
     switch (s) {
-        case Stat::mean: return sig::mean(m);
-        case Stat::variance: return sig::variance(m, ddof);
-        case Stat::std: return sig::standard_deviation(m, ddof);
-        case Stat::rms: return sig::rms(m);
-        case Stat::peak: return sig::peak(m);
-        case Stat::peak_to_peak: return sig::peak_to_peak(m);
-        case Stat::crest_factor: return sig::crest_factor(m);
-        case Stat::skewness: return sig::skewness(m);
-        case Stat::kurtosis: return sig::kurtosis(m);
+        case Stat::mean:
+            return sig::mean(m);
+        case Stat::variance:
+            return sig::variance(m, ddof);
+        case Stat::std:
+            return sig::standard_deviation(m, ddof);
+        case Stat::rms:
+            return sig::rms(m);
+        case Stat::peak:
+            return sig::peak(m);
+        case Stat::peak_to_peak:
+            return sig::peak_to_peak(m);
+        case Stat::crest_factor:
+            return sig::crest_factor(m);
+        case Stat::skewness:
+            return sig::skewness(m);
+        case Stat::kurtosis:
+            return sig::kurtosis(m);
     }
     return 0.0;
 }
@@ -139,13 +148,16 @@ Flags flags_of(const std::vector<sig::Moments>& ms) {
 }
 
 py::tuple one_stat(const py::array& x, int axis, const std::string& name, bool omit, double ddof,
-               int threads) {
-    static const std::pair<const char*, Stat> names[] = {
-        {"mean", Stat::mean},         {"var", Stat::variance},
-        {"std", Stat::std},           {"rms", Stat::rms},
-        {"peak", Stat::peak},         {"peak_to_peak", Stat::peak_to_peak},
-        {"crest_factor", Stat::crest_factor}, {"skewness", Stat::skewness},
-        {"kurtosis", Stat::kurtosis}};
+                   int threads) {
+    static const std::pair<const char*, Stat> names[] = {{"mean", Stat::mean},
+                                                         {"var", Stat::variance},
+                                                         {"std", Stat::std},
+                                                         {"rms", Stat::rms},
+                                                         {"peak", Stat::peak},
+                                                         {"peak_to_peak", Stat::peak_to_peak},
+                                                         {"crest_factor", Stat::crest_factor},
+                                                         {"skewness", Stat::skewness},
+                                                         {"kurtosis", Stat::kurtosis}};
     Stat which = Stat::mean;
     bool found = false;
     for (const auto& [key, value] : names)
@@ -198,7 +210,8 @@ py::tuple moments(const py::array& x, int axis, bool omit, int threads) {
 }
 
 py::tuple standardized_moment(const py::array& x, int axis, int k, bool omit, int threads) {
-    if (k < 1 || k > 64) throw std::invalid_argument("k must be an integer in 1..64, got " + std::to_string(k));
+    if (k < 1 || k > 64)
+        throw std::invalid_argument("k must be an integer in 1..64, got " + std::to_string(k));
     require_float(x);
     const Layout l = layout_of(x, axis);
     const auto ms = reduce_all(x, l, omit, threads);
@@ -226,9 +239,10 @@ py::tuple standardized_moment(const py::array& x, int axis, int k, bool omit, in
 }  // namespace
 
 void bind_signal(py::module_& m) {
-    m.def("signal_stat", &one_stat, py::arg("x"), py::arg("axis"), py::arg("name"), py::arg("omit"),
-          py::arg("ddof"), py::arg("threads"),
-          "One statistic per signal along axis; returns (values, n_with_nan, n_constant, n_empty).");
+    m.def(
+        "signal_stat", &one_stat, py::arg("x"), py::arg("axis"), py::arg("name"), py::arg("omit"),
+        py::arg("ddof"), py::arg("threads"),
+        "One statistic per signal along axis; returns (values, n_with_nan, n_constant, n_empty).");
     m.def("signal_moments", &moments, py::arg("x"), py::arg("axis"), py::arg("omit"),
           py::arg("threads"));
     m.def("signal_standardized_moment", &standardized_moment, py::arg("x"), py::arg("axis"),

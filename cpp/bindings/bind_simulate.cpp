@@ -105,18 +105,18 @@ void bind_simulate(py::module_& m) {
                                    const auto& s = self.cast<const Solution&>();
                                    return channel_view(s, s.reaction, s.dof_names.size(), self);
                                })
-        .def_property_readonly("mode",
-                               [](py::object self) {
-                                   const auto& s = self.cast<const Solution&>();
-                                   const auto rows = static_cast<py::ssize_t>(s.element_names.size());
-                                   py::array out(py::dtype::of<signed char>(),
-                                                 {rows, static_cast<py::ssize_t>(s.filled)},
-                                                 {static_cast<py::ssize_t>(s.capacity),
-                                                  static_cast<py::ssize_t>(1)},
-                                                 s.mode.empty() ? nullptr : s.mode.data(), self);
-                                   out.attr("flags").attr("writeable") = false;
-                                   return out;
-                               })
+        .def_property_readonly(
+            "mode",
+            [](py::object self) {
+                const auto& s = self.cast<const Solution&>();
+                const auto rows = static_cast<py::ssize_t>(s.element_names.size());
+                py::array out(py::dtype::of<signed char>(),
+                              {rows, static_cast<py::ssize_t>(s.filled)},
+                              {static_cast<py::ssize_t>(s.capacity), static_cast<py::ssize_t>(1)},
+                              s.mode.empty() ? nullptr : s.mode.data(), self);
+                out.attr("flags").attr("writeable") = false;
+                return out;
+            })
         .def_property_readonly("event_table",
                                [](const Solution& s) {
                                    // Columns as arrays: cheap to hand to pandas.

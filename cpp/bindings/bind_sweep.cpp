@@ -81,16 +81,17 @@ void bind_sweep(py::module_& m) {
     // order), when given; kept solutions are handed to it and then released here.
     m.def(
         "run_batch",
-        [](std::vector<gearcore::Model> models, double t0, double t_end, double dt,
-           double rtol, const std::vector<std::vector<double>>& atol, const std::string& method,
-           double max_step, long max_steps, const std::vector<std::vector<double>>& initial_state,
+        [](std::vector<gearcore::Model> models, double t0, double t_end, double dt, double rtol,
+           const std::vector<std::vector<double>>& atol, const std::string& method, double max_step,
+           long max_steps, const std::vector<std::vector<double>>& initial_state,
            long max_window_events, double event_window, bool exact_rms,
            const std::vector<Reducer>& reducers, py::object scales, int threads,
            std::vector<bool> keep, py::object on_done, double poll_interval) {
             const std::size_t n = models.size();
             if (!(atol.size() <= 1 || atol.size() == n) ||
                 !(initial_state.size() <= 1 || initial_state.size() == n))
-                throw std::invalid_argument("run_batch: atol and initial_state need 0, 1 or n lists");
+                throw std::invalid_argument(
+                    "run_batch: atol and initial_state need 0, 1 or n lists");
             // `models` was copied from the Python objects under the GIL: the workers own
             // their data, so nothing the caller does meanwhile can race with them.
             std::vector<gearcore::SimulationOptions> options(
@@ -114,15 +115,18 @@ void bind_sweep(py::module_& m) {
             if (!scales.is_none()) {
                 // Per-variant scales of the scaled reducers (the rattle gain depends on
                 // each variant's inertia, radii and drag); NaN keeps the reducer's own.
-                auto s = scales.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+                auto s =
+                    scales.cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
                 if (s.ndim() != 2 || static_cast<std::size_t>(s.shape(0)) != n ||
                     static_cast<std::size_t>(s.shape(1)) != reducers.size())
-                    throw std::invalid_argument("run_batch: scales must have shape (variants, reducers)");
+                    throw std::invalid_argument(
+                        "run_batch: scales must have shape (variants, reducers)");
                 auto v = s.unchecked<2>();
                 per_variant.assign(n, reducers);
                 for (std::size_t i = 0; i < n; ++i)
                     for (std::size_t j = 0; j < reducers.size(); ++j) {
-                        const double x = v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j));
+                        const double x =
+                            v(static_cast<py::ssize_t>(i), static_cast<py::ssize_t>(j));
                         if (!std::isnan(x)) per_variant[i][j].scale = x;
                     }
             }
@@ -131,9 +135,12 @@ void bind_sweep(py::module_& m) {
             bo.keep.assign(keep.begin(), keep.end());
             const bool callback = !on_done.is_none();
             // Kept solutions wait for this thread's callback: a few per worker at most.
-            if (callback) bo.max_pending_solutions = 2 * static_cast<std::size_t>(
-                gearcore::resolve_threads(threads, static_cast<std::int64_t>(n))) + 2;
-            Batch batch(std::move(models), std::move(options), std::move(per_variant), std::move(bo));
+            if (callback)
+                bo.max_pending_solutions = 2 * static_cast<std::size_t>(gearcore::resolve_threads(
+                                                   threads, static_cast<std::int64_t>(n))) +
+                                           2;
+            Batch batch(std::move(models), std::move(options), std::move(per_variant),
+                        std::move(bo));
 
             bool interrupted = false;
             py::object error;  // a Python exception other than Ctrl-C, rethrown after the join
@@ -149,7 +156,8 @@ void bind_sweep(py::module_& m) {
                     py::gil_scoped_acquire gil;
                     if (PyErr_CheckSignals() != 0) {
                         py::error_already_set e;
-                        if (!is_keyboard_interrupt(e)) error = py::reinterpret_borrow<py::object>(e.value());
+                        if (!is_keyboard_interrupt(e))
+                            error = py::reinterpret_borrow<py::object>(e.value());
                         interrupted = true;
                         break;
                     }
@@ -161,7 +169,8 @@ void bind_sweep(py::module_& m) {
                     try {
                         on_done(i, sol);
                     } catch (py::error_already_set& e) {
-                        if (!is_keyboard_interrupt(e)) error = py::reinterpret_borrow<py::object>(e.value());
+                        if (!is_keyboard_interrupt(e))
+                            error = py::reinterpret_borrow<py::object>(e.value());
                         interrupted = true;
                         reported[static_cast<std::size_t>(i)] = false;
                         break;
@@ -197,10 +206,16 @@ void bind_sweep(py::module_& m) {
                 flags.append(res.flag_name);
                 messages.append(res.message);
                 const auto ii = static_cast<py::ssize_t>(i);
-                for (std::size_t j = 0; j < r; ++j) vv(ii, static_cast<py::ssize_t>(j)) = res.values[j];
+                for (std::size_t j = 0; j < r; ++j)
+                    vv(ii, static_cast<py::ssize_t>(j)) = res.values[j];
                 const gearcore::SolverStats& s = res.stats;
-                const long row[8] = {s.steps, s.rhs_evals, s.jac_evals, s.root_evals, s.events,
-                                     s.error_test_failures, s.nonlinear_convergence_failures,
+                const long row[8] = {s.steps,
+                                     s.rhs_evals,
+                                     s.jac_evals,
+                                     s.root_evals,
+                                     s.events,
+                                     s.error_test_failures,
+                                     s.nonlinear_convergence_failures,
                                      s.reinitializations};
                 for (py::ssize_t j = 0; j < 8; ++j) sv(ii, j) = row[j];
             }

@@ -26,14 +26,22 @@ bool reads_dof(ReducerKind k) {
 
 const char* kind_name(ReducerKind k) {
     switch (k) {
-        case ReducerKind::rms: return "rms";
-        case ReducerKind::scaled_rms: return "scaled_rms";
-        case ReducerKind::peak: return "peak";
-        case ReducerKind::crest_factor: return "crest_factor";
-        case ReducerKind::kurtosis: return "kurtosis";
-        case ReducerKind::impacts: return "impacts";
-        case ReducerKind::impact_rate: return "impact_rate";
-        case ReducerKind::free_flight_fraction: return "free_flight_fraction";
+        case ReducerKind::rms:
+            return "rms";
+        case ReducerKind::scaled_rms:
+            return "scaled_rms";
+        case ReducerKind::peak:
+            return "peak";
+        case ReducerKind::crest_factor:
+            return "crest_factor";
+        case ReducerKind::kurtosis:
+            return "kurtosis";
+        case ReducerKind::impacts:
+            return "impacts";
+        case ReducerKind::impact_rate:
+            return "impact_rate";
+        case ReducerKind::free_flight_fraction:
+            return "free_flight_fraction";
     }
     return "?";
 }
@@ -75,8 +83,9 @@ ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, doubl
 
 SampleRange window_samples(const Solution& sol, const Reducer& reducer) {
     const long n = sol.filled;
-    if (n < 2) invalid("reducer " + std::string(kind_name(reducer.kind)) + "(" + reducer.target +
-                       "): the solution has fewer than two samples");
+    if (n < 2)
+        invalid("reducer " + std::string(kind_name(reducer.kind)) + "(" + reducer.target +
+                "): the solution has fewer than two samples");
     if (reducer.whole_run) return {0, n - 1};
     const double* t = sol.t.data();
     const SampleWindow w =
@@ -95,8 +104,9 @@ double reduce(const Solution& sol, const Reducer& reducer) {
     const auto cap = static_cast<std::size_t>(sol.capacity);
     if (reads_dof(reducer.kind)) {
         const long d = find(sol.dof_names, reducer.target);
-        if (d < 0) invalid(std::string(kind_name(reducer.kind)) + ": unknown DOF '" +
-                           reducer.target + "'");
+        if (d < 0)
+            invalid(std::string(kind_name(reducer.kind)) + ": unknown DOF '" + reducer.target +
+                    "'");
         const std::size_t row = static_cast<std::size_t>(d) * cap;
         const auto first = static_cast<std::size_t>(r.first);
         if ((reducer.kind == ReducerKind::rms || reducer.kind == ReducerKind::scaled_rms) &&
@@ -104,32 +114,39 @@ double reduce(const Solution& sol, const Reducer& reducer) {
             const double value = exact_rms(sol, static_cast<int>(d), r.first, r.last);
             return reducer.kind == ReducerKind::scaled_rms ? reducer.scale * value : value;
         }
-        const signal::Moments m = signal::reduce(sol.acceleration.data() + row + first,
-                                                 r.last - r.first + 1, 1, false);
+        const signal::Moments m =
+            signal::reduce(sol.acceleration.data() + row + first, r.last - r.first + 1, 1, false);
         switch (reducer.kind) {
-            case ReducerKind::rms: return signal::rms(m);
-            case ReducerKind::scaled_rms: return reducer.scale * signal::rms(m);
-            case ReducerKind::peak: return signal::peak(m);
-            case ReducerKind::crest_factor: return signal::crest_factor(m);
-            default: return signal::kurtosis(m);
+            case ReducerKind::rms:
+                return signal::rms(m);
+            case ReducerKind::scaled_rms:
+                return reducer.scale * signal::rms(m);
+            case ReducerKind::peak:
+                return signal::peak(m);
+            case ReducerKind::crest_factor:
+                return signal::crest_factor(m);
+            default:
+                return signal::kurtosis(m);
         }
     }
     const long e = find(sol.element_names, reducer.target);
-    if (e < 0) invalid(std::string(kind_name(reducer.kind)) + ": unknown element '" +
-                       reducer.target + "'");
+    if (e < 0)
+        invalid(std::string(kind_name(reducer.kind)) + ": unknown element '" + reducer.target +
+                "'");
     const ContactSummary c = contacts(sol, e, r, reducer.threshold);
     switch (reducer.kind) {
-        case ReducerKind::impacts: return static_cast<double>(c.impacts);
-        case ReducerKind::impact_rate: return static_cast<double>(c.impacts) / c.span;
-        default: return c.free_time / c.span;
+        case ReducerKind::impacts:
+            return static_cast<double>(c.impacts);
+        case ReducerKind::impact_rate:
+            return static_cast<double>(c.impacts) / c.span;
+        default:
+            return c.free_time / c.span;
     }
 }
 
 Batch::Batch(std::vector<Model> models, std::vector<SimulationOptions> options,
              std::vector<std::vector<Reducer>> reducers, BatchOptions batch_options)
-    : models_(std::move(models)),
-      options_(std::move(options)),
-      reducers_(std::move(reducers)),
+    : models_(std::move(models)), options_(std::move(options)), reducers_(std::move(reducers)),
       batch_(std::move(batch_options)) {
     const std::size_t n = models_.size();
     auto one_or_n = [n](std::size_t size) { return size == 1 || (size == n && n > 0); };
@@ -146,7 +163,8 @@ Batch::Batch(std::vector<Model> models, std::vector<SimulationOptions> options,
             invalid("batch: every variant needs the same number of reducers (" +
                     std::to_string(num_reducers_) + "), got " + std::to_string(list.size()));
         for (const Reducer& r : list) {
-            if (!r.whole_run && !(std::isfinite(r.t_from) && std::isfinite(r.t_to) && r.t_from < r.t_to))
+            if (!r.whole_run &&
+                !(std::isfinite(r.t_from) && std::isfinite(r.t_to) && r.t_from < r.t_to))
                 invalid("reducer " + std::string(kind_name(r.kind)) + "(" + r.target +
                         "): window (" + format_value(r.t_from) + ", " + format_value(r.t_to) +
                         ") s must be increasing and finite");

@@ -2,8 +2,6 @@
 // checks its pointers and handles, translates C arrays into the core's types, calls
 // gearcore::Model / gearcore::simulate and turns any exception into a status code and a
 // thread-local message, since no C++ exception may unwind into a C caller.
-#include "gearcore/gearcore_c.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +17,7 @@
 #include <vector>
 
 #include "gearcore/gear_mesh.hpp"
+#include "gearcore/gearcore_c.h"
 #include "gearcore/model.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
@@ -228,8 +227,8 @@ std::pair<long, long> window(const gearcore::Solution& sol, double t_from, doubl
     const double* t = sol.t.data();
     const gearcore::SampleWindow w =
         gearcore::sample_window([t](long i) { return t[i]; }, n, t_from, t_to);
-    const std::string span = "window (" + gearcore::format_value(t_from) + ", " +
-                             gearcore::format_value(t_to) + ") s";
+    const std::string span =
+        "window (" + gearcore::format_value(t_from) + ", " + gearcore::format_value(t_to) + ") s";
     if (w.status == gearcore::WindowStatus::outside)
         fail(GEARCORE_ERROR_INVALID_ARGUMENT,
              span + " must be increasing and inside the computed samples [" +
@@ -275,9 +274,10 @@ int simulate_model(const char* function, const gearcore_model* model,
         if (o.method != GEARCORE_METHOD_BDF && o.method != GEARCORE_METHOD_ADAMS)
             fail(GEARCORE_ERROR_INVALID_ARGUMENT,
                  "options.method must be GEARCORE_METHOD_BDF (0) or GEARCORE_METHOD_ADAMS (1), "
-                 "got " + std::to_string(o.method));
-        opt.method = o.method == GEARCORE_METHOD_ADAMS ? gearcore::Method::adams
-                                                       : gearcore::Method::bdf;
+                 "got " +
+                     std::to_string(o.method));
+        opt.method =
+            o.method == GEARCORE_METHOD_ADAMS ? gearcore::Method::adams : gearcore::Method::bdf;
         opt.max_step = o.max_step;
         opt.max_steps = o.max_steps;
         opt.exact_rms = o.exact_rms != 0;
@@ -287,7 +287,8 @@ int simulate_model(const char* function, const gearcore_model* model,
         m.check_complete();
         // Refuse outputs beyond the budget before allocating them: the same count as
         // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
-        const double samples = static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
+        const double samples =
+            static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
         const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
                                          static_cast<double>(m.elements().size())) +
                                   static_cast<double>(m.elements().size());
@@ -331,15 +332,24 @@ const char* gearcore_last_error(void) {
 
 const char* gearcore_status_name(int status) {
     switch (status) {
-        case GEARCORE_OK: return "GEARCORE_OK";
-        case GEARCORE_ERROR_NULL_POINTER: return "GEARCORE_ERROR_NULL_POINTER";
-        case GEARCORE_ERROR_BAD_HANDLE: return "GEARCORE_ERROR_BAD_HANDLE";
-        case GEARCORE_ERROR_INVALID_ARGUMENT: return "GEARCORE_ERROR_INVALID_ARGUMENT";
-        case GEARCORE_ERROR_INTEGRATION: return "GEARCORE_ERROR_INTEGRATION";
-        case GEARCORE_ERROR_OUT_OF_MEMORY: return "GEARCORE_ERROR_OUT_OF_MEMORY";
-        case GEARCORE_ERROR_INTERNAL: return "GEARCORE_ERROR_INTERNAL";
-        case GEARCORE_INTERRUPTED: return "GEARCORE_INTERRUPTED";
-        default: return "unknown gearcore status";
+        case GEARCORE_OK:
+            return "GEARCORE_OK";
+        case GEARCORE_ERROR_NULL_POINTER:
+            return "GEARCORE_ERROR_NULL_POINTER";
+        case GEARCORE_ERROR_BAD_HANDLE:
+            return "GEARCORE_ERROR_BAD_HANDLE";
+        case GEARCORE_ERROR_INVALID_ARGUMENT:
+            return "GEARCORE_ERROR_INVALID_ARGUMENT";
+        case GEARCORE_ERROR_INTEGRATION:
+            return "GEARCORE_ERROR_INTEGRATION";
+        case GEARCORE_ERROR_OUT_OF_MEMORY:
+            return "GEARCORE_ERROR_OUT_OF_MEMORY";
+        case GEARCORE_ERROR_INTERNAL:
+            return "GEARCORE_ERROR_INTERNAL";
+        case GEARCORE_INTERRUPTED:
+            return "GEARCORE_INTERRUPTED";
+        default:
+            return "unknown gearcore status";
     }
 }
 
@@ -378,16 +388,15 @@ int gearcore_model_add_inertia(gearcore_model* model, const char* name_, double 
     });
 }
 
-int gearcore_model_add_mass(gearcore_model* model, const char* name_, double mass,
-                            int* index_out) {
+int gearcore_model_add_mass(gearcore_model* model, const char* name_, double mass, int* index_out) {
     return guarded(__func__, [&] {
         const int i = model_of(model).add_mass(name(name_, "name"), mass);
         if (index_out != nullptr) *index_out = i;
     });
 }
 
-int gearcore_model_prescribe(gearcore_model* model, const char* dof, double position,
-                             double speed, int n_harmonics, const double* harmonics_) {
+int gearcore_model_prescribe(gearcore_model* model, const char* dof, double position, double speed,
+                             int n_harmonics, const double* harmonics_) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
         m.prescribe(name(dof, "dof"), position, speed,
@@ -420,14 +429,14 @@ int gearcore_model_add_spring(gearcore_model* model, const char* name_, const ch
                               const char* b, double stiffness, double damping, double arm_a,
                               double arm_b) {
     return guarded(__func__, [&] {
-        model_of(model).add_spring(name(name_, "name"), name(a, "a"), optional_name(b),
-                                   stiffness, damping, arm_a, arm_b);
+        model_of(model).add_spring(name(name_, "name"), name(a, "a"), optional_name(b), stiffness,
+                                   damping, arm_a, arm_b);
     });
 }
 
-int gearcore_model_add_drag(gearcore_model* model, const char* name_, const char* a,
-                            const char* b, double viscous, double coulomb, double coulomb_speed,
-                            double arm_a, double arm_b) {
+int gearcore_model_add_drag(gearcore_model* model, const char* name_, const char* a, const char* b,
+                            double viscous, double coulomb, double coulomb_speed, double arm_a,
+                            double arm_b) {
     return guarded(__func__, [&] {
         model_of(model).add_drag(name(name_, "name"), name(a, "a"), optional_name(b), viscous,
                                  coulomb, coulomb_speed, arm_a, arm_b);
@@ -435,22 +444,22 @@ int gearcore_model_add_drag(gearcore_model* model, const char* name_, const char
 }
 
 int gearcore_model_add_clearance(gearcore_model* model, const char* name_, const char* a,
-                                 const char* b, double stiffness, double backlash,
-                                 double damping, double arm_a, double arm_b, int law) {
+                                 const char* b, double stiffness, double backlash, double damping,
+                                 double arm_a, double arm_b, int law) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
         check_law(law);
-        const char* law_name = law == GEARCORE_LAW_ELASTOBACKLASH ? "elastobacklash" : "kelvin_voigt";
-        m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness,
-                        backlash, damping, arm_a, arm_b, law_name);
+        const char* law_name =
+            law == GEARCORE_LAW_ELASTOBACKLASH ? "elastobacklash" : "kelvin_voigt";
+        m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness, backlash,
+                        damping, arm_a, arm_b, law_name);
     });
 }
 
 int gearcore_model_add_clutch_damper(gearcore_model* model, const char* name_, const char* a,
-                                     const char* b, int n_drive, const double* drive,
-                                     int n_coast, const double* coast,
-                                     double end_stop_stiffness, double friction_speed,
-                                     double arm_a, double arm_b) {
+                                     const char* b, int n_drive, const double* drive, int n_coast,
+                                     const double* coast, double end_stop_stiffness,
+                                     double friction_speed, double arm_a, double arm_b) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
         m.add_clutch_damper(name(name_, "name"), name(a, "a"), optional_name(b),
@@ -496,8 +505,8 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         spec.law = g.law == GEARCORE_LAW_KELVIN_VOIGT ? gearcore::ContactLaw::kelvin_voigt
                                                       : gearcore::ContactLaw::elastobacklash;
         spec.phase_offset = g.phase_offset;
-        spec.pinion_errors =
-            doubles(g.n_pinion_errors, g.pinion_errors, "mesh.n_pinion_errors", "mesh.pinion_errors");
+        spec.pinion_errors = doubles(g.n_pinion_errors, g.pinion_errors, "mesh.n_pinion_errors",
+                                     "mesh.pinion_errors");
         spec.gear_errors =
             doubles(g.n_gear_errors, g.gear_errors, "mesh.n_gear_errors", "mesh.gear_errors");
         require_count(g.n_defects, g.defects, "mesh.n_defects", "mesh.defects");
@@ -510,12 +519,13 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         spec.jump_threshold = g.jump_threshold;
         spec.jump_width = g.jump_width;
         m.add_gear_mesh(name(name_, "name"), name(pinion, "pinion"), name(gear, "gear"),
-                        std::move(spec), optional_name(lateral_pinion), optional_name(lateral_gear));
+                        std::move(spec), optional_name(lateral_pinion),
+                        optional_name(lateral_gear));
     });
 }
 
-int gearcore_model_add_load(gearcore_model* model, const char* name_, const char* dof,
-                            double mean, int n_harmonics, const double* harmonics_) {
+int gearcore_model_add_load(gearcore_model* model, const char* name_, const char* dof, double mean,
+                            int n_harmonics, const double* harmonics_) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
         m.add_load(name(name_, "name"), name(dof, "dof"), mean,
@@ -532,8 +542,8 @@ int gearcore_model_add_angle_load(gearcore_model* model, const char* name_, cons
         std::vector<gearcore::EngineOrder> list(static_cast<size_t>(n_orders));
         for (size_t k = 0; k < list.size(); ++k)
             list[k] = {orders[3 * k], orders[3 * k + 1], orders[3 * k + 2]};
-        m.add_angle_load(name(name_, "name"), name(dof, "dof"), name(reference, "reference"),
-                         mean, list);
+        m.add_angle_load(name(name_, "name"), name(dof, "dof"), name(reference, "reference"), mean,
+                         list);
     });
 }
 
@@ -621,10 +631,18 @@ int gearcore_solution_signal(const gearcore_solution* solution, const char* dof,
         require_pointer(out, "out");
         const std::vector<double>* data = nullptr;
         switch (quantity) {
-            case GEARCORE_POSITION: data = &sol.position; break;
-            case GEARCORE_VELOCITY: data = &sol.velocity; break;
-            case GEARCORE_ACCELERATION: data = &sol.acceleration; break;
-            case GEARCORE_REACTION: data = &sol.reaction; break;
+            case GEARCORE_POSITION:
+                data = &sol.position;
+                break;
+            case GEARCORE_VELOCITY:
+                data = &sol.velocity;
+                break;
+            case GEARCORE_ACCELERATION:
+                data = &sol.acceleration;
+                break;
+            case GEARCORE_REACTION:
+                data = &sol.reaction;
+                break;
             default:
                 fail(GEARCORE_ERROR_INVALID_ARGUMENT,
                      "quantity must be GEARCORE_POSITION (0), GEARCORE_VELOCITY (1), "
@@ -656,8 +674,7 @@ int gearcore_solution_rms(const gearcore_solution* solution, const char* dof, do
 }
 
 int gearcore_solution_rattle_index(const gearcore_solution* solution, const char* loose,
-                                   const char* reference, double t_from, double t_to,
-                                   double* out) {
+                                   const char* reference, double t_from, double t_to, double* out) {
     return guarded(__func__, [&] {
         const gearcore::Solution& sol = solution_of(solution);
         const double num = exact_rms(sol, loose, t_from, t_to);
@@ -680,8 +697,8 @@ int gearcore_solution_event(const gearcore_solution* solution, long index, gearc
         const gearcore::Solution& sol = solution_of(solution);
         const auto n = static_cast<long>(sol.events.size());
         if (index < 0 || index >= n)
-            fail(GEARCORE_ERROR_INVALID_ARGUMENT, "index must lie in [0, " + std::to_string(n) +
-                                                      "), got " + std::to_string(index));
+            fail(GEARCORE_ERROR_INVALID_ARGUMENT,
+                 "index must lie in [0, " + std::to_string(n) + "), got " + std::to_string(index));
         require_pointer(out, "out");
         const gearcore::Event& e = sol.events[static_cast<size_t>(index)];
         out->t = e.t;

@@ -39,13 +39,10 @@ ContactLaw parse_contact_law(const std::string& name) {
     invalid("law must be 'elastobacklash' or 'kelvin_voigt', got '" + name + "'");
 }
 
-Clearance::Clearance(std::string name, std::vector<Term> terms, double stiffness,
-                     double backlash, double damping, ContactLaw law)
-    : Element(std::move(name), std::move(terms)),
-      stiffness_(stiffness),
-      backlash_(backlash),
-      damping_(damping),
-      law_(law) {
+Clearance::Clearance(std::string name, std::vector<Term> terms, double stiffness, double backlash,
+                     double damping, ContactLaw law)
+    : Element(std::move(name), std::move(terms)), stiffness_(stiffness), backlash_(backlash),
+      damping_(damping), law_(law) {
     const std::string where = "clearance '" + this->name() + "'";
     require_positive(stiffness, "stiffness", where);
     require_non_negative(backlash, "backlash", where);
@@ -79,8 +76,8 @@ void Clearance::surfaces(const LawInput& in, double* g) const {
     g[1] = in.delta + half - (in.mode < 0 ? band() : 0.0);  // negative flank: contact when < 0
 }
 
-void Clearance::surface_rates(const LawInput& in, double accel, double /*phase_accel*/,
-                              double* dg, double* d2g) const {
+void Clearance::surface_rates(const LawInput& in, double accel, double /*phase_accel*/, double* dg,
+                              double* d2g) const {
     dg[0] = dg[1] = in.rate;  // both surfaces are delta minus a constant
     d2g[0] = d2g[1] = accel;
 }

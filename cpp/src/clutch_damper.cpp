@@ -37,10 +37,8 @@ void check_side(const std::vector<ClutchStage>& stages, const char* side,
 ClutchDamper::ClutchDamper(std::string name, std::vector<Term> terms,
                            std::vector<ClutchStage> drive, std::vector<ClutchStage> coast,
                            double end_stop_stiffness, double friction_speed)
-    : Element(std::move(name), std::move(terms)),
-      drive_(std::move(drive)),
-      coast_(std::move(coast)),
-      end_stop_stiffness_(end_stop_stiffness),
+    : Element(std::move(name), std::move(terms)), drive_(std::move(drive)),
+      coast_(std::move(coast)), end_stop_stiffness_(end_stop_stiffness),
       friction_speed_(friction_speed) {
     const std::string where = "clutch_damper '" + this->name() + "'";
     check_side(drive_, "drive_stages", where);
@@ -60,15 +58,15 @@ ClutchDamper::ClutchDamper(std::string name, std::vector<Term> terms,
             start = s.end_angle;
         }
         const ClutchStage& last = stages.back();
-        out.push_back({end_stop_stiffness_, sign * start, sign * torque, last.friction,
-                       last.damping});
+        out.push_back(
+            {end_stop_stiffness_, sign * start, sign * torque, last.friction, last.damping});
         return out;
     };
     const std::vector<Region> d = side(drive_, 1.0), c = side(coast_, -1.0);
     const ClutchStage &d0 = drive_.front(), &c0 = coast_.front();
     // The idle stage is one line through zero twist unless its law differs between sides.
-    split_ = !(d0.stiffness == c0.stiffness && d0.friction == c0.friction &&
-               d0.damping == c0.damping);
+    split_ =
+        !(d0.stiffness == c0.stiffness && d0.friction == c0.friction && d0.damping == c0.damping);
 
     regions_.assign(c.rbegin(), c.rend());  // coast end stop ... coast idle stage
     for (auto s = coast_.rbegin(); s != coast_.rend(); ++s) boundaries_.push_back(-s->end_angle);
@@ -112,8 +110,8 @@ double ClutchDamper::deflection_scale() const {
     double narrowest = drive_.front().end_angle;
     for (const std::vector<ClutchStage>* side : {&drive_, &coast_})
         for (size_t i = 0; i < side->size(); ++i)
-            narrowest = std::min(narrowest, (*side)[i].end_angle -
-                                                (i > 0 ? (*side)[i - 1].end_angle : 0.0));
+            narrowest = std::min(narrowest,
+                                 (*side)[i].end_angle - (i > 0 ? (*side)[i - 1].end_angle : 0.0));
     return narrowest;
 }
 

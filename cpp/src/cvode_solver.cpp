@@ -93,8 +93,8 @@ struct CvodeHandles {
     N_Vector quad = nullptr;
     SUNMatrix matrix = nullptr;
     SUNLinearSolver linear_solver = nullptr;
-    int size = 0;       // states
-    int lmm = 0;        // CV_BDF or CV_ADAMS
+    int size = 0;        // states
+    int lmm = 0;         // CV_BDF or CV_ADAMS
     bool ready = false;  // fully set up: reusable by the next run of the same size and method
 
     CvodeHandles() {
@@ -168,8 +168,8 @@ void accumulate_stats(void* mem, SolverStats& total) {
 class SquareIntegrals {
 public:
     SquareIntegrals(const Network& network, void* cvode, N_Vector scratch, double t0)
-        : network_(network), cvode_(cvode), scratch_(scratch), t0_(t0), t_mark_(t0),
-          t_start_(t0), t_end_(t0), end_rates_(static_cast<size_t>(network.num_states()), 0.0) {
+        : network_(network), cvode_(cvode), scratch_(scratch), t0_(t0), t_mark_(t0), t_start_(t0),
+          t_end_(t0), end_rates_(static_cast<size_t>(network.num_states()), 0.0) {
         for (int i = 0; i < network.num_dofs(); ++i)
             if (network.is_free(i)) free_.push_back(i);
         total_.assign(free_.size(), 0.0);
@@ -271,8 +271,8 @@ private:
 class GrazeCheck {
 public:
     GrazeCheck(Network& network, void* cvode, N_Vector scratch, int n_roots)
-        : network_(network), cvode_(cvode), scratch_(scratch),
-          g0_(n_roots), dg0_(n_roots), g1_(n_roots), dg1_(n_roots), g_(n_roots), dg_(n_roots) {}
+        : network_(network), cvode_(cvode), scratch_(scratch), g0_(n_roots), dg0_(n_roots),
+          g1_(n_roots), dg1_(n_roots), g_(n_roots), dg_(n_roots) {}
 
     // g and g' where the next step starts (t0, a re-initialization), in the current modes.
     void restart(double t, const double* y) {
@@ -426,15 +426,15 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
 
     Network network(model);
     const int n = network.num_states();
-    std::vector<double> atol = opt.atol.empty() ? default_absolute_tolerances(model, opt.rtol)
-                                                : opt.atol;
+    std::vector<double> atol =
+        opt.atol.empty() ? default_absolute_tolerances(model, opt.rtol) : opt.atol;
     if (static_cast<int>(atol.size()) != n)
         invalid("simulate: atol must have " + std::to_string(n) + " entries (one per state), got " +
                 std::to_string(atol.size()));
     for (size_t i = 0; i < atol.size(); ++i)
         require_positive(atol[i], "atol", "simulate, state " + std::to_string(i));
-    std::vector<double> y0 = opt.initial_state.empty() ? network.initial_state(opt.t0)
-                                                       : opt.initial_state;
+    std::vector<double> y0 =
+        opt.initial_state.empty() ? network.initial_state(opt.t0) : opt.initial_state;
     if (static_cast<int>(y0.size()) != n)
         invalid("simulate: initial_state must have " + std::to_string(n) + " entries, got " +
                 std::to_string(y0.size()));
@@ -566,7 +566,9 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
     long k = 1;
     long next_poll = opt.interrupt_interval;
     std::deque<double> recent_events;  // times of the mode changes inside the guard window
-    auto sample_time = [&](long i) { return i == samples - 1 ? opt.t_end : opt.t0 + static_cast<double>(i) * opt.dt; };
+    auto sample_time = [&](long i) {
+        return i == samples - 1 ? opt.t_end : opt.t0 + static_cast<double>(i) * opt.dt;
+    };
     auto fail = [&](int status, const std::string& flag, const std::string& message) {
         sol.status = status;
         sol.flag_name = flag;

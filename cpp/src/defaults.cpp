@@ -51,7 +51,8 @@ double default_max_step(const Model& model) {
     for (const ElementPtr& e : model.elements()) switching = switching || e->num_surfaces() > 0;
     if (!switching) return std::numeric_limits<double>::infinity();
     const Eigen::VectorXd omega = natural_frequencies(model);
-    if (omega.size() == 0 || omega.maxCoeff() <= 0.0) return std::numeric_limits<double>::infinity();
+    if (omega.size() == 0 || omega.maxCoeff() <= 0.0)
+        return std::numeric_limits<double>::infinity();
     const double period = 2.0 * M_PI / omega.maxCoeff();
     return period / 8.0;
 }

@@ -9,9 +9,7 @@ namespace gearcore {
 
 Drag::Drag(std::string name, std::vector<Term> terms, double viscous, double coulomb,
            double coulomb_speed)
-    : Element(std::move(name), std::move(terms)),
-      viscous_(viscous),
-      coulomb_(coulomb),
+    : Element(std::move(name), std::move(terms)), viscous_(viscous), coulomb_(coulomb),
       coulomb_speed_(coulomb_speed) {
     const std::string where = "drag '" + this->name() + "'";
     require_non_negative(viscous, "viscous", where);

@@ -81,8 +81,7 @@ std::vector<Term> mesh_terms(int pinion, int gear, const GearMeshSpec& spec) {
 }  // namespace
 
 GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
-    : Element(std::move(name), mesh_terms(pinion, gear, spec)),
-      pinion_(pinion),
+    : Element(std::move(name), mesh_terms(pinion, gear, spec)), pinion_(pinion),
       spec_(std::move(spec)) {
     const std::string where = "gear mesh '" + this->name() + "'";
     require_positive(spec_.base_radius_pinion, "base_radius_pinion", where);
@@ -105,7 +104,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     require_finite(spec_.phase_offset, "phase_offset", where);
     require_non_negative(spec_.jump_threshold, "jump_threshold", where);
     if (!(spec_.jump_width >= 1e-6 && spec_.jump_width <= 0.5))
-        invalid(where + ": jump_width must lie in [1e-6, 0.5] (a fraction of the mesh period), got " +
+        invalid(where +
+                ": jump_width must lie in [1e-6, 0.5] (a fraction of the mesh period), got " +
                 format_value(spec_.jump_width));
     auto check_errors = [&](const std::vector<double>& v, int teeth, const char* what) {
         if (!v.empty() && static_cast<int>(v.size()) != teeth)
@@ -117,7 +117,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     check_errors(spec_.gear_errors, spec_.teeth_gear, "gear_errors");
     if (spec_.rack) {
         if (!spec_.gear_errors.empty())
-            invalid(where + ": a rack has no periodic gear_errors; give rack_errors per rack tooth");
+            invalid(where +
+                    ": a rack has no periodic gear_errors; give rack_errors per rack tooth");
         for (double x : spec_.rack_errors) require_finite(x, "rack_errors", where);
         for (const ToothDefect& d : spec_.defects)
             if (d.on_gear) invalid(where + ": defects on a rack's teeth are not supported");
@@ -126,8 +127,9 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     // The profile.
     const PairProfile& prof = spec_.profile;
     const size_t n_seg = prof.knots.size() < 2 ? 0 : prof.knots.size() - 1;
-    if (n_seg == 0) invalid(where + ": profile needs at least two knots, got " +
-                            std::to_string(prof.knots.size()));
+    if (n_seg == 0)
+        invalid(where + ": profile needs at least two knots, got " +
+                std::to_string(prof.knots.size()));
     if (prof.stiffness.size() != n_seg || prof.error.size() != n_seg)
         invalid(where + ": profile needs one stiffness and one error cubic per segment (" +
                 std::to_string(n_seg) + "), got " + std::to_string(prof.stiffness.size()) +
@@ -148,7 +150,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     period_ = 2.0 * kPi / spec_.teeth_pinion;
     length_ = prof.knots.back();
     if (length_ < period_ * (1.0 - 1e-12))
-        invalid(where + ": the contact ratio (contact length / mesh period) must be at least 1, got " +
+        invalid(where +
+                ": the contact ratio (contact length / mesh period) must be at least 1, got " +
                 format_value(length_ / period_));
     k_pair_ = 0.0;
     double k_min = 0.0, e_max = 0.0;
@@ -170,9 +173,11 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         const double left = poly(prof.error[i - 1], prof.knots[i] - prof.knots[i - 1]);
         const double right = prof.error[i][0];
         if (std::abs(left - right) > 1e-12 + 1e-9 * e_max)
-            invalid(where + ": the profile error must be continuous (a jump would be a Dirac "
-                    "force in the damping), got " + format_value(left) + " then " +
-                    format_value(right) + " at s = " + format_value(prof.knots[i]));
+            invalid(where +
+                    ": the profile error must be continuous (a jump would be a Dirac "
+                    "force in the damping), got " +
+                    format_value(left) + " then " + format_value(right) +
+                    " at s = " + format_value(prof.knots[i]));
     }
     // The mode packs 3 flank states per slot: a contact ratio beyond kMaxContactRatio
     // (no real gear exceeds ~4) would overflow it.
@@ -195,11 +200,12 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         const int z = def.on_gear ? zg : zp;
         if (def.tooth < 0 || def.tooth >= z)
             invalid(at + ": tooth must lie in [0, " + std::to_string(z - 1) + "] (" +
-                    (def.on_gear ? "gear" : "pinion") + " teeth), got " + std::to_string(def.tooth));
+                    (def.on_gear ? "gear" : "pinion") + " teeth), got " +
+                    std::to_string(def.tooth));
         require_positive(def.width, "width", at);
         if (def.width > spec_.face_width)
-            invalid(at + ": width must not exceed the face width " + format_value(spec_.face_width) +
-                    " m, got " + format_value(def.width));
+            invalid(at + ": width must not exceed the face width " +
+                    format_value(spec_.face_width) + " m, got " + format_value(def.width));
         require_non_negative(def.k_unit, "k_unit", at);
         require_finite(def.depth, "depth", at);
         const double k_unit = def.k_unit > 0.0 ? def.k_unit : k_pair_ / spec_.face_width;
@@ -250,8 +256,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
                 abs_sum += std::abs(j.dk);
             }
         // A defective pair's jumps no longer cancel a healthy neighbour's: allow for it.
-        const bool evented = std::abs(sum) + (1.0 - rho_min) * abs_sum >=
-                             spec_.jump_threshold * k_mean_;
+        const bool evented =
+            std::abs(sum) + (1.0 - rho_min) * abs_sum >= spec_.jump_threshold * k_mean_;
         if (!evented) continue;
         phase_points_.push_back(x);
         for (size_t k = 0; k < jumps.size(); ++k)
@@ -265,15 +271,17 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     if (!off.knots.empty()) {
         const size_t n_off = off.knots.size() - 1;
         if (off.knots.size() < 2 || off.error.size() != n_off || off.backlash.size() != n_off)
-            invalid(where + ": offset needs at least two knots and one error and one backlash "
-                    "cubic per segment, got " + std::to_string(off.knots.size()) + " knots, " +
-                    std::to_string(off.error.size()) + " and " + std::to_string(off.backlash.size()) +
-                    " cubics");
+            invalid(where +
+                    ": offset needs at least two knots and one error and one backlash "
+                    "cubic per segment, got " +
+                    std::to_string(off.knots.size()) + " knots, " +
+                    std::to_string(off.error.size()) + " and " +
+                    std::to_string(off.backlash.size()) + " cubics");
         for (size_t i = 0; i <= n_off; ++i) {
             require_finite(off.knots[i], "offset knot", where);
             if (i > 0 && !(off.knots[i] > off.knots[i - 1]))
-                invalid(where + ": offset knots must increase, got " + format_value(off.knots[i - 1]) +
-                        " then " + format_value(off.knots[i]));
+                invalid(where + ": offset knots must increase, got " +
+                        format_value(off.knots[i - 1]) + " then " + format_value(off.knots[i]));
         }
         double b_min = spec_.backlash, scale = 0.0;
         for (size_t i = 0; i < n_off; ++i) {
@@ -333,8 +341,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         if (evented_jump[k]) continue;
         const size_t b = static_cast<size_t>(
             std::lower_bound(bounds.begin(), bounds.end(), jumps[k].s) - bounds.begin());
-        const double w = std::min({spec_.jump_width * period_, bounds[b] - bounds[b - 1],
-                                   bounds[b + 1] - bounds[b]});
+        const double w = std::min(
+            {spec_.jump_width * period_, bounds[b] - bounds[b - 1], bounds[b + 1] - bounds[b]});
         half[b] = 0.5 * w;
         ++bridged_;
     }
@@ -346,10 +354,10 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
             const double a0 = bounds[i] - half[i];
             const double d_prev = a0 - bounds[i - 1];
             const auto& prev = polys[i - 1];
-            segments_.push_back({a0, a,
-                                 hermite(poly(prev, d_prev), poly_d(prev, d_prev),
-                                         poly(polys[i], half[i]), poly_d(polys[i], half[i]),
-                                         2.0 * half[i])});
+            segments_.push_back(
+                {a0, a,
+                 hermite(poly(prev, d_prev), poly_d(prev, d_prev), poly(polys[i], half[i]),
+                         poly_d(polys[i], half[i]), 2.0 * half[i])});
         }
         if (e > a) segments_.push_back({a, e, shifted(polys[i], a - bounds[i])});
     }
@@ -434,9 +442,10 @@ bool GearMesh::interval_for_code(int code, double phi, long* j) const {
 void GearMesh::stiffness_at(double s, bool clamp, long n, long j, double* k, double* dk) const {
     const long last = static_cast<long>(segments_.size()) - 1;
     auto segment_of = [&](double x) {
-        const long i = static_cast<long>(
-                           std::upper_bound(seg_starts_.begin(), seg_starts_.end(), x) -
-                           seg_starts_.begin()) - 1;
+        const long i =
+            static_cast<long>(std::upper_bound(seg_starts_.begin(), seg_starts_.end(), x) -
+                              seg_starts_.begin()) -
+            1;
         return std::clamp(i, 0L, last);
     };
     long i = segment_of(s);
@@ -462,8 +471,10 @@ void GearMesh::error_at(long n, double s, double* e, double* de, double* dde) co
             *dv = *ddv = 0.0;  // constant outside the contact zone
             return;
         }
-        const size_t i = static_cast<size_t>(
-            std::upper_bound(prof.knots.begin(), prof.knots.end(), x) - prof.knots.begin()) - 1;
+        const size_t i =
+            static_cast<size_t>(std::upper_bound(prof.knots.begin(), prof.knots.end(), x) -
+                                prof.knots.begin()) -
+            1;
         const double u = x - prof.knots[i];
         *v = poly(prof.error[i], u);
         *dv = poly_d(prof.error[i], u);
@@ -535,7 +546,8 @@ GearMesh::OffsetValue GearMesh::offset_value(double phi, int interval) const {
         return v;  // constant after the last
     }
     int i = static_cast<int>(std::upper_bound(off.knots.begin(), off.knots.end(), phi) -
-                             off.knots.begin()) - 1;
+                             off.knots.begin()) -
+            1;
     i = std::clamp(i, lo, hi);  // the interval's own cubics, continued beyond its ends
     const double u = phi - off.knots[i];
     v.e = poly(off.error[i], u);
@@ -714,9 +726,9 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
     int interval = 0;
     for (size_t i = 0; i < offset_jumps_.size(); ++i) {
         const int c = crossing[first + i];
-        const bool behind = c != 0 ? c > 0
-                                   : (phi > offset_jumps_[i] ||
-                                      (phi == offset_jumps_[i] && in.phase_rate >= 0.0));
+        const bool behind =
+            c != 0 ? c > 0
+                   : (phi > offset_jumps_[i] || (phi == offset_jumps_[i] && in.phase_rate >= 0.0));
         interval += behind ? 1 : 0;
     }
     const OffsetValue off = offset_value(phi, interval);
@@ -738,8 +750,10 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
             error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
             e += off.e;
             const int now = digit(in.mode, slot);
-            if (in.delta - e - half + (now > 0 ? band : 0.0) > 0.0) side = +1;
-            else if (in.delta - e + half - (now < 0 ? band : 0.0) < 0.0) side = -1;
+            if (in.delta - e - half + (now > 0 ? band : 0.0) > 0.0)
+                side = +1;
+            else if (in.delta - e + half - (now < 0 ? band : 0.0) < 0.0)
+                side = -1;
         }
         flanks += weight * (side == 0 ? 0 : (side > 0 ? 1 : 2));
         weight *= 3;
@@ -791,8 +805,8 @@ double GearMesh::time_to_surface(const LawInput& in, double accel) const {
     }
     if (!phase_points_.empty() && in.phase_rate != 0.0) {
         const long j = interval_of(phi);
-        const double ahead = in.phase_rate > 0.0 ? interval_start(j + 1) - phi
-                                                 : phi - interval_start(j);
+        const double ahead =
+            in.phase_rate > 0.0 ? interval_start(j + 1) - phi : phi - interval_start(j);
         horizon = std::min(horizon, std::max(ahead, 0.0) / std::abs(in.phase_rate));
     }
     return horizon;

@@ -52,8 +52,8 @@ void Model::check_new_name(const std::string& name, const char* what) const {
 
 int Model::add_dof(const std::string& name, DofKind kind, double inertia, const char* what) {
     check_new_name(name, "DOF");
-    const std::string where = std::string(kind == DofKind::rotational ? "add_inertia" : "add_mass") +
-                              " '" + name + "'";
+    const std::string where =
+        std::string(kind == DofKind::rotational ? "add_inertia" : "add_mass") + " '" + name + "'";
     require_positive(inertia, what, where);
     Dof d;
     d.name = name;
@@ -111,11 +111,11 @@ void Model::prescribe(const std::string& dof, double position, double speed,
     d.harmonics = harmonics;
 }
 
-void Model::set_speed(const std::string& dof, double speed, double acceleration,
-                      double position) {
+void Model::set_speed(const std::string& dof, double speed, double acceleration, double position) {
     const int i = dof_index(dof);
     const std::string where = "set_speed '" + dof + "'";
-    if (dofs_[i].prescribed) invalid(where + ": DOF is prescribed; its motion comes from prescribe");
+    if (dofs_[i].prescribed)
+        invalid(where + ": DOF is prescribed; its motion comes from prescribe");
     require_finite(speed, "speed", where);
     require_finite(acceleration, "acceleration", where);
     require_finite(position, "position", where);
@@ -135,8 +135,7 @@ void Model::set_initial(const std::string& dof, std::optional<double> position,
 }
 
 std::vector<Term> Model::two_point_terms(const std::string& element, const std::string& a,
-                                         const std::string& b, double arm_a,
-                                         double arm_b) const {
+                                         const std::string& b, double arm_a, double arm_b) const {
     const std::string where = "element '" + element + "'";
     require_finite(arm_a, "arms[0]", where);
     require_finite(arm_b, "arms[1]", where);
@@ -171,19 +170,18 @@ void Model::add_clearance(const std::string& name, const std::string& a, const s
                           double arm_b, const std::string& law) {
     check_new_name(name, "element");
     const ContactLaw parsed = parse_contact_law(law);
-    elements_.push_back(std::make_unique<Clearance>(
-        name, two_point_terms(name, a, b, arm_a, arm_b), stiffness, backlash, damping, parsed));
+    elements_.push_back(std::make_unique<Clearance>(name, two_point_terms(name, a, b, arm_a, arm_b),
+                                                    stiffness, backlash, damping, parsed));
 }
 
-void Model::add_clutch_damper(const std::string& name, const std::string& a,
-                              const std::string& b, const std::vector<ClutchStage>& drive,
+void Model::add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,
+                              const std::vector<ClutchStage>& drive,
                               const std::vector<ClutchStage>& coast, double end_stop_stiffness,
                               double friction_speed, double arm_a, double arm_b) {
     check_new_name(name, "element");
-    elements_.push_back(std::make_unique<ClutchDamper>(name,
-                                                       two_point_terms(name, a, b, arm_a, arm_b),
-                                                       drive, coast, end_stop_stiffness,
-                                                       friction_speed));
+    elements_.push_back(
+        std::make_unique<ClutchDamper>(name, two_point_terms(name, a, b, arm_a, arm_b), drive,
+                                       coast, end_stop_stiffness, friction_speed));
 }
 
 void Model::add_gear_mesh(const std::string& name, const std::string& pinion,
@@ -218,8 +216,7 @@ void Model::add_gear_mesh(const std::string& name, const std::string& pinion,
 void Model::add_element(ElementPtr element) {
     if (!element) invalid("add_element: element must not be null");
     check_new_name(element->name(), "element");
-    if (element->terms().empty())
-        invalid("element '" + element->name() + "': it acts on no DOF");
+    if (element->terms().empty()) invalid("element '" + element->name() + "': it acts on no DOF");
     for (const Term& t : element->terms()) {
         if (t.dof < 0 || t.dof >= static_cast<int>(dofs_.size()))
             invalid("element '" + element->name() + "': DOF index " + std::to_string(t.dof) +

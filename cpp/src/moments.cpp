@@ -185,8 +185,8 @@ Moments merge(const Moments& a, const Moments& b) {
     };
     const int jm = std::max(exponent(a), exponent(b));
     if (jm != kNone) {
-        const double delta_m = std::ldexp(b.mean_scaled, b.scale - jm) -
-                               std::ldexp(a.mean_scaled, a.scale - jm);
+        const double delta_m =
+            std::ldexp(b.mean_scaled, b.scale - jm) - std::ldexp(a.mean_scaled, a.scale - jm);
         if (delta_m != 0.0) {
             const int de = std::ilogb(delta_m) + jm;
             if (e == kNone || de > e + kDevExponent) e = de;

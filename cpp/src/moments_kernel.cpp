@@ -2,12 +2,12 @@
 // CMakeLists.txt): for the x86-64 baseline and for AVX2 + FMA, each into its own namespace
 // named by GEARCORE_KERNEL_NS; moments.cpp picks one at run time. Everything here has
 // internal linkage or lives in that namespace, so the two builds never mix.
+#include "moments_kernel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <type_traits>
-
-#include "moments_kernel.hpp"
 
 #ifndef GEARCORE_KERNEL_NS
 #error "GEARCORE_KERNEL_NS must name the instruction-set variant"
@@ -80,8 +80,8 @@ void deviation_sums(const T* x, std::int64_t n, std::int64_t stride, double a, d
 // for bits far below the spread; the central sums stay in that scale. Out of line:
 // ordinary data never get here.
 template <class T, bool Contiguous, bool OmitNan>
-[[gnu::noinline]] void rescaled_block(const T* x, std::int64_t n, std::int64_t stride,
-                                      double total, Moments& m) {
+[[gnu::noinline]] void rescaled_block(const T* x, std::int64_t n, std::int64_t stride, double total,
+                                      Moments& m) {
     // 2^-j as one factor: clamp to 2^1000 for denormal data, whose samples are then
     // multiples of 2^-74 at the finest, still within the range.
     const int j = std::max(std::ilogb(std::max(-m.min, m.max)), -1000);
@@ -203,7 +203,8 @@ Moments reduce_span(const T* x, std::int64_t n, std::int64_t stride) {
 template <class T>
 Moments reduce_dispatch(const T* x, std::int64_t n, std::int64_t stride, bool omit_nan) {
     if (stride == 1)
-        return omit_nan ? reduce_span<T, true, true>(x, n, 1) : reduce_span<T, true, false>(x, n, 1);
+        return omit_nan ? reduce_span<T, true, true>(x, n, 1)
+                        : reduce_span<T, true, false>(x, n, 1);
     return omit_nan ? reduce_span<T, false, true>(x, n, stride)
                     : reduce_span<T, false, false>(x, n, stride);
 }

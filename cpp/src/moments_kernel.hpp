@@ -41,14 +41,14 @@ private:
     int size_ = 0;
 };
 
-#define GEARCORE_DECLARE_KERNELS(ns)                                                         \
-    namespace ns {                                                                           \
-    Moments reduce(const double* x, std::int64_t n, std::int64_t stride, bool omit_nan);     \
-    Moments reduce(const float* x, std::int64_t n, std::int64_t stride, bool omit_nan);      \
-    double central_moment(const double* x, std::int64_t n, std::int64_t stride,              \
-                          double center, int k, bool omit_nan, int scale);                   \
-    double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center, \
-                          int k, bool omit_nan, int scale);                                  \
+#define GEARCORE_DECLARE_KERNELS(ns)                                                           \
+    namespace ns {                                                                             \
+    Moments reduce(const double* x, std::int64_t n, std::int64_t stride, bool omit_nan);       \
+    Moments reduce(const float* x, std::int64_t n, std::int64_t stride, bool omit_nan);        \
+    double central_moment(const double* x, std::int64_t n, std::int64_t stride, double center, \
+                          int k, bool omit_nan, int scale);                                    \
+    double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center,  \
+                          int k, bool omit_nan, int scale);                                    \
     }
 GEARCORE_DECLARE_KERNELS(kernel_base)
 GEARCORE_DECLARE_KERNELS(kernel_avx2)

@@ -12,9 +12,7 @@ namespace {
 
 // A nominal coefficient that is a sum of cancelling terms (a kinematically consistent
 // mesh: r1*w1 - r2*w2) is set to exactly zero rather than left as rounding noise.
-double snap(double sum, double magnitude) {
-    return std::abs(sum) <= 1e-12 * magnitude ? 0.0 : sum;
-}
+double snap(double sum, double magnitude) { return std::abs(sum) <= 1e-12 * magnitude ? 0.0 : sum; }
 
 }  // namespace
 
@@ -61,7 +59,8 @@ Network::Network(const Model& model) : model_(model) {
     // end and inside root finding, skips the prescribed harmonics.
     for (const ElementSlot& slot : elements_) {
         if (slot.law->num_surfaces() == 0) continue;
-        for (int state : slot.state) surfaces_read_prescribed_ = surfaces_read_prescribed_ || state < 0;
+        for (int state : slot.state)
+            surfaces_read_prescribed_ = surfaces_read_prescribed_ || state < 0;
         if (slot.phase_dof >= 0 && slot.phase_state < 0) surfaces_read_prescribed_ = true;
     }
     const size_t n = dofs_.size();
@@ -254,7 +253,8 @@ int Network::start_modes(double t, const double* y, const int* crossing,
     start_dir_.assign(crossing, crossing + m);
     surfaces(t, y, start_g_.data());
     bool any_zero = false;
-    for (size_t i = 0; i < m; ++i) any_zero = any_zero || (start_g_[i] == 0.0 && start_dir_[i] == 0);
+    for (size_t i = 0; i < m; ++i)
+        any_zero = any_zero || (start_g_[i] == 0.0 && start_dir_[i] == 0);
     if (any_zero) {
         // The accelerations in the current modes: on a surface at rest the contact
         // force is zero on both sides (the laws are continuous there), so the
@@ -285,9 +285,12 @@ int Network::start_modes(double t, const double* y, const int* crossing,
                 const size_t at = static_cast<size_t>(s.surface_offset + i);
                 if (!(start_g_[at] == 0.0 && start_dir_[at] == 0)) continue;
                 const double dg = start_dg_[at], d2g = start_d2g_[at];
-                if (dg != 0.0) start_dir_[at] = dg > 0.0 ? 1 : -1;
-                else if (d2g != 0.0) start_dir_[at] = d2g > 0.0 ? 1 : -1;
-                else if (undecided) undecided->push_back(static_cast<int>(at));
+                if (dg != 0.0)
+                    start_dir_[at] = dg > 0.0 ? 1 : -1;
+                else if (d2g != 0.0)
+                    start_dir_[at] = d2g > 0.0 ? 1 : -1;
+                else if (undecided)
+                    undecided->push_back(static_cast<int>(at));
             }
         }
     }

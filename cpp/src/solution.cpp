@@ -22,8 +22,7 @@ void Solution::allocate(long samples, int dofs, int elements) {
     mode.assign(n * elements, 0);
 }
 
-double exact_rms(const double* square_integral, const double* t, long n, long first,
-                 long last) {
+double exact_rms(const double* square_integral, const double* t, long n, long first, long last) {
     if (!(0 <= first && first < last && last < n))
         invalid("exact RMS: samples " + std::to_string(first) + ".." + std::to_string(last) +
                 " must be increasing within the " + std::to_string(n) + " computed");

@@ -157,8 +157,8 @@ TEST_CASE("a failing variant is reported, the others run") {
         o.t_end = 0.02;
         o.dt = 1e-4;
     }
-    options[1].max_steps = 10;        // too much work
-    options[2].atol = {1e-9};         // wrong size: simulate throws
+    options[1].max_steps = 10;  // too much work
+    options[2].atol = {1e-9};   // wrong size: simulate throws
     Batch batch(variants, options, {{make(ReducerKind::impacts, "gap")}}, BatchOptions{});
     batch.start();
     batch.join();
@@ -177,8 +177,8 @@ TEST_CASE("a failing variant is reported, the others run") {
     CHECK(bad[0].status == kVariantError);
     CHECK(bad[0].message.find("nope") != std::string::npos);
     // A window outside the run.
-    const auto outside = run_batch({walls(0.5, 2e-3)}, options[0],
-                                   {make(ReducerKind::rms, "x", 0.01, 0.5)});
+    const auto outside =
+        run_batch({walls(0.5, 2e-3)}, options[0], {make(ReducerKind::rms, "x", 0.01, 0.5)});
     CHECK(outside[0].status == kVariantError);
     CHECK(outside[0].message.find("window") != std::string::npos);
 }
@@ -187,11 +187,12 @@ TEST_CASE("batch arguments are checked") {
     SimulationOptions opt;
     CHECK_THROWS_AS(Batch({walls(0.5, 2e-3)}, {opt, opt}, {}, BatchOptions{}),
                     std::invalid_argument);
-    CHECK_THROWS_AS(Batch({walls(0.5, 2e-3)}, {opt}, {{make(ReducerKind::rms, "x")}, {}},
-                          BatchOptions{}),
-                    std::invalid_argument);
-    CHECK_THROWS_AS(run_batch({walls(0.5, 2e-3)}, opt, {make(ReducerKind::impacts, "gap", 0, 0, -1)}),
-                    std::invalid_argument);
+    CHECK_THROWS_AS(
+        Batch({walls(0.5, 2e-3)}, {opt}, {{make(ReducerKind::rms, "x")}, {}}, BatchOptions{}),
+        std::invalid_argument);
+    CHECK_THROWS_AS(
+        run_batch({walls(0.5, 2e-3)}, opt, {make(ReducerKind::impacts, "gap", 0, 0, -1)}),
+        std::invalid_argument);
     CHECK(run_batch({}, opt, {}).empty());
 }
 

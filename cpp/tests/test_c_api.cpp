@@ -10,8 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "gearcore/gearcore_c.h"
 #include "gearcore/gear_mesh.hpp"
+#include "gearcore/gearcore_c.h"
 #include "gearcore/model.hpp"
 #include "gearcore/simulate.hpp"
 
@@ -97,8 +97,7 @@ TEST_CASE("C API: exact RMS and rattle index of prescribed harmonics") {
     const double h1[3] = {w1, a1, 0.0}, h2[3] = {w2, a2, 0.3};
     REQUIRE(gearcore_model_prescribe(m, "ref", 0.0, 10.0, 1, h1) == GEARCORE_OK);
     REQUIRE(gearcore_model_prescribe(m, "gear", 0.0, 0.0, 1, h2) == GEARCORE_OK);
-    REQUIRE(gearcore_model_add_spring(m, "s", "free", "ref", 100.0, 1.0, 1.0, 1.0) ==
-            GEARCORE_OK);
+    REQUIRE(gearcore_model_add_spring(m, "s", "free", "ref", 100.0, 1.0, 1.0, 1.0) == GEARCORE_OK);
     gearcore_options opt;
     gearcore_options_init(&opt);
     opt.t_end = 0.4;
@@ -368,11 +367,11 @@ TEST_CASE("C API: bad parameters name the argument and the value") {
           GEARCORE_ERROR_INVALID_ARGUMENT);
     CHECK(contains(gearcore_last_error(), "n_harmonics must be >= 0, got -1"));
     const double bad_stage[4] = {-0.1, 10.0, 0.0, 0.0};
-    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, bad_stage, 0, nullptr, 1e4,
-                                           1e-3, 1.0, 1.0) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, bad_stage, 0, nullptr, 1e4, 1e-3,
+                                           1.0, 1.0) == GEARCORE_ERROR_INVALID_ARGUMENT);
     const double stage[4] = {0.1, 10.0, 0.5, 0.0};
-    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, stage, 0, nullptr, 1e4, 1e-3,
-                                           1.0, 1.0) == GEARCORE_OK);
+    CHECK(gearcore_model_add_clutch_damper(m, "cd", "a", "b", 1, stage, 0, nullptr, 1e4, 1e-3, 1.0,
+                                           1.0) == GEARCORE_OK);
     const double order[3] = {0.0, 1.0, 0.0};
     CHECK(gearcore_model_add_angle_load(m, "al", "b", "a", 0.0, 1, order) ==
           GEARCORE_ERROR_INVALID_ARGUMENT);

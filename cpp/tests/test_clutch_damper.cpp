@@ -20,8 +20,7 @@ namespace {
 // main to 0.2 rad at 50; end stops 1e4. Torques at the drive ends: 1, 21; coast: 0.5, 8.
 // The idle stage has the same law both ways (travel differs): zero twist is no boundary.
 ClutchDamper two_stage(double friction_speed = 0.01) {
-    return ClutchDamper("c", {{0, 1.0}},
-                        {{0.1, 10.0, 0.3, 0.0}, {0.3, 100.0, 0.8, 0.02}},
+    return ClutchDamper("c", {{0, 1.0}}, {{0.1, 10.0, 0.3, 0.0}, {0.3, 100.0, 0.8, 0.02}},
                         {{0.05, 10.0, 0.3, 0.0}, {0.2, 50.0, 0.5, 0.01}}, 1e4, friction_speed);
 }
 
@@ -71,9 +70,8 @@ TEST_CASE("clutch damper: the piecewise-linear curve on both sides") {
     CHECK_FALSE(c.idle_split());
     // (delta, torque) by hand from the stage table.
     const std::vector<std::pair<double, double>> table = {
-        {0.0, 0.0},    {0.05, 0.5},  {0.1, 1.0},     {0.2, 11.0},   {0.3, 21.0},
-        {0.31, 121.0}, {-0.02, -0.2}, {-0.05, -0.5}, {-0.1, -3.0}, {-0.2, -8.0},
-        {-0.25, -508.0}};
+        {0.0, 0.0},    {0.05, 0.5},   {0.1, 1.0},   {0.2, 11.0},  {0.3, 21.0},    {0.31, 121.0},
+        {-0.02, -0.2}, {-0.05, -0.5}, {-0.1, -3.0}, {-0.2, -8.0}, {-0.25, -508.0}};
     for (const auto& [delta, torque] : table) {
         CAPTURE(delta);
         CHECK(c.spring_torque(delta) == doctest::Approx(torque).epsilon(1e-12).scale(1.0));
@@ -104,7 +102,8 @@ TEST_CASE("clutch damper: continuous at every boundary, friction changes there")
         CHECK(f_below == doctest::Approx(f_above).epsilon(1e-13).scale(1.0));
         // Sliding far above friction_speed: the jump is the change of friction + damping.
         const double v = 5.0;
-        const double jump = c.evaluate(at(b[s], v, above)).force - c.evaluate(at(b[s], v, below)).force;
+        const double jump =
+            c.evaluate(at(b[s], v, above)).force - c.evaluate(at(b[s], v, below)).force;
         const double expected = (friction[above + 2] - friction[below + 2]) +
                                 v * (damping[above + 2] - damping[below + 2]);
         CHECK(jump == doctest::Approx(expected).epsilon(1e-9).scale(1.0));
@@ -214,8 +213,7 @@ TEST_CASE("clutch damper: an idle stage that differs between the sides splits at
 }
 
 TEST_CASE("clutch damper: coast defaults to the mirror image of drive") {
-    ClutchDamper c("c", {{0, 1.0}}, {{0.1, 10.0, 0.3, 0.0}, {0.3, 100.0, 0.3, 0.0}}, {}, 1e4,
-                   0.01);
+    ClutchDamper c("c", {{0, 1.0}}, {{0.1, 10.0, 0.3, 0.0}, {0.3, 100.0, 0.3, 0.0}}, {}, 1e4, 0.01);
     CHECK_FALSE(c.idle_split());
     CHECK(c.coast().size() == 2);
     for (double d : {0.03, 0.1, 0.2, 0.3, 0.4})
@@ -228,40 +226,46 @@ TEST_CASE("clutch damper: validation names the element, the argument and the val
                    double stop = 1e4, double v = 0.01) {
         return [=] { ClutchDamper("cd", {{0, 1.0}}, drive, coast, stop, v); };
     };
-    CHECK(error_of(make({})) == "clutch_damper 'cd': drive_stages needs at least one stage, got none");
+    CHECK(error_of(make({})) ==
+          "clutch_damper 'cd': drive_stages needs at least one stage, got none");
     const std::string order = error_of(make({{0.2, 10.0}, {0.1, 50.0}}));
     CHECK(order.find("clutch_damper 'cd': drive_stages[1] end_angle must be greater") == 0);
     CHECK(order.find("got 0.10000000000000001") != std::string::npos);
     CHECK(error_of(make({{0.2, 10.0}, {0.2, 50.0}})).find("drive_stages[1] end_angle") !=
           std::string::npos);
     CHECK(error_of(make({{-0.1, 10.0}})) ==
-          "clutch_damper 'cd': drive_stages[0] end_angle must be a positive finite number, got -0.10000000000000001");
-    CHECK(error_of(make({{0.1, -10.0}})) ==
-          "clutch_damper 'cd': drive_stages[0] stiffness must be a positive finite number, got -10");
+          "clutch_damper 'cd': drive_stages[0] end_angle must be a positive finite number, got "
+          "-0.10000000000000001");
+    CHECK(
+        error_of(make({{0.1, -10.0}})) ==
+        "clutch_damper 'cd': drive_stages[0] stiffness must be a positive finite number, got -10");
     CHECK(error_of(make({{0.1, 0.0}})).find("drive_stages[0] stiffness") != std::string::npos);
     CHECK(error_of(make({{0.1, 10.0, -0.5, 0.0}})) ==
-          "clutch_damper 'cd': drive_stages[0] friction must be a non-negative finite number, got -0.5");
+          "clutch_damper 'cd': drive_stages[0] friction must be a non-negative finite number, got "
+          "-0.5");
     CHECK(error_of(make({{0.1, 10.0, 0.0, -1.0}})).find("drive_stages[0] damping") !=
           std::string::npos);
-    CHECK(error_of(make({{0.1, 10.0}}, {{0.1, 10.0}, {0.05, 10.0}})).find(
-              "coast_stages[1] end_angle must be greater") != std::string::npos);
+    CHECK(error_of(make({{0.1, 10.0}}, {{0.1, 10.0}, {0.05, 10.0}}))
+              .find("coast_stages[1] end_angle must be greater") != std::string::npos);
     CHECK(error_of(make({{0.1, 10.0}}, {{0.1, std::nan("")}})).find("coast_stages[0] stiffness") !=
           std::string::npos);
     CHECK(error_of(make({{0.1, 10.0}}, {}, 0.0)) ==
           "clutch_damper 'cd': end_stop_stiffness must be a positive finite number, got 0");
     CHECK(error_of(make({{0.1, 10.0}}, {}, 1e4, 0.0)) ==
           "clutch_damper 'cd': friction_speed must be a positive finite number, got 0");
-    CHECK(error_of(make(std::vector<ClutchStage>(101, ClutchStage{0.1, 1.0}))).find(
-              "at most 100 stages, got 101") != std::string::npos);
+    CHECK(error_of(make(std::vector<ClutchStage>(101, ClutchStage{0.1, 1.0})))
+              .find("at most 100 stages, got 101") != std::string::npos);
     CHECK(error_of(make({{0.1, 10.0}})).empty());
 
     Model m;
     m.add_inertia("a", 1.0);
-    CHECK(error_of([&] { m.add_clutch_damper("cd", "a", "zz", {{0.1, 10.0}}, {}, 1e4, 0.01); })
-              .find("unknown DOF 'zz'") == 0);
+    CHECK(error_of([&] {
+              m.add_clutch_damper("cd", "a", "zz", {{0.1, 10.0}}, {}, 1e4, 0.01);
+          }).find("unknown DOF 'zz'") == 0);
     m.add_clutch_damper("cd", "a", "", {{0.1, 10.0}}, {}, 1e4, 0.01);
-    CHECK(error_of([&] { m.add_clutch_damper("cd", "a", "", {{0.1, 10.0}}, {}, 1e4, 0.01); })
-              .find("already used by element (clutch_damper)") != std::string::npos);
+    CHECK(error_of([&] {
+              m.add_clutch_damper("cd", "a", "", {{0.1, 10.0}}, {}, 1e4, 0.01);
+          }).find("already used by element (clutch_damper)") != std::string::npos);
 }
 
 TEST_CASE("clutch damper in a network: Jacobian against finite differences per mode") {
@@ -291,7 +295,8 @@ TEST_CASE("clutch damper in a network: Jacobian against finite differences per m
             for (int i = 0; i < n; ++i) {
                 double col = 1.0;
                 for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
-                CHECK(jac[j * n + i] == doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-6).scale(col));
+                CHECK(jac[j * n + i] ==
+                      doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-6).scale(col));
             }
         }
     }
@@ -306,8 +311,8 @@ TEST_CASE("clutch damper: stage boundaries are located events with the stage mod
     const double w = 1.0;  // rad/s
     m.prescribe("a", -0.5, w, {});
     m.add_spring("hold", "dummy", "", 1.0, 0.0);
-    m.add_clutch_damper("cd", "a", "", {{0.1, 10.0}, {0.3, 100.0}},
-                        {{0.05, 10.0}, {0.2, 50.0}}, 1e4, 0.01);
+    m.add_clutch_damper("cd", "a", "", {{0.1, 10.0}, {0.3, 100.0}}, {{0.05, 10.0}, {0.2, 50.0}},
+                        1e4, 0.01);
     SimulationOptions opt;
     opt.t_end = 1.0;
     opt.dt = 1e-2;

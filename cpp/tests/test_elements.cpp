@@ -159,9 +159,9 @@ TEST_CASE("clearance laws: derivatives in every mode, never pulling, events") {
 
 TEST_CASE("elastobacklash: 2k p while damping exceeds the spring, k p + c p' after") {
     Clearance c("g", {{0, 1.0}}, 1000.0, 0.0, 10.0, ContactLaw::elastobacklash);
-    CHECK(c.evaluate({0.0, 1e-3, 1.0, 1}).force == doctest::Approx(2.0));          // fd=10 > fc=1
-    CHECK(c.evaluate({0.0, 1e-2, 0.5, 1}).force == doctest::Approx(10.0 + 5.0));   // fd=5 < fc=10
-    CHECK(c.evaluate({0.0, 1e-2, -2.0, 1}).force == 0.0);                           // fc+fd < 0
+    CHECK(c.evaluate({0.0, 1e-3, 1.0, 1}).force == doctest::Approx(2.0));         // fd=10 > fc=1
+    CHECK(c.evaluate({0.0, 1e-2, 0.5, 1}).force == doctest::Approx(10.0 + 5.0));  // fd=5 < fc=10
+    CHECK(c.evaluate({0.0, 1e-2, -2.0, 1}).force == 0.0);                         // fc+fd < 0
     Clearance kv("g", {{0, 1.0}}, 1000.0, 0.0, 10.0, ContactLaw::kelvin_voigt);
     CHECK(kv.evaluate({0.0, 1e-3, 1.0, 1}).force == doctest::Approx(11.0));
 }

@@ -62,7 +62,7 @@ int mode_with(const GearMesh& g, double phi, const std::vector<int>& flanks) {
 void check_partials(const GearMesh& g, const LawInput& in) {
     const LawOutput out = g.evaluate(in);
     REQUIRE(std::isfinite(out.force));
-    auto fd = [&](double LawInput::*field, double h) {
+    auto fd = [&](double LawInput::* field, double h) {
         LawInput p = in, m = in;
         p.*field += h;
         m.*field -= h;
@@ -71,9 +71,11 @@ void check_partials(const GearMesh& g, const LawInput& in) {
     const double sd = std::abs(out.d_delta) * 1e-8 + 1.0;
     CHECK(out.d_delta == doctest::Approx(fd(&LawInput::delta, 1e-10)).epsilon(1e-6).scale(sd));
     CHECK(out.d_rate == doctest::Approx(fd(&LawInput::rate, 1e-6)).epsilon(1e-6).scale(1.0));
-    CHECK(out.d_phase ==
-          doctest::Approx(fd(&LawInput::phase, 1e-7)).epsilon(1e-5).scale(std::abs(out.d_phase) + 1.0));
-    CHECK(out.d_phase_rate == doctest::Approx(fd(&LawInput::phase_rate, 1e-3)).epsilon(1e-6).scale(1.0));
+    CHECK(out.d_phase == doctest::Approx(fd(&LawInput::phase, 1e-7))
+                             .epsilon(1e-5)
+                             .scale(std::abs(out.d_phase) + 1.0));
+    CHECK(out.d_phase_rate ==
+          doctest::Approx(fd(&LawInput::phase_rate, 1e-3)).epsilon(1e-6).scale(1.0));
 }
 
 }  // namespace
@@ -152,10 +154,12 @@ TEST_CASE("gear mesh law: derivatives against finite differences in every mode")
     // A pair stiffness that rises and falls (cubic pieces) with a smooth profile error.
     PairProfile prof;
     prof.knots = {0.0, 0.5 * p, 1.1 * p, 1.7 * p};
-    prof.stiffness = {{1e8, 2e8 / p, 0.0, 0.0}, {2e8, 1e7 / p, -3e7 / (p * p), 0.0},
-                      {1.5e8, -1e8 / p, 0.0, 0.0}};
+    prof.stiffness = {
+        {1e8, 2e8 / p, 0.0, 0.0}, {2e8, 1e7 / p, -3e7 / (p * p), 0.0}, {1.5e8, -1e8 / p, 0.0, 0.0}};
     const double e0 = 2e-6;
-    prof.error = {{e0, -4e-6 / p, 0.0, 0.0}, {0.0, 0.0, 1e-6 / (p * p), 0.0}, {0.36e-6, 2e-6 / p, -1e-6 / (p * p), 5e-7 / (p * p * p)}};
+    prof.error = {{e0, -4e-6 / p, 0.0, 0.0},
+                  {0.0, 0.0, 1e-6 / (p * p), 0.0},
+                  {0.36e-6, 2e-6 / p, -1e-6 / (p * p), 5e-7 / (p * p * p)}};
     // Make the error continuous: evaluate the ends and re-anchor.
     auto val = [](const std::array<double, 4>& c, double u) {
         return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
@@ -169,7 +173,8 @@ TEST_CASE("gear mesh law: derivatives against finite differences in every mode")
             s.law = law;
             s.pinion_errors.assign(zp, 0.0);
             s.pinion_errors[2] = 3e-6;
-            s.defects = {ToothDefect{false, 1, 0.004, 0.0, 0.0}, ToothDefect{true, 2, 0.002, 0.0, 1e-6}};
+            s.defects = {ToothDefect{false, 1, 0.004, 0.0, 0.0},
+                         ToothDefect{true, 2, 0.002, 0.0, 1e-6}};
             GearMesh g("mesh", 0, 1, s);
             REQUIRE(g.num_phase() > 0);
             const double b2 = 0.5e-4;
@@ -339,7 +344,9 @@ TEST_CASE("network: the phase column of the Jacobian against finite differences"
         double col = 1.0;
         for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
         for (int i = 0; i < n; ++i)
-            CHECK_MESSAGE(jac[j * n + i] == doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col), "column " << j << " row " << i);
+            CHECK_MESSAGE(jac[j * n + i] ==
+                              doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col),
+                          "column " << j << " row " << i);
     }
     CHECK(net.modes()[0] == 0);  // the spring
 }

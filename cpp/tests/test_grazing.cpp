@@ -70,8 +70,8 @@ TEST_CASE("grazing contacts are found down to an overlap of 1e-6 of the amplitud
     };
     // Entry times: the phase drift of the oscillation over 20 cycles (measured 2.7e-5 s
     // at rtol 1e-8, 1e-5 relative), and for a slow approach the position error over v_in.
-    const std::vector<Case> cases{{1e-2, 1e-8, 5e-5, 2e-6}, {1e-3, 1e-8, 5e-5, 2e-6},
-                                  {1e-4, 1e-8, 5e-5, 2e-6}, {1e-5, 1e-8, 1e-4, 2e-6},
+    const std::vector<Case> cases{{1e-2, 1e-8, 5e-5, 2e-6},  {1e-3, 1e-8, 5e-5, 2e-6},
+                                  {1e-4, 1e-8, 5e-5, 2e-6},  {1e-5, 1e-8, 1e-4, 2e-6},
                                   {1e-2, 1e-10, 1e-6, 1e-7}, {1e-4, 1e-10, 1e-6, 1e-7},
                                   {1e-6, 1e-10, 1e-5, 1e-7}};
     for (const Case& c : cases) {

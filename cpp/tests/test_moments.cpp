@@ -135,11 +135,11 @@ TEST_CASE("extreme magnitudes: overflow, underflow and denormals are scaled away
     if (std::numeric_limits<long double>::max_exponent < 4 * 1024) return;  // long double = double
     const std::vector<double> gauss = gaussian(5000, 0.0, 11);
     const double offset_and_spread[][2] = {
-        {0.0, 1e300},        // every power of the deviations overflows
-        {0.5e200, 1e200},    // m2 overflows
-        {1e160, 1e152},      // offset 1e8 x the spread: m4 ~ 1e608
-        {0.0, 1e-300},       // d^2 underflows
-        {1e-310, 1e-312},    // denormal samples
+        {0.0, 1e300},      // every power of the deviations overflows
+        {0.5e200, 1e200},  // m2 overflows
+        {1e160, 1e152},    // offset 1e8 x the spread: m4 ~ 1e608
+        {0.0, 1e-300},     // d^2 underflows
+        {1e-310, 1e-312},  // denormal samples
     };
     for (const auto& os : offset_and_spread) {
         CAPTURE(os[0]);

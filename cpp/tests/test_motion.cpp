@@ -43,9 +43,10 @@ TEST_CASE("closed-form square integral of harmonic accelerations") {
     // Equal frequencies (zero difference frequency), nearly equal ones (difference
     // frequency 1e-4 rad/s: the sinc series on the short intervals, the directly taken
     // sine on the long ones), distinct ones, short and long intervals far from t = 0.
-    const std::vector<Harmonic> terms = {
-        {2 * M_PI * 7.0, 1e-3, 0.3}, {2 * M_PI * 7.0, 4e-4, -1.1},
-        {2 * M_PI * 7.0 + 1e-4, 2e-4, 0.7}, {2 * M_PI * 31.0, 2e-5, 2.0}};
+    const std::vector<Harmonic> terms = {{2 * M_PI * 7.0, 1e-3, 0.3},
+                                         {2 * M_PI * 7.0, 4e-4, -1.1},
+                                         {2 * M_PI * 7.0 + 1e-4, 2e-4, 0.7},
+                                         {2 * M_PI * 31.0, 2e-5, 2.0}};
     const double intervals[][2] = {{0.0, 1e-6}, {0.013, 0.389}, {3.0, 3.0004}, {17.2, 25.9}};
     for (const auto& iv : intervals) {
         const double got = gearcore::harmonics_accel_square_integral(terms, iv[0], iv[1]);

@@ -223,10 +223,10 @@ TEST_CASE("clutch damper started at a stage boundary: the side the torque pushes
 TEST_CASE("surface_rates match finite differences along a motion, every element kind") {
     // delta(t) = d0 + v t + a t^2/2 and phi(t) = f0 + w t + al t^2/2: central differences
     // of surfaces() at +-h against the element's first and second derivatives.
-    auto check = [](const Element& e, double d0, double v, double a, double f0, double w,
-                    double al, int mode) {
+    auto check = [](const Element& e, double d0, double v, double a, double f0, double w, double al,
+                    int mode) {
         const int n = e.num_surfaces();
-            std::vector<double> gp(n), gm(n), g0(n), dg(n), d2g(n);
+        std::vector<double> gp(n), gm(n), g0(n), dg(n), d2g(n);
         auto input = [&](double t) {
             LawInput in;
             in.t = t;

@@ -21,7 +21,7 @@ TEST_CASE("sample_window: nearest samples, the same on an array and on a uniform
         WindowStatus status;
     } cases[] = {
         {0.0, 1.0, 0, 10, WindowStatus::ok},
-        {0.26, 0.74, 3, 7, WindowStatus::ok},    // nearest: 0.3 and 0.7
+        {0.26, 0.74, 3, 7, WindowStatus::ok},  // nearest: 0.3 and 0.7
         {0.24, 0.76, 2, 8, WindowStatus::ok},
         {-0.04, 1.04, 0, 10, WindowStatus::ok},  // within half a period of the ends
         {-0.06, 0.5, 0, 0, WindowStatus::outside},
@@ -32,7 +32,8 @@ TEST_CASE("sample_window: nearest samples, the same on an array and on a uniform
     for (const auto& c : cases) {
         CAPTURE(c.from);
         CAPTURE(c.to);
-        for (const SampleWindow& w : {sample_window(grid, n, c.from, c.to), on_array(c.from, c.to)}) {
+        for (const SampleWindow& w :
+             {sample_window(grid, n, c.from, c.to), on_array(c.from, c.to)}) {
             CHECK(w.status == c.status);
             if (c.status == WindowStatus::ok) {
                 CHECK(w.first == c.first);

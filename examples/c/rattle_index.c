@@ -58,11 +58,12 @@ static int build(gearcore_model* m, int r1) {
         check(gearcore_model_set_speed(m, "input", omega, 0.0, 0.0), "set_speed") ||
         check(gearcore_model_set_speed(m, "loose", omega * r_input / r_loose, 0.0, 0.0),
               "set_speed") ||
-        check(gearcore_model_add_spring(m, "clutch", "flywheel", "input", clutch * NM_PER_DEG,
-                                        0.05, 1.0, 1.0), "add_spring") ||
-        check(gearcore_model_add_clearance(m, "mesh", "input", "loose", 2e8,
-                                           r_loose * 0.18 * DEG, 200.0, r_input, r_loose,
-                                           GEARCORE_LAW_ELASTOBACKLASH), "add_clearance") ||
+        check(gearcore_model_add_spring(m, "clutch", "flywheel", "input", clutch * NM_PER_DEG, 0.05,
+                                        1.0, 1.0),
+              "add_spring") ||
+        check(gearcore_model_add_clearance(m, "mesh", "input", "loose", 2e8, r_loose * 0.18 * DEG,
+                                           200.0, r_input, r_loose, GEARCORE_LAW_ELASTOBACKLASH),
+              "add_clearance") ||
         check(gearcore_model_add_drag(m, "drag", "loose", NULL, 1e-4, 0.05, 0.5, 1.0, 1.0),
               "add_drag"))
         return 1;
@@ -96,12 +97,12 @@ int main(int argc, char** argv) {
     options.dt = 1e-4;
     shown.t_end = t_end;
     shown.tenths_shown = 0;
-    status = check(gearcore_simulate_polled(model, &options, show_progress, &shown, &sol),
-                   "simulate");
+    status =
+        check(gearcore_simulate_polled(model, &options, show_progress, &shown, &sol), "simulate");
     gearcore_model_free(model);
     if (status == GEARCORE_OK)
-        status = check(gearcore_solution_rattle_index(sol, "loose", "flywheel", t_from, t_to,
-                                                      &ri), "rattle_index");
+        status = check(gearcore_solution_rattle_index(sol, "loose", "flywheel", t_from, t_to, &ri),
+                       "rattle_index");
     if (status == GEARCORE_OK) status = check(gearcore_solution_stats(sol, &stats), "stats");
     if (status == GEARCORE_OK) {
         printf("%s over [%g, %g] s: %ld steps, %ld events\n", which, t_from, t_to, stats.steps,

@@ -21,27 +21,26 @@ namespace {
 // The unit constants of gearcore.units, written the same way so the model's numbers
 // are the same doubles as the Python preset's.
 const double pi = 3.14159265358979323846;
-const double deg = pi / 180.0;           // rad
-const double rpm = 2.0 * pi / 60.0;      // rad/s
-const double nm_per_deg = 180.0 / pi;    // N m/rad per N m/deg
+const double deg = pi / 180.0;         // rad
+const double rpm = 2.0 * pi / 60.0;    // rad/s
+const double nm_per_deg = 180.0 / pi;  // N m/rad per N m/deg
 
 gearcore::Model rattle_benchmark(const std::string& which) {
     const double clutch = which == "R1" ? 0.2 : 15.44;  // N m/deg
     const double omega = 800 * rpm;
-    const double accel = 300.0;                 // rad/s^2, order-2 flywheel acceleration
+    const double accel = 300.0;                     // rad/s^2, order-2 flywheel acceleration
     const double r_input = 0.030, r_loose = 0.045;  // m, base radii
     gearcore::Model m;
     m.add_inertia("flywheel", 0.0707);
     m.add_inertia("input", 0.0047);
     m.add_inertia("loose", 5e-4);
     // Prescribed flywheel: 800 rpm plus a position harmonic a/(2 omega)^2 at 2 omega.
-    m.prescribe("flywheel", 0.0, omega,
-                {{2 * omega, accel / ((2 * omega) * (2 * omega)), pi / 2}});
+    m.prescribe("flywheel", 0.0, omega, {{2 * omega, accel / ((2 * omega) * (2 * omega)), pi / 2}});
     m.set_speed("input", omega);
     m.set_speed("loose", omega * r_input / r_loose);
     m.add_spring("clutch", "flywheel", "input", clutch * nm_per_deg, 0.05);
-    m.add_clearance("mesh", "input", "loose", 2e8, r_loose * 0.18 * deg, 200.0, r_input,
-                    r_loose, "elastobacklash");
+    m.add_clearance("mesh", "input", "loose", 2e8, r_loose * 0.18 * deg, 200.0, r_input, r_loose,
+                    "elastobacklash");
     m.add_drag("drag", "loose", "", 1e-4, 0.05, 0.5);
     return m;
 }

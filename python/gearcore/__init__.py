@@ -6,13 +6,32 @@ coordinates; this package builds models, runs them and reads the results. SI uni
 everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
-from gearcore import (driveline, gears, indicators, limits, metrics, modal, periodic,
-                      plotting, plotting_response, presets, recording, severity, signal,
-                      spectrum, tsa, units)
+from gearcore import (
+    driveline,
+    gears,
+    indicators,
+    limits,
+    metrics,
+    modal,
+    periodic,
+    plotting,
+    plotting_response,
+    presets,
+    recording,
+    severity,
+    signal,
+    spectrum,
+    tsa,
+    units,
+)
 from gearcore._version import __version__
 from gearcore.errors import IntegrationError, SweepInterrupted
-from gearcore.frequency_response import (FrequencyResponse, Settle, frequency_response,
-                                         frequency_responses)
+from gearcore.frequency_response import (
+    FrequencyResponse,
+    Settle,
+    frequency_response,
+    frequency_responses,
+)
 from gearcore.limits import set_limits
 from gearcore.linear import LinearModel, linearize, natural_frequencies
 from gearcore.model import Model

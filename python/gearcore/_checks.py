@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import re
-from typing import Any, Iterable, Mapping
+from collections.abc import Iterable, Mapping
+from typing import Any
 
 # Characters a name may not hold: C0 and C1 controls and DEL (a TOML model file cannot
 # hold them unescaped, terminals and CSV headers mangle them), line and paragraph
@@ -32,8 +33,9 @@ def real(value: Any, name: str) -> float:
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a real number, got {brief(value)}") from None
     except OverflowError:  # an int beyond the float range (1e400 written as an integer)
-        raise ValueError(f"{name} must be a real number in the float range, got "
-                         f"{brief(value)}") from None
+        raise ValueError(
+            f"{name} must be a real number in the float range, got {brief(value)}"
+        ) from None
     return out
 
 
@@ -51,8 +53,10 @@ def name(value: Any, what: str) -> str:
         raise ValueError(f"{what} must be a non-empty string, got {brief(value)}")
     bad = _NOT_IN_NAMES.search(value)
     if bad:
-        raise ValueError(f"{what} must not contain control characters (U+{ord(bad.group()):04X} "
-                         f"at index {bad.start()}), got {brief(value)}")
+        raise ValueError(
+            f"{what} must not contain control characters (U+{ord(bad.group()):04X} "
+            f"at index {bad.start()}), got {brief(value)}"
+        )
     return value
 
 
@@ -60,8 +64,9 @@ def optional_name(value: Any, what: str) -> str | None:
     return None if value is None else name(value, what)
 
 
-def triples(rows: Any, what: str, fields: tuple[str, str, str],
-            units: tuple[str, str, str] = ("", "", "")) -> list[tuple[float, float, float]]:
+def triples(
+    rows: Any, what: str, fields: tuple[str, str, str], units: tuple[str, str, str] = ("", "", "")
+) -> list[tuple[float, float, float]]:
     """A list of real triples, e.g. (omega, amplitude, phase); ValueError naming the row
     (``what[k]``) and the field."""
     form = ", ".join(f"{f} {u}".strip() for f, u in zip(fields, units))
@@ -118,16 +123,16 @@ def window(value: Any) -> tuple[float, float]:
     return t_from, t_to
 
 
-def window_slice(found: tuple[int, int, str], t_from: float, t_to: float, *, inside: str,
-                 what: str = "window") -> slice:
+def window_slice(
+    found: tuple[int, int, str], t_from: float, t_to: float, *, inside: str, what: str = "window"
+) -> slice:
     """The slice of a window found by the core's rule (``_core.sample_window`` or
     ``_core.sample_window_uniform``: edges at the nearest samples, at least two), or the
     ValueError saying why there is none; ``inside`` names the span (e.g. "the computed
     samples [0, 1] s")."""
     first, last, status = found
     if status == "outside":
-        raise ValueError(f"{what} ({t_from:g}, {t_to:g}) s must be increasing and inside "
-                         f"{inside}")
+        raise ValueError(f"{what} ({t_from:g}, {t_to:g}) s must be increasing and inside {inside}")
     if status == "too_few":
         raise ValueError(f"{what} ({t_from:g}, {t_to:g}) s holds fewer than two samples")
     return slice(first, last + 1)

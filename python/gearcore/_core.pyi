@@ -91,44 +91,122 @@ class Model(metaclass=_pybind11_type):
     def copy(self) -> Model: ...
     def add_inertia(self, name: str, inertia: _Float) -> int: ...
     def add_mass(self, name: str, mass: _Float) -> int: ...
-    def prescribe(self, dof: str, position: _Float, speed: _Float,
-                  harmonics: _Harmonics) -> None: ...
-    def set_speed(self, dof: str, speed: _Float, acceleration: _Float,
-                  position: _Float) -> None: ...
+    def prescribe(
+        self, dof: str, position: _Float, speed: _Float, harmonics: _Harmonics
+    ) -> None: ...
+    def set_speed(
+        self, dof: str, speed: _Float, acceleration: _Float, position: _Float
+    ) -> None: ...
     def set_initial(self, dof: str, position: _Float | None, velocity: _Float | None) -> None: ...
-    def add_spring(self, name: str, a: str, b: str | None, stiffness: _Float, damping: _Float,
-                   arm_a: _Float, arm_b: _Float) -> None: ...
-    def add_drag(self, name: str, a: str, b: str | None, viscous: _Float, coulomb: _Float,
-                 coulomb_speed: _Float, arm_a: _Float, arm_b: _Float) -> None: ...
-    def add_clearance(self, name: str, a: str, b: str | None, stiffness: _Float,
-                      backlash: _Float, damping: _Float, arm_a: _Float, arm_b: _Float,
-                      law: str) -> None: ...
-    def add_clutch_damper(self, name: str, a: str, b: str | None, drive: _Rows4, coast: _Rows4,
-                          end_stop_stiffness: _Float, friction_speed: _Float, arm_a: _Float,
-                          arm_b: _Float) -> None: ...
-    def add_gear_mesh(self, name: str, pinion: str, gear: str, r_pinion: _Float,
-                      r_gear: _Float, z_pinion: _Int, z_gear: _Int, knots: Sequence[_Float],
-                      stiffness: _Rows4, error: _Rows4, backlash: _Float, damping: _Float,
-                      law: str, phase_offset: _Float, pinion_errors: Sequence[_Float],
-                      gear_errors: Sequence[_Float], defects: Sequence[_Defect],
-                      face_width: _Float, error_in_damping: bool, jump_threshold: _Float,
-                      jump_width: _Float, lateral_pinion: str, lateral_gear: str) -> None: ...
-    def add_mesh(self, name: str, pinion: str, gear: str, rack: bool, r_pinion: _Float,
-                 r_gear: _Float, z_pinion: _Int, z_gear: _Int, knots: Sequence[_Float],
-                 stiffness: _Rows4, error: _Rows4, backlash: _Float, damping: _Float, law: str,
-                 phase_offset: _Float, pinion_errors: Sequence[_Float],
-                 gear_errors: Sequence[_Float], rack_errors: Sequence[_Float],
-                 rack_first_tooth: _Int, offset_knots: Sequence[_Float], offset_error: _Rows4,
-                 offset_backlash: _Rows4, defects: Sequence[_Defect], face_width: _Float,
-                 error_in_damping: bool, jump_threshold: _Float, jump_width: _Float,
-                 terms: Sequence[tuple[str, _Float]]) -> None: ...
-    def gear_mesh_offset(self, name: str,
-                         phi: Sequence[_Float]) -> list[tuple[float, float]]: ...
+    def add_spring(
+        self,
+        name: str,
+        a: str,
+        b: str | None,
+        stiffness: _Float,
+        damping: _Float,
+        arm_a: _Float,
+        arm_b: _Float,
+    ) -> None: ...
+    def add_drag(
+        self,
+        name: str,
+        a: str,
+        b: str | None,
+        viscous: _Float,
+        coulomb: _Float,
+        coulomb_speed: _Float,
+        arm_a: _Float,
+        arm_b: _Float,
+    ) -> None: ...
+    def add_clearance(
+        self,
+        name: str,
+        a: str,
+        b: str | None,
+        stiffness: _Float,
+        backlash: _Float,
+        damping: _Float,
+        arm_a: _Float,
+        arm_b: _Float,
+        law: str,
+    ) -> None: ...
+    def add_clutch_damper(
+        self,
+        name: str,
+        a: str,
+        b: str | None,
+        drive: _Rows4,
+        coast: _Rows4,
+        end_stop_stiffness: _Float,
+        friction_speed: _Float,
+        arm_a: _Float,
+        arm_b: _Float,
+    ) -> None: ...
+    def add_gear_mesh(
+        self,
+        name: str,
+        pinion: str,
+        gear: str,
+        r_pinion: _Float,
+        r_gear: _Float,
+        z_pinion: _Int,
+        z_gear: _Int,
+        knots: Sequence[_Float],
+        stiffness: _Rows4,
+        error: _Rows4,
+        backlash: _Float,
+        damping: _Float,
+        law: str,
+        phase_offset: _Float,
+        pinion_errors: Sequence[_Float],
+        gear_errors: Sequence[_Float],
+        defects: Sequence[_Defect],
+        face_width: _Float,
+        error_in_damping: bool,
+        jump_threshold: _Float,
+        jump_width: _Float,
+        lateral_pinion: str,
+        lateral_gear: str,
+    ) -> None: ...
+    def add_mesh(
+        self,
+        name: str,
+        pinion: str,
+        gear: str,
+        rack: bool,
+        r_pinion: _Float,
+        r_gear: _Float,
+        z_pinion: _Int,
+        z_gear: _Int,
+        knots: Sequence[_Float],
+        stiffness: _Rows4,
+        error: _Rows4,
+        backlash: _Float,
+        damping: _Float,
+        law: str,
+        phase_offset: _Float,
+        pinion_errors: Sequence[_Float],
+        gear_errors: Sequence[_Float],
+        rack_errors: Sequence[_Float],
+        rack_first_tooth: _Int,
+        offset_knots: Sequence[_Float],
+        offset_error: _Rows4,
+        offset_backlash: _Rows4,
+        defects: Sequence[_Defect],
+        face_width: _Float,
+        error_in_damping: bool,
+        jump_threshold: _Float,
+        jump_width: _Float,
+        terms: Sequence[tuple[str, _Float]],
+    ) -> None: ...
+    def gear_mesh_offset(self, name: str, phi: Sequence[_Float]) -> list[tuple[float, float]]: ...
     def gear_mesh_info(self, name: str) -> _GearMeshInfo: ...
     def gear_mesh_stiffness(self, name: str, phi: Sequence[_Float]) -> list[float]: ...
     def add_load(self, name: str, dof: str, mean: _Float, harmonics: _Harmonics) -> None: ...
-    def add_angle_load(self, name: str, dof: str, reference: str, mean: _Float,
-                       orders: _Harmonics) -> None: ...
+    def add_angle_load(
+        self, name: str, dof: str, reference: str, mean: _Float, orders: _Harmonics
+    ) -> None: ...
     def forcing_frequencies(self) -> list[float]: ...
     def dof_index(self, name: str) -> int: ...
     def element_index(self, name: str) -> int: ...
@@ -211,8 +289,14 @@ class Solution(metaclass=_pybind11_type):
 
 class Reducer(metaclass=_pybind11_type):
     # window: (t_from, t_to) s, any sequence of two numbers; None: the whole run.
-    def __init__(self, kind: str, target: str, window: Sequence[_Float] | None = None,
-                 threshold: _Float = 0.0, scale: _Float = 1.0) -> None: ...
+    def __init__(
+        self,
+        kind: str,
+        target: str,
+        window: Sequence[_Float] | None = None,
+        threshold: _Float = 0.0,
+        scale: _Float = 1.0,
+    ) -> None: ...
     @property
     def target(self) -> str: ...
     @property
@@ -222,45 +306,101 @@ INTERRUPTED: int
 VARIANT_ERROR: int
 STATS_FIELDS: tuple[str, str, str, str, str, str, str, str]
 
-def simulate(model: Model, t0: _Float, t_end: _Float, dt: _Float, rtol: _Float,
-             atol: Sequence[_Float], method: str, max_step: _Float, max_steps: _Int,
-             initial_state: Sequence[_Float], max_window_events: _Int, event_window: _Float,
-             exact_rms: bool) -> Solution: ...
-def run_batch(models: Sequence[Model], t0: _Float, t_end: _Float, dt: _Float, rtol: _Float,
-              atol: Sequence[Sequence[_Float]], method: str, max_step: _Float, max_steps: _Int,
-              initial_state: Sequence[Sequence[_Float]], max_window_events: _Int,
-              event_window: _Float, exact_rms: bool, reducers: Sequence[Reducer],
-              scales: npt.ArrayLike | None, threads: _Int, keep: Sequence[bool],
-              on_done: Callable[[int, Solution | None], object] | None,
-              poll_interval: _Float = 0.05) -> _BatchResult: ...
+def simulate(
+    model: Model,
+    t0: _Float,
+    t_end: _Float,
+    dt: _Float,
+    rtol: _Float,
+    atol: Sequence[_Float],
+    method: str,
+    max_step: _Float,
+    max_steps: _Int,
+    initial_state: Sequence[_Float],
+    max_window_events: _Int,
+    event_window: _Float,
+    exact_rms: bool,
+) -> Solution: ...
+def run_batch(
+    models: Sequence[Model],
+    t0: _Float,
+    t_end: _Float,
+    dt: _Float,
+    rtol: _Float,
+    atol: Sequence[Sequence[_Float]],
+    method: str,
+    max_step: _Float,
+    max_steps: _Int,
+    initial_state: Sequence[Sequence[_Float]],
+    max_window_events: _Int,
+    event_window: _Float,
+    exact_rms: bool,
+    reducers: Sequence[Reducer],
+    scales: npt.ArrayLike | None,
+    threads: _Int,
+    keep: Sequence[bool],
+    on_done: Callable[[int, Solution | None], object] | None,
+    poll_interval: _Float = 0.05,
+) -> _BatchResult: ...
 def linearize_at_rest(model: Model) -> _LinearMatrices: ...
-def linearize(model: Model, open_clearances: bool,
-              deflection: Sequence[_Float]) -> _LinearMatrices: ...
+def linearize(
+    model: Model, open_clearances: bool, deflection: Sequence[_Float]
+) -> _LinearMatrices: ...
 def element_terms(model: Model) -> list[list[tuple[int, float]]]: ...
 def natural_frequencies(model: Model) -> npt.NDArray[np.float64]: ...
 def default_max_step(model: Model) -> float: ...
 def default_absolute_tolerances(model: Model, rtol: _Float) -> list[float]: ...
 
 # x: a native float32 or float64 array (checked at the call), any shape and strides.
-def signal_stat(x: npt.NDArray[np.float32 | np.float64], axis: _Int, name: str, omit: bool,
-                ddof: _Float, threads: _Int) -> tuple[_Values, int, int, int]:
+def signal_stat(
+    x: npt.NDArray[np.float32 | np.float64],
+    axis: _Int,
+    name: str,
+    omit: bool,
+    ddof: _Float,
+    threads: _Int,
+) -> tuple[_Values, int, int, int]:
     """One statistic per signal along axis; returns (values, n_with_nan, n_constant, n_empty)."""
+
 def signal_moments(
-    x: npt.NDArray[np.float32 | np.float64], axis: _Int, omit: bool, threads: _Int,
-) -> tuple[tuple[_Counts, _Values, _Values, _Values, _Values, _Values, _Values, _Values,
-                 _Values, _Values, _Values], int, int, int]: ...
-def signal_standardized_moment(x: npt.NDArray[np.float32 | np.float64], axis: _Int, k: _Int,
-                               omit: bool, threads: _Int) -> tuple[_Values, int, int, int]: ...
+    x: npt.NDArray[np.float32 | np.float64],
+    axis: _Int,
+    omit: bool,
+    threads: _Int,
+) -> tuple[
+    tuple[
+        _Counts,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+        _Values,
+    ],
+    int,
+    int,
+    int,
+]: ...
+def signal_standardized_moment(
+    x: npt.NDArray[np.float32 | np.float64], axis: _Int, k: _Int, omit: bool, threads: _Int
+) -> tuple[_Values, int, int, int]: ...
 
 # Solution queries (cpp/bindings/bind_queries.cpp): each computed once, in the core.
 # sample_window*: (first, last, status), status "ok", "outside" or "too_few".
 def sample_window(t: npt.ArrayLike, t_from: _Float, t_to: _Float) -> tuple[int, int, str]: ...
-def sample_window_uniform(t0: _Float, dt: _Float, n: _Int, t_last: _Float, t_from: _Float,
-                          t_to: _Float) -> tuple[int, int, str]: ...
-def exact_rms(square_integral: npt.ArrayLike, t: npt.ArrayLike, first: _Int,
-              last: _Int) -> float: ...
-def rattle_gain(loose_inertia: _Float, driving_radius: _Float, drag_torque: _Float,
-                loose_radius: _Float) -> float: ...
+def sample_window_uniform(
+    t0: _Float, dt: _Float, n: _Int, t_last: _Float, t_from: _Float, t_to: _Float
+) -> tuple[int, int, str]: ...
+def exact_rms(
+    square_integral: npt.ArrayLike, t: npt.ArrayLike, first: _Int, last: _Int
+) -> float: ...
+def rattle_gain(
+    loose_inertia: _Float, driving_radius: _Float, drag_torque: _Float, loose_radius: _Float
+) -> float: ...
 def rattle_level(beta_rms: _Float) -> float: ...
 def rattle_index(loose_rms: _Float, reference_rms: _Float) -> float: ...
 def nominal_drag_torque(model: Model, dof: str) -> float: ...

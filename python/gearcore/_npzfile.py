@@ -27,13 +27,25 @@ from gearcore import _checks, limits
 
 # What zipfile, its decompressors and numpy's reader raise on corrupt input: a bad zip
 # structure or CRC, a truncated stream, an unsupported or encrypted member, a bad header.
-_CORRUPT = (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error, lzma.LZMAError,
-            NotImplementedError, RuntimeError, struct.error, OverflowError)
+_CORRUPT = (
+    ValueError,
+    OSError,
+    EOFError,
+    zipfile.BadZipFile,
+    zlib.error,
+    lzma.LZMAError,
+    NotImplementedError,
+    RuntimeError,
+    struct.error,
+    OverflowError,
+)
 _MAX_HEADER = 10_000  # bytes of a .npy header (numpy's default limit)
 # numpy < 1.24 has no max_header_size (and no limit).
-_HEADER_KW: dict[str, Any] = ({"max_header_size": _MAX_HEADER}
-              if "max_header_size" in inspect.signature(np.lib.format.read_array).parameters
-              else {})
+_HEADER_KW: dict[str, Any] = (
+    {"max_header_size": _MAX_HEADER}
+    if "max_header_size" in inspect.signature(np.lib.format.read_array).parameters
+    else {}
+)
 _EXTRA_MEMBERS = 8  # besides the channels: fs, t, metadata; a solution's fixed members
 
 
@@ -51,11 +63,13 @@ def _header(fp, name: str, where: str) -> tuple[tuple[int, ...], np.dtype]:
         else:
             raise ValueError(f"unsupported .npy version {version}")
     except _CORRUPT as exc:
-        raise ValueError(f"{where}: member {name!r} is not a readable .npy array "
-                         f"({_checks.brief(str(exc))})") from None
+        raise ValueError(
+            f"{where}: member {name!r} is not a readable .npy array ({_checks.brief(str(exc))})"
+        ) from None
     except Exception as exc:  # noqa: BLE001 - numpy's header parser (ast, tokenize) on garbage
-        raise ValueError(f"{where}: member {name!r} has a malformed .npy header "
-                         f"({type(exc).__name__})") from None
+        raise ValueError(
+            f"{where}: member {name!r} has a malformed .npy header ({type(exc).__name__})"
+        ) from None
     if not all(isinstance(d, int) and d >= 0 for d in shape):
         raise ValueError(f"{where}: array {name!r} has an invalid shape {shape!r}")
     return shape, dtype
@@ -101,8 +115,7 @@ def read_arrays(path: str | Path, what: str = "a readable NPZ file") -> dict[str
             raise limits.refuse(f"{where}: arrays", len(members), "max_channels")
         for m in members:
             if not m.filename.endswith(".npy"):
-                raise ValueError(f"{where}: member {m.filename!r} is not a .npy array (not "
-                                 f"{what})")
+                raise ValueError(f"{where}: member {m.filename!r} is not a .npy array (not {what})")
         names = [m.filename[:-4] for m in members]
         seen: set[str] = set()
         for name in names:
@@ -114,32 +127,42 @@ def read_arrays(path: str | Path, what: str = "a readable NPZ file") -> dict[str
             try:
                 fp = zf.open(m)
             except _CORRUPT as exc:
-                raise ValueError(f"{where}: member {name!r} is unreadable "
-                                 f"({_checks.brief(str(exc))})") from None
+                raise ValueError(
+                    f"{where}: member {name!r} is unreadable ({_checks.brief(str(exc))})"
+                ) from None
             with fp:
                 shape, dtype = _header(fp, name, where)
                 start = fp.tell()
             if dtype.hasobject:
-                raise ValueError(f"{where}: array {name!r} holds Python objects (dtype "
-                                 f"{dtype}); they are never unpickled")
+                raise ValueError(
+                    f"{where}: array {name!r} holds Python objects (dtype "
+                    f"{dtype}); they are never unpickled"
+                )
             count = math.prod(shape)
             total += count * max(dtype.itemsize, 8)
             if total > lim.max_data_bytes:
-                raise limits.refuse(f"{where}: array {name!r} (shape {shape}, {dtype}; "
-                                    "counted as float64, with the arrays before it)", total,
-                                    "max_data_bytes", " bytes")
+                raise limits.refuse(
+                    f"{where}: array {name!r} (shape {shape}, {dtype}; "
+                    "counted as float64, with the arrays before it)",
+                    total,
+                    "max_data_bytes",
+                    " bytes",
+                )
             if count * dtype.itemsize > m.file_size - start:
-                raise ValueError(f"{where}: array {name!r} is truncated: its header claims "
-                                 f"{count * dtype.itemsize} bytes of data, the member holds "
-                                 f"{max(m.file_size - start, 0)}")
+                raise ValueError(
+                    f"{where}: array {name!r} is truncated: its header claims "
+                    f"{count * dtype.itemsize} bytes of data, the member holds "
+                    f"{max(m.file_size - start, 0)}"
+                )
         out: dict[str, np.ndarray] = {}
         for m, name in zip(members, names):
             try:
                 with zf.open(m) as fp:
                     out[name] = np.lib.format.read_array(fp, allow_pickle=False, **_HEADER_KW)
             except _CORRUPT as exc:
-                raise ValueError(f"{where}: array {name!r} is unreadable "
-                                 f"({_checks.brief(str(exc))})") from None
+                raise ValueError(
+                    f"{where}: array {name!r} is unreadable ({_checks.brief(str(exc))})"
+                ) from None
     return out
 
 
@@ -167,8 +190,10 @@ def json_member(arrays: dict[str, np.ndarray], key: str, where: str) -> dict[str
     """
     value = arrays[key]
     if value.shape != () or value.dtype.kind != "U":
-        raise ValueError(f"{where}: {key!r} must be a JSON text (a 0-d string array), got "
-                         f"dtype {value.dtype} shape {value.shape}")
+        raise ValueError(
+            f"{where}: {key!r} must be a JSON text (a 0-d string array), got "
+            f"dtype {value.dtype} shape {value.shape}"
+        )
     try:
         out = json.loads(str(value))
     except ValueError as exc:
@@ -176,6 +201,5 @@ def json_member(arrays: dict[str, np.ndarray], key: str, where: str) -> dict[str
     except RecursionError:
         raise ValueError(f"{where}: {key!r} is nested too deeply") from None
     if not isinstance(out, dict):
-        raise ValueError(f"{where}: {key!r} must be a JSON object, got "
-                         f"{_checks.brief(out)}")
+        raise ValueError(f"{where}: {key!r} must be a JSON object, got {_checks.brief(out)}")
     return out

@@ -61,8 +61,10 @@ def _file_name(out: Path, stem: str, suffix: str, used: set[str]) -> Path:
     used.add(name.lower())
     path = out / name
     if path.resolve().parent != out.resolve():
-        raise _InputError(f"{path}: resolves outside the output folder {str(out)!r} (a "
-                          "symbolic link?); remove it or choose another --out")
+        raise _InputError(
+            f"{path}: resolves outside the output folder {str(out)!r} (a "
+            "symbolic link?); remove it or choose another --out"
+        )
     return path
 
 
@@ -100,8 +102,10 @@ def _report_overwritten(out: Path, before: dict[str, tuple[int, int]]) -> None:
             changed.append(rel)
     if changed:
         shown = ", ".join(sorted(changed)[:8]) + (", ..." if len(changed) > 8 else "")
-        print(f"gearcore: note: overwrote {len(changed)} earlier output(s) in {out}: {shown}",
-              file=sys.stderr)
+        print(
+            f"gearcore: note: overwrote {len(changed)} earlier output(s) in {out}: {shown}",
+            file=sys.stderr,
+        )
 
 
 def _out_dir(path: str) -> Path:
@@ -123,10 +127,14 @@ def _demo(args) -> int:
     print(f"wrote {args.out}/rattle.png, rattle.md, rattle_R1.csv, rattle_R2.csv ({ri})")
     print(f"wrote {args.out}/clutch/clutch_sweep.md and its tables, figures and sounds")
     held = sum(v["holds"] for v in result["defect"].attrs["verdicts"][:4])
-    print(f"wrote {args.out}/defect/defect_severity.md and its table and figures "
-          f"({held} of the seed's 4 conclusions hold)")
-    print(f"wrote {args.out}/rack/rack_defects.md and its table and figures "
-          f"({len(result['rack'])} runs)")
+    print(
+        f"wrote {args.out}/defect/defect_severity.md and its table and figures "
+        f"({held} of the seed's 4 conclusions hold)"
+    )
+    print(
+        f"wrote {args.out}/rack/rack_defects.md and its table and figures "
+        f"({len(result['rack'])} runs)"
+    )
     return 0
 
 
@@ -141,8 +149,7 @@ def _study(args) -> int:
     if args.name == "all":  # each study in its own subfolder, as in the main job
         return _all_studies(args)
     df = clutch_stiffness_sweep(args.out)
-    print(f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds "
-          f"({len(df)} runs)")
+    print(f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds ({len(df)} runs)")
     return 0
 
 
@@ -153,8 +160,10 @@ def _defect_study(args, out: str | None = None) -> int:
     _out_dir(out)
     df = tooth_defect_severity(out)
     held = sum(v["holds"] for v in df.attrs["verdicts"][:4])
-    print(f"wrote {out}/defect_severity.md, defect_severity.csv and its figures "
-          f"({len(df)} widths; {held} of the seed's 4 conclusions hold)")
+    print(
+        f"wrote {out}/defect_severity.md, defect_severity.csv and its figures "
+        f"({len(df)} widths; {held} of the seed's 4 conclusions hold)"
+    )
     return 0
 
 
@@ -164,8 +173,10 @@ def _rack_study(args, out: str | None = None) -> int:
     out = out or args.out
     _out_dir(out)
     df = rack_defects.run(out)
-    print(f"wrote {out}/rack_defects.md, rack_defects.csv and its figures "
-          f"({len(df)} runs: {df.condition.nunique()} rack conditions, rigid and floating)")
+    print(
+        f"wrote {out}/rack_defects.md, rack_defects.csv and its figures "
+        f"({len(df)} runs: {df.condition.nunique()} rack conditions, rigid and floating)"
+    )
     return 0
 
 
@@ -174,8 +185,7 @@ def _all_studies(args) -> int:
 
     out = Path(args.out)
     df = clutch_stiffness_sweep(out / "clutch")
-    print(f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds "
-          f"({len(df)} runs)")
+    print(f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds ({len(df)} runs)")
     code = _defect_study(args, str(out / "defect"))
     return code or _rack_study(args, str(out / "rack"))
 
@@ -197,8 +207,10 @@ def _run(args) -> int:
         settings["dt"] = args.dt
     for key in ("t_end", "dt"):
         if key not in settings:
-            raise _InputError(f"{args.model}: no {key}: give [simulation] {key} = ... in the "
-                              f"file or --{key.replace('_', '-')}")
+            raise _InputError(
+                f"{args.model}: no {key}: give [simulation] {key} = ... in the "
+                f"file or --{key.replace('_', '-')}"
+            )
     out = _out_dir(args.out)
     status = 0
     try:
@@ -207,8 +219,10 @@ def _run(args) -> int:
         print(f"gearcore: solver failed: {err}", file=sys.stderr)
         sol, status = err.solution, 1
     _write_run(out, sol, Path(args.model).stem, settings)
-    print(f"wrote {out}/signals.csv, summary.md, velocity.png, force.png"
-          + ("" if status == 0 else " (partial: the solver failed)"))
+    print(
+        f"wrote {out}/signals.csv, summary.md, velocity.png, force.png"
+        + ("" if status == 0 else " (partial: the solver failed)")
+    )
     return status
 
 
@@ -228,11 +242,17 @@ def _write_run(out: Path, sol, stem: str, settings: dict) -> None:
         plt.close(fig)
     stats = sol.stats
     events = sol.events
-    lines = [f"# gearcore run: {stem}", "",
-             f"Simulated {sol.t[0]:g}–{sol.t_reached:g} s "
-             f"({'complete' if sol.success else 'FAILED'}); settings: "
-             + ", ".join(f"{k} = {v}" for k, v in settings.items()) + ".", "",
-             "| DOF | RMS acceleration (exact) | peak |abs velocity| |", "|---|---|---|"]
+    lines = [
+        f"# gearcore run: {stem}",
+        "",
+        f"Simulated {sol.t[0]:g}–{sol.t_reached:g} s "
+        f"({'complete' if sol.success else 'FAILED'}); settings: "
+        + ", ".join(f"{k} = {v}" for k, v in settings.items())
+        + ".",
+        "",
+        "| DOF | RMS acceleration (exact) | peak |abs velocity| |",
+        "|---|---|---|",
+    ]
     for dof in sol.dofs:
         rms = sol.rms(dof) if len(sol.t) > 1 else float("nan")
         lines.append(f"| {dof} | {rms:.4g} | {abs(sol.velocity(dof)).max():.4g} |")
@@ -262,8 +282,9 @@ def _values(spec: str, what: str):
             return list(np.linspace(start, stop, count))
         return [float(v) for v in spec.split(",")]
     except ValueError:
-        raise _InputError(f"--set {what}: expected start:stop:count[:log] or v1,v2,..., "
-                          f"got {spec!r}") from None
+        raise _InputError(
+            f"--set {what}: expected start:stop:count[:log] or v1,v2,..., got {spec!r}"
+        ) from None
 
 
 def _sweep(args) -> int:
@@ -280,8 +301,10 @@ def _sweep(args) -> int:
         if getattr(args, key) is not None:
             settings[key] = getattr(args, key)
         if key not in settings:
-            raise _InputError(f"{args.model}: no {key}: give [simulation] {key} = ... in the "
-                              f"file or --{key.replace('_', '-')}")
+            raise _InputError(
+                f"{args.model}: no {key}: give [simulation] {key} = ... in the "
+                f"file or --{key.replace('_', '-')}"
+            )
     if not args.set:
         raise _InputError("sweep: give at least one --set name=values")
     parameters = {}
@@ -290,8 +313,10 @@ def _sweep(args) -> int:
         if not spec:
             raise _InputError(f"--set expects name=values, got {item!r}")
         if name.strip() in parameters:  # the second would silently replace the first
-            raise _InputError(f"--set {name.strip()} is given twice (the second: {item!r}); "
-                              "give each parameter once")
+            raise _InputError(
+                f"--set {name.strip()} is given twice (the second: {item!r}); "
+                "give each parameter once"
+            )
         parameters[name.strip()] = _values(spec.strip(), name)
     window = None
     if args.window:
@@ -306,8 +331,9 @@ def _sweep(args) -> int:
     out = _out_dir(args.out)
     table = sweep(model, parameters, metrics=metrics, progress=True, **settings)
     table.to_csv(out / "sweep.csv")
-    (out / "sweep.md").write_text(table.to_markdown() if _has_tabulate() else
-                                  table.to_string(), encoding="utf-8")
+    (out / "sweep.md").write_text(
+        table.to_markdown() if _has_tabulate() else table.to_string(), encoding="utf-8"
+    )
     first = next(iter(parameters))
     used = {"sweep.csv", "sweep.md"}
     renamed = []
@@ -321,8 +347,10 @@ def _sweep(args) -> int:
         fig.savefig(path, dpi=100)
         plt.close(fig)
     failed = int((table["status"] != "ok").sum())
-    print(f"wrote {out}/sweep.csv, sweep.md and a figure per metric ({len(table)} variants"
-          + (f", {failed} failed)" if failed else ")"))
+    print(
+        f"wrote {out}/sweep.csv, sweep.md and a figure per metric ({len(table)} variants"
+        + (f", {failed} failed)" if failed else ")")
+    )
     if renamed:
         print("figure names made safe: " + "; ".join(renamed))
     return 0
@@ -436,34 +464,57 @@ def _analyze(args) -> int:
         plt.close(fig)
         written.append(f"{stem}.png")
 
-    sections = [f"# gearcore analyze: {Path(args.file).name}", "",
-                f"{len(rec.signals)} channel(s), {len(rec)} samples at {rec.fs:.6g} Hz "
-                f"({rec.duration:.6g} s)"
-                + (f"; mean shaft speed {to_rpm(rec.mean_speed(window=window)):.6g} rpm"
-                   if has_shaft else "") + ".", ""]
+    sections = [
+        f"# gearcore analyze: {Path(args.file).name}",
+        "",
+        f"{len(rec.signals)} channel(s), {len(rec)} samples at {rec.fs:.6g} Hz "
+        f"({rec.duration:.6g} s)"
+        + (
+            f"; mean shaft speed {to_rpm(rec.mean_speed(window=window)):.6g} rpm"
+            if has_shaft
+            else ""
+        )
+        + ".",
+        "",
+    ]
     sections.append(table(rec.statistics(window=window), "statistics", "Statistics"))
     figure(rec.plot_time(), "time")
     figure(rec.plot_spectrum(window=window, orders=orders or ()), "spectrum")
     if has_shaft:
         top = max((orders or []) + ([args.teeth] if args.teeth else []), default=None)
-        figure(rec.plot_order_spectrum(window=window, orders=orders or (),
-                                       max_order=2.5 * top if top else None), "order_spectrum")
+        figure(
+            rec.plot_order_spectrum(
+                window=window, orders=orders or (), max_order=2.5 * top if top else None
+            ),
+            "order_spectrum",
+        )
     if orders:
-        sections.append(table(rec.harmonics(orders=orders, window=window), "harmonics",
-                              "Harmonic amplitudes at shaft orders (least squares)"))
+        sections.append(
+            table(
+                rec.harmonics(orders=orders, window=window),
+                "harmonics",
+                "Harmonic amplitudes at shaft orders (least squares)",
+            )
+        )
     if isolation:
         import pandas as pd
 
         values = rec.isolation(*isolation, orders=orders, window=window)
         frame = pd.DataFrame({"order": orders, "isolation_percent": values}).set_index("order")
-        sections.append(table(frame, "isolation",
-                              f"Vibration isolation {isolation[0]} → {isolation[1]} [%]"))
+        sections.append(
+            table(frame, "isolation", f"Vibration isolation {isolation[0]} → {isolation[1]} [%]")
+        )
     if args.teeth:
-        sections.append(table(rec.indicator_table(teeth=args.teeth, window=window), "indicators",
-                              f"Gear condition indicators ({args.teeth} teeth)"))
+        sections.append(
+            table(
+                rec.indicator_table(teeth=args.teeth, window=window),
+                "indicators",
+                f"Gear condition indicators ({args.teeth} teeth)",
+            )
+        )
         for c in rec.signals:
             # Channel names come from the file (a CSV header): made safe as file names.
-            name = _file_name(out, f"tsa_{c}", ".png", used).name[:-len(".png")]
+            name = _file_name(out, f"tsa_{c}", ".png", used).name[: -len(".png")]
             figure(rec.plot_tsa(c, window=window), name)
     (out / "summary.md").write_text("\n".join(sections), encoding="utf-8")
     written.append("summary.md")
@@ -472,7 +523,9 @@ def _analyze(args) -> int:
 
 
 def _add_analyze_parser(sub) -> None:
-    p = sub.add_parser("analyze", help="analyse a measured recording (CSV, WAV, NPZ); PNG, CSV, Markdown")
+    p = sub.add_parser(
+        "analyze", help="analyse a measured recording (CSV, WAV, NPZ); PNG, CSV, Markdown"
+    )
     p.add_argument("file", help="the recording: .csv/.txt, .wav or .npz")
     p.add_argument("--fs", type=float, help="sampling rate, Hz (CSV/NPZ without a time column)")
     p.add_argument("--time", help="time column, s (CSV/NPZ), by name or index")
@@ -481,20 +534,38 @@ def _add_analyze_parser(sub) -> None:
     p.add_argument("--tacho", help="tacho pulse-train channel")
     p.add_argument("--ppr", type=int, help="tacho pulses per revolution (default 1)")
     p.add_argument("--angle", help="encoder angle channel, rad (or deg with --unit)")
-    p.add_argument("--units-row", action="store_true",
-                   help="CSV: the row after the header holds the units")
-    p.add_argument("--unit", action="append", default=[], metavar="CH=UNIT",
-                   help="unit of a channel, e.g. acc=g (converted to SI; repeatable)")
-    p.add_argument("--sensitivity", action="append", default=[], metavar="CH=SENS",
-                   help="sensor sensitivity, e.g. 'acc=100 mV/g' (repeatable)")
+    p.add_argument(
+        "--units-row", action="store_true", help="CSV: the row after the header holds the units"
+    )
+    p.add_argument(
+        "--unit",
+        action="append",
+        default=[],
+        metavar="CH=UNIT",
+        help="unit of a channel, e.g. acc=g (converted to SI; repeatable)",
+    )
+    p.add_argument(
+        "--sensitivity",
+        action="append",
+        default=[],
+        metavar="CH=SENS",
+        help="sensor sensitivity, e.g. 'acc=100 mV/g' (repeatable)",
+    )
     p.add_argument("--window", help="t_from,t_to in s")
     p.add_argument("--orders", help="shaft orders for harmonic amplitudes: 1,2,...")
-    p.add_argument("--isolation", metavar="SOURCE,TARGET",
-                   help="vibration isolation %% between two channels at --orders")
-    p.add_argument("--teeth", type=int, help="teeth of the gear on the reference shaft: TSA "
-                   "and condition indicators")
-    p.add_argument("--out", default="out/analyze",
-                   help=f"output folder (default: out/analyze){_OVERWRITES}")
+    p.add_argument(
+        "--isolation",
+        metavar="SOURCE,TARGET",
+        help="vibration isolation %% between two channels at --orders",
+    )
+    p.add_argument(
+        "--teeth",
+        type=int,
+        help="teeth of the gear on the reference shaft: TSA and condition indicators",
+    )
+    p.add_argument(
+        "--out", default="out/analyze", help=f"output folder (default: out/analyze){_OVERWRITES}"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -512,47 +583,74 @@ def main(argv: list[str] | None = None) -> int:
         traceback), 1 the solver failed (the partial results are written).
     """
     parser = argparse.ArgumentParser(
-        prog="gearcore", description="Gear-train vibration simulation (SI units).",
+        prog="gearcore",
+        description="Gear-train vibration simulation (SI units).",
         epilog="Outputs go under --out only; files there of the same names are overwritten "
-               "and listed on stderr; file names made from model or data names keep only "
-               "letters, digits and . _ + - . Exit codes: 0 done, 2 bad input, 1 the solver "
-               "failed (partial results written).")
+        "and listed on stderr; file names made from model or data names keep only "
+        "letters, digits and . _ + - . Exit codes: 0 done, 2 bad input, 1 the solver "
+        "failed (partial results written).",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="the main job: benchmark cases, clutch, defect and rack "
-                                       "studies")
-    demo.add_argument("--out", default="out/demo",
-                      help=f"output folder (default: out/demo){_OVERWRITES}")
+    demo = sub.add_parser(
+        "demo", help="the main job: benchmark cases, clutch, defect and rack studies"
+    )
+    demo.add_argument(
+        "--out", default="out/demo", help=f"output folder (default: out/demo){_OVERWRITES}"
+    )
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
-    study.add_argument("name", choices=["clutch", "rattle", "defect", "rack", "all"],
-                       help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
-                            "defect size vs condition indicators; rack: rack errors vs "
-                            "vibration severity, rigid vs floating idler; all: every study, "
-                            "each in its subfolder")
-    study.add_argument("--out", default="out/study",
-                       help=f"output folder (default: out/study){_OVERWRITES}")
+    study.add_argument(
+        "name",
+        choices=["clutch", "rattle", "defect", "rack", "all"],
+        help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
+        "defect size vs condition indicators; rack: rack errors vs "
+        "vibration severity, rigid vs floating idler; all: every study, "
+        "each in its subfolder",
+    )
+    study.add_argument(
+        "--out", default="out/study", help=f"output folder (default: out/study){_OVERWRITES}"
+    )
     run = sub.add_parser("run", help="simulate a TOML model file; write CSV, PNG, Markdown")
     run.add_argument("model", help="the model file (see gearcore.modelfile)")
-    run.add_argument("--out", default="out/run",
-                     help=f"output folder (default: out/run){_OVERWRITES}")
+    run.add_argument(
+        "--out", default="out/run", help=f"output folder (default: out/run){_OVERWRITES}"
+    )
     run.add_argument("--t-end", type=float, help="end time, s (overrides the file)")
     run.add_argument("--dt", type=float, help="output step, s (overrides the file)")
     modal_cmd = sub.add_parser("modal", help="natural frequencies and damping of a model file")
     modal_cmd.add_argument("model", help="the model file")
     modal_cmd.add_argument("--open", action="store_true", help="clearances open (default: closed)")
-    sweep_cmd = sub.add_parser("sweep", help="a grid of variants of a model file; CSV, Markdown, PNG")
+    sweep_cmd = sub.add_parser(
+        "sweep", help="a grid of variants of a model file; CSV, Markdown, PNG"
+    )
     sweep_cmd.add_argument("model", help="the model file")
-    sweep_cmd.add_argument("--set", action="append", default=[], metavar="NAME=VALUES",
-                           help="a parameter and its values: start:stop:count[:log] or "
-                                "v1,v2,... (each parameter once)")
-    sweep_cmd.add_argument("--rms", action="append", default=[], metavar="DOF",
-                           help="exact RMS acceleration of a DOF (repeatable)")
-    sweep_cmd.add_argument("--impacts", action="append", default=[], metavar="ELEMENT",
-                           help="impacts per second of a clearance (repeatable)")
+    sweep_cmd.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="NAME=VALUES",
+        help="a parameter and its values: start:stop:count[:log] or "
+        "v1,v2,... (each parameter once)",
+    )
+    sweep_cmd.add_argument(
+        "--rms",
+        action="append",
+        default=[],
+        metavar="DOF",
+        help="exact RMS acceleration of a DOF (repeatable)",
+    )
+    sweep_cmd.add_argument(
+        "--impacts",
+        action="append",
+        default=[],
+        metavar="ELEMENT",
+        help="impacts per second of a clearance (repeatable)",
+    )
     sweep_cmd.add_argument("--window", help="t_from,t_to in s for the metrics")
     sweep_cmd.add_argument("--t-end", type=float, help="end time, s (overrides the file)")
     sweep_cmd.add_argument("--dt", type=float, help="output step, s (overrides the file)")
-    sweep_cmd.add_argument("--out", default="out/sweep",
-                           help=f"output folder (default: out/sweep){_OVERWRITES}")
+    sweep_cmd.add_argument(
+        "--out", default="out/sweep", help=f"output folder (default: out/sweep){_OVERWRITES}"
+    )
     _add_analyze_parser(sub)
     args = parser.parse_args(argv)
 

@@ -51,7 +51,7 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
         sol = simulate(model, t_end=t_end, dt=dt)
         sol.to_csv(out / f"rattle_{case}.csv")
         late = sol.t >= 0.2 * t_end
-        rms = lambda d: float(np.sqrt(np.mean(sol.acceleration(d)[late] ** 2)))
+        rms = lambda d, sol=sol, late=late: float(np.sqrt(np.mean(sol.acceleration(d)[late] ** 2)))
         events = sol.events
         impacts = int(((events.kind == "impact") & (events.time >= 0.2 * t_end)).sum())
         rows[case] = {
@@ -63,8 +63,11 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
             "events": sol.stats["events"],
         }
         ax = axes[0, col]
-        ax.plot(sol.t, sol.velocity("loose") - presets.RATTLE_SPEED * presets.R_INPUT / presets.R_LOOSE,
-                lw=0.8)
+        ax.plot(
+            sol.t,
+            sol.velocity("loose") - presets.RATTLE_SPEED * presets.R_INPUT / presets.R_LOOSE,
+            lw=0.8,
+        )
         ax.set_ylabel("loose gear speed − nominal [rad/s]")
         ax.set_title(f"{case}: clutch {presets.RATTLE_CLUTCH[case]} N m/deg")
         axes[1, col].plot(sol.t, sol.force("mesh"), lw=0.8)
@@ -86,8 +89,12 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
         "",
         "| case | clutch [N m/deg] | 1st mode [Hz] | RI | impacts/s | steps | events |",
         "|---|---|---|---|---|---|---|",
-        *[f"| {c} | {r['clutch_nm_per_deg']} | {r['first_mode_hz']:.2f} | {r['rattle_index']:.3g} "
-          f"| {r['impacts_per_s']:.0f} | {r['steps']} | {r['events']} |" for c, r in rows.items()],
+        *[
+            f"| {c} | {r['clutch_nm_per_deg']} | {r['first_mode_hz']:.2f} "
+            f"| {r['rattle_index']:.3g} | {r['impacts_per_s']:.0f} | {r['steps']} "
+            f"| {r['events']} |"
+            for c, r in rows.items()
+        ],
         "",
     ]
     (out / "rattle.md").write_text("\n".join(lines), encoding="utf-8")

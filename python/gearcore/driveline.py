@@ -106,7 +106,9 @@ def damping_ratio(damping: float, stiffness: float, j2: float) -> float:
     c = _checks.real(damping, "damping")
     if c < 0:
         raise ValueError(f"damping must be non-negative, got {damping!r}")
-    return c / (2.0 * math.sqrt(_checks.positive(stiffness, "stiffness") * _checks.positive(j2, "j2")))
+    return c / (
+        2.0 * math.sqrt(_checks.positive(stiffness, "stiffness") * _checks.positive(j2, "j2"))
+    )
 
 
 def transmissibility(r: float, zeta: float = 0.0) -> float:
@@ -220,7 +222,7 @@ def acceleration_from_speed_fluctuation(peak_to_peak: float, order: float, speed
     return order_frequency(order, speed) * 0.5 * pp
 
 
-def nominal_losses(model: "Model") -> float:
+def nominal_losses(model: Model) -> float:
     """Power (W) the drag elements dissipate when every DOF moves at its nominal speed.
 
     Parameters
@@ -247,7 +249,7 @@ def nominal_losses(model: "Model") -> float:
     return total
 
 
-def mean_torque_for_balance(model: "Model", dof: str) -> float:
+def mean_torque_for_balance(model: Model, dof: str) -> float:
     """Mean torque (N m) on ``dof`` that balances :func:`nominal_losses` at its nominal
     speed, so a torque-driven flywheel neither speeds up nor slows down on average.
 

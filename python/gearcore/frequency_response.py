@@ -22,7 +22,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import TYPE_CHECKING, Any, Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -77,8 +78,10 @@ class Settle:
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise ValueError(f"settle.{name} must be a positive integer, got {v!r}")
         if self.max_cycles < self.min_cycles:
-            raise ValueError(f"settle.max_cycles ({self.max_cycles}) must be at least "
-                             f"settle.min_cycles ({self.min_cycles})")
+            raise ValueError(
+                f"settle.max_cycles ({self.max_cycles}) must be at least "
+                f"settle.min_cycles ({self.min_cycles})"
+            )
 
 
 # -- helpers shared with gearcore.periodic ------------------------------------------------
@@ -93,8 +96,12 @@ class _Family:
         self._params = _Parameters(model)
         self._target = self._params.resolve(parameter)
         method, _, _ = self._params.calls[self._target.call]
-        is_omega = (self._target.where == ("kw", "harmonics") and len(self._target.path) == 2
-                    and self._target.path[1] == 0 and method in ("add_load", "prescribe"))
+        is_omega = (
+            self._target.where == ("kw", "harmonics")
+            and len(self._target.path) == 2
+            and self._target.path[1] == 0
+            and method in ("add_load", "prescribe")
+        )
         if period is None:
             if is_omega:
                 self._period: Callable[[float], float] = lambda v: 2.0 * math.pi / float(v)
@@ -105,7 +112,8 @@ class _Family:
                         f"period: cannot infer the forcing period (parameter {parameter!r} is "
                         f"not a harmonic's omega, and the model has forcing frequencies "
                         f"{sorted(omegas)} rad/s); give period= in s (a float or a function "
-                        "of the parameter value)")
+                        "of the parameter value)"
+                    )
                 fixed = 2.0 * math.pi / omegas.pop()
                 self._period = lambda v: fixed
         elif callable(period):
@@ -127,8 +135,10 @@ class _Family:
         except (TypeError, ValueError):
             raise ValueError(f"period({value!r}) must return a number of s, got {T!r}") from None
         if not (math.isfinite(T) and T > 0):
-            raise ValueError(f"the forcing period at {self.parameter} = {value!r} must be "
-                             f"positive and finite, got {T!r} s")
+            raise ValueError(
+                f"the forcing period at {self.parameter} = {value!r} must be "
+                f"positive and finite, got {T!r} s"
+            )
         return T
 
 
@@ -183,9 +193,18 @@ def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: i
     for p in range(1, max_period + 1):
         if k < 5 * p:
             break
-        d = [float(np.max(np.abs(strobes[k - (j + 1) * p:k - j * p]
-                                 - strobes[k - (j + 2) * p:k - (j + 1) * p]) / scale))
-             for j in range(4)]
+        d = [
+            float(
+                np.max(
+                    np.abs(
+                        strobes[k - (j + 1) * p : k - j * p]
+                        - strobes[k - (j + 2) * p : k - (j + 1) * p]
+                    )
+                    / scale
+                )
+            )
+            for j in range(4)
+        ]
         if d[0] <= 0.1 * tol:
             return p
         if d[0] > tol:
@@ -197,7 +216,7 @@ def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: i
         # scattered about the orbit: three blocks apart they differ as much as one
         # apart), unless they drift one way (the slow passage by a vanished orbit,
         # three blocks apart three times as far).
-        d3 = float(np.max(np.abs(strobes[k - p:] - strobes[k - 4 * p:k - 3 * p]) / scale))
+        d3 = float(np.max(np.abs(strobes[k - p :] - strobes[k - 4 * p : k - 3 * p]) / scale))
         return p if d3 < 2.0 * d[0] else 0
     return 0
 
@@ -247,8 +266,7 @@ class FrequencyResponse:
         output's unit (``"rad"`` or ``"m"``).
     """
 
-    def __init__(self, table, strobes, states, solutions, parameter, output, unit,
-                 jump_fraction):
+    def __init__(self, table, strobes, states, solutions, parameter, output, unit, jump_fraction):
         self.table = table
         self.strobes = strobes
         self.states = states
@@ -259,7 +277,7 @@ class FrequencyResponse:
         self._jump_fraction = jump_fraction
 
     @property
-    def jumps(self) -> "pandas.DataFrame":
+    def jumps(self) -> pandas.DataFrame:
         """Jumps: consecutive settled steps of one sweep whose first-harmonic amplitude
         changes by more than ``jump_fraction`` of the sweep's amplitude range and more
         than three times the change of each neighbouring pair of steps (a discontinuity,
@@ -279,14 +297,21 @@ class FrequencyResponse:
             for i, di in enumerate(d):
                 near = [abs(d[j]) for j in (i - 1, i + 1) if 0 <= j < len(d)]
                 if abs(di) > self._jump_fraction * span and all(abs(di) > 3 * n for n in near):
-                    rows.append({"direction": direction,
-                                 "kind": "jump_up" if di > 0 else "jump_down",
-                                 "from_value": v[i], "to_value": v[i + 1],
-                                 "from_h1": a[i], "to_h1": a[i + 1]})
-        return pd.DataFrame(rows, columns=["direction", "kind", "from_value", "to_value",
-                                           "from_h1", "to_h1"])
+                    rows.append(
+                        {
+                            "direction": direction,
+                            "kind": "jump_up" if di > 0 else "jump_down",
+                            "from_value": v[i],
+                            "to_value": v[i + 1],
+                            "from_h1": a[i],
+                            "to_h1": a[i + 1],
+                        }
+                    )
+        return pd.DataFrame(
+            rows, columns=["direction", "kind", "from_value", "to_value", "from_h1", "to_h1"]
+        )
 
-    def hysteresis(self, rtol: float = 1e-2) -> "pandas.DataFrame":
+    def hysteresis(self, rtol: float = 1e-2) -> pandas.DataFrame:
         """Parameter values swept both ways where the up and down sweeps settled on
         different responses (first-harmonic amplitudes differing by more than ``rtol``
         of the larger): coexisting attractors. Columns: the parameter, ``h1_up``,
@@ -343,8 +368,9 @@ class FrequencyResponse:
         """
         from gearcore import plotting_response
 
-        return plotting_response.plot_frequency_response(self, quantity, branch=branch,
-                                                         xlabel=xlabel, ax=ax)
+        return plotting_response.plot_frequency_response(
+            self, quantity, branch=branch, xlabel=xlabel, ax=ax
+        )
 
     def plot_bifurcation(self, *, direction: str | None = None, xlabel=None, ax=None):
         """Stroboscopic samples of the output against the parameter. Returns the Figure.
@@ -371,17 +397,22 @@ class FrequencyResponse:
         """
         from gearcore import plotting_response
 
-        return plotting_response.plot_bifurcation(self, direction=direction, xlabel=xlabel,
-                                                  ax=ax)
+        return plotting_response.plot_bifurcation(self, direction=direction, xlabel=xlabel, ax=ax)
 
     def _kept(self, row: int):
         if self.solutions is None:
-            raise ValueError("this response kept no solutions: run frequency_response(..., "
-                             "keep=True)")
-        if isinstance(row, bool) or not isinstance(row, (int, np.integer)) \
-                or not 0 <= row < len(self.table) or self.solutions[row] is None:
-            raise ValueError(f"row must index a measured step (0..{len(self.table) - 1}), "
-                             f"got {row!r}")
+            raise ValueError(
+                "this response kept no solutions: run frequency_response(..., keep=True)"
+            )
+        if (
+            isinstance(row, bool)
+            or not isinstance(row, (int, np.integer))
+            or not 0 <= row < len(self.table)
+            or self.solutions[row] is None
+        ):
+            raise ValueError(
+                f"row must index a measured step (0..{len(self.table) - 1}), got {row!r}"
+            )
         return self.solutions[row]
 
     def plot_phase(self, row: int, dof: str, *, ax=None):
@@ -449,8 +480,10 @@ class FrequencyResponse:
 
     def __repr__(self) -> str:
         counts = self.table["status"].value_counts().to_dict()
-        return (f"<gearcore.FrequencyResponse: {len(self.table)} steps of "
-                f"{self.parameter!r}, {counts}; {len(self.jumps)} jumps>")
+        return (
+            f"<gearcore.FrequencyResponse: {len(self.table)} steps of "
+            f"{self.parameter!r}, {counts}; {len(self.jumps)} jumps>"
+        )
 
 
 def frequency_response(
@@ -556,8 +589,9 @@ def frequency_response(
         try:
             settle = Settle(**settle)
         except TypeError as e:
-            raise ValueError(f"settle: {e}; fields: tol, min_cycles, max_cycles, block, "
-                             "max_period") from None
+            raise ValueError(
+                f"settle: {e}; fields: tol, min_cycles, max_cycles, block, max_period"
+            ) from None
     elif not isinstance(settle, Settle):
         raise ValueError(f"settle must be a gearcore.Settle or a dict, got {settle!r}")
     measure = _count(measure, "measure", 1)
@@ -567,15 +601,19 @@ def frequency_response(
     allowed = {"atol", "method", "max_step", "max_steps"}
     bad = set(simulate_kwargs) - allowed
     if bad:
-        raise ValueError(f"frequency_response: unknown arguments {sorted(bad)} (simulate options "
-                         f"accepted: {sorted(allowed)})")
+        raise ValueError(
+            f"frequency_response: unknown arguments {sorted(bad)} (simulate options "
+            f"accepted: {sorted(allowed)})"
+        )
     output, contact, unit = _output_contact(model, output, contact)
     n_state = 2 * len(model.free_dofs)
     if initial_state is not None:
         state = np.asarray(initial_state, dtype=float)
         if state.shape != (n_state,) or not np.all(np.isfinite(state)):
-            raise ValueError(f"initial_state must hold {n_state} finite numbers (positions then "
-                             f"velocities of {model.free_dofs}), got {initial_state!r}")
+            raise ValueError(
+                f"initial_state must hold {n_state} finite numbers (positions then "
+                f"velocities of {model.free_dofs}), got {initial_state!r}"
+            )
     else:
         state = None
 
@@ -589,7 +627,8 @@ def frequency_response(
     opts = dict(simulate_kwargs, rtol=rtol)
     for d, v in plan:
         row, strobe, start, sol, state = _step(
-            family, v, state, settle, measure, output, contact, samples_per_cycle, opts)
+            family, v, state, settle, measure, output, contact, samples_per_cycle, opts
+        )
         row = {"direction": d, "step": step[d], parameter: v, **row}
         step[d] += 1
         rows.append(row)
@@ -598,12 +637,28 @@ def frequency_response(
         sols.append(sol if keep else None)
     import pandas as pd
 
-    columns = ["direction", "step", parameter, "forcing_period", "status", "period",
-               "period_label", "cycles",
-               "mean", "half_pp", "h1", "rms", "regime", "impacts", "message", *STATS]
+    columns = [
+        "direction",
+        "step",
+        parameter,
+        "forcing_period",
+        "status",
+        "period",
+        "period_label",
+        "cycles",
+        "mean",
+        "half_pp",
+        "h1",
+        "rms",
+        "regime",
+        "impacts",
+        "message",
+        *STATS,
+    ]
     table = pd.DataFrame(rows, columns=columns)
-    return FrequencyResponse(table, strobes, states, sols if keep else None, parameter,
-                             output, unit, jump_fraction)
+    return FrequencyResponse(
+        table, strobes, states, sols if keep else None, parameter, output, unit, jump_fraction
+    )
 
 
 def frequency_responses(
@@ -653,15 +708,16 @@ def frequency_responses(
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
     if not isinstance(over, Mapping) or len(over) != 1:
         raise ValueError(f"over must be one {{name: values}} pair, got {over!r}")
-    (name, raw), = over.items()
+    ((name, raw),) = over.items()
     try:
         vals = [float(v) for v in raw]
     except (TypeError, ValueError):
         raise ValueError(f"over[{name!r}] must be a sequence of numbers, got {raw!r}") from None
     if not vals or not all(math.isfinite(v) for v in vals):
         raise ValueError(f"over[{name!r}] must hold finite numbers, got {raw!r}")
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
-                                or threads < 1):
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
         raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
     params = _Parameters(model)
     target = params.resolve(name)
@@ -673,18 +729,23 @@ def frequency_responses(
     return dict(zip(vals, [first, *rest]))
 
 
-def _output_contact(model: Model, output: str | None,
-                    contact: str | None) -> tuple[str, str | None, str]:
+def _output_contact(
+    model: Model, output: str | None, contact: str | None
+) -> tuple[str, str | None, str]:
     """The measured output, the regime's contact element and the output's unit."""
     contacts = [e for e in model.elements if model.element_kind(e) in _CONTACT_KINDS]
     if contact is None:
         if len(contacts) > 1:
-            raise ValueError(f"contact: the model has several contact elements {contacts}; "
-                             "name the one whose impacts classify the regime")
+            raise ValueError(
+                f"contact: the model has several contact elements {contacts}; "
+                "name the one whose impacts classify the regime"
+            )
         contact = contacts[0] if contacts else None
     elif contact not in contacts:
-        raise ValueError(f"contact must be one of the model's clearances or gear meshes "
-                         f"{contacts}, got {contact!r}")
+        raise ValueError(
+            f"contact must be one of the model's clearances or gear meshes "
+            f"{contacts}, got {contact!r}"
+        )
     if output is None:
         free = model.free_dofs
         if contact is not None:
@@ -700,8 +761,9 @@ def _output_contact(model: Model, output: str | None,
             raise ValueError(f"output: element {output!r} has no deflection arms to measure")
         unit = "rad" if model.dof_kind(model.element_dofs(output)[0]) == "rotational" else "m"
     else:
-        raise ValueError(f"output must be a DOF {model.dofs} or an element {model.elements}, "
-                         f"got {output!r}")
+        raise ValueError(
+            f"output must be a DOF {model.dofs} or an element {model.elements}, got {output!r}"
+        )
     return output, contact, unit
 
 
@@ -729,15 +791,35 @@ def _count(value: Any, name: str, least: int) -> int:
 
 
 def _blank(status: str, message: str) -> dict:
-    row = {"forcing_period": math.nan, "status": status, "period": 0, "period_label": "",
-           "cycles": 0, "mean": math.nan, "half_pp": math.nan, "h1": math.nan, "rms": math.nan,
-           "regime": "", "impacts": math.nan, "message": message}
+    row = {
+        "forcing_period": math.nan,
+        "status": status,
+        "period": 0,
+        "period_label": "",
+        "cycles": 0,
+        "mean": math.nan,
+        "half_pp": math.nan,
+        "h1": math.nan,
+        "rms": math.nan,
+        "regime": "",
+        "impacts": math.nan,
+        "message": message,
+    }
     row.update({s: 0 for s in STATS})
     return row
 
 
-def _step(family: _Family, value: float, state, settle: Settle, measure: int, output: str,
-          contact: str | None, n_per: int, opts: dict):
+def _step(
+    family: _Family,
+    value: float,
+    state,
+    settle: Settle,
+    measure: int,
+    output: str,
+    contact: str | None,
+    n_per: int,
+    opts: dict,
+):
     """One step: settle, then measure. Returns (row, strobes, start state, solution,
     the state to continue from)."""
     try:
@@ -783,18 +865,25 @@ def _step(family: _Family, value: float, state, settle: Settle, measure: int, ou
         row = _blank("failed", f"{e.flag}: {e}")
         row.update(stats, forcing_period=T)
         return row, np.array([]), None, None, state
-    row = {"forcing_period": T, "status": "settled" if p else "not_settled", "period": p,
-           "period_label": f"{p}T" if p else "aperiodic", "cycles": cycles,
-           "message": "" if p else f"no period <= {settle.max_period}T repeated within "
-                                   f"{settle.max_cycles} cycles"}
+    row = {
+        "forcing_period": T,
+        "status": "settled" if p else "not_settled",
+        "period": p,
+        "period_label": f"{p}T" if p else "aperiodic",
+        "cycles": cycles,
+        "message": ""
+        if p
+        else f"no period <= {settle.max_period}T repeated within {settle.max_cycles} cycles",
+    }
     measured, y = _measure(sol, model, T, m, output, contact)
     row.update(measured)
     row.update(stats)
     return row, y[::n_per].copy(), start, sol, sol.final_state()
 
 
-def _measure(sol: Solution, model: Model, T: float, cycles: int, output: str,
-             contact: str | None) -> tuple[dict, np.ndarray]:
+def _measure(
+    sol: Solution, model: Model, T: float, cycles: int, output: str, contact: str | None
+) -> tuple[dict, np.ndarray]:
     """Mean, half peak-to-peak, first-harmonic amplitude, RMS about the mean and impact
     regime of ``output`` over ``sol``, which spans whole forcing cycles; and the signal."""
     y = _signal(sol, model, output)
@@ -811,8 +900,7 @@ def _measure(sol: Solution, model: Model, T: float, cycles: int, output: str,
     return out, y
 
 
-def _regime(sol: Solution, model: Model, contact: str | None,
-            cycles: int) -> tuple[str, float]:
+def _regime(sol: Solution, model: Model, contact: str | None, cycles: int) -> tuple[str, float]:
     """Impact regime over the measured cycles from the located contact onsets: none, on
     one flank, or on both flanks; and the onsets per cycle."""
     if contact is None:

@@ -30,8 +30,9 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any, Iterable, Sequence, TypedDict, Union
+from typing import Any, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -192,7 +193,8 @@ class Gear(_Toothing):
     ------
     ValueError
         If ``teeth`` is not an integer of at least :data:`MIN_TEETH` (at most
-        ``max_teeth``, :mod:`gearcore.limits`), ``module``, ``face_width``, ``addendum`` or ``dedendum`` is not positive and finite,
+        ``max_teeth``, :mod:`gearcore.limits`), ``module``, ``face_width``, ``addendum``
+        or ``dedendum`` is not positive and finite,
         ``pressure_angle`` is outside [1e-3, π/3) rad, ``helix_angle`` outside
         (−π/3, π/3) rad, or ``profile_shift`` is not finite.
     """
@@ -210,9 +212,15 @@ class Gear(_Toothing):
         set_ = object.__setattr__
         set_(self, "teeth", _teeth(self.teeth))
         set_(self, "module", _positive(self.module, "module"))
-        set_(self, "pressure_angle", _angle(self.pressure_angle, "pressure_angle", 1e-3, math.pi / 3))
+        set_(
+            self, "pressure_angle", _angle(self.pressure_angle, "pressure_angle", 1e-3, math.pi / 3)
+        )
         set_(self, "face_width", _positive(self.face_width, "face_width"))
-        set_(self, "helix_angle", abs(_angle(self.helix_angle, "helix_angle", -math.pi / 3, math.pi / 3)))
+        set_(
+            self,
+            "helix_angle",
+            abs(_angle(self.helix_angle, "helix_angle", -math.pi / 3, math.pi / 3)),
+        )
         set_(self, "profile_shift", _real(self.profile_shift, "profile_shift"))
         set_(self, "addendum", _positive(self.addendum, "addendum"))
         set_(self, "dedendum", _positive(self.dedendum, "dedendum"))
@@ -256,15 +264,25 @@ class Gear(_Toothing):
     def transverse_thickness(self) -> float:
         """Reference transverse tooth thickness s_t = m_t (π/2 + 2 x tan α_n), m (no
         thinning for backlash; ISO 21771, Eq. 35)."""
-        return self.transverse_module * (0.5 * math.pi + 2.0 * self.profile_shift
-                                          * math.tan(self.pressure_angle))
+        return self.transverse_module * (
+            0.5 * math.pi + 2.0 * self.profile_shift * math.tan(self.pressure_angle)
+        )
 
     def __repr__(self) -> str:
-        extra = "".join(f", {f}={getattr(self, f)!r}" for f, d in
-                        (("helix_angle", 0.0), ("profile_shift", 0.0), ("addendum", 1.0),
-                         ("dedendum", 1.25)) if getattr(self, f) != d)
-        return (f"gearcore.gears.Gear({self.teeth!r}, {self.module!r}, {self.pressure_angle!r}, "
-                f"{self.face_width!r}{extra})")
+        extra = "".join(
+            f", {f}={getattr(self, f)!r}"
+            for f, d in (
+                ("helix_angle", 0.0),
+                ("profile_shift", 0.0),
+                ("addendum", 1.0),
+                ("dedendum", 1.25),
+            )
+            if getattr(self, f) != d
+        )
+        return (
+            f"gearcore.gears.Gear({self.teeth!r}, {self.module!r}, {self.pressure_angle!r}, "
+            f"{self.face_width!r}{extra})"
+        )
 
 
 @dataclass(frozen=True)
@@ -305,9 +323,15 @@ class Rack(_Toothing):
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         set_(self, "module", _positive(self.module, "module"))
-        set_(self, "pressure_angle", _angle(self.pressure_angle, "pressure_angle", 1e-3, math.pi / 3))
+        set_(
+            self, "pressure_angle", _angle(self.pressure_angle, "pressure_angle", 1e-3, math.pi / 3)
+        )
         set_(self, "face_width", _positive(self.face_width, "face_width"))
-        set_(self, "helix_angle", abs(_angle(self.helix_angle, "helix_angle", -math.pi / 3, math.pi / 3)))
+        set_(
+            self,
+            "helix_angle",
+            abs(_angle(self.helix_angle, "helix_angle", -math.pi / 3, math.pi / 3)),
+        )
         set_(self, "addendum", _positive(self.addendum, "addendum"))
         set_(self, "dedendum", _positive(self.dedendum, "dedendum"))
 
@@ -320,11 +344,15 @@ class Rack(_Toothing):
         return math.pi * self.transverse_module
 
     def __repr__(self) -> str:
-        extra = "".join(f", {f}={getattr(self, f)!r}" for f, d in
-                        (("helix_angle", 0.0), ("addendum", 1.0), ("dedendum", 1.25))
-                        if getattr(self, f) != d)
-        return (f"gearcore.gears.Rack({self.module!r}, {self.pressure_angle!r}, "
-                f"{self.face_width!r}{extra})")
+        extra = "".join(
+            f", {f}={getattr(self, f)!r}"
+            for f, d in (("helix_angle", 0.0), ("addendum", 1.0), ("dedendum", 1.25))
+            if getattr(self, f) != d
+        )
+        return (
+            f"gearcore.gears.Rack({self.module!r}, {self.pressure_angle!r}, "
+            f"{self.face_width!r}{extra})"
+        )
 
 
 class GearPair:
@@ -349,7 +377,7 @@ class GearPair:
         point), or a transverse contact ratio ε_α < 1.
     """
 
-    def __init__(self, pinion: Gear, gear: Union[Gear, Rack], centre_distance: float | None = None):
+    def __init__(self, pinion: Gear, gear: Gear | Rack, centre_distance: float | None = None):
         if not isinstance(pinion, Gear):
             raise ValueError(f"pinion must be a gearcore.gears.Gear, got {pinion!r}")
         if not isinstance(gear, (Gear, Rack)):
@@ -366,14 +394,17 @@ class GearPair:
         self._a_w: float | None  # None exactly for a rack
         if isinstance(gear, Rack):
             if centre_distance is not None:
-                raise ValueError("centre_distance does not apply to a rack pair, got "
-                                 f"{centre_distance!r}")
+                raise ValueError(
+                    f"centre_distance does not apply to a rack pair, got {centre_distance!r}"
+                )
             self._alpha_w = alpha_t
             self._a_w = None
         else:
             z1, z2 = pinion.teeth, gear.teeth
             x1, x2 = pinion.profile_shift, gear.profile_shift
-            inv_w = involute(alpha_t) + 2.0 * math.tan(pinion.pressure_angle) * (x1 + x2) / (z1 + z2)
+            inv_w = involute(alpha_t) + 2.0 * math.tan(pinion.pressure_angle) * (x1 + x2) / (
+                z1 + z2
+            )
             alpha_w0 = inverse_involute(inv_w)
             a_w0 = (pinion.base_radius + gear.base_radius) / math.cos(alpha_w0)
             if centre_distance is None:
@@ -383,7 +414,8 @@ class GearPair:
                 if a_w < a_w0 * (1.0 - 1e-12):
                     raise ValueError(
                         f"centre_distance must be at least the zero-backlash distance "
-                        f"{a_w0!r} m of these profile shifts, got {centre_distance!r}")
+                        f"{a_w0!r} m of these profile shifts, got {centre_distance!r}"
+                    )
                 alpha_w = math.acos((pinion.base_radius + gear.base_radius) / a_w)
             self._alpha_w, self._a_w = alpha_w, a_w
         self._centre_distance_arg = centre_distance
@@ -396,7 +428,8 @@ class GearPair:
                 raise ValueError(
                     f"the rack's tip line reaches below the pinion's base tangency point "
                     f"(undercut of a {pinion.teeth}-tooth pinion with profile_shift "
-                    f"{pinion.profile_shift!r}): raise the pinion's profile_shift")
+                    f"{pinion.profile_shift!r}): raise the pinion's profile_shift"
+                )
         else:
             ra2, rb2 = gear.tip_radius, gear.base_radius
             line = a_w * sw
@@ -406,14 +439,16 @@ class GearPair:
                     raise ValueError(
                         f"interference: the {who}'s tip passes the {other}'s base tangency "
                         f"point ({who} teeth {getattr(self, who).teeth}, profile shifts "
-                        f"{pinion.profile_shift!r}, {gear.profile_shift!r})")
+                        f"{pinion.profile_shift!r}, {gear.profile_shift!r})"
+                    )
         eps = self.contact_ratio
         if eps < 1.0:
             raise ValueError(
                 f"transverse contact ratio eps_alpha = {eps:.4f} < 1: the teeth lose contact "
                 f"between pairs (module {pinion.module!r}, teeth {pinion.teeth}/"
                 f"{getattr(gear, 'teeth', 'rack')}, profile shifts {pinion.profile_shift!r}/"
-                f"{gear.profile_shift!r}, addendum {pinion.addendum!r})")
+                f"{gear.profile_shift!r}, addendum {pinion.addendum!r})"
+            )
 
     # -- geometry ---------------------------------------------------------------------
     @property
@@ -460,8 +495,11 @@ class GearPair:
         first = math.sqrt(ra1 * ra1 - rb1 * rb1)
         if isinstance(gear, Rack):
             alpha_t = p.transverse_pressure_angle
-            return (first - rb1 * math.tan(alpha_t)
-                    + (gear.addendum - p.profile_shift) * p.module / math.sin(alpha_t))
+            return (
+                first
+                - rb1 * math.tan(alpha_t)
+                + (gear.addendum - p.profile_shift) * p.module / math.sin(alpha_t)
+            )
         a_w = self._a_w
         assert a_w is not None  # set in __init__ for every pair with a gear
         ra2, rb2 = gear.tip_radius, gear.base_radius
@@ -486,12 +524,12 @@ class GearPair:
         for a rack (ISO 21771's path of contact split at the pitch point)."""
         p, gear = self.pinion, self.gear
         if isinstance(gear, Rack):
-            approach = (gear.addendum - p.profile_shift) * p.module / math.sin(
-                p.transverse_pressure_angle)
+            approach = (
+                (gear.addendum - p.profile_shift) * p.module / math.sin(p.transverse_pressure_angle)
+            )
         else:
             rb2 = gear.base_radius
-            approach = (math.sqrt(gear.tip_radius ** 2 - rb2 ** 2)
-                        - rb2 * math.tan(self._alpha_w))
+            approach = math.sqrt(gear.tip_radius**2 - rb2**2) - rb2 * math.tan(self._alpha_w)
         return approach / p.base_radius
 
     @property
@@ -499,8 +537,9 @@ class GearPair:
         """(r_w1, r_w2) = r_b/cos α_wt, m (the rack's is infinite)."""
         r1 = self.pinion.base_radius / math.cos(self._alpha_w)
         gear = self.gear
-        return r1, (math.inf if isinstance(gear, Rack)
-                    else gear.base_radius / math.cos(self._alpha_w))
+        return r1, (
+            math.inf if isinstance(gear, Rack) else gear.base_radius / math.cos(self._alpha_w)
+        )
 
     @property
     def mesh_period(self) -> float:
@@ -538,8 +577,11 @@ class GearPair:
         g = self.pinion if member == 0 else self.gear
         if isinstance(g, Rack):
             raise ValueError("a rack has no working pitch circle")
-        return (g.transverse_thickness / (2.0 * g.pitch_radius)
-                + involute(g.transverse_pressure_angle) - involute(self._alpha_w))
+        return (
+            g.transverse_thickness / (2.0 * g.pitch_radius)
+            + involute(g.transverse_pressure_angle)
+            - involute(self._alpha_w)
+        )
 
     @property
     def backlash(self) -> float:
@@ -555,8 +597,11 @@ class GearPair:
         total = 0.0
         for g in (self.pinion, gear):
             r_w = g.base_radius / math.cos(aw)
-            total += 2.0 * r_w * (g.transverse_thickness / (2.0 * g.pitch_radius)
-                                  + involute(at) - involute(aw))
+            total += (
+                2.0
+                * r_w
+                * (g.transverse_thickness / (2.0 * g.pitch_radius) + involute(at) - involute(aw))
+            )
         p_w = 2.0 * math.pi * (self.pinion.base_radius / math.cos(aw)) / self.pinion.teeth
         return max(p_w - total, 0.0) * math.cos(aw)
 
@@ -578,8 +623,17 @@ class GearPair:
         gear = self.gear
         inv_zn2 = 0.0 if isinstance(gear, Rack) else 1.0 / gear.virtual_teeth
         x2 = 0.0 if isinstance(gear, Rack) else gear.profile_shift
-        q = (c[0] + c[1] / zn1 + c[2] * inv_zn2 + c[3] * x1 + c[4] * x1 / zn1 + c[5] * x2
-             + c[6] * x2 * inv_zn2 + c[7] * x1 * x1 + c[8] * x2 * x2)
+        q = (
+            c[0]
+            + c[1] / zn1
+            + c[2] * inv_zn2
+            + c[3] * x1
+            + c[4] * x1 / zn1
+            + c[5] * x2
+            + c[6] * x2 * inv_zn2
+            + c[7] * x1 * x1
+            + c[8] * x2 * x2
+        )
         return ISO_STIFFNESS_UNIT / q
 
     def basic_rack_factor(self) -> float:
@@ -593,11 +647,19 @@ class GearPair:
         """
         out = 0.0
         for g in (self.pinion, self.gear):
-            out += (1.0 + 0.5 * (1.2 - g.dedendum)) * (1.0 - 0.02 * (20.0 - math.degrees(g.pressure_angle)))
+            out += (1.0 + 0.5 * (1.2 - g.dedendum)) * (
+                1.0 - 0.02 * (20.0 - math.degrees(g.pressure_angle))
+            )
         return 0.5 * out
 
-    def single_stiffness(self, load_per_width: float | None = None, *, C_M: float = 0.8,
-                         C_R: float = 1.0, C_B: float | None = None) -> float:
+    def single_stiffness(
+        self,
+        load_per_width: float | None = None,
+        *,
+        C_M: float = 0.8,
+        C_R: float = 1.0,
+        C_B: float | None = None,
+    ) -> float:
         """ISO 6336-1 Method B single stiffness c' (the maximum stiffness of one tooth
         pair per unit face width), N/m²:
         ``c' = c'_th C_M C_R C_B cos β`` (ISO 6336-1:2006, Eq. 71), with C_M = 0.8 (the
@@ -716,8 +778,14 @@ class GearPair:
         return self.single_stiffness(load_per_width, **factors) * self.face_width
 
     # -- mesh stiffness models --------------------------------------------------------
-    def rectangular_wave(self, ratio: float = 2.0, *, scaled: bool = True,
-                         load_per_width: float | None = None, **factors: float) -> "PairStiffness":
+    def rectangular_wave(
+        self,
+        ratio: float = 2.0,
+        *,
+        scaled: bool = True,
+        load_per_width: float | None = None,
+        **factors: float,
+    ) -> PairStiffness:
         """The rectangular-wave mesh stiffness of ε_α, per tooth pair.
 
         Parameters
@@ -753,11 +821,19 @@ class GearPair:
         """
         single = None if scaled else self.pair_stiffness(load_per_width, **factors)
         mean = self.mean_mesh_stiffness(load_per_width, **factors) if scaled else None
-        return rectangular_wave(self.contact_ratio, self.mesh_period, mean=mean, single=single,
-                                ratio=ratio)
+        return rectangular_wave(
+            self.contact_ratio, self.mesh_period, mean=mean, single=single, ratio=ratio
+        )
 
-    def sliced_stiffness(self, slices: int = 20, ratio: float = 2.0, *, scaled: bool = True,
-                         load_per_width: float | None = None, **factors: float) -> "PairStiffness":
+    def sliced_stiffness(
+        self,
+        slices: int = 20,
+        ratio: float = 2.0,
+        *,
+        scaled: bool = True,
+        load_per_width: float | None = None,
+        **factors: float,
+    ) -> PairStiffness:
         """A helical pair as ``slices`` spur slices of width b/slices, slice j starting
         contact ``j ε_β p / slices`` later (the seed's phase-shifted spur stack): the sum
         of their rectangular waves, a staircase that converges to the trapezoid of the
@@ -798,7 +874,11 @@ class GearPair:
         return PairStiffness.superpose([spur.scaled(1.0 / n)] * n, [j * shift for j in range(n)])
 
     def __repr__(self) -> str:
-        cd = "" if self._centre_distance_arg is None else f", centre_distance={self._centre_distance_arg!r}"
+        cd = (
+            ""
+            if self._centre_distance_arg is None
+            else f", centre_distance={self._centre_distance_arg!r}"
+        )
         return f"gearcore.gears.GearPair({self.pinion!r}, {self.gear!r}{cd})"
 
     def __eq__(self, other: object) -> bool:
@@ -812,15 +892,19 @@ class GearPair:
 def _shift(coeffs: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Cubics (rows, ascending powers of u) re-expanded about u = d."""
     c0, c1, c2, c3 = coeffs.T
-    return np.stack([c0 + d * (c1 + d * (c2 + d * c3)), c1 + d * (2 * c2 + 3 * d * c3),
-                     c2 + 3 * d * c3, c3], axis=1)
+    return np.stack(
+        [c0 + d * (c1 + d * (c2 + d * c3)), c1 + d * (2 * c2 + 3 * d * c3), c2 + 3 * d * c3, c3],
+        axis=1,
+    )
 
 
 def _cubics(value: Any, n: int, what: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.shape != (n, 4):
-        raise ValueError(f"{what} must have one row of 4 cubic coefficients per segment "
-                         f"(shape ({n}, 4)), got shape {arr.shape}")
+        raise ValueError(
+            f"{what} must have one row of 4 cubic coefficients per segment "
+            f"(shape ({n}, 4)), got shape {arr.shape}"
+        )
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{what} must be finite")
     return arr
@@ -860,23 +944,25 @@ class PairStiffness:
         ratio below 1).
     """
 
-    def __init__(self, period: float, knots: npt.ArrayLike, stiffness: Any,
-                 error: Any = None):
+    def __init__(self, period: float, knots: npt.ArrayLike, stiffness: Any, error: Any = None):
         self.period = _positive(period, "period")
         k = np.asarray(knots, dtype=float)
         if k.ndim != 1 or k.size < 2:
             raise ValueError(f"knots must be a list of at least two phases, got {knots!r}")
         if k[0] != 0.0 or not np.all(np.diff(k) > 0) or not np.all(np.isfinite(k)):
-            raise ValueError("knots must start at 0 (the start of contact) and increase, got "
-                             f"{k.tolist()!r}")
+            raise ValueError(
+                f"knots must start at 0 (the start of contact) and increase, got {k.tolist()!r}"
+            )
         n = k.size - 1
         self.knots = k
         self.stiffness = _cubics(stiffness, n, "stiffness")
         self.error = np.zeros((n, 4)) if error is None else _cubics(error, n, "error")
         eps = self.contact_ratio
         if eps < 1.0 - 1e-12:
-            raise ValueError(f"the contact length covers {eps:.4f} mesh periods: the contact "
-                             "ratio must be at least 1")
+            raise ValueError(
+                f"the contact length covers {eps:.4f} mesh periods: the contact "
+                "ratio must be at least 1"
+            )
         for arr in (self.knots, self.stiffness, self.error):
             arr.setflags(write=False)
 
@@ -896,8 +982,12 @@ class PairStiffness:
         """The largest pair stiffness k_pair, N/m (sampled at 5 points per segment)."""
         s = np.linspace(0.0, 1.0, 5)
         h = np.diff(self.knots)
-        return float(max(np.max(np.polynomial.polynomial.polyval(s * hi, c))
-                         for hi, c in zip(h, self.stiffness)))
+        return float(
+            max(
+                np.max(np.polynomial.polynomial.polyval(s * hi, c))
+                for hi, c in zip(h, self.stiffness)
+            )
+        )
 
     @property
     def mean(self) -> float:
@@ -990,7 +1080,7 @@ class PairStiffness:
         return out / p
 
     # -- building -------------------------------------------------------------------
-    def scaled(self, factor: float) -> "PairStiffness":
+    def scaled(self, factor: float) -> PairStiffness:
         """The same pair with the stiffness times ``factor``.
 
         Parameters
@@ -1008,8 +1098,9 @@ class PairStiffness:
         ValueError
             If ``factor`` is not positive and finite.
         """
-        return PairStiffness(self.period, self.knots, self.stiffness * _positive(factor, "factor"),
-                             self.error)
+        return PairStiffness(
+            self.period, self.knots, self.stiffness * _positive(factor, "factor"), self.error
+        )
 
     def _resampled(self, knots: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and error cubics on a finer set of knots inside [0, L]."""
@@ -1018,7 +1109,7 @@ class PairStiffness:
         d = knots[:-1] - self.knots[i]
         return _shift(self.stiffness[i], d), _shift(self.error[i], d)
 
-    def with_error(self, s: Sequence[float], error: Sequence[float]) -> "PairStiffness":
+    def with_error(self, s: Sequence[float], error: Sequence[float]) -> PairStiffness:
         """This stiffness with the error profile (transmission error, profile
         modification; m, positive where material is missing) given at local phases s in
         [0, L]: a not-a-knot cubic spline through the points (linear for two), constant
@@ -1049,10 +1140,16 @@ class PairStiffness:
         x = np.asarray(s, dtype=float)
         e = np.asarray(error, dtype=float)
         if x.ndim != 1 or x.shape != e.shape or x.size < 2:
-            raise ValueError(f"s and error must be equal-length lists of at least two values, "
-                             f"got {x.size} and {e.size}")
-        if not (np.all(np.diff(x) > 0) and x[0] >= 0.0 and x[-1] <= self.contact_length * (1 + 1e-12)):
-            raise ValueError(f"s must increase within [0, L = {self.contact_length!r}], got {x.tolist()!r}")
+            raise ValueError(
+                f"s and error must be equal-length lists of at least two values, "
+                f"got {x.size} and {e.size}"
+            )
+        if not (
+            np.all(np.diff(x) > 0) and x[0] >= 0.0 and x[-1] <= self.contact_length * (1 + 1e-12)
+        ):
+            raise ValueError(
+                f"s must increase within [0, L = {self.contact_length!r}], got {x.tolist()!r}"
+            )
         if not np.all(np.isfinite(e)):
             raise ValueError("error must be finite")
         knots = np.unique(np.concatenate([self.knots, x]))
@@ -1068,7 +1165,7 @@ class PairStiffness:
         return PairStiffness(self.period, knots, k_c, e_c)
 
     @staticmethod
-    def superpose(parts: Sequence["PairStiffness"], shifts: Sequence[float]) -> "PairStiffness":
+    def superpose(parts: Sequence[PairStiffness], shifts: Sequence[float]) -> PairStiffness:
         """The sum of pairs ``parts[j]`` starting contact ``shifts[j] >= 0`` later (all of
         the same period, the first shift 0): a sliced helical pair. Errors are taken
         from the first part.
@@ -1107,14 +1204,19 @@ class PairStiffness:
                 raise ValueError("superpose: all parts must have the same period")
             local = mid - d
             active = (local > 0) & (local < part.contact_length)
-            i = np.clip(np.searchsorted(part.knots, local, side="right") - 1, 0, len(part.knots) - 2)
+            i = np.clip(
+                np.searchsorted(part.knots, local, side="right") - 1, 0, len(part.knots) - 2
+            )
             shifted = _shift(part.stiffness[i], knots[:-1] - d - part.knots[i])
             k_c += np.where(active[:, None], shifted, 0.0)
         # The error of the first part, constant beyond its contact length.
         base = parts[0]
         start = np.minimum(knots[:-1], base.contact_length)
-        i = np.clip(np.searchsorted(base.knots, np.minimum(mid, base.contact_length), side="right") - 1,
-                    0, len(base.knots) - 2)
+        i = np.clip(
+            np.searchsorted(base.knots, np.minimum(mid, base.contact_length), side="right") - 1,
+            0,
+            len(base.knots) - 2,
+        )
         e_c = _shift(base.error[i], start - base.knots[i])
         beyond = mid > base.contact_length
         e_c[beyond] = [float(base.error_at(base.contact_length)), 0.0, 0.0, 0.0]
@@ -1122,24 +1224,37 @@ class PairStiffness:
 
     # -- protocol ---------------------------------------------------------------------
     def __eq__(self, other: object) -> bool:
-        return (isinstance(other, PairStiffness) and self.period == other.period
-                and np.array_equal(self.knots, other.knots)
-                and np.array_equal(self.stiffness, other.stiffness)
-                and np.array_equal(self.error, other.error))
+        return (
+            isinstance(other, PairStiffness)
+            and self.period == other.period
+            and np.array_equal(self.knots, other.knots)
+            and np.array_equal(self.stiffness, other.stiffness)
+            and np.array_equal(self.error, other.error)
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         def rows(a: np.ndarray) -> str:
-            return "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in r) + "]" for r in a) + "]"
+            return (
+                "[" + ", ".join("[" + ", ".join(repr(float(v)) for v in r) + "]" for r in a) + "]"
+            )
 
         err = "" if not np.any(self.error) else f", error={rows(self.error)}"
-        return (f"gearcore.gears.PairStiffness({self.period!r}, "
-                f"{[float(v) for v in self.knots]!r}, {rows(self.stiffness)}{err})")
+        return (
+            f"gearcore.gears.PairStiffness({self.period!r}, "
+            f"{[float(v) for v in self.knots]!r}, {rows(self.stiffness)}{err})"
+        )
 
 
-def rectangular_wave(contact_ratio: float, period: float, *, mean: float | None = None,
-                     single: float | None = None, ratio: float = 2.0) -> PairStiffness:
+def rectangular_wave(
+    contact_ratio: float,
+    period: float,
+    *,
+    mean: float | None = None,
+    single: float | None = None,
+    ratio: float = 2.0,
+) -> PairStiffness:
     """The rectangular-wave mesh stiffness of contact ratio ε, as a tooth pair.
 
     The mesh stiffness alternates between ``ratio · k_s`` (double contact, a fraction
@@ -1184,8 +1299,10 @@ def rectangular_wave(contact_ratio: float, period: float, *, mean: float | None 
     if (mean is None) == (single is None):
         raise ValueError("give exactly one of mean and single")
     if eps >= 2.0 and r != 2.0:
-        raise ValueError(f"ratio applies to 1 <= contact_ratio < 2 only (got contact_ratio "
-                         f"{eps!r}, ratio {ratio!r}); use ratio=2")
+        raise ValueError(
+            f"ratio applies to 1 <= contact_ratio < 2 only (got contact_ratio "
+            f"{eps!r}, ratio {ratio!r}); use ratio=2"
+        )
     if single is None:
         k_s = _positive(mean, "mean") / ((eps - 1.0) * r + 2.0 - eps if eps < 2.0 else eps)
     else:
@@ -1198,8 +1315,13 @@ def rectangular_wave(contact_ratio: float, period: float, *, mean: float | None 
     return PairStiffness(p, knots, [[shared, 0, 0, 0], [k_s, 0, 0, 0], [shared, 0, 0, 0]])
 
 
-def mesh_table(phases: npt.ArrayLike, stiffness: npt.ArrayLike, period: float, *,
-               contact_ratio: float | None = None) -> PairStiffness:
+def mesh_table(
+    phases: npt.ArrayLike,
+    stiffness: npt.ArrayLike,
+    period: float,
+    *,
+    contact_ratio: float | None = None,
+) -> PairStiffness:
     """A mesh stiffness given over one mesh period, as tooth pairs.
 
     Parameters
@@ -1237,21 +1359,27 @@ def mesh_table(phases: npt.ArrayLike, stiffness: npt.ArrayLike, period: float, *
     x = np.asarray(phases, dtype=float)
     y = np.asarray(stiffness, dtype=float)
     if x.ndim != 1 or x.shape != y.shape or x.size < 3:
-        raise ValueError(f"phases and stiffness must be equal-length lists of at least 3 values, "
-                         f"got {x.size} and {y.size}")
+        raise ValueError(
+            f"phases and stiffness must be equal-length lists of at least 3 values, "
+            f"got {x.size} and {y.size}"
+        )
     if not (np.all(np.diff(x) > 0) and x[0] >= 0.0 and x[-1] < p):
         raise ValueError(f"phases must increase within [0, period={p!r}), got {x.tolist()!r}")
     if not (np.all(np.isfinite(y)) and np.all(y > 0)):
         raise ValueError(f"stiffness must be positive, got {y.tolist()!r}")
-    spline = CubicSpline(np.append(x, x[0] + p), np.append(y, y[0]), bc_type="periodic",
-                         extrapolate="periodic")
+    spline = CubicSpline(
+        np.append(x, x[0] + p), np.append(y, y[0]), bc_type="periodic", extrapolate="periodic"
+    )
     eps = 1.0 if contact_ratio is None else _real(contact_ratio, "contact_ratio")
     if eps < 1.0:
         raise ValueError(f"contact_ratio must be at least 1, got {contact_ratio!r}")
     L = eps * p
     m = int(math.ceil(eps)) + 1
-    cand = [x + j * p for j in range(-1, m + 1)] + [np.arange(-1, m + 1) * p,
-                                                   L - np.arange(-1, m + 1) * p, [0.0, L]]
+    cand = [x + j * p for j in range(-1, m + 1)] + [
+        np.arange(-1, m + 1) * p,
+        L - np.arange(-1, m + 1) * p,
+        [0.0, L],
+    ]
     knots = np.unique(np.concatenate(cand))
     knots = knots[(knots >= 0.0) & (knots <= L)]
     knots = knots[np.concatenate([[True], np.diff(knots) > 1e-12 * L])]
@@ -1343,26 +1471,35 @@ class RackErrors:
         exceeded.
     """
 
-    def __init__(self, pitch: float, *, pitch_deviations: Any = None,
-                 centre_steps: Sequence[tuple[float, float]] = (),
-                 centre_drifts: Sequence[tuple[float, float, float]] = (),
-                 history: Sequence[str] = ()):
+    def __init__(
+        self,
+        pitch: float,
+        *,
+        pitch_deviations: Any = None,
+        centre_steps: Sequence[tuple[float, float]] = (),
+        centre_drifts: Sequence[tuple[float, float, float]] = (),
+        history: Sequence[str] = (),
+    ):
         self.pitch = _positive(pitch, "pitch")
         dev: dict[int, float] = {}
         for j, f in dict(pitch_deviations or {}).items():
             j = _tooth(j, "pitch_deviations tooth")
             f = _real(f, f"pitch_deviations[{j}]")
             if abs(f) > RACK_PITCH_LIMIT * self.pitch:
-                raise ValueError(f"pitch_deviations[{j}] = {f!r} m exceeds the limit "
-                                 f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m")
+                raise ValueError(
+                    f"pitch_deviations[{j}] = {f!r} m exceeds the limit "
+                    f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m"
+                )
             if f != 0.0:
                 dev[j] = f
         self.pitch_deviations = dict(sorted(dev.items()))
         cum = np.cumsum(list(self.pitch_deviations.values())) if dev else np.zeros(0)
         if cum.size and np.max(np.abs(cum)) > RACK_POSITION_LIMIT * self.pitch:
-            raise ValueError(f"the cumulative tooth position error reaches {float(np.max(np.abs(cum)))!r} m, "
-                             f"beyond the limit {RACK_POSITION_LIMIT} x pitch = "
-                             f"{RACK_POSITION_LIMIT * self.pitch!r} m")
+            raise ValueError(
+                f"the cumulative tooth position error reaches {float(np.max(np.abs(cum)))!r} m, "
+                f"beyond the limit {RACK_POSITION_LIMIT} x pitch = "
+                f"{RACK_POSITION_LIMIT * self.pitch!r} m"
+            )
         steps = []
         for k, row in enumerate(centre_steps):
             pos, step = (_real(v, f"centre_steps[{k}]") for v in row)
@@ -1371,25 +1508,31 @@ class RackErrors:
         for k, drift in enumerate(centre_drifts):
             a, b, change = (_real(v, f"centre_drifts[{k}]") for v in drift)
             if not b > a:
-                raise ValueError(f"centre_drifts[{k}]: the end {b!r} m must lie beyond the start {a!r} m")
+                raise ValueError(
+                    f"centre_drifts[{k}]: the end {b!r} m must lie beyond the start {a!r} m"
+                )
             drifts.append((a, b, change))
         self.centre_steps = tuple(steps)
         self.centre_drifts = tuple(drifts)
         self.history = tuple(history)
         worst = sum(abs(s) for _, s in steps) + sum(abs(c) for *_, c in drifts)
         if worst > RACK_PITCH_LIMIT * self.pitch:
-            raise ValueError(f"the centre-distance deviation can reach {worst!r} m, beyond the limit "
-                             f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m")
+            raise ValueError(
+                f"the centre-distance deviation can reach {worst!r} m, beyond the limit "
+                f"{RACK_PITCH_LIMIT} x pitch = {RACK_PITCH_LIMIT * self.pitch!r} m"
+            )
 
-    def _with(self, note: str, **changes: Any) -> "RackErrors":
-        kw: dict[str, Any] = {"pitch_deviations": self.pitch_deviations,
-                              "centre_steps": self.centre_steps,
-                              "centre_drifts": self.centre_drifts}
+    def _with(self, note: str, **changes: Any) -> RackErrors:
+        kw: dict[str, Any] = {
+            "pitch_deviations": self.pitch_deviations,
+            "centre_steps": self.centre_steps,
+            "centre_drifts": self.centre_drifts,
+        }
         kw.update(changes)
         return RackErrors(self.pitch, history=self.history + (note,), **kw)
 
     # -- builders --------------------------------------------------------------------
-    def with_pitch_deviations(self, deviations: Any) -> "RackErrors":
+    def with_pitch_deviations(self, deviations: Any) -> RackErrors:
         """Add per-tooth pitch deviations ``{tooth: f_j}`` (m).
 
         Parameters
@@ -1414,7 +1557,7 @@ class RackErrors:
             out[j] = out.get(j, 0.0) + _real(f, f"deviations[{j}]")
         return self._with(f"pitch_deviations({len(dict(deviations))} teeth)", pitch_deviations=out)
 
-    def with_pitch_gap(self, tooth: int, gap: float, spread: Sequence[float] = ()) -> "RackErrors":
+    def with_pitch_gap(self, tooth: int, gap: float, spread: Sequence[float] = ()) -> RackErrors:
         """A gap (m, > 0 opens) at the joint before ``tooth``: that tooth's pitch grows by
         ``gap``; ``spread[k]`` (fractions) adds ``spread[k] · gap`` to the pitches k + 1
         teeth on each side (wear spreading the gap to the neighbours, seed §3.2.2).
@@ -1447,10 +1590,13 @@ class RackErrors:
             fr = _real(frac, f"spread[{k}]")
             for t in (j - k - 1, j + k + 1):
                 dev[t] = dev.get(t, 0.0) + fr * g
-        return self.with_pitch_deviations(dev)._rename(f"pitch_gap(tooth={j}, gap={g!r}, spread={tuple(spread)!r})")
+        return self.with_pitch_deviations(dev)._rename(
+            f"pitch_gap(tooth={j}, gap={g!r}, spread={tuple(spread)!r})"
+        )
 
-    def with_random_pitch(self, first_tooth: int, count: int, amplitude: float,
-                          seed: int) -> "RackErrors":
+    def with_random_pitch(
+        self, first_tooth: int, count: int, amplitude: float, seed: int
+    ) -> RackErrors:
         """Random pitch micro-variation on teeth ``first_tooth .. first_tooth+count−1``:
         deviations uniform in [−amplitude, amplitude] (m) from
         ``numpy.random.default_rng(seed)`` (the same seed, the same rack).
@@ -1488,9 +1634,11 @@ class RackErrors:
         seed = _tooth(seed, "seed")
         values = np.random.default_rng(seed).uniform(-a, a, n)
         out = self.with_pitch_deviations({j0 + i: float(v) for i, v in enumerate(values)})
-        return out._rename(f"random_pitch(first_tooth={j0}, count={n}, amplitude={a!r}, seed={seed})")
+        return out._rename(
+            f"random_pitch(first_tooth={j0}, count={n}, amplitude={a!r}, seed={seed})"
+        )
 
-    def with_centre_distance_step(self, tooth: int, step: float) -> "RackErrors":
+    def with_centre_distance_step(self, tooth: int, step: float) -> RackErrors:
         """The rack beyond the joint before ``tooth`` sits ``step`` (m) further from the
         gear (a misaligned splice, seed §3.2.1).
 
@@ -1514,11 +1662,14 @@ class RackErrors:
         """
         j = _tooth(tooth, "tooth")
         st = _real(step, "step")
-        return self._with(f"centre_distance_step(tooth={j}, step={st!r})",
-                          centre_steps=self.centre_steps + ((self.joint_position(j), st),))
+        return self._with(
+            f"centre_distance_step(tooth={j}, step={st!r})",
+            centre_steps=self.centre_steps + ((self.joint_position(j), st),),
+        )
 
-    def with_centre_distance_drift(self, first_tooth: int, last_tooth: int,
-                                   change: float) -> "RackErrors":
+    def with_centre_distance_drift(
+        self, first_tooth: int, last_tooth: int, change: float
+    ) -> RackErrors:
         """A gradual centre-distance change of ``change`` (m) from tooth ``first_tooth`` to
         ``last_tooth`` (a smoothstep ramp, C¹, staying at ``change`` beyond: bending or
         a sloping mounting surface, seed §3.2.1).
@@ -1545,15 +1696,23 @@ class RackErrors:
         """
         a, b = _tooth(first_tooth, "first_tooth"), _tooth(last_tooth, "last_tooth")
         if not b > a:
-            raise ValueError(f"last_tooth must exceed first_tooth, got {first_tooth!r}, {last_tooth!r}")
+            raise ValueError(
+                f"last_tooth must exceed first_tooth, got {first_tooth!r}, {last_tooth!r}"
+            )
         c = _real(change, "change")
-        return self._with(f"centre_distance_drift({a}, {b}, {c!r})",
-                          centre_drifts=self.centre_drifts + ((a * self.pitch, b * self.pitch, c),))
+        return self._with(
+            f"centre_distance_drift({a}, {b}, {c!r})",
+            centre_drifts=self.centre_drifts + ((a * self.pitch, b * self.pitch, c),),
+        )
 
-    def _rename(self, note: str) -> "RackErrors":
-        out = RackErrors(self.pitch, pitch_deviations=self.pitch_deviations,
-                         centre_steps=self.centre_steps, centre_drifts=self.centre_drifts,
-                         history=self.history[:-1] + (note,))
+    def _rename(self, note: str) -> RackErrors:
+        out = RackErrors(
+            self.pitch,
+            pitch_deviations=self.pitch_deviations,
+            centre_steps=self.centre_steps,
+            centre_drifts=self.centre_drifts,
+            history=self.history[:-1] + (note,),
+        )
         return out
 
     # -- evaluation ------------------------------------------------------------------
@@ -1629,7 +1788,9 @@ class RackErrors:
         list of float
             The positions, m, sorted, without repeats.
         """
-        pts = [p for p, _ in self.centre_steps] + [v for a, b, _ in self.centre_drifts for v in (a, b)]
+        pts = [p for p, _ in self.centre_steps] + [
+            v for a, b, _ in self.centre_drifts for v in (a, b)
+        ]
         return sorted(set(pts))
 
     @property
@@ -1641,17 +1802,22 @@ class RackErrors:
         return keys[0], keys[-1]
 
     def __eq__(self, other: object) -> bool:
-        return (isinstance(other, RackErrors) and self.pitch == other.pitch
-                and self.pitch_deviations == other.pitch_deviations
-                and self.centre_steps == other.centre_steps
-                and self.centre_drifts == other.centre_drifts)
+        return (
+            isinstance(other, RackErrors)
+            and self.pitch == other.pitch
+            and self.pitch_deviations == other.pitch_deviations
+            and self.centre_steps == other.centre_steps
+            and self.centre_drifts == other.centre_drifts
+        )
 
     __hash__ = None  # type: ignore[assignment]
 
     def __repr__(self) -> str:
-        return (f"gearcore.gears.RackErrors({self.pitch!r}, pitch_deviations="
-                f"{self.pitch_deviations!r}, centre_steps={self.centre_steps!r}, "
-                f"centre_drifts={self.centre_drifts!r})")
+        return (
+            f"gearcore.gears.RackErrors({self.pitch!r}, pitch_deviations="
+            f"{self.pitch_deviations!r}, centre_steps={self.centre_steps!r}, "
+            f"centre_drifts={self.centre_drifts!r})"
+        )
 
     def plot(self, teeth: Sequence[int] | None = None, ax: Any = None):
         """Tooth position error P_j and centre-distance deviation Δa (µm) along the rack
@@ -1674,14 +1840,22 @@ class RackErrors:
 
         if ax is None:
             _, ax = plt.subplots()
-        lo, hi = teeth if teeth is not None else (
-            (self.deviated_teeth or (0, 0))[0] - 5, (self.deviated_teeth or (0, 0))[1] + 5)
+        lo, hi = (
+            teeth
+            if teeth is not None
+            else ((self.deviated_teeth or (0, 0))[0] - 5, (self.deviated_teeth or (0, 0))[1] + 5)
+        )
         knots = self.centre_knots()
         if knots and teeth is None:
             lo = min(lo, int(knots[0] / self.pitch) - 5)
             hi = max(hi, int(knots[-1] / self.pitch) + 5)
         j = np.arange(lo, hi + 1)
-        ax.step(j * self.pitch, self.tooth_position(j) * 1e6, where="mid", label="tooth position error P_j")
+        ax.step(
+            j * self.pitch,
+            self.tooth_position(j) * 1e6,
+            where="mid",
+            label="tooth position error P_j",
+        )
         xi = np.linspace(lo * self.pitch, hi * self.pitch, 2000)
         ax.plot(xi, self.centre_distance(xi) * 1e6, label="centre-distance deviation Δa")
         ax.set_xlabel("position along the rack ξ [m]")
@@ -1690,8 +1864,9 @@ class RackErrors:
         return ax.figure
 
 
-def rack_mesh_phase_offset(pair: "GearPair", gear_angle: float, carrier_position: float,
-                           rack_tooth: int = 0) -> float:
+def rack_mesh_phase_offset(
+    pair: GearPair, gear_angle: float, carrier_position: float, rack_tooth: int = 0
+) -> float:
     """The ``phase_offset`` (rad) of a rack mesh such that rack tooth ``rack_tooth`` is
     pair 0's: with the gear at absolute angle ``gear_angle`` (rad) and its centre at
     ``carrier_position`` (m) in the rack's frame (ξ, :class:`RackErrors`), the mesh phase
@@ -1724,13 +1899,20 @@ def rack_mesh_phase_offset(pair: "GearPair", gear_angle: float, carrier_position
     if not isinstance(pair, GearPair) or not isinstance(pair.gear, Rack):
         raise ValueError(f"pair must be a gearcore.gears.GearPair with a rack, got {pair!r}")
     r = pair.pinion.pitch_radius
-    phi = pair.pitch_point_phase + (_tooth(rack_tooth, "rack_tooth") * pair.gear.pitch
-                                     - _real(carrier_position, "carrier_position")) / r
+    phi = (
+        pair.pitch_point_phase
+        + (
+            _tooth(rack_tooth, "rack_tooth") * pair.gear.pitch
+            - _real(carrier_position, "carrier_position")
+        )
+        / r
+    )
     return phi - _real(gear_angle, "gear_angle")
 
 
-def gear_mesh_phase_offset(pair: "GearPair", line_angle: float, tooth0_angle: float,
-                           sense: int = 1) -> float:
+def gear_mesh_phase_offset(
+    pair: GearPair, line_angle: float, tooth0_angle: float, sense: int = 1
+) -> float:
     """The ``phase_offset`` (rad) of a gear mesh from the pinion's angular position.
 
     At pinion angle θ = 0 the centreline of the pinion's tooth 0 points at physical angle
@@ -1786,7 +1968,7 @@ class _OfflineContact(TypedDict):
     rotation_early: float
 
 
-def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> _OfflineContact:
+def offline_contact(pair: GearPair, shift: float, speed: float = 1.0) -> _OfflineContact:
     """Premature (off-line) contact of a gear driving a rack whose tooth is ``shift`` (m,
     > 0) ahead of its place, towards the incoming gear tooth (a pitch error; the seed's
     Fig. 2 and Eqs. 3–5, whose points are defined only in the figure: derived here).
@@ -1877,9 +2059,16 @@ def offline_contact(pair: "GearPair", shift: float, speed: float = 1.0) -> _Offl
     rho = float(np.hypot(*p))
     gamma = math.pi - math.atan2(abs(y_t), abs(p[0])) - math.asin(rb / rho)
     normal_angle = math.acos(float(np.clip(n_p[0], -1.0, 1.0)))
-    return {"P": (float(p[0]), float(p[1])), "N1": (float(n1[0]), float(n1[1])),
-            "radius_P": rho, "engagement_angle": gamma, "normal_angle": normal_angle,
-            "delta_v": dv, "roll_length": sig, "rotation_early": psi_n1 - psi}
+    return {
+        "P": (float(p[0]), float(p[1])),
+        "N1": (float(n1[0]), float(n1[1])),
+        "radius_P": rho,
+        "engagement_angle": gamma,
+        "normal_angle": normal_angle,
+        "delta_v": dv,
+        "roll_length": sig,
+        "rotation_early": psi_n1 - psi,
+    }
 
 
 # -- defects ------------------------------------------------------------------------------
@@ -1922,7 +2111,11 @@ class ToothDefect:
     def __post_init__(self) -> None:
         if self.gear not in ("pinion", "gear"):
             raise ValueError(f"gear must be 'pinion' or 'gear', got {self.gear!r}")
-        if isinstance(self.tooth, bool) or not isinstance(self.tooth, numbers.Integral) or self.tooth < 0:
+        if (
+            isinstance(self.tooth, bool)
+            or not isinstance(self.tooth, numbers.Integral)
+            or self.tooth < 0
+        ):
             raise ValueError(f"tooth must be a non-negative integer, got {self.tooth!r}")
         object.__setattr__(self, "tooth", int(self.tooth))
         object.__setattr__(self, "width", _positive(self.width, "width"))
@@ -1942,10 +2135,12 @@ class ToothDefect:
         return (self.gear, self.tooth, self.width, self.k_unit or 0.0, self.depth or 0.0)
 
     def __repr__(self) -> str:
-        extra = "".join(f", {f}={getattr(self, f)!r}" for f in ("depth", "k_unit")
-                        if getattr(self, f) is not None)
-        return (f"gearcore.gears.ToothDefect({self.gear!r}, {self.tooth!r}, "
-                f"{self.width!r}{extra})")
+        extra = "".join(
+            f", {f}={getattr(self, f)!r}"
+            for f in ("depth", "k_unit")
+            if getattr(self, f) is not None
+        )
+        return f"gearcore.gears.ToothDefect({self.gear!r}, {self.tooth!r}, {self.width!r}{extra})"
 
 
 __all__ = [

@@ -65,6 +65,7 @@ __all__ = [
 
 # -- helpers ----------------------------------------------------------------------------
 
+
 def _signal_1d(x: Any, name: str) -> np.ndarray:
     arr = tsa._tsa_array(x, name)
     if arr.ndim != 1:
@@ -86,8 +87,9 @@ def _variances(history: Any, name: str) -> np.ndarray:
         for j, h in enumerate(history):
             arr = tsa._real_array(h, f"{name}[{j}]")
             if arr.ndim != 1:
-                raise ValueError(f"{name}[{j}] must be a one-dimensional signal, got shape "
-                                 f"{arr.shape}")
+                raise ValueError(
+                    f"{name}[{j}] must be a one-dimensional signal, got shape {arr.shape}"
+                )
             out.append(gs.var(arr))
         return np.asarray(out, dtype=np.float64)
     arr = tsa._real_array(history, name) if np.size(history) else np.empty(0)
@@ -97,8 +99,9 @@ def _variances(history: Any, name: str) -> np.ndarray:
         return arr
     if arr.ndim == 2:
         return np.asarray(gs.var(arr, axis=-1), dtype=np.float64).reshape(-1)
-    raise ValueError(f"{name} must be variances (1-D) or signals (2-D: records x samples), "
-                     f"got shape {arr.shape}")
+    raise ValueError(
+        f"{name} must be variances (1-D) or signals (2-D: records x samples), got shape {arr.shape}"
+    )
 
 
 def _normalized_fourth(x: np.ndarray, variances: np.ndarray, with_own: bool) -> float:
@@ -115,18 +118,21 @@ def _normalized_fourth(x: np.ndarray, variances: np.ndarray, with_own: bool) -> 
         return float(m.kurtosis)
     relative = np.asarray(variances, dtype=np.float64) / s / s
     mean_relative = (np.sum(relative) + (1.0 if with_own else 0.0)) / (relative.size + with_own)
-    return float(m.kurtosis / mean_relative ** 2)
+    return float(m.kurtosis / mean_relative**2)
 
 
 def _mesh_order(teeth: Any, n: int) -> int:
     z = tsa._int(teeth, "teeth", 1)
     if z + 1 > n // 2:
-        raise ValueError(f"teeth={z}: the mesh order and its upper sideband must be within the "
-                         f"Nyquist order {n // 2} of a TSA with {n} samples per revolution")
+        raise ValueError(
+            f"teeth={z}: the mesh order and its upper sideband must be within the "
+            f"Nyquist order {n // 2} of a TSA with {n} samples per revolution"
+        )
     return z
 
 
 # -- indicators on the TSA --------------------------------------------------------------
+
 
 def fm0(x: Any, teeth: int, *, mesh_harmonics: int | None = None):
     """FM0: peak-to-peak of the TSA over the sum of its mesh-harmonic amplitudes.
@@ -347,8 +353,10 @@ def mesh_envelope(x: Any, teeth: int, *, half_width: int | None = None) -> np.nd
     else:
         hw = tsa._int(half_width, "half_width", 1)
         if hw >= z or z + hw > n // 2:
-            raise ValueError(f"half_width={hw} must be below teeth={z} and keep z + half_width "
-                             f"within the Nyquist order {n // 2}")
+            raise ValueError(
+                f"half_width={hw} must be below teeth={z} and keep z + half_width "
+                f"within the Nyquist order {n // 2}"
+            )
     orders = np.arange(n // 2 + 1)
     band = np.abs(orders - z) <= hw
     filtered = tsa._keep(tsa._rfft(arr), band, n)
@@ -425,8 +433,9 @@ def energy_ratio(difference: Any, regular: Any):
     d = tsa._tsa_array(difference, "difference")
     r = tsa._tsa_array(regular, "regular")
     if d.shape != r.shape:
-        raise ValueError(f"difference and regular must have the same shape, got {d.shape} "
-                         f"and {r.shape}")
+        raise ValueError(
+            f"difference and regular must have the same shape, got {d.shape} and {r.shape}"
+        )
     return gs.std(d) / gs.std(r)
 
 
@@ -496,6 +505,7 @@ def sideband_index(x: Any, teeth: int):
 
 # -- everything at once -----------------------------------------------------------------
 
+
 def _informative(part: np.ndarray, scale: float, name: str) -> bool:
     if gs.std(part) > 1e-10 * scale:
         return True
@@ -503,13 +513,31 @@ def _informative(part: np.ndarray, scale: float, name: str) -> bool:
         f"the {name} signal is at rounding level (std {gs.std(part):.3g} against the TSA's "
         f"{scale:.3g}): its moment indicators are undefined and returned as NaN. A "
         "noise-free simulation of a healthy gear does this; add measurement noise to "
-        "compare with measured indicators.", gs.DegenerateSignalWarning, stacklevel=3)
+        "compare with measured indicators.",
+        gs.DegenerateSignalWarning,
+        stacklevel=3,
+    )
     return False
 
 
-_KEYS = ("rms", "crest_factor", "kurtosis", "fm0", "fm4", "m6a", "m8a", "na4", "na4_star",
-         "nb4", "energy_ratio", "sideband_level_factor", "sideband_index",
-         "residual_variance", "envelope_variance", "revolutions")
+_KEYS = (
+    "rms",
+    "crest_factor",
+    "kurtosis",
+    "fm0",
+    "fm4",
+    "m6a",
+    "m8a",
+    "na4",
+    "na4_star",
+    "nb4",
+    "energy_ratio",
+    "sideband_level_factor",
+    "sideband_index",
+    "residual_variance",
+    "envelope_variance",
+    "revolutions",
+)
 
 
 def condition_indicators(
@@ -579,8 +607,13 @@ def condition_indicators(
         calls).
     """
     arr = _signal_1d(average, "average")
-    parts = tsa.decompose(arr, teeth, shaft_harmonics=shaft_harmonics,
-                          mesh_harmonics=mesh_harmonics, sidebands=sidebands)
+    parts = tsa.decompose(
+        arr,
+        teeth,
+        shaft_harmonics=shaft_harmonics,
+        mesh_harmonics=mesh_harmonics,
+        sidebands=sidebands,
+    )
     env = mesh_envelope(arr, teeth, half_width=half_width)
     if raw is not None:
         stats = gs.moments(tsa._real_array(raw, "raw"))

@@ -42,7 +42,8 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import threading
-from typing import Any, Iterator
+from collections.abc import Iterator
+from typing import Any
 
 __all__ = ["Limits", "get", "override", "set_limits"]
 
@@ -193,5 +194,7 @@ def refuse(what: str, value: Any, limit: str, unit: str = "") -> ValueError:
         The error to raise.
     """
     bound = getattr(_current, limit)
-    return ValueError(f"{what}: {value}{unit} is above the limit {limit} = {bound}{unit} "
-                      f"(gearcore.limits; gearcore.set_limits({limit}=...) raises it)")
+    return ValueError(
+        f"{what}: {value}{unit} is above the limit {limit} = {bound}{unit} "
+        f"(gearcore.limits; gearcore.set_limits({limit}=...) raises it)"
+    )

@@ -17,7 +17,8 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -66,16 +67,16 @@ class RattleMetrics:
         beta at those samples, dimensionless.
     """
 
-    beta_rms: float            #: RMS of beta(t), dimensionless
-    l_beta: float              #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
-    rattle_index: float        #: RMS(loose-gear acc.) / RMS(reference acc.)
-    impacts: int               #: contact onsets faster than impact_speed in the window
+    beta_rms: float  #: RMS of beta(t), dimensionless
+    l_beta: float  #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
+    rattle_index: float  #: RMS(loose-gear acc.) / RMS(reference acc.)
+    impacts: int  #: contact onsets faster than impact_speed in the window
     impacts_per_s: float
     free_flight_fraction: float  #: share of the window with the mesh out of contact
-    drag_torque: float         #: T_d4 used, N m
+    drag_torque: float  #: T_d4 used, N m
     threshold_acceleration: float  #: driving-gear acceleration at beta = 1, rad/s²
     window: tuple[float, float]  #: (t_from, t_to) actually used, s
-    t: np.ndarray = dataclasses.field(repr=False)     #: sample times of the window, s
+    t: np.ndarray = dataclasses.field(repr=False)  #: sample times of the window, s
     beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples
 
     def as_dict(self) -> dict[str, Any]:
@@ -86,8 +87,11 @@ class RattleMetrics:
         dict of str to float or int
             Every attribute but ``t``, ``beta`` and ``window``, in the units above.
         """
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-                if f.name not in ("t", "beta", "window")}
+        return {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("t", "beta", "window")
+        }
 
 
 def _drag_torque_on(model, loose_gear: str) -> float:
@@ -96,7 +100,7 @@ def _drag_torque_on(model, loose_gear: str) -> float:
 
 
 def rattle(
-    sol: "Solution",
+    sol: Solution,
     *,
     driving_gear: str,
     loose_gear: str,
@@ -148,7 +152,8 @@ def rattle(
     if {driving_gear, loose_gear} != {a, b}:
         raise ValueError(
             f"rattle: driving_gear {driving_gear!r} and loose_gear {loose_gear!r} must be the "
-            f"two DOFs of mesh {mesh!r} ({a!r}, {b!r})")
+            f"two DOFs of mesh {mesh!r} ({a!r}, {b!r})"
+        )
     model.dof_kind(reference)  # raises for an unknown DOF
     arm_a, arm_b = model.parameters(mesh)["arms"]
     r3, r4 = (arm_a, arm_b) if driving_gear == a else (arm_b, arm_a)
@@ -186,9 +191,16 @@ def rattle(
     span = t_to - t_from
     l_beta = _core.rattle_level(beta_rms)
     return RattleMetrics(
-        beta_rms=beta_rms, l_beta=l_beta, rattle_index=rattle_index, impacts=impacts,
-        impacts_per_s=impacts / span, free_flight_fraction=float(free / span), drag_torque=td,
-        threshold_acceleration=1.0 / gain, window=(t_from, t_to), t=t,
+        beta_rms=beta_rms,
+        l_beta=l_beta,
+        rattle_index=rattle_index,
+        impacts=impacts,
+        impacts_per_s=impacts / span,
+        free_flight_fraction=float(free / span),
+        drag_torque=td,
+        threshold_acceleration=1.0 / gain,
+        window=(t_from, t_to),
+        t=t,
         beta=gain * sol.acceleration(driving_gear)[s],
     )
 
@@ -231,8 +243,15 @@ def harmonic_amplitude(t: Any, x: Any, frequency: float) -> float:
     return float(math.hypot(ca, cb))
 
 
-def isolation(sol: "Solution", source: str, target: str, frequency: float, *,
-              quantity: str = "acceleration", window: Sequence[float] | None = None) -> float:
+def isolation(
+    sol: Solution,
+    source: str,
+    target: str,
+    frequency: float,
+    *,
+    quantity: str = "acceleration",
+    window: Sequence[float] | None = None,
+) -> float:
     """Vibration isolation in % at ``frequency`` (Hz) from ``source`` to ``target``:
     ``100 (1 - A_target / A_source)`` with the harmonic amplitudes fitted by
     :func:`harmonic_amplitude` over ``window``. 100 % is perfect isolation, negative
@@ -274,11 +293,15 @@ def isolation(sol: "Solution", source: str, target: str, frequency: float, *,
     t = sol.t[s]
     xs = getattr(sol, quantity)(source)[s]
     xt = getattr(sol, quantity)(target)[s]
-    out, weak = _isolation_percent(harmonic_amplitude(t, xs, frequency),
-                                   harmonic_amplitude(t, xt, frequency), xs)
+    out, weak = _isolation_percent(
+        harmonic_amplitude(t, xs, frequency), harmonic_amplitude(t, xt, frequency), xs
+    )
     if weak.any():
-        warnings.warn(f"isolation: {source!r} has no component at {frequency:g} Hz; result is NaN",
-                      RuntimeWarning, stacklevel=2)
+        warnings.warn(
+            f"isolation: {source!r} has no component at {frequency:g} Hz; result is NaN",
+            RuntimeWarning,
+            stacklevel=2,
+        )
     return float(out)
 
 

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -69,9 +70,9 @@ class Modes:
 
     dofs: list[str]
     elements: list[str]
-    omega: np.ndarray          #: undamped natural frequencies, rad/s, ascending
-    shapes: np.ndarray         #: (dof, mode), mass-normalized
-    damped_omega: np.ndarray   #: damped natural frequencies, rad/s (0 for overdamped)
+    omega: np.ndarray  #: undamped natural frequencies, rad/s, ascending
+    shapes: np.ndarray  #: (dof, mode), mass-normalized
+    damped_omega: np.ndarray  #: damped natural frequencies, rad/s (0 for overdamped)
     damping_ratio: np.ndarray  #: ζ of each mode (matched to the undamped one)
     participation: np.ndarray  #: (dof, mode) share of the modal kinetic energy
     strain_energy: np.ndarray  #: (element, mode) share of the modal strain energy
@@ -85,7 +86,7 @@ class Modes:
         """Undamped natural frequencies, Hz, shape (m,): ``omega / 2π``."""
         return self.omega / (2 * math.pi)
 
-    def table(self) -> "pandas.DataFrame":
+    def table(self) -> pandas.DataFrame:
         """One row per mode: frequencies, damping and the dominant DOF and element.
 
         Returns
@@ -100,15 +101,20 @@ class Modes:
 
         rows = []
         for k in range(self.omega.size):
-            rows.append({
-                "mode": k + 1,
-                "frequency_hz": self.omega[k] / (2 * math.pi),
-                "damped_frequency_hz": self.damped_omega[k] / (2 * math.pi),
-                "damping_ratio": self.damping_ratio[k],
-                "dominant_dof": self.dofs[int(np.argmax(self.participation[:, k]))],
-                "dominant_element": (self.elements[int(np.argmax(self.strain_energy[:, k]))]
-                                     if self.elements else ""),
-            })
+            rows.append(
+                {
+                    "mode": k + 1,
+                    "frequency_hz": self.omega[k] / (2 * math.pi),
+                    "damped_frequency_hz": self.damped_omega[k] / (2 * math.pi),
+                    "damping_ratio": self.damping_ratio[k],
+                    "dominant_dof": self.dofs[int(np.argmax(self.participation[:, k]))],
+                    "dominant_element": (
+                        self.elements[int(np.argmax(self.strain_energy[:, k]))]
+                        if self.elements
+                        else ""
+                    ),
+                }
+            )
         return pd.DataFrame(rows)
 
     def plot_shapes(self, modes: Sequence[int] | None = None, *, ax=None):
@@ -162,8 +168,9 @@ def _matrices(model: Model, clearances: str, deflections: Mapping[str, float] | 
     return raw, [names[i] for i in raw["free_dofs"]], elements
 
 
-def modal(model: Model, *, clearances: str = "contact",
-          deflections: Mapping[str, float] | None = None) -> Modes:
+def modal(
+    model: Model, *, clearances: str = "contact", deflections: Mapping[str, float] | None = None
+) -> Modes:
     """Undamped and damped modes of ``model`` linearized at rest or at an operating point.
 
     Parameters
@@ -234,9 +241,20 @@ def modal(model: Model, *, clearances: str = "contact",
         p = flexible[np.argmin(np.abs(np.abs(flexible) - w))]
         damped[j] = abs(p.imag)
         zeta[j] = -p.real / abs(p) if abs(p) > 0 else 0.0
-    return Modes(dofs=dofs, elements=elements, omega=omega, shapes=phi, damped_omega=damped,
-                 damping_ratio=zeta, participation=participation, strain_energy=strain,
-                 rigid_body_modes=rigid, mass=m, stiffness=k, damping=c)
+    return Modes(
+        dofs=dofs,
+        elements=elements,
+        omega=omega,
+        shapes=phi,
+        damped_omega=damped,
+        damping_ratio=zeta,
+        participation=participation,
+        strain_energy=strain,
+        rigid_body_modes=rigid,
+        mass=m,
+        stiffness=k,
+        damping=c,
+    )
 
 
 def _state_matrix(m, k, c):
@@ -249,9 +267,14 @@ def _state_matrix(m, k, c):
     return a
 
 
-def state_space(model: Model, *, inputs: Sequence[str] | None = None,
-                outputs: Sequence[tuple[str, str]] | None = None, clearances: str = "contact",
-                deflections: Mapping[str, float] | None = None):
+def state_space(
+    model: Model,
+    *,
+    inputs: Sequence[str] | None = None,
+    outputs: Sequence[tuple[str, str]] | None = None,
+    clearances: str = "contact",
+    deflections: Mapping[str, float] | None = None,
+):
     """The linearized model as ``x' = A x + B u, y = C x + D u`` (for control and HIL).
 
     ``x = [q, q']`` over the n free DOFs (deviations, SI units); ``u`` the torques/forces on
@@ -326,17 +349,27 @@ def state_space(model: Model, *, inputs: Sequence[str] | None = None,
             cm[i] = a[n + r]
             dm[i] = b[n + r]
         else:
-            raise ValueError(f"state_space: quantity must be position, velocity or "
-                             f"acceleration, got {quantity!r}")
-    names = {"states": [f"{d}.position" for d in dofs] + [f"{d}.velocity" for d in dofs],
-             "inputs": [f"{d}.torque" for d in inputs],
-             "outputs": [f"{d}.{q}" for d, q in outputs]}
+            raise ValueError(
+                f"state_space: quantity must be position, velocity or "
+                f"acceleration, got {quantity!r}"
+            )
+    names = {
+        "states": [f"{d}.position" for d in dofs] + [f"{d}.velocity" for d in dofs],
+        "inputs": [f"{d}.torque" for d in inputs],
+        "outputs": [f"{d}.{q}" for d, q in outputs],
+    }
     return a, b, cm, dm, names
 
 
-def campbell(model: Model, speeds: Any, *, orders: Sequence[float] = (1, 2),
-             mesh_orders: Mapping[str, float] | None = None, clearances: str = "contact",
-             deflections: Mapping[str, float] | None = None) -> "Campbell":
+def campbell(
+    model: Model,
+    speeds: Any,
+    *,
+    orders: Sequence[float] = (1, 2),
+    mesh_orders: Mapping[str, float] | None = None,
+    clearances: str = "contact",
+    deflections: Mapping[str, float] | None = None,
+) -> Campbell:
     """Natural frequencies against speed with the excitation lines of engine and mesh
     orders, and their crossings.
 
@@ -389,9 +422,16 @@ def campbell(model: Model, speeds: Any, *, orders: Sequence[float] = (1, 2),
         for j, w in enumerate(modes.omega):
             s = w / o
             if speeds[0] <= s <= speeds[-1]:
-                crossings.append({"speed_rad_s": s, "speed_rpm": s * 60 / (2 * math.pi),
-                                  "excitation": label, "order": o, "mode": j + 1,
-                                  "frequency_hz": w / (2 * math.pi)})
+                crossings.append(
+                    {
+                        "speed_rad_s": s,
+                        "speed_rpm": s * 60 / (2 * math.pi),
+                        "excitation": label,
+                        "order": o,
+                        "mode": j + 1,
+                        "frequency_hz": w / (2 * math.pi),
+                    }
+                )
     return Campbell(speeds=speeds, modes=modes, lines=lines, crossings=crossings)
 
 
@@ -415,10 +455,10 @@ class Campbell:
 
     speeds: np.ndarray  #: rad/s
     modes: Modes
-    lines: dict        #: excitation label → order
-    crossings: list    #: dicts: speed_rad_s, speed_rpm, excitation, order, mode, frequency_hz
+    lines: dict  #: excitation label → order
+    crossings: list  #: dicts: speed_rad_s, speed_rpm, excitation, order, mode, frequency_hz
 
-    def table(self) -> "pandas.DataFrame":
+    def table(self) -> pandas.DataFrame:
         """The crossings as a table, by increasing speed.
 
         Returns
@@ -430,8 +470,9 @@ class Campbell:
         import pandas as pd
 
         columns = ["speed_rpm", "speed_rad_s", "excitation", "order", "mode", "frequency_hz"]
-        return pd.DataFrame(self.crossings, columns=columns).sort_values("speed_rpm",
-                                                                         ignore_index=True)
+        return pd.DataFrame(self.crossings, columns=columns).sort_values(
+            "speed_rpm", ignore_index=True
+        )
 
     def plot(self, *, fmax: float | None = None, ax=None):
         """Campbell diagram: frequency (Hz) against speed (rpm), crossings marked;
@@ -454,19 +495,24 @@ class Campbell:
         fig, ax = plotting.figure_axes(ax)
         rpm = self.speeds * 60 / (2 * math.pi)
         for j, w in enumerate(self.modes.omega):
-            ax.plot(rpm, np.full_like(rpm, w / (2 * math.pi)), "-", lw=1.2,
-                    label=f"mode {j + 1}")
+            ax.plot(rpm, np.full_like(rpm, w / (2 * math.pi)), "-", lw=1.2, label=f"mode {j + 1}")
         for label, o in self.lines.items():
             ax.plot(rpm, o * self.speeds / (2 * math.pi), "--", lw=0.8, color="grey")
-            ax.annotate(label, (rpm[-1], o * self.speeds[-1] / (2 * math.pi)), fontsize="small",
-                        xytext=(-40, 2), textcoords="offset points")
+            ax.annotate(
+                label,
+                (rpm[-1], o * self.speeds[-1] / (2 * math.pi)),
+                fontsize="small",
+                xytext=(-40, 2),
+                textcoords="offset points",
+            )
         for c in self.crossings:
             ax.plot(c["speed_rpm"], c["frequency_hz"], "o", color="red", ms=5)
         ax.set_xlabel("speed [rpm]")
         ax.set_ylabel("frequency [Hz]")
         top = max([o * self.speeds[-1] for o in self.lines.values()] + [0.0]) / (2 * math.pi)
-        ax.set_ylim(0, fmax if fmax else
-                    max(top, 1.2 * self.modes.omega.max(initial=1.0) / (2 * math.pi)))
+        ax.set_ylim(
+            0, fmax if fmax else max(top, 1.2 * self.modes.omega.max(initial=1.0) / (2 * math.pi))
+        )
         ax.legend(loc="upper left", fontsize="small")
         plotting.finish(ax)
         return fig

@@ -8,7 +8,8 @@ value and owns the physics. SI units throughout: rad, m, kg m^2, kg, N m, N, s; 
 from __future__ import annotations
 
 import math
-from typing import Any, Iterable, Mapping, Sequence, Union
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any, Union
 
 import numpy as np
 
@@ -221,8 +222,13 @@ class Model:
             "arms": (arm_a, arm_b),
         }
         self._core.add_spring(
-            _checks.name(name, "name"), _checks.name(a, "a"), _checks.optional_name(b, "b"),
-            kw["stiffness"], kw["damping"], arm_a, arm_b,
+            _checks.name(name, "name"),
+            _checks.name(a, "a"),
+            _checks.optional_name(b, "b"),
+            kw["stiffness"],
+            kw["damping"],
+            arm_a,
+            arm_b,
         )
         self._element(name, a, b, "add_spring", kw)
 
@@ -272,8 +278,14 @@ class Model:
             "arms": (arm_a, arm_b),
         }
         self._core.add_drag(
-            _checks.name(name, "name"), _checks.name(a, "a"), _checks.optional_name(b, "b"),
-            kw["viscous"], kw["coulomb"], kw["coulomb_speed"], arm_a, arm_b,
+            _checks.name(name, "name"),
+            _checks.name(a, "a"),
+            _checks.optional_name(b, "b"),
+            kw["viscous"],
+            kw["coulomb"],
+            kw["coulomb_speed"],
+            arm_a,
+            arm_b,
         )
         self._element(name, a, b, "add_drag", kw)
 
@@ -340,8 +352,15 @@ class Model:
             "law": law,
         }
         self._core.add_clearance(
-            _checks.name(name, "name"), _checks.name(a, "a"), _checks.optional_name(b, "b"),
-            kw["stiffness"], kw["backlash"], kw["damping"], arm_a, arm_b, law,
+            _checks.name(name, "name"),
+            _checks.name(a, "a"),
+            _checks.optional_name(b, "b"),
+            kw["stiffness"],
+            kw["backlash"],
+            kw["damping"],
+            arm_a,
+            arm_b,
+            law,
         )
         self._element(name, a, b, "add_clearance", kw)
 
@@ -461,11 +480,15 @@ class Model:
         drive = _stage_table(drive_stages, "drive_stages")
         coast = drive if coast_stages is None else _stage_table(coast_stages, "coast_stages")
         if hysteresis_reading not in ("loop_height", "friction"):
-            raise ValueError("hysteresis_reading must be 'loop_height' or 'friction', got "
-                             f"{hysteresis_reading!r}")
+            raise ValueError(
+                "hysteresis_reading must be 'loop_height' or 'friction', got "
+                f"{hysteresis_reading!r}"
+            )
         if hysteresis is not None and friction is not None:
-            raise ValueError("give hysteresis or friction, not both (got hysteresis="
-                             f"{hysteresis!r}, friction={friction!r})")
+            raise ValueError(
+                "give hysteresis or friction, not both (got hysteresis="
+                f"{hysteresis!r}, friction={friction!r})"
+            )
         sides = (len(drive), len(coast), coast_stages is not None)
         if hysteresis is not None:
             scale = 0.5 if hysteresis_reading == "loop_height" else 1.0
@@ -490,10 +513,15 @@ class Model:
         kw["damping"] = _plain(damping)
         kw["arms"] = (arm_a, arm_b)
         self._core.add_clutch_damper(
-            _checks.name(name, "name"), _checks.name(a, "a"), _checks.optional_name(b, "b"),
+            _checks.name(name, "name"),
+            _checks.name(a, "a"),
+            _checks.optional_name(b, "b"),
             [(e, k, f, c) for (e, k), f, c in zip(drive, f_drive, c_drive)],
             [(e, k, f, c) for (e, k), f, c in zip(coast, f_coast, c_coast)],
-            kw["end_stop_stiffness"], kw["friction_speed"], arm_a, arm_b,
+            kw["end_stop_stiffness"],
+            kw["friction_speed"],
+            arm_a,
+            arm_b,
         )
         self._element(name, a, b, "add_clutch_damper", kw)
 
@@ -634,8 +662,10 @@ class Model:
             if not isinstance(pair, gears.GearPair):
                 raise ValueError(f"pair must be a gearcore.gears.GearPair, got {pair!r}")
             if pair.is_rack:
-                raise ValueError("pair: a rack pair has no rotating gear; add_gear_mesh needs "
-                                 "two rotational DOFs")
+                raise ValueError(
+                    "pair: a rack pair has no rotating gear; add_gear_mesh needs "
+                    "two rotational DOFs"
+                )
             kw["pair"] = pair
             r1, r2 = pair.base_radii
             assert isinstance(pair.gear, gears.Gear)  # not a rack (checked above)
@@ -644,8 +674,10 @@ class Model:
                 raise ValueError("give base_radii and teeth only without pair (the pair sets them)")
         else:
             if base_radii is None or teeth is None or stiffness is None:
-                raise ValueError("without pair, give base_radii=(r_b1, r_b2), teeth=(z_p, z_g) "
-                                 "and stiffness=PairStiffness(...)")
+                raise ValueError(
+                    "without pair, give base_radii=(r_b1, r_b2), teeth=(z_p, z_g) "
+                    "and stiffness=PairStiffness(...)"
+                )
             rr = _checks.pair(base_radii, "base_radii", "(r_b1, r_b2) in m")
             r1 = _checks.positive(rr[0], "base_radii[0]")
             r2 = _checks.positive(rr[1], "base_radii[1]")
@@ -656,14 +688,18 @@ class Model:
             kw["teeth"] = (z1, z2)
         if stiffness is not None:
             if not isinstance(stiffness, gears.PairStiffness):
-                raise ValueError(f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}")
+                raise ValueError(
+                    f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}"
+                )
             kw["stiffness"] = stiffness
             prof = stiffness
         else:
             prof = pair.rectangular_wave()
         if abs(prof.period - 2 * math.pi / z1) > 1e-9 * prof.period:
-            raise ValueError(f"stiffness: its period {prof.period!r} rad must be the mesh period "
-                             f"2π/z_p = {2 * math.pi / z1!r} rad of the {z1}-tooth pinion")
+            raise ValueError(
+                f"stiffness: its period {prof.period!r} rad must be the mesh period "
+                f"2π/z_p = {2 * math.pi / z1!r} rad of the {z1}-tooth pinion"
+            )
         if face_width is not None:
             kw["face_width"] = _checks.real(face_width, "face_width")
             b_face = kw["face_width"]
@@ -680,20 +716,24 @@ class Model:
         if phase_offset != 0.0:
             kw["phase_offset"] = _checks.real(phase_offset, "phase_offset")
         errs: dict[str, list[float]] = {}
-        for what, value, z in (("pinion_errors", pinion_errors, z1), ("gear_errors", gear_errors, z2)):
+        for what, value in (("pinion_errors", pinion_errors), ("gear_errors", gear_errors)):
             if value is None:
                 errs[what] = []
                 continue
             try:
                 items = list(value)
             except TypeError:
-                raise ValueError(f"{what} must be a list of one error (m) per tooth, got {value!r}") from None
+                raise ValueError(
+                    f"{what} must be a list of one error (m) per tooth, got {value!r}"
+                ) from None
             errs[what] = [_checks.real(v, f"{what}[{i}]") for i, v in enumerate(items)]
             kw[what] = list(errs[what])
         try:
             defect_list = list(defects)
         except TypeError:
-            raise ValueError(f"defects must be a list of gearcore.gears.ToothDefect, got {defects!r}") from None
+            raise ValueError(
+                f"defects must be a list of gearcore.gears.ToothDefect, got {defects!r}"
+            ) from None
         for i, d in enumerate(defect_list):
             if not isinstance(d, gears.ToothDefect):
                 raise ValueError(f"defects[{i}] must be a gearcore.gears.ToothDefect, got {d!r}")
@@ -701,8 +741,10 @@ class Model:
             # would reach it as a pybind11 TypeError.
             z = z1 if d.gear == "pinion" else z2
             if d.tooth >= z:
-                raise ValueError(f"gear mesh {name!r}, defects[{i}]: tooth must lie in "
-                                 f"[0, {z - 1}] ({d.gear} teeth), got {_checks.brief(d.tooth)}")
+                raise ValueError(
+                    f"gear mesh {name!r}, defects[{i}]: tooth must lie in "
+                    f"[0, {z - 1}] ({d.gear} teeth), got {_checks.brief(d.tooth)}"
+                )
         if defect_list:
             kw["defects"] = defect_list
         if not isinstance(error_in_damping, bool):
@@ -718,8 +760,9 @@ class Model:
         except TypeError:
             lat = ()
         if len(lat) != 2:
-            raise ValueError(f"lateral must be a pair (pinion DOF or None, gear DOF or None), "
-                             f"got {lateral!r}")
+            raise ValueError(
+                f"lateral must be a pair (pinion DOF or None, gear DOF or None), got {lateral!r}"
+            )
         lat_p = _checks.optional_name(lat[0], "lateral[0]")
         lat_g = _checks.optional_name(lat[1], "lateral[1]")
         if lat != (None, None):
@@ -729,21 +772,61 @@ class Model:
             kw["extra_terms"] = terms
             terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
             self._core.add_mesh(
-                _checks.name(name, "name"), pinion, gear, False, r1, r2, z1, z2,
-                [float(v) for v in prof.knots], prof.stiffness.tolist(), prof.error.tolist(), b,
-                kw["damping"], law, float(phase_offset), errs["pinion_errors"],
-                errs["gear_errors"], [], 0, [], [], [], [d.row() for d in defect_list], b_face,
-                bool(error_in_damping), _checks.real(jump_threshold, "jump_threshold"),
-                _checks.real(jump_width, "jump_width"), terms)
+                _checks.name(name, "name"),
+                pinion,
+                gear,
+                False,
+                r1,
+                r2,
+                z1,
+                z2,
+                [float(v) for v in prof.knots],
+                prof.stiffness.tolist(),
+                prof.error.tolist(),
+                b,
+                kw["damping"],
+                law,
+                float(phase_offset),
+                errs["pinion_errors"],
+                errs["gear_errors"],
+                [],
+                0,
+                [],
+                [],
+                [],
+                [d.row() for d in defect_list],
+                b_face,
+                bool(error_in_damping),
+                _checks.real(jump_threshold, "jump_threshold"),
+                _checks.real(jump_width, "jump_width"),
+                terms,
+            )
             self._element(name, pinion, gear, "add_gear_mesh", kw)
             return
         self._core.add_gear_mesh(
-            _checks.name(name, "name"), _checks.name(pinion, "pinion"), _checks.name(gear, "gear"),
-            r1, r2, z1, z2, [float(v) for v in prof.knots], prof.stiffness.tolist(),
-            prof.error.tolist(), b, kw["damping"], law, float(phase_offset),
-            errs["pinion_errors"], errs["gear_errors"], [d.row() for d in defect_list],
-            b_face, bool(error_in_damping), _checks.real(jump_threshold, "jump_threshold"),
-            _checks.real(jump_width, "jump_width"), lat_p or "", lat_g or "",
+            _checks.name(name, "name"),
+            _checks.name(pinion, "pinion"),
+            _checks.name(gear, "gear"),
+            r1,
+            r2,
+            z1,
+            z2,
+            [float(v) for v in prof.knots],
+            prof.stiffness.tolist(),
+            prof.error.tolist(),
+            b,
+            kw["damping"],
+            law,
+            float(phase_offset),
+            errs["pinion_errors"],
+            errs["gear_errors"],
+            [d.row() for d in defect_list],
+            b_face,
+            bool(error_in_damping),
+            _checks.real(jump_threshold, "jump_threshold"),
+            _checks.real(jump_width, "jump_width"),
+            lat_p or "",
+            lat_g or "",
         )
         self._element(name, pinion, gear, "add_gear_mesh", kw)
 
@@ -845,7 +928,9 @@ class Model:
         from gearcore import gears
 
         if not isinstance(pair, gears.GearPair) or not pair.is_rack:
-            raise ValueError(f"pair must be a gearcore.gears.GearPair of a gear with a Rack, got {pair!r}")
+            raise ValueError(
+                f"pair must be a gearcore.gears.GearPair of a gear with a Rack, got {pair!r}"
+            )
         name = _checks.name(name, "name")
         gear = _checks.name(gear, "gear")
         if self.dof_kind(gear) != "rotational":
@@ -868,14 +953,18 @@ class Model:
         pitch = pair.gear.pitch
         if stiffness is not None:
             if not isinstance(stiffness, gears.PairStiffness):
-                raise ValueError(f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}")
+                raise ValueError(
+                    f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}"
+                )
             kw["stiffness"] = stiffness
             prof = stiffness
         else:
             prof = pair.rectangular_wave()
         if abs(prof.period - 2 * math.pi / z) > 1e-9 * prof.period:
-            raise ValueError(f"stiffness: its period {prof.period!r} rad must be the mesh period "
-                             f"2π/z = {2 * math.pi / z!r} rad of the {z}-tooth gear")
+            raise ValueError(
+                f"stiffness: its period {prof.period!r} rad must be the mesh period "
+                f"2π/z = {2 * math.pi / z!r} rad of the {z}-tooth gear"
+            )
         b = _checks.real(backlash, "backlash")
         if not (math.isfinite(b) and b >= 0):
             raise ValueError(f"backlash must be a non-negative number (m), got {backlash!r}")
@@ -901,15 +990,20 @@ class Model:
             if not isinstance(errors, gears.RackErrors):
                 raise ValueError(f"errors must be a gearcore.gears.RackErrors, got {errors!r}")
             if abs(errors.pitch - pitch) > 1e-9 * pitch:
-                raise ValueError(f"errors: its pitch {errors.pitch!r} m must be the rack's pitch "
-                                 f"{pitch!r} m")
+                raise ValueError(
+                    f"errors: its pitch {errors.pitch!r} m must be the rack's pitch {pitch!r} m"
+                )
             kw["errors"] = errors
             span = errors.deviated_teeth
             if span is not None and span[1] - span[0] + 3 > limits.get().max_teeth:
                 # One error per rack tooth from the first to the last deviated one: two
                 # deviations a billion teeth apart would be 8 GB.
-                raise limits.refuse(f"errors: the deviated rack teeth {span[0]}..{span[1]}",
-                                    span[1] - span[0] + 3, "max_teeth", " teeth")
+                raise limits.refuse(
+                    f"errors: the deviated rack teeth {span[0]}..{span[1]}",
+                    span[1] - span[0] + 3,
+                    "max_teeth",
+                    " teeth",
+                )
             if span is not None:
                 teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
                 first = j0 - int(teeth[0])
@@ -937,14 +1031,38 @@ class Model:
         if jump_width != 0.02:
             kw["jump_width"] = _checks.real(jump_width, "jump_width")
         self._core.add_mesh(
-            name, gear, "", True, rb, 0.0, z, 1, [float(v) for v in prof.knots],
-            prof.stiffness.tolist(), prof.error.tolist(), b, kw["damping"], law,
-            float(phase_offset), [], [], rack_errors, first, off_knots, off_e, off_b, [],
-            pair.face_width, bool(error_in_damping), _checks.real(jump_threshold, "jump_threshold"),
-            _checks.real(jump_width, "jump_width"), terms + extra)
+            name,
+            gear,
+            "",
+            True,
+            rb,
+            0.0,
+            z,
+            1,
+            [float(v) for v in prof.knots],
+            prof.stiffness.tolist(),
+            prof.error.tolist(),
+            b,
+            kw["damping"],
+            law,
+            float(phase_offset),
+            [],
+            [],
+            rack_errors,
+            first,
+            off_knots,
+            off_e,
+            off_b,
+            [],
+            pair.face_width,
+            bool(error_in_damping),
+            _checks.real(jump_threshold, "jump_threshold"),
+            _checks.real(jump_width, "jump_width"),
+            terms + extra,
+        )
         self._element(name, gear, rack, "add_rack_mesh", kw)
 
-    def rack_mesh_offset(self, element: str, phi: Any) -> "Any":
+    def rack_mesh_offset(self, element: str, phi: Any) -> Any:
         """The centre-distance backlash change ``2 sin α Δa`` (m) a rack mesh applies at
         mesh phases ``phi`` (rad), as an array.
 
@@ -967,12 +1085,14 @@ class Model:
             If ``element`` is unknown.
         """
         x = np.asarray(phi, dtype=float)
-        out = np.asarray(self._core.gear_mesh_offset(_checks.name(element, "element"),
-                                                     x.ravel().tolist()))
+        out = np.asarray(
+            self._core.gear_mesh_offset(_checks.name(element, "element"), x.ravel().tolist())
+        )
         return out[:, 1].reshape(x.shape) if out.size else np.zeros(x.shape)
 
-    def _mesh_terms(self, rows: Iterable[Sequence[Any]], what: str,
-                    taken: Sequence[str | None]) -> list[tuple[str, float]]:
+    def _mesh_terms(
+        self, rows: Iterable[Sequence[Any]], what: str, taken: Sequence[str | None]
+    ) -> list[tuple[str, float]]:
         """(DOF, coefficient) rows: translational, distinct from ``taken`` and each other."""
         try:
             items = list(rows)
@@ -1017,7 +1137,7 @@ class Model:
         """
         return dict(self._core.gear_mesh_info(_checks.name(element, "element")))
 
-    def gear_mesh_stiffness(self, element: str, phi: Any) -> "Any":
+    def gear_mesh_stiffness(self, element: str, phi: Any) -> Any:
         """The mesh stiffness Σ k_j (defects and interpolated jumps included, N/m) of
         gear mesh ``element`` at mesh phases ``phi`` (rad; the pinion angle plus the
         phase offset).
@@ -1040,8 +1160,9 @@ class Model:
             If ``element`` is unknown or not a mesh.
         """
         x = np.asarray(phi, dtype=float)
-        out = np.asarray(self._core.gear_mesh_stiffness(_checks.name(element, "element"),
-                                                        x.ravel().tolist()))
+        out = np.asarray(
+            self._core.gear_mesh_stiffness(_checks.name(element, "element"), x.ravel().tolist())
+        )
         return out.reshape(x.shape)
 
     # -- loads ------------------------------------------------------------------------
@@ -1071,8 +1192,9 @@ class Model:
             "mean": _checks.real(mean, "mean"),
             "harmonics": _checks.harmonics(harmonics, "harmonics"),
         }
-        self._core.add_load(_checks.name(name, "name"), _checks.name(dof, "dof"), kw["mean"],
-                            kw["harmonics"])
+        self._core.add_load(
+            _checks.name(name, "name"), _checks.name(dof, "dof"), kw["mean"], kw["harmonics"]
+        )
         self._record("add_load", (name, dof), kw)
 
     def add_angle_load(
@@ -1144,8 +1266,9 @@ class Model:
         kw: dict[str, Any] = {
             "reference": ref,
             "mean": _checks.real(mean, "mean"),
-            "orders": _checks.triples(orders, "orders", ("order", "amplitude", "phase"),
-                                      ("", "", "rad")),
+            "orders": _checks.triples(
+                orders, "orders", ("order", "amplitude", "phase"), ("", "", "rad")
+            ),
         }
         self._core.add_angle_load(name, dof, ref, kw["mean"], kw["orders"])
         self._record("add_angle_load", (name, dof), kw)
@@ -1302,13 +1425,16 @@ class Model:
             If ``element`` is unknown.
         """
         for method, args, kw in self._calls:
-            if method.startswith("add_") and args[0] == element and method not in (
-                    "add_inertia", "add_mass", "add_load", "add_angle_load"):
+            if (
+                method.startswith("add_")
+                and args[0] == element
+                and method not in ("add_inertia", "add_mass", "add_load", "add_angle_load")
+            ):
                 return dict(kw)
         raise ValueError(f"unknown element {element!r} (known: {self.elements})")
 
     @classmethod
-    def _replay(cls, calls: Iterable[tuple[str, tuple, dict]]) -> "Model":
+    def _replay(cls, calls: Iterable[tuple[str, tuple, dict]]) -> Model:
         """A model rebuilt from recorded calls (the executable repr, without text)."""
         m = cls()
         for method, args, kw in calls:
@@ -1344,7 +1470,7 @@ class Model:
 
         return to_toml(self, simulation)
 
-    def copy(self) -> "Model":
+    def copy(self) -> Model:
         """An independent copy (the C++ model is cloned).
 
         Returns
@@ -1361,8 +1487,10 @@ class Model:
 
     def __repr__(self) -> str:
         n, free = len(self._core.dof_names), self._core.num_free
-        head = (f"# gearcore.Model: {n} DOFs ({free} free), {len(self._core.element_names)} "
-                f"elements, {len(self._core.load_names)} loads")
+        head = (
+            f"# gearcore.Model: {n} DOFs ({free} free), {len(self._core.element_names)} "
+            f"elements, {len(self._core.load_names)} loads"
+        )
         lines = [head, "m = gearcore.Model()"]
         for method, args, kw in self._calls:
             parts = [repr(a) for a in args] + [f"{k}={v!r}" for k, v in kw.items()]
@@ -1390,8 +1518,9 @@ def _stage_table(value: Any, what: str) -> list[tuple[float, float]]:
         except TypeError:
             items = None
     if items is None:
-        raise ValueError(f"{what} must be a list of (end_angle rad, stiffness N m/rad) pairs, "
-                         f"got {value!r}")
+        raise ValueError(
+            f"{what} must be a list of (end_angle rad, stiffness N m/rad) pairs, got {value!r}"
+        )
     if not items:
         raise ValueError(f"{what} needs at least one stage, got {value!r}")
     out = []
@@ -1401,10 +1530,15 @@ def _stage_table(value: Any, what: str) -> list[tuple[float, float]]:
         except TypeError:
             pair = ()
         if len(pair) != 2:
-            raise ValueError(f"{what}[{i}] must be a pair (end_angle rad, stiffness N m/rad), "
-                             f"got {row!r}")
-        out.append((_checks.real(pair[0], f"{what}[{i}] end_angle"),
-                    _checks.real(pair[1], f"{what}[{i}] stiffness")))
+            raise ValueError(
+                f"{what}[{i}] must be a pair (end_angle rad, stiffness N m/rad), got {row!r}"
+            )
+        out.append(
+            (
+                _checks.real(pair[0], f"{what}[{i}] end_angle"),
+                _checks.real(pair[1], f"{what}[{i}] stiffness"),
+            )
+        )
     return out
 
 
@@ -1421,8 +1555,9 @@ def _stage_values(value: Any, what: str, n: int) -> list[float]:
     else:
         items = list(value)
         if len(items) != n:
-            raise ValueError(f"{what} must have one value per stage ({n}), got {len(items)}: "
-                             f"{value!r}")
+            raise ValueError(
+                f"{what} must have one value per stage ({n}), got {len(items)}: {value!r}"
+            )
         labelled = [(f"{what}[{i}]", v) for i, v in enumerate(items)]
     out = []
     for label, v in labelled:
@@ -1433,19 +1568,25 @@ def _stage_values(value: Any, what: str, n: int) -> list[float]:
     return out
 
 
-def _per_stage(value: Any, what: str, n_drive: int, n_coast: int,
-               coast_given: bool) -> tuple[list[float], list[float]]:
+def _per_stage(
+    value: Any, what: str, n_drive: int, n_coast: int, coast_given: bool
+) -> tuple[list[float], list[float]]:
     """(drive values, coast values) from a float, a per-stage list or {"drive", "coast"}."""
     if isinstance(value, Mapping):
         if set(value) != {"drive", "coast"}:
-            raise ValueError(f"{what} as a dict must have exactly the keys 'drive' and 'coast', "
-                             f"got {sorted(map(str, value))}")
-        return (_stage_values(value["drive"], f"{what}['drive']", n_drive),
-                _stage_values(value["coast"], f"{what}['coast']", n_coast))
+            raise ValueError(
+                f"{what} as a dict must have exactly the keys 'drive' and 'coast', "
+                f"got {sorted(map(str, value))}"
+            )
+        return (
+            _stage_values(value["drive"], f"{what}['drive']", n_drive),
+            _stage_values(value["coast"], f"{what}['coast']", n_coast),
+        )
     if not _is_scalar(value) and coast_given and n_coast != n_drive:
         raise ValueError(
             f"{what}: a list applies to both sides, but drive_stages has {n_drive} stages and "
-            f"coast_stages {n_coast}; give {{'drive': [...], 'coast': [...]}}")
+            f"coast_stages {n_coast}; give {{'drive': [...], 'coast': [...]}}"
+        )
     drive = _stage_values(value, what, n_drive)
     return drive, (drive if n_coast == n_drive else _stage_values(value, what, n_coast))
 

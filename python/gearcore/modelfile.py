@@ -61,11 +61,11 @@ import inspect
 import math
 import os
 import re
-import tomllib
 from pathlib import Path
 from typing import Any, Callable, cast
 
 import numpy as np
+import tomllib
 
 from gearcore import _checks, gears, limits
 from gearcore.model import Model
@@ -73,44 +73,96 @@ from gearcore.model import Model
 __all__ = ["SIMULATION_KEYS", "load_model", "read_model", "to_toml"]
 
 #: Keys of the optional [simulation] table, passed to :func:`gearcore.simulate`.
-SIMULATION_KEYS = {"t_end": "s", "dt": "s", "t0": "s", "rtol": "–", "method": "bdf|adams",
-                   "max_step": "s", "max_steps": "–", "exact_rms": "bool",
-                   "oversample": "–"}
-_DOF_KEYS = {"name", "inertia", "mass", "speed", "acceleration", "position",
-             "prescribe", "initial_position", "initial_velocity"}
+SIMULATION_KEYS = {
+    "t_end": "s",
+    "dt": "s",
+    "t0": "s",
+    "rtol": "–",
+    "method": "bdf|adams",
+    "max_step": "s",
+    "max_steps": "–",
+    "exact_rms": "bool",
+    "oversample": "–",
+}
+_DOF_KEYS = {
+    "name",
+    "inertia",
+    "mass",
+    "speed",
+    "acceleration",
+    "position",
+    "prescribe",
+    "initial_position",
+    "initial_velocity",
+}
 _PRESCRIBE_KEYS = {"position", "speed", "harmonics"}
 _MAX_DEPTH = 4  # nesting of tables and arrays (a gear mesh's pair: table > table > value)
 # Keys whose values name things (DOFs, elements, kinds): strings, checked before they are
 # looked up (a table there is unhashable).
-_NAME_KEYS = ("name", "kind", "a", "b", "pinion", "gear", "dof", "reference", "rack",
-              "carrier", "normal")
+_NAME_KEYS = (
+    "name",
+    "kind",
+    "a",
+    "b",
+    "pinion",
+    "gear",
+    "dof",
+    "reference",
+    "rack",
+    "carrier",
+    "normal",
+)
 #: Types of the [simulation] values (checked on reading; simulate checks their ranges).
-_SIMULATION_TYPES = {"t_end": "number", "dt": "number", "t0": "number", "rtol": "number",
-                     "method": "string", "max_step": "number", "max_steps": "integer",
-                     "exact_rms": "boolean", "oversample": "integer"}
+_SIMULATION_TYPES = {
+    "t_end": "number",
+    "dt": "number",
+    "t0": "number",
+    "rtol": "number",
+    "method": "string",
+    "max_step": "number",
+    "max_steps": "integer",
+    "exact_rms": "boolean",
+    "oversample": "integer",
+}
 _FLOAT_INT = 2**1024  # the smallest integer float() refuses
 _MAX_PROBLEMS = 100  # reported of one file (the rest counted)
 _UNITS = {
-    "inertia": "kg m²", "mass": "kg", "speed": "rad/s or m/s", "acceleration": "rad/s² or m/s²",
-    "position": "rad or m", "initial_position": "rad or m", "initial_velocity": "rad/s or m/s",
-    "stiffness": "N m/rad or N/m (per unit of the deflection)", "damping": "N m s/rad or N s/m",
-    "backlash": "rad or m (of the deflection)", "viscous": "N m s/rad or N s/m",
-    "coulomb": "N m or N", "coulomb_speed": "rad/s or m/s", "arms": "m (or 1 for unit arms)",
-    "mean": "N m or N", "harmonics": "(omega rad/s, amplitude, phase rad)",
-    "orders": "(order, amplitude N m, phase rad)", "hysteresis": "N m",
-    "friction_speed": "rad/s", "end_stop_stiffness": "N m/rad",
+    "inertia": "kg m²",
+    "mass": "kg",
+    "speed": "rad/s or m/s",
+    "acceleration": "rad/s² or m/s²",
+    "position": "rad or m",
+    "initial_position": "rad or m",
+    "initial_velocity": "rad/s or m/s",
+    "stiffness": "N m/rad or N/m (per unit of the deflection)",
+    "damping": "N m s/rad or N s/m",
+    "backlash": "rad or m (of the deflection)",
+    "viscous": "N m s/rad or N s/m",
+    "coulomb": "N m or N",
+    "coulomb_speed": "rad/s or m/s",
+    "arms": "m (or 1 for unit arms)",
+    "mean": "N m or N",
+    "harmonics": "(omega rad/s, amplitude, phase rad)",
+    "orders": "(order, amplitude N m, phase rad)",
+    "hysteresis": "N m",
+    "friction_speed": "rad/s",
+    "end_stop_stiffness": "N m/rad",
     "drive_stages": "(end angle rad, stiffness N m/rad)",
     "coast_stages": "(end angle rad, stiffness N m/rad)",
     "pair": "gearcore.gears.GearPair: Gear fields, lengths m, angles rad",
-    "base_radii": "m", "teeth": "(pinion, gear)", "face_width": "m",
-    "phase_offset": "rad of pinion angle", "pinion_errors": "m per tooth",
-    "gear_errors": "m per tooth", "defects": "ToothDefect: width m, depth m, k_unit N/m per m",
-    "jump_threshold": "of the mean mesh stiffness", "jump_width": "of the mesh period",
-    "lateral": "DOFs along the line of action (\"\" for none)",
+    "base_radii": "m",
+    "teeth": "(pinion, gear)",
+    "face_width": "m",
+    "phase_offset": "rad of pinion angle",
+    "pinion_errors": "m per tooth",
+    "gear_errors": "m per tooth",
+    "defects": "ToothDefect: width m, depth m, k_unit N/m per m",
+    "jump_threshold": "of the mean mesh stiffness",
+    "jump_width": "of the mesh period",
+    "lateral": 'DOFs along the line of action ("" for none)',
 }
 #: Units of a gear mesh's ``stiffness`` (a PairStiffness table, not a number).
-_PAIR_STIFFNESS_UNIT = ("PairStiffness: period, knots rad of pinion angle; cubics N/m, "
-                        "error m")
+_PAIR_STIFFNESS_UNIT = "PairStiffness: period, knots rad of pinion angle; cubics N/m, error m"
 
 
 def _element_methods() -> dict[str, tuple[Any, tuple[str, ...]]]:
@@ -118,19 +170,23 @@ def _element_methods() -> dict[str, tuple[Any, tuple[str, ...]]]:
     dof, dof, *, ...) — ``a``, ``b`` for most, ``pinion``, ``gear`` for a gear mesh."""
     out = {}
     for name, fn in inspect.getmembers(Model, inspect.isfunction):
-        if not name.startswith("add_") or name in ("add_inertia", "add_mass", "add_load",
-                                                    "add_angle_load"):
+        if not name.startswith("add_") or name in (
+            "add_inertia",
+            "add_mass",
+            "add_load",
+            "add_angle_load",
+        ):
             continue
         params = list(inspect.signature(fn).parameters.values())
-        positional = [p.name for p in params[2:]
-                      if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD]
+        positional = [
+            p.name for p in params[2:] if p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD
+        ]
         if len(positional) == 2:
             out[name[4:]] = (fn, tuple(positional))
     return out
 
 
-_LOAD_METHODS = {"load": (Model.add_load, ("dof",)),
-                 "angle_load": (Model.add_angle_load, ("dof",))}
+_LOAD_METHODS = {"load": (Model.add_load, ("dof",)), "angle_load": (Model.add_angle_load, ("dof",))}
 
 
 class _Problems:
@@ -193,8 +249,7 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
         if isinstance(v, int) and not -_FLOAT_INT < v < _FLOAT_INT:
             # Every number of a model is a float or a small count: an integer beyond the
             # float range would raise OverflowError wherever it is converted.
-            problems.add(table, index, key, f"integer {_checks.brief(v)} is beyond the "
-                         "float range")
+            problems.add(table, index, key, f"integer {_checks.brief(v)} is beyond the float range")
             return False
         if isinstance(v, (int, float)):
             if not math.isfinite(v):
@@ -206,14 +261,20 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
             return False
         if isinstance(v, list):
             if len(v) > max_array:
-                problems.add(table, index, key, f"array of {len(v)} entries exceeds "
-                             f"{max_array} (max_model_array, gearcore.limits)")
+                problems.add(
+                    table,
+                    index,
+                    key,
+                    f"array of {len(v)} entries exceeds "
+                    f"{max_array} (max_model_array, gearcore.limits)",
+                )
                 return False
             return all(walk(x, depth + 1) for x in v)
         if isinstance(v, dict):
             return all(walk(x, depth + 1) for x in v.values())
         problems.add(table, index, key, f"unsupported value {_checks.brief(v)}")
         return False
+
     return walk(value)
 
 
@@ -226,11 +287,12 @@ def _check_value(problems: _Problems, table: str, index: int, key: str, value: A
 # possessive quantifiers never backtrack.
 _STRINGS_AND_COMMENTS = re.compile(
     r'"""(?:[^"\\]++|\\[\s\S]|"{1,2}+(?!"))*+(?:"{3,5}|\\?\Z)'  # multi-line basic string
-    r"|'''(?:[^']++|'{1,2}+(?!'))*+(?:'{3,5}|\Z)"              # multi-line literal string
-    r'|"(?:[^"\\\n]++|\\.)*+(?:"|\\?$)'                          # basic string
-    r"|'[^'\n]*+(?:'|$)"                                         # literal string
-    r"|#[^\n]*+",                                                # comment
-    re.M)
+    r"|'''(?:[^']++|'{1,2}+(?!'))*+(?:'{3,5}|\Z)"  # multi-line literal string
+    r'|"(?:[^"\\\n]++|\\.)*+(?:"|\\?$)'  # basic string
+    r"|'[^'\n]*+(?:'|$)"  # literal string
+    r"|#[^\n]*+",  # comment
+    re.M,
+)
 # A dotted key (or number): parts joined by dots. The look-behind starts a match only at
 # the beginning of a part, so each character is visited a bounded number of times.
 _DOTTED = re.compile(r"(?<![\w-])[\w-]++(?:[ \t]*+\.[ \t]*+[\w-]++)++")
@@ -256,14 +318,16 @@ def _parse(text: str, source: str) -> dict[str, Any]:
     ``source``."""
     lim = limits.get()
     if len(text) > lim.max_model_file_bytes:
-        raise limits.refuse(f"{source}: the model file", len(text), "max_model_file_bytes",
-                            " characters")
+        raise limits.refuse(
+            f"{source}: the model file", len(text), "max_model_file_bytes", " characters"
+        )
     parts, depth = _structure(text)
     if parts > lim.max_toml_depth:
         raise limits.refuse(f"{source}: a dotted key", parts, "max_toml_depth", " parts")
     if depth > lim.max_toml_depth:
-        raise limits.refuse(f"{source}: nesting of arrays and tables", depth,
-                            "max_toml_depth", " levels")
+        raise limits.refuse(
+            f"{source}: nesting of arrays and tables", depth, "max_toml_depth", " levels"
+        )
     try:
         return tomllib.loads(text)
     except ValueError as exc:  # TOMLDecodeError; also an integer of > 4300 digits
@@ -287,8 +351,10 @@ class _Bad(Exception):
 
 def _table(value: Any, what: str, allowed: Any, required: Any) -> dict:
     if not isinstance(value, dict):
-        raise _Bad(f"{what} must be a table {{ {', '.join(f'{k} = ...' for k in required)} }}, "
-                   f"got {value!r}")
+        raise _Bad(
+            f"{what} must be a table {{ {', '.join(f'{k} = ...' for k in required)} }}, "
+            f"got {value!r}"
+        )
     unknown = sorted(set(value) - set(allowed))
     if unknown:
         raise _Bad(f"{what}: unknown key(s) {unknown} (allowed: {sorted(allowed)})")
@@ -314,21 +380,24 @@ def _gear_from(value: Any, what: str) -> gears.Gear:
 def _pair_from(value: Any) -> gears.GearPair:
     d = _table(value, "pair", _PAIR_KEYS, ("pinion",))
     if ("gear" in d) == ("rack" in d):
-        raise _Bad("pair needs exactly one of gear = { ... } (a gear pair) or "
-                   "rack = { ... } (a rack pair)")
+        raise _Bad(
+            "pair needs exactly one of gear = { ... } (a gear pair) or rack = { ... } (a rack pair)"
+        )
     pinion = _gear_from(d["pinion"], "pair.pinion")
     if "gear" in d:
         mate = _gear_from(d["gear"], "pair.gear")
     else:
         required = [k for k, f in _RACK_FIELDS.items() if f is dataclasses.MISSING]
-        mate = _build(gears.Rack, "pair.rack", **_table(d["rack"], "pair.rack", _RACK_FIELDS,
-                                                        required))
+        mate = _build(
+            gears.Rack, "pair.rack", **_table(d["rack"], "pair.rack", _RACK_FIELDS, required)
+        )
     return _build(gears.GearPair, "pair", pinion, mate, d.get("centre_distance"))
 
 
 def _rows(value: Any, what: str, width: int) -> list[tuple]:
-    if not (isinstance(value, list) and all(isinstance(r, list) and len(r) == width
-                                            for r in value)):
+    if not (
+        isinstance(value, list) and all(isinstance(r, list) and len(r) == width for r in value)
+    ):
         raise _Bad(f"{what} must be an array of {width}-element arrays, got {value!r}")
     return [tuple(r) for r in value]
 
@@ -340,9 +409,14 @@ def _rack_errors_from(value: Any) -> gears.RackErrors:
         if isinstance(tooth, bool) or not isinstance(tooth, int):
             raise _Bad(f"errors.pitch_deviations: tooth must be an integer, got {tooth!r}")
         deviations[tooth] = f
-    return _build(gears.RackErrors, "errors", d["pitch"], pitch_deviations=deviations,
-                  centre_steps=_rows(d.get("centre_steps", []), "errors.centre_steps", 2),
-                  centre_drifts=_rows(d.get("centre_drifts", []), "errors.centre_drifts", 3))
+    return _build(
+        gears.RackErrors,
+        "errors",
+        d["pitch"],
+        pitch_deviations=deviations,
+        centre_steps=_rows(d.get("centre_steps", []), "errors.centre_steps", 2),
+        centre_drifts=_rows(d.get("centre_drifts", []), "errors.centre_drifts", 3),
+    )
 
 
 def _terms_from(value: Any, dofs: set[str]) -> list[tuple[str, float]]:
@@ -357,37 +431,50 @@ def _terms_from(value: Any, dofs: set[str]) -> list[tuple[str, float]]:
 
 def _stiffness_from(value: Any) -> gears.PairStiffness:
     d = _table(value, "stiffness", _STIFFNESS_KEYS, ("period", "knots", "stiffness"))
-    return _build(gears.PairStiffness, "stiffness", d["period"], d["knots"], d["stiffness"],
-                  d.get("error"))
+    return _build(
+        gears.PairStiffness, "stiffness", d["period"], d["knots"], d["stiffness"], d.get("error")
+    )
 
 
 def _defects_from(value: Any) -> list[gears.ToothDefect]:
     if not isinstance(value, list):
-        raise _Bad(f"defects must be an array of tables [{{ gear = \"pinion\", tooth = 0, "
-                   f"width = ... }}], got {value!r}")
+        raise _Bad(
+            f'defects must be an array of tables [{{ gear = "pinion", tooth = 0, '
+            f"width = ... }}], got {value!r}"
+        )
     required = [k for k, d in _DEFECT_FIELDS.items() if d is dataclasses.MISSING]
-    return [_build(gears.ToothDefect, f"defects[{j}]",
-                   **_table(d, f"defects[{j}]", _DEFECT_FIELDS, required))
-            for j, d in enumerate(value)]
+    return [
+        _build(
+            gears.ToothDefect,
+            f"defects[{j}]",
+            **_table(d, f"defects[{j}]", _DEFECT_FIELDS, required),
+        )
+        for j, d in enumerate(value)
+    ]
 
 
 def _lateral_from(value: Any, dofs: set[str]) -> tuple[str | None, str | None]:
-    if not (isinstance(value, list) and len(value) == 2
-            and all(isinstance(v, str) for v in value)):
-        raise _Bad(f"lateral must be two DOF names [pinion, gear] (\"\" for none), got {value!r}")
+    if not (isinstance(value, list) and len(value) == 2 and all(isinstance(v, str) for v in value)):
+        raise _Bad(f'lateral must be two DOF names [pinion, gear] ("" for none), got {value!r}')
     for v in value:
         if v and v not in dofs:
             raise _Bad(f"lateral: unknown DOF {v!r} (known: {sorted(dofs)})")
     return (value[0] or None, value[1] or None)
 
 
-def _gear_mesh_objects(problems: _Problems, index: int, kw: dict[str, Any],
-                       dofs: set[str]) -> dict[str, Any] | None:
+def _gear_mesh_objects(
+    problems: _Problems, index: int, kw: dict[str, Any], dofs: set[str]
+) -> dict[str, Any] | None:
     """A gear mesh's keyword arguments with its tables as :mod:`gearcore.gears` objects;
     None (after reporting, with the key's line) if one of them is malformed."""
-    converters = {"pair": _pair_from, "stiffness": _stiffness_from, "defects": _defects_from,
-                  "lateral": lambda v: _lateral_from(v, dofs), "errors": _rack_errors_from,
-                  "extra_terms": lambda v: _terms_from(v, dofs)}
+    converters = {
+        "pair": _pair_from,
+        "stiffness": _stiffness_from,
+        "defects": _defects_from,
+        "lateral": lambda v: _lateral_from(v, dofs),
+        "errors": _rack_errors_from,
+        "extra_terms": lambda v: _terms_from(v, dofs),
+    }
     out, ok = dict(kw), True
     for key, convert in converters.items():
         if key not in kw:
@@ -404,8 +491,10 @@ def _to_table(value: Any) -> Any:
     """A model argument as plain TOML data: gear objects as tables of their constructor
     arguments (defaults left out), tuples and arrays as lists, None in ``lateral`` as ""."""
     if isinstance(value, gears.GearPair):
-        out = {"pinion": _to_table(value.pinion),
-               "rack" if value.is_rack else "gear": _to_table(value.gear)}
+        out = {
+            "pinion": _to_table(value.pinion),
+            "rack" if value.is_rack else "gear": _to_table(value.gear),
+        }
         centre = getattr(value, "_centre_distance_arg", None)
         if centre is not None:
             out["centre_distance"] = centre
@@ -420,13 +509,22 @@ def _to_table(value: Any) -> Any:
             out["centre_drifts"] = _to_table(value.centre_drifts)
         return out
     if isinstance(value, (gears.Gear, gears.Rack, gears.ToothDefect)):
-        defaults = {gears.Gear: _GEAR_FIELDS, gears.Rack: _RACK_FIELDS,
-                    gears.ToothDefect: _DEFECT_FIELDS}[type(value)]
-        return {k: getattr(value, k) for k, d in defaults.items()
-                if d is dataclasses.MISSING or getattr(value, k) != d}
+        defaults = {
+            gears.Gear: _GEAR_FIELDS,
+            gears.Rack: _RACK_FIELDS,
+            gears.ToothDefect: _DEFECT_FIELDS,
+        }[type(value)]
+        return {
+            k: getattr(value, k)
+            for k, d in defaults.items()
+            if d is dataclasses.MISSING or getattr(value, k) != d
+        }
     if isinstance(value, gears.PairStiffness):
-        out = {"period": value.period, "knots": _to_table(value.knots),
-               "stiffness": _to_table(value.stiffness)}
+        out = {
+            "period": value.period,
+            "knots": _to_table(value.knots),
+            "stiffness": _to_table(value.stiffness),
+        }
         if np.any(value.error):
             out["error"] = _to_table(value.error)
         return out
@@ -473,8 +571,7 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
         source, the key and its line.
     """
     if not isinstance(text, str):
-        raise ValueError(f"text must be the model file's text (str), got "
-                         f"{type(text).__name__}")
+        raise ValueError(f"text must be the model file's text (str), got {type(text).__name__}")
     data = _parse(text, source)
     problems = _Problems(source, text)
     unknown_tables = set(data) - {"dof", "element", "load", "simulation"}
@@ -486,8 +583,12 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             data.pop(table)
         for i, entry in enumerate(data.get(table, [])):
             if not isinstance(entry, dict):
-                problems.add(table, i, None, f"must be a table (write [[{table}]] and its "
-                             f"keys), got {_checks.brief(entry)}")
+                problems.add(
+                    table,
+                    i,
+                    None,
+                    f"must be a table (write [[{table}]] and its keys), got {_checks.brief(entry)}",
+                )
     if "simulation" in data and not isinstance(data["simulation"], dict):
         problems.add("simulation", 0, None, "must be a table: write [simulation]")
     problems.raise_if_any()
@@ -495,8 +596,9 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
         for i, entry in enumerate(data.get(table, [])):
             for key in _NAME_KEYS:
                 if key in entry and not isinstance(entry[key], str):
-                    problems.add(table, i, key, f"must be a string (a name), got "
-                                 f"{_checks.brief(entry[key])}")
+                    problems.add(
+                        table, i, key, f"must be a string (a name), got {_checks.brief(entry[key])}"
+                    )
     problems.raise_if_any()
 
     model = Model()
@@ -521,8 +623,9 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             problems.add("dof", i, "name", "a DOF needs a name (string)")
             continue
         if ("inertia" in d) == ("mass" in d):
-            problems.add("dof", i, None, f"DOF {name!r} needs exactly one of inertia (kg m²) "
-                         "or mass (kg)")
+            problems.add(
+                "dof", i, None, f"DOF {name!r} needs exactly one of inertia (kg m²) or mass (kg)"
+            )
             continue
         ok = all(_check_value(problems, "dof", i, k, v) for k, v in d.items())
         if not ok:
@@ -533,18 +636,37 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
         else:
             call("dof", i, "mass", Model.add_mass, name, d["mass"])
         if any(k in d for k in ("speed", "acceleration", "position")):
-            call("dof", i, "speed", Model.set_speed, name, d.get("speed", 0.0),
-                 acceleration=d.get("acceleration", 0.0), position=d.get("position", 0.0))
+            call(
+                "dof",
+                i,
+                "speed",
+                Model.set_speed,
+                name,
+                d.get("speed", 0.0),
+                acceleration=d.get("acceleration", 0.0),
+                position=d.get("position", 0.0),
+            )
         if "prescribe" in d:
             p = d["prescribe"]
             if not isinstance(p, dict) or set(p) - _PRESCRIBE_KEYS:
-                problems.add("dof", i, "prescribe",
-                             f"must be a table with keys among {sorted(_PRESCRIBE_KEYS)}")
+                problems.add(
+                    "dof",
+                    i,
+                    "prescribe",
+                    f"must be a table with keys among {sorted(_PRESCRIBE_KEYS)}",
+                )
             else:
                 call("dof", i, "prescribe", Model.prescribe, name, **p)
         if "initial_position" in d or "initial_velocity" in d:
-            call("dof", i, "initial_position", Model.set_initial, name,
-                 position=d.get("initial_position"), velocity=d.get("initial_velocity"))
+            call(
+                "dof",
+                i,
+                "initial_position",
+                Model.set_initial,
+                name,
+                position=d.get("initial_position"),
+                velocity=d.get("initial_velocity"),
+            )
 
     for table, methods in (("element", elements), ("load", _LOAD_METHODS)):
         for i, e in enumerate(data.get(table, [])):
@@ -556,11 +678,14 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             params = inspect.signature(cast(Callable[..., Any], fn)).parameters
             allowed = {p for p in params if p != "self"}
             for key in sorted(set(e) - allowed - {"kind"}):
-                problems.add(table, i, key, f"unknown key for kind {kind!r} "
-                             f"(allowed: {sorted(allowed)})")
-            missing = [p for p, spec in params.items()
-                       if p != "self" and spec.default is inspect.Parameter.empty
-                       and p not in e]
+                problems.add(
+                    table, i, key, f"unknown key for kind {kind!r} (allowed: {sorted(allowed)})"
+                )
+            missing = [
+                p
+                for p, spec in params.items()
+                if p != "self" and spec.default is inspect.Parameter.empty and p not in e
+            ]
             for key in missing:
                 problems.add(table, i, None, f"missing key {key!r} for kind {kind!r}")
             if missing or set(e) - allowed - {"kind"}:
@@ -570,13 +695,13 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
             for key in dof_keys + (_KEYWORD_DOFS if kind == "rack_mesh" else ()):
                 dof = e.get(key)
                 if dof is not None and dof not in names_seen:
-                    problems.add(table, i, key, f"unknown DOF {dof!r} (known: "
-                                 f"{sorted(names_seen)})")
+                    problems.add(
+                        table, i, key, f"unknown DOF {dof!r} (known: {sorted(names_seen)})"
+                    )
             positional = [e["name"]] + [e[k] for k in dof_keys if k in e]
             if table == "element" and len(dof_keys) > 1 and dof_keys[1] not in e:
                 positional.append(None)
-            kwargs = {k: v for k, v in e.items()
-                      if k not in ("kind", "name", *dof_keys)}
+            kwargs = {k: v for k, v in e.items() if k not in ("kind", "name", *dof_keys)}
             if kind in ("gear_mesh", "rack_mesh"):
                 objects = _gear_mesh_objects(problems, i, kwargs, names_seen)
                 if objects is None:
@@ -589,8 +714,12 @@ def read_model(text: str, source: str = "<string>") -> tuple[Model, dict[str, An
         problems.add("simulation", 0, key, f"unknown key (allowed: {sorted(SIMULATION_KEYS)})")
     for key, kind in _SIMULATION_TYPES.items():
         if key in settings and not _is_a(settings[key], kind):
-            problems.add("simulation", 0, key, f"must be {_ARTICLE[kind]} {kind}, got "
-                         f"{_checks.brief(settings[key])}")
+            problems.add(
+                "simulation",
+                0,
+                key,
+                f"must be {_ARTICLE[kind]} {kind}, got {_checks.brief(settings[key])}",
+            )
         elif key in settings:
             _check_value(problems, "simulation", 0, key, settings[key])
     problems.raise_if_any()
@@ -644,21 +773,24 @@ def load_model(path: str | Path, *, with_settings: bool = False):
         with open(path, "rb") as f:
             size = os.fstat(f.fileno()).st_size
             if size > limit:
-                raise limits.refuse(f"{path}: the model file", size, "max_model_file_bytes",
-                                    " bytes")
+                raise limits.refuse(
+                    f"{path}: the model file", size, "max_model_file_bytes", " bytes"
+                )
             # At most one byte past the limit: a FIFO or /dev/zero has no size to stat.
             raw = f.read(limit + 1)
     except OSError as exc:
         raise ValueError(f"{path}: cannot read: {exc.strerror or exc}") from None
     if len(raw) > limit:
-        raise limits.refuse(f"{path}: the model file", f"more than {limit}",
-                            "max_model_file_bytes", " bytes")
+        raise limits.refuse(
+            f"{path}: the model file", f"more than {limit}", "max_model_file_bytes", " bytes"
+        )
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
-        raise ValueError(f"{path}:{line}: not UTF-8 text (byte {exc.start}: "
-                         f"{raw[exc.start:exc.start + 1]!r})") from None
+        raise ValueError(
+            f"{path}:{line}: not UTF-8 text (byte {exc.start}: {raw[exc.start : exc.start + 1]!r})"
+        ) from None
     model, settings = read_model(text, str(path))
     return (model, settings) if with_settings else model
 
@@ -691,8 +823,9 @@ def _toml_value(v: Any) -> str:
 
 
 def _line(key: str, value: Any) -> str:
-    unit = _PAIR_STIFFNESS_UNIT if key == "stiffness" and isinstance(value, dict) \
-        else _UNITS.get(key)
+    unit = (
+        _PAIR_STIFFNESS_UNIT if key == "stiffness" and isinstance(value, dict) else _UNITS.get(key)
+    )
     text = f"{key} = {_toml_value(value)}"
     return f"{text:<40s} # {unit}" if unit else text
 
@@ -730,8 +863,9 @@ def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
         elif method == "set_speed":
             dofs[args[0]].update(speed=args[1], **kw)
         elif method == "prescribe":
-            dofs[args[0]]["prescribe"] = {k: [list(h) for h in v] if k == "harmonics" else v
-                                          for k, v in kw.items()}
+            dofs[args[0]]["prescribe"] = {
+                k: [list(h) for h in v] if k == "harmonics" else v for k, v in kw.items()
+            }
         elif method == "set_initial":
             for k, v in kw.items():
                 dofs[args[0]][f"initial_{k}"] = v
@@ -760,16 +894,21 @@ def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
             for key, value in e.items():
                 if value is None:
                     continue
-                value = [list(x) if isinstance(x, tuple) else x for x in value] \
-                    if isinstance(value, (list, tuple)) else value
+                value = (
+                    [list(x) if isinstance(x, tuple) else x for x in value]
+                    if isinstance(value, (list, tuple))
+                    else value
+                )
                 out.append(_line(key, value))
             out.append("")
     if simulation:
         out.append("[simulation]")
         for key, value in simulation.items():
             if key not in SIMULATION_KEYS:
-                raise ValueError(f"to_toml: unknown simulation setting {key!r} "
-                                 f"(known: {sorted(SIMULATION_KEYS)})")
+                raise ValueError(
+                    f"to_toml: unknown simulation setting {key!r} "
+                    f"(known: {sorted(SIMULATION_KEYS)})"
+                )
             out.append(f"{f'{key} = {_toml_value(value)}':<40s} # {SIMULATION_KEYS[key]}")
         out.append("")
     return "\n".join(out)

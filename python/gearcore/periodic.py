@@ -18,14 +18,21 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import TYPE_CHECKING, Any, Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gearcore import _checks
 from gearcore.errors import IntegrationError
-from gearcore.frequency_response import (_count, _deviations, _Family, _initial_state,
-                                         _measure, _output_contact)
+from gearcore.frequency_response import (
+    _count,
+    _deviations,
+    _Family,
+    _initial_state,
+    _measure,
+    _output_contact,
+)
 from gearcore.model import Model
 from gearcore.simulate import simulate
 
@@ -101,8 +108,9 @@ class _Map:
         """(Φ(x), range of each state component along the orbit)."""
         self.runs += 1
         tau = self.n * self.T
-        sol = simulate(self.model, tau, tau / (16 * self.n), initial_state=x,
-                       exact_rms=False, **self.opts)
+        sol = simulate(
+            self.model, tau, tau / (16 * self.n), initial_state=x, exact_rms=False, **self.opts
+        )
         dev = _deviations(sol, self.model)
         return sol.final_state(), dev.max(axis=0) - dev.min(axis=0)
 
@@ -130,8 +138,9 @@ def _options(rtol: float, kwargs: dict) -> dict:
     allowed = {"atol", "method", "max_step", "max_steps"}
     bad = set(kwargs) - allowed
     if bad:
-        raise ValueError(f"unknown arguments {sorted(bad)} (simulate options accepted: "
-                         f"{sorted(allowed)})")
+        raise ValueError(
+            f"unknown arguments {sorted(bad)} (simulate options accepted: {sorted(allowed)})"
+        )
     return dict(kwargs, rtol=_checks.positive(rtol, "rtol"))
 
 
@@ -141,15 +150,25 @@ def _guess(model: Model, guess: Any) -> np.ndarray:
         return _initial_state(model)
     x = np.asarray(guess, dtype=float)
     if x.shape != (n,) or not np.all(np.isfinite(x)):
-        raise ValueError(f"guess must hold {n} finite numbers (positions then velocities of "
-                         f"{model.free_dofs}), got {guess!r}")
+        raise ValueError(
+            f"guess must hold {n} finite numbers (positions then velocities of "
+            f"{model.free_dofs}), got {guess!r}"
+        )
     return x
 
 
-def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None = None,
-                   periods: int = 1, tol: float = 1e-8, max_iter: int = 25,
-                   fd_step: float = 1e-4, rtol: float = 1e-10,
-                   **simulate_kwargs: Any) -> PeriodicOrbit:
+def periodic_orbit(
+    model: Model,
+    *,
+    period: float,
+    guess: Sequence[float] | None = None,
+    periods: int = 1,
+    tol: float = 1e-8,
+    max_iter: int = 25,
+    fd_step: float = 1e-4,
+    rtol: float = 1e-10,
+    **simulate_kwargs: Any,
+) -> PeriodicOrbit:
     """The periodic orbit of ``model`` near ``guess`` by shooting.
 
     Newton's method on ``Φ(q) - q = 0``, Φ the map over ``periods`` forcing cycles of
@@ -213,7 +232,7 @@ def periodic_orbit(model: Model, *, period: float, guess: Sequence[float] | None
     n = len(x)
     converged, residual, it = False, math.inf, 0
     M = np.eye(n)
-    for it in range(1, max_iter + 1):
+    for it in range(1, max_iter + 1):  # noqa: B007 (the count is reported after the loop)
         fx, span = f(x)
         s = _scale(x, span)
         r = fx - x
@@ -244,7 +263,8 @@ def _check_period(model: Model, period: float) -> None:
             raise ValueError(
                 f"period={period!r} s is not a whole number of cycles of the forcing at "
                 f"{w / (2 * math.pi):.6g} Hz ({cycles:.6g} cycles; its period is "
-                f"{2 * math.pi / w:.6g} s)")
+                f"{2 * math.pi / w:.6g} s)"
+            )
 
 
 def _newton_step(A: np.ndarray, b: np.ndarray, rcond: float | None = None) -> np.ndarray:
@@ -294,7 +314,7 @@ class Branch:
         self.unit = unit
 
     @property
-    def bifurcations(self) -> "pandas.DataFrame":
+    def bifurcations(self) -> pandas.DataFrame:
         """Changes of stability between consecutive orbits: ``from_value``, ``to_value``
         and ``kind`` — ``fold`` (a real multiplier through +1: the branch turns),
         ``period_doubling`` (through −1) or ``torus`` (a complex pair). A further
@@ -314,8 +334,7 @@ class Branch:
                 kind = "torus"
             else:
                 kind = "fold" if mu.real > 0 else "period_doubling"
-            rows.append({"from_value": v[i], "to_value": v[i + 1], "kind": kind,
-                         "multiplier": mu})
+            rows.append({"from_value": v[i], "to_value": v[i + 1], "kind": kind, "multiplier": mu})
         return pd.DataFrame(rows, columns=["from_value", "to_value", "kind", "multiplier"])
 
     def plot(self, quantity: str = "h1", *, xlabel=None, ax=None):
@@ -347,17 +366,33 @@ class Branch:
 
     def __repr__(self) -> str:
         n_unstable = int((~self.table["stable"]).sum()) if len(self.table) else 0
-        return (f"<gearcore.periodic.Branch: {len(self.table)} orbits of {self.parameter!r}, "
-                f"{n_unstable} unstable; {self.status}>")
+        return (
+            f"<gearcore.periodic.Branch: {len(self.table)} orbits of {self.parameter!r}, "
+            f"{n_unstable} unstable; {self.status}>"
+        )
 
 
-def continuation(model: Model, *, parameter: str, start: float, stop: float,
-                 guess: Sequence[float] | None = None, period: Any = None, periods: int = 1,
-                 step: float | None = None, max_step: float | None = None,
-                 bounds: Sequence[float] | None = None, max_points: int = 400,
-                 tol: float = 1e-8, fd_step: float = 1e-4,
-                 rtol: float = 1e-10, output: str | None = None, contact: str | None = None,
-                 samples_per_cycle: int = 64, **simulate_kwargs: Any) -> Branch:
+def continuation(
+    model: Model,
+    *,
+    parameter: str,
+    start: float,
+    stop: float,
+    guess: Sequence[float] | None = None,
+    period: Any = None,
+    periods: int = 1,
+    step: float | None = None,
+    max_step: float | None = None,
+    bounds: Sequence[float] | None = None,
+    max_points: int = 400,
+    tol: float = 1e-8,
+    fd_step: float = 1e-4,
+    rtol: float = 1e-10,
+    output: str | None = None,
+    contact: str | None = None,
+    samples_per_cycle: int = 64,
+    **simulate_kwargs: Any,
+) -> Branch:
     """Follow a periodic orbit from ``parameter = start`` towards ``stop`` by
     pseudo-arclength continuation, through folds.
 
@@ -451,12 +486,21 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
             maps[p] = _Map(family.build(p), family.period(p), periods, opts)
         return maps[p]
 
-    orbit = periodic_orbit(family.build(p0), period=family.period(p0), guess=guess,
-                           periods=periods, tol=tol, fd_step=fd_step, **opts)
+    orbit = periodic_orbit(
+        family.build(p0),
+        period=family.period(p0),
+        guess=guess,
+        periods=periods,
+        tol=tol,
+        fd_step=fd_step,
+        **opts,
+    )
     if not orbit.converged:
-        raise ValueError(f"continuation: no periodic orbit found at {parameter} = {p0!r} from "
-                         f"the guess (residual {orbit.residual:.3g}); start from a settled "
-                         "state, e.g. a frequency_response step's state")
+        raise ValueError(
+            f"continuation: no periodic orbit found at {parameter} = {p0!r} from "
+            f"the guess (residual {orbit.residual:.3g}); start from a settled "
+            "state, e.g. a frequency_response step's state"
+        )
     _, span = flow(p0)(orbit.state)
     s = _scale(orbit.state, span)  # fixed state scale of the whole branch
     n = len(s)
@@ -488,7 +532,7 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
     while len(points) < max_points:
         pred = z + ds * t
         zk, ok, it = pred.copy(), False, 0
-        for it in range(1, 9):
+        for it in range(1, 9):  # noqa: B007 (the count is reported after the loop)
             try:
                 G, J, M = residual_jacobian(zk[:-1], zk[-1])
             except (IntegrationError, ValueError):
@@ -524,23 +568,50 @@ def continuation(model: Model, *, parameter: str, start: float, stop: float,
         mu = mu[np.argsort(-np.abs(mu))]
         m_ = family.build(p)
         T = family.period(p)
-        sol = simulate(m_, periods * T, T / samples_per_cycle, initial_state=x,
-                       exact_rms=False, **opts)
+        sol = simulate(
+            m_, periods * T, T / samples_per_cycle, initial_state=x, exact_rms=False, **opts
+        )
         measured, _ = _measure(sol, m_, T, periods, output, contact)
-        rows.append({parameter: p, "stable": bool(np.max(np.abs(mu)) < 1.0),
-                     "max_multiplier": float(np.max(np.abs(mu))), **measured,
-                     "iterations": it})
+        rows.append(
+            {
+                parameter: p,
+                "stable": bool(np.max(np.abs(mu)) < 1.0),
+                "max_multiplier": float(np.max(np.abs(mu))),
+                **measured,
+                "iterations": it,
+            }
+        )
         states.append(x)
         mults.append(mu)
-    table = pd.DataFrame(rows, columns=[parameter, "stable", "max_multiplier", "mean",
-                                        "half_pp", "h1", "rms", "regime", "impacts",
-                                        "iterations"])
+    table = pd.DataFrame(
+        rows,
+        columns=[
+            parameter,
+            "stable",
+            "max_multiplier",
+            "mean",
+            "half_pp",
+            "h1",
+            "rms",
+            "regime",
+            "impacts",
+            "iterations",
+        ],
+    )
     return Branch(table, states, mults, status, parameter, output, unit)
 
 
-def lyapunov_exponent(model: Model, *, period: float, state: Sequence[float] | None = None,
-                      cycles: int = 200, transient: int = 0, separation: float = 1e-7,
-                      rtol: float = 1e-10, **simulate_kwargs: Any) -> float:
+def lyapunov_exponent(
+    model: Model,
+    *,
+    period: float,
+    state: Sequence[float] | None = None,
+    cycles: int = 200,
+    transient: int = 0,
+    separation: float = 1e-7,
+    rtol: float = 1e-10,
+    **simulate_kwargs: Any,
+) -> float:
     """Largest Lyapunov exponent (1/s) of the response from ``state``, by Benettin's
     method: a neighbour ``separation`` (relative to each state's range) away is
     integrated alongside over every forcing cycle of ``period`` s and pulled back to
@@ -610,8 +681,9 @@ def lyapunov_exponent(model: Model, *, period: float, state: Sequence[float] | N
         w = (y - fx) / (eps * s)  # in the scaled space, where the distance was eps
         growth = float(np.linalg.norm(w))
         if not (growth > 0 and math.isfinite(growth)):
-            raise ValueError("lyapunov_exponent: the neighbour collapsed onto the orbit; "
-                             "raise separation")
+            raise ValueError(
+                "lyapunov_exponent: the neighbour collapsed onto the orbit; raise separation"
+            )
         total += math.log(growth)
         v = w / growth
         x = fx

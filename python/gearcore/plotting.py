@@ -39,9 +39,18 @@ def finish(ax) -> None:
     ax.grid(True, lw=0.4, alpha=0.6)
 
 
-def plot_sweep(table, x: str, y: str, *, by: str | None = None, logx: bool = False,
-               threshold: float | None = None, xlabel: str | None = None,
-               ylabel: str | None = None, ax=None):
+def plot_sweep(
+    table,
+    x: str,
+    y: str,
+    *,
+    by: str | None = None,
+    logx: bool = False,
+    threshold: float | None = None,
+    xlabel: str | None = None,
+    ylabel: str | None = None,
+    ax=None,
+):
     """Curves of column ``y`` against ``x`` of a sweep table (pandas DataFrame), one per
     value of ``by``; an optional horizontal ``threshold`` line (e.g. L_beta = 0 dB).
     Label units through ``xlabel``/``ylabel``. Returns the Figure.
@@ -81,8 +90,9 @@ def plot_sweep(table, x: str, y: str, *, by: str | None = None, logx: bool = Fal
     groups = table.groupby(by, sort=False) if by else [(None, table)]
     for key, sub in groups:
         sub = sub.sort_values(x)
-        (ax.semilogx if logx else ax.plot)(sub[x], sub[y], "o-", ms=3, lw=1.0,
-                                          label=None if key is None else f"{by} = {key}")
+        (ax.semilogx if logx else ax.plot)(
+            sub[x], sub[y], "o-", ms=3, lw=1.0, label=None if key is None else f"{by} = {key}"
+        )
     if threshold is not None:
         ax.axhline(threshold, color="red", lw=1.0)
     ax.set_xlabel(xlabel or x)
@@ -93,8 +103,18 @@ def plot_sweep(table, x: str, y: str, *, by: str | None = None, logx: bool = Fal
     return fig
 
 
-def plot_map(table, x: str, y: str, z: str, *, logx: bool = False, logy: bool = False,
-             label: str | None = None, contour: float | None = None, ax=None):
+def plot_map(
+    table,
+    x: str,
+    y: str,
+    z: str,
+    *,
+    logx: bool = False,
+    logy: bool = False,
+    label: str | None = None,
+    contour: float | None = None,
+    ax=None,
+):
     """A 2-D map of column ``z`` over a grid sweep of ``x`` × ``y`` (e.g. L_beta over
     clutch stiffness × friction), with an optional contour line at ``contour`` (0 dB).
     Returns the Figure.
@@ -131,12 +151,19 @@ def plot_map(table, x: str, y: str, z: str, *, logx: bool = False, logy: bool = 
             raise ValueError(f"plot_map: no column {col!r} (columns: {list(table.columns)})")
     grid = table.pivot_table(index=y, columns=x, values=z, aggfunc="mean")
     fig, ax = figure_axes(ax, figsize=(7.0, 5.0))
-    mesh = ax.pcolormesh(grid.columns.to_numpy(), grid.index.to_numpy(), grid.to_numpy(),
-                         shading="nearest")
+    mesh = ax.pcolormesh(
+        grid.columns.to_numpy(), grid.index.to_numpy(), grid.to_numpy(), shading="nearest"
+    )
     fig.colorbar(mesh, ax=ax, label=label or z)
     if contour is not None and grid.shape[0] > 1 and grid.shape[1] > 1:
-        ax.contour(grid.columns.to_numpy(), grid.index.to_numpy(), grid.to_numpy(),
-                   levels=[contour], colors="white", linewidths=1.2)
+        ax.contour(
+            grid.columns.to_numpy(),
+            grid.index.to_numpy(),
+            grid.to_numpy(),
+            levels=[contour],
+            colors="white",
+            linewidths=1.2,
+        )
     if logx:
         ax.set_xscale("log")
     if logy:

@@ -11,8 +11,12 @@ import numpy as np
 
 from gearcore import plotting
 
-_QUANTITIES = {"h1": "first-harmonic amplitude", "half_pp": "half peak-to-peak",
-               "rms": "RMS about the mean", "mean": "mean"}
+_QUANTITIES = {
+    "h1": "first-harmonic amplitude",
+    "half_pp": "half peak-to-peak",
+    "rms": "RMS about the mean",
+    "mean": "mean",
+}
 _REGIME_MARKERS = {"no_impact": "o", "single_sided": "s", "double_sided": "^"}
 _DIRECTION_COLOURS = {"up": "C0", "down": "C3"}
 
@@ -23,8 +27,9 @@ def _quantity(quantity: str) -> str:
     return _QUANTITIES[quantity]
 
 
-def plot_frequency_response(response, quantity: str = "h1", *, branch=None,
-                            xlabel: str | None = None, ax=None):
+def plot_frequency_response(
+    response, quantity: str = "h1", *, branch=None, xlabel: str | None = None, ax=None
+):
     """Response of a :class:`gearcore.FrequencyResponse` against its parameter: the up
     sweep blue, the down sweep red, markers by impact regime (circle none, square
     single-sided, triangle double-sided; hollow: not settled), and a
@@ -63,14 +68,20 @@ def plot_frequency_response(response, quantity: str = "h1", *, branch=None,
     p = response.parameter
     for direction, sub in response.table.groupby("direction", sort=False):
         colour = _DIRECTION_COLOURS[direction]
-        ax.plot(sub[p], sub[quantity], "-", lw=0.8, color=colour,
-                label=f"sweep {direction}")
+        ax.plot(sub[p], sub[quantity], "-", lw=0.8, color=colour, label=f"sweep {direction}")
         for regime, marker in _REGIME_MARKERS.items():
             for settled in (True, False):
                 pts = sub[(sub["regime"] == regime) & ((sub["status"] == "settled") == settled)]
                 if len(pts):
-                    ax.plot(pts[p], pts[quantity], marker, ms=3.5, color=colour,
-                            mfc=colour if settled else "none", ls="none")
+                    ax.plot(
+                        pts[p],
+                        pts[quantity],
+                        marker,
+                        ms=3.5,
+                        color=colour,
+                        mfc=colour if settled else "none",
+                        ls="none",
+                    )
     for regime, marker in _REGIME_MARKERS.items():
         ax.plot([], [], marker, color="grey", ls="none", label=regime.replace("_", " "))
     if branch is not None:
@@ -101,8 +112,14 @@ def _branch_lines(ax, branch, quantity: str) -> None:
         if i == len(st) or st[i] != st[start]:
             stop = min(i + 1, len(st))
             s = bool(st[start])
-            ax.plot(x[start:stop], y[start:stop], "-" if s else "--", color="k", lw=1.0,
-                    label=None if labelled[s] else ("stable orbits" if s else "unstable orbits"))
+            ax.plot(
+                x[start:stop],
+                y[start:stop],
+                "-" if s else "--",
+                color="k",
+                lw=1.0,
+                label=None if labelled[s] else ("stable orbits" if s else "unstable orbits"),
+            )
             labelled[s] = True
             start = i
 
@@ -146,8 +163,7 @@ def plot_branch(branch, quantity: str = "h1", *, xlabel: str | None = None, ax=N
     return fig
 
 
-def plot_bifurcation(response, *, direction: str | None = None, xlabel: str | None = None,
-                     ax=None):
+def plot_bifurcation(response, *, direction: str | None = None, xlabel: str | None = None, ax=None):
     """Bifurcation diagram: the output's stroboscopic samples (one per forcing cycle
     over the measured cycles) against the parameter; one point per value for a 1T
     response, p points for pT, a cloud for an aperiodic one. Returns the Figure.
@@ -190,8 +206,14 @@ def plot_bifurcation(response, *, direction: str | None = None, xlabel: str | No
             xs.append(np.full(len(s), t[p].iloc[i]))
             ys.append(s)
         if xs:
-            ax.plot(np.concatenate(xs), np.concatenate(ys), ".", ms=2.0,
-                    color=_DIRECTION_COLOURS[d], label=f"sweep {d}")
+            ax.plot(
+                np.concatenate(xs),
+                np.concatenate(ys),
+                ".",
+                ms=2.0,
+                color=_DIRECTION_COLOURS[d],
+                label=f"sweep {d}",
+            )
     ax.set_xlabel(_xlabel(p, xlabel))
     ax.set_ylabel(f"{response.output} at t = kT [{response.unit}]")
     ax.legend(loc="best", fontsize="small")
@@ -244,8 +266,7 @@ def plot_poincare(solution, dof: str, period: float, *, ax=None):
     dt = t[1] - t[0]
     per = T / dt
     if abs(per - round(per)) > 1e-6 * per or round(per) < 1:
-        raise ValueError(f"period {T!r} s must be a whole number of output steps "
-                         f"({dt!r} s)")
+        raise ValueError(f"period {T!r} s must be a whole number of output steps ({dt!r} s)")
     k = int(round(per))
     x, v = solution.position(dof)[::k], solution.velocity(dof)[::k]
     fig, ax = plotting.figure_axes(ax, figsize=(5.5, 4.5))

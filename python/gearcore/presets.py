@@ -51,25 +51,40 @@ def rattle_benchmark(case: str = "R2") -> Model:
     m.add_inertia("flywheel", 0.0707)
     m.add_inertia("input", 0.0047)
     m.add_inertia("loose", 5e-4)
-    m.prescribe("flywheel", speed=omega,
-                harmonics=[(2 * omega, RATTLE_ACCEL / (2 * omega) ** 2, math.pi / 2)])
+    m.prescribe(
+        "flywheel",
+        speed=omega,
+        harmonics=[(2 * omega, RATTLE_ACCEL / (2 * omega) ** 2, math.pi / 2)],
+    )
     m.set_speed("input", omega)
     m.set_speed("loose", omega * R_INPUT / R_LOOSE)
-    m.add_spring("clutch", "flywheel", "input",
-                 stiffness=RATTLE_CLUTCH[case] * units.nm_per_deg, damping=0.05)
-    m.add_clearance("mesh", "input", "loose", stiffness=2e8, damping=200.0,
-                    backlash=R_LOOSE * 0.18 * units.deg, arms=(R_INPUT, R_LOOSE))
+    m.add_spring(
+        "clutch",
+        "flywheel",
+        "input",
+        stiffness=RATTLE_CLUTCH[case] * units.nm_per_deg,
+        damping=0.05,
+    )
+    m.add_clearance(
+        "mesh",
+        "input",
+        "loose",
+        stiffness=2e8,
+        damping=200.0,
+        backlash=R_LOOSE * 0.18 * units.deg,
+        arms=(R_INPUT, R_LOOSE),
+    )
     m.add_drag("drag", "loose", viscous=1e-4, coulomb=0.05, coulomb_speed=0.5)
     return m
 
 
 # -- the neutral-rattle reference system (DESIGN.md §1A, seeds/001) ----------------------
 #: The paper's values.
-PAPER_J1 = 0.0707          # kg m², flywheel
-PAPER_J2 = 0.0047          # kg m², gearbox input (shaft + driving gear 3)
+PAPER_J1 = 0.0707  # kg m², flywheel
+PAPER_J2 = 0.0047  # kg m², gearbox input (shaft + driving gear 3)
 PAPER_IDLE_SPEED = 800 * units.rpm
 PAPER_BACKLASH_DEG = 0.18
-PAPER_HYSTERESIS = 1.2     # N m
+PAPER_HYSTERESIS = 1.2  # N m
 PAPER_IDLE_ANGLE_DEG = 9.0
 PAPER_MAIN_STIFFNESS = 15.44  # N m/deg, the conventional clutch's main damper spring
 #: Table I's clutch stiffnesses, N m/deg.
@@ -215,10 +230,23 @@ def neutral_rattle(
         stages = [(60 * units.deg, k_main)]
     else:
         stages = [(travel, k_idle), (60 * units.deg, k_main)]
-    m.add_clutch_damper("clutch", "flywheel", "input", drive_stages=stages,
-                        hysteresis=hysteresis, hysteresis_reading=hysteresis_reading)
-    m.add_clearance("mesh", "input", "loose", stiffness=mesh_stiffness, damping=mesh_damping,
-                    backlash=r_loose * backlash * units.deg, arms=(r_input, r_loose))
+    m.add_clutch_damper(
+        "clutch",
+        "flywheel",
+        "input",
+        drive_stages=stages,
+        hysteresis=hysteresis,
+        hysteresis_reading=hysteresis_reading,
+    )
+    m.add_clearance(
+        "mesh",
+        "input",
+        "loose",
+        stiffness=mesh_stiffness,
+        damping=mesh_damping,
+        backlash=r_loose * backlash * units.deg,
+        arms=(r_input, r_loose),
+    )
     m.add_drag("drag", "loose", viscous=drag_viscous, coulomb=drag_coulomb, coulomb_speed=0.5)
 
     from gearcore.driveline import mean_torque_for_balance
@@ -227,11 +255,13 @@ def neutral_rattle(
     main_amp = (j1 + j2) * _checks_positive(acceleration, "acceleration")
     amps = {dominant_order: main_amp, 3 - dominant_order: secondary_ratio * main_amp}
     if crank_angle:
-        m.add_angle_load("engine", "flywheel", mean=mean,
-                         orders=[(float(n), amps[n], 0.0) for n in (1, 2)])
+        m.add_angle_load(
+            "engine", "flywheel", mean=mean, orders=[(float(n), amps[n], 0.0) for n in (1, 2)]
+        )
     else:
-        m.add_load("engine", "flywheel", mean=mean,
-                   harmonics=[(n * omega, amps[n], 0.0) for n in (1, 2)])
+        m.add_load(
+            "engine", "flywheel", mean=mean, harmonics=[(n * omega, amps[n], 0.0) for n in (1, 2)]
+        )
     return m
 
 
@@ -239,5 +269,7 @@ def _checks_positive(value: float, name: str) -> float:
     from gearcore import _checks
 
     return _checks.positive(value, name)
+
+
 from gearcore.presets_gears import GEAR_PAIR_6DOF, gear_pair_6dof, mesh_deflection  # noqa: E402,F401
 from gearcore.presets_rack import DUAL_IDLER_RACK, dual_idler_geometry, dual_idler_rack  # noqa: E402,F401

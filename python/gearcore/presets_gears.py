@@ -29,29 +29,29 @@ from gearcore.model import Model
 
 GEAR_PAIR_6DOF: dict[str, Any] = {
     # Chaari et al. (2012), Table 1 (transcribed, see the module docstring).
-    "motor_inertia": 4.3e-3,        # kg m²
-    "pinion_inertia": 2.7e-4,       # kg m²
-    "gear_inertia": 2.7e-3,         # kg m²
-    "load_inertia": 4.5e-3,         # kg m²
-    "pinion_mass": 1.8,             # kg, pinion with its bearing block (lateral DOF)
-    "gear_mass": 2.5,               # kg
-    "bearing_stiffness": 1e8,       # N/m, each gear's bearings along the line of action
+    "motor_inertia": 4.3e-3,  # kg m²
+    "pinion_inertia": 2.7e-4,  # kg m²
+    "gear_inertia": 2.7e-3,  # kg m²
+    "load_inertia": 4.5e-3,  # kg m²
+    "pinion_mass": 1.8,  # kg, pinion with its bearing block (lateral DOF)
+    "gear_mass": 2.5,  # kg
+    "bearing_stiffness": 1e8,  # N/m, each gear's bearings along the line of action
     "shaft_stiffness": (1e5, 1e5),  # N m/rad, motor-pinion and gear-load shafts
     "teeth": (20, 40),
-    "module": 3e-3,                 # m
+    "module": 3e-3,  # m
     "pressure_angle": 20 * units.deg,
-    "face_width": 0.023,            # m
+    "face_width": 0.023,  # m
     # Operating point of the public implementations: 1500 rpm motor, 20 N m load.
-    "speed": 1500 * units.rpm,      # rad/s, nominal motor and pinion speed
-    "load_torque": 20.0,            # N m, on the load (braking)
+    "speed": 1500 * units.rpm,  # rad/s, nominal motor and pinion speed
+    "load_torque": 20.0,  # N m, on the load (braking)
     # gearcore's choices (the paper gives none).
-    "mesh_damping_ratio": 0.07,     # of the mesh mode (the public code's "0.07 in literature")
+    "mesh_damping_ratio": 0.07,  # of the mesh mode (the public code's "0.07 in literature")
     "bearing_damping_ratio": 0.05,  # of each bearing on its mass
-    "shaft_damping_ratio": 0.02,    # of each shaft between its two inertias
-    "motor_slope": 2.0,             # N m s/rad: motor torque falls as T0 - slope (w - w0)
-    "backlash": 60e-6,              # m along the line of action
-    "defects": (),                  # gearcore.gears.ToothDefect, e.g. a pinion spall
-    "stiffness": None,              # a gearcore.gears.PairStiffness; None: ISO rectangular wave
+    "shaft_damping_ratio": 0.02,  # of each shaft between its two inertias
+    "motor_slope": 2.0,  # N m s/rad: motor torque falls as T0 - slope (w - w0)
+    "backlash": 60e-6,  # m along the line of action
+    "defects": (),  # gearcore.gears.ToothDefect, e.g. a pinion spall
+    "stiffness": None,  # a gearcore.gears.PairStiffness; None: ISO rectangular wave
     "law": "elastobacklash",
 }
 """Default parameters of :func:`gear_pair_6dof` (SI units); any of them is an override."""
@@ -104,8 +104,9 @@ def gear_pair_6dof(**overrides: Any) -> Model:
     """
     unknown = sorted(set(overrides) - set(GEAR_PAIR_6DOF))
     if unknown:
-        raise ValueError(f"gear_pair_6dof: unknown parameter(s) {unknown} (known: "
-                         f"{sorted(GEAR_PAIR_6DOF)})")
+        raise ValueError(
+            f"gear_pair_6dof: unknown parameter(s) {unknown} (known: {sorted(GEAR_PAIR_6DOF)})"
+        )
     p = {**GEAR_PAIR_6DOF, **overrides}
     z1, z2 = p["teeth"]
     pinion = gears.Gear(z1, p["module"], p["pressure_angle"], p["face_width"])
@@ -125,8 +126,12 @@ def gear_pair_6dof(**overrides: Any) -> Model:
     k_mean = stiffness.mean
 
     m = Model()
-    for name, key in (("motor", "motor_inertia"), ("pinion", "pinion_inertia"),
-                      ("gear", "gear_inertia"), ("load", "load_inertia")):
+    for name, key in (
+        ("motor", "motor_inertia"),
+        ("pinion", "pinion_inertia"),
+        ("gear", "gear_inertia"),
+        ("load", "load_inertia"),
+    ):
         m.add_inertia(name, float(p[key]))
     m.add_mass("pinion_y", float(p["pinion_mass"]))
     m.add_mass("gear_y", float(p["gear_mass"]))
@@ -136,20 +141,40 @@ def gear_pair_6dof(**overrides: Any) -> Model:
     k1, k2 = (float(v) for v in p["shaft_stiffness"])
     zs = float(p["shaft_damping_ratio"])
     j = {n: float(p[f"{n}_inertia"]) for n in ("motor", "pinion", "gear", "load")}
-    m.add_spring("shaft_1", "motor", "pinion", stiffness=k1,
-                 damping=2 * zs * math.sqrt(k1 * _reduced(j["motor"], j["pinion"])))
-    m.add_spring("shaft_2", "gear", "load", stiffness=k2,
-                 damping=2 * zs * math.sqrt(k2 * _reduced(j["gear"], j["load"])))
+    m.add_spring(
+        "shaft_1",
+        "motor",
+        "pinion",
+        stiffness=k1,
+        damping=2 * zs * math.sqrt(k1 * _reduced(j["motor"], j["pinion"])),
+    )
+    m.add_spring(
+        "shaft_2",
+        "gear",
+        "load",
+        stiffness=k2,
+        damping=2 * zs * math.sqrt(k2 * _reduced(j["gear"], j["load"])),
+    )
     kb, zb = float(p["bearing_stiffness"]), float(p["bearing_damping_ratio"])
     for dof, mass in (("pinion_y", "pinion_mass"), ("gear_y", "gear_mass")):
-        m.add_spring(f"bearing_{dof[0]}", dof, stiffness=kb,
-                     damping=2 * zb * math.sqrt(kb * float(p[mass])))
-    m_e = _reduced(j["pinion"] / rb1 ** 2, j["gear"] / rb2 ** 2)
+        m.add_spring(
+            f"bearing_{dof[0]}", dof, stiffness=kb, damping=2 * zb * math.sqrt(kb * float(p[mass]))
+        )
+    m_e = _reduced(j["pinion"] / rb1**2, j["gear"] / rb2**2)
     c_mesh = 2 * float(p["mesh_damping_ratio"]) * math.sqrt(k_mean * m_e)
     b = float(p["backlash"])
-    m.add_gear_mesh("mesh", "pinion", "gear", pair=pair, stiffness=stiffness, backlash=b,
-                    damping=c_mesh, law=p["law"], defects=list(p["defects"]),
-                    lateral=("pinion_y", "gear_y"))
+    m.add_gear_mesh(
+        "mesh",
+        "pinion",
+        "gear",
+        pair=pair,
+        stiffness=stiffness,
+        backlash=b,
+        damping=c_mesh,
+        law=p["law"],
+        defects=list(p["defects"]),
+        lateral=("pinion_y", "gear_y"),
+    )
     slope = float(p["motor_slope"])
     m.add_drag("motor_slip", "motor", viscous=slope)
     m.add_load("motor_torque", "motor", mean=t_motor + slope * w)
@@ -187,8 +212,12 @@ def mesh_deflection(sol: Any) -> Any:
     """
     pair = sol.model.parameters("mesh")["pair"]
     rb1, rb2 = pair.base_radii
-    return (rb1 * sol.position("pinion") - rb2 * sol.position("gear")
-            + sol.position("pinion_y") - sol.position("gear_y"))
+    return (
+        rb1 * sol.position("pinion")
+        - rb2 * sol.position("gear")
+        + sol.position("pinion_y")
+        - sol.position("gear_y")
+    )
 
 
 def defect(width: float, tooth: int = 0, gear: str = "pinion") -> list[gears.ToothDefect]:

@@ -53,27 +53,27 @@ GRAVITY = 9.81  # m/s²
 
 DUAL_IDLER_RACK: dict[str, Any] = {
     # The seed's Tables 1–2.
-    "module": 8e-3,                     # m
+    "module": 8e-3,  # m
     "pressure_angle": 20 * units.deg,
     "safety_teeth": 15,
     "safety_shift": 0.2951,
     "idler_teeth": 19,
     # gearcore's choices (not in the seed).
-    "spacing": 8,                       # idler spacing in rack pitches
-    "exact_spacing": True,              # spacing must be an integer number of pitches
-    "face_width": 0.03,                 # m
-    "housing_mass": 40.0,               # kg, without the gears
-    "speed": 0.5,                       # m/s, travel along the rack (+x, downwards)
-    "drive": "constant_speed",          # or "free_fall"
-    "mesh_model": "wave",               # ISO rectangular wave, or "constant" (its mean)
+    "spacing": 8,  # idler spacing in rack pitches
+    "exact_spacing": True,  # spacing must be an integer number of pitches
+    "face_width": 0.03,  # m
+    "housing_mass": 40.0,  # kg, without the gears
+    "speed": 0.5,  # m/s, travel along the rack (+x, downwards)
+    "drive": "constant_speed",  # or "free_fall"
+    "mesh_model": "wave",  # ISO rectangular wave, or "constant" (its mean)
     "mesh_damping_ratio": 0.05,
-    "backlash": 0.1e-3,                 # m along the line of action, every mesh
-    "guide_stiffness": 5e8,             # N/m, housing normal to the rack
+    "backlash": 0.1e-3,  # m along the line of action, every mesh
+    "guide_stiffness": 5e8,  # N/m, housing normal to the rack
     "guide_damping_ratio": 0.1,
-    "float_stiffness": 2e6,             # N/m, x and y (floating idler)
+    "float_stiffness": 2e6,  # N/m, x and y (floating idler)
     "float_damping_ratio": 0.3,
-    "float_travel": 1e-3,               # m, slider travel either way (end stops)
-    "errors": None,                     # gearcore.gears.RackErrors (rack pitch)
+    "float_travel": 1e-3,  # m, slider travel either way (end stops)
+    "errors": None,  # gearcore.gears.RackErrors (rack pitch)
     "law": "elastobacklash",
 }
 """Default parameters of :func:`dual_idler_rack` (SI units); any of them is an override."""
@@ -131,8 +131,10 @@ def dual_idler_geometry(**overrides: Any) -> dict[str, Any]:
     if isinstance(s_n, bool) or not isinstance(s_n, (int, float)) or not s_n > 0:
         raise ValueError(f"spacing must be a positive number of rack pitches, got {s_n!r}")
     if p["exact_spacing"] and float(s_n) != int(s_n):
-        raise ValueError(f"spacing must be an integer number of rack pitches when declared "
-                         f"exact (exact_spacing=True), got {s_n!r}")
+        raise ValueError(
+            f"spacing must be an integer number of rack pitches when declared "
+            f"exact (exact_spacing=True), got {s_n!r}"
+        )
     m, a, b = float(p["module"]), float(p["pressure_angle"]), float(p["face_width"])
     safety = gears.Gear(p["safety_teeth"], m, a, b, profile_shift=p["safety_shift"])
     idler = gears.Gear(p["idler_teeth"], m, a, b)
@@ -141,42 +143,64 @@ def dual_idler_geometry(**overrides: Any) -> dict[str, Any]:
     rack_pair = gears.GearPair(idler, rack)
     s = float(s_n) * rack.pitch
     if s < 2 * idler.tip_radius:
-        raise ValueError(f"spacing {s_n!r} pitches ({s:.4f} m) lets the idlers' tips "
-                         f"({idler.tip_radius:.4f} m) overlap")
+        raise ValueError(
+            f"spacing {s_n!r} pitches ({s:.4f} m) lets the idlers' tips "
+            f"({idler.tip_radius:.4f} m) overlap"
+        )
     a_w = gear_pair.centre_distance
     assert a_w is not None  # a pair of two gears (no rack) has a centre distance
     if s / 2 >= a_w:
-        raise ValueError(f"spacing {s_n!r} pitches ({s:.4f} m): the safety gear (centre "
-                         f"distance {a_w:.4f} m) cannot reach both idlers")
-    h = math.sqrt(a_w ** 2 - (s / 2) ** 2)
+        raise ValueError(
+            f"spacing {s_n!r} pitches ({s:.4f} m): the safety gear (centre "
+            f"distance {a_w:.4f} m) cannot reach both idlers"
+        )
+    h = math.sqrt(a_w**2 - (s / 2) ** 2)
     r_i = idler.pitch_radius
     centres = {"idler_1": (-s / 2, r_i), "idler_2": (s / 2, r_i), "safety": (0.0, r_i + h)}
-    lines = {k: math.atan2(centres[k][1] - centres["safety"][1], centres[k][0])
-             for k in ("idler_1", "idler_2")}
+    lines = {
+        k: math.atan2(centres[k][1] - centres["safety"][1], centres[k][0])
+        for k in ("idler_1", "idler_2")
+    }
     offsets = {}
     for k, idl in (("1", "idler_1"), ("2", "idler_2")):
         offsets[f"gear_mesh_{k}"] = gears.gear_mesh_phase_offset(
-            gear_pair, line_angle=lines[idl], tooth0_angle=-math.pi / 2, sense=-1)
+            gear_pair, line_angle=lines[idl], tooth0_angle=-math.pi / 2, sense=-1
+        )
         offsets[f"rack_mesh_{k}"] = gears.rack_mesh_phase_offset(
-            rack_pair, gear_angle=0.0, carrier_position=centres[idl][0])
-    return {"safety": safety, "idler": idler, "rack": rack, "gear_pair": gear_pair,
-            "rack_pair": rack_pair, "spacing": s, "a_w": a_w, "h": h, "centres": centres,
-            "line_angles": lines, "phase_offsets": offsets}
+            rack_pair, gear_angle=0.0, carrier_position=centres[idl][0]
+        )
+    return {
+        "safety": safety,
+        "idler": idler,
+        "rack": rack,
+        "gear_pair": gear_pair,
+        "rack_pair": rack_pair,
+        "spacing": s,
+        "a_w": a_w,
+        "h": h,
+        "centres": centres,
+        "line_angles": lines,
+        "phase_offsets": offsets,
+    }
 
 
 def _params(overrides: dict[str, Any]) -> dict[str, Any]:
     unknown = sorted(set(overrides) - set(DUAL_IDLER_RACK) - {"floating"})
     if unknown:
-        raise ValueError(f"dual_idler_rack: unknown parameter(s) {unknown} (known: "
-                         f"{sorted(DUAL_IDLER_RACK)})")
+        raise ValueError(
+            f"dual_idler_rack: unknown parameter(s) {unknown} (known: {sorted(DUAL_IDLER_RACK)})"
+        )
     out = {**DUAL_IDLER_RACK, **overrides}
     # Numeric settings are numbers: a clear error naming the one that is not (the
     # Model calls check the ranges).
     for key, default in DUAL_IDLER_RACK.items():
         if isinstance(default, float) and not isinstance(default, bool):
             value = out[key]
-            if isinstance(value, bool) or not isinstance(value, numbers.Real) \
-                    or not math.isfinite(float(value)):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, numbers.Real)
+                or not math.isfinite(float(value))
+            ):
                 raise ValueError(f"dual_idler_rack: {key} must be a finite number, got {value!r}")
     return out
 
@@ -252,7 +276,7 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     m_housing = float(p["housing_mass"]) + m_s + 2 * m_i - m_float
     weight = (m_housing + m_float) * GRAVITY
     if p["drive"] == "free_fall":
-        m_eq = m_housing + m_float + (2 * j_i + j_s * (rb_i / rb_s) ** 2) / r_i ** 2
+        m_eq = m_housing + m_float + (2 * j_i + j_s * (rb_i / rb_s) ** 2) / r_i**2
         acc = weight / m_eq
     else:
         acc = 0.0
@@ -276,18 +300,29 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
         m.set_speed("float_x", v, acceleration=acc)
 
     k_y = float(p["guide_stiffness"])
-    m.add_spring("guide", "housing_y", stiffness=k_y,
-                 damping=2 * float(p["guide_damping_ratio"]) * math.sqrt(k_y * m_housing))
+    m.add_spring(
+        "guide",
+        "housing_y",
+        stiffness=k_y,
+        damping=2 * float(p["guide_damping_ratio"]) * math.sqrt(k_y * m_housing),
+    )
     springs: list[tuple[str, str | None, float]] = [("housing_y", None, k_y)]
     if floating:
         k_f = float(p["float_stiffness"])
         c_f = 2 * float(p["float_damping_ratio"]) * math.sqrt(k_f * m_i)
         travel = float(p["float_travel"])
         for ax in ("x", "y"):
-            m.add_spring(f"float_spring_{ax}", f"float_{ax}", f"housing_{ax}", stiffness=k_f,
-                         damping=c_f)
-            m.add_clearance(f"float_stop_{ax}", f"float_{ax}", f"housing_{ax}",
-                            backlash=2 * travel, stiffness=1e9, damping=2e3)
+            m.add_spring(
+                f"float_spring_{ax}", f"float_{ax}", f"housing_{ax}", stiffness=k_f, damping=c_f
+            )
+            m.add_clearance(
+                f"float_stop_{ax}",
+                f"float_{ax}",
+                f"housing_{ax}",
+                backlash=2 * travel,
+                stiffness=1e9,
+                damping=2e3,
+            )
             springs.append((f"float_{ax}", f"housing_{ax}", k_f))
 
     def stiffness_of(pair: gears.GearPair) -> gears.PairStiffness:
@@ -303,8 +338,8 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     k_r = stiffness_of(rp)
     # Each mesh's own mode: the gears' inertias reduced to the line of action (the
     # housing's mass for the rack meshes), in series.
-    m_e_gear = 1.0 / (rb_s ** 2 / j_s + rb_i ** 2 / j_i)
-    m_e_rack = 1.0 / (rb_i ** 2 / j_i + ca ** 2 / (m_housing + m_float))
+    m_e_gear = 1.0 / (rb_s**2 / j_s + rb_i**2 / j_i)
+    m_e_rack = 1.0 / (rb_i**2 / j_i + ca**2 / (m_housing + m_float))
     offs = geo["phase_offsets"]
     meshes = []  # (name, {dof: coef}, kind) for the static solution
     # Idler 2's gear mesh sees the slider's motion relative to the housing along that
@@ -320,20 +355,44 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     for k in ("1", "2"):
         extra = []
         if floating and k == "2":
-            extra = [("float_x", -n[0]), ("housing_x", n[0]), ("float_y", -n[1]),
-                     ("housing_y", n[1])]
-        m.add_gear_mesh(f"gear_mesh_{k}", "safety", f"idler_{k}", pair=gp, stiffness=k_g,
-                        backlash=b, damping=damping_of(k_g.mean, m_e_gear), law=p["law"],
-                        phase_offset=offs[f"gear_mesh_{k}"], extra_terms=extra)
+            extra = [
+                ("float_x", -n[0]),
+                ("housing_x", n[0]),
+                ("float_y", -n[1]),
+                ("housing_y", n[1]),
+            ]
+        m.add_gear_mesh(
+            f"gear_mesh_{k}",
+            "safety",
+            f"idler_{k}",
+            pair=gp,
+            stiffness=k_g,
+            backlash=b,
+            damping=damping_of(k_g.mean, m_e_gear),
+            law=p["law"],
+            phase_offset=offs[f"gear_mesh_{k}"],
+            extra_terms=extra,
+        )
         terms = {"safety": rb_s, f"idler_{k}": -rb_i}
         terms.update({dof: c for dof, c in extra})
         meshes.append((f"gear_mesh_{k}", terms))
     for k in ("1", "2"):
-        carrier, normal = ("float_x", "float_y") if floating and k == "2" else ("housing_x", "housing_y")
-        m.add_rack_mesh(f"rack_mesh_{k}", f"idler_{k}", pair=rp, carrier=carrier, stiffness=k_r,
-                        backlash=b, damping=damping_of(k_r.mean, m_e_rack), law=p["law"],
-                        phase_offset=offs[f"rack_mesh_{k}"], errors=p["errors"],
-                        extra_terms=[(normal, -sa)])
+        carrier, normal = (
+            ("float_x", "float_y") if floating and k == "2" else ("housing_x", "housing_y")
+        )
+        m.add_rack_mesh(
+            f"rack_mesh_{k}",
+            f"idler_{k}",
+            pair=rp,
+            carrier=carrier,
+            stiffness=k_r,
+            backlash=b,
+            damping=damping_of(k_r.mean, m_e_rack),
+            law=p["law"],
+            phase_offset=offs[f"rack_mesh_{k}"],
+            errors=p["errors"],
+            extra_terms=[(normal, -sa)],
+        )
         meshes.append((f"rack_mesh_{k}", {f"idler_{k}": rb_i, carrier: ca, normal: -sa}))
     m.add_load("gravity", "housing_x", mean=m_housing * GRAVITY)
     if floating:
@@ -343,8 +402,16 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
     return m
 
 
-def _static_start(m: Model, meshes: list, springs: list, b: float, acc: float, r_i: float,
-                  rb_i: float, rb_s: float) -> None:
+def _static_start(
+    m: Model,
+    meshes: list,
+    springs: list,
+    b: float,
+    acc: float,
+    r_i: float,
+    rb_i: float,
+    rb_s: float,
+) -> None:
     """Set the initial deviations to the static equilibrium (d'Alembert loads in free
     fall) with every mesh closed on its drive flank at its start-phase stiffness."""
     free = m.free_dofs
@@ -371,8 +438,13 @@ def _static_start(m: Model, meshes: list, springs: list, b: float, acc: float, r
         if method == "add_load":
             f[idx[args[1]]] += kw["mean"]
     # d'Alembert: the nominal acceleration's inertia forces.
-    nominal_acc = {"housing_x": acc, "float_x": acc, "idler_1": -acc / r_i,
-                   "idler_2": -acc / r_i, "safety": -acc / r_i * rb_i / rb_s}
+    nominal_acc = {
+        "housing_x": acc,
+        "float_x": acc,
+        "idler_1": -acc / r_i,
+        "idler_2": -acc / r_i,
+        "safety": -acc / r_i * rb_i / rb_s,
+    }
     for dof in free:
         f[idx[dof]] -= m.inertia(dof) * nominal_acc.get(dof, 0.0)
     q = np.linalg.lstsq(K, f, rcond=None)[0]
@@ -412,5 +484,9 @@ def housing_severity(sol: Any, **kw: Any) -> dict[str, float]:
     return vibration_severity(sol, ("housing_x", "housing_y"), **kw)
 
 
-__all__: list[str] = ["DUAL_IDLER_RACK", "dual_idler_geometry", "dual_idler_rack",
-                      "housing_severity"]
+__all__: list[str] = [
+    "DUAL_IDLER_RACK",
+    "dual_idler_geometry",
+    "dual_idler_rack",
+    "housing_severity",
+]

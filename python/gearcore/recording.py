@@ -38,8 +38,9 @@ from __future__ import annotations
 import dataclasses
 import math
 import warnings
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -47,8 +48,16 @@ from gearcore import _checks, _core, recording_io
 from gearcore.metrics import _isolation_percent
 from gearcore.recording_io import G, read_recording
 
-__all__ = ["G", "MeasuredRattle", "Recording", "comparison_table", "plot_comparison",
-           "plot_spectra", "read_recording", "to_markdown"]
+__all__ = [
+    "G",
+    "MeasuredRattle",
+    "Recording",
+    "comparison_table",
+    "plot_comparison",
+    "plot_spectra",
+    "read_recording",
+    "to_markdown",
+]
 
 _TWO_PI = 2.0 * math.pi
 _ANGULAR_ACCELERATION = ("", "rad/s²", "rad/s^2", "rad/s2")
@@ -62,13 +71,13 @@ class MeasuredRattle:
     impacts and free flight need :func:`gearcore.metrics.rattle` on a simulation.
     """
 
-    beta_rms: float            #: RMS of beta(t) = I4 R3 / (T_d4 R4) theta3'', dimensionless
-    l_beta: float              #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
-    rattle_index: float        #: RMS(loose acc.) / RMS(reference acc.); NaN if not given
-    drag_torque: float         #: T_d4, N m
+    beta_rms: float  #: RMS of beta(t) = I4 R3 / (T_d4 R4) theta3'', dimensionless
+    l_beta: float  #: 20 log10(beta_rms sqrt 2), dB; > 0 dB: rattle expected
+    rattle_index: float  #: RMS(loose acc.) / RMS(reference acc.); NaN if not given
+    drag_torque: float  #: T_d4, N m
     threshold_acceleration: float  #: driving-gear acceleration at beta = 1, rad/s²
     window: tuple[float, float]  #: (t_from, t_to) used, s
-    t: np.ndarray = dataclasses.field(repr=False)     #: sample times of the window, s
+    t: np.ndarray = dataclasses.field(repr=False)  #: sample times of the window, s
     beta: np.ndarray = dataclasses.field(repr=False)  #: beta at those samples, dimensionless
 
     def as_dict(self) -> dict[str, Any]:
@@ -81,14 +90,17 @@ class MeasuredRattle:
             (dimensionless), ``drag_torque`` (N m) and ``threshold_acceleration``
             (rad/s²); the arrays ``t`` and ``beta`` and the ``window`` are left out.
         """
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-                if f.name not in ("t", "beta", "window")}
+        return {
+            f.name: getattr(self, f.name)
+            for f in dataclasses.fields(self)
+            if f.name not in ("t", "beta", "window")
+        }
 
 
 def _count(value: Any, name: str, minimum: int) -> int:
     from gearcore import tsa
 
-    return tsa._int(value, name, minimum)     # one integer check for the package
+    return tsa._int(value, name, minimum)  # one integer check for the package
 
 
 class Recording:
@@ -126,12 +138,23 @@ class Recording:
         ``angle``, a ``pulses_per_rev`` that is not an integer >= 1.
     """
 
-    def __init__(self, data: Mapping[str, Any], fs: float, *, units: Mapping[str, str] | None = None,
-                 tacho: str | None = None, angle: str | None = None, pulses_per_rev: int = 1,
-                 t0: float = 0.0, metadata: Mapping[str, Any] | None = None):
+    def __init__(
+        self,
+        data: Mapping[str, Any],
+        fs: float,
+        *,
+        units: Mapping[str, str] | None = None,
+        tacho: str | None = None,
+        angle: str | None = None,
+        pulses_per_rev: int = 1,
+        t0: float = 0.0,
+        metadata: Mapping[str, Any] | None = None,
+    ):
         if not isinstance(data, Mapping) or not data:
-            raise ValueError(f"data must be a non-empty mapping of channel name to samples, "
-                             f"got {type(data).__name__}")
+            raise ValueError(
+                f"data must be a non-empty mapping of channel name to samples, "
+                f"got {type(data).__name__}"
+            )
         self._fs = _checks.positive(fs, "fs")
         self._data: dict[str, np.ndarray] = {}
         n = None
@@ -143,8 +166,10 @@ class Recording:
             except (TypeError, ValueError):
                 raise ValueError(f"channel {name!r} must hold real numbers") from None
             if arr.ndim != 1 or arr.size < 2:
-                raise ValueError(f"channel {name!r} must be one-dimensional with at least 2 "
-                                 f"samples, got shape {arr.shape}")
+                raise ValueError(
+                    f"channel {name!r} must be one-dimensional with at least 2 "
+                    f"samples, got shape {arr.shape}"
+                )
             if n is not None and arr.size != n:
                 raise ValueError(f"channel {name!r} has {arr.size} samples, the others {n}")
             if not np.all(np.isfinite(arr)):
@@ -158,7 +183,9 @@ class Recording:
         units = dict(units or {})
         unknown = [k for k in units if k not in self._data]
         if unknown:
-            raise ValueError(f"units names unknown channel(s) {unknown} (channels: {self.channels})")
+            raise ValueError(
+                f"units names unknown channel(s) {unknown} (channels: {self.channels})"
+            )
         self._units = {c: str(units.get(c, "")) for c in self._data}
         try:
             self._t0 = float(t0)
@@ -177,7 +204,7 @@ class Recording:
         self._pulses: np.ndarray | None = None
         self._theta: np.ndarray | None = None
         if tacho is not None:
-            self.pulse_times()         # a tacho without pulses fails here, not later
+            self.pulse_times()  # a tacho without pulses fails here, not later
         if angle is not None:
             self.shaft_angle()
 
@@ -187,10 +214,17 @@ class Recording:
     from_npz = staticmethod(recording_io.read_npz)
 
     @classmethod
-    def from_solution(cls, sol, dofs: str | Sequence[str] | None = None,
-                      quantity: str = "acceleration", *, angle: str | None = None,
-                      tacho: str | None = None, pulses_per_rev: int = 1,
-                      window: Sequence[float] | None = None) -> "Recording":
+    def from_solution(
+        cls,
+        sol,
+        dofs: str | Sequence[str] | None = None,
+        quantity: str = "acceleration",
+        *,
+        angle: str | None = None,
+        tacho: str | None = None,
+        pulses_per_rev: int = 1,
+        window: Sequence[float] | None = None,
+    ) -> Recording:
         """A simulation as a recording: the like-for-like path to compare with a measurement.
 
         Parameters
@@ -232,7 +266,9 @@ class Recording:
             synthetic tacho has fewer than 2 pulses.
         """
         if quantity not in ("position", "velocity", "acceleration"):
-            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+            raise ValueError(
+                f"quantity must be position, velocity or acceleration, got {quantity!r}"
+            )
         from gearcore.solution import _UNITS
 
         names = sol._names(dofs, sol.dofs)
@@ -256,12 +292,20 @@ class Recording:
             data[tacho_name] = (phase < math.pi).astype(np.float64)
             units[tacho_name] = ""
         fs = (t.size - 1) / (t[-1] - t[0])
-        return cls(data, fs, units=units, angle=angle_name, tacho=tacho_name,
-                   pulses_per_rev=pulses_per_rev, t0=float(t[0]),
-                   metadata={"source": "simulation", "quantity": quantity})
+        return cls(
+            data,
+            fs,
+            units=units,
+            angle=angle_name,
+            tacho=tacho_name,
+            pulses_per_rev=pulses_per_rev,
+            t0=float(t[0]),
+            metadata={"source": "simulation", "quantity": quantity},
+        )
 
     def to_pandas(self):
-        """All channels in one DataFrame indexed by time (s), as :meth:`gearcore.Solution.to_pandas`.
+        """All channels in one DataFrame indexed by time (s), as
+        :meth:`gearcore.Solution.to_pandas`.
 
         Returns
         -------
@@ -271,8 +315,9 @@ class Recording:
         """
         import pandas as pd
 
-        return pd.DataFrame({c: self._data[c] for c in self._data},
-                            index=pd.Index(self.t, name="t"))
+        return pd.DataFrame(
+            {c: self._data[c] for c in self._data}, index=pd.Index(self.t, name="t")
+        )
 
     def to_csv(self, path: str | Path) -> Path:
         """Write as CSV (column ``t`` then the channels; float64 exact).
@@ -328,7 +373,7 @@ class Recording:
         """
         return recording_io.write_npz(self, path)
 
-    def select(self, channels: str | Sequence[str]) -> "Recording":
+    def select(self, channels: str | Sequence[str]) -> Recording:
         """A recording with only ``channels`` (and the shaft reference channel).
 
         Parameters
@@ -355,10 +400,16 @@ class Recording:
         for ref in (self._tacho, self._angle_name):
             if ref is not None and ref not in names:
                 names.append(ref)
-        return Recording({c: self._data[c] for c in names}, self._fs,
-                         units={c: self._units[c] for c in names}, tacho=self._tacho,
-                         angle=self._angle_name, pulses_per_rev=self._ppr, t0=self._t0,
-                         metadata=self.metadata)
+        return Recording(
+            {c: self._data[c] for c in names},
+            self._fs,
+            units={c: self._units[c] for c in names},
+            tacho=self._tacho,
+            angle=self._angle_name,
+            pulses_per_rev=self._ppr,
+            t0=self._t0,
+            metadata=self.metadata,
+        )
 
     # -- access -------------------------------------------------------------------------
     @property
@@ -423,10 +474,17 @@ class Recording:
         return self._n
 
     def __repr__(self) -> str:
-        ref = (f", tacho {self._tacho!r} ({self._ppr}/rev)" if self._tacho else
-               f", angle {self._angle_name!r}" if self._angle_name else "")
-        return (f"<gearcore.Recording: {len(self._data)} channels {self.channels}, {self._n} "
-                f"samples at {self._fs:.6g} Hz ({self.duration:.6g} s){ref}>")
+        ref = (
+            f", tacho {self._tacho!r} ({self._ppr}/rev)"
+            if self._tacho
+            else f", angle {self._angle_name!r}"
+            if self._angle_name
+            else ""
+        )
+        return (
+            f"<gearcore.Recording: {len(self._data)} channels {self.channels}, {self._n} "
+            f"samples at {self._fs:.6g} Hz ({self.duration:.6g} s){ref}>"
+        )
 
     def window(self, window: Sequence[float] | None = None) -> slice:
         """The samples of ``window = (t_from, t_to)`` in s as a slice (``None``: all), with
@@ -455,8 +513,9 @@ class Recording:
         dt = 1.0 / self._fs
         t_last = self._t0 + (self._n - 1) * dt
         found = _core.sample_window_uniform(self._t0, dt, self._n, t_last, t_from, t_to)
-        return _checks.window_slice(found, t_from, t_to,
-                                    inside=f"the recording [{self._t0:g}, {t_last:g}] s")
+        return _checks.window_slice(
+            found, t_from, t_to, inside=f"the recording [{self._t0:g}, {t_last:g}] s"
+        )
 
     # -- statistics ---------------------------------------------------------------------
     def rms(self, channel: str, *, window: Sequence[float] | None = None) -> float:
@@ -484,8 +543,9 @@ class Recording:
 
         return float(signal.rms(self[channel][self.window(window)]))
 
-    def statistics(self, channels: str | Sequence[str] | None = None, *,
-                   window: Sequence[float] | None = None):
+    def statistics(
+        self, channels: str | Sequence[str] | None = None, *, window: Sequence[float] | None = None
+    ):
         """Statistics per channel (:func:`gearcore.signal.moments`): a DataFrame indexed
         by channel with mean, std, rms, min, max, peak, peak_to_peak (channel units),
         crest_factor, skewness, kurtosis (Pearson) and the unit.
@@ -546,12 +606,15 @@ class Recording:
 
             train = self._data[self._tacho]
             if float(train.max()) == float(train.min()):
-                raise ValueError(f"tacho channel {self._tacho!r} is constant "
-                                 f"({float(train[0])!r}): no pulses")
+                raise ValueError(
+                    f"tacho channel {self._tacho!r} is constant ({float(train[0])!r}): no pulses"
+                )
             pulses = tsa._pulse_times(train, self.t)
             if pulses.size < 2:
-                raise ValueError(f"tacho channel {self._tacho!r} has {pulses.size} pulse(s); "
-                                 "at least 2 are needed for a shaft speed")
+                raise ValueError(
+                    f"tacho channel {self._tacho!r} has {pulses.size} pulse(s); "
+                    "at least 2 are needed for a shaft speed"
+                )
             self._pulses = pulses
         return self._pulses
 
@@ -578,9 +641,11 @@ class Recording:
             theta = np.unwrap(self._data[self._angle_name])
             if np.any(np.diff(theta) <= 0.0):
                 i = int(np.flatnonzero(np.diff(theta) <= 0.0)[0])
-                raise ValueError(f"angle channel {self._angle_name!r} must increase (after "
-                                 f"unwrapping), got {float(theta[i])!r} then "
-                                 f"{float(theta[i + 1])!r} rad at samples {i}, {i + 1}")
+                raise ValueError(
+                    f"angle channel {self._angle_name!r} must increase (after "
+                    f"unwrapping), got {float(theta[i])!r} then "
+                    f"{float(theta[i + 1])!r} rad at samples {i}, {i + 1}"
+                )
         elif self._tacho is not None:
             import scipy.interpolate
 
@@ -592,8 +657,9 @@ class Recording:
             theta = np.full(self._n, np.nan)
             theta[inside] = spline(t[inside])
         else:
-            raise ValueError("this recording has no shaft reference (give tacho= or angle= "
-                             "when reading)")
+            raise ValueError(
+                "this recording has no shaft reference (give tacho= or angle= when reading)"
+            )
         theta.setflags(write=False)
         self._theta = theta
         return theta
@@ -650,13 +716,16 @@ class Recording:
         t = self.t[s]
         ok = np.isfinite(theta)
         if ok.sum() < 4:
-            raise ValueError("the shaft angle is known at fewer than 4 samples of the window "
-                             "(tacho pulses outside it)")
+            raise ValueError(
+                "the shaft angle is known at fewer than 4 samples of the window "
+                "(tacho pulses outside it)"
+            )
         return theta[ok], t[ok]
 
     # -- spectra --------------------------------------------------------------------------
-    def spectrum(self, channel: str, *, window: Sequence[float] | None = None,
-                 taper: Any = "hann") -> tuple[np.ndarray, np.ndarray]:
+    def spectrum(
+        self, channel: str, *, window: Sequence[float] | None = None, taper: Any = "hann"
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Amplitude spectrum (:func:`gearcore.spectrum.amplitude_spectrum`, mean removed)
         of a channel over ``window``: (frequency Hz, amplitude in the channel's unit).
 
@@ -687,9 +756,14 @@ class Recording:
         x = self[channel][self.window(window)]
         return spectrum.amplitude_spectrum(x - np.mean(x), self._fs, taper)
 
-    def order_spectrum(self, channel: str, *, window: Sequence[float] | None = None,
-                       samples_per_rev: int | None = None, taper: Any = "hann"
-                       ) -> tuple[np.ndarray, np.ndarray]:
+    def order_spectrum(
+        self,
+        channel: str,
+        *,
+        window: Sequence[float] | None = None,
+        samples_per_rev: int | None = None,
+        taper: Any = "hann",
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Order spectrum of a channel: the samples resampled in shaft angle over the
         whole revolutions of ``window`` (cubic spline), then
         :func:`gearcore.spectrum.order_spectrum`. Orders are in cycles per revolution of
@@ -753,9 +827,15 @@ class Recording:
         resampled = scipy.interpolate.CubicSpline(theta, x)(grid)
         return grid, resampled, n_per_rev, revs
 
-    def synchronous_average(self, channel: str, *, window: Sequence[float] | None = None,
-                            samples_per_rev: int | None = None, revolutions: int | None = None,
-                            method: str = "cubic"):
+    def synchronous_average(
+        self,
+        channel: str,
+        *,
+        window: Sequence[float] | None = None,
+        samples_per_rev: int | None = None,
+        revolutions: int | None = None,
+        method: str = "cubic",
+    ):
         """Time-synchronous average of a channel over the whole shaft revolutions of
         ``window``: :func:`gearcore.tsa.synchronous_average` with the tacho pulses (or
         the encoder angle). Returns a :class:`gearcore.tsa.SynchronousAverage`.
@@ -801,17 +881,33 @@ class Recording:
             pulses = self.pulse_times()
             first = int(np.searchsorted(pulses, self.t[s][0]))
             first += (-first) % self._ppr
-            return tsa.synchronous_average(x, t=self.t[s], tacho=pulses[first:],
-                                           pulses_per_rev=self._ppr,
-                                           samples_per_rev=samples_per_rev,
-                                           revolutions=revolutions, method=method)
-        return tsa.synchronous_average(x, fs=self._fs, angle=self.shaft_angle()[s],
-                                       samples_per_rev=samples_per_rev, revolutions=revolutions,
-                                       method=method)
+            return tsa.synchronous_average(
+                x,
+                t=self.t[s],
+                tacho=pulses[first:],
+                pulses_per_rev=self._ppr,
+                samples_per_rev=samples_per_rev,
+                revolutions=revolutions,
+                method=method,
+            )
+        return tsa.synchronous_average(
+            x,
+            fs=self._fs,
+            angle=self.shaft_angle()[s],
+            samples_per_rev=samples_per_rev,
+            revolutions=revolutions,
+            method=method,
+        )
 
-    def condition_indicators(self, channel: str, teeth: int, *,
-                             window: Sequence[float] | None = None,
-                             samples_per_rev: int | None = None, **options) -> dict[str, Any]:
+    def condition_indicators(
+        self,
+        channel: str,
+        teeth: int,
+        *,
+        window: Sequence[float] | None = None,
+        samples_per_rev: int | None = None,
+        **options,
+    ) -> dict[str, Any]:
         """Gear condition indicators of a channel (:func:`gearcore.indicators.condition_indicators`
         on its TSA, with the raw samples for rms, crest factor and kurtosis); ``teeth`` of
         the gear on the reference shaft; ``options`` go to the indicator function.
@@ -852,8 +948,14 @@ class Recording:
         raw = self[channel][self.window(window)]
         return indicators.condition_indicators(avg, teeth, raw=raw, **options)
 
-    def indicator_table(self, channels: str | Sequence[str] | None = None, *, teeth: int,
-                        window: Sequence[float] | None = None, **options):
+    def indicator_table(
+        self,
+        channels: str | Sequence[str] | None = None,
+        *,
+        teeth: int,
+        window: Sequence[float] | None = None,
+        **options,
+    ):
         """:meth:`condition_indicators` of every channel: a DataFrame indexed by channel.
 
         Parameters
@@ -884,14 +986,21 @@ class Recording:
 
         names = self._names(channels)
         options.pop("as_frame", None)  # the table is the frame
-        rows = [{"channel": c, **self.condition_indicators(c, teeth, window=window, **options)}
-                for c in names]
+        rows = [
+            {"channel": c, **self.condition_indicators(c, teeth, window=window, **options)}
+            for c in names
+        ]
         return pd.DataFrame(rows).set_index("channel")
 
     # -- harmonics and isolation ----------------------------------------------------------
-    def harmonic_amplitudes(self, channel: str, *, orders: Sequence[float] | None = None,
-                            frequencies: Sequence[float] | None = None,
-                            window: Sequence[float] | None = None) -> np.ndarray:
+    def harmonic_amplitudes(
+        self,
+        channel: str,
+        *,
+        orders: Sequence[float] | None = None,
+        frequencies: Sequence[float] | None = None,
+        window: Sequence[float] | None = None,
+    ) -> np.ndarray:
         """Amplitudes of a channel's components at shaft ``orders`` (a joint least-squares
         fit in the shaft angle over the window's whole revolutions) or at ``frequencies`` in Hz
         (:func:`gearcore.metrics.harmonic_amplitude` each), in the channel's unit.
@@ -930,13 +1039,15 @@ class Recording:
         from gearcore import metrics
 
         if (orders is None) == (frequencies is None):
-            raise ValueError("give orders (of the shaft, needs a tacho or angle) or "
-                             "frequencies (Hz), not both")
+            raise ValueError(
+                "give orders (of the shaft, needs a tacho or angle) or frequencies (Hz), not both"
+            )
         s = self.window(window)
         if frequencies is not None:
             freqs = [_checks.positive(f, "frequencies") for f in np.atleast_1d(frequencies)]
-            return np.array([metrics.harmonic_amplitude(self.t[s], self[channel][s], f)
-                             for f in freqs])
+            return np.array(
+                [metrics.harmonic_amplitude(self.t[s], self[channel][s], f) for f in freqs]
+            )
         assert orders is not None  # exactly one of orders and frequencies (checked above)
         ks = np.array([_checks.positive(k, "orders") for k in np.atleast_1d(orders)])
         theta = self.shaft_angle()[s]
@@ -951,16 +1062,22 @@ class Recording:
         keep = (theta >= start) & (theta < start + _TWO_PI * revs)
         theta, x = theta[keep], x[keep]
         if theta.size < 2 * ks.size + 2:
-            raise ValueError(f"{theta.size} samples with a known shaft angle cannot fit "
-                             f"{ks.size} orders")
-        phase = np.outer(theta - theta.mean(), ks)    # centred: conditioning
+            raise ValueError(
+                f"{theta.size} samples with a known shaft angle cannot fit {ks.size} orders"
+            )
+        phase = np.outer(theta - theta.mean(), ks)  # centred: conditioning
         basis = np.column_stack([np.cos(phase), np.sin(phase), np.ones_like(theta)])
         coef, *_ = np.linalg.lstsq(basis, x, rcond=None)
-        return np.hypot(coef[:ks.size], coef[ks.size:2 * ks.size])
+        return np.hypot(coef[: ks.size], coef[ks.size : 2 * ks.size])
 
-    def harmonic_amplitude(self, channel: str, *, order: float | None = None,
-                           frequency: float | None = None,
-                           window: Sequence[float] | None = None) -> float:
+    def harmonic_amplitude(
+        self,
+        channel: str,
+        *,
+        order: float | None = None,
+        frequency: float | None = None,
+        window: Sequence[float] | None = None,
+    ) -> float:
         """Amplitude of one component (an ``order`` or a ``frequency`` in Hz), see
         :meth:`harmonic_amplitudes`.
 
@@ -986,14 +1103,23 @@ class Recording:
         ValueError
             As :meth:`harmonic_amplitudes`.
         """
-        return float(self.harmonic_amplitudes(
-            channel, orders=None if order is None else [order],
-            frequencies=None if frequency is None else [frequency], window=window)[0])
+        return float(
+            self.harmonic_amplitudes(
+                channel,
+                orders=None if order is None else [order],
+                frequencies=None if frequency is None else [frequency],
+                window=window,
+            )[0]
+        )
 
-    def harmonics(self, channels: str | Sequence[str] | None = None, *,
-                  orders: Sequence[float] | None = None,
-                  frequencies: Sequence[float] | None = None,
-                  window: Sequence[float] | None = None):
+    def harmonics(
+        self,
+        channels: str | Sequence[str] | None = None,
+        *,
+        orders: Sequence[float] | None = None,
+        frequencies: Sequence[float] | None = None,
+        window: Sequence[float] | None = None,
+    ):
         """Harmonic amplitudes as a DataFrame: a row per channel, a column per order
         (``"order 2"``) or frequency (``"26.7 Hz"``), in the channels' units.
 
@@ -1026,16 +1152,24 @@ class Recording:
         asked = orders if orders is not None else frequencies
         unit = "order {:g}" if orders is not None else "{:g} Hz"
         keys = [unit.format(k) for k in np.atleast_1d(np.asarray(asked, dtype=float))]
-        rows = {c: self.harmonic_amplitudes(c, orders=orders, frequencies=frequencies,
-                                            window=window) for c in names}
+        rows = {
+            c: self.harmonic_amplitudes(c, orders=orders, frequencies=frequencies, window=window)
+            for c in names
+        }
         frame = pd.DataFrame.from_dict(rows, orient="index", columns=keys)
         frame.index.name = "channel"
         frame.insert(0, "unit", [self._units[c] for c in names])
         return frame
 
-    def isolation(self, source: str, target: str, *, orders: Sequence[float] | None = None,
-                  frequencies: Sequence[float] | None = None,
-                  window: Sequence[float] | None = None):
+    def isolation(
+        self,
+        source: str,
+        target: str,
+        *,
+        orders: Sequence[float] | None = None,
+        frequencies: Sequence[float] | None = None,
+        window: Sequence[float] | None = None,
+    ):
         """Vibration isolation in % from ``source`` to ``target`` at each order or
         frequency: ``100 (1 - A_target / A_source)`` (as :func:`gearcore.metrics.isolation`;
         100 % perfect isolation, negative values amplification). A float for a scalar
@@ -1071,21 +1205,34 @@ class Recording:
             Where ``source`` has no component at a requested order or frequency.
         """
         scalar = np.ndim(np.asarray(orders if orders is not None else frequencies)) == 0
-        a_in = self.harmonic_amplitudes(source, orders=orders, frequencies=frequencies,
-                                        window=window)
-        a_out = self.harmonic_amplitudes(target, orders=orders, frequencies=frequencies,
-                                         window=window)
+        a_in = self.harmonic_amplitudes(
+            source, orders=orders, frequencies=frequencies, window=window
+        )
+        a_out = self.harmonic_amplitudes(
+            target, orders=orders, frequencies=frequencies, window=window
+        )
         out, weak = _isolation_percent(a_in, a_out, self[source][self.window(window)])
         if np.any(weak):
-            warnings.warn(f"isolation: {source!r} has no component at some of the requested "
-                          "orders/frequencies; those results are NaN", RuntimeWarning, stacklevel=2)
+            warnings.warn(
+                f"isolation: {source!r} has no component at some of the requested "
+                "orders/frequencies; those results are NaN",
+                RuntimeWarning,
+                stacklevel=2,
+            )
         return float(out[0]) if scalar else out
 
     # -- rattle ---------------------------------------------------------------------------
-    def rattle(self, driving_gear: str, *, inertia: float, drag_torque: float,
-               radii: tuple[float, float] = (1.0, 1.0), loose_gear: str | None = None,
-               reference: str | None = None,
-               window: Sequence[float] | None = None) -> MeasuredRattle:
+    def rattle(
+        self,
+        driving_gear: str,
+        *,
+        inertia: float,
+        drag_torque: float,
+        radii: tuple[float, float] = (1.0, 1.0),
+        loose_gear: str | None = None,
+        reference: str | None = None,
+        window: Sequence[float] | None = None,
+    ) -> MeasuredRattle:
         """Rattle criteria from angular accelerations (rad/s²), as :func:`gearcore.metrics.rattle`.
 
         Parameters
@@ -1122,9 +1269,11 @@ class Recording:
         for c in (driving_gear, loose_gear, reference):
             unit = self._units[self._name(c)] if c is not None else ""
             if unit not in _ANGULAR_ACCELERATION:
-                raise ValueError(f"rattle: channel {c!r} is in {unit!r}, not an angular "
-                                 "acceleration (rad/s²): divide a tangential acceleration by "
-                                 "its radius first")
+                raise ValueError(
+                    f"rattle: channel {c!r} is in {unit!r}, not an angular "
+                    "acceleration (rad/s²): divide a tangential acceleration by "
+                    "its radius first"
+                )
         i4 = _checks.positive(inertia, "inertia")
         td = _checks.positive(drag_torque, "drag_torque")
         try:
@@ -1146,13 +1295,25 @@ class Recording:
             ref = self.rms(reference, window=window)
             ri = _core.rattle_index(self.rms(loose_gear, window=window), ref)
         l_beta = _core.rattle_level(beta_rms)
-        return MeasuredRattle(beta_rms=beta_rms, l_beta=l_beta, rattle_index=ri,
-                              drag_torque=td, threshold_acceleration=1.0 / gain,
-                              window=(float(t[0]), float(t[-1])), t=t, beta=beta)
+        return MeasuredRattle(
+            beta_rms=beta_rms,
+            l_beta=l_beta,
+            rattle_index=ri,
+            drag_torque=td,
+            threshold_acceleration=1.0 / gain,
+            window=(float(t[0]), float(t[-1])),
+            t=t,
+            beta=beta,
+        )
 
     # -- plots ----------------------------------------------------------------------------
-    def plot_time(self, channels: str | Sequence[str] | None = None, *,
-                  t_range: tuple[float, float] | None = None, ax=None):
+    def plot_time(
+        self,
+        channels: str | Sequence[str] | None = None,
+        *,
+        t_range: tuple[float, float] | None = None,
+        ax=None,
+    ):
         """Time traces of channels. Returns the matplotlib Figure.
 
         Parameters
@@ -1196,10 +1357,17 @@ class Recording:
         plotting.finish(ax)
         return fig
 
-    def plot_spectrum(self, channels: str | Sequence[str] | None = None, *,
-                      window: Sequence[float] | None = None, orders: Sequence[float] = (),
-                      speed: float | None = None, log: bool = True, fmax: float | None = None,
-                      ax=None):
+    def plot_spectrum(
+        self,
+        channels: str | Sequence[str] | None = None,
+        *,
+        window: Sequence[float] | None = None,
+        orders: Sequence[float] = (),
+        speed: float | None = None,
+        log: bool = True,
+        fmax: float | None = None,
+        ax=None,
+    ):
         """Amplitude spectra (Hann, amplitude-correct) over ``window`` with ``orders``
         marked at multiples of ``speed`` (rad/s; default the mean shaft speed). As
         :meth:`gearcore.Solution.plot_spectrum`. Returns the Figure.
@@ -1255,9 +1423,16 @@ class Recording:
         plotting.finish(ax)
         return fig
 
-    def plot_order_spectrum(self, channels: str | Sequence[str] | None = None, *,
-                            window: Sequence[float] | None = None, max_order: float | None = None,
-                            orders: Sequence[float] = (), log: bool = True, ax=None):
+    def plot_order_spectrum(
+        self,
+        channels: str | Sequence[str] | None = None,
+        *,
+        window: Sequence[float] | None = None,
+        max_order: float | None = None,
+        orders: Sequence[float] = (),
+        log: bool = True,
+        ax=None,
+    ):
         """Order spectra (:meth:`order_spectrum`) with ``orders`` marked. Returns the Figure.
 
         Parameters
@@ -1305,8 +1480,9 @@ class Recording:
         plotting.finish(ax)
         return fig
 
-    def plot_spectrogram(self, channel: str, *, segment: float | None = None,
-                         fmax: float | None = None, ax=None):
+    def plot_spectrogram(
+        self, channel: str, *, segment: float | None = None, fmax: float | None = None, ax=None
+    ):
         """Spectrogram of a channel (amplitude in dB over time and frequency; Hann segments
         of ``segment`` s, default a sixteenth of the recording, half overlapping), as
         :meth:`gearcore.Solution.plot_spectrogram`: for run-ups. Returns the Figure.
@@ -1341,8 +1517,15 @@ class Recording:
         x = self[channel]
         seg = self.duration / 16 if segment is None else _checks.positive(segment, "segment")
         nper = max(16, min(int(round(seg * self._fs)), x.size))
-        f, tt, sxx = spectrogram(x - np.mean(x), fs=self._fs, window="hann", nperseg=nper,
-                                 noverlap=nper // 2, scaling="spectrum", mode="magnitude")
+        f, tt, sxx = spectrogram(
+            x - np.mean(x),
+            fs=self._fs,
+            window="hann",
+            nperseg=nper,
+            noverlap=nper // 2,
+            scaling="spectrum",
+            mode="magnitude",
+        )
         fig, ax = plotting.figure_axes(ax)
         level = 20 * np.log10(np.maximum(2 * sxx, 1e-300))
         top = float(level.max())
@@ -1381,8 +1564,12 @@ class Recording:
 
         avg = self.synchronous_average(channel, window=window)
         fig, ax = plotting.figure_axes(ax)
-        ax.plot(np.degrees(avg.angle), avg.signal, lw=0.8,
-                label=f"{channel}, {avg.revolutions} revolutions")
+        ax.plot(
+            np.degrees(avg.angle),
+            avg.signal,
+            lw=0.8,
+            label=f"{channel}, {avg.revolutions} revolutions",
+        )
         ax.set_xlabel("shaft angle [deg]")
         ax.set_ylabel(f"TSA [{self._units[channel] or '-'}]")
         ax.legend(loc="best", fontsize="small")
@@ -1413,8 +1600,10 @@ def _whole_revolutions(theta: np.ndarray) -> tuple[float, int]:
     start = _TWO_PI * math.ceil(theta[0] / _TWO_PI - 1e-9)
     revs = math.floor((theta[-1] - start) / _TWO_PI + 1e-9)
     if revs < 1:
-        raise ValueError(f"the window covers no whole shaft revolution (angle "
-                         f"{theta[0]:.6g} .. {theta[-1]:.6g} rad)")
+        raise ValueError(
+            f"the window covers no whole shaft revolution (angle "
+            f"{theta[0]:.6g} .. {theta[-1]:.6g} rad)"
+        )
     return start, revs
 
 
@@ -1422,32 +1611,44 @@ def _mark_orders(ax, orders: Sequence[float], scale: float) -> None:
     for k in orders:
         x = k * scale
         ax.axvline(x, color="grey", lw=0.6, ls=":")
-        ax.annotate(f"{k:g}×", (x, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -10),
-                    textcoords="offset points", fontsize="small")
+        ax.annotate(
+            f"{k:g}×",
+            (x, 1.0),
+            xycoords=("data", "axes fraction"),
+            xytext=(2, -10),
+            textcoords="offset points",
+            fontsize="small",
+        )
 
 
 # -- comparison ---------------------------------------------------------------------------
+
 
 def _as_series(values: Any, what: str):
     import pandas as pd
 
     if isinstance(values, pd.DataFrame):
         if len(values) != 1:
-            raise ValueError(f"{what}: a DataFrame must have one row to compare as numbers, got "
-                             f"{len(values)} (pass frame.loc[row])")
+            raise ValueError(
+                f"{what}: a DataFrame must have one row to compare as numbers, got "
+                f"{len(values)} (pass frame.loc[row])"
+            )
         values = values.iloc[0]
     if hasattr(values, "as_dict"):
         values = values.as_dict()
     if isinstance(values, Mapping):
         values = pd.Series(dict(values), dtype=object)
     if not isinstance(values, pd.Series):
-        raise ValueError(f"{what} must be a mapping, a Series, a one-row DataFrame or an "
-                         f"object with as_dict(), got {type(values).__name__}")
+        raise ValueError(
+            f"{what} must be a mapping, a Series, a one-row DataFrame or an "
+            f"object with as_dict(), got {type(values).__name__}"
+        )
     return pd.to_numeric(values, errors="coerce").astype(float)
 
 
-def comparison_table(simulated: Any, measured: Any, *,
-                     labels: tuple[str, str] = ("simulated", "measured")):
+def comparison_table(
+    simulated: Any, measured: Any, *, labels: tuple[str, str] = ("simulated", "measured")
+):
     """Simulated vs measured numbers, one row per quantity both have.
 
     Parameters
@@ -1477,16 +1678,21 @@ def comparison_table(simulated: Any, measured: Any, *,
 
     sim = _as_series(simulated, "simulated")
     meas = _as_series(measured, "measured")
-    common = [k for k in sim.index if k in meas.index and not (
-        math.isnan(sim[k]) and math.isnan(meas[k]))]
+    common = [
+        k for k in sim.index if k in meas.index and not (math.isnan(sim[k]) and math.isnan(meas[k]))
+    ]
     if not common:
-        raise ValueError(f"simulated and measured have no quantity in common (simulated: "
-                         f"{list(sim.index)}, measured: {list(meas.index)})")
+        raise ValueError(
+            f"simulated and measured have no quantity in common (simulated: "
+            f"{list(sim.index)}, measured: {list(meas.index)})"
+        )
     a, b = sim[common].to_numpy(), meas[common].to_numpy()
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(a != 0, b / np.where(a != 0, a, 1.0), np.nan)
-    out = pd.DataFrame({labels[0]: a, labels[1]: b, "difference": b - a, "ratio": ratio},
-                       index=pd.Index(common, name="quantity"))
+    out = pd.DataFrame(
+        {labels[0]: a, labels[1]: b, "difference": b - a, "ratio": ratio},
+        index=pd.Index(common, name="quantity"),
+    )
     return out
 
 
@@ -1538,9 +1744,15 @@ def plot_comparison(table, *, relative: bool = True, ax=None):
     return fig
 
 
-def plot_spectra(entries: Sequence[tuple[Recording, str, str]], *, orders: bool = False,
-                 window: Sequence[float] | None = None, log: bool = True,
-                 xmax: float | None = None, ax=None):
+def plot_spectra(
+    entries: Sequence[tuple[Recording, str, str]],
+    *,
+    orders: bool = False,
+    window: Sequence[float] | None = None,
+    log: bool = True,
+    xmax: float | None = None,
+    ax=None,
+):
     """Spectra of several recordings on one figure, e.g. simulated and measured.
 
     Parameters
@@ -1580,13 +1792,19 @@ def plot_spectra(entries: Sequence[tuple[Recording, str, str]], *, orders: bool 
         try:
             rec, channel, label = entry
         except (TypeError, ValueError):
-            raise ValueError(f"plot_spectra: each entry must be (recording, channel, label), "
-                             f"got {entry!r:.80}") from None
+            raise ValueError(
+                f"plot_spectra: each entry must be (recording, channel, label), got {entry!r:.80}"
+            ) from None
         if not isinstance(rec, Recording):
-            raise ValueError(f"plot_spectra: {label!r} is not a Recording "
-                             "(use Recording.from_solution for a simulation)")
-        f, a = (rec.order_spectrum(channel, window=window) if orders
-                else rec.spectrum(channel, window=window))
+            raise ValueError(
+                f"plot_spectra: {label!r} is not a Recording "
+                "(use Recording.from_solution for a simulation)"
+            )
+        f, a = (
+            rec.order_spectrum(channel, window=window)
+            if orders
+            else rec.spectrum(channel, window=window)
+        )
         (ax.semilogy if log else ax.plot)(f, a, lw=0.8, label=label)
         units.add(rec.units[rec._name(channel)] or "-")
         top = max(top, float(f[-1]))
@@ -1615,7 +1833,11 @@ def to_markdown(frame, *, digits: int = 6) -> str:
         A header row, a separator row and a row per row of ``frame``, each line ending in
         a newline.
     """
-    if isinstance(digits, bool) or not isinstance(digits, (int, np.integer)) or not 1 <= digits <= 17:
+    if (
+        isinstance(digits, bool)
+        or not isinstance(digits, (int, np.integer))
+        or not 1 <= digits <= 17
+    ):
         raise ValueError(f"digits must be an integer in 1..17, got {digits!r}")
 
     def cell(v):

@@ -32,15 +32,24 @@ import json
 import math
 import re
 import struct
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable
 
 import numpy as np
 
 from gearcore import _checks, limits
 
-__all__ = ["TO_SI", "read_csv", "read_npz", "read_recording", "read_wav", "write_csv",
-           "write_npz", "write_wav"]
+__all__ = [
+    "TO_SI",
+    "read_csv",
+    "read_npz",
+    "read_recording",
+    "read_wav",
+    "write_csv",
+    "write_npz",
+    "write_wav",
+]
 
 #: Standard gravity, m/s² (CGPM 1901): 1 g.
 G = 9.80665
@@ -65,7 +74,7 @@ TO_SI: dict[str, tuple[str, float]] = {
 
 _ELECTRIC = {"V": 1.0, "mV": 1e-3, "uV": 1e-6, "µV": 1e-6}
 _SENSITIVITY = re.compile(r"^\s*([-+0-9.eE]+)\s*([^/\s]+)\s*/\s*(\S+)\s*$")
-_UNIFORM = 0.01           # allowed distance of a time from the uniform grid, in steps
+_UNIFORM = 0.01  # allowed distance of a time from the uniform grid, in steps
 
 
 def _si(unit: str | None) -> tuple[str, float]:
@@ -79,22 +88,25 @@ def _sensitivity(value: Any, name: str) -> tuple[float, str | None]:
     if isinstance(value, str):
         match = _SENSITIVITY.match(value)
         if not match:
-            raise ValueError(f"sensitivity of {name!r} must be a number or like '100 mV/g', "
-                             f"got {value!r}")
+            raise ValueError(
+                f"sensitivity of {name!r} must be a number or like '100 mV/g', got {value!r}"
+            )
         number, _, unit = match.groups()
         try:
             factor = float(number)
         except ValueError:
-            raise ValueError(f"sensitivity of {name!r} must start with a number, "
-                             f"got {value!r}") from None
+            raise ValueError(
+                f"sensitivity of {name!r} must start with a number, got {value!r}"
+            ) from None
         return _positive(factor, f"sensitivity of {name!r}"), unit
     if isinstance(value, bool):
         raise ValueError(f"sensitivity of {name!r} must be a positive number, got {value!r}")
     try:
         factor = float(value)
     except (TypeError, ValueError):
-        raise ValueError(f"sensitivity of {name!r} must be a positive number or like "
-                         f"'100 mV/g', got {value!r}") from None
+        raise ValueError(
+            f"sensitivity of {name!r} must be a positive number or like '100 mV/g', got {value!r}"
+        ) from None
     return _positive(factor, f"sensitivity of {name!r}"), None
 
 
@@ -112,14 +124,14 @@ def _per_channel(option: Any, names: Sequence[str], what: str) -> dict[str, Any]
         known = set(names)
         unknown = [k for k in option if k not in known]
         if unknown:
-            raise ValueError(f"{what} names unknown channel(s) {unknown} (channels: "
-                             f"{list(names)})")
+            raise ValueError(f"{what} names unknown channel(s) {unknown} (channels: {list(names)})")
         return dict(option)
     return {n: option for n in names}
 
 
-def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivity: Any = None
-                   ) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+def scale_channels(
+    data: dict[str, np.ndarray], *, units: Any = None, sensitivity: Any = None
+) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     """Apply sensitivities and convert to SI; returns the new data and their units.
 
     Parameters
@@ -162,8 +174,10 @@ def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivit
             factor, sens_unit = _sensitivity(sens_of[name], name)
             if sens_unit is not None:
                 if unit is not None and unit != sens_unit:
-                    raise ValueError(f"channel {name!r}: sensitivity {sens_of[name]!r} is per "
-                                     f"{sens_unit} but units says {unit!r}")
+                    raise ValueError(
+                        f"channel {name!r}: sensitivity {sens_of[name]!r} is per "
+                        f"{sens_unit} but units says {unit!r}"
+                    )
                 unit = sens_unit
             values = values / factor
         si_unit, factor = _si(unit)
@@ -174,6 +188,7 @@ def scale_channels(data: dict[str, np.ndarray], *, units: Any = None, sensitivit
 
 # -- column selection --------------------------------------------------------------------
 
+
 def _listing(columns: Sequence[str], most: int = 20) -> str:
     """The column names for a message; the first ``most`` of a long list."""
     if len(columns) <= most:
@@ -181,14 +196,15 @@ def _listing(columns: Sequence[str], most: int = 20) -> str:
     return "[" + ", ".join(map(repr, columns[:most])) + f", ... ({len(columns)} in all)]"
 
 
-def _pick(spec: Any, columns: list[str], what: str,
-          names: Mapping[str, int] | None = None) -> str:
+def _pick(spec: Any, columns: list[str], what: str, names: Mapping[str, int] | None = None) -> str:
     """A column by name or 0-based index; ``names`` (column -> index) makes the look-up
     O(1), for files with thousands of channels."""
     if isinstance(spec, (int, np.integer)) and not isinstance(spec, bool):
         if not 0 <= int(spec) < len(columns):
-            raise ValueError(f"{what}: column index {spec} is out of range (the file has "
-                             f"{len(columns)} columns: {_listing(columns)})")
+            raise ValueError(
+                f"{what}: column index {spec} is out of range (the file has "
+                f"{len(columns)} columns: {_listing(columns)})"
+            )
         return columns[int(spec)]
     if isinstance(spec, str):
         known = names if names is not None else columns
@@ -200,8 +216,12 @@ def _pick(spec: Any, columns: list[str], what: str,
     raise ValueError(f"{what} must be a column name or index, got {_checks.brief(spec)}")
 
 
-def _selection(channels: Any, columns: list[str], exclude: Sequence[str],
-               names: Mapping[str, int] | None = None) -> list[str]:
+def _selection(
+    channels: Any,
+    columns: list[str],
+    exclude: Sequence[str],
+    names: Mapping[str, int] | None = None,
+) -> list[str]:
     if channels is None:
         return [c for c in columns if c not in exclude]
     specs = [channels] if isinstance(channels, (str, int, np.integer)) else list(channels)
@@ -229,17 +249,21 @@ def _timing(fs: Any, t: np.ndarray | None, n: int, source: str) -> tuple[float, 
         mean = (t[-1] - t[0]) / (t.size - 1)
         if not (math.isfinite(mean) and mean > 0.0) or np.any(step <= 0.0):
             i = int(np.flatnonzero(step <= 0.0)[0]) if np.any(step <= 0.0) else 0
-            raise ValueError(f"{source}: the time column must increase, got {float(t[i])!r} "
-                             f"then {float(t[i + 1])!r} at samples {i}, {i + 1}")
+            raise ValueError(
+                f"{source}: the time column must increase, got {float(t[i])!r} "
+                f"then {float(t[i + 1])!r} at samples {i}, {i + 1}"
+            )
         # Against the uniform grid, not step by step: times rounded in the file (to 1 µs,
         # say) stay within half their rounding of it, while a dropped sample moves every
         # later one by a whole step.
         off = np.abs(t - (t[0] + mean * np.arange(t.size)))
         if float(off.max()) > _UNIFORM * mean:
             i = int(np.argmax(off))
-            raise ValueError(f"{source}: the time column is not uniform (sample {i} at "
-                             f"{float(t[i])!r} s is {float(off[i]) / mean:.3g} steps off the "
-                             f"grid of mean step {float(mean)!r} s); resample it first")
+            raise ValueError(
+                f"{source}: the time column is not uniform (sample {i} at "
+                f"{float(t[i])!r} s is {float(off[i]) / mean:.3g} steps off the "
+                f"grid of mean step {float(mean)!r} s); resample it first"
+            )
         return 1.0 / mean, float(t[0])
     if fs is None:
         raise ValueError(f"{source}: give the sampling rate fs (Hz) or a time column")
@@ -254,8 +278,19 @@ def _timing(fs: Any, t: np.ndarray | None, n: int, source: str) -> tuple[float, 
     return rate, 0.0
 
 
-def _build(data: dict[str, np.ndarray], rate: float, t0: float, *, units, sensitivity,
-           tacho, angle, pulses_per_rev, metadata, source: str):
+def _build(
+    data: dict[str, np.ndarray],
+    rate: float,
+    t0: float,
+    *,
+    units,
+    sensitivity,
+    tacho,
+    angle,
+    pulses_per_rev,
+    metadata,
+    source: str,
+):
     from gearcore.recording import Recording
 
     columns = list(data)
@@ -264,16 +299,37 @@ def _build(data: dict[str, np.ndarray], rate: float, t0: float, *, units, sensit
     scaled, unit_of = scale_channels(data, units=units, sensitivity=sensitivity)
     meta = {"source": source}
     meta.update(metadata or {})
-    return Recording(scaled, rate, units=unit_of, tacho=tacho_name, angle=angle_name,
-                     pulses_per_rev=pulses_per_rev, t0=t0, metadata=meta)
+    return Recording(
+        scaled,
+        rate,
+        units=unit_of,
+        tacho=tacho_name,
+        angle=angle_name,
+        pulses_per_rev=pulses_per_rev,
+        t0=t0,
+        metadata=meta,
+    )
 
 
 # -- CSV ---------------------------------------------------------------------------------
 
-def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: float | None = None,
-             tacho: Any = None, angle: Any = None, pulses_per_rev: int = 1, units: Any = None,
-             sensitivity: Any = None, header: bool = True, units_row: bool = False,
-             delimiter: str = ",", metadata: Mapping[str, Any] | None = None):
+
+def read_csv(
+    path: str | Path,
+    *,
+    channels: Any = None,
+    time: Any = None,
+    fs: float | None = None,
+    tacho: Any = None,
+    angle: Any = None,
+    pulses_per_rev: int = 1,
+    units: Any = None,
+    sensitivity: Any = None,
+    header: bool = True,
+    units_row: bool = False,
+    delimiter: str = ",",
+    metadata: Mapping[str, Any] | None = None,
+):
     """Read a CSV recording: one column per channel, one row per sample.
 
     Parameters
@@ -331,8 +387,15 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
         # cell by cell below.
         exact = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
         skip = [1 if header else 0] if units_row else None
-        frame = pd.read_csv(path, sep=delimiter, header=0 if header else None, skiprows=skip,
-                            skipinitialspace=True, keep_default_na=False, **exact)
+        frame = pd.read_csv(
+            path,
+            sep=delimiter,
+            header=0 if header else None,
+            skiprows=skip,
+            skipinitialspace=True,
+            keep_default_na=False,
+            **exact,
+        )
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as err:
         raise ValueError(f"{path}: not a readable CSV file ({str(err).splitlines()[0]})") from None
     frame.columns = [str(c).strip() for c in frame.columns]
@@ -340,8 +403,9 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
     if len(frame) == 0:
         raise ValueError(f"{path}: no data rows")
     time_name = _pick(time, columns, "time") if time is not None else None
-    extra = [_pick(s, columns, what) for s, what in ((tacho, "tacho"), (angle, "angle"))
-             if s is not None]
+    extra = [
+        _pick(s, columns, what) for s, what in ((tacho, "tacho"), (angle, "angle")) if s is not None
+    ]
     keep = _selection(channels, columns, [time_name] if time_name else [])
     keep += [e for e in extra if e not in keep]
     first_line = (2 if header else 1) + (1 if units_row else 0)
@@ -358,17 +422,30 @@ def read_csv(path: str | Path, *, channels: Any = None, time: Any = None, fs: fl
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             i = int(bad[0])
-            raise ValueError(f"{path}: line {i + first_line}, column {name!r}: "
-                             f"{frame[name].iloc[i]!r} is not a finite number")
+            raise ValueError(
+                f"{path}: line {i + first_line}, column {name!r}: "
+                f"{frame[name].iloc[i]!r} is not a finite number"
+            )
         numeric[name] = values
     t = numeric.pop(time_name) if time_name else None
     rate, t0 = _timing(fs, t, len(frame), str(path))
-    return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho, angle=angle,
-                  pulses_per_rev=pulses_per_rev, metadata=metadata, source=str(path))
+    return _build(
+        numeric,
+        rate,
+        t0,
+        units=units,
+        sensitivity=sensitivity,
+        tacho=tacho,
+        angle=angle,
+        pulses_per_rev=pulses_per_rev,
+        metadata=metadata,
+        source=str(path),
+    )
 
 
-def _units_row(path: Path, delimiter: str, line: int, columns: list[str], keep: list[str],
-               units: Any) -> dict[str, str]:
+def _units_row(
+    path: Path, delimiter: str, line: int, columns: list[str], keep: list[str], units: Any
+) -> dict[str, str]:
     """The units of the kept columns from row ``line`` (0-based), overridden by ``units``."""
     import csv
 
@@ -378,8 +455,10 @@ def _units_row(path: Path, delimiter: str, line: int, columns: list[str], keep: 
             next(rows, None)
         row = [cell.strip() for cell in next(rows, [])]
     if len(row) != len(columns):
-        raise ValueError(f"{path}: line {line + 1}, the units row, has {len(row)} cells for "
-                         f"{len(columns)} columns")
+        raise ValueError(
+            f"{path}: line {line + 1}, the units row, has {len(row)} cells for "
+            f"{len(columns)} columns"
+        )
     out = {c: row[columns.index(c)] for c in keep}
     out.update(_per_channel(units, keep, "units"))
     return out
@@ -412,20 +491,30 @@ def write_csv(rec, path: str | Path) -> Path:
 
 # -- WAV ---------------------------------------------------------------------------------
 
+
 def _pcm_to_float(data: np.ndarray) -> np.ndarray:
     if data.dtype == np.uint8:
         return (data.astype(np.float64) - 128.0) / 128.0
     if data.dtype == np.int16:
         return data.astype(np.float64) / 32768.0
-    if data.dtype == np.int32:       # 32-bit, and 24-bit left-justified by scipy
+    if data.dtype == np.int32:  # 32-bit, and 24-bit left-justified by scipy
         return data.astype(np.float64) / 2147483648.0
     return data.astype(np.float64)
 
 
-def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | None = None,
-             tacho: Any = None, angle: Any = None, pulses_per_rev: int = 1, units: Any = None,
-             sensitivity: Any = None, full_scale: Any = None,
-             metadata: Mapping[str, Any] | None = None):
+def read_wav(
+    path: str | Path,
+    *,
+    channels: Any = None,
+    names: Sequence[str] | None = None,
+    tacho: Any = None,
+    angle: Any = None,
+    pulses_per_rev: int = 1,
+    units: Any = None,
+    sensitivity: Any = None,
+    full_scale: Any = None,
+    metadata: Mapping[str, Any] | None = None,
+):
     """Read a (multi-channel) WAV recording with ``scipy.io.wavfile``.
 
     Parameters
@@ -463,9 +552,18 @@ def read_wav(path: str | Path, *, channels: Any = None, names: Sequence[str] | N
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     with _in_file(path):
-        return _read_wav(path, channels=channels, names=names, tacho=tacho, angle=angle,
-                         pulses_per_rev=pulses_per_rev, units=units, sensitivity=sensitivity,
-                         full_scale=full_scale, metadata=metadata)
+        return _read_wav(
+            path,
+            channels=channels,
+            names=names,
+            tacho=tacho,
+            angle=angle,
+            pulses_per_rev=pulses_per_rev,
+            units=units,
+            sensitivity=sensitivity,
+            full_scale=full_scale,
+            metadata=metadata,
+        )
 
 
 def _wav_format(raw: bytes, path: Path) -> tuple[int, int, int]:
@@ -476,34 +574,52 @@ def _wav_format(raw: bytes, path: Path) -> tuple[int, int, int]:
     if len(raw) < 12 or raw[:4] not in (b"RIFF", b"RIFX", b"RF64") or raw[8:12] != b"WAVE":
         raise ValueError(f"{path}: not a WAV file (no RIFF/RIFX/RF64 WAVE header)")
     order = ">" if raw[:4] == b"RIFX" else "<"
-    riff_end = len(raw) if raw[:4] == b"RF64" else min(
-        len(raw), struct.unpack(order + "I", raw[4:8])[0] + 8)
+    riff_end = (
+        len(raw)
+        if raw[:4] == b"RF64"
+        else min(len(raw), struct.unpack(order + "I", raw[4:8])[0] + 8)
+    )
     pos, fmt = 12, None
     while pos + 8 <= riff_end:
-        chunk, size = raw[pos:pos + 4], struct.unpack(order + "I", raw[pos + 4:pos + 8])[0]
+        chunk, size = raw[pos : pos + 4], struct.unpack(order + "I", raw[pos + 4 : pos + 8])[0]
         if chunk == b"fmt ":
             if size < 16 or pos + 24 > len(raw):
                 raise ValueError(f"{path}: not a readable WAV file (fmt chunk of {size} bytes)")
-            _, channels, _, _, align, bits = struct.unpack(order + "HHIIHH",
-                                                           raw[pos + 8:pos + 24])
+            _, channels, _, _, align, bits = struct.unpack(
+                order + "HHIIHH", raw[pos + 8 : pos + 24]
+            )
             fmt = (channels, align, bits)
         elif chunk == b"data":
             if fmt is None:
                 break
             channels, align, bits = fmt
             if channels < 1 or align < channels or bits < 1:
-                raise ValueError(f"{path}: not a readable WAV file ({channels} channels, block "
-                                 f"align {align} bytes, {bits} bits per sample)")
+                raise ValueError(
+                    f"{path}: not a readable WAV file ({channels} channels, block "
+                    f"align {align} bytes, {bits} bits per sample)"
+                )
             if channels > limits.get().max_channels:
                 raise limits.refuse(f"{path}: channels", channels, "max_channels")
             return channels, align, pos
         pos += 8 + size + (size & 1)  # chunks are padded to an even size
-    raise ValueError(f"{path}: not a readable WAV file (no "
-                     f"{'fmt' if fmt is None else 'data'} chunk)")
+    raise ValueError(
+        f"{path}: not a readable WAV file (no {'fmt' if fmt is None else 'data'} chunk)"
+    )
 
 
-def _read_wav(path: Path, *, channels, names, tacho, angle, pulses_per_rev, units,
-              sensitivity, full_scale, metadata):
+def _read_wav(
+    path: Path,
+    *,
+    channels,
+    names,
+    tacho,
+    angle,
+    pulses_per_rev,
+    units,
+    sensitivity,
+    full_scale,
+    metadata,
+):
     import io
 
     import scipy.io.wavfile
@@ -520,31 +636,46 @@ def _read_wav(path: Path, *, channels, names, tacho, angle, pulses_per_rev, unit
         # file holds (a truncated recording, or a header claiming 4 GB, reads what is
         # there, as np.fromfile on the path did), and the RIFF size to match.
         order = ">" if raw[:4] == b"RIFX" else "<"
-        claimed = struct.unpack(order + "I", raw[at + 4:at + 8])[0]
+        claimed = struct.unpack(order + "I", raw[at + 4 : at + 8])[0]
         usable = min(claimed // align * align, usable)
         if usable != claimed:
-            raw = (raw[:4] + struct.pack(order + "I", at + usable) + raw[8:at + 4]
-                   + struct.pack(order + "I", usable) + raw[at + 8:at + 8 + usable])
+            raw = (
+                raw[:4]
+                + struct.pack(order + "I", at + usable)
+                + raw[8 : at + 4]
+                + struct.pack(order + "I", usable)
+                + raw[at + 8 : at + 8 + usable]
+            )
     if names is None:
         columns = [f"ch{i}" for i in range(count)]
     else:
         columns = [str(n) for n in names]
         if len(columns) != count or len(set(columns)) != count:
-            raise ValueError(f"names must give {count} distinct names (the file has {count} "
-                             f"channels), got {_checks.brief(list(names))}")
+            raise ValueError(
+                f"names must give {count} distinct names (the file has {count} "
+                f"channels), got {_checks.brief(list(names))}"
+            )
     index = {c: i for i, c in enumerate(columns)}  # O(1) look-ups: linear in the channels
-    extra = [_pick(s, columns, w, index) for s, w in ((tacho, "tacho"), (angle, "angle"))
-             if s is not None]
+    extra = [
+        _pick(s, columns, w, index)
+        for s, w in ((tacho, "tacho"), (angle, "angle"))
+        if s is not None
+    ]
     keep = _selection(channels, columns, [], index)
     keep += [e for e in extra if e not in keep]
     # The float64 copies of the kept channels, bounded by the samples the file can hold.
     converted = (usable // align) * len(keep) * 8
     if converted > lim.max_data_bytes:
-        raise limits.refuse(f"{path}: {len(keep)} channel(s) as float64", converted,
-                            "max_data_bytes", " bytes")
+        raise limits.refuse(
+            f"{path}: {len(keep)} channel(s) as float64", converted, "max_data_bytes", " bytes"
+        )
     scale = _per_channel(full_scale, columns, "full_scale")
-    factors = {name: _positive(_checks.real(scale.get(name, 1.0), f"full_scale of {name!r}"),
-                               f"full_scale of {name!r}") for name in keep}
+    factors = {
+        name: _positive(
+            _checks.real(scale.get(name, 1.0), f"full_scale of {name!r}"), f"full_scale of {name!r}"
+        )
+        for name in keep
+    }
     try:
         # From memory, not the path: scipy sizes np.fromfile by the data chunk's header,
         # which can claim 4 GB (RF64: any size) in a small file; from a buffer it reads
@@ -555,22 +686,39 @@ def _read_wav(path: Path, *, channels, names, tacho, angle, pulses_per_rev, unit
     if data.ndim == 1:
         data = data[:, None]
     if data.shape[1] != count:
-        raise ValueError(f"{path}: not a readable WAV file ({data.shape[1]} channels read, "
-                         f"{count} declared)")
+        raise ValueError(
+            f"{path}: not a readable WAV file ({data.shape[1]} channels read, {count} declared)"
+        )
     numeric = {}
-    for name in keep:     # channel by channel: only the kept ones are converted
+    for name in keep:  # channel by channel: only the kept ones are converted
         factor = factors[name]
         samples = _pcm_to_float(np.ascontiguousarray(data[:, index[name]]))
         numeric[name] = samples * factor if factor != 1.0 else samples
     meta = {"wav_dtype": str(data.dtype)}
     meta.update(metadata or {})
     rate_checked, _ = _timing(rate, None, data.shape[0], str(path))
-    return _build(numeric, rate_checked, 0.0, units=units, sensitivity=sensitivity, tacho=tacho,
-                  angle=angle, pulses_per_rev=pulses_per_rev, metadata=meta, source=str(path))
+    return _build(
+        numeric,
+        rate_checked,
+        0.0,
+        units=units,
+        sensitivity=sensitivity,
+        tacho=tacho,
+        angle=angle,
+        pulses_per_rev=pulses_per_rev,
+        metadata=meta,
+        source=str(path),
+    )
 
 
-def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
-              dtype: str = "float32", full_scale: Any = None) -> Path:
+def write_wav(
+    rec,
+    path: str | Path,
+    *,
+    channels: Sequence[str] | None = None,
+    dtype: str = "float32",
+    full_scale: Any = None,
+) -> Path:
     """Write channels as one multi-channel WAV file.
 
     ``dtype`` "float32" (IEEE float, 24-bit mantissa) or "int16" (16-bit PCM: each channel
@@ -618,8 +766,14 @@ def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
         out = data.astype(np.float32)
     elif dtype == "int16":
         scale = _per_channel(full_scale, names, "full_scale")
-        fs_values = np.array([_positive(float(scale.get(c, np.max(np.abs(rec[c])) or 1.0)),
-                                        f"full_scale of {c!r}") for c in names])
+        fs_values = np.array(
+            [
+                _positive(
+                    float(scale.get(c, np.max(np.abs(rec[c])) or 1.0)), f"full_scale of {c!r}"
+                )
+                for c in names
+            ]
+        )
         if np.any(np.abs(data) > fs_values):
             raise ValueError("write_wav: a channel exceeds its full_scale")
         # The reader's scale (2^15 per full scale), clipped at the largest code 32767.
@@ -636,10 +790,19 @@ def write_wav(rec, path: str | Path, *, channels: Sequence[str] | None = None,
 _META_KEY = "__gearcore_recording__"
 
 
-def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
-             time: str | None = None, tacho: Any = None, angle: Any = None,
-             pulses_per_rev: int | None = None, units: Any = None, sensitivity: Any = None,
-             metadata: Mapping[str, Any] | None = None):
+def read_npz(
+    path: str | Path,
+    *,
+    channels: Any = None,
+    fs: float | None = None,
+    time: str | None = None,
+    tacho: Any = None,
+    angle: Any = None,
+    pulses_per_rev: int | None = None,
+    units: Any = None,
+    sensitivity: Any = None,
+    metadata: Mapping[str, Any] | None = None,
+):
     """Read an NPZ recording: one 1-D array per channel, all of the same length.
 
     The timing comes from ``fs``, or a scalar array ``fs`` in the file, or a time array
@@ -689,13 +852,23 @@ def read_npz(path: str | Path, *, channels: Any = None, fs: float | None = None,
     """
     path = Path(path)
     with _in_file(path):
-        return _read_npz(path, channels=channels, fs=fs, time=time, tacho=tacho, angle=angle,
-                         pulses_per_rev=pulses_per_rev, units=units, sensitivity=sensitivity,
-                         metadata=metadata)
+        return _read_npz(
+            path,
+            channels=channels,
+            fs=fs,
+            time=time,
+            tacho=tacho,
+            angle=angle,
+            pulses_per_rev=pulses_per_rev,
+            units=units,
+            sensitivity=sensitivity,
+            metadata=metadata,
+        )
 
 
-def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, units,
-              sensitivity, metadata):
+def _read_npz(
+    path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, units, sensitivity, metadata
+):
     from gearcore import _npzfile
 
     arrays = _npzfile.read_arrays(path)
@@ -706,8 +879,10 @@ def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, u
     file_fs = arrays.pop("fs", None)
     if fs is None and file_fs is not None:
         if file_fs.shape != () or file_fs.dtype.kind not in "iuf":
-            raise ValueError(f"{path}: 'fs' must be a real scalar (Hz), got dtype "
-                             f"{file_fs.dtype} shape {file_fs.shape}")
+            raise ValueError(
+                f"{path}: 'fs' must be a real scalar (Hz), got dtype "
+                f"{file_fs.dtype} shape {file_fs.shape}"
+            )
         fs = float(file_fs)
     time_name = time if time is not None else ("t" if "t" in arrays and fs is None else None)
     columns = [k for k in arrays if k != time_name]
@@ -716,20 +891,27 @@ def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, u
             raise ValueError(f"{path}: no array {name!r} (arrays: {list(arrays)})")
         # Real numbers only: a complex channel would lose its imaginary part silently.
         if arrays[name].ndim != 1 or arrays[name].dtype.kind not in "iuf":
-            raise ValueError(f"{path}: array {name!r} must be one-dimensional and numeric "
-                             f"(integer or float), got dtype {arrays[name].dtype} shape "
-                             f"{arrays[name].shape}")
+            raise ValueError(
+                f"{path}: array {name!r} must be one-dimensional and numeric "
+                f"(integer or float), got dtype {arrays[name].dtype} shape "
+                f"{arrays[name].shape}"
+            )
     if not columns:
         raise ValueError(f"{path}: no channel arrays (arrays: {list(arrays)})")
     keep = _selection(channels, columns, [])
     tacho = tacho if tacho is not None else stored.get("tacho")
     angle = angle if angle is not None else stored.get("angle")
-    keep += [_pick(s, columns, w) for s, w in ((tacho, "tacho"), (angle, "angle"))
-             if s is not None and s not in keep]
+    keep += [
+        _pick(s, columns, w)
+        for s, w in ((tacho, "tacho"), (angle, "angle"))
+        if s is not None and s not in keep
+    ]
     lengths = {arrays[k].size for k in keep}
     if len(lengths) != 1:
-        raise ValueError(f"{path}: channels differ in length: "
-                         + ", ".join(f"{k} {arrays[k].size}" for k in keep))
+        raise ValueError(
+            f"{path}: channels differ in length: "
+            + ", ".join(f"{k} {arrays[k].size}" for k in keep)
+        )
     numeric = {k: arrays[k].astype(np.float64) for k in keep}
     for name, values in numeric.items():
         if not np.all(np.isfinite(values)):
@@ -744,8 +926,18 @@ def _read_npz(path: Path, *, channels, fs, time, tacho, angle, pulses_per_rev, u
     meta = dict(stored.get("metadata", {}))
     meta.update(metadata or {})
     ppr = pulses_per_rev if pulses_per_rev is not None else stored.get("pulses_per_rev", 1)
-    return _build(numeric, rate, t0, units=units, sensitivity=sensitivity, tacho=tacho,
-                  angle=angle, pulses_per_rev=ppr, metadata=meta, source=str(path))
+    return _build(
+        numeric,
+        rate,
+        t0,
+        units=units,
+        sensitivity=sensitivity,
+        tacho=tacho,
+        angle=angle,
+        pulses_per_rev=ppr,
+        metadata=meta,
+        source=str(path),
+    )
 
 
 # Types of the metadata a file written by write_npz carries (a hand-made or hostile one
@@ -766,12 +958,15 @@ def _stored_metadata(stored: dict[str, Any], path: Path) -> dict[str, Any]:
         if key not in stored or (value is None and key in ("tacho", "angle")):
             continue
         if isinstance(value, bool) or not isinstance(value, types):
-            raise ValueError(f"{path}: {_META_KEY}.{key} must be {form}, got "
-                             f"{_checks.brief(value)}")
+            raise ValueError(
+                f"{path}: {_META_KEY}.{key} must be {form}, got {_checks.brief(value)}"
+            )
     for channel, unit in stored.get("units", {}).items():
         if not isinstance(unit, str):
-            raise ValueError(f"{path}: {_META_KEY}.units[{channel!r}] must be a string, got "
-                             f"{_checks.brief(unit)}")
+            raise ValueError(
+                f"{path}: {_META_KEY}.units[{channel!r}] must be a string, got "
+                f"{_checks.brief(unit)}"
+            )
     return stored
 
 
@@ -807,11 +1002,19 @@ def write_npz(rec, path: str | Path) -> Path:
     path = Path(path)
     if path.suffix != ".npz":
         path = path.with_suffix(path.suffix + ".npz")
-    meta = {"units": rec.units, "tacho": rec.tacho, "angle": rec.angle_channel,
-            "pulses_per_rev": rec.pulses_per_rev, "t0": rec.t0,
-            "metadata": {k: v for k, v in rec.metadata.items() if _jsonable(v)}}
-    arrays = {"fs": np.float64(rec.fs), **{c: rec[c] for c in rec.channels},
-              _META_KEY: np.array(json.dumps(meta))}
+    meta = {
+        "units": rec.units,
+        "tacho": rec.tacho,
+        "angle": rec.angle_channel,
+        "pulses_per_rev": rec.pulses_per_rev,
+        "t0": rec.t0,
+        "metadata": {k: v for k, v in rec.metadata.items() if _jsonable(v)},
+    }
+    arrays = {
+        "fs": np.float64(rec.fs),
+        **{c: rec[c] for c in rec.channels},
+        _META_KEY: np.array(json.dumps(meta)),
+    }
     np.savez(path, **arrays)
     return path
 
@@ -826,7 +1029,12 @@ def _jsonable(value: Any) -> bool:
 
 # -- any ---------------------------------------------------------------------------------
 
-_READERS: dict[str, Callable[..., Any]] = {".csv": read_csv, ".txt": read_csv, ".wav": read_wav, ".npz": read_npz}
+_READERS: dict[str, Callable[..., Any]] = {
+    ".csv": read_csv,
+    ".txt": read_csv,
+    ".wav": read_wav,
+    ".npz": read_npz,
+}
 
 
 def read_recording(path: str | Path, **options):
@@ -854,12 +1062,12 @@ def read_recording(path: str | Path, **options):
     """
     suffix = Path(path).suffix.lower()
     if suffix not in _READERS:
-        raise ValueError(f"{path}: unknown recording format {suffix!r} (known: "
-                         f"{sorted(_READERS)})")
+        raise ValueError(f"{path}: unknown recording format {suffix!r} (known: {sorted(_READERS)})")
     reader = _READERS[suffix]
     known = [p for p in inspect.signature(reader).parameters if p != "path"]
     unknown = sorted(set(options) - set(known))
     if unknown:
-        raise ValueError(f"{path}: option(s) {unknown} do not apply to {suffix} files "
-                         f"(options: {known})")
+        raise ValueError(
+            f"{path}: option(s) {unknown} do not apply to {suffix} files (options: {known})"
+        )
     return reader(path, **options)

@@ -15,7 +15,8 @@ measuring point, so Eq. 9 reads ``V_s = √(V_x² + V_y² + V_z²)``, in mm/s.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -23,8 +24,9 @@ ISO_BAND = (10.0, 1000.0)
 """Hz: the ISO 20816-1 broadband range for machines above 600 rpm."""
 
 
-def vibration_velocity(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
-                       window: Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+def vibration_velocity(
+    sol: Any, dof: str, band: Sequence[float] = ISO_BAND, window: Sequence[float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """(t, v): the band-limited vibration velocity of ``dof`` (m/s) over ``window``
     (s; None: the whole run), the nominal motion removed (module docstring).
 
@@ -69,15 +71,18 @@ def vibration_velocity(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
     dt = float(t[1] - t[0])
     fs = 1.0 / dt
     if hi > fs / 20:
-        raise ValueError(f"band: the upper edge {hi!r} Hz needs dt <= 1/(20 f_high) = "
-                         f"{1 / (20 * hi):.3g} s, got dt = {dt:.3g} s")
+        raise ValueError(
+            f"band: the upper edge {hi!r} Hz needs dt <= 1/(20 f_high) = "
+            f"{1 / (20 * hi):.3g} s, got dt = {dt:.3g} s"
+        )
     trend = np.polyval(np.polyfit(t - t[0], v, 1), t - t[0])
     sos = signal.butter(4, [lo, hi], btype="bandpass", fs=fs, output="sos")
     return t, signal.sosfiltfilt(sos, v - trend)
 
 
-def velocity_rms(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
-                 window: Sequence[float] | None = None) -> float:
+def velocity_rms(
+    sol: Any, dof: str, band: Sequence[float] = ISO_BAND, window: Sequence[float] | None = None
+) -> float:
     """``V_rms`` (Eq. 10) of ``dof``'s vibration velocity, mm/s.
 
     Parameters
@@ -105,16 +110,19 @@ def velocity_rms(sol: Any, dof: str, band: Sequence[float] = ISO_BAND,
         samples, an unknown ``dof``.
     """
     if sol.model.dof_kind(dof) != "translational":
-        raise ValueError(f"dof: {dof!r} must be a translational DOF (vibration velocity in "
-                         "mm/s)")
+        raise ValueError(f"dof: {dof!r} must be a translational DOF (vibration velocity in mm/s)")
     t, v = vibration_velocity(sol, dof, band, window)
     v2 = v * v  # the trapezoidal rule (np.trapezoid is numpy >= 2 only)
     mean_sq = float(np.sum(0.5 * (v2[1:] + v2[:-1]) * np.diff(t))) / (t[-1] - t[0])
     return 1e3 * math.sqrt(mean_sq)
 
 
-def vibration_severity(sol: Any, dofs: Sequence[str], band: Sequence[float] = ISO_BAND,
-                       window: Sequence[float] | None = None) -> dict[str, float]:
+def vibration_severity(
+    sol: Any,
+    dofs: Sequence[str],
+    band: Sequence[float] = ISO_BAND,
+    window: Sequence[float] | None = None,
+) -> dict[str, float]:
     """Per-axis ``V_rms`` of ``dofs`` (mm/s, keyed by DOF name) and the combined
     ``"V_s" = √(Σ V_rms²)`` (Eq. 9 with one measuring point per axis).
 

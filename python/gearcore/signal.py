@@ -82,7 +82,9 @@ def _signal(x: Any) -> np.ndarray:
             try:
                 arr = arr.astype(np.float64)
             except (TypeError, ValueError):
-                raise ValueError(f"x must be an array of real numbers, got dtype {arr.dtype}") from None
+                raise ValueError(
+                    f"x must be an array of real numbers, got dtype {arr.dtype}"
+                ) from None
     if arr.ndim == 0:
         raise ValueError("x must have at least one dimension, got a scalar")
     if not arr.flags.aligned:  # strides that are not whole elements
@@ -103,28 +105,43 @@ def _options(axis: Any, nan_policy: Any, threads: Any) -> tuple[int, bool, int]:
         try:
             threads = operator.index(threads)
         except TypeError:
-            raise ValueError(f"threads must be a positive integer or None, got {threads!r}") from None
+            raise ValueError(
+                f"threads must be a positive integer or None, got {threads!r}"
+            ) from None
         if threads < 1:
             raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
     return axis, nan_policy == "omit", threads
 
 
-def _check(what: str, nan_policy: str, with_nan: int, constant: int, empty: int,
-           normalized: bool) -> None:
+def _check(
+    what: str, nan_policy: str, with_nan: int, constant: int, empty: int, normalized: bool
+) -> None:
     if nan_policy == "raise" and with_nan:
         raise ValueError(f"x contains NaN ({with_nan} signal(s)) and nan_policy='raise'")
     if empty:
         warnings.warn(
             f"{what}: {empty} signal(s) have no samples left after omitting NaN; result is NaN",
-            DegenerateSignalWarning, stacklevel=3)
+            DegenerateSignalWarning,
+            stacklevel=3,
+        )
     if normalized and constant:
         warnings.warn(
             f"{what}: {constant} signal(s) are constant, so the normalized moment is "
-            "undefined; result is NaN", DegenerateSignalWarning, stacklevel=3)
+            "undefined; result is NaN",
+            DegenerateSignalWarning,
+            stacklevel=3,
+        )
 
 
-def _stat(name: str, x: Any, axis: Any, nan_policy: Any, threads: Any, ddof: float = 0.0,
-          normalized: bool = False) -> Any:
+def _stat(
+    name: str,
+    x: Any,
+    axis: Any,
+    nan_policy: Any,
+    threads: Any,
+    ddof: float = 0.0,
+    normalized: bool = False,
+) -> Any:
     arr = _signal(x)
     ax, omit, nthreads = _options(axis, nan_policy, threads)
     value, with_nan, constant, empty = _core.signal_stat(arr, ax, name, omit, float(ddof), nthreads)
@@ -164,8 +181,14 @@ def mean(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int 
     return _stat("mean", x, axis, nan_policy, threads)
 
 
-def var(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propagate",
-        threads: int | None = None):
+def var(
+    x: Any,
+    axis: int = -1,
+    *,
+    ddof: float = 0.0,
+    nan_policy: str = "propagate",
+    threads: int | None = None,
+):
     """Variance ``sum((x - mean)^2) / (n - ddof)`` along ``axis`` (numpy's convention).
 
     Parameters
@@ -198,8 +221,14 @@ def var(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propaga
     return _stat("var", x, axis, nan_policy, threads, ddof=ddof)
 
 
-def std(x: Any, axis: int = -1, *, ddof: float = 0.0, nan_policy: str = "propagate",
-        threads: int | None = None):
+def std(
+    x: Any,
+    axis: int = -1,
+    *,
+    ddof: float = 0.0,
+    nan_policy: str = "propagate",
+    threads: int | None = None,
+):
     """Standard deviation, the square root of :func:`var`.
 
     Parameters
@@ -295,8 +324,9 @@ def peak(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int 
     return _stat("peak", x, axis, nan_policy, threads)
 
 
-def peak_to_peak(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
-                 threads: int | None = None):
+def peak_to_peak(
+    x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None
+):
     """Peak-to-peak value ``max(x) - min(x)``.
 
     Parameters
@@ -327,8 +357,9 @@ def peak_to_peak(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
     return _stat("peak_to_peak", x, axis, nan_policy, threads)
 
 
-def crest_factor(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
-                 threads: int | None = None):
+def crest_factor(
+    x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None
+):
     """Crest factor ``peak / rms`` (a sine: sqrt(2); NaN for an all-zero signal).
 
     Parameters
@@ -359,8 +390,7 @@ def crest_factor(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
     return _stat("crest_factor", x, axis, nan_policy, threads)
 
 
-def skewness(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
-             threads: int | None = None):
+def skewness(x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None):
     """Skewness ``m3 / m2^1.5`` (population moments, as ``scipy.stats.skew``).
 
     Parameters
@@ -396,8 +426,14 @@ def skewness(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
     return _stat("skewness", x, axis, nan_policy, threads, normalized=True)
 
 
-def kurtosis(x: Any, axis: int = -1, *, fisher: bool = False, nan_policy: str = "propagate",
-             threads: int | None = None):
+def kurtosis(
+    x: Any,
+    axis: int = -1,
+    *,
+    fisher: bool = False,
+    nan_policy: str = "propagate",
+    threads: int | None = None,
+):
     """Kurtosis ``m4 / m2^2``: Pearson's (Gaussian 3, sine 1.5) or, with ``fisher=True``,
     the excess (Gaussian 0; ``scipy.stats.kurtosis``'s default).
 
@@ -437,8 +473,9 @@ def kurtosis(x: Any, axis: int = -1, *, fisher: bool = False, nan_policy: str = 
     return k - 3.0 if fisher else k
 
 
-def standardized_moment(x: Any, k: int, axis: int = -1, *, nan_policy: str = "propagate",
-                        threads: int | None = None):
+def standardized_moment(
+    x: Any, k: int, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None
+):
     """``mean((x - mean)^k) / std^k`` for an integer order 1 <= k <= 64.
 
     k = 3 is the skewness, 4 the kurtosis, 6 and 8 the moments of the M6A and M8A
@@ -484,8 +521,9 @@ def standardized_moment(x: Any, k: int, axis: int = -1, *, nan_policy: str = "pr
         raise ValueError(f"k must be an integer in 1..64, got {k!r}")
     arr = _signal(x)
     ax, omit, nthreads = _options(axis, nan_policy, threads)
-    value, with_nan, constant, empty = _core.signal_standardized_moment(arr, ax, order, omit,
-                                                                        nthreads)
+    value, with_nan, constant, empty = _core.signal_standardized_moment(
+        arr, ax, order, omit, nthreads
+    )
     if with_nan or empty or constant:
         _check(f"standardized_moment(k={order})", nan_policy, with_nan, constant, empty, True)
     return value
@@ -522,8 +560,9 @@ class Moments(NamedTuple):
         return self._asdict()
 
 
-def moments(x: Any, axis: int = -1, *, nan_policy: str = "propagate",
-            threads: int | None = None) -> Moments:
+def moments(
+    x: Any, axis: int = -1, *, nan_policy: str = "propagate", threads: int | None = None
+) -> Moments:
     """Every statistic of this module (kurtosis Pearson) from one reduction of ``x``.
 
     Parameters

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -113,29 +113,55 @@ def simulate(
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
-    opt = checked_options(t0=t0, t_end=t_end, dt=dt, rtol=rtol, method=method,
-                          max_step=max_step, max_steps=max_steps,
-                          max_window_events=max_window_events, event_window=event_window,
-                          exact_rms=exact_rms)
+    opt = checked_options(
+        t0=t0,
+        t_end=t_end,
+        dt=dt,
+        rtol=rtol,
+        method=method,
+        max_step=max_step,
+        max_steps=max_steps,
+        max_window_events=max_window_events,
+        event_window=event_window,
+        exact_rms=exact_rms,
+    )
     rtol_f, t_end_f, dt_f, t0_f = opt["rtol"], opt["t_end"], opt["dt"], opt["t0"]
     max_step_f = opt["max_step"]
     window = opt["event_window"]
-    if isinstance(oversample, bool) or not isinstance(oversample, (int, np.integer)) \
-            or not 1 <= oversample <= 64:
+    if (
+        isinstance(oversample, bool)
+        or not isinstance(oversample, (int, np.integer))
+        or not 1 <= oversample <= 64
+    ):
         raise ValueError(f"oversample must be an integer in 1..64, got {oversample!r}")
     _check_output_size(model, t0_f, t_end_f, dt_f, int(oversample), max_output_bytes)
     atol_v = _absolute_tolerances(model, atol, rtol_f)
     state = [] if initial_state is None else _state(initial_state)
 
-    raw = _core.simulate(model._core, t0_f, t_end_f, dt_f / int(oversample), rtol_f, atol_v,
-                         opt["method"], max_step_f, opt["max_steps"], state,
-                         opt["max_window_events"], window, opt["exact_rms"])
+    raw = _core.simulate(
+        model._core,
+        t0_f,
+        t_end_f,
+        dt_f / int(oversample),
+        rtol_f,
+        atol_v,
+        opt["method"],
+        max_step_f,
+        opt["max_steps"],
+        state,
+        opt["max_window_events"],
+        window,
+        opt["exact_rms"],
+    )
     solution = Solution(raw, model, int(oversample))
     if raw.status != 0:
         stats = solution.stats
         raise IntegrationError(
             f"integration failed at t={raw.t_reached:.9g} s ({raw.flag_name}): {raw.message}",
-            flag=raw.flag_name, t=raw.t_reached, stats=stats, solution=solution,
+            flag=raw.flag_name,
+            t=raw.t_reached,
+            stats=stats,
+            solution=solution,
         )
     return solution
 
@@ -156,17 +182,31 @@ def _count(value: object, name: str, *, none_ok: bool = False) -> int:
     """A positive integer option, range-checked for the core (None: the core's default, 0)."""
     if value is None and none_ok:
         return 0
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) \
-            or not 0 < value <= _MAX_COUNT:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, np.integer))
+        or not 0 < value <= _MAX_COUNT
+    ):
         extra = " or None" if none_ok else ""
-        raise ValueError(f"{name} must be a positive integer{extra} (at most {_MAX_COUNT}), "
-                         f"got {value!r}")
+        raise ValueError(
+            f"{name} must be a positive integer{extra} (at most {_MAX_COUNT}), got {value!r}"
+        )
     return int(value)
 
 
-def checked_options(*, t0: object, t_end: object, dt: object, rtol: object, method: object,
-                    max_step: object, max_steps: object, max_window_events: object,
-                    event_window: object, exact_rms: object) -> dict:
+def checked_options(
+    *,
+    t0: object,
+    t_end: object,
+    dt: object,
+    rtol: object,
+    method: object,
+    max_step: object,
+    max_steps: object,
+    max_window_events: object,
+    event_window: object,
+    exact_rms: object,
+) -> dict:
     """The solver options of :func:`simulate` (and of every variant of a sweep), validated
     once, in the form the core takes: floats, ``max_step`` 0 and ``max_steps`` 0 for the
     defaults.
@@ -223,8 +263,9 @@ def output_bytes_per_sample(model: Model) -> int:
     return 8 * (1 + 5 * n_dofs + n_elements) + n_elements
 
 
-def _check_output_size(model: Model, t0: float, t_end: float, dt: float, oversample: int,
-                       budget: float) -> None:
+def _check_output_size(
+    model: Model, t0: float, t_end: float, dt: float, oversample: int, budget: float
+) -> None:
     """Refuse outputs beyond the memory budget before allocating anything."""
     budget = _checks.positive(budget, "max_output_bytes")
     if not (math.isfinite(t_end) and math.isfinite(t0) and math.isfinite(dt) and dt > 0):
@@ -236,7 +277,8 @@ def _check_output_size(model: Model, t0: float, t_end: float, dt: float, oversam
         raise ValueError(
             f"the output would need {need / 1e9:.3g} GB ({samples:.3g} samples of "
             f"{per_sample} bytes), above max_output_bytes={budget:.3g}: raise dt, shorten "
-            "t_end, or raise max_output_bytes")
+            "t_end, or raise max_output_bytes"
+        )
 
 
 def _state(values: npt.ArrayLike) -> list[float]:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterable, Sequence
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,13 +13,17 @@ if TYPE_CHECKING:  # pragma: no cover
     from pathlib import Path
 
     import pandas
+
     from gearcore.model import Model
 
 _UNITS = {
-    "rotational": {"position": "rad", "velocity": "rad/s", "acceleration": "rad/s²",
-                   "reaction": "N m"},
-    "translational": {"position": "m", "velocity": "m/s", "acceleration": "m/s²",
-                      "reaction": "N"},
+    "rotational": {
+        "position": "rad",
+        "velocity": "rad/s",
+        "acceleration": "rad/s²",
+        "reaction": "N m",
+    },
+    "translational": {"position": "m", "velocity": "m/s", "acceleration": "m/s²", "reaction": "N"},
 }
 
 
@@ -39,7 +44,7 @@ class Solution:
     directly.
     """
 
-    def __init__(self, raw, model: "Model", oversample: int = 1):
+    def __init__(self, raw, model: Model, oversample: int = 1):
         self._raw = raw
         self._k = int(oversample)
         self._decimated: dict[tuple[str, int], np.ndarray] = {}
@@ -53,10 +58,10 @@ class Solution:
         self._element_kinds = list(model._core.element_kinds)
         self._prescribed = dict(zip(self._dofs, raw.prescribed))
         self._model_calls = list(model._calls)
-        self._model_snapshot: "Model | None" = None
+        self._model_snapshot: Model | None = None
 
     @property
-    def model(self) -> "Model":
+    def model(self) -> Model:
         """The model as it was when simulated (a copy rebuilt on first access)."""
         if self._model_snapshot is None:
             from gearcore.model import Model
@@ -77,7 +82,8 @@ class Solution:
             if x.size < 2:
                 raise ValueError(
                     f"oversample={self._k}: {x.size} samples are too few to decimate; "
-                    "simulate longer or lower oversample")
+                    "simulate longer or lower oversample"
+                )
             # scipy.signal.decimate's zero-phase FIR (Hamming, 20 k + 1 taps), but the
             # signal is extended by its end lines, not by zeros: an angle that ramps
             # with the nominal speed would otherwise bend towards 0 at both ends.
@@ -201,11 +207,13 @@ class Solution:
             return slice(0, n)
         t_from, t_to = _checks.window(window)
         found = _core.sample_window(t, t_from, t_to)
-        return _checks.window_slice(found, t_from, t_to,
-                                    inside=f"the computed samples [{t[0]:g}, {t[n - 1]:g}] s")
+        return _checks.window_slice(
+            found, t_from, t_to, inside=f"the computed samples [{t[0]:g}, {t[n - 1]:g}] s"
+        )
 
-    def rms(self, dof: str, quantity: str = "acceleration", *,
-            window: Sequence[float] | None = None) -> float:
+    def rms(
+        self, dof: str, quantity: str = "acceleration", *, window: Sequence[float] | None = None
+    ) -> float:
         """Root mean square of a DOF's ``quantity`` over ``window`` (see :meth:`window`).
 
         For accelerations it is exact: the solver integrates acceleration² on every step
@@ -243,18 +251,29 @@ class Solution:
         if quantity == "acceleration" and not self._raw.exact_rms:
             import warnings
 
-            warnings.warn("rms: simulated with exact_rms=False, so this RMS comes from the "
-                          "output samples and misses what happens between them",
-                          RuntimeWarning, stacklevel=2)
+            warnings.warn(
+                "rms: simulated with exact_rms=False, so this RMS comes from the "
+                "output samples and misses what happens between them",
+                RuntimeWarning,
+                stacklevel=2,
+            )
             from gearcore import signal
 
             return float(signal.rms(self.acceleration(dof)[s]))
         if quantity == "acceleration":
             # On the solver's grid: k samples per output sample when oversampled.
-            return float(_core.exact_rms(self._raw.acceleration_square_integral[i], self._raw.t,
-                                         s.start * self._k, (s.stop - 1) * self._k))
+            return float(
+                _core.exact_rms(
+                    self._raw.acceleration_square_integral[i],
+                    self._raw.t,
+                    s.start * self._k,
+                    (s.stop - 1) * self._k,
+                )
+            )
         if quantity not in ("position", "velocity"):
-            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+            raise ValueError(
+                f"quantity must be position, velocity or acceleration, got {quantity!r}"
+            )
         from gearcore import signal
 
         return float(signal.rms(getattr(self, quantity)(dof)[s]))
@@ -329,7 +348,7 @@ class Solution:
         return self.mode(element)  # the same per-sample state, named for contacts
 
     @property
-    def events(self) -> "pandas.DataFrame":
+    def events(self) -> pandas.DataFrame:
         """Located events: time (s), element, kind, flank, from_mode, to_mode,
         approach_speed (|delta'| at the event, in m/s or rad/s of the element's deflection).
 
@@ -344,15 +363,17 @@ class Solution:
         index = np.asarray(raw["element"], dtype=int)
         is_stage = np.array([self._element_kinds[i] == "clutch_damper" for i in index], dtype=bool)
         contact_kind = np.where(to_mode != 0, "impact", "separation")
-        return pd.DataFrame({
-            "time": raw["t"],
-            "element": names[index] if len(from_mode) else [],
-            "kind": np.where(is_stage, "stage", contact_kind) if len(from_mode) else [],
-            "flank": np.sign(np.where(to_mode != 0, to_mode, from_mode)),
-            "from_mode": from_mode,
-            "to_mode": to_mode,
-            "approach_speed": np.abs(raw["rate"]),
-        })
+        return pd.DataFrame(
+            {
+                "time": raw["t"],
+                "element": names[index] if len(from_mode) else [],
+                "kind": np.where(is_stage, "stage", contact_kind) if len(from_mode) else [],
+                "flank": np.sign(np.where(to_mode != 0, to_mode, from_mode)),
+                "from_mode": from_mode,
+                "to_mode": to_mode,
+                "approach_speed": np.abs(raw["rate"]),
+            }
+        )
 
     def reaction(self, dof: str) -> np.ndarray:
         """Torque (N m) or force (N) the drive supplies to impose a prescribed motion.
@@ -424,7 +445,7 @@ class Solution:
         return np.array(self._raw.final_state)
 
     # -- export -----------------------------------------------------------------------
-    def to_pandas(self) -> "pandas.DataFrame":
+    def to_pandas(self) -> pandas.DataFrame:
         """All signals in one DataFrame indexed by time, columns ``<name>.<quantity>``.
 
         Returns
@@ -494,7 +515,9 @@ class Solution:
         from gearcore import plotting
 
         if quantity not in ("position", "velocity", "acceleration"):
-            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+            raise ValueError(
+                f"quantity must be position, velocity or acceleration, got {quantity!r}"
+            )
         names = self._names(dofs, self._dofs)
         fig, ax = plotting.figure_axes(ax)
         mask = self._mask(t_range)
@@ -587,10 +610,18 @@ class Solution:
         plotting.finish(ax)
         return fig
 
-    def plot_spectrum(self, dofs: str | Sequence[str] | None = None,
-                      quantity: str = "acceleration", *, window: Sequence[float] | None = None,
-                      orders: Sequence[float] = (), speed: float | None = None,
-                      log: bool = True, fmax: float | None = None, ax=None):
+    def plot_spectrum(
+        self,
+        dofs: str | Sequence[str] | None = None,
+        quantity: str = "acceleration",
+        *,
+        window: Sequence[float] | None = None,
+        orders: Sequence[float] = (),
+        speed: float | None = None,
+        log: bool = True,
+        fmax: float | None = None,
+        ax=None,
+    ):
         """Single-sided amplitude spectrum (Hann window, amplitude-correct) of ``quantity``
         over ``window``, with engine or mesh orders marked: ``orders`` multiples of
         ``speed`` (rad/s, e.g. the crank speed). Returns the Figure.
@@ -628,7 +659,9 @@ class Solution:
         from gearcore import plotting, spectrum
 
         if quantity not in ("position", "velocity", "acceleration"):
-            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+            raise ValueError(
+                f"quantity must be position, velocity or acceleration, got {quantity!r}"
+            )
         if orders and not (speed and speed > 0):
             raise ValueError("plot_spectrum: orders need a positive speed (rad/s)")
         names = self._names(dofs, self._dofs)
@@ -643,8 +676,14 @@ class Solution:
             assert speed is not None  # orders need a speed (checked above)
             f_n = n * speed / (2 * np.pi)
             ax.axvline(f_n, color="grey", lw=0.6, ls=":")
-            ax.annotate(f"{n:g}×", (f_n, 1.0), xycoords=("data", "axes fraction"),
-                        xytext=(2, -10), textcoords="offset points", fontsize="small")
+            ax.annotate(
+                f"{n:g}×",
+                (f_n, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(2, -10),
+                textcoords="offset points",
+                fontsize="small",
+            )
         units = {_UNITS[self._kinds[d]][quantity] for d in names}
         ax.set_xlabel("frequency [Hz]")
         ax.set_ylabel(f"{quantity} amplitude [{', '.join(sorted(units))}]")
@@ -653,8 +692,15 @@ class Solution:
         plotting.finish(ax)
         return fig
 
-    def plot_spectrogram(self, dof: str, quantity: str = "acceleration", *,
-                         segment: float | None = None, fmax: float | None = None, ax=None):
+    def plot_spectrogram(
+        self,
+        dof: str,
+        quantity: str = "acceleration",
+        *,
+        segment: float | None = None,
+        fmax: float | None = None,
+        ax=None,
+    ):
         """Spectrogram (waterfall seen from above) of ``quantity`` of ``dof``, for
         run-ups: amplitude in dB over time and frequency; ``segment`` in s (default: a
         sixteenth of the run). Returns the Figure.
@@ -688,13 +734,22 @@ class Solution:
         from gearcore import plotting
 
         if quantity not in ("position", "velocity", "acceleration"):
-            raise ValueError(f"quantity must be position, velocity or acceleration, got {quantity!r}")
+            raise ValueError(
+                f"quantity must be position, velocity or acceleration, got {quantity!r}"
+            )
         x = getattr(self, quantity)(dof)
         fs = 1.0 / (self.t[1] - self.t[0])
         nper = int(round((segment or (self.t[-1] - self.t[0]) / 16) * fs))
         nper = max(16, min(nper, x.size))
-        f, tt, sxx = spectrogram(x - np.mean(x), fs=fs, window="hann", nperseg=nper,
-                                 noverlap=nper // 2, scaling="spectrum", mode="magnitude")
+        f, tt, sxx = spectrogram(
+            x - np.mean(x),
+            fs=fs,
+            window="hann",
+            nperseg=nper,
+            noverlap=nper // 2,
+            scaling="spectrum",
+            mode="magnitude",
+        )
         fig, ax = plotting.figure_axes(ax)
         level = 20 * np.log10(np.maximum(2 * sxx, 1e-300))
         top = float(level.max())
@@ -735,8 +790,11 @@ class Solution:
         ax.set_ylabel(f"{element} force [{unit}]", color="C0")
         mode_ax = ax.twinx()
         mode_ax.step(t, self.mode(element)[mask], where="post", lw=0.8, color="C1")
-        label = "stage" if self._element_kinds[self._element_index[element]] == "clutch_damper" \
+        label = (
+            "stage"
+            if self._element_kinds[self._element_index[element]] == "clutch_damper"
             else "contact flank (−1 / 0 free / +1)"
+        )
         mode_ax.set_ylabel(label, color="C1")
         plotting.finish(ax)
         return fig
@@ -745,9 +803,13 @@ class Solution:
         t = self.t
         span = f"t = {t[0]:.6g} .. {t[-1]:.6g} s, {len(t)} samples" if len(t) else "no samples"
         s = self.stats
-        status = "ok" if self.success else f"FAILED ({self._raw.flag_name} at {self.t_reached:.6g} s)"
-        return (f"<gearcore.Solution {status}: {span}; {len(self._dofs)} DOFs, "
-                f"{len(self._elements)} elements; {s['steps']} steps, {s['events']} events>")
+        status = (
+            "ok" if self.success else f"FAILED ({self._raw.flag_name} at {self.t_reached:.6g} s)"
+        )
+        return (
+            f"<gearcore.Solution {status}: {span}; {len(self._dofs)} DOFs, "
+            f"{len(self._elements)} elements; {s['steps']} steps, {s['events']} events>"
+        )
 
     # -- internals --------------------------------------------------------------------
     def _dof(self, dof: str) -> int:

@@ -72,31 +72,40 @@ def _rate(fs: Any, name: str = "fs") -> float:
 def _window(window: Any, n: int) -> np.ndarray:
     import scipy.signal
 
-    if isinstance(window, np.ndarray) or (isinstance(window, (list, tuple)) and window
-                                         and not isinstance(window[0], str)):
+    if isinstance(window, np.ndarray) or (
+        isinstance(window, (list, tuple)) and window and not isinstance(window[0], str)
+    ):
         w = np.asarray(window, dtype=np.float64)
         if w.shape != (n,):
-            raise ValueError(f"window must be a name or an array of length {n}, "
-                             f"got an array of shape {w.shape}")
+            raise ValueError(
+                f"window must be a name or an array of length {n}, got an array of shape {w.shape}"
+            )
     elif isinstance(window, str) and window == "boxcar":
-        w = np.ones(n)          # without importing scipy.signal (~1 s) for FM0 and friends
+        w = np.ones(n)  # without importing scipy.signal (~1 s) for FM0 and friends
     else:
         try:
             # DFT-even ("periodic") windows: a bin-centred sine then leaks into no other
             # bin for the cosine-sum windows (Hann, Hamming, Blackman, flat top).
             w = scipy.signal.get_window(window, n, fftbins=True)
         except (TypeError, ValueError) as err:
-            raise ValueError(f"window={window!r} is not a window scipy.signal.get_window "
-                             f"knows ({err})") from None
+            raise ValueError(
+                f"window={window!r} is not a window scipy.signal.get_window knows ({err})"
+            ) from None
     gain = float(np.sum(w))
     if not (math.isfinite(gain) and gain > 0.0):
         raise ValueError(f"window must have a positive sum, got {gain!r}")
     return w
 
 
-def amplitude_spectrum(x: Any, fs: float, window: Any = "hann", *, nfft: int | None = None,
-                       axis: int = -1, scaling: str = "amplitude"
-                       ) -> tuple[np.ndarray, np.ndarray]:
+def amplitude_spectrum(
+    x: Any,
+    fs: float,
+    window: Any = "hann",
+    *,
+    nfft: int | None = None,
+    axis: int = -1,
+    scaling: str = "amplitude",
+) -> tuple[np.ndarray, np.ndarray]:
     """Single-sided amplitude spectrum of a real signal, corrected for the window's gain.
 
     ``amp[k] = 2 |X[k]| / sum(w)`` for ``0 < f_k < fs/2`` and ``|X[k]| / sum(w)`` at 0 and
@@ -161,15 +170,20 @@ def amplitude_spectrum(x: Any, fs: float, window: Any = "hann", *, nfft: int | N
     if m % 2 == 0:
         factor[-1] *= 0.5
     if scaling == "rms":
-        factor[1:(m + 1) // 2] /= math.sqrt(2.0)
+        factor[1 : (m + 1) // 2] /= math.sqrt(2.0)
     shape = [1] * arr.ndim
     shape[ax] = m // 2 + 1
     return scipy.fft.rfftfreq(m, 1.0 / rate), np.abs(spec) * factor.reshape(shape)
 
 
-def order_spectrum(x: Any, samples_per_rev: int | None = None, window: Any = "boxcar", *,
-                   axis: int = -1, scaling: str = "amplitude"
-                   ) -> tuple[np.ndarray, np.ndarray]:
+def order_spectrum(
+    x: Any,
+    samples_per_rev: int | None = None,
+    window: Any = "boxcar",
+    *,
+    axis: int = -1,
+    scaling: str = "amplitude",
+) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum over shaft orders of an angle-resampled signal or a TSA.
 
     :func:`amplitude_spectrum` with the sample rate in samples per revolution, so the
@@ -211,19 +225,24 @@ def order_spectrum(x: Any, samples_per_rev: int | None = None, window: Any = "bo
 
     if isinstance(x, SynchronousAverage):
         if samples_per_rev is not None and samples_per_rev != x.samples_per_rev:
-            raise ValueError(f"samples_per_rev={samples_per_rev!r} contradicts the TSA's "
-                             f"{x.samples_per_rev}")
+            raise ValueError(
+                f"samples_per_rev={samples_per_rev!r} contradicts the TSA's {x.samples_per_rev}"
+            )
         samples_per_rev = x.samples_per_rev
     if samples_per_rev is None:
         raise ValueError("samples_per_rev is required unless x is a SynchronousAverage")
-    if (isinstance(samples_per_rev, bool) or not isinstance(samples_per_rev, (int, np.integer))
-            or samples_per_rev < 2):
+    if (
+        isinstance(samples_per_rev, bool)
+        or not isinstance(samples_per_rev, (int, np.integer))
+        or samples_per_rev < 2
+    ):
         raise ValueError(f"samples_per_rev must be an integer >= 2, got {samples_per_rev!r}")
     return amplitude_spectrum(x, float(samples_per_rev), window, axis=axis, scaling=scaling)
 
 
-def envelope(x: Any, fs: float, band: tuple[float, float] | None = None, *, order: int = 4,
-             axis: int = -1) -> np.ndarray:
+def envelope(
+    x: Any, fs: float, band: tuple[float, float] | None = None, *, order: int = 4, axis: int = -1
+) -> np.ndarray:
     """Envelope ``|x + i H[x]|`` of a signal (Hilbert transform), optionally band-passed.
 
     The analytic signal comes from ``scipy.signal.hilbert`` (an FFT: it treats ``x`` as
@@ -269,22 +288,32 @@ def envelope(x: Any, fs: float, band: tuple[float, float] | None = None, *, orde
         except (TypeError, ValueError):
             raise ValueError(f"band must be a pair (f_low, f_high) in Hz, got {band!r}") from None
         if not (0.0 < lo < hi < 0.5 * rate):
-            raise ValueError(f"band must satisfy 0 < f_low < f_high < fs/2 = {0.5 * rate!r} Hz, "
-                             f"got {band!r}")
+            raise ValueError(
+                f"band must satisfy 0 < f_low < f_high < fs/2 = {0.5 * rate!r} Hz, got {band!r}"
+            )
         if isinstance(order, bool) or not isinstance(order, (int, np.integer)) or order < 1:
             raise ValueError(f"order must be a positive integer, got {order!r}")
         sos = scipy.signal.butter(int(order), (lo, hi), btype="bandpass", fs=rate, output="sos")
         try:
             arr = scipy.signal.sosfiltfilt(sos, arr, axis=ax)
         except ValueError as err:
-            raise ValueError(f"x is too short ({arr.shape[ax]} samples) for the band-pass "
-                             f"filter of order {order}: {err}") from None
+            raise ValueError(
+                f"x is too short ({arr.shape[ax]} samples) for the band-pass "
+                f"filter of order {order}: {err}"
+            ) from None
     return np.abs(scipy.signal.hilbert(arr, axis=ax))
 
 
-def envelope_spectrum(x: Any, fs: float, band: tuple[float, float] | None = None,
-                      window: Any = "hann", *, order: int = 4, axis: int = -1,
-                      scaling: str = "amplitude") -> tuple[np.ndarray, np.ndarray]:
+def envelope_spectrum(
+    x: Any,
+    fs: float,
+    band: tuple[float, float] | None = None,
+    window: Any = "hann",
+    *,
+    order: int = 4,
+    axis: int = -1,
+    scaling: str = "amplitude",
+) -> tuple[np.ndarray, np.ndarray]:
     """Amplitude spectrum of the envelope (its mean removed) of a signal.
 
     :func:`envelope` then :func:`amplitude_spectrum`: a carrier ``(1 + m cos 2 pi f_m t)

@@ -50,8 +50,17 @@ import os
 import re
 import sys
 import time
-from typing import (TYPE_CHECKING, Any, Callable, Generic, Iterable, Mapping, ParamSpec,
-                    Sequence, TypeVar, Union, cast)
+from collections.abc import Iterable, Mapping, Sequence
+from typing import (
+    TYPE_CHECKING,
+    Any,
+    Callable,
+    Generic,
+    ParamSpec,
+    TypeVar,
+    Union,
+    cast,
+)
 
 import numpy as np
 
@@ -59,8 +68,7 @@ from gearcore import _checks, _core
 from gearcore.errors import SweepInterrupted
 from gearcore.metrics import DEFAULT_IMPACT_SPEED, _drag_torque_on
 from gearcore.model import Model
-from gearcore.simulate import (_absolute_tolerances, _state, checked_options,
-                               output_bytes_per_sample)
+from gearcore.simulate import _absolute_tolerances, _state, checked_options, output_bytes_per_sample
 from gearcore.solution import Solution
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -96,7 +104,7 @@ class _Spec(abc.ABC):
     def default_prefix(self) -> str:
         """The column prefix when the metric is given in a list."""
 
-    def check(self, model: Model) -> None:
+    def check(self, model: Model) -> None:  # noqa: B027 (an optional hook: no check by default)
         """ValueError if the spec does not fit ``model`` (unknown names, wrong kinds)."""
 
     def prepare(self, model: Model) -> tuple[list[float], Any]:
@@ -147,8 +155,10 @@ class _Impacts(_Spec):
     impact_speed: float = DEFAULT_IMPACT_SPEED
 
     def reducers(self):
-        return [("impacts", self.element, self.window, self.impact_speed),
-                ("impact_rate", self.element, self.window, self.impact_speed)]
+        return [
+            ("impacts", self.element, self.window, self.impact_speed),
+            ("impact_rate", self.element, self.window, self.impact_speed),
+        ]
 
     def columns(self):
         return ("impacts", "impacts_per_s")
@@ -194,13 +204,26 @@ class _Rattle(_Spec):
 
     def reducers(self):
         w, v = self.window, self.impact_speed
-        return [("scaled_rms", self.driving_gear, w, 0.0), ("rms", self.loose_gear, w, 0.0),
-                ("rms", self.reference, w, 0.0), ("impacts", self.mesh, w, v),
-                ("impact_rate", self.mesh, w, v), ("free_flight_fraction", self.mesh, w, 0.0)]
+        return [
+            ("scaled_rms", self.driving_gear, w, 0.0),
+            ("rms", self.loose_gear, w, 0.0),
+            ("rms", self.reference, w, 0.0),
+            ("impacts", self.mesh, w, v),
+            ("impact_rate", self.mesh, w, v),
+            ("free_flight_fraction", self.mesh, w, 0.0),
+        ]
 
     def columns(self):
-        return ("beta_rms", "l_beta", "rattle_index", "impacts", "impacts_per_s",
-                "free_flight_fraction", "drag_torque", "threshold_acceleration")
+        return (
+            "beta_rms",
+            "l_beta",
+            "rattle_index",
+            "impacts",
+            "impacts_per_s",
+            "free_flight_fraction",
+            "drag_torque",
+            "threshold_acceleration",
+        )
 
     def default_prefix(self):
         return ""
@@ -209,13 +232,15 @@ class _Rattle(_Spec):
         if self.mesh not in model.elements:
             raise ValueError(f"rattle: unknown mesh {self.mesh!r} (known: {model.elements})")
         if model.element_kind(self.mesh) != "clearance":
-            raise ValueError(f"rattle: mesh {self.mesh!r} is a {model.element_kind(self.mesh)}, "
-                             "not a clearance")
+            raise ValueError(
+                f"rattle: mesh {self.mesh!r} is a {model.element_kind(self.mesh)}, not a clearance"
+            )
         a, b = model.element_dofs(self.mesh)
         if {self.driving_gear, self.loose_gear} != {a, b}:
             raise ValueError(
                 f"rattle: driving_gear {self.driving_gear!r} and loose_gear {self.loose_gear!r} "
-                f"must be the two DOFs of mesh {self.mesh!r} ({a!r}, {b!r})")
+                f"must be the two DOFs of mesh {self.mesh!r} ({a!r}, {b!r})"
+            )
         _check_dof(model, self.reference, "rattle reference")
 
     def gain(self, model: Model) -> tuple[float, float]:
@@ -224,8 +249,11 @@ class _Rattle(_Spec):
         arm_a, arm_b = model.parameters(self.mesh)["arms"]
         r3, r4 = (arm_a, arm_b) if self.driving_gear == a else (arm_b, arm_a)
         i4 = model.inertia(self.loose_gear)
-        td = _drag_torque_on(model, self.loose_gear) if self.drag_torque is None \
+        td = (
+            _drag_torque_on(model, self.loose_gear)
+            if self.drag_torque is None
             else float(self.drag_torque)
+        )
         if not (math.isfinite(td) and td > 0):
             raise ValueError(f"rattle: drag_torque must be positive, got {td!r}")
         return _core.rattle_gain(i4, r3, td, r4), td
@@ -243,8 +271,7 @@ class _Rattle(_Spec):
         else:
             l_beta = _core.rattle_level(beta_rms)
             ri = _core.rattle_index(loose, ref)
-        return [beta_rms, l_beta, ri, int(n) if math.isfinite(n) else n, rate, free,
-                td, 1.0 / gain]
+        return [beta_rms, l_beta, ri, int(n) if math.isfinite(n) else n, rate, free, td, 1.0 / gain]
 
 
 def _window(window: Window, what: str) -> Window:
@@ -253,7 +280,9 @@ def _window(window: Window, what: str) -> Window:
     try:
         t_from, t_to = (float(v) for v in window)
     except (TypeError, ValueError):
-        raise ValueError(f"{what}: window must be a pair (t_from, t_to) in s, got {window!r}") from None
+        raise ValueError(
+            f"{what}: window must be a pair (t_from, t_to) in s, got {window!r}"
+        ) from None
     if not (math.isfinite(t_from) and math.isfinite(t_to) and t_from < t_to):
         raise ValueError(f"{what}: window must be increasing and finite, got {window!r}")
     return (t_from, t_to)
@@ -338,8 +367,9 @@ def crest_factor(dof: str, *, window: Window = None) -> _Spec:
     ValueError
         If ``dof`` is not a non-empty string or ``window`` is not an increasing pair.
     """
-    return _DofStat("crest_factor", _checks.name(dof, "crest_factor: dof"),
-                    _window(window, "crest_factor"))
+    return _DofStat(
+        "crest_factor", _checks.name(dof, "crest_factor: dof"), _window(window, "crest_factor")
+    )
 
 
 def kurtosis(dof: str, *, window: Window = None) -> _Spec:
@@ -368,8 +398,9 @@ def kurtosis(dof: str, *, window: Window = None) -> _Spec:
     return _DofStat("kurtosis", _checks.name(dof, "kurtosis: dof"), _window(window, "kurtosis"))
 
 
-def impacts(element: str, *, window: Window = None,
-            impact_speed: float = DEFAULT_IMPACT_SPEED) -> _Spec:
+def impacts(
+    element: str, *, window: Window = None, impact_speed: float = DEFAULT_IMPACT_SPEED
+) -> _Spec:
     """Contact onsets of ``element`` inside the window faster than ``impact_speed``
     (``|δ'|``, as :func:`gearcore.metrics.rattle` counts them). Columns
     ``<element>.impacts`` and ``<element>.impacts_per_s``.
@@ -396,8 +427,11 @@ def impacts(element: str, *, window: Window = None,
         If ``element`` is not a non-empty string, ``window`` is not an increasing pair, or
         ``impact_speed`` is negative or not finite.
     """
-    return _Impacts(_checks.name(element, "impacts: element"), _window(window, "impacts"),
-                    _speed(impact_speed, "impacts"))
+    return _Impacts(
+        _checks.name(element, "impacts: element"),
+        _window(window, "impacts"),
+        _speed(impact_speed, "impacts"),
+    )
 
 
 def free_flight(element: str, *, window: Window = None) -> _Spec:
@@ -422,13 +456,21 @@ def free_flight(element: str, *, window: Window = None) -> _Spec:
     ValueError
         If ``element`` is not a non-empty string or ``window`` is not an increasing pair.
     """
-    return _FreeFlight(_checks.name(element, "free_flight: element"),
-                       _window(window, "free_flight"))
+    return _FreeFlight(
+        _checks.name(element, "free_flight: element"), _window(window, "free_flight")
+    )
 
 
-def rattle(*, driving_gear: str, loose_gear: str, reference: str, mesh: str,
-           window: Window = None, drag_torque: float | None = None,
-           impact_speed: float = DEFAULT_IMPACT_SPEED) -> _Spec:
+def rattle(
+    *,
+    driving_gear: str,
+    loose_gear: str,
+    reference: str,
+    mesh: str,
+    window: Window = None,
+    drag_torque: float | None = None,
+    impact_speed: float = DEFAULT_IMPACT_SPEED,
+) -> _Spec:
     """The rattle criteria of :func:`gearcore.metrics.rattle` (same arguments), per
     variant: columns ``beta_rms``, ``l_beta``, ``rattle_index``, ``impacts``,
     ``impacts_per_s``, ``free_flight_fraction``, ``drag_torque``,
@@ -466,12 +508,23 @@ def rattle(*, driving_gear: str, loose_gear: str, reference: str, mesh: str,
         If a name is not a non-empty string, ``window`` is not an increasing pair,
         ``drag_torque`` is not positive or ``impact_speed`` is negative.
     """
-    for v, what in ((driving_gear, "driving_gear"), (loose_gear, "loose_gear"),
-                    (reference, "reference"), (mesh, "mesh")):
+    for v, what in (
+        (driving_gear, "driving_gear"),
+        (loose_gear, "loose_gear"),
+        (reference, "reference"),
+        (mesh, "mesh"),
+    ):
         _checks.name(v, f"rattle: {what}")
     td = None if drag_torque is None else _checks.positive(drag_torque, "rattle: drag_torque")
-    return _Rattle(driving_gear, loose_gear, reference, mesh, _window(window, "rattle"), td,
-                   _speed(impact_speed, "rattle"))
+    return _Rattle(
+        driving_gear,
+        loose_gear,
+        reference,
+        mesh,
+        _window(window, "rattle"),
+        td,
+        _speed(impact_speed, "rattle"),
+    )
 
 
 _P = ParamSpec("_P")
@@ -528,30 +581,38 @@ def _metrics(metrics: Any) -> list[_Metric]:
             elif callable(spec):
                 out.append(_Metric(spec, (key,), True))
             else:
-                raise ValueError(f"metrics[{key!r}] must be a gearcore.sweep metric (rms, peak, "
-                                 f"...) or a callable f(solution), got {spec!r}")
+                raise ValueError(
+                    f"metrics[{key!r}] must be a gearcore.sweep metric (rms, peak, "
+                    f"...) or a callable f(solution), got {spec!r}"
+                )
     else:
         try:
             items = list(metrics)
         except TypeError:
-            raise ValueError("metrics must be a list or dict of gearcore.sweep metrics or "
-                             f"callables, got {metrics!r}") from None
+            raise ValueError(
+                "metrics must be a list or dict of gearcore.sweep metrics or "
+                f"callables, got {metrics!r}"
+            ) from None
         for spec in items:
             if isinstance(spec, _Spec):
                 p = spec.default_prefix()
-                out.append(_Metric(spec, tuple(f"{p}.{c}" if p else c for c in spec.columns()),
-                                   False))
+                out.append(
+                    _Metric(spec, tuple(f"{p}.{c}" if p else c for c in spec.columns()), False)
+                )
             elif callable(spec):
                 out.append(_Metric(spec, (getattr(spec, "__name__", "metric"),), False))
             else:
-                raise ValueError("metrics must hold gearcore.sweep metrics (rms, peak, ...) or "
-                                 f"callables f(solution), got {spec!r}")
+                raise ValueError(
+                    "metrics must hold gearcore.sweep metrics (rms, peak, ...) or "
+                    f"callables f(solution), got {spec!r}"
+                )
     seen: set[str] = set()
     for m in out:
         for n in m.names:
             if n in seen:
-                raise ValueError(f"metrics: column {n!r} appears twice; name them with a dict "
-                                 "{column: metric}")
+                raise ValueError(
+                    f"metrics: column {n!r} appears twice; name them with a dict {{column: metric}}"
+                )
             seen.add(n)
     return out
 
@@ -583,6 +644,7 @@ def _call_keys(method: str, args: tuple, kw: dict) -> list[tuple[str, tuple]]:
 @dataclasses.dataclass(frozen=True)
 class _Field:
     """A step into a dataclass value (a ToothDefect's width): its field's name."""
+
     name: str
 
 
@@ -652,7 +714,7 @@ class _Parameters:
         try:
             if target is None:
                 raise LookupError
-            rest = name[len(target) + 1:]
+            rest = name[len(target) + 1 :]
             m = re.match(r"[A-Za-z_][A-Za-z0-9_]*", rest)
             if not m or m.group(0) not in self.keys[target]:
                 raise LookupError
@@ -668,7 +730,9 @@ class _Parameters:
                 pos = t.end()
                 index, quoted, field = t.groups()
                 if index is not None:
-                    if not isinstance(value, (list, tuple)) or not -len(value) <= int(index) < len(value):
+                    if not isinstance(value, (list, tuple)) or not -len(value) <= int(index) < len(
+                        value
+                    ):
                         raise LookupError
                     step: Any = int(index) % len(value)
                 elif isinstance(value, Mapping):
@@ -681,16 +745,21 @@ class _Parameters:
                     path.append(_Field(field))
                     value = getattr(value, field)
                     continue
-                elif field is not None and isinstance(value, (list, tuple)) \
-                        and field in _FIELDS.get(key, ()) and len(value) == len(_FIELDS[key]):
+                elif (
+                    field is not None
+                    and isinstance(value, (list, tuple))
+                    and field in _FIELDS.get(key, ())
+                    and len(value) == len(_FIELDS[key])
+                ):
                     step = _FIELDS[key].index(field)
                 else:
                     raise LookupError
                 path.append(step)
                 value = value[step]
         except LookupError:
-            raise ValueError(f"unknown parameter {name!r}; valid parameters: "
-                             f"{', '.join(self.valid_names())}") from None
+            raise ValueError(
+                f"unknown parameter {name!r}; valid parameters: {', '.join(self.valid_names())}"
+            ) from None
         return _Target(call, where, tuple(path))
 
     def apply(self, targets: Sequence[_Target], values: Sequence[Any]) -> list:
@@ -700,7 +769,7 @@ class _Parameters:
             method, args, kw = calls[target.call]
             if target.where[0] == "arg":
                 i = target.where[1]
-                args = args[:i] + (_put(args[i], target.path, value),) + args[i + 1:]
+                args = args[:i] + (_put(args[i], target.path, value),) + args[i + 1 :]
             else:
                 kw = dict(kw)
                 kw[target.where[1]] = _put(kw[target.where[1]], target.path, value)
@@ -715,7 +784,8 @@ def _put(container: Any, path: tuple, value: Any) -> Any:
     head, rest = path[0], path[1:]
     if isinstance(head, _Field):  # replace() runs the dataclass's own validation
         return dataclasses.replace(
-            container, **{head.name: _put(getattr(container, head.name), rest, value)})
+            container, **{head.name: _put(getattr(container, head.name), rest, value)}
+        )
     if isinstance(container, Mapping):
         out = dict(container)
         out[head] = _put(container[head], rest, value)
@@ -738,8 +808,10 @@ def _values(name: str, values: Any) -> Any:
     if callable(values):
         return values
     if isinstance(values, (str, bytes, Mapping)) or not hasattr(values, "__iter__"):
-        raise ValueError(f"parameters[{name!r}] must be a sequence of values (or a callable "
-                         f"g(rng) drawing one), got {values!r}; for one value give [{values!r}]")
+        raise ValueError(
+            f"parameters[{name!r}] must be a sequence of values (or a callable "
+            f"g(rng) drawing one), got {values!r}; for one value give [{values!r}]"
+        )
     out = list(values)
     if not out:
         raise ValueError(f"parameters[{name!r}] is empty")
@@ -763,8 +835,9 @@ def row_bytes(n_columns: int) -> int:
     return 100 * (n_columns + len(STATUS_COLUMNS) + 4)
 
 
-def _variant_table(parameters: Any, grid: bool, budget: float = math.inf
-                   ) -> tuple[list[str], list[tuple], list[int]]:
+def _variant_table(
+    parameters: Any, grid: bool, budget: float = math.inf
+) -> tuple[list[str], list[tuple], list[int]]:
     """(names, rows of values with callables in place, indices of the callable columns).
     A grid whose table alone would exceed ``budget`` bytes is refused before it is built."""
     try:
@@ -780,32 +853,39 @@ def _variant_table(parameters: Any, grid: bool, budget: float = math.inf
     if parameters is None:
         parameters = {}
     if not isinstance(parameters, Mapping):
-        raise ValueError("parameters must be a dict {name: values} or a pandas DataFrame of "
-                         f"rows, got {type(parameters).__name__}")
+        raise ValueError(
+            "parameters must be a dict {name: values} or a pandas DataFrame of "
+            f"rows, got {type(parameters).__name__}"
+        )
     names = list(parameters)
     columns = [_values(n, v) for n, v in parameters.items()]
     random = [j for j, c in enumerate(columns) if callable(c)]
     fixed = [j for j, c in enumerate(columns) if not callable(c)]
     if random and not fixed:
-        raise ValueError("parameters: the number of variants comes from the listed values; "
-                         "give at least one parameter as a list (e.g. a list of repeated "
-                         "values) beside the random ones")
+        raise ValueError(
+            "parameters: the number of variants comes from the listed values; "
+            "give at least one parameter as a list (e.g. a list of repeated "
+            "values) beside the random ones"
+        )
     lists = [columns[j] for j in fixed]
     if grid:
         count = math.prod(len(c) for c in lists)
         if count * row_bytes(len(names)) > budget:
             sizes = " x ".join(str(len(c)) for c in lists)
-            raise ValueError(f"parameters: the grid has {count:,} variants ({sizes}); their "
-                             f"table alone would need about "
-                             f"{count * row_bytes(len(names)) / 1e9:.3g} GB, above "
-                             f"max_output_bytes={budget:.3g}: sweep fewer values, split the "
-                             "sweep, or raise max_output_bytes")
+            raise ValueError(
+                f"parameters: the grid has {count:,} variants ({sizes}); their "
+                f"table alone would need about "
+                f"{count * row_bytes(len(names)) / 1e9:.3g} GB, above "
+                f"max_output_bytes={budget:.3g}: sweep fewer values, split the "
+                "sweep, or raise max_output_bytes"
+            )
         combos = list(itertools.product(*lists))
     else:
         lengths = {n: len(c) for n, c in zip((names[j] for j in fixed), lists)}
         if len(set(lengths.values())) > 1:
-            raise ValueError(f"parameters with grid=False must all have the same length, got "
-                             f"{lengths}")
+            raise ValueError(
+                f"parameters with grid=False must all have the same length, got {lengths}"
+            )
         combos = list(zip(*lists))
     rows = []
     for combo in combos:
@@ -821,8 +901,9 @@ def _variant_table(parameters: Any, grid: bool, budget: float = math.inf
 class _Job:
     """Everything a worker needs to run variants (picklable when its parts are)."""
 
-    def __init__(self, model: Any, names: list[str], metrics: list[_Metric], options: dict,
-                 atol: Any):
+    def __init__(
+        self, model: Any, names: list[str], metrics: list[_Metric], options: dict, atol: Any
+    ):
         self.model: Model | None  # exactly one of model and factory is set
         self.factory: Callable[..., Any] | None
         self.names = names
@@ -852,12 +933,16 @@ class _Job:
             self.wants_rng = sig is not None and "rng" in sig.parameters
             if sig is not None:
                 try:
-                    sig.bind(**{n: None for n in names}, **({"rng": None} if self.wants_rng else {}))
+                    sig.bind(
+                        **{n: None for n in names}, **({"rng": None} if self.wants_rng else {})
+                    )
                 except TypeError as e:
                     valid = [p for p in sig.parameters if p != "rng"]
-                    raise ValueError(f"parameters {names} do not fit the model factory "
-                                     f"{getattr(model, '__name__', model)!r} ({e}); its "
-                                     f"parameters: {valid}") from None
+                    raise ValueError(
+                        f"parameters {names} do not fit the model factory "
+                        f"{getattr(model, '__name__', model)!r} ({e}); its "
+                        f"parameters: {valid}"
+                    ) from None
         self._params: _Parameters | None = None
 
     def __getstate__(self):
@@ -879,8 +964,9 @@ class _Job:
             kwargs["rng"] = seed  # the variant's numpy Generator
         model = self.factory(**kwargs)
         if not isinstance(model, Model):
-            raise ValueError(f"the model factory must return a gearcore.Model, got "
-                             f"{type(model).__name__}")
+            raise ValueError(
+                f"the model factory must return a gearcore.Model, got {type(model).__name__}"
+            )
         return model
 
 
@@ -890,9 +976,16 @@ def _blank_row(status: str, flag: str, message: str) -> dict:
     return row
 
 
-def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
-                  seeds: Sequence[Any], threads: int | None, *, keep: frozenset = frozenset(),
-                  progress: Any = None) -> tuple[dict[int, dict], dict[int, Solution], bool]:
+def _run_variants(
+    job: _Job,
+    indices: Sequence[int],
+    values: Sequence[tuple],
+    seeds: Sequence[Any],
+    threads: int | None,
+    *,
+    keep: frozenset = frozenset(),
+    progress: Any = None,
+) -> tuple[dict[int, dict], dict[int, Solution], bool]:
     """Run variants ``indices`` (their parameter ``values``): rows by variant index, kept
     solutions, and whether Ctrl-C stopped the run (the rows then hold the finished ones)."""
     rows: dict[int, dict] = {}
@@ -911,8 +1004,9 @@ def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
                 spec_scales, c = spec.prepare(m)
                 sc.extend(spec_scales)
                 ctx.append(c)
-            atol = None if job.atol is None else _absolute_tolerances(m, job.atol,
-                                                                      job.options["rtol"])
+            atol = (
+                None if job.atol is None else _absolute_tolerances(m, job.atol, job.options["rtol"])
+            )
         except Exception as e:  # an invalid value for this variant: a row, not an error
             rows[i] = _blank_row("invalid", "INVALID", f"{type(e).__name__}: {e}")
             if progress is not None:
@@ -924,8 +1018,11 @@ def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
         contexts.append(ctx)
         if atol is not None:
             atols.append(atol)
-    reducers = [_core.Reducer(kind, target, window, threshold)
-                for spec in specs for kind, target, window, threshold in spec.reducers()]
+    reducers = [
+        _core.Reducer(kind, target, window, threshold)
+        for spec in specs
+        for kind, target, window, threshold in spec.reducers()
+    ]
     callables = [mt for mt in job.metrics if not isinstance(mt.spec, _Spec)]
     keep_flags = [bool(callables) or indices[pos] in keep for pos in built]
     extra: dict[int, tuple[dict, str]] = {}
@@ -945,11 +1042,25 @@ def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
     need_callback = bool(callables) or bool(keep) or progress is not None
     o = job.options
     out = _core.run_batch(
-        [m._core for m in models], o["t0"], o["t_end"], o["dt"], o["rtol"], atols, o["method"],
-        o["max_step"], o["max_steps"], o["initial_state"], o["max_window_events"],
-        o["event_window"], o["exact_rms"], reducers,
+        [m._core for m in models],
+        o["t0"],
+        o["t_end"],
+        o["dt"],
+        o["rtol"],
+        atols,
+        o["method"],
+        o["max_step"],
+        o["max_steps"],
+        o["initial_state"],
+        o["max_window_events"],
+        o["event_window"],
+        o["exact_rms"],
+        reducers,
         np.array(scales, dtype=float).reshape(len(models), len(reducers)) if reducers else None,
-        0 if threads is None else int(threads), keep_flags, on_done if need_callback else None)
+        0 if threads is None else int(threads),
+        keep_flags,
+        on_done if need_callback else None,
+    )
     # Plain Python numbers, converted once (numpy scalars per item cost microseconds).
     done, status_out = out["done"].tolist(), out["status"].tolist()
     t_reached, stats_out = out["t_reached"].tolist(), out["stats"].tolist()
@@ -966,13 +1077,17 @@ def _run_variants(job: _Job, indices: Sequence[int], values: Sequence[tuple],
             state = "invalid"
         else:
             state = "failed"
-        row = {"status": state, "flag": out["flag"][k], "message": out["message"][k],
-               "t_reached": t_reached[k]}
+        row = {
+            "status": state,
+            "flag": out["flag"][k],
+            "message": out["message"][k],
+            "t_reached": t_reached[k],
+        }
         row.update(zip(STATS, stats_out[k]))
         metrics: dict[str, Any] = {}
         col = 0
         for si, (metric, n) in enumerate(builtin):
-            vals = values_out[k][col:col + n]
+            vals = values_out[k][col : col + n]
             metrics.update(zip(metric.names, metric.spec.finish(vals, contexts[k][si])))
             col += n
         if k in extra:
@@ -998,11 +1113,14 @@ def _call_metrics(callables: list[_Metric], sol: Solution) -> tuple[dict, str]:
         if isinstance(value, Mapping):
             for k, v in value.items():
                 out[f"{name}.{k}" if metric.prefixed else str(k)] = v
-        elif isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(value, bool):
+        elif isinstance(value, (numbers.Real, np.floating, np.integer)) and not isinstance(
+            value, bool
+        ):
             out[name] = value
         else:
-            error = error or (f"metric {name!r} must return a float or a dict, got "
-                              f"{type(value).__name__}")
+            error = error or (
+                f"metric {name!r} must return a float or a dict, got {type(value).__name__}"
+            )
     return out, error
 
 
@@ -1031,24 +1149,46 @@ class _Progress:
 
 
 # -- the sweep ------------------------------------------------------------------------------
-_SIMULATE_OPTIONS = ("t0", "rtol", "atol", "method", "max_step", "max_steps", "initial_state",
-                     "max_window_events", "event_window", "exact_rms", "oversample")
+_SIMULATE_OPTIONS = (
+    "t0",
+    "rtol",
+    "atol",
+    "method",
+    "max_step",
+    "max_steps",
+    "initial_state",
+    "max_window_events",
+    "event_window",
+    "exact_rms",
+    "oversample",
+)
 
 
 def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
     unknown = sorted(set(kw) - set(_SIMULATE_OPTIONS))
     if unknown:
-        raise TypeError(f"sweep() got unexpected keyword argument(s) {unknown}; simulate "
-                        f"options are {list(_SIMULATE_OPTIONS)}")
+        raise TypeError(
+            f"sweep() got unexpected keyword argument(s) {unknown}; simulate "
+            f"options are {list(_SIMULATE_OPTIONS)}"
+        )
     if kw.get("oversample", 1) != 1:
-        raise ValueError("sweep: oversample is not supported (peak, crest factor and kurtosis "
-                         "read the solver's grid); simulate the variants you need anti-aliased "
-                         "with gearcore.simulate(..., oversample=k)")
+        raise ValueError(
+            "sweep: oversample is not supported (peak, crest factor and kurtosis "
+            "read the solver's grid); simulate the variants you need anti-aliased "
+            "with gearcore.simulate(..., oversample=k)"
+        )
     options = checked_options(
-        t0=kw.get("t0", 0.0), t_end=t_end, dt=dt, rtol=kw.get("rtol", 1e-8),
-        method=kw.get("method", "bdf"), max_step=kw.get("max_step"),
-        max_steps=kw.get("max_steps"), max_window_events=kw.get("max_window_events", 200),
-        event_window=kw.get("event_window", 1e-5), exact_rms=kw.get("exact_rms", True))
+        t0=kw.get("t0", 0.0),
+        t_end=t_end,
+        dt=dt,
+        rtol=kw.get("rtol", 1e-8),
+        method=kw.get("method", "bdf"),
+        max_step=kw.get("max_step"),
+        max_steps=kw.get("max_steps"),
+        max_window_events=kw.get("max_window_events", 200),
+        event_window=kw.get("event_window", 1e-5),
+        exact_rms=kw.get("exact_rms", True),
+    )
     options["dt"] = _checks.positive(dt, "dt")
     initial = kw.get("initial_state")
     options["initial_state"] = [] if initial is None else [_state(initial)]
@@ -1062,8 +1202,9 @@ def _core_output_samples(t0: float, t_end: float, dt: float) -> int:
     n = (t_end - t0) / dt
     k = round(n)
     if not (k >= 1 and abs(n - k) <= 1e-9 * max(1.0, abs(n))):
-        raise ValueError(f"t_end - t0 = {t_end - t0!r} s must be a positive multiple of dt = "
-                         f"{dt!r} s")
+        raise ValueError(
+            f"t_end - t0 = {t_end - t0!r} s must be a positive multiple of dt = {dt!r} s"
+        )
     return int(k) + 1
 
 
@@ -1079,8 +1220,13 @@ def _check_windows(metrics: list[_Metric], options: dict) -> None:
         if w is None:
             continue
         found = _core.sample_window_uniform(t0, dt, n, t_last, w[0], w[1])
-        _checks.window_slice(found, w[0], w[1], what=f"metric {metric.names[0]!r}: window",
-                             inside=f"the run [{t0:g}, {t_last:g}] s")
+        _checks.window_slice(
+            found,
+            w[0],
+            w[1],
+            what=f"metric {metric.names[0]!r}: window",
+            inside=f"the run [{t0:g}, {t_last:g}] s",
+        )
 
 
 def _keep(keep: Any, n: int) -> frozenset:
@@ -1091,15 +1237,22 @@ def _keep(keep: Any, n: int) -> frozenset:
     try:
         out = frozenset(int(i) for i in keep)
     except (TypeError, ValueError):
-        raise ValueError(f"keep must be None, True or a list of variant indices, got {keep!r}") from None
+        raise ValueError(
+            f"keep must be None, True or a list of variant indices, got {keep!r}"
+        ) from None
     bad = [i for i in out if not 0 <= i < n]
     if bad:
         raise ValueError(f"keep: variant indices {sorted(bad)} are outside 0..{n - 1}")
     return out
 
 
-def _frame(names: list[str], values: list[tuple], rows: dict[int, dict],
-           solutions: dict[int, Solution] | None, metric_columns: list[str]) -> "pandas.DataFrame":
+def _frame(
+    names: list[str],
+    values: list[tuple],
+    rows: dict[int, dict],
+    solutions: dict[int, Solution] | None,
+    metric_columns: list[str],
+) -> pandas.DataFrame:
     import pandas as pd
 
     order = sorted(rows)
@@ -1117,8 +1270,11 @@ def _frame(names: list[str], values: list[tuple], rows: dict[int, dict],
             if k not in columns and k not in extra and k not in STATUS_COLUMNS and k != "solution":
                 extra.append(k)
     columns += extra + list(STATUS_COLUMNS) + (["solution"] if solutions is not None else [])
-    df = pd.DataFrame.from_records(records, columns=columns, index=None) if records else \
-        pd.DataFrame(columns=columns)
+    df = (
+        pd.DataFrame.from_records(records, columns=columns, index=None)
+        if records
+        else pd.DataFrame(columns=columns)
+    )
     df.index = pd.Index(order, name="variant")
     return df
 
@@ -1126,7 +1282,7 @@ def _frame(names: list[str], values: list[tuple], rows: dict[int, dict],
 @_with_metrics
 def sweep(
     model: Model | Callable[..., Model],
-    parameters: Mapping[str, Any] | "pandas.DataFrame" | None = None,
+    parameters: Mapping[str, Any] | pandas.DataFrame | None = None,
     *,
     t_end: float,
     dt: float,
@@ -1140,7 +1296,7 @@ def sweep(
     chunk_size: int | None = None,
     max_output_bytes: float = 4e9,
     **simulate_kwargs: Any,
-) -> "pandas.DataFrame":
+) -> pandas.DataFrame:
     """Simulate every variant of ``model`` and tabulate its metrics, one row per variant.
 
     Parameters
@@ -1242,16 +1398,23 @@ def sweep(
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
     if chunk_size is not None:
-        if isinstance(chunk_size, bool) or not isinstance(chunk_size, (int, np.integer)) \
-                or chunk_size < 1:
+        if (
+            isinstance(chunk_size, bool)
+            or not isinstance(chunk_size, (int, np.integer))
+            or chunk_size < 1
+        ):
             raise ValueError(f"chunk_size must be a positive integer or None, got {chunk_size!r}")
     if executor is not None and not isinstance(executor, cf.Executor):
-        raise ValueError("executor must be a concurrent.futures.Executor (e.g. "
-                         "ProcessPoolExecutor, dask's Client.get_executor()), got "
-                         f"{type(executor).__name__}")
+        raise ValueError(
+            "executor must be a concurrent.futures.Executor (e.g. "
+            "ProcessPoolExecutor, dask's Client.get_executor()), got "
+            f"{type(executor).__name__}"
+        )
     if not isinstance(model, Model) and not callable(model):
-        raise ValueError(f"model must be a gearcore.Model or a callable returning one, got "
-                         f"{type(model).__name__}")
+        raise ValueError(
+            f"model must be a gearcore.Model or a callable returning one, got "
+            f"{type(model).__name__}"
+        )
     budget = _checks.positive(max_output_bytes, "max_output_bytes")
     metric_list = _metrics(metrics)
     _check_windows(metric_list, options)
@@ -1259,8 +1422,10 @@ def sweep(
     n = len(table)
     kept = _keep(keep, n)
     if kept and executor is not None:
-        raise ValueError("keep is not supported with an executor (solutions stay where they "
-                         "were computed); run those variants locally")
+        raise ValueError(
+            "keep is not supported with an executor (solutions stay where they "
+            "were computed); run those variants locally"
+        )
     job = _Job(model, names, metric_list, options, atol)
     metric_columns = [c for m in metric_list if isinstance(m.spec, _Spec) for c in m.names]
 
@@ -1301,8 +1466,14 @@ def sweep(
             for lo in range(0, n, block):
                 idx = list(range(lo, min(lo + block, n)))
                 part, kept_part, interrupted = _run_variants(
-                    job, idx, values[lo:idx[-1] + 1], seeds[lo:idx[-1] + 1], threads,
-                    keep=kept, progress=bar if bar.active else None)
+                    job,
+                    idx,
+                    values[lo : idx[-1] + 1],
+                    seeds[lo : idx[-1] + 1],
+                    threads,
+                    keep=kept,
+                    progress=bar if bar.active else None,
+                )
                 rows.update(part)
                 solutions.update(kept_part)
                 if interrupted:
@@ -1314,13 +1485,21 @@ def sweep(
         partial = _frame(names, values, rows, solutions if kept else None, metric_columns)
         raise SweepInterrupted(
             f"sweep interrupted: {len(rows)} of {n} variants finished (see .partial)",
-            partial=partial) from None
+            partial=partial,
+        ) from None
     bar.close()
     return _frame(names, values, rows, solutions if kept else None, metric_columns)
 
 
-def _check_budget(n: int, n_columns: int, model: Model | None, samples: int, workers: int,
-                  kept: int, budget: float) -> None:
+def _check_budget(
+    n: int,
+    n_columns: int,
+    model: Model | None,
+    samples: int,
+    workers: int,
+    kept: int,
+    budget: float,
+) -> None:
     """Refuse a sweep whose table, kept solutions and in-flight signals exceed the budget."""
     table = n * row_bytes(n_columns)
     run = samples * output_bytes_per_sample(model) if model is not None else 0
@@ -1330,7 +1509,8 @@ def _check_budget(n: int, n_columns: int, model: Model | None, samples: int, wor
             f"the sweep would need about {(table + signals) / 1e9:.3g} GB ({n:,} result rows: "
             f"{table / 1e9:.3g} GB; {min(workers, n)} runs in flight + {kept} kept solutions "
             f"of {run / 1e9:.3g} GB each), above max_output_bytes={budget:.3g}: keep fewer "
-            "solutions, raise dt, shorten t_end, split the sweep, or raise max_output_bytes")
+            "solutions, raise dt, shorten t_end, split the sweep, or raise max_output_bytes"
+        )
 
 
 def _probe(job: _Job, values: tuple, rng: Any) -> Model | None:
@@ -1342,9 +1522,16 @@ def _probe(job: _Job, values: tuple, rng: Any) -> Model | None:
         return None
 
 
-def _run_on_executor(job: _Job, values: list[tuple], seeds: list[Any], executor: cf.Executor,
-                     threads: int | None, chunk_size: int | None, bar: _Progress,
-                     rows: dict[int, dict]) -> None:
+def _run_on_executor(
+    job: _Job,
+    values: list[tuple],
+    seeds: list[Any],
+    executor: cf.Executor,
+    threads: int | None,
+    chunk_size: int | None,
+    bar: _Progress,
+    rows: dict[int, dict],
+) -> None:
     n = len(values)
     if n == 0:
         return
@@ -1365,8 +1552,14 @@ def _run_on_executor(job: _Job, values: list[tuple], seeds: list[Any], executor:
     try:
         for lo in range(start, n, chunk_size):
             idx = list(range(lo, min(lo + chunk_size, n)))
-            fut = executor.submit(_run_chunk_threads, job, idx, [values[i] for i in idx],
-                                  [seeds[i] for i in idx], threads)
+            fut = executor.submit(
+                _run_chunk_threads,
+                job,
+                idx,
+                [values[i] for i in idx],
+                [seeds[i] for i in idx],
+                threads,
+            )
             futures[fut] = len(idx)
         for fut in cf.as_completed(futures):
             rows.update(fut.result())
@@ -1377,10 +1570,12 @@ def _run_on_executor(job: _Job, values: list[tuple], seeds: list[Any], executor:
         raise
 
 
-def _run_chunk_threads(job: _Job, indices: list[int], values: list[tuple], seeds: list[Any],
-                       threads: int | None) -> dict[int, dict]:
-    rows, _, interrupted = _run_variants(job, indices, values, seeds,
-                                         1 if threads is None else threads)
+def _run_chunk_threads(
+    job: _Job, indices: list[int], values: list[tuple], seeds: list[Any], threads: int | None
+) -> dict[int, dict]:
+    rows, _, interrupted = _run_variants(
+        job, indices, values, seeds, 1 if threads is None else threads
+    )
     if interrupted:
         raise KeyboardInterrupt
     return rows

@@ -74,11 +74,12 @@ __all__ = [
 _TWO_PI = 2.0 * math.pi
 DEFAULT_SHAFT_HARMONICS = 2
 _METHODS = ("cubic", "linear")
-_BLOCK_POINTS = 1 << 20     # grid points resampled per block of revolutions
-_MARGIN = 32                # samples beyond a block in its spline
+_BLOCK_POINTS = 1 << 20  # grid points resampled per block of revolutions
+_MARGIN = 32  # samples beyond a block in its spline
 
 
 # -- argument checks ------------------------------------------------------------------
+
 
 def _int(value: Any, name: str, minimum: int) -> int:
     if isinstance(value, bool):
@@ -101,7 +102,9 @@ def _real_array(value: Any, name: str) -> np.ndarray:
         raise ValueError(f"{name} must have at least one dimension, got the scalar {value!r}")
     if not np.all(np.isfinite(arr)):
         bad = int(np.flatnonzero(~np.isfinite(arr.ravel()))[0])
-        raise ValueError(f"{name} must be finite, got {float(arr.ravel()[bad])!r} at flat index {bad}")
+        raise ValueError(
+            f"{name} must be finite, got {float(arr.ravel()[bad])!r} at flat index {bad}"
+        )
     return arr
 
 
@@ -116,7 +119,8 @@ def _increasing(value: Any, name: str, n: int | None = None) -> np.ndarray:
         i = int(np.flatnonzero(step <= 0.0)[0])
         raise ValueError(
             f"{name} must be strictly increasing, got {name}[{i}] = {arr[i]!r} followed by "
-            f"{name}[{i + 1}] = {arr[i + 1]!r}")
+            f"{name}[{i + 1}] = {arr[i + 1]!r}"
+        )
     return arr
 
 
@@ -162,7 +166,7 @@ def _pulse_times(tacho: Any, times: np.ndarray) -> np.ndarray:
     last_low_index = np.where(last_low >= 0, low[np.maximum(last_low, 0)], -1)
     previous = np.concatenate(([-1], i[:-1]))
     keep = last_low_index > previous
-    if i.size and not keep[0] and arr[:i[0] + 1].max() < level:
+    if i.size and not keep[0] and arr[: i[0] + 1].max() < level:
         keep[0] = True
     i = i[keep]
     frac = (level - arr[i]) / (arr[i + 1] - arr[i])
@@ -176,11 +180,13 @@ def _tsa_array(x: Any, name: str = "x") -> np.ndarray:
     if arr.shape[-1] < 4:
         raise ValueError(
             f"{name} must hold one revolution of at least 4 samples along its last axis, "
-            f"got shape {arr.shape}")
+            f"got shape {arr.shape}"
+        )
     return arr
 
 
 # -- the average ------------------------------------------------------------------------
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class SynchronousAverage:
@@ -222,9 +228,11 @@ class SynchronousAverage:
         return self.signal.astype(dtype)
 
     def __repr__(self) -> str:
-        return (f"SynchronousAverage(revolutions={self.revolutions}, "
-                f"samples_per_rev={self.samples_per_rev}, shape={self.signal.shape}, "
-                f"shaft_frequency={self.shaft_frequency:.6g} Hz)")
+        return (
+            f"SynchronousAverage(revolutions={self.revolutions}, "
+            f"samples_per_rev={self.samples_per_rev}, shape={self.signal.shape}, "
+            f"shaft_frequency={self.shaft_frequency:.6g} Hz)"
+        )
 
 
 def synchronous_average(
@@ -303,13 +311,17 @@ def synchronous_average(
     xs = _real_array(x, "x")
     n = xs.shape[-1]
     if n < 2:
-        raise ValueError(f"x must have at least 2 samples along its last axis, got shape {xs.shape}")
+        raise ValueError(
+            f"x must have at least 2 samples along its last axis, got shape {xs.shape}"
+        )
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
     if (angle is None) == (tacho is None):
-        raise ValueError("give exactly one of angle (rad per sample) or tacho (pulses), "
-                         f"got angle={'None' if angle is None else 'array'}, "
-                         f"tacho={'None' if tacho is None else 'array'}")
+        raise ValueError(
+            "give exactly one of angle (rad per sample) or tacho (pulses), "
+            f"got angle={'None' if angle is None else 'array'}, "
+            f"tacho={'None' if tacho is None else 'array'}"
+        )
     times = _times(fs, t, n)
 
     if angle is not None:
@@ -342,7 +354,8 @@ def synchronous_average(
                 raise ValueError(
                     "tacho: the shaft angle interpolated between the pulses is not "
                     "increasing (the speed changes too fast for the pulse rate, or "
-                    "spurious pulses); give more pulses_per_rev or the angle directly")
+                    "spurious pulses); give more pulses_per_rev or the angle directly"
+                )
         start = 0.0
 
     if revolutions is None:
@@ -352,7 +365,8 @@ def synchronous_average(
         if m > available:
             raise ValueError(
                 f"revolutions={m} but only {max(available, 0)} whole revolution(s) are "
-                f"available ({span})")
+                f"available ({span})"
+            )
     if m < 1:
         raise ValueError(f"x must cover at least one whole revolution, got none ({span})")
 
@@ -403,15 +417,18 @@ def synchronous_average(
 
 # -- regular / residual / difference ------------------------------------------------------
 
-def _order_sets(n: int, teeth: Any, shaft_harmonics: Any, mesh_harmonics: Any,
-                sidebands: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+
+def _order_sets(
+    n: int, teeth: Any, shaft_harmonics: Any, mesh_harmonics: Any, sidebands: Any
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Boolean masks over the rfft bins (orders 0..n//2): regular, sidebands, mesh."""
     nyquist = n // 2
     z = _int(teeth, "teeth", 1)
     if z > nyquist:
         raise ValueError(
             f"teeth={z}: the mesh order is above the Nyquist order {nyquist} of a TSA with "
-            f"{n} samples per revolution")
+            f"{n} samples per revolution"
+        )
     ns = _int(shaft_harmonics, "shaft_harmonics", 0)
     if mesh_harmonics is None:
         nm = nyquist // z
@@ -420,11 +437,14 @@ def _order_sets(n: int, teeth: Any, shaft_harmonics: Any, mesh_harmonics: Any,
         if nm * z > nyquist:
             raise ValueError(
                 f"mesh_harmonics={nm}: harmonic {nm} of the mesh (order {nm * z}) is above the "
-                f"Nyquist order {nyquist} of a TSA with {n} samples per revolution")
+                f"Nyquist order {nyquist} of a TSA with {n} samples per revolution"
+            )
     nsb = _int(sidebands, "sidebands", 0)
     if nsb >= z:
-        raise ValueError(f"sidebands={nsb} must be below teeth={z} (sidebands of adjacent "
-                         "mesh harmonics would overlap)")
+        raise ValueError(
+            f"sidebands={nsb} must be below teeth={z} (sidebands of adjacent "
+            "mesh harmonics would overlap)"
+        )
     orders = np.arange(nyquist + 1)
     mesh = np.zeros(nyquist + 1, dtype=bool)
     mesh[z * np.arange(1, nm + 1)] = True
@@ -466,8 +486,14 @@ class Decomposition:
     difference: np.ndarray
 
 
-def decompose(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
-              mesh_harmonics: int | None = None, sidebands: int = 1) -> Decomposition:
+def decompose(
+    x: Any,
+    teeth: int,
+    *,
+    shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
+    mesh_harmonics: int | None = None,
+    sidebands: int = 1,
+) -> Decomposition:
     """Regular, residual and difference signals of a TSA, from one FFT.
 
     Parameters
@@ -510,8 +536,13 @@ def decompose(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMON
     )
 
 
-def regular(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
-            mesh_harmonics: int | None = None) -> np.ndarray:
+def regular(
+    x: Any,
+    teeth: int,
+    *,
+    shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
+    mesh_harmonics: int | None = None,
+) -> np.ndarray:
     """Regular signal of a TSA: its mean, shaft orders and mesh harmonics.
 
     ``regular = mean + orders 1..shaft_harmonics + orders k z (k = 1..mesh_harmonics)``,
@@ -549,8 +580,13 @@ def regular(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONIC
     return _keep(_rfft(arr), reg, n)
 
 
-def residual(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
-             mesh_harmonics: int | None = None) -> np.ndarray:
+def residual(
+    x: Any,
+    teeth: int,
+    *,
+    shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
+    mesh_harmonics: int | None = None,
+) -> np.ndarray:
     """Residual signal of a TSA: TSA - :func:`regular`.
 
     Lebold et al. (2000): the TSA with the shaft frequency and its harmonics and the mesh
@@ -588,8 +624,14 @@ def residual(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONI
     return _keep(_rfft(arr), ~reg, n)
 
 
-def difference(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
-               mesh_harmonics: int | None = None, sidebands: int = 1) -> np.ndarray:
+def difference(
+    x: Any,
+    teeth: int,
+    *,
+    shaft_harmonics: int = DEFAULT_SHAFT_HARMONICS,
+    mesh_harmonics: int | None = None,
+    sidebands: int = 1,
+) -> np.ndarray:
     """Difference signal of a TSA: :func:`residual` - the mesh sidebands.
 
     Lebold et al. (2000): the TSA with the regular meshing components (shaft orders, mesh
@@ -624,5 +666,10 @@ def difference(x: Any, teeth: int, *, shaft_harmonics: int = DEFAULT_SHAFT_HARMO
         integer argument is out of range, or an order asked for (``teeth``, its
         ``mesh_harmonics``) is above the Nyquist order N // 2, or ``sidebands >= teeth``.
     """
-    return decompose(x, teeth, shaft_harmonics=shaft_harmonics,
-                     mesh_harmonics=mesh_harmonics, sidebands=sidebands).difference
+    return decompose(
+        x,
+        teeth,
+        shaft_harmonics=shaft_harmonics,
+        mesh_harmonics=mesh_harmonics,
+        sidebands=sidebands,
+    ).difference

@@ -77,8 +77,8 @@ struct VariantResult {
     std::string message;
     double t_reached = 0.0;
     SolverStats stats;
-    double seconds = 0.0;          // wall time of the variant (simulate + reducers)
-    std::vector<double> values;    // one per reducer; NaN unless the run succeeded
+    double seconds = 0.0;                // wall time of the variant (simulate + reducers)
+    std::vector<double> values;          // one per reducer; NaN unless the run succeeded
     std::unique_ptr<Solution> solution;  // when kept (BatchOptions::keep)
 };
 

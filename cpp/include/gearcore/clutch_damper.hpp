@@ -51,8 +51,7 @@ public:
     // friction_speed (v_reg) in rad/s of delta'. Throws std::invalid_argument naming the
     // argument and its value.
     ClutchDamper(std::string name, std::vector<Term> terms, std::vector<ClutchStage> drive,
-                 std::vector<ClutchStage> coast, double end_stop_stiffness,
-                 double friction_speed);
+                 std::vector<ClutchStage> coast, double end_stop_stiffness, double friction_speed);
 
     std::unique_ptr<Element> clone() const override;
     const char* kind() const override { return "clutch_damper"; }

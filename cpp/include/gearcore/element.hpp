@@ -73,8 +73,8 @@ public:
     // deactivates such a root and never reports the state leaving it, so the mode must
     // already be the side the state departs to, the sign of the first non-zero
     // derivative. Elements with surfaces override it; the default writes zeros.
-    virtual void surface_rates(const LawInput& in, double accel, double phase_accel,
-                               double* dg, double* d2g) const;
+    virtual void surface_rates(const LawInput& in, double accel, double phase_accel, double* dg,
+                               double* d2g) const;
 
     // A lower bound on the time before the deflection can reach one of the element's
     // switching surfaces, from the current delta, rate and acceleration `accel`

@@ -93,9 +93,9 @@ struct MeshOffset {
 struct ToothDefect {
     bool on_gear = false;  // false: pinion tooth
     int tooth = 0;
-    double width = 0.0;    // m, 0 < width <= face width
-    double k_unit = 0.0;   // N/m per m of face width lost; 0: k_pair / face_width
-    double depth = 0.0;    // m, added to the error of every pair the tooth is in
+    double width = 0.0;   // m, 0 < width <= face width
+    double k_unit = 0.0;  // N/m per m of face width lost; 0: k_pair / face_width
+    double depth = 0.0;   // m, added to the error of every pair the tooth is in
 };
 
 struct GearMeshSpec {
@@ -107,7 +107,7 @@ struct GearMeshSpec {
     double backlash = 0.0;  // m along the line of action, total
     double damping = 0.0;   // N s/m, mean mesh damping
     ContactLaw law = ContactLaw::elastobacklash;
-    double phase_offset = 0.0;  // rad of pinion angle
+    double phase_offset = 0.0;          // rad of pinion angle
     std::vector<double> pinion_errors;  // m per pinion tooth (empty: none)
     std::vector<double> gear_errors;    // m per gear tooth
     std::vector<ToothDefect> defects;
@@ -154,14 +154,14 @@ public:
     int reported_mode(const LawInput& in) const override;
 
     // Introspection (tests, Python).
-    double period() const { return period_; }             // p = 2 pi / z_p
-    double contact_length() const { return length_; }     // L
-    double mean_stiffness() const { return k_mean_; }     // k_mean, N/m
-    double pair_stiffness() const { return k_pair_; }     // k_pair, profile maximum
-    int slots() const { return slots_; }                  // S
+    double period() const { return period_; }          // p = 2 pi / z_p
+    double contact_length() const { return length_; }  // L
+    double mean_stiffness() const { return k_mean_; }  // k_mean, N/m
+    double pair_stiffness() const { return k_pair_; }  // k_pair, profile maximum
+    int slots() const { return slots_; }               // S
     int num_phase() const { return static_cast<int>(phase_points_.size()); }
     const std::vector<double>& phase_points() const { return phase_points_; }  // events mod p
-    int bridged_jumps() const { return bridged_; }        // jumps interpolated per pair
+    int bridged_jumps() const { return bridged_; }  // jumps interpolated per pair
     const GearMeshSpec& spec() const { return spec_; }
     // Stiffness factor rho of pair n.
     double pair_scale(long n) const;
@@ -218,7 +218,7 @@ private:
     std::vector<double> phase_points_;  // sorted in [0, p)
     std::vector<double> dk_pinion_, dk_gear_, depth_pinion_, depth_gear_;
     int bridged_ = 0;
-    long codes_ = 1;  // 2 K, or 1 without phase events
+    long codes_ = 1;        // 2 K, or 1 without phase events
     long flank_codes_ = 1;  // 3^S
     std::vector<double> offset_jumps_;
     std::vector<int> jump_segments_;  // the first segment after each jump

@@ -33,15 +33,15 @@
 #include <stddef.h>
 
 #if defined(_WIN32)
-#  if defined(GEARCORE_C_BUILDING)
-#    define GEARCORE_C_API __declspec(dllexport)
-#  else
-#    define GEARCORE_C_API __declspec(dllimport)
-#  endif
-#elif defined(__GNUC__)
-#  define GEARCORE_C_API __attribute__((visibility("default")))
+#if defined(GEARCORE_C_BUILDING)
+#define GEARCORE_C_API __declspec(dllexport)
 #else
-#  define GEARCORE_C_API
+#define GEARCORE_C_API __declspec(dllimport)
+#endif
+#elif defined(__GNUC__)
+#define GEARCORE_C_API __attribute__((visibility("default")))
+#else
+#define GEARCORE_C_API
 #endif
 
 #ifdef __cplusplus
@@ -57,9 +57,10 @@ extern "C" {
 #define GEARCORE_ERROR_INVALID_ARGUMENT 3 /* a bad value, unknown name, incomplete model */
 #define GEARCORE_ERROR_INTEGRATION 4      /* the solver failed; a partial solution exists */
 #define GEARCORE_ERROR_OUT_OF_MEMORY 5
-#define GEARCORE_ERROR_INTERNAL 6         /* an unexpected failure inside the library */
-#define GEARCORE_INTERRUPTED 7            /* the poll callback stopped the run; a partial
-                                             solution exists (gearcore_simulate_polled) */
+#define GEARCORE_ERROR_INTERNAL 6 /* an unexpected failure inside the library */
+#define GEARCORE_INTERRUPTED                          \
+    7 /* the poll callback stopped the run; a partial \
+         solution exists (gearcore_simulate_polled) */
 
 /* The run's flag (gearcore_solution_status) when gearcore itself stopped it; otherwise
  * CVODE's own flag (0 on success, negative on failure). */
@@ -86,17 +87,17 @@ typedef struct gearcore_solution gearcore_solution;
 
 /* Simulation options. Fill with gearcore_options_init, then change what you need. */
 typedef struct gearcore_options {
-    double t0;       /* s, start time (default 0) */
-    double t_end;    /* s, end time (default 1) */
-    double dt;       /* s, output interval; t_end - t0 a multiple of it (default 1e-4) */
-    double rtol;     /* relative tolerance (default 1e-8) */
-    double atol;     /* absolute tolerance of every state in SI units; 0 (default):
-                        per-state defaults, rtol times each state's physical scale */
-    double max_step; /* s, fixed step cap; 0 (default): the adaptive contact-aware cap */
-    long max_steps;  /* step budget; 0 (default): 5e6 per simulated second, at least 5e5 */
-    int method;      /* GEARCORE_METHOD_BDF (default) or GEARCORE_METHOD_ADAMS */
-    int exact_rms;   /* nonzero (default): integrate acceleration^2 along the steps, so
-                        gearcore_solution_rms is exact whatever dt */
+    double t0;               /* s, start time (default 0) */
+    double t_end;            /* s, end time (default 1) */
+    double dt;               /* s, output interval; t_end - t0 a multiple of it (default 1e-4) */
+    double rtol;             /* relative tolerance (default 1e-8) */
+    double atol;             /* absolute tolerance of every state in SI units; 0 (default):
+                                per-state defaults, rtol times each state's physical scale */
+    double max_step;         /* s, fixed step cap; 0 (default): the adaptive contact-aware cap */
+    long max_steps;          /* step budget; 0 (default): 5e6 per simulated second, at least 5e5 */
+    int method;              /* GEARCORE_METHOD_BDF (default) or GEARCORE_METHOD_ADAMS */
+    int exact_rms;           /* nonzero (default): integrate acceleration^2 along the steps, so
+                                gearcore_solution_rms is exact whatever dt */
     double max_output_bytes; /* memory budget of the output arrays (default 4e9): a run
                                 needing more is refused up front (a typo in dt) */
 } gearcore_options;
@@ -145,49 +146,47 @@ GEARCORE_C_API int gearcore_model_free(gearcore_model* model);
  * the DOF's index (may be NULL when not wanted). */
 GEARCORE_C_API int gearcore_model_add_inertia(gearcore_model* model, const char* name,
                                               double inertia, int* index_out);
-GEARCORE_C_API int gearcore_model_add_mass(gearcore_model* model, const char* name,
-                                           double mass, int* index_out);
+GEARCORE_C_API int gearcore_model_add_mass(gearcore_model* model, const char* name, double mass,
+                                           int* index_out);
 /* Impose q(t) = position + speed t + sum A cos(omega t + phase) on a DOF. */
-GEARCORE_C_API int gearcore_model_prescribe(gearcore_model* model, const char* dof,
-                                            double position, double speed, int n_harmonics,
-                                            const double* harmonics);
+GEARCORE_C_API int gearcore_model_prescribe(gearcore_model* model, const char* dof, double position,
+                                            double speed, int n_harmonics, const double* harmonics);
 /* Nominal motion of a free DOF: position + speed t + acceleration t^2/2. The solver
  * integrates the deviation from it; the initial state stays on it unless set. */
-GEARCORE_C_API int gearcore_model_set_speed(gearcore_model* model, const char* dof,
-                                            double speed, double acceleration,
-                                            double position);
+GEARCORE_C_API int gearcore_model_set_speed(gearcore_model* model, const char* dof, double speed,
+                                            double acceleration, double position);
 /* Absolute initial position and/or velocity (has_position / has_velocity nonzero to
  * set that part; the other keeps its previous setting). */
 GEARCORE_C_API int gearcore_model_set_initial(gearcore_model* model, const char* dof,
-                                              int has_position, double position,
-                                              int has_velocity, double velocity);
+                                              int has_position, double position, int has_velocity,
+                                              double velocity);
 
 /* Elements on delta = arm_a q_a - arm_b q_b (b NULL or "": ground). */
 /* Linear spring-damper f = stiffness delta + damping delta'. */
-GEARCORE_C_API int gearcore_model_add_spring(gearcore_model* model, const char* name,
-                                             const char* a, const char* b, double stiffness,
-                                             double damping, double arm_a, double arm_b);
+GEARCORE_C_API int gearcore_model_add_spring(gearcore_model* model, const char* name, const char* a,
+                                             const char* b, double stiffness, double damping,
+                                             double arm_a, double arm_b);
 /* Drag f = viscous delta' + coulomb tanh(delta'/coulomb_speed). */
-GEARCORE_C_API int gearcore_model_add_drag(gearcore_model* model, const char* name,
-                                           const char* a, const char* b, double viscous,
-                                           double coulomb, double coulomb_speed,
-                                           double arm_a, double arm_b);
+GEARCORE_C_API int gearcore_model_add_drag(gearcore_model* model, const char* name, const char* a,
+                                           const char* b, double viscous, double coulomb,
+                                           double coulomb_speed, double arm_a, double arm_b);
 /* Backlash: free inside |delta| < backlash/2, a spring-damper on the penetration in
  * contact, never pulling; law GEARCORE_LAW_*. */
 GEARCORE_C_API int gearcore_model_add_clearance(gearcore_model* model, const char* name,
-                                                const char* a, const char* b,
-                                                double stiffness, double backlash,
-                                                double damping, double arm_a, double arm_b,
-                                                int law);
+                                                const char* a, const char* b, double stiffness,
+                                                double backlash, double damping, double arm_a,
+                                                double arm_b, int law);
 /* Multi-stage clutch damper (see gearcore/clutch_damper.hpp). drive: n_drive quadruples
  * (end_angle rad, stiffness N m/rad, friction N m, damping N m s/rad) from zero twist
  * outwards; coast likewise for negative twist, or n_coast 0 (coast may be NULL) for the
  * mirror image of drive. end_stop_stiffness N m/rad; friction_speed rad/s (the tanh
  * regularization speed of the friction; the Python default is 1e-3). */
-GEARCORE_C_API int gearcore_model_add_clutch_damper(
-    gearcore_model* model, const char* name, const char* a, const char* b, int n_drive,
-    const double* drive, int n_coast, const double* coast, double end_stop_stiffness,
-    double friction_speed, double arm_a, double arm_b);
+GEARCORE_C_API int gearcore_model_add_clutch_damper(gearcore_model* model, const char* name,
+                                                    const char* a, const char* b, int n_drive,
+                                                    const double* drive, int n_coast,
+                                                    const double* coast, double end_stop_stiffness,
+                                                    double friction_speed, double arm_a,
+                                                    double arm_b);
 /* A localized tooth defect (pit, spall) across `width` m of the face of one tooth. */
 typedef struct gearcore_tooth_defect {
     int on_gear;   /* 0: a pinion tooth, nonzero: a gear tooth */
@@ -213,24 +212,24 @@ typedef struct gearcore_gear_mesh {
     int teeth_pinion;
     int teeth_gear;
     int n_segments;
-    const double* knots;       /* n_segments + 1 */
-    const double* stiffness;   /* 4 n_segments */
-    const double* error;       /* 4 n_segments, or NULL */
-    double backlash;           /* m along the line of action, total (default 0) */
-    double damping;            /* N s/m, mean mesh damping (default 0) */
-    int law;                   /* GEARCORE_LAW_* (default ElastoBacklash) */
-    double phase_offset;       /* rad of pinion angle (default 0) */
-    int n_pinion_errors;       /* per-tooth errors, m (default none) */
+    const double* knots;     /* n_segments + 1 */
+    const double* stiffness; /* 4 n_segments */
+    const double* error;     /* 4 n_segments, or NULL */
+    double backlash;         /* m along the line of action, total (default 0) */
+    double damping;          /* N s/m, mean mesh damping (default 0) */
+    int law;                 /* GEARCORE_LAW_* (default ElastoBacklash) */
+    double phase_offset;     /* rad of pinion angle (default 0) */
+    int n_pinion_errors;     /* per-tooth errors, m (default none) */
     const double* pinion_errors;
     int n_gear_errors;
     const double* gear_errors;
-    int n_defects;             /* default none */
+    int n_defects; /* default none */
     const gearcore_tooth_defect* defects;
-    double face_width;         /* m; needed with defects */
-    int error_in_damping;      /* nonzero: the damping force acts on delta - error too */
-    double jump_threshold;     /* summed stiffness jumps below this fraction of the mean
-                                  stiffness are bridged, not events (default 0.05) */
-    double jump_width;         /* fraction of a pitch a bridged jump is spread over (0.02) */
+    double face_width;     /* m; needed with defects */
+    int error_in_damping;  /* nonzero: the damping force acts on delta - error too */
+    double jump_threshold; /* summed stiffness jumps below this fraction of the mean
+                              stiffness are bridged, not events (default 0.05) */
+    double jump_width;     /* fraction of a pitch a bridged jump is spread over (0.02) */
 } gearcore_gear_mesh;
 
 /* The defaults listed in gearcore_gear_mesh (radii, teeth and profile zero/NULL). */
@@ -244,16 +243,14 @@ GEARCORE_C_API int gearcore_model_add_gear_mesh(gearcore_model* model, const cha
                                                 const char* lateral_gear,
                                                 const gearcore_gear_mesh* mesh);
 /* Load on a free DOF: mean + sum A cos(omega t + phase), N m or N. */
-GEARCORE_C_API int gearcore_model_add_load(gearcore_model* model, const char* name,
-                                           const char* dof, double mean, int n_harmonics,
-                                           const double* harmonics);
+GEARCORE_C_API int gearcore_model_add_load(gearcore_model* model, const char* name, const char* dof,
+                                           double mean, int n_harmonics, const double* harmonics);
 /* Crank-angle load: mean + sum A cos(order theta_ref + phase), with n_orders triples
  * (order per revolution, amplitude, phase rad) and theta_ref the absolute angle of the
  * rotational DOF `reference`. */
 GEARCORE_C_API int gearcore_model_add_angle_load(gearcore_model* model, const char* name,
                                                  const char* dof, const char* reference,
-                                                 double mean, int n_orders,
-                                                 const double* orders);
+                                                 double mean, int n_orders, const double* orders);
 
 GEARCORE_C_API int gearcore_model_num_dofs(const gearcore_model* model, int* out);
 GEARCORE_C_API int gearcore_model_dof_index(const gearcore_model* model, const char* name,
@@ -268,8 +265,7 @@ GEARCORE_C_API int gearcore_options_init(gearcore_options* options);
  * GEARCORE_ERROR_INTEGRATION *out is the partial solution up to the failure (free it
  * too) and the message names the CVODE flag and the time reached. On any other error
  * *out is set to NULL. The model may be freed or changed afterwards. */
-GEARCORE_C_API int gearcore_simulate(const gearcore_model* model,
-                                     const gearcore_options* options,
+GEARCORE_C_API int gearcore_simulate(const gearcore_model* model, const gearcore_options* options,
                                      gearcore_solution** out);
 /* Called by gearcore_simulate_polled about every 200 solver steps, on the calling
  * thread, with the simulated time reached (s) and the caller's user_data: progress for
@@ -282,28 +278,24 @@ typedef int (*gearcore_poll_fn)(double t_reached, void* user_data);
  * (free it too; gearcore_solution_status gives GEARCORE_FLAG_INTERRUPTED and the time
  * reached; its samples end at the last output time before it). */
 GEARCORE_C_API int gearcore_simulate_polled(const gearcore_model* model,
-                                            const gearcore_options* options,
-                                            gearcore_poll_fn poll, void* user_data,
-                                            gearcore_solution** out);
+                                            const gearcore_options* options, gearcore_poll_fn poll,
+                                            void* user_data, gearcore_solution** out);
 /* Frees the solution (and every signal pointer obtained from it); NULL is allowed. */
 GEARCORE_C_API int gearcore_solution_free(gearcore_solution* solution);
 
 /* -- outputs -------------------------------------------------------------------------- */
 
 /* Samples computed (fewer than requested after a failure). */
-GEARCORE_C_API int gearcore_solution_num_samples(const gearcore_solution* solution,
-                                                 long* out);
+GEARCORE_C_API int gearcore_solution_num_samples(const gearcore_solution* solution, long* out);
 /* Sample times, s: *out points to num_samples doubles owned by the solution. */
-GEARCORE_C_API int gearcore_solution_times(const gearcore_solution* solution,
-                                           const double** out);
+GEARCORE_C_API int gearcore_solution_times(const gearcore_solution* solution, const double** out);
 /* One DOF's signal (GEARCORE_POSITION ... GEARCORE_REACTION): num_samples doubles owned
  * by the solution. */
-GEARCORE_C_API int gearcore_solution_signal(const gearcore_solution* solution,
-                                            const char* dof, int quantity,
-                                            const double** out);
+GEARCORE_C_API int gearcore_solution_signal(const gearcore_solution* solution, const char* dof,
+                                            int quantity, const double** out);
 /* An element's force (N m or N per unit of its delta), num_samples doubles. */
-GEARCORE_C_API int gearcore_solution_force(const gearcore_solution* solution,
-                                           const char* element, const double** out);
+GEARCORE_C_API int gearcore_solution_force(const gearcore_solution* solution, const char* element,
+                                           const double** out);
 /* Exact RMS of a DOF's acceleration over the window [t_from, t_to] s (edges at the
  * nearest samples, as Solution.rms in Python), from the acceleration^2 integral over
  * the solver steps: impacts between samples count in full. Needs exact_rms. */
@@ -321,8 +313,7 @@ GEARCORE_C_API int gearcore_solution_event(const gearcore_solution* solution, lo
 /* The index of an element (gearcore_event.element) from its name. */
 GEARCORE_C_API int gearcore_solution_element_index(const gearcore_solution* solution,
                                                    const char* element, int* out);
-GEARCORE_C_API int gearcore_solution_stats(const gearcore_solution* solution,
-                                           gearcore_stats* out);
+GEARCORE_C_API int gearcore_solution_stats(const gearcore_solution* solution, gearcore_stats* out);
 /* The run's outcome: its flag (0 on success; GEARCORE_FLAG_* when gearcore stopped it,
  * else CVODE's negative flag) and the time reached, s. */
 GEARCORE_C_API int gearcore_solution_status(const gearcore_solution* solution, int* flag,

@@ -8,11 +8,11 @@
 namespace gearcore {
 
 struct LinearMatrices {
-    Eigen::VectorXd mass;       // diagonal of M
-    Eigen::MatrixXd stiffness;  // K = sum over elements of k * c c^T
-    Eigen::MatrixXd damping;    // C = sum over elements of c_v * c c^T
-    std::vector<int> free_dofs;  // model DOF index of each row
-    int rigid_body_modes = 0;   // from connectivity, not from eigenvalues
+    Eigen::VectorXd mass;                   // diagonal of M
+    Eigen::MatrixXd stiffness;              // K = sum over elements of k * c c^T
+    Eigen::MatrixXd damping;                // C = sum over elements of c_v * c c^T
+    std::vector<int> free_dofs;             // model DOF index of each row
+    int rigid_body_modes = 0;               // from connectivity, not from eigenvalues
     std::vector<double> element_stiffness;  // k used per element (model order)
 };
 

@@ -56,18 +56,18 @@ void reduce_batch(const float* base, const std::int64_t* offsets, std::int64_t n
 // 0: the mean of (x - center)^k). A second pass over the data, blocked like reduce. The
 // samples are scaled before the subtraction (exact for a power of two), so neither the
 // deviations nor their powers overflow where the scaled result is representable.
-double central_moment(const double* x, std::int64_t n, std::int64_t stride, double center,
-                      int k, bool omit_nan, int scale = 0);
-double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center,
-                      int k, bool omit_nan, int scale = 0);
+double central_moment(const double* x, std::int64_t n, std::int64_t stride, double center, int k,
+                      bool omit_nan, int scale = 0);
+double central_moment(const float* x, std::int64_t n, std::int64_t stride, double center, int k,
+                      bool omit_nan, int scale = 0);
 
 // mean((x - mean)^k) / std^k of the signal that m reduces (m = reduce(x, n, stride,
 // omit_nan)); NaN where kurtosis is. Computed in a power-of-two scale chosen from the
 // largest |x - mean|, so it is finite wherever the ratio is representable (k <= 64).
-double standardized_moment(const double* x, std::int64_t n, std::int64_t stride,
-                           const Moments& m, int k, bool omit_nan);
-double standardized_moment(const float* x, std::int64_t n, std::int64_t stride,
-                           const Moments& m, int k, bool omit_nan);
+double standardized_moment(const double* x, std::int64_t n, std::int64_t stride, const Moments& m,
+                           int k, bool omit_nan);
+double standardized_moment(const float* x, std::int64_t n, std::int64_t stride, const Moments& m,
+                           int k, bool omit_nan);
 
 // Statistics derived from a reduction. NaN where undefined: no samples, NaN samples under
 // propagation, or a constant signal for the normalized moments (see is_constant).

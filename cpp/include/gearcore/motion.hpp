@@ -69,9 +69,9 @@ inline double harmonics_accel_square_integral(const std::vector<Harmonic>& terms
         for (size_t k = 0; k < n; ++k) {
             const double w_diff = terms[j].omega - terms[k].omega;
             const double x_diff = 0.5 * w_diff * dt;
-            const double diff = term(w_diff, c[j] * c[k] + s[j] * s[k],
-                                     std::abs(x_diff) < 1.0 ? std::sin(x_diff)
-                                                            : sh[j] * ch[k] - ch[j] * sh[k]);
+            const double diff =
+                term(w_diff, c[j] * c[k] + s[j] * s[k],
+                     std::abs(x_diff) < 1.0 ? std::sin(x_diff) : sh[j] * ch[k] - ch[j] * sh[k]);
             const double plus = term(terms[j].omega + terms[k].omega, c[j] * c[k] - s[j] * s[k],
                                      sh[j] * ch[k] + ch[j] * sh[k]);
             sum += 0.5 * b[j] * b[k] * (diff + plus);

@@ -92,7 +92,7 @@ private:
     struct ElementSlot {
         const Element* law;
         std::vector<Term> terms;
-        std::vector<int> state;  // state index of each term's DOF, -1 if prescribed
+        std::vector<int> state;               // state index of each term's DOF, -1 if prescribed
         double nominal0, nominal1, nominal2;  // delta_nom = n0 + n1 t + n2 t^2 / 2
         int surface_offset;
         int phase_dof;    // Element::phase_dof(), -1 for none

@@ -21,7 +21,7 @@ struct SimulationOptions {
     std::vector<double> atol;
     Method method = Method::bdf;
     double max_step = 0.0;  // 0: default_max_step()
-    long max_steps = 0;  // 0: default_max_steps()
+    long max_steps = 0;     // 0: default_max_steps()
     // Deviation state at t0 (layout of Network); empty: the model's initial conditions.
     std::vector<double> initial_state;
     // Polled every `interrupt_interval` steps with the time reached, s; returning true

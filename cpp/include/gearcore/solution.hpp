@@ -40,11 +40,11 @@ struct Solution {
     // Integral of acceleration^2 from t0 to each sample, step by step from the solver's
     // dense output (steps never straddle an event; prescribed DOFs in closed form): RMS values over
     // any window of samples are exact to the integration tolerance, whatever dt is.
-    std::vector<double> acceleration_square_integral;      // [dof][sample]
-    bool exact_rms = false;  // whether acceleration_square_integral was computed
-    std::vector<double> force;                             // [element][sample]
-    std::vector<double> reaction;                          // [dof][sample], 0 if free
-    std::vector<signed char> mode;                         // [element][sample]
+    std::vector<double> acceleration_square_integral;  // [dof][sample]
+    bool exact_rms = false;         // whether acceleration_square_integral was computed
+    std::vector<double> force;      // [element][sample]
+    std::vector<double> reaction;   // [dof][sample], 0 if free
+    std::vector<signed char> mode;  // [element][sample]
     std::vector<Event> events;
 
     SolverStats stats;

@@ -35,8 +35,10 @@ SampleWindow sample_window(const TimeAt& time, long n, double t_from, double t_t
         long lo = 0, hi = n;
         while (lo < hi) {
             const long mid = lo + (hi - lo) / 2;
-            if (time(mid) < v - half) lo = mid + 1;
-            else hi = mid;
+            if (time(mid) < v - half)
+                lo = mid + 1;
+            else
+                hi = mid;
         }
         return lo < n ? lo : n - 1;
     };

@@ -40,8 +40,12 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["CONDITIONS", "PAPER_REDUCTION_PCT", "conditions", "report", "run"]
 
 #: The paper's effective-vibration reductions by the floating idler (§5, Fig. 14), %.
-PAPER_REDUCTION_PCT = {"centre_distance_step": 57.01, "gradual_centre_distance": 5.3,
-                       "pitch_gap": 23.4, "random_pitch": 60.5}
+PAPER_REDUCTION_PCT = {
+    "centre_distance_step": 57.01,
+    "gradual_centre_distance": 5.3,
+    "pitch_gap": 23.4,
+    "random_pitch": 60.5,
+}
 CONDITIONS = tuple(PAPER_REDUCTION_PCT)
 PITCH_CONDITIONS = ("pitch_gap", "random_pitch")
 CD_CONDITIONS = ("centre_distance_step", "gradual_centre_distance")
@@ -79,8 +83,11 @@ def _run_time(quick: bool) -> float:
     # idler 2, half the spacing ahead, is three pitches past the defect's start).
     geo = presets.dual_idler_geometry()
     pitch, s = geo["rack"].pitch, geo["spacing"]
-    end = ((DEFECT_TOOTH + 3) * pitch - 0.5 * s if quick  # idler 2 over the defect only
-           else (DEFECT_TOOTH + 12) * pitch + 0.5 * s)
+    end = (
+        (DEFECT_TOOTH + 3) * pitch - 0.5 * s
+        if quick  # idler 2 over the defect only
+        else (DEFECT_TOOTH + 12) * pitch + 0.5 * s
+    )
     return math.ceil(end / SPEED / 0.01) * 0.01
 
 
@@ -90,13 +97,19 @@ def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> d
     sev = vibration_severity(sol, ("housing_x", "housing_y"))
     ev = sol.events
     impacts = int(np.sum(ev["kind"] == "impact")) if len(ev) else 0
-    return {"condition": name, "variant": "floating" if floating else "rigid",
-            "V_s_mm_s": sev["V_s"], "V_x_mm_s": sev["housing_x"], "V_y_mm_s": sev["housing_y"],
-            "peak_accel_m_s2": float(np.max(np.abs(sol.acceleration("housing_x")))),
-            "impacts": impacts, "_sol": sol}
+    return {
+        "condition": name,
+        "variant": "floating" if floating else "rigid",
+        "V_s_mm_s": sev["V_s"],
+        "V_x_mm_s": sev["housing_x"],
+        "V_y_mm_s": sev["housing_y"],
+        "peak_accel_m_s2": float(np.max(np.abs(sol.acceleration("housing_x")))),
+        "impacts": impacts,
+        "_sol": sol,
+    }
 
 
-def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":
+def run(out: str | Path, quick: bool = False) -> pandas.DataFrame:
     """Run the study, write ``rack_defects.csv``, ``rack_defects.md`` and the figures
     (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``) under
     ``out``; return the DataFrame (one row per condition and variant, with the paper's
@@ -138,11 +151,17 @@ def run(out: str | Path, quick: bool = False) -> "pandas.DataFrame":
     sols = {(r["condition"], r["variant"]): r.pop("_sol") for r in rows}
     df = pd.DataFrame(rows)
     rigid = df[df.variant == "rigid"].set_index("condition")["V_s_mm_s"]
-    df["reduction_pct"] = [100.0 * (1.0 - r.V_s_mm_s / rigid[r.condition]) if r.variant == "floating"
-                           else float("nan") for r in df.itertuples()]
-    df["paper_reduction_pct"] = [PAPER_REDUCTION_PCT[r.condition] if r.variant == "floating"
-                                 else float("nan") for r in df.itertuples()]
-    df["approach_speed_max_m_s"] = [_approach(sols[(r.condition, r.variant)]) for r in df.itertuples()]
+    df["reduction_pct"] = [
+        100.0 * (1.0 - r.V_s_mm_s / rigid[r.condition]) if r.variant == "floating" else float("nan")
+        for r in df.itertuples()
+    ]
+    df["paper_reduction_pct"] = [
+        PAPER_REDUCTION_PCT[r.condition] if r.variant == "floating" else float("nan")
+        for r in df.itertuples()
+    ]
+    df["approach_speed_max_m_s"] = [
+        _approach(sols[(r.condition, r.variant)]) for r in df.itertuples()
+    ]
     df["offline_delta_v_m_s"] = [_offline(errs[r.condition]) for r in df.itertuples()]
     df.to_csv(out / "rack_defects.csv", index=False)
     _figures(out, sols, errs)
@@ -177,8 +196,7 @@ def _offline(errors: gears.RackErrors) -> float:
     return gears.offline_contact(geo["rack_pair"], step, speed=SPEED)["delta_v"]
 
 
-def report(df: "pandas.DataFrame", t_end: float,
-           cd_sign: dict[str, float] | None = None) -> str:
+def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None = None) -> str:
     """The Markdown comparison with the paper's conclusions, computed from ``df`` (and
     ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease).
 
@@ -208,86 +226,112 @@ def report(df: "pandas.DataFrame", t_end: float,
     """
     rigid = df[df.variant == "rigid"].set_index("condition")
     flo = df[df.variant == "floating"].set_index("condition")
-    lines = ["# Rack defects: rigid vs floating idler", "",
-             f"Dual-idler device, descent at {SPEED} m/s, {t_end:.2f} s per run; defect "
-             "magnitudes are gearcore's choices (the paper gives none), fixed before comparing.",
-             "", "| condition | V_s rigid (mm/s) | V_s floating (mm/s) | reduction (%) | paper (%) "
-             "| peak accel rigid / floating (m/s²) | impacts rigid / floating |",
-             "|---|---|---|---|---|---|---|"]
+    lines = [
+        "# Rack defects: rigid vs floating idler",
+        "",
+        f"Dual-idler device, descent at {SPEED} m/s, {t_end:.2f} s per run; defect "
+        "magnitudes are gearcore's choices (the paper gives none), fixed before comparing.",
+        "",
+        "| condition | V_s rigid (mm/s) | V_s floating (mm/s) | reduction (%) | paper (%) "
+        "| peak accel rigid / floating (m/s²) | impacts rigid / floating |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for c in CONDITIONS:
         r, f = rigid.loc[c], flo.loc[c]
-        lines.append(f"| {c.replace('_', ' ')} | {r.V_s_mm_s:.3f} | {f.V_s_mm_s:.3f} | "
-                     f"{f.reduction_pct:.1f} | {PAPER_REDUCTION_PCT[c]:.2f} | "
-                     f"{r.peak_accel_m_s2:.2f} / {f.peak_accel_m_s2:.2f} | {r.impacts} / {f.impacts} |")
+        lines.append(
+            f"| {c.replace('_', ' ')} | {r.V_s_mm_s:.3f} | {f.V_s_mm_s:.3f} | "
+            f"{f.reduction_pct:.1f} | {PAPER_REDUCTION_PCT[c]:.2f} | "
+            f"{r.peak_accel_m_s2:.2f} / {f.peak_accel_m_s2:.2f} | {r.impacts} / {f.impacts} |"
+        )
     pitch_min = min(rigid.loc[c].V_s_mm_s for c in PITCH_CONDITIONS)
     cd_max = max(rigid.loc[c].V_s_mm_s for c in CD_CONDITIONS)
     pitch_mean = np.mean([rigid.loc[c].V_s_mm_s for c in PITCH_CONDITIONS])
     cd_mean = np.mean([rigid.loc[c].V_s_mm_s for c in CD_CONDITIONS])
     holds1 = pitch_min > cd_max
-    lines += ["", "## The paper's conclusions", "",
-              f"1. *Pitch errors excite more than centre-distance errors* (§5.1): "
-              f"{'holds' if holds1 else 'does not hold'} here — rigid V_s of the pitch "
-              f"conditions {pitch_mean:.3f} mm/s on average (least {pitch_min:.3f}) against "
-              f"{cd_mean:.3f} (most {cd_max:.3f}) for the centre-distance ones. "
-              "A pitch error g moves the loaded drive flank by g cos α (0.94 g) and, while "
-              "the idlers straddle it, strains the over-constrained loop of the two idlers "
-              "and the safety gear; a centre-distance change Δa only opens the backlash, "
-              "moving the drive flank by Δa sin α (0.34 Δa) without straining the loop."]
+    lines += [
+        "",
+        "## The paper's conclusions",
+        "",
+        f"1. *Pitch errors excite more than centre-distance errors* (§5.1): "
+        f"{'holds' if holds1 else 'does not hold'} here — rigid V_s of the pitch "
+        f"conditions {pitch_mean:.3f} mm/s on average (least {pitch_min:.3f}) against "
+        f"{cd_mean:.3f} (most {cd_max:.3f}) for the centre-distance ones. "
+        "A pitch error g moves the loaded drive flank by g cos α (0.94 g) and, while "
+        "the idlers straddle it, strains the over-constrained loop of the two idlers "
+        "and the safety gear; a centre-distance change Δa only opens the backlash, "
+        "moving the drive flank by Δa sin α (0.34 Δa) without straining the loop.",
+    ]
     red = {c: flo.loc[c].reduction_pct for c in CONDITIONS}
     best = max(red, key=red.__getitem__)
     worst = min(red, key=red.__getitem__)
     paper_best = max(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
     paper_worst = min(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
-    lines += [f"2. *The floating idler helps most against pitch errors* (§5.3; the paper: "
-              f"{paper_best.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_best]} %, least "
-              f"{paper_worst.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_worst]} %): here the "
-              f"largest reduction is for {best.replace('_', ' ')} ({red[best]:.1f} %), the "
-              f"smallest for {worst.replace('_', ' ')} ({red[worst]:.1f} %): "
-              f"{'holds' if best in PITCH_CONDITIONS else 'does not hold'} for the largest, "
-              f"{'matches' if worst == paper_worst else 'differs from'} the paper's least. "
-              "The floating idler's springs take the loop's misfit (pitch) instead of the "
-              "meshes; with soft springs idler 2 carries little of the static load, so the "
-              "parametric excitation of the remaining rack mesh rises, which can outweigh "
-              "the gain where the defect does not strain the loop (centre distance)."]
+    lines += [
+        f"2. *The floating idler helps most against pitch errors* (§5.3; the paper: "
+        f"{paper_best.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_best]} %, least "
+        f"{paper_worst.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_worst]} %): here the "
+        f"largest reduction is for {best.replace('_', ' ')} ({red[best]:.1f} %), the "
+        f"smallest for {worst.replace('_', ' ')} ({red[worst]:.1f} %): "
+        f"{'holds' if best in PITCH_CONDITIONS else 'does not hold'} for the largest, "
+        f"{'matches' if worst == paper_worst else 'differs from'} the paper's least. "
+        "The floating idler's springs take the loop's misfit (pitch) instead of the "
+        "meshes; with soft springs idler 2 carries little of the static load, so the "
+        "parametric excitation of the remaining rack mesh rises, which can outweigh "
+        "the gain where the defect does not strain the loop (centre distance)."
+    ]
     signs = sum(1 for c in CONDITIONS if (red[c] > 0) == (PAPER_REDUCTION_PCT[c] > 0))
-    lines += [f"3. *The floating idler reduces the vibration in all four conditions*: "
-              f"{signs} of 4 reductions have the paper's sign."]
+    lines += [
+        f"3. *The floating idler reduces the vibration in all four conditions*: "
+        f"{signs} of 4 reductions have the paper's sign."
+    ]
     if cd_sign:
         up, down = cd_sign["increase"], cd_sign["decrease"]
         rp = presets.dual_idler_geometry()["rack_pair"]
         jam = rp.mean_mesh_stiffness() * 0.1e-3 * math.sin(rp.working_pressure_angle)
-        lines += [f"4. *A centre-distance increase excites more than a decrease* (§5.2): "
-                  f"{'holds' if up > down else 'does not hold'} here — rigid V_s "
-                  f"{up:.3f} mm/s for a +0.1 mm step against {down:.3f} mm/s for −0.1 mm. "
-                  "An increase opens the loaded flank by Δa sin α and the housing drops onto "
-                  "the next contact; a decrease drives the flank Δa sin α into the loaded "
-                  f"tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in the "
-                  "lumped linear mesh (the paper's solid contact and rack compliance, absent "
-                  "here, would soften that interference)."]
-    lines += ["",
-              "## Off-line meshing (seed Eqs. 3–8)", "",
-              "Normal impact velocity Δv of a rack tooth arriving early by the largest "
-              "tooth-to-tooth step of its position error (corner contact off the line of "
-              "action, :func:`gearcore.gears.offline_contact`), next to the largest normal "
-              "approach speed |δ'| of the simulated rack-mesh impacts (rigid):", "",
-              "| condition | Δv off-line (m/s) | simulated approach (m/s) | ratio |",
-              "|---|---|---|---|"]
+        lines += [
+            f"4. *A centre-distance increase excites more than a decrease* (§5.2): "
+            f"{'holds' if up > down else 'does not hold'} here — rigid V_s "
+            f"{up:.3f} mm/s for a +0.1 mm step against {down:.3f} mm/s for −0.1 mm. "
+            "An increase opens the loaded flank by Δa sin α and the housing drops onto "
+            "the next contact; a decrease drives the flank Δa sin α into the loaded "
+            f"tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in the "
+            "lumped linear mesh (the paper's solid contact and rack compliance, absent "
+            "here, would soften that interference)."
+        ]
+    lines += [
+        "",
+        "## Off-line meshing (seed Eqs. 3–8)",
+        "",
+        "Normal impact velocity Δv of a rack tooth arriving early by the largest "
+        "tooth-to-tooth step of its position error (corner contact off the line of "
+        "action, :func:`gearcore.gears.offline_contact`), next to the largest normal "
+        "approach speed |δ'| of the simulated rack-mesh impacts (rigid):",
+        "",
+        "| condition | Δv off-line (m/s) | simulated approach (m/s) | ratio |",
+        "|---|---|---|---|",
+    ]
     for c in PITCH_CONDITIONS:
         dv, sim = rigid.loc[c].offline_delta_v_m_s, rigid.loc[c].approach_speed_max_m_s
         ratio = sim / dv if dv > 0 else float("nan")
         lines.append(f"| {c.replace('_', ' ')} | {dv:.4f} | {sim:.4f} | {ratio:.2f} |")
-    lines += ["", "The lumped mesh has no corner contact: an early tooth enters its pair "
-              "already loaded (a stiffness event), so its impacts are re-contacts after "
-              "separation, whose speed the dynamics set (the loop's misfit and the "
-              "backlash), not the corner geometry. The ratio is reported, not a "
-              "validation: reproducing Δv needs a contact model of the tooth corner.", "",
-              "Most runs rattle (the impact counts above): in that regime V_s is no smooth "
-              "function of the parameters (on the pitch-gap floating run, rtol 1e-8 vs "
-              "1e-10 moved it by 10 %), so reductions differing by a few points are not "
-              "distinct.", "",
-              "The paper's V_s comes from a finite-element housing excited by Adams joint "
-              "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
-              "percentages compare, the absolute levels do not.", ""]
+    lines += [
+        "",
+        "The lumped mesh has no corner contact: an early tooth enters its pair "
+        "already loaded (a stiffness event), so its impacts are re-contacts after "
+        "separation, whose speed the dynamics set (the loop's misfit and the "
+        "backlash), not the corner geometry. The ratio is reported, not a "
+        "validation: reproducing Δv needs a contact model of the tooth corner.",
+        "",
+        "Most runs rattle (the impact counts above): in that regime V_s is no smooth "
+        "function of the parameters (on the pitch-gap floating run, rtol 1e-8 vs "
+        "1e-10 moved it by 10 %), so reductions differing by a few points are not "
+        "distinct.",
+        "",
+        "The paper's V_s comes from a finite-element housing excited by Adams joint "
+        "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
+        "percentages compare, the absolute levels do not.",
+        "",
+    ]
     return "\n".join(lines)
 
 
@@ -321,8 +365,10 @@ def _figures(out: Path, sols: dict, errs: dict) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     x = np.arange(len(CONDITIONS))
     for k, variant in enumerate(("rigid", "floating")):
-        vals = [vibration_severity(sols[(c, variant)], ("housing_x", "housing_y"))["V_s"]
-                for c in CONDITIONS]
+        vals = [
+            vibration_severity(sols[(c, variant)], ("housing_x", "housing_y"))["V_s"]
+            for c in CONDITIONS
+        ]
         ax.bar(x + (k - 0.5) * 0.38, vals, 0.38, label=variant)
     ax.set_xticks(x, [c.replace("_", "\n") for c in CONDITIONS], fontsize=8)
     ax.set_ylabel("V_s [mm/s]")

@@ -33,9 +33,10 @@ from __future__ import annotations
 import math
 import os
 import sys
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -47,16 +48,28 @@ from gearcore.simulate import simulate
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["DEFAULT_FRACTIONS", "SENSOR", "report", "smooth_stiffness", "tooth_defect_severity",
-           "verdicts"]
+__all__ = [
+    "DEFAULT_FRACTIONS",
+    "SENSOR",
+    "report",
+    "smooth_stiffness",
+    "tooth_defect_severity",
+    "verdicts",
+]
 
 #: Default defect widths as fractions of the face width: healthy to severe.
 DEFAULT_FRACTIONS = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4)
 #: The DOF whose acceleration is the measured signal (the pinion's bearing).
 SENSOR = "pinion_y"
 #: Indicators in the table, the figure and the verdicts (column: label).
-INDICATORS = {"rms": "RMS", "peak": "peak", "crest_factor": "crest factor",
-              "kurtosis": "kurtosis", "fm4": "FM4", "na4": "NA4"}
+INDICATORS = {
+    "rms": "RMS",
+    "peak": "peak",
+    "crest_factor": "crest factor",
+    "kurtosis": "kurtosis",
+    "fm4": "FM4",
+    "na4": "NA4",
+}
 #: Output computed this many times finer and low-passed to dt (anti-aliasing): the
 #: acceleration jumps at every tooth-pair entry and exit and rings above the Nyquist
 #: frequency, which plain samples alias into grid-dependent peaks and moments.
@@ -77,8 +90,9 @@ def _widths(widths: Any, face_width: float) -> list[float]:
         except (TypeError, ValueError):
             raise ValueError(f"widths[{i}] must be a number (m), got {w!r}") from None
         if not (math.isfinite(v) and 0.0 <= v < face_width):
-            raise ValueError(f"widths[{i}] must lie in [0, face width = {face_width!r} m), "
-                             f"got {w!r}")
+            raise ValueError(
+                f"widths[{i}] must lie in [0, face width = {face_width!r} m), got {w!r}"
+            )
         out.append(v)
     if not out:
         raise ValueError("widths is empty: give at least one defect width (m)")
@@ -110,7 +124,7 @@ def tooth_defect_severity(
     smooth: bool = True,
     threads: int | None = None,
     progress: bool = True,
-) -> "pandas.DataFrame":
+) -> pandas.DataFrame:
     """Simulate the 6-DOF gear pair with a pinion-tooth defect of each width; tabulate
     the indicators and write the study into ``out``.
 
@@ -190,7 +204,6 @@ def tooth_defect_severity(
     located events, ~2000 per simulated second, the smooth runs cost a third as much.
     ``quick=True``: 5 revolutions per width.
     """
-    import pandas as pd
 
     overrides = dict(model or {})
     if "defects" in overrides:
@@ -215,7 +228,7 @@ def tooth_defect_severity(
     gear_pair_6dof(**overrides, defects=defect(max(ws)))
 
     z_p = int(p["teeth"][0])
-    f_p = float(p["speed"]) / (2 * math.pi)   # pinion rev/s
+    f_p = float(p["speed"]) / (2 * math.pi)  # pinion rev/s
     # Raw indicators over whole (nominal) revolutions; the TSA gets half a revolution of
     # margin on each side, as it starts at the first whole revolution of the angle. The
     # run goes on another half revolution (ending on the output grid): the decimation
@@ -232,8 +245,13 @@ def tooth_defect_severity(
         width, extra = job
         # exact_rms off: the indicators are those of the (anti-aliased) samples, and
         # the quadrature would cost a fifth of the run.
-        sol = simulate(gear_pair_6dof(**{**overrides, **extra}, defects=defect(width)),
-                       t_end=t_end, dt=dt, oversample=OVERSAMPLE, exact_rms=False)
+        sol = simulate(
+            gear_pair_6dof(**{**overrides, **extra}, defects=defect(width)),
+            t_end=t_end,
+            dt=dt,
+            oversample=OVERSAMPLE,
+            exact_rms=False,
+        )
         done += 1
         if progress:
             print(f"defect study: {done}/{total} simulations", file=sys.stderr, flush=True)
@@ -241,24 +259,40 @@ def tooth_defect_severity(
 
     # Threads, not gearcore.sweep: the sweep has no anti-aliased output (oversample),
     # and the TSA indicators need every signal anyway. simulate releases the GIL.
-    variants: list[dict[str, Any]] = [{}] + ([{"stiffness": smooth_stiffness(overrides)}]
-                                             if smooth else [])
+    variants: list[dict[str, Any]] = [{}] + (
+        [{"stiffness": smooth_stiffness(overrides)}] if smooth else []
+    )
     with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
         runs = list(pool.map(run, [(w, extra) for extra in variants for w in ws]))
     settings = {
-        "revolutions": revolutions, "settle": settle, "dt": dt, "t_end": t_end,
-        "window": window, "tsa_window": tsa_window, "noise": noise, "seed": seed,
-        "face_width": face, "teeth": z_p, "pinion_hz": f_p, "mesh_hz": z_p * f_p,
-        "sensor": SENSOR, "load_torque": float(p["load_torque"]), "model": sorted(overrides),
-        "mesh": "the given stiffness" if "stiffness" in overrides
+        "revolutions": revolutions,
+        "settle": settle,
+        "dt": dt,
+        "t_end": t_end,
+        "window": window,
+        "tsa_window": tsa_window,
+        "noise": noise,
+        "seed": seed,
+        "face_width": face,
+        "teeth": z_p,
+        "pinion_hz": f_p,
+        "mesh_hz": z_p * f_p,
+        "sensor": SENSOR,
+        "load_torque": float(p["load_torque"]),
+        "model": sorted(overrides),
+        "mesh": "the given stiffness"
+        if "stiffness" in overrides
         else "the ISO 6336-1 rectangular wave",
     }
-    df = _indicators(ws, runs[:len(ws)], settings)
+    df = _indicators(ws, runs[: len(ws)], settings)
     if smooth:
-        df.attrs["smooth"] = _indicators(ws, runs[len(ws):], {
-            **settings, "mesh": "a smooth mesh stiffness (same mean, ±10 % cosine)"})
+        df.attrs["smooth"] = _indicators(
+            ws,
+            runs[len(ws) :],
+            {**settings, "mesh": "a smooth mesh stiffness (same mean, ±10 % cosine)"},
+        )
     if out is not None:
-        _write(Path(out), df, runs[:len(ws)])
+        _write(Path(out), df, runs[: len(ws)])
     return df
 
 
@@ -283,22 +317,32 @@ def _indicators(ws: list[float], solutions: list[Any], settings: dict[str, Any])
         # revolution when dt divides the revolution, else the default power of two.
         per_rev = 1.0 / (f_p * dt)
         avg = tsa.synchronous_average(
-            measured, t=t, angle=sol.position("pinion")[s], revolutions=revolutions,
-            samples_per_rev=int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None)
+            measured,
+            t=t,
+            angle=sol.position("pinion")[s],
+            revolutions=revolutions,
+            samples_per_rev=int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None,
+        )
         parts = tsa.decompose(avg, z_p)
         averages.append(avg)
         history.append(float(gs.var(parts.residual)))
-        rows.append({
-            "width_m": width, "width_pct": 100.0 * width / face,
-            "rms": float(m.rms), "peak": float(m.peak),
-            "crest_factor": float(m.crest_factor), "kurtosis": float(m.kurtosis),
-            "fm4": float(indicators.fm4(parts.difference)),
-            # NA4 as in a run to failure: the mean residual variance of this and every
-            # smaller defect (Zakrajsek et al. 1993), the widths in increasing order.
-            "na4": float(indicators.na4(parts.residual, history[:-1])),
-            "residual_rms": float(math.sqrt(history[-1])),
-            "steps": int(sol.stats["steps"]), "events": int(sol.stats["events"]),
-        })
+        rows.append(
+            {
+                "width_m": width,
+                "width_pct": 100.0 * width / face,
+                "rms": float(m.rms),
+                "peak": float(m.peak),
+                "crest_factor": float(m.crest_factor),
+                "kurtosis": float(m.kurtosis),
+                "fm4": float(indicators.fm4(parts.difference)),
+                # NA4 as in a run to failure: the mean residual variance of this and every
+                # smaller defect (Zakrajsek et al. 1993), the widths in increasing order.
+                "na4": float(indicators.na4(parts.residual, history[:-1])),
+                "residual_rms": float(math.sqrt(history[-1])),
+                "steps": int(sol.stats["steps"]),
+                "events": int(sol.stats["events"]),
+            }
+        )
     df = pd.DataFrame(rows)
     for key in INDICATORS:
         df[f"{key}_ratio"] = df[key] / df[key].iloc[0]
@@ -308,7 +352,7 @@ def _indicators(ws: list[float], solutions: list[Any], settings: dict[str, Any])
     return df
 
 
-def smooth_stiffness(model: dict[str, Any] | None = None) -> "gears.PairStiffness":
+def smooth_stiffness(model: dict[str, Any] | None = None) -> gears.PairStiffness:
     """A smooth mesh stiffness for :func:`gear_pair_6dof` with ``model``'s overrides:
     the mean of its default ISO rectangular wave (light-load corrected at its load),
     varying ±10 % as a cosine at the mesh frequency (:func:`gearcore.gears.mesh_table`
@@ -328,19 +372,25 @@ def smooth_stiffness(model: dict[str, Any] | None = None) -> "gears.PairStiffnes
     """
     p = {**GEAR_PAIR_6DOF, **(model or {})}
     z1, z2 = p["teeth"]
-    pair = gears.GearPair(gears.Gear(z1, p["module"], p["pressure_angle"], p["face_width"]),
-                          gears.Gear(z2, p["module"], p["pressure_angle"], p["face_width"]))
+    pair = gears.GearPair(
+        gears.Gear(z1, p["module"], p["pressure_angle"], p["face_width"]),
+        gears.Gear(z2, p["module"], p["pressure_angle"], p["face_width"]),
+    )
     force = float(p["load_torque"]) / pair.base_radii[1]
     mean = pair.rectangular_wave(load_per_width=force / pair.face_width).mean
     period = pair.mesh_period
     phases = np.arange(16) * period / 16
-    return gears.mesh_table(phases, mean * (1 + 0.1 * np.cos(2 * np.pi * phases / period)),
-                            period, contact_ratio=pair.contact_ratio)
+    return gears.mesh_table(
+        phases,
+        mean * (1 + 0.1 * np.cos(2 * np.pi * phases / period)),
+        period,
+        contact_ratio=pair.contact_ratio,
+    )
 
 
 # -- the seed's conclusions, checked --------------------------------------------------------
 def _trend(values: np.ndarray) -> str:
-    """"rises" (strictly, every step), "rises overall" (last > first, not every step),
+    """ "rises" (strictly, every step), "rises overall" (last > first, not every step),
     or "does not rise"."""
     steps = np.diff(values)
     if np.all(steps > 0):
@@ -394,19 +444,25 @@ def verdicts(df) -> list[dict[str, Any]]:
     def series(key: str) -> str:
         return ", ".join(f"{v:.4g}" for v in df[key])
 
-    for key, claim in (("peak", "The amplitude of the acceleration rises with the defect size"),
-                       ("crest_factor", "The crest factor rises with the defect size"),
-                       ("kurtosis", "The kurtosis rises with the defect size")):
+    for key, claim in (
+        ("peak", "The amplitude of the acceleration rises with the defect size"),
+        ("crest_factor", "The crest factor rises with the defect size"),
+        ("kurtosis", "The kurtosis rises with the defect size"),
+    ):
         trend = _trend(df[key].to_numpy())
-        evidence = (f"{INDICATORS[key]} over widths {', '.join(f'{p:g}' for p in pct)} % of the "
-                    f"face: {series(key)} ({trend}; ×{df[key + '_ratio'].iloc[-1]:.3g} at "
-                    f"{pct[-1]:g} %{steps_text(key)})")
+        evidence = (
+            f"{INDICATORS[key]} over widths {', '.join(f'{p:g}' for p in pct)} % of the "
+            f"face: {series(key)} ({trend}; ×{df[key + '_ratio'].iloc[-1]:.3g} at "
+            f"{pct[-1]:g} %{steps_text(key)})"
+        )
         if key == "peak":
             rms_x, peak_x = df["rms_ratio"].iloc[-1], df["peak_ratio"].iloc[-1]
-            evidence += (f". The RMS {_trend(df['rms'].to_numpy())}: ×{rms_x:.3g}"
-                         + (f" — the defect acts during one of {teeth} mesh periods per "
-                            "revolution, so it moves the peak more than the energy"
-                            if peak_x > rms_x else ""))
+            evidence += f". The RMS {_trend(df['rms'].to_numpy())}: ×{rms_x:.3g}" + (
+                f" — the defect acts during one of {teeth} mesh periods per "
+                "revolution, so it moves the peak more than the energy"
+                if peak_x > rms_x
+                else ""
+            )
         out.append({"claim": claim, "holds": trend == "rises", "evidence": evidence})
 
     # "Kurtosis is a better indicator than the crest factor": larger relative rise at
@@ -420,48 +476,72 @@ def verdicts(df) -> list[dict[str, Any]]:
         return "never" if v is None else f"from {v:g} %"
 
     evidence = (
-        "relative rise over healthy at " + ", ".join(
+        "relative rise over healthy at "
+        + ", ".join(
             f"{p:g} %: kurtosis {100 * k:+.1f} %, crest factor {100 * c:+.1f} %"
-            for p, k, c in zip(pct[1:], k_rise, c_rise))
+            for p, k, c in zip(pct[1:], k_rise, c_rise)
+        )
         + f"; a rise of {100 * DETECTION_RISE:g} % is reached by kurtosis {first(k_first)}, "
-        f"by the crest factor {first(c_first)}")
+        f"by the crest factor {first(c_first)}"
+    )
     ahead = _kurtosis_ahead_from(df)
-    evidence += ("; kurtosis rises more than the crest factor at no width" if ahead is None
-                 else f"; kurtosis rises more than the crest factor at every width from "
-                 f"{ahead:g} % on")
+    evidence += (
+        "; kurtosis rises more than the crest factor at no width"
+        if ahead is None
+        else f"; kurtosis rises more than the crest factor at every width from {ahead:g} % on"
+    )
     best = max(INDICATORS, key=lambda k: df[f"{k}_ratio"].iloc[1] if len(df) > 1 else 0)
     if len(df) > 1:
-        evidence += (f". At the smallest defect ({pct[1]:g} %) the largest relative rise is "
-                     f"{INDICATORS[best]}'s (×{df[best + '_ratio'].iloc[1]:.3g})")
+        evidence += (
+            f". At the smallest defect ({pct[1]:g} %) the largest relative rise is "
+            f"{INDICATORS[best]}'s (×{df[best + '_ratio'].iloc[1]:.3g})"
+        )
     k0 = float(df["kurtosis"].iloc[0])
-    evidence += (f". The healthy signal's kurtosis is {k0:.3g} (Gaussian 3, a sine "
-                 "1.5)" + (": the tooth-pair entries and exits (mesh stiffness jumps) make it "
-                           f"impulsive in every one of the {teeth} mesh periods of a "
-                           "revolution, so one more impulse per revolution moves its fourth "
-                           "moment less than its peak" if k0 > 3 and not better else ""))
-    out.append({"claim": "Kurtosis is a better indicator than the crest factor "
-                         "(a larger relative rise at every defect size)",
-                "holds": better, "evidence": evidence})
+    evidence += f". The healthy signal's kurtosis is {k0:.3g} (Gaussian 3, a sine 1.5)" + (
+        ": the tooth-pair entries and exits (mesh stiffness jumps) make it "
+        f"impulsive in every one of the {teeth} mesh periods of a "
+        "revolution, so one more impulse per revolution moves its fourth "
+        "moment less than its peak"
+        if k0 > 3 and not better
+        else ""
+    )
+    out.append(
+        {
+            "claim": "Kurtosis is a better indicator than the crest factor "
+            "(a larger relative rise at every defect size)",
+            "holds": better,
+            "evidence": evidence,
+        }
+    )
 
     # Not a claim of the seed: the TSA indicators, for the fault detector's choice.
     for key in ("fm4", "na4"):
         v = df[key].to_numpy()
         trend = _trend(v)
         top = int(np.argmax(v))
-        text = (f"{INDICATORS[key]} {trend} ({series(key)}; healthy {v[0]:.3g}, first "
-                f"+{100 * DETECTION_RISE:g} % {first(_first_detection(df, key))})")
+        text = (
+            f"{INDICATORS[key]} {trend} ({series(key)}; healthy {v[0]:.3g}, first "
+            f"+{100 * DETECTION_RISE:g} % {first(_first_detection(df, key))})"
+        )
         if trend != "rises" and top < len(v) - 1:
             loss = df[df["events"] > 0]["width_pct"]
-            text += (f"; it peaks at {pct[top]:g} % and falls for wider defects"
-                     + (f". From {loss.iloc[0]:g} % the mesh also loses contact once per "
-                        "revolution (contact events in the run), the defect's response "
-                        "then spreads over more of the revolution, and a kurtosis-type "
-                        "indicator falls as its signal becomes less impulsive"
-                        if len(loss) else ""))
+            text += f"; it peaks at {pct[top]:g} % and falls for wider defects" + (
+                f". From {loss.iloc[0]:g} % the mesh also loses contact once per "
+                "revolution (contact events in the run), the defect's response "
+                "then spreads over more of the revolution, and a kurtosis-type "
+                "indicator falls as its signal becomes less impulsive"
+                if len(loss)
+                else ""
+            )
         elif trend != "rises":
             text += steps_text(key)
-        out.append({"claim": f"(not a seed claim) {INDICATORS[key]} of the TSA",
-                    "holds": trend == "rises", "evidence": text})
+        out.append(
+            {
+                "claim": f"(not a seed claim) {INDICATORS[key]} of the TSA",
+                "holds": trend == "rises",
+                "evidence": text,
+            }
+        )
     return out
 
 
@@ -469,8 +549,10 @@ def verdicts(df) -> list[dict[str, Any]]:
 def _markdown_table(df, columns: Sequence[str]) -> list[str]:
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     for i in range(len(df)):  # column by column: iterrows would turn ints into floats
-        cells = [f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
-                 for v in (df[c].iloc[i] for c in columns)]
+        cells = [
+            f"{v:.4g}" if isinstance(v, (float, np.floating)) else str(v)
+            for v in (df[c].iloc[i] for c in columns)
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
 
@@ -513,8 +595,22 @@ def report(df) -> str:
         "",
         "## Indicators",
         "",
-        *_markdown_table(df, ["width_pct", "width_m", "rms", "peak", "crest_factor",
-                              "kurtosis", "fm4", "na4", "residual_rms", "steps", "events"]),
+        *_markdown_table(
+            df,
+            [
+                "width_pct",
+                "width_m",
+                "rms",
+                "peak",
+                "crest_factor",
+                "kurtosis",
+                "fm4",
+                "na4",
+                "residual_rms",
+                "steps",
+                "events",
+            ],
+        ),
         "",
         "Relative to healthy:",
         "",
@@ -531,6 +627,7 @@ def report(df) -> str:
     lines += _verdict_lines(df)
     smooth = df.attrs.get("smooth")
     if smooth is not None:
+
         def at_end(d, key):
             return float(d[f"{key}_ratio"].iloc[-1])
 
@@ -549,13 +646,22 @@ def report(df) -> str:
             f"×{at_end(df, 'kurtosis'):.3g} vs crest factor ×{at_end(df, 'crest_factor'):.3g} "
             f"there, ×{at_end(smooth, 'kurtosis'):.3g} vs ×{at_end(smooth, 'crest_factor'):.3g} "
             "here. With the smooth stiffness the seed's 'kurtosis is the better "
-            "indicator' " + ("holds at every width" if better else (
-                "does not hold at every width, but kurtosis rises more than the crest "
-                f"factor at every width from {ahead:g} % on" if ahead is not None else
-                "does not hold at any width")) + ".",
+            "indicator' "
+            + (
+                "holds at every width"
+                if better
+                else (
+                    "does not hold at every width, but kurtosis rises more than the crest "
+                    f"factor at every width from {ahead:g} % on"
+                    if ahead is not None
+                    else "does not hold at any width"
+                )
+            )
+            + ".",
             "",
-            *_markdown_table(smooth, ["width_pct"] + list(INDICATORS)
-                             + [f"{k}_ratio" for k in INDICATORS]),
+            *_markdown_table(
+                smooth, ["width_pct"] + list(INDICATORS) + [f"{k}_ratio" for k in INDICATORS]
+            ),
             "",
             *_verdict_lines(smooth),
         ]
@@ -566,8 +672,11 @@ def report(df) -> str:
 def _verdict_lines(df) -> list[str]:
     lines = []
     for v in df.attrs["verdicts"]:
-        verdict = ("Rises" if v["holds"] else "Does not rise monotonically") \
-            if v["claim"].startswith("(not") else ("Holds" if v["holds"] else "Does not hold")
+        verdict = (
+            ("Rises" if v["holds"] else "Does not rise monotonically")
+            if v["claim"].startswith("(not")
+            else ("Holds" if v["holds"] else "Does not hold")
+        )
         lines.append(f"* **{verdict}** — {v['claim']}: {v['evidence']}.")
     return lines
 
@@ -590,8 +699,9 @@ def _write(out: Path, df, solutions) -> None:
     # lines where the damaged tooth enters contact (whole pinion revolutions: φ = 0 is
     # the start of contact of pinion tooth 0).
     n = len(df)
-    fig, axes = plt.subplots(n, 1, figsize=(10, 1.6 * n + 1), sharex=True, sharey=True,
-                             layout="constrained")
+    fig, axes = plt.subplots(
+        n, 1, figsize=(10, 1.6 * n + 1), sharex=True, sharey=True, layout="constrained"
+    )
     axes = np.atleast_1d(axes)
     shown = (window[0], min(window[1], window[0] + 4.0 / f_p))
     for ax, sol, (_, row) in zip(axes, solutions, df.iterrows()):
@@ -600,11 +710,15 @@ def _write(out: Path, df, solutions) -> None:
         for tr in _revolution_times(sol.t[sl], sol.position("pinion")[sl]):
             ax.axvline(tr, color="red", lw=0.6, ls=":")
         ax.set_ylabel("acc. [m/s²]")
-        ax.set_title(f"defect {row['width_pct']:g} % of the face ({1e3 * row['width_m']:.2g} mm)",
-                     fontsize=9, loc="left")
+        ax.set_title(
+            f"defect {row['width_pct']:g} % of the face ({1e3 * row['width_m']:.2g} mm)",
+            fontsize=9,
+            loc="left",
+        )
         ax.grid(True, lw=0.4, alpha=0.6)
-    axes[-1].set_xlabel("time [s] (dotted: the damaged tooth enters the mesh, once per "
-                        "pinion revolution)")
+    axes[-1].set_xlabel(
+        "time [s] (dotted: the damaged tooth enters the mesh, once per pinion revolution)"
+    )
     fig.suptitle(f"Pinion bearing acceleration ({s['sensor']}) against defect width")
     fig.savefig(out / "defect_time.png", dpi=110)
     plt.close(fig)
@@ -625,11 +739,18 @@ def _write(out: Path, df, solutions) -> None:
         for sign in (-1, 1):
             ax2.axvline(f_m + sign * j * f_p, color="grey", lw=0.6, ls=":")
     ax2.axvline(f_m, color="k", lw=0.8, ls="--")
-    ax1.set(xlim=(0, 4.5 * f_m), xlabel="frequency [Hz] (dashed: mesh frequency and harmonics)",
-            ylabel="amplitude [m/s²]", title="Spectrum of the pinion bearing acceleration")
-    ax2.set(xlim=(f_m - 6 * f_p, f_m + 6 * f_p),
-            xlabel=f"frequency [Hz] (dotted: sidebands f_mesh ± k·{f_p:g} Hz, the pinion rate)",
-            ylabel="amplitude [m/s²]", title="Around the mesh frequency")
+    ax1.set(
+        xlim=(0, 4.5 * f_m),
+        xlabel="frequency [Hz] (dashed: mesh frequency and harmonics)",
+        ylabel="amplitude [m/s²]",
+        title="Spectrum of the pinion bearing acceleration",
+    )
+    ax2.set(
+        xlim=(f_m - 6 * f_p, f_m + 6 * f_p),
+        xlabel=f"frequency [Hz] (dotted: sidebands f_mesh ± k·{f_p:g} Hz, the pinion rate)",
+        ylabel="amplitude [m/s²]",
+        title="Around the mesh frequency",
+    )
     for ax in (ax1, ax2):
         ax.grid(True, which="both", lw=0.3, alpha=0.5)
         ax.legend(fontsize=8)
@@ -640,10 +761,18 @@ def _write(out: Path, df, solutions) -> None:
     fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     for key, label in INDICATORS.items():
         ax.plot(df["width_pct"], df[f"{key}_ratio"], "o-", ms=4, label=label)
-    ax.axhline(1.0 + DETECTION_RISE, color="grey", lw=0.8, ls=":",
-               label=f"+{100 * DETECTION_RISE:g} % (detection)")
-    ax.set(xlabel="defect width [% of face width]", ylabel="indicator / healthy [–]",
-           title="Condition indicators against defect size")
+    ax.axhline(
+        1.0 + DETECTION_RISE,
+        color="grey",
+        lw=0.8,
+        ls=":",
+        label=f"+{100 * DETECTION_RISE:g} % (detection)",
+    )
+    ax.set(
+        xlabel="defect width [% of face width]",
+        ylabel="indicator / healthy [–]",
+        title="Condition indicators against defect size",
+    )
     ax.set_yscale("log")
     ax.grid(True, which="both", lw=0.4, alpha=0.6)
     ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
