@@ -72,6 +72,23 @@ void bind_queries(py::module_& m) {
     m.def("rattle_level", &gearcore::rattle_level, py::arg("beta_rms"));
     m.def("rattle_index", &gearcore::rattle_index, py::arg("loose_rms"), py::arg("reference_rms"));
     m.def(
+        "contact_summary",
+        [](py::array_t<double, py::array::c_style | py::array::forcecast> t,
+           py::array_t<int, py::array::c_style | py::array::forcecast> element,
+           py::array_t<int, py::array::c_style | py::array::forcecast> to_mode,
+           py::array_t<double, py::array::c_style | py::array::forcecast> rate, int which,
+           int mode_at_start, double t_from, double t_to, double threshold) {
+            const auto n = static_cast<long>(t.size());
+            if (element.size() != n || to_mode.size() != n || rate.size() != n)
+                throw std::invalid_argument("contact_summary: the event arrays differ in length");
+            const gearcore::ContactSummary c =
+                gearcore::contact_summary(t.data(), element.data(), to_mode.data(), rate.data(), n,
+                                          which, mode_at_start, t_from, t_to, threshold);
+            return std::make_tuple(c.impacts, c.free_time, c.span);
+        },
+        py::arg("t"), py::arg("element"), py::arg("to_mode"), py::arg("rate"), py::arg("which"),
+        py::arg("mode_at_start"), py::arg("t_from"), py::arg("t_to"), py::arg("threshold"));
+    m.def(
         "nominal_drag_torque",
         [](const gearcore::Model& model, const std::string& dof) {
             return gearcore::nominal_drag_torque(model, model.dof_index(dof));

@@ -10,6 +10,7 @@
 
 #include "gearcore/moments.hpp"
 #include "gearcore/parallel.hpp"
+#include "gearcore/rattle.hpp"
 #include "gearcore/validate.hpp"
 #include "gearcore/window.hpp"
 
@@ -52,31 +53,23 @@ long find(const std::vector<std::string>& names, const std::string& name) {
     return it == names.end() ? -1L : static_cast<long>(it - names.begin());
 }
 
-// Contact onsets and free flight of element `e` between samples first..last.
-struct ContactSummary {
-    long impacts = 0;
-    double free_time = 0.0;
-    double span = 0.0;
-};
-
+// Contact onsets and free flight of element `e` between samples first..last, from the
+// solution's events (the rule gearcore.metrics.rattle applies to the same events).
 ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, double threshold) {
-    // The same sums, in the same order, as gearcore.metrics.rattle, so a sweep row equals
-    // the one-by-one computation bit for bit.
-    const double t_from = sol.t[static_cast<std::size_t>(r.first)];
-    const double t_to = sol.t[static_cast<std::size_t>(r.last)];
-    ContactSummary out;
-    int state = sol.mode[static_cast<std::size_t>(e * sol.capacity + r.first)];
-    double last = t_from;
-    for (const Event& ev : sol.events) {
-        if (ev.element != e || ev.t < t_from || ev.t > t_to) continue;
-        if (ev.to_mode != 0 && std::fabs(ev.rate) > threshold) ++out.impacts;
-        if (state == 0) out.free_time += ev.t - last;
-        state = ev.to_mode;
-        last = ev.t;
+    const std::size_t n = sol.events.size();
+    std::vector<double> t(n), rate(n);
+    std::vector<int> element(n), to_mode(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        t[i] = sol.events[i].t;
+        rate[i] = sol.events[i].rate;
+        element[i] = sol.events[i].element;
+        to_mode[i] = sol.events[i].to_mode;
     }
-    if (state == 0) out.free_time += t_to - last;
-    out.span = t_to - t_from;
-    return out;
+    const int mode = sol.mode[static_cast<std::size_t>(e * sol.capacity + r.first)];
+    return contact_summary(t.data(), element.data(), to_mode.data(), rate.data(),
+                           static_cast<long>(n), static_cast<int>(e), mode,
+                           sol.t[static_cast<std::size_t>(r.first)],
+                           sol.t[static_cast<std::size_t>(r.last)], threshold);
 }
 
 }  // namespace

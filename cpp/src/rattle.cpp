@@ -24,6 +24,24 @@ double rattle_index(double loose_rms, double reference_rms) {
                                : std::numeric_limits<double>::quiet_NaN();
 }
 
+ContactSummary contact_summary(const double* t, const int* element, const int* to_mode,
+                               const double* rate, long n, int which, int mode_at_start,
+                               double t_from, double t_to, double threshold) {
+    ContactSummary out;
+    int state = mode_at_start;
+    double last = t_from;
+    for (long i = 0; i < n; ++i) {
+        if (element[i] != which || t[i] < t_from || t[i] > t_to) continue;
+        if (to_mode[i] != 0 && std::fabs(rate[i]) > threshold) ++out.impacts;
+        if (state == 0) out.free_time += t[i] - last;
+        state = to_mode[i];
+        last = t[i];
+    }
+    if (state == 0) out.free_time += t_to - last;
+    out.span = t_to - t_from;
+    return out;
+}
+
 double nominal_drag_torque(const Model& model, int dof) {
     double total = 0.0;
     bool found = false;

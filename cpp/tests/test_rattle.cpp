@@ -37,3 +37,20 @@ TEST_CASE("nominal drag torque: viscous + tanh Coulomb at the nominal relative s
                          doctest::Contains("no drag element acts on 'idler'"),
                          std::invalid_argument);
 }
+
+TEST_CASE("contact summary: impacts above the threshold, free time exact between events") {
+    // Element 1 free from 0 to 0.2, in contact to 0.5 (impact at 2 m/s), free to 0.7, a
+    // slow touch (1e-4 m/s, not an impact) to 0.9; element 0's events are ignored.
+    const double t[] = {0.1, 0.2, 0.5, 0.7, 0.9};
+    const int element[] = {0, 1, 1, 1, 1};
+    const int to_mode[] = {1, 1, 0, -1, 0};
+    const double rate[] = {5.0, 2.0, -1.0, -1e-4, 0.5};
+    const ContactSummary c = contact_summary(t, element, to_mode, rate, 5, 1, 0, 0.0, 1.0, 1e-3);
+    CHECK(c.impacts == 1);
+    CHECK(c.free_time == doctest::Approx(0.2 + 0.2 + 0.1));
+    CHECK(c.span == 1.0);
+    // Inside a window that starts in contact: only what follows counts.
+    const ContactSummary d = contact_summary(t, element, to_mode, rate, 5, 1, 1, 0.3, 0.8, 1e-3);
+    CHECK(d.impacts == 0);
+    CHECK(d.free_time == doctest::Approx(0.2));
+}

@@ -404,3 +404,16 @@ def rattle_gain(
 def rattle_level(beta_rms: _Float) -> float: ...
 def rattle_index(loose_rms: _Float, reference_rms: _Float) -> float: ...
 def nominal_drag_torque(model: Model, dof: str) -> float: ...
+
+# (impacts, free time s, span s) of element `which` over [t_from, t_to] from its events.
+def contact_summary(
+    t: npt.ArrayLike,
+    element: npt.ArrayLike,
+    to_mode: npt.ArrayLike,
+    rate: npt.ArrayLike,
+    which: _Int,
+    mode_at_start: _Int,
+    t_from: _Float,
+    t_to: _Float,
+    threshold: _Float,
+) -> tuple[int, float, float]: ...

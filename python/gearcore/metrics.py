@@ -176,19 +176,9 @@ def rattle(
     ref_rms = sol.rms(reference, window=(t_from, t_to))
     rattle_index = _core.rattle_index(sol.rms(loose_gear, window=(t_from, t_to)), ref_rms)
 
-    events = sol.events
-    mine = events[(events.element == mesh) & (events.time >= t_from) & (events.time <= t_to)]
-    impacts = int(((mine.kind == "impact") & (mine.approach_speed > impact_speed)).sum())
-    # Free flight: integrate the contact state exactly between the located events.
-    state = int(sol.contact(mesh)[s][0])
-    last, free = t_from, 0.0
-    for time, to_mode in zip(mine.time.to_numpy(), mine.to_mode.to_numpy()):
-        if state == 0:
-            free += time - last
-        state, last = int(to_mode), time
-    if state == 0:
-        free += t_to - last
-    span = t_to - t_from
+    impacts, free, span = sol.contact_summary(
+        mesh, window=(t_from, t_to), impact_speed=impact_speed
+    )
     l_beta = _core.rattle_level(beta_rms)
     return RattleMetrics(
         beta_rms=beta_rms,

@@ -324,6 +324,49 @@ class Solution:
             raise ValueError(f"unknown element {element!r} (known: {self._elements})")
         return self._raw.mode[self._element_index[element]][:: self._k]
 
+    def contact_summary(
+        self, element: str, *, window: Sequence[float] | None = None, impact_speed: float = 0.0
+    ) -> tuple[int, float, float]:
+        """Impacts and free flight of a contact element over ``window``, from its located
+        events (the rule the sweep's ``impacts`` and ``free_flight`` reducers apply).
+
+        Parameters
+        ----------
+        element : str
+            A clearance or mesh.
+        window : (float, float), optional
+            ``(t_from, t_to)``, s, as :meth:`window`; None for the whole run.
+        impact_speed : float
+            Contact onsets at or below this approach speed (``|δ'|``) are not counted.
+
+        Returns
+        -------
+        tuple of (int, float, float)
+            The impacts, the time spent free (mode 0, integrated exactly between the
+            events, s) and the window's span (s).
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown or ``window`` is invalid.
+        """
+        s = self.window(window)
+        t = self.t[s]
+        first = int(self.mode(element)[s][0])
+        ev = self._raw.event_table
+        impacts, free, span = _core.contact_summary(
+            ev["t"],
+            ev["element"],
+            ev["to_mode"],
+            ev["rate"],
+            self._element_index[element],
+            first,
+            float(t[0]),
+            float(t[-1]),
+            float(impact_speed),
+        )
+        return int(impacts), float(free), float(span)
+
     def contact(self, element: str) -> np.ndarray:
         """Contact state per sample: +1 positive flank, -1 negative flank, 0 free.
 

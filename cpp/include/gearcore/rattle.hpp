@@ -20,6 +20,19 @@ double rattle_level(double beta_rms);
 // does not move.
 double rattle_index(double loose_rms, double reference_rms);
 
+// Contact onsets and free flight of one element over [t_from, t_to] from its located
+// events (arrays of n events: time, element, mode entered, delta' there): impacts are
+// entries into contact faster than `threshold`; free time integrates mode 0 exactly
+// between events, starting from `mode_at_start` (the element's mode at t_from).
+struct ContactSummary {
+    long impacts = 0;
+    double free_time = 0.0;
+    double span = 0.0;
+};
+ContactSummary contact_summary(const double* t, const int* element, const int* to_mode,
+                               const double* rate, long n, int which, int mode_at_start,
+                               double t_from, double t_to, double threshold);
+
 // The drag torque (N m or N) on DOF `dof` at the nominal speeds: the sum over the drag
 // elements acting on it of |c f(delta'_nominal)|, c its coefficient. Throws
 // std::invalid_argument naming the DOF when no drag element acts on it.
