@@ -95,8 +95,8 @@ case "$cmd" in
     log "ruff check, ruff format --check, clang-format, codespell, mypy"
     ruff check python tests bench examples
     ruff format --check python tests bench examples
-    git ls-files -z 'cpp/*.cpp' 'cpp/*.hpp' 'cpp/*.h' 'examples/*.c' 'examples/*.cpp' \
-      | xargs -0 clang-format --dry-run -Werror
+    # Every C and C++ file git tracks, as the pre-commit hook sees them.
+    git ls-files -z '*.cpp' '*.hpp' '*.h' '*.c' | xargs -0 clang-format --dry-run -Werror
     codespell --toml pyproject.toml python tests bench examples cpp docs tools .ci README.md \
       RELIABILITY.md
     mypy

@@ -26,15 +26,15 @@
 namespace {
 
 const double kPi = 3.14159265358979323846;
-const double W = 800.0 * 2.0 * kPi / 60.0;           // flywheel speed, rad/s
-const double A = 300.0 / ((2 * W) * (2 * W));       // position harmonic, rad
-const double J2 = 0.0047, J4 = 5e-4;                // kg m^2
-const double CC = 0.05;                             // clutch damping, N m s/rad
-const double K = 2e8, C = 200.0;                    // mesh contact, N/m, N s/m
-const double R1 = 0.030, R2 = 0.045;                // base radii, m
+const double W = 800.0 * 2.0 * kPi / 60.0;             // flywheel speed, rad/s
+const double A = 300.0 / ((2 * W) * (2 * W));          // position harmonic, rad
+const double J2 = 0.0047, J4 = 5e-4;                   // kg m^2
+const double CC = 0.05;                                // clutch damping, N m s/rad
+const double K = 2e8, C = 200.0;                       // mesh contact, N/m, N s/m
+const double R1 = 0.030, R2 = 0.045;                   // base radii, m
 const double HALF = 0.5 * 0.045 * 0.18 * kPi / 180.0;  // half backlash, m
-const double DV = 1e-4, DC = 0.05, DS = 0.5;        // drag
-const double W4 = W * R1 / R2;                      // loose gear nominal speed
+const double DV = 1e-4, DC = 0.05, DS = 0.5;           // drag
+const double W4 = W * R1 / R2;                         // loose gear nominal speed
 
 struct Case {
     double clutch;  // N m/rad
@@ -58,9 +58,14 @@ Forces forces(const Case& c, double t, const double* y) {
         const double fc = K * p, fd = C * r;
         double force = 0, dd = 0, dr = 0;
         if (fd < fc) {
-            if (fc + fd > 0) { force = fc + fd; dd = K; dr = C; }
+            if (fc + fd > 0) {
+                force = fc + fd;
+                dd = K;
+                dr = C;
+            }
         } else if (fc > 0) {
-            force = 2 * fc; dd = 2 * K;
+            force = 2 * fc;
+            dd = 2 * K;
         }
         f.mesh = s * force;
         f.dmesh_ddelta = dd;
@@ -198,10 +203,14 @@ Result run(double clutch, double rtol, double t_end, double dt, double max_step)
             CVodeGetRootInfo(mem, found);
             const double dl = R1 * yp[0] - R2 * yp[1];
             int mode;
-            if (found[0] > 0) mode = 1;
-            else if (found[1] < 0) mode = -1;
-            else if (found[0] < 0 || found[1] > 0) mode = 0;
-            else mode = dl > HALF ? 1 : (dl < -HALF ? -1 : 0);
+            if (found[0] > 0)
+                mode = 1;
+            else if (found[1] < 0)
+                mode = -1;
+            else if (found[0] < 0 || found[1] > 0)
+                mode = 0;
+            else
+                mode = dl > HALF ? 1 : (dl < -HALF ? -1 : 0);
             if (mode != c.mode) {
                 c.mode = mode;
                 ++events;
