@@ -545,7 +545,8 @@ class _WithMetrics(Generic[_P, _R]):
     rattle = staticmethod(rattle)
 
     def __call__(self, *args: _P.args, **kwargs: _P.kwargs) -> _R:
-        raise NotImplementedError
+        # Never called: the object typed by this class is the sweep function itself.
+        raise TypeError("_WithMetrics is a type for the checker, not a callable")
 
 
 def _with_metrics(f: Callable[_P, _R]) -> _WithMetrics[_P, _R]:
