@@ -93,7 +93,7 @@ def test_random_models_give_a_result_or_a_documented_error(model, t_end):
     for e in model.elements:
         assert np.all(np.isfinite(sol.force(e)))
     repr(sol)
-    assert gc.Model._replay(model._calls).dofs == model.dofs  # the repr's replay holds
+    assert gc.Model.from_specs(model.specs).dofs == model.dofs  # the records rebuild it
 
 
 @settings(max_examples=40 * SCALE)

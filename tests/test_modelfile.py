@@ -225,7 +225,7 @@ def test_gear_pair_6dof_with_defects_round_trips_and_simulates_identically():
     p, p2 = m.parameters("mesh"), m2.parameters("mesh")
     assert p2.keys() == p.keys()
     assert p2["pair"] == p["pair"] and p2["stiffness"] == p["stiffness"]
-    assert p2["defects"] == defects and p2["lateral"] == ("pinion_y", "gear_y")
+    assert list(p2["defects"]) == defects and p2["lateral"] == ("pinion_y", "gear_y")
     a, b = gc.simulate(m, **settings), gc.simulate(m2, **settings)
     for dof in m.dofs:  # the same model: bit-identical runs
         assert np.array_equal(a.acceleration(dof), b.acceleration(dof)), dof

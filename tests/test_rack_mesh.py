@@ -244,6 +244,7 @@ def test_bad_input():
     m = gc.Model()
     m.add_inertia("gear", 0.01)
     m.add_mass("carrier", M)
+    m.add_inertia("wheel", 0.01)
     with pytest.raises(ValueError, match="closes the backlash"):
         m.add_rack_mesh(
             "mesh",
@@ -258,6 +259,8 @@ def test_bad_input():
             "mesh", "gear", pair=PAIR, carrier="carrier", errors=gears.RackErrors(1.01 * PITCH)
         )
     with pytest.raises(ValueError, match="translational"):
+        m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="wheel")
+    with pytest.raises(ValueError, match="distinct"):
         m.add_rack_mesh("mesh", "gear", pair=PAIR, carrier="gear")
     with pytest.raises(ValueError, match="rotational"):
         m.add_rack_mesh("mesh", "carrier", pair=PAIR)

@@ -184,7 +184,7 @@ def test_parameter_names_grid_zip_dataframe_and_aliases():
     assert table.loc[0, "loose.rms"] == alias.loc[0, "loose.rms"]
     sol = table.loc[0, "solution"]
     assert sol.model.parameters("clutch") == m.parameters("clutch")
-    harmonics = [c for c in sol.model._calls if c[0] == "add_load"][0][2]["harmonics"]
+    harmonics = sol.model.spec("engine").harmonics
     assert harmonics[0][1] == 20.0
     assert table.loc[0, "loose.rms"] == sol.rms("loose")
     # A DataFrame of rows.
@@ -406,9 +406,12 @@ def test_fields_of_a_defect_are_parameters():
         # The preset with that width, started where the base model starts (the preset
         # puts its static equilibrium, which the defect shifts, into the initial state).
         ref_model = gear_pair_6dof(defects=defect(w))
-        for method, args, kwargs in base._calls:
-            if method == "set_initial":
-                ref_model.set_initial(*args, **kwargs)
+        for dof in base.dofs:
+            record = base.spec(dof)
+            if record.initial_position is not None or record.initial_velocity is not None:
+                ref_model.set_initial(
+                    dof, position=record.initial_position, velocity=record.initial_velocity
+                )
         ref = gc.simulate(ref_model, **kw)
         assert table.loc[i, "gear.rms"] == ref.rms("gear")
     assert table.loc[0, "gear.rms"] != table.loc[1, "gear.rms"]  # the width reached the core

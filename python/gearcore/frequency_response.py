@@ -29,10 +29,11 @@ import numpy as np
 
 from gearcore import _checks
 from gearcore.errors import IntegrationError
-from gearcore.model import Model
+from gearcore.model import Model, specs
+from gearcore.model.paths import Parameters
 from gearcore.simulate import simulate
 from gearcore.solution import Solution
-from gearcore.sweep import STATS, _Parameters
+from gearcore.sweep import STATS
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -93,14 +94,13 @@ class _Family:
             raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
         self.model = model
         self.parameter = parameter
-        self._params = _Parameters(model)
+        self._params = Parameters(model.specs)
         self._target = self._params.resolve(parameter)
-        method, _, _ = self._params.calls[self._target.call]
         is_omega = (
-            self._target.where == ("kw", "harmonics")
-            and len(self._target.path) == 2
-            and self._target.path[1] == 0
-            and method in ("add_load", "prescribe")
+            self._target.field == "harmonics"
+            and len(self._target.steps) == 2
+            and self._target.steps[1] == 0
+            and isinstance(model.spec(self._target.record), (specs.Load, specs.Dof))
         )
         if period is None:
             if is_omega:
@@ -123,7 +123,7 @@ class _Family:
             self._period = lambda v: fixed
 
     def build(self, value: float) -> Model:
-        return Model._replay(self._params.apply([self._target], [float(value)]))
+        return Model.from_specs(self._params.apply([self._target], [float(value)]))
 
     def period(self, value: float) -> float:
         try:
@@ -144,9 +144,9 @@ class _Family:
 
 def _forcing_omegas(model: Model) -> set[float]:
     out: set[float] = set()
-    for method, _, kw in model._calls:
-        if method in ("add_load", "prescribe"):
-            out.update(float(w) for w, a, _ in kw.get("harmonics", ()) if a != 0 and w != 0)
+    for record in model.specs:
+        if isinstance(record, (specs.Load, specs.Dof)):
+            out.update(float(w) for w, a, _ in record.harmonics if a != 0 and w != 0)
     return out
 
 
@@ -154,11 +154,10 @@ def _nominal(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Nominal position, speed and acceleration of each free DOF at t = 0."""
     free = model.free_dofs
     p0, v0, a0 = (np.zeros(len(free)) for _ in range(3))
-    index = {d: i for i, d in enumerate(free)}
-    for method, args, kw in model._calls:
-        if method == "set_speed" and args[0] in index:
-            i = index[args[0]]
-            v0[i], a0[i], p0[i] = args[1], kw.get("acceleration", 0.0), kw.get("position", 0.0)
+    for i, dof in enumerate(free):
+        record = model.spec(dof)
+        assert isinstance(record, specs.Dof)
+        v0[i], a0[i], p0[i] = record.speed, record.acceleration, record.position
     return p0, v0, a0
 
 
@@ -719,9 +718,9 @@ def frequency_responses(
         isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
     ):
         raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
-    params = _Parameters(model)
+    params = Parameters(model.specs)
     target = params.resolve(name)
-    models = [Model._replay(params.apply([target], [v])) for v in vals]
+    models = [Model.from_specs(params.apply([target], [v])) for v in vals]
     first = frequency_response(models[0], **options)  # bad options raise here, once
     workers = min(threads or os.cpu_count() or 1, len(vals))
     with ThreadPoolExecutor(max_workers=workers) as pool:
@@ -773,14 +772,13 @@ def _initial_state(model: Model) -> np.ndarray:
     free = model.free_dofs
     p0, v0, _ = _nominal(model)
     x = np.zeros(2 * len(free))
-    index = {d: i for i, d in enumerate(free)}
-    for method, args, kw in model._calls:
-        if method == "set_initial" and args[0] in index:
-            i = index[args[0]]
-            if "position" in kw:
-                x[i] = kw["position"] - p0[i]
-            if "velocity" in kw:
-                x[len(free) + i] = kw["velocity"] - v0[i]
+    for i, dof in enumerate(free):
+        record = model.spec(dof)
+        assert isinstance(record, specs.Dof)
+        if record.initial_position is not None:
+            x[i] = record.initial_position - p0[i]
+        if record.initial_velocity is not None:
+            x[len(free) + i] = record.initial_velocity - v0[i]
     return x
 
 

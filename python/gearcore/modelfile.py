@@ -68,7 +68,7 @@ import numpy as np
 import tomllib
 
 from gearcore import _checks, gears, limits
-from gearcore.model import Model
+from gearcore.model import Model, specs
 
 __all__ = ["SIMULATION_KEYS", "load_model", "read_model", "to_toml"]
 
@@ -830,6 +830,49 @@ def _line(key: str, value: Any) -> str:
     return f"{text:<40s} # {unit}" if unit else text
 
 
+def _non_default(record: Any, skip: tuple[str, ...]) -> dict[str, Any]:
+    """A record's fields that are required or not at their defaults (``skip`` aside)."""
+    out = {}
+    for f in dataclasses.fields(record):
+        value = getattr(record, f.name)
+        if f.name not in skip and (f.default is dataclasses.MISSING or value != f.default):
+            out[f.name] = value
+    return out
+
+
+def _dof_table(d: specs.Dof) -> dict[str, Any]:
+    entry: dict[str, Any] = {"name": d.name, d.inertia_field: d.value}
+    if d.prescribed:
+        entry["prescribe"] = {
+            "position": d.position,
+            "speed": d.speed,
+            "harmonics": [list(h) for h in d.harmonics],
+        }
+    elif d.speed != 0.0 or d.acceleration != 0.0 or d.position != 0.0:
+        entry.update(speed=d.speed, acceleration=d.acceleration, position=d.position)
+    entry["initial_position"] = d.initial_position
+    entry["initial_velocity"] = d.initial_velocity
+    return entry
+
+
+def _element_table(e: Any) -> dict[str, Any]:
+    skip = specs.identity_fields(e)
+    kind = e.method[4:]
+    if isinstance(e, (specs.GearMesh, specs.RackMesh)):
+        entry: dict[str, Any] = {"name": e.name, "kind": kind}
+        entry.update((k, getattr(e, k)) for k in skip[1:])
+        for key, value in _non_default(e, skip).items():
+            if key == "lateral":
+                value = ["" if v is None else v for v in value]
+            entry[key] = _to_table(value)
+        return entry
+    entry = {"name": e.name, "kind": kind, "a": e.a}
+    if e.b is not None:
+        entry["b"] = e.b
+    entry.update(_non_default(e, skip))
+    return entry
+
+
 def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
     """The model as a TOML model file; :func:`read_model` of it gives the same model.
 
@@ -855,40 +898,20 @@ def to_toml(model: Model, simulation: dict[str, Any] | None = None) -> str:
     """
     if not isinstance(model, Model):
         raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
-    dofs: dict[str, dict[str, Any]] = {}
-    elements, loads = [], []
-    for method, args, kw in model._calls:
-        if method in ("add_inertia", "add_mass"):
-            dofs[args[0]] = {"name": args[0], method[4:]: args[1]}
-        elif method == "set_speed":
-            dofs[args[0]].update(speed=args[1], **kw)
-        elif method == "prescribe":
-            dofs[args[0]]["prescribe"] = {
-                k: [list(h) for h in v] if k == "harmonics" else v for k, v in kw.items()
-            }
-        elif method == "set_initial":
-            for k, v in kw.items():
-                dofs[args[0]][f"initial_{k}"] = v
-        elif method in ("add_load", "add_angle_load"):
-            loads.append({"name": args[0], "kind": method[4:], "dof": args[1], **kw})
-        elif method in ("add_gear_mesh", "add_rack_mesh"):
-            if method == "add_gear_mesh":
-                entry = {"name": args[0], "kind": "gear_mesh", "pinion": args[1], "gear": args[2]}
-            else:
-                entry = {"name": args[0], "kind": "rack_mesh", "gear": args[1]}
-            for key, value in kw.items():
-                if key == "lateral":
-                    value = ["" if v is None else v for v in value]
-                entry[key] = _to_table(value)
-            elements.append(entry)
-        elif method.startswith("add_"):
-            entry = {"name": args[0], "kind": method[4:], "a": args[1]}
-            if len(args) > 2 and args[2] is not None:
-                entry["b"] = args[2]
-            entry.update(kw)
-            elements.append(entry)
+    dofs: list[dict[str, Any]] = []
+    elements: list[dict[str, Any]] = []
+    loads: list[dict[str, Any]] = []
+    for record in model.specs:
+        if isinstance(record, specs.Dof):
+            dofs.append(_dof_table(record))
+        elif isinstance(record, (specs.Load, specs.AngleLoad)):
+            entry = {"name": record.name, "kind": record.method[4:], "dof": record.dof}
+            entry.update(_non_default(record, ("name", "dof")))
+            loads.append(entry)
+        else:
+            elements.append(_element_table(record))
     out = ["# gearcore model file (SI units; see gearcore.modelfile)", ""]
-    for table, entries in (("dof", dofs.values()), ("element", elements), ("load", loads)):
+    for table, entries in (("dof", dofs), ("element", elements), ("load", loads)):
         for e in entries:
             out.append(f"[[{table}]]")
             for key, value in e.items():

@@ -46,7 +46,7 @@ from typing import Any
 import numpy as np
 
 from gearcore import gears, units
-from gearcore.model import Model
+from gearcore.model import Model, specs
 
 STEEL_DENSITY = 7850.0  # kg/m³
 GRAVITY = 9.81  # m/s²
@@ -434,9 +434,9 @@ def _static_start(
         if bb is not None:
             c[idx[bb]] -= 1.0
         K += k * np.outer(c, c)
-    for method, args, kw in m._calls:
-        if method == "add_load":
-            f[idx[args[1]]] += kw["mean"]
+    for record in m.specs:
+        if isinstance(record, specs.Load):
+            f[idx[record.dof]] += record.mean
     # d'Alembert: the nominal acceleration's inertia forces.
     nominal_acc = {
         "housing_x": acc,

@@ -52,12 +52,12 @@ class Solution:
         self._elements = list(raw.element_names)
         # Snapshots, not references: the model may be edited after the run.
         self._kinds = dict(zip(self._dofs, model._core.dof_kinds))
-        self._element_dofs = dict(model._element_dofs)
+        self._element_dofs = {e: model.element_dofs(e) for e in model.elements}
         self._dof_index = {d: i for i, d in enumerate(self._dofs)}
         self._element_index = {e: i for i, e in enumerate(self._elements)}
         self._element_kinds = list(model._core.element_kinds)
         self._prescribed = dict(zip(self._dofs, raw.prescribed))
-        self._model_calls = list(model._calls)
+        self._model_specs = model.specs
         self._model_snapshot: Model | None = None
 
     @property
@@ -66,7 +66,7 @@ class Solution:
         if self._model_snapshot is None:
             from gearcore.model import Model
 
-            self._model_snapshot = Model._replay(self._model_calls)
+            self._model_snapshot = Model.from_specs(self._model_specs)
         return self._model_snapshot
 
     def _signal(self, quantity: str, index: int) -> np.ndarray:

@@ -47,7 +47,6 @@ import itertools
 import math
 import numbers
 import os
-import re
 import sys
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -68,6 +67,7 @@ from gearcore import _checks, _core
 from gearcore.errors import SweepInterrupted
 from gearcore.metrics import DEFAULT_IMPACT_SPEED, _drag_torque_on
 from gearcore.model import Model
+from gearcore.model.paths import Parameters, Path
 from gearcore.simulate import _absolute_tolerances, _state, checked_options, output_bytes_per_sample
 from gearcore.solution import Solution
 
@@ -618,191 +618,6 @@ def _metrics(metrics: Any) -> list[_Metric]:
     return out
 
 
-# -- parameters by name -------------------------------------------------------------------
-#: Friendly names of the fields of tuple-valued arguments.
-_FIELDS = {
-    "harmonics": ("omega", "amplitude", "phase"),
-    "orders": ("order", "amplitude", "phase"),
-    "drive_stages": ("end_angle", "stiffness"),
-    "coast_stages": ("end_angle", "stiffness"),
-}
-_DOF_METHODS = ("add_inertia", "add_mass", "set_speed", "prescribe", "set_initial")
-_TOKEN = re.compile(r"\[(-?\d+)\]|\[['\"]([^'\"]+)['\"]\]|\.([A-Za-z_][A-Za-z0-9_]*)")
-
-
-def _call_keys(method: str, args: tuple, kw: dict) -> list[tuple[str, tuple]]:
-    """(parameter key, location in the call) for one recorded builder call; a location is
-    ("arg", i) or ("kw", name)."""
-    if method in ("add_inertia", "add_mass"):
-        return [(method[4:], ("arg", 1))]
-    if method == "set_speed":
-        return [("speed", ("arg", 1))] + [(k, ("kw", k)) for k in kw]
-    if method == "set_initial":
-        return [(f"initial_{k}", ("kw", k)) for k in kw]
-    return [(k, ("kw", k)) for k in kw]
-
-
-@dataclasses.dataclass(frozen=True)
-class _Field:
-    """A step into a dataclass value (a ToothDefect's width): its field's name."""
-
-    name: str
-
-
-def _is_record(value: Any) -> bool:
-    return dataclasses.is_dataclass(value) and not isinstance(value, type)
-
-
-@dataclasses.dataclass(frozen=True)
-class _Target:
-    call: int  # index into the model's recorded calls
-    where: tuple  # ("arg", i) or ("kw", name)
-    path: tuple  # indices and keys inside the value
-
-
-class _Parameters:
-    """Resolves parameter names against a model's recorded calls and applies values."""
-
-    def __init__(self, model: Model):
-        self.calls = list(model._calls)
-        # target name -> {key: (call index, location)}; later calls win (the last
-        # set_speed of a DOF is the one in force).
-        self.keys: dict[str, dict[str, tuple[int, tuple]]] = {}
-        for i, (method, args, kw) in enumerate(self.calls):
-            if not args or not isinstance(args[0], str):
-                continue
-            if not (method.startswith("add_") or method in _DOF_METHODS):
-                continue
-            table = self.keys.setdefault(args[0], {})
-            for key, where in _call_keys(method, args, kw):
-                table[key] = (i, where)
-
-    def _value(self, call: int, where: tuple) -> Any:
-        _, args, kw = self.calls[call]
-        return args[where[1]] if where[0] == "arg" else kw[where[1]]
-
-    def valid_names(self) -> list[str]:
-        out: list[str] = []
-        for target, table in self.keys.items():
-            for key, (call, where) in table.items():
-                self._leaves(f"{target}.{key}", key, self._value(call, where), out)
-        return out
-
-    def _leaves(self, prefix: str, key: str, value: Any, out: list[str]) -> None:
-        if _is_record(value):
-            for f in dataclasses.fields(value):
-                v = getattr(value, f.name)
-                if isinstance(v, numbers.Real) and not isinstance(v, bool):
-                    out.append(f"{prefix}.{f.name}")
-        elif isinstance(value, Mapping):
-            for k, v in value.items():
-                self._leaves(f"{prefix}.{k}", key, v, out)
-        elif isinstance(value, (list, tuple)):
-            fields = _FIELDS.get(key)
-            for i, v in enumerate(value):
-                if fields and isinstance(v, (list, tuple)) and len(v) == len(fields):
-                    for field in fields:
-                        out.append(f"{prefix}[{i}].{field}")
-                else:
-                    self._leaves(f"{prefix}[{i}]", key, v, out)
-        else:
-            out.append(prefix)
-
-    def resolve(self, name: str) -> _Target:
-        if not isinstance(name, str):
-            raise ValueError(f"parameter names must be strings, got {name!r}")
-        target = max((t for t in self.keys if name.startswith(t + ".")), key=len, default=None)
-        try:
-            if target is None:
-                raise LookupError
-            rest = name[len(target) + 1 :]
-            m = re.match(r"[A-Za-z_][A-Za-z0-9_]*", rest)
-            if not m or m.group(0) not in self.keys[target]:
-                raise LookupError
-            key = m.group(0)
-            call, where = self.keys[target][key]
-            value = self._value(call, where)
-            path: list[Any] = []
-            pos = m.end()
-            while pos < len(rest):
-                t = _TOKEN.match(rest, pos)
-                if not t:
-                    raise LookupError
-                pos = t.end()
-                index, quoted, field = t.groups()
-                if index is not None:
-                    if not isinstance(value, (list, tuple)) or not -len(value) <= int(index) < len(
-                        value
-                    ):
-                        raise LookupError
-                    step: Any = int(index) % len(value)
-                elif isinstance(value, Mapping):
-                    step = quoted if quoted is not None else field
-                    if step not in value:
-                        raise LookupError
-                elif field is not None and _is_record(value):
-                    if field not in {f.name for f in dataclasses.fields(value)}:
-                        raise LookupError
-                    path.append(_Field(field))
-                    value = getattr(value, field)
-                    continue
-                elif (
-                    field is not None
-                    and isinstance(value, (list, tuple))
-                    and field in _FIELDS.get(key, ())
-                    and len(value) == len(_FIELDS[key])
-                ):
-                    step = _FIELDS[key].index(field)
-                else:
-                    raise LookupError
-                path.append(step)
-                value = value[step]
-        except LookupError:
-            raise ValueError(
-                f"unknown parameter {name!r}; valid parameters: {', '.join(self.valid_names())}"
-            ) from None
-        return _Target(call, where, tuple(path))
-
-    def apply(self, targets: Sequence[_Target], values: Sequence[Any]) -> list:
-        """A copy of the recorded calls with ``values`` put at ``targets``."""
-        calls = list(self.calls)
-        for target, value in zip(targets, values):
-            method, args, kw = calls[target.call]
-            if target.where[0] == "arg":
-                i = target.where[1]
-                args = args[:i] + (_put(args[i], target.path, value),) + args[i + 1 :]
-            else:
-                kw = dict(kw)
-                kw[target.where[1]] = _put(kw[target.where[1]], target.path, value)
-            calls[target.call] = (method, args, kw)
-        return calls
-
-
-def _put(container: Any, path: tuple, value: Any) -> Any:
-    """``container`` with the item at ``path`` replaced (copies along the path only)."""
-    if not path:
-        return _plain(value)
-    head, rest = path[0], path[1:]
-    if isinstance(head, _Field):  # replace() runs the dataclass's own validation
-        return dataclasses.replace(
-            container, **{head.name: _put(getattr(container, head.name), rest, value)}
-        )
-    if isinstance(container, Mapping):
-        out = dict(container)
-        out[head] = _put(container[head], rest, value)
-        return out
-    items = list(container)
-    items[head] = _put(items[head], rest, value)
-    return tuple(items) if isinstance(container, tuple) else items
-
-
-def _plain(value: Any) -> Any:
-    """numpy scalars as Python numbers (the model's executable repr stays readable)."""
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
 # -- variants -----------------------------------------------------------------------------
 def _values(name: str, values: Any) -> Any:
     """A parameter's values: a list, or a callable g(rng) drawn per variant."""
@@ -915,9 +730,9 @@ class _Job:
             self.model = model
             self.factory = None
             self.wants_rng = False
-            params = _Parameters(model)
+            params = Parameters(model.specs)
             targets = [params.resolve(n) for n in names]
-            canonical: dict[_Target, str] = {}
+            canonical: dict[Path, str] = {}
             for n, t in zip(names, targets):
                 if t in canonical:
                     raise ValueError(f"parameters {canonical[t]!r} and {n!r} name the same value")
@@ -944,7 +759,7 @@ class _Job:
                         f"{getattr(model, '__name__', model)!r} ({e}); its "
                         f"parameters: {valid}"
                     ) from None
-        self._params: _Parameters | None = None
+        self._params: Parameters | None = None
 
     def __getstate__(self):
         state = dict(self.__dict__)
@@ -956,10 +771,10 @@ class _Job:
             model = self.model
             assert model is not None  # __init__ sets exactly one of model and factory
             if self._params is None:
-                self._params = _Parameters(model)
+                self._params = Parameters(model.specs)
             if not self.names:
                 return model
-            return Model._replay(self._params.apply(self.targets, values))
+            return Model.from_specs(self._params.apply(self.targets, values))
         kwargs = dict(zip(self.names, values))
         if self.wants_rng:
             kwargs["rng"] = seed  # the variant's numpy Generator

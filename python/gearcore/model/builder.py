@@ -1,28 +1,31 @@
 """The model: DOFs, elements acting on linear combinations of DOFs, loads.
 
-A thin, typed front of the C++ network (``gearcore._core.Model``), which validates every
-value and owns the physics. SI units throughout: rad, m, kg m^2, kg, N m, N, s; use
-:mod:`gearcore.units` to convert degrees, rpm and N m/deg at the edge.
+:class:`Model` is the ordered list of its records (:mod:`gearcore.model.specs`): each
+``add_*`` method makes one and hands it to :mod:`gearcore.model.assemble`, which adds it
+to the C++ network (``gearcore._core.Model``, which validates every value and owns the
+physics). Copies, pickles, the executable ``repr``, model files and sweeps work on the
+records. SI units throughout: rad, m, kg m^2, kg, N m, N, s; use :mod:`gearcore.units`
+to convert degrees, rpm and N m/deg at the edge.
 """
 
 from __future__ import annotations
 
-import math
+import dataclasses
+import inspect
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Union
 
 import numpy as np
 
-from gearcore import _checks, _core, limits
+from gearcore import _checks
+from gearcore.model import assemble
+from gearcore.model import specs as s
+from gearcore.model.specs import CLUTCH_END_STOP_STIFFNESS, CLUTCH_FRICTION_SPEED
 
 Harmonics = Iterable[Sequence[float]]
 PerStage = Union[float, Sequence[float], Mapping[str, Union[float, Sequence[float]]]]
 
-CLUTCH_FRICTION_SPEED = 1e-3
-"""Default ``friction_speed`` of :meth:`Model.add_clutch_damper`, rad/s (see there)."""
-
-CLUTCH_END_STOP_STIFFNESS = 1e5
-"""Default ``end_stop_stiffness`` of :meth:`Model.add_clutch_damper`, N m/rad."""
+__all__ = ["CLUTCH_END_STOP_STIFFNESS", "CLUTCH_FRICTION_SPEED", "Model"]
 
 
 class Model:
@@ -43,9 +46,90 @@ class Model:
     """
 
     def __init__(self) -> None:
-        self._core = _core.Model()
-        self._calls: list[tuple[str, tuple, dict]] = []
-        self._element_dofs: dict[str, tuple[str, str | None]] = {}
+        self._core = assemble.new()
+        # name -> record, in the order added (a DOF's record is replaced in place when its
+        # motion or initial state is set).
+        self._records: dict[str, s.Spec] = {}
+
+    # -- records ----------------------------------------------------------------------
+    @classmethod
+    def from_specs(cls, specs: Iterable[s.Spec]) -> Model:
+        """A model holding ``specs`` (:mod:`gearcore.model.specs` records), in order.
+
+        Parameters
+        ----------
+        specs : iterable of records
+            DOF (:class:`~gearcore.model.specs.Inertia`, ``Mass``), element and load
+            records, each DOF before what acts on it (as :attr:`specs` lists them).
+
+        Returns
+        -------
+        Model
+            The model, checked by the core as if built call by call.
+
+        Raises
+        ------
+        ValueError
+            If a record does not fit the ones before it (a name taken or unknown, a
+            value out of range) or is not a record.
+        """
+        m = cls()
+        for record in specs:
+            m.add(record)
+        return m
+
+    @property
+    def specs(self) -> tuple[s.Spec, ...]:
+        """The model's records (DOFs, elements, loads) in the order they were added."""
+        return tuple(self._records.values())
+
+    def spec(self, name: str) -> s.Spec:
+        """The record of the DOF, element or load ``name``.
+
+        Parameters
+        ----------
+        name : str
+            A DOF, element or load name.
+
+        Returns
+        -------
+        record
+            Its :mod:`gearcore.model.specs` record (frozen; change a model through its
+            methods, or build another with :meth:`from_specs`).
+
+        Raises
+        ------
+        ValueError
+            If no DOF, element or load has that name.
+        """
+        try:
+            return self._records[name]
+        except (KeyError, TypeError):
+            known = list(self._records)
+            raise ValueError(f"unknown name {_checks.brief(name)} (known: {known})") from None
+
+    def add(self, spec: s.Spec) -> None:
+        """Add a record (:mod:`gearcore.model.specs`): what every ``add_*`` method does.
+
+        Parameters
+        ----------
+        spec : record
+            A DOF, element or load record.
+
+        Raises
+        ------
+        ValueError
+            If the core refuses it (a name taken or unknown, a value out of range) or it
+            is not a record.
+        """
+        assemble.add(self._core, spec)
+        self._records[spec.name] = spec
+
+    def _dof(self, dof: str) -> s.Dof:
+        self._core.dof_index(_checks.name(dof, "dof"))  # the core's message if unknown
+        record = self._records[dof]
+        assert isinstance(record, s.Dof)
+        return record
 
     # -- DOFs -------------------------------------------------------------------------
     def add_inertia(self, name: str, inertia: float) -> None:
@@ -64,9 +148,7 @@ class Model:
             If ``name`` is empty, taken or holds control characters, or ``inertia`` is
             not positive and finite.
         """
-        args = (_checks.name(name, "name"), _checks.real(inertia, "inertia"))
-        self._core.add_inertia(*args)
-        self._record("add_inertia", args, {})
+        self.add(s.Inertia(name=name, inertia=inertia))
 
     def add_mass(self, name: str, mass: float) -> None:
         """Add a translational DOF of mass ``mass`` (kg).
@@ -84,9 +166,7 @@ class Model:
             If ``name`` is empty, taken or holds control characters, or ``mass`` is not
             positive and finite.
         """
-        args = (_checks.name(name, "name"), _checks.real(mass, "mass"))
-        self._core.add_mass(*args)
-        self._record("add_mass", args, {})
+        self.add(s.Mass(name=name, mass=mass))
 
     def prescribe(
         self, dof: str, *, position: float = 0.0, speed: float = 0.0, harmonics: Harmonics = ()
@@ -112,13 +192,14 @@ class Model:
             If ``dof`` is unknown, or a value is not a finite number or a harmonic not
             an (omega, amplitude, phase) triple.
         """
-        kw: dict[str, Any] = {
-            "position": _checks.real(position, "position"),
-            "speed": _checks.real(speed, "speed"),
-            "harmonics": _checks.harmonics(harmonics, "harmonics"),
-        }
-        self._core.prescribe(_checks.name(dof, "dof"), kw["position"], kw["speed"], kw["harmonics"])
-        self._record("prescribe", (dof,), kw)
+        p = _checks.real(position, "position")
+        v = _checks.real(speed, "speed")
+        rows = _checks.harmonics(harmonics, "harmonics")
+        record = self._dof(dof)
+        assemble.prescribe(self._core, dof, p, v, rows)
+        self._records[dof] = dataclasses.replace(
+            record, prescribed=True, position=p, speed=v, harmonics=rows
+        )
 
     def set_speed(
         self, dof: str, speed: float, *, acceleration: float = 0.0, position: float = 0.0
@@ -144,13 +225,12 @@ class Model:
         ValueError
             If ``dof`` is unknown or prescribed, or a value is not a finite number.
         """
-        args = (_checks.name(dof, "dof"), _checks.real(speed, "speed"))
-        kw: dict[str, Any] = {
-            "acceleration": _checks.real(acceleration, "acceleration"),
-            "position": _checks.real(position, "position"),
-        }
-        self._core.set_speed(*args, kw["acceleration"], kw["position"])
-        self._record("set_speed", args, kw)
+        v = _checks.real(speed, "speed")
+        a = _checks.real(acceleration, "acceleration")
+        p = _checks.real(position, "position")
+        record = self._dof(dof)
+        assemble.set_speed(self._core, dof, v, a, p)
+        self._records[dof] = dataclasses.replace(record, speed=v, acceleration=a, position=p)
 
     def set_initial(
         self, dof: str, *, position: float | None = None, velocity: float | None = None
@@ -171,12 +251,15 @@ class Model:
         ValueError
             If ``dof`` is unknown or prescribed, or a value is not a finite number.
         """
-        kw: dict[str, Any] = {
-            "position": None if position is None else _checks.real(position, "position"),
-            "velocity": None if velocity is None else _checks.real(velocity, "velocity"),
-        }
-        self._core.set_initial(_checks.name(dof, "dof"), kw["position"], kw["velocity"])
-        self._record("set_initial", (dof,), {k: v for k, v in kw.items() if v is not None})
+        p = None if position is None else _checks.real(position, "position")
+        v = None if velocity is None else _checks.real(velocity, "velocity")
+        record = self._dof(dof)
+        assemble.set_initial(self._core, dof, p, v)
+        self._records[dof] = dataclasses.replace(
+            record,
+            initial_position=record.initial_position if p is None else p,
+            initial_velocity=record.initial_velocity if v is None else v,
+        )
 
     # -- elements ---------------------------------------------------------------------
     def add_spring(
@@ -215,22 +298,7 @@ class Model:
             the same DOF, or a value is negative, not finite, or (arms) not a pair of
             numbers.
         """
-        arm_a, arm_b = _checks.arms(arms)
-        kw: dict[str, Any] = {
-            "stiffness": _checks.real(stiffness, "stiffness"),
-            "damping": _checks.real(damping, "damping"),
-            "arms": (arm_a, arm_b),
-        }
-        self._core.add_spring(
-            _checks.name(name, "name"),
-            _checks.name(a, "a"),
-            _checks.optional_name(b, "b"),
-            kw["stiffness"],
-            kw["damping"],
-            arm_a,
-            arm_b,
-        )
-        self._element(name, a, b, "add_spring", kw)
+        self.add(s.Spring(name=name, a=a, b=b, stiffness=stiffness, damping=damping, arms=arms))
 
     def add_drag(
         self,
@@ -270,24 +338,17 @@ class Model:
             If a name is unknown, taken or holds control characters, or a value is
             negative, not finite, or (``coulomb_speed``) not positive.
         """
-        arm_a, arm_b = _checks.arms(arms)
-        kw: dict[str, Any] = {
-            "viscous": _checks.real(viscous, "viscous"),
-            "coulomb": _checks.real(coulomb, "coulomb"),
-            "coulomb_speed": _checks.real(coulomb_speed, "coulomb_speed"),
-            "arms": (arm_a, arm_b),
-        }
-        self._core.add_drag(
-            _checks.name(name, "name"),
-            _checks.name(a, "a"),
-            _checks.optional_name(b, "b"),
-            kw["viscous"],
-            kw["coulomb"],
-            kw["coulomb_speed"],
-            arm_a,
-            arm_b,
+        self.add(
+            s.Drag(
+                name=name,
+                a=a,
+                b=b,
+                viscous=viscous,
+                coulomb=coulomb,
+                coulomb_speed=coulomb_speed,
+                arms=arms,
+            )
         )
-        self._element(name, a, b, "add_drag", kw)
 
     def add_clearance(
         self,
@@ -341,28 +402,18 @@ class Model:
             If ``law`` is neither, a name is unknown or taken, or a value is negative
             or not finite.
         """
-        arm_a, arm_b = _checks.arms(arms)
-        if law not in ("elastobacklash", "kelvin_voigt"):
-            raise ValueError(f"law must be 'elastobacklash' or 'kelvin_voigt', got {law!r}")
-        kw: dict[str, Any] = {
-            "stiffness": _checks.real(stiffness, "stiffness"),
-            "backlash": _checks.real(backlash, "backlash"),
-            "damping": _checks.real(damping, "damping"),
-            "arms": (arm_a, arm_b),
-            "law": law,
-        }
-        self._core.add_clearance(
-            _checks.name(name, "name"),
-            _checks.name(a, "a"),
-            _checks.optional_name(b, "b"),
-            kw["stiffness"],
-            kw["backlash"],
-            kw["damping"],
-            arm_a,
-            arm_b,
-            law,
+        self.add(
+            s.Clearance(
+                name=name,
+                a=a,
+                b=b,
+                stiffness=stiffness,
+                backlash=backlash,
+                damping=damping,
+                arms=arms,
+                law=law,
+            )
         )
-        self._element(name, a, b, "add_clearance", kw)
 
     def add_clutch_damper(
         self,
@@ -476,54 +527,22 @@ class Model:
         ...                                   (20 * deg, 15.44 * nm_per_deg)],
         ...                     hysteresis=1.2)
         """
-        arm_a, arm_b = _checks.arms(arms)
-        drive = _stage_table(drive_stages, "drive_stages")
-        coast = drive if coast_stages is None else _stage_table(coast_stages, "coast_stages")
-        if hysteresis_reading not in ("loop_height", "friction"):
-            raise ValueError(
-                "hysteresis_reading must be 'loop_height' or 'friction', got "
-                f"{hysteresis_reading!r}"
+        self.add(
+            s.ClutchDamper(
+                name=name,
+                a=a,
+                b=b,
+                drive_stages=drive_stages,
+                coast_stages=coast_stages,
+                end_stop_stiffness=end_stop_stiffness,
+                hysteresis=hysteresis,
+                hysteresis_reading=hysteresis_reading,
+                friction=friction,
+                friction_speed=friction_speed,
+                damping=damping,
+                arms=arms,
             )
-        if hysteresis is not None and friction is not None:
-            raise ValueError(
-                "give hysteresis or friction, not both (got hysteresis="
-                f"{hysteresis!r}, friction={friction!r})"
-            )
-        sides = (len(drive), len(coast), coast_stages is not None)
-        if hysteresis is not None:
-            scale = 0.5 if hysteresis_reading == "loop_height" else 1.0
-            h_drive, h_coast = _per_stage(hysteresis, "hysteresis", *sides)
-            f_drive = [scale * h for h in h_drive]
-            f_coast = [scale * h for h in h_coast]
-        elif friction is not None:
-            f_drive, f_coast = _per_stage(friction, "friction", *sides)
-        else:
-            f_drive, f_coast = [0.0] * len(drive), [0.0] * len(coast)
-        c_drive, c_coast = _per_stage(damping, "damping", *sides)
-        kw: dict[str, Any] = {"drive_stages": drive}
-        if coast_stages is not None:
-            kw["coast_stages"] = coast
-        kw["end_stop_stiffness"] = _checks.real(end_stop_stiffness, "end_stop_stiffness")
-        if hysteresis is not None:
-            kw["hysteresis"] = _plain(hysteresis)
-            kw["hysteresis_reading"] = hysteresis_reading
-        if friction is not None:
-            kw["friction"] = _plain(friction)
-        kw["friction_speed"] = _checks.real(friction_speed, "friction_speed")
-        kw["damping"] = _plain(damping)
-        kw["arms"] = (arm_a, arm_b)
-        self._core.add_clutch_damper(
-            _checks.name(name, "name"),
-            _checks.name(a, "a"),
-            _checks.optional_name(b, "b"),
-            [(e, k, f, c) for (e, k), f, c in zip(drive, f_drive, c_drive)],
-            [(e, k, f, c) for (e, k), f, c in zip(coast, f_coast, c_coast)],
-            kw["end_stop_stiffness"],
-            kw["friction_speed"],
-            arm_a,
-            arm_b,
         )
-        self._element(name, a, b, "add_clutch_damper", kw)
 
     def add_gear_mesh(
         self,
@@ -655,180 +674,30 @@ class Model:
         ...                 damping=300.0,
         ...                 defects=[gc.gears.ToothDefect("pinion", 3, 0.004)])
         """
-        from gearcore import gears
-
-        kw: dict[str, Any] = {}
-        if pair is not None:
-            if not isinstance(pair, gears.GearPair):
-                raise ValueError(f"pair must be a gearcore.gears.GearPair, got {pair!r}")
-            if pair.is_rack:
-                raise ValueError(
-                    "pair: a rack pair has no rotating gear; add_gear_mesh needs "
-                    "two rotational DOFs"
-                )
-            kw["pair"] = pair
-            r1, r2 = pair.base_radii
-            assert isinstance(pair.gear, gears.Gear)  # not a rack (checked above)
-            z1, z2 = pair.pinion.teeth, pair.gear.teeth
-            if base_radii is not None or teeth is not None:
-                raise ValueError("give base_radii and teeth only without pair (the pair sets them)")
-        else:
-            if base_radii is None or teeth is None or stiffness is None:
-                raise ValueError(
-                    "without pair, give base_radii=(r_b1, r_b2), teeth=(z_p, z_g) "
-                    "and stiffness=PairStiffness(...)"
-                )
-            rr = _checks.pair(base_radii, "base_radii", "(r_b1, r_b2) in m")
-            r1 = _checks.positive(rr[0], "base_radii[0]")
-            r2 = _checks.positive(rr[1], "base_radii[1]")
-            zz = _checks.pair(teeth, "teeth", "(z_pinion, z_gear)")
-            z1 = gears._teeth(zz[0], "teeth[0]")
-            z2 = gears._teeth(zz[1], "teeth[1]")
-            kw["base_radii"] = (r1, r2)
-            kw["teeth"] = (z1, z2)
-        if stiffness is not None:
-            if not isinstance(stiffness, gears.PairStiffness):
-                raise ValueError(
-                    f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}"
-                )
-            kw["stiffness"] = stiffness
-            prof = stiffness
-        else:
-            prof = pair.rectangular_wave()
-        if abs(prof.period - 2 * math.pi / z1) > 1e-9 * prof.period:
-            raise ValueError(
-                f"stiffness: its period {prof.period!r} rad must be the mesh period "
-                f"2π/z_p = {2 * math.pi / z1!r} rad of the {z1}-tooth pinion"
+        self.add(
+            s.GearMesh(
+                name=name,
+                pinion=pinion,
+                gear=gear,
+                pair=pair,
+                stiffness=stiffness,
+                base_radii=base_radii,
+                teeth=teeth,
+                face_width=face_width,
+                backlash=backlash,
+                damping=damping,
+                law=law,
+                phase_offset=phase_offset,
+                pinion_errors=pinion_errors,
+                gear_errors=gear_errors,
+                defects=defects,
+                error_in_damping=error_in_damping,
+                jump_threshold=jump_threshold,
+                jump_width=jump_width,
+                lateral=lateral,
+                extra_terms=extra_terms,
             )
-        if face_width is not None:
-            kw["face_width"] = _checks.real(face_width, "face_width")
-            b_face = kw["face_width"]
-        else:
-            b_face = pair.face_width if pair is not None else 0.0
-        if backlash is not None:
-            kw["backlash"] = _checks.real(backlash, "backlash")
-            b = kw["backlash"]
-        else:
-            b = pair.backlash if pair is not None else 0.0
-        kw["damping"] = _checks.real(damping, "damping")
-        if law != "elastobacklash":
-            kw["law"] = law
-        if phase_offset != 0.0:
-            kw["phase_offset"] = _checks.real(phase_offset, "phase_offset")
-        errs: dict[str, list[float]] = {}
-        for what, value in (("pinion_errors", pinion_errors), ("gear_errors", gear_errors)):
-            if value is None:
-                errs[what] = []
-                continue
-            try:
-                items = list(value)
-            except TypeError:
-                raise ValueError(
-                    f"{what} must be a list of one error (m) per tooth, got {value!r}"
-                ) from None
-            errs[what] = [_checks.real(v, f"{what}[{i}]") for i, v in enumerate(items)]
-            kw[what] = list(errs[what])
-        try:
-            defect_list = list(defects)
-        except TypeError:
-            raise ValueError(
-                f"defects must be a list of gearcore.gears.ToothDefect, got {defects!r}"
-            ) from None
-        for i, d in enumerate(defect_list):
-            if not isinstance(d, gears.ToothDefect):
-                raise ValueError(f"defects[{i}] must be a gearcore.gears.ToothDefect, got {d!r}")
-            # The core checks the range too, but a tooth index beyond its integer type
-            # would reach it as a pybind11 TypeError.
-            z = z1 if d.gear == "pinion" else z2
-            if d.tooth >= z:
-                raise ValueError(
-                    f"gear mesh {name!r}, defects[{i}]: tooth must lie in "
-                    f"[0, {z - 1}] ({d.gear} teeth), got {_checks.brief(d.tooth)}"
-                )
-        if defect_list:
-            kw["defects"] = defect_list
-        if not isinstance(error_in_damping, bool):
-            raise ValueError(f"error_in_damping must be True or False, got {error_in_damping!r}")
-        if error_in_damping:
-            kw["error_in_damping"] = True
-        if jump_threshold != 0.05:
-            kw["jump_threshold"] = _checks.real(jump_threshold, "jump_threshold")
-        if jump_width != 0.02:
-            kw["jump_width"] = _checks.real(jump_width, "jump_width")
-        try:
-            lat = tuple(lateral)
-        except TypeError:
-            lat = ()
-        if len(lat) != 2:
-            raise ValueError(
-                f"lateral must be a pair (pinion DOF or None, gear DOF or None), got {lateral!r}"
-            )
-        lat_p = _checks.optional_name(lat[0], "lateral[0]")
-        lat_g = _checks.optional_name(lat[1], "lateral[1]")
-        if lat != (None, None):
-            kw["lateral"] = (lat_p, lat_g)
-        terms = self._mesh_terms(extra_terms, "extra_terms", [pinion, gear, lat_p, lat_g])
-        if terms:
-            kw["extra_terms"] = terms
-            terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
-            self._core.add_mesh(
-                _checks.name(name, "name"),
-                pinion,
-                gear,
-                False,
-                r1,
-                r2,
-                z1,
-                z2,
-                [float(v) for v in prof.knots],
-                prof.stiffness.tolist(),
-                prof.error.tolist(),
-                b,
-                kw["damping"],
-                law,
-                float(phase_offset),
-                errs["pinion_errors"],
-                errs["gear_errors"],
-                [],
-                0,
-                [],
-                [],
-                [],
-                [d.row() for d in defect_list],
-                b_face,
-                bool(error_in_damping),
-                _checks.real(jump_threshold, "jump_threshold"),
-                _checks.real(jump_width, "jump_width"),
-                terms,
-            )
-            self._element(name, pinion, gear, "add_gear_mesh", kw)
-            return
-        self._core.add_gear_mesh(
-            _checks.name(name, "name"),
-            _checks.name(pinion, "pinion"),
-            _checks.name(gear, "gear"),
-            r1,
-            r2,
-            z1,
-            z2,
-            [float(v) for v in prof.knots],
-            prof.stiffness.tolist(),
-            prof.error.tolist(),
-            b,
-            kw["damping"],
-            law,
-            float(phase_offset),
-            errs["pinion_errors"],
-            errs["gear_errors"],
-            [d.row() for d in defect_list],
-            b_face,
-            bool(error_in_damping),
-            _checks.real(jump_threshold, "jump_threshold"),
-            _checks.real(jump_width, "jump_width"),
-            lat_p or "",
-            lat_g or "",
         )
-        self._element(name, pinion, gear, "add_gear_mesh", kw)
 
     def add_rack_mesh(
         self,
@@ -925,142 +794,27 @@ class Model:
             spanning more than ``max_teeth`` (:mod:`gearcore.limits`), a name holds
             control characters, or a value is negative or not finite.
         """
-        from gearcore import gears
-
-        if not isinstance(pair, gears.GearPair) or not pair.is_rack:
-            raise ValueError(
-                f"pair must be a gearcore.gears.GearPair of a gear with a Rack, got {pair!r}"
+        self.add(
+            s.RackMesh(
+                name=name,
+                gear=gear,
+                pair=pair,
+                rack=rack,
+                carrier=carrier,
+                normal=normal,
+                stiffness=stiffness,
+                backlash=backlash,
+                damping=damping,
+                law=law,
+                phase_offset=phase_offset,
+                rack_tooth=rack_tooth,
+                errors=errors,
+                error_in_damping=error_in_damping,
+                jump_threshold=jump_threshold,
+                jump_width=jump_width,
+                extra_terms=extra_terms,
             )
-        name = _checks.name(name, "name")
-        gear = _checks.name(gear, "gear")
-        if self.dof_kind(gear) != "rotational":
-            raise ValueError(f"gear {gear!r} must be a rotational DOF (add_inertia)")
-        named = {"rack": rack, "carrier": carrier, "normal": normal}
-        for what, dof in named.items():
-            if dof is not None and self.dof_kind(_checks.name(dof, what)) != "translational":
-                raise ValueError(f"{what} {dof!r} must be a translational DOF (add_mass)")
-        used = [d for d in (gear, rack, carrier, normal) if d is not None]
-        if len(set(used)) != len(used):
-            raise ValueError(f"gear, rack, carrier and normal must be distinct DOFs, got {used!r}")
-        kw: dict[str, Any] = {"pair": pair}
-        kw.update({k: v for k, v in named.items() if v is not None})
-        alpha = pair.working_pressure_angle
-        ca, sa = math.cos(alpha), math.sin(alpha)
-        rb = pair.pinion.base_radius
-        z = pair.pinion.teeth
-        r = pair.pinion.pitch_radius
-        assert isinstance(pair.gear, gears.Rack)  # pair.is_rack (checked above)
-        pitch = pair.gear.pitch
-        if stiffness is not None:
-            if not isinstance(stiffness, gears.PairStiffness):
-                raise ValueError(
-                    f"stiffness must be a gearcore.gears.PairStiffness, got {stiffness!r}"
-                )
-            kw["stiffness"] = stiffness
-            prof = stiffness
-        else:
-            prof = pair.rectangular_wave()
-        if abs(prof.period - 2 * math.pi / z) > 1e-9 * prof.period:
-            raise ValueError(
-                f"stiffness: its period {prof.period!r} rad must be the mesh period "
-                f"2π/z = {2 * math.pi / z!r} rad of the {z}-tooth gear"
-            )
-        b = _checks.real(backlash, "backlash")
-        if not (math.isfinite(b) and b >= 0):
-            raise ValueError(f"backlash must be a non-negative number (m), got {backlash!r}")
-        kw["backlash"] = b
-        kw["damping"] = _checks.real(damping, "damping")
-        if law != "elastobacklash":
-            kw["law"] = law
-        if phase_offset != 0.0:
-            kw["phase_offset"] = _checks.real(phase_offset, "phase_offset")
-        j0 = gears._tooth(rack_tooth, "rack_tooth")
-        if j0:
-            kw["rack_tooth"] = j0
-        if not isinstance(error_in_damping, bool):
-            raise ValueError(f"error_in_damping must be True or False, got {error_in_damping!r}")
-        if error_in_damping:
-            kw["error_in_damping"] = True
-        rack_errors: list[float] = []
-        first = 0
-        off_knots: list[float] = []
-        off_e: list[list[float]] = []
-        off_b: list[list[float]] = []
-        if errors is not None:
-            if not isinstance(errors, gears.RackErrors):
-                raise ValueError(f"errors must be a gearcore.gears.RackErrors, got {errors!r}")
-            if abs(errors.pitch - pitch) > 1e-9 * pitch:
-                raise ValueError(
-                    f"errors: its pitch {errors.pitch!r} m must be the rack's pitch {pitch!r} m"
-                )
-            kw["errors"] = errors
-            span = errors.deviated_teeth
-            if span is not None and span[1] - span[0] + 3 > limits.get().max_teeth:
-                # One error per rack tooth from the first to the last deviated one: two
-                # deviations a billion teeth apart would be 8 GB.
-                raise limits.refuse(
-                    f"errors: the deviated rack teeth {span[0]}..{span[1]}",
-                    span[1] - span[0] + 3,
-                    "max_teeth",
-                    " teeth",
-                )
-            if span is not None:
-                teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
-                first = j0 - int(teeth[0])
-                rack_errors = (ca * errors.tooth_position(teeth)).tolist()
-            s_p = pair.pitch_point_phase
-            xk = errors.centre_knots()
-            if xk:
-                phis = sorted(s_p + (j0 * pitch - x) / r for x in xk)
-                p = prof.period
-                off_knots = [phis[0] - p] + phis + [phis[-1] + p]
-                for lo, hi in zip(off_knots[:-1], off_knots[1:]):
-                    h = hi - lo
-                    u = h * np.array([0.1, 0.4, 0.7, 0.95])
-                    xi = j0 * pitch - r * (lo + u - s_p)
-                    vals = 2.0 * sa * errors.centre_distance(xi)
-                    coef = np.linalg.solve(np.vander(u, 4, increasing=True), vals)
-                    off_b.append([float(c) for c in coef])
-                    off_e.append([0.0, 0.0, 0.0, 0.0])
-        terms = [(d, c) for d, c in ((rack, -ca), (carrier, ca), (normal, sa)) if d is not None]
-        extra = self._mesh_terms(extra_terms, "extra_terms", used)
-        if extra:
-            kw["extra_terms"] = extra
-        if jump_threshold != 0.05:
-            kw["jump_threshold"] = _checks.real(jump_threshold, "jump_threshold")
-        if jump_width != 0.02:
-            kw["jump_width"] = _checks.real(jump_width, "jump_width")
-        self._core.add_mesh(
-            name,
-            gear,
-            "",
-            True,
-            rb,
-            0.0,
-            z,
-            1,
-            [float(v) for v in prof.knots],
-            prof.stiffness.tolist(),
-            prof.error.tolist(),
-            b,
-            kw["damping"],
-            law,
-            float(phase_offset),
-            [],
-            [],
-            rack_errors,
-            first,
-            off_knots,
-            off_e,
-            off_b,
-            [],
-            pair.face_width,
-            bool(error_in_damping),
-            _checks.real(jump_threshold, "jump_threshold"),
-            _checks.real(jump_width, "jump_width"),
-            terms + extra,
         )
-        self._element(name, gear, rack, "add_rack_mesh", kw)
 
     def rack_mesh_offset(self, element: str, phi: Any) -> Any:
         """The centre-distance backlash change ``2 sin α Δa`` (m) a rack mesh applies at
@@ -1089,30 +843,6 @@ class Model:
             self._core.gear_mesh_offset(_checks.name(element, "element"), x.ravel().tolist())
         )
         return out[:, 1].reshape(x.shape) if out.size else np.zeros(x.shape)
-
-    def _mesh_terms(
-        self, rows: Iterable[Sequence[Any]], what: str, taken: Sequence[str | None]
-    ) -> list[tuple[str, float]]:
-        """(DOF, coefficient) rows: translational, distinct from ``taken`` and each other."""
-        try:
-            items = list(rows)
-        except TypeError:
-            raise ValueError(f"{what} must be a list of (DOF, coefficient), got {rows!r}") from None
-        out: list[tuple[str, float]] = []
-        seen = [t for t in taken if t]
-        for k, row in enumerate(items):
-            dof, coef = _checks.pair(row, f"{what}[{k}]", "(DOF, coefficient)")
-            dof = _checks.name(dof, f"{what}[{k}] DOF")
-            if self.dof_kind(dof) != "translational":
-                raise ValueError(f"{what}[{k}]: DOF {dof!r} must be translational (add_mass)")
-            if dof in seen:
-                raise ValueError(f"{what}[{k}]: DOF {dof!r} is already one of the mesh's DOFs")
-            seen.append(dof)
-            c = _checks.real(coef, f"{what}[{k}] coefficient")
-            if not math.isfinite(c):
-                raise ValueError(f"{what}[{k}] coefficient must be finite, got {coef!r}")
-            out.append((dof, c))
-        return out
 
     def gear_mesh_info(self, element: str) -> dict[str, Any]:
         """What the core made of a gear mesh: ``period`` (rad), ``contact_length``
@@ -1188,14 +918,7 @@ class Model:
             If a name is unknown, taken or holds control characters, ``dof`` is
             prescribed, or a value is not a finite number or a harmonic not a triple.
         """
-        kw: dict[str, Any] = {
-            "mean": _checks.real(mean, "mean"),
-            "harmonics": _checks.harmonics(harmonics, "harmonics"),
-        }
-        self._core.add_load(
-            _checks.name(name, "name"), _checks.name(dof, "dof"), kw["mean"], kw["harmonics"]
-        )
-        self._record("add_load", (name, dof), kw)
+        self.add(s.Load(name=name, dof=dof, mean=mean, harmonics=harmonics))
 
     def add_angle_load(
         self,
@@ -1260,18 +983,7 @@ class Model:
             prescribed, ``reference`` is not rotational, an order is not positive, or a
             value is not finite.
         """
-        name = _checks.name(name, "name")
-        dof = _checks.name(dof, "dof")
-        ref = dof if reference is None else _checks.name(reference, "reference")
-        kw: dict[str, Any] = {
-            "reference": ref,
-            "mean": _checks.real(mean, "mean"),
-            "orders": _checks.triples(
-                orders, "orders", ("order", "amplitude", "phase"), ("", "", "rad")
-            ),
-        }
-        self._core.add_angle_load(name, dof, ref, kw["mean"], kw["orders"])
-        self._record("add_angle_load", (name, dof), kw)
+        self.add(s.AngleLoad(name=name, dof=dof, reference=reference, mean=mean, orders=orders))
 
     # -- introspection ----------------------------------------------------------------
     @property
@@ -1355,7 +1067,9 @@ class Model:
             If ``element`` is unknown.
         """
         self._core.element_index(element)  # raises for an unknown name
-        return self._element_dofs[element]
+        record = self._records[element]
+        assert isinstance(record, s.Element)
+        return record.dofs
 
     def inertia(self, dof: str) -> float:
         """Inertia (kg m²) or mass (kg) of ``dof``.
@@ -1375,10 +1089,10 @@ class Model:
         ValueError
             If ``dof`` is unknown.
         """
-        for method, args, _ in self._calls:
-            if method in ("add_inertia", "add_mass") and args[0] == dof:
-                return float(args[1])
-        raise ValueError(f"unknown DOF {dof!r} (known: {self.dofs})")
+        record = self._records.get(dof) if isinstance(dof, str) else None
+        if not isinstance(record, s.Dof):
+            raise ValueError(f"unknown DOF {dof!r} (known: {self.dofs})")
+        return record.value
 
     def nominal_speed(self, dof: str) -> float:
         """The speed (rad/s, m/s) of ``dof``'s nominal motion at t = 0.
@@ -1399,11 +1113,7 @@ class Model:
             If ``dof`` is unknown.
         """
         self.dof_kind(dof)  # raises for an unknown name
-        speed = 0.0
-        for method, args, kw in self._calls:
-            if method in ("set_speed", "prescribe") and args[0] == dof:
-                speed = float(args[1]) if method == "set_speed" else float(kw["speed"])
-        return speed
+        return self._dof(dof).speed
 
     def parameters(self, element: str) -> dict[str, Any]:
         """The keyword parameters ``element`` was added with (SI units), e.g.
@@ -1424,27 +1134,20 @@ class Model:
         ValueError
             If ``element`` is unknown.
         """
-        for method, args, kw in self._calls:
-            if (
-                method.startswith("add_")
-                and args[0] == element
-                and method not in ("add_inertia", "add_mass", "add_load", "add_angle_load")
-            ):
-                return dict(kw)
-        raise ValueError(f"unknown element {element!r} (known: {self.elements})")
-
-    @classmethod
-    def _replay(cls, calls: Iterable[tuple[str, tuple, dict]]) -> Model:
-        """A model rebuilt from recorded calls (the executable repr, without text)."""
-        m = cls()
-        for method, args, kw in calls:
-            getattr(m, method)(*args, **kw)
-        return m
+        record = self._records.get(element) if isinstance(element, str) else None
+        if not isinstance(record, s.Element):
+            raise ValueError(f"unknown element {element!r} (known: {self.elements})")
+        skip = s.identity_fields(record)
+        return {
+            f.name: getattr(record, f.name)
+            for f in dataclasses.fields(record)
+            if f.name not in skip
+        }
 
     def __reduce__(self):
-        # Pickled as its recorded builder calls, rebuilt (and re-validated) by replaying
-        # them: the C++ model itself does not pickle (process pools, dask).
-        return (Model._replay, (list(self._calls),))
+        # Pickled as its records, rebuilt (and re-checked by the core) from them: the C++
+        # model itself does not pickle (process pools, dask).
+        return (Model.from_specs, (self.specs,))
 
     def to_toml(self, simulation: dict[str, Any] | None = None) -> str:
         """This model as a TOML model file (:mod:`gearcore.modelfile`), optionally with
@@ -1481,8 +1184,7 @@ class Model:
         """
         other = Model.__new__(Model)
         other._core = self._core.copy()
-        other._calls = list(self._calls)
-        other._element_dofs = dict(self._element_dofs)
+        other._records = dict(self._records)  # records are frozen: shared, not copied
         return other
 
     def __repr__(self) -> str:
@@ -1492,109 +1194,75 @@ class Model:
             f"elements, {len(self._core.load_names)} loads"
         )
         lines = [head, "m = gearcore.Model()"]
-        for method, args, kw in self._calls:
-            parts = [repr(a) for a in args] + [f"{k}={v!r}" for k, v in kw.items()]
-            lines.append(f"m.{method}({', '.join(parts)})")
+        for record in self._records.values():
+            lines.extend(_source_lines(record))
         return "\n".join(lines)
 
-    # -- internals --------------------------------------------------------------------
-    def _record(self, method: str, args: tuple, kw: dict[str, Any]) -> None:
-        self._calls.append((method, args, kw))
 
-    def _element(self, name: str, a: str, b: str | None, method: str, kw: dict) -> None:
-        self._element_dofs[name] = (a, b)
-        args = (name, a) if b is None else (name, a, b)
-        self._record(method, args, kw)
+# -- the executable repr ------------------------------------------------------------------
+# Fields written as a pair (a tuple), not as a list of rows.
+_PAIRS = frozenset({"arms", "base_radii", "teeth", "lateral"})
 
 
-# -- clutch damper argument forms ---------------------------------------------------------
-def _stage_table(value: Any, what: str) -> list[tuple[float, float]]:
-    """A list of (end_angle rad, stiffness N m/rad) pairs; the core checks their values."""
-    if isinstance(value, (str, bytes, Mapping)):
-        items = None
-    else:
-        try:
-            items = list(value)
-        except TypeError:
-            items = None
-    if items is None:
-        raise ValueError(
-            f"{what} must be a list of (end_angle rad, stiffness N m/rad) pairs, got {value!r}"
-        )
-    if not items:
-        raise ValueError(f"{what} needs at least one stage, got {value!r}")
+def _code(value: Any, pair: bool = False) -> str:
+    """Python source for a record's value: rows as lists, pairs as tuples."""
+    if isinstance(value, tuple) and not pair:
+        return "[" + ", ".join(repr(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k!r}: {_code(v)}" for k, v in value.items()) + "}"
+    return repr(value)
+
+
+def _changed(record: Any, names: Iterable[str]) -> list[tuple[str, Any]]:
+    """(field, value) of ``record`` for ``names`` that are required or not at their
+    defaults, in the order of ``names``."""
+    fields = {f.name: f for f in dataclasses.fields(record)}
     out = []
-    for i, row in enumerate(items):
-        try:
-            pair = tuple(row)
-        except TypeError:
-            pair = ()
-        if len(pair) != 2:
-            raise ValueError(
-                f"{what}[{i}] must be a pair (end_angle rad, stiffness N m/rad), got {row!r}"
-            )
-        out.append(
-            (
-                _checks.real(pair[0], f"{what}[{i}] end_angle"),
-                _checks.real(pair[1], f"{what}[{i}] stiffness"),
-            )
-        )
+    for n in names:
+        f = fields[n]
+        value = getattr(record, n)
+        if f.default is dataclasses.MISSING or value != f.default:
+            out.append((n, value))
     return out
 
 
-def _is_scalar(value: Any) -> bool:
-    return not isinstance(value, (str, bytes, Mapping)) and not hasattr(value, "__iter__")
+def _call(method: str, args: Sequence[Any], kw: Iterable[tuple[str, Any]]) -> str:
+    parts = [repr(a) for a in args] + [f"{k}={_code(v, k in _PAIRS)}" for k, v in kw]
+    return f"m.{method}({', '.join(parts)})"
 
 
-def _stage_values(value: Any, what: str, n: int) -> list[float]:
-    """A float for every one of n stages, or a list of n non-negative floats."""
-    if _is_scalar(value):
-        labelled = [(what, value)] * n
-    elif isinstance(value, (str, bytes, Mapping)):
-        raise ValueError(f"{what} must be a float or a list of floats, got {value!r}")
-    else:
-        items = list(value)
-        if len(items) != n:
-            raise ValueError(
-                f"{what} must have one value per stage ({n}), got {len(items)}: {value!r}"
+def _keywords(method: str) -> list[str]:
+    """The keyword parameters of a Model method, in its signature's order."""
+    sig = inspect.signature(getattr(Model, method))
+    return [p.name for p in sig.parameters.values() if p.kind is p.KEYWORD_ONLY]
+
+
+def _source_lines(record: s.Spec) -> list[str]:
+    """The Model calls that make ``record``, as source lines."""
+    if isinstance(record, s.Dof):
+        field = record.inertia_field
+        lines = [_call(f"add_{field}", (record.name, getattr(record, field)), ())]
+        if record.prescribed:
+            kw: list[tuple[str, Any]] = [("position", record.position), ("speed", record.speed)]
+            kw.append(("harmonics", record.harmonics))
+            lines.append(_call("prescribe", (record.name,), kw))
+        elif record.speed != 0.0 or record.acceleration != 0.0 or record.position != 0.0:
+            kw = [("acceleration", record.acceleration), ("position", record.position)]
+            lines.append(_call("set_speed", (record.name, record.speed), kw))
+        initial = [
+            (k, v)
+            for k, v in (
+                ("position", record.initial_position),
+                ("velocity", record.initial_velocity),
             )
-        labelled = [(f"{what}[{i}]", v) for i, v in enumerate(items)]
-    out = []
-    for label, v in labelled:
-        x = _checks.real(v, label)
-        if not (math.isfinite(x) and x >= 0.0):
-            raise ValueError(f"{label} must be a non-negative finite number, got {v!r}")
-        out.append(x)
-    return out
-
-
-def _per_stage(
-    value: Any, what: str, n_drive: int, n_coast: int, coast_given: bool
-) -> tuple[list[float], list[float]]:
-    """(drive values, coast values) from a float, a per-stage list or {"drive", "coast"}."""
-    if isinstance(value, Mapping):
-        if set(value) != {"drive", "coast"}:
-            raise ValueError(
-                f"{what} as a dict must have exactly the keys 'drive' and 'coast', "
-                f"got {sorted(map(str, value))}"
-            )
-        return (
-            _stage_values(value["drive"], f"{what}['drive']", n_drive),
-            _stage_values(value["coast"], f"{what}['coast']", n_coast),
-        )
-    if not _is_scalar(value) and coast_given and n_coast != n_drive:
-        raise ValueError(
-            f"{what}: a list applies to both sides, but drive_stages has {n_drive} stages and "
-            f"coast_stages {n_coast}; give {{'drive': [...], 'coast': [...]}}"
-        )
-    drive = _stage_values(value, what, n_drive)
-    return drive, (drive if n_coast == n_drive else _stage_values(value, what, n_coast))
-
-
-def _plain(value: Any) -> Any:
-    """A per-stage argument as plain floats, lists and dicts (for the executable repr)."""
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    if _is_scalar(value):
-        return float(value)
-    return [float(v) for v in value]
+            if v is not None
+        ]
+        if initial:
+            lines.append(_call("set_initial", (record.name,), initial))
+        return lines
+    skip = s.identity_fields(record)
+    args = [record.name] + [getattr(record, n) for n in skip[1:]]
+    if isinstance(record, s.TwoPoint) and record.b is None:
+        args.pop()
+    kw = _changed(record, [n for n in _keywords(record.method) if n not in skip])
+    return [_call(record.method, args, kw)]
