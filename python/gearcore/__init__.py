@@ -22,6 +22,7 @@ from gearcore import (
     signal,
     spectrum,
     tsa,
+    uncertainty,
     units,
 )
 from gearcore._version import __version__
@@ -77,5 +78,6 @@ __all__ = [
     "spectrum",
     "sweep",
     "tsa",
+    "uncertainty",
     "units",
 ]
