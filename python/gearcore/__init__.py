@@ -7,6 +7,7 @@ everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
 from gearcore import (
+    chaos,
     driveline,
     gears,
     indicators,
@@ -53,6 +54,7 @@ __all__ = [
     "Solution",
     "SweepInterrupted",
     "__version__",
+    "chaos",
     "driveline",
     "frequency_response",
     "frequency_responses",
