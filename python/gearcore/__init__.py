@@ -7,6 +7,7 @@ everywhere; :mod:`gearcore.units` converts at the edge.
 """
 
 from gearcore import (
+    chaos,
     driveline,
     gears,
     indicators,
@@ -22,6 +23,7 @@ from gearcore import (
     signal,
     spectrum,
     tsa,
+    uncertainty,
     units,
 )
 from gearcore._version import __version__
@@ -52,6 +54,7 @@ __all__ = [
     "Solution",
     "SweepInterrupted",
     "__version__",
+    "chaos",
     "driveline",
     "frequency_response",
     "frequency_responses",
@@ -77,5 +80,6 @@ __all__ = [
     "spectrum",
     "sweep",
     "tsa",
+    "uncertainty",
     "units",
 ]
