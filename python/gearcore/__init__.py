@@ -9,13 +9,16 @@ everywhere; :mod:`gearcore.units` converts at the edge.
 from gearcore import (
     chaos,
     driveline,
+    ensembles,
     gears,
     indicators,
     limits,
     metrics,
     modal,
     periodic,
+    perturb,
     plotting,
+    plotting_ensemble,
     plotting_response,
     presets,
     recording,
@@ -27,6 +30,7 @@ from gearcore import (
     units,
 )
 from gearcore._version import __version__
+from gearcore.ensembles import Ensemble, ensemble, tolerance_check
 from gearcore.errors import IntegrationError, SweepInterrupted
 from gearcore.frequency_response import (
     FrequencyResponse,
@@ -45,6 +49,7 @@ from gearcore.solution_file import load_solution
 from gearcore.sweep import sweep
 
 __all__ = [
+    "Ensemble",
     "FrequencyResponse",
     "IntegrationError",
     "LinearModel",
@@ -56,6 +61,8 @@ __all__ = [
     "__version__",
     "chaos",
     "driveline",
+    "ensemble",
+    "ensembles",
     "frequency_response",
     "frequency_responses",
     "gears",
@@ -66,7 +73,9 @@ __all__ = [
     "metrics",
     "modal",
     "periodic",
+    "perturb",
     "plotting",
+    "plotting_ensemble",
     "plotting_response",
     "natural_frequencies",
     "simulate",
@@ -79,6 +88,7 @@ __all__ = [
     "signal",
     "spectrum",
     "sweep",
+    "tolerance_check",
     "tsa",
     "uncertainty",
     "units",
