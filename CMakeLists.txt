@@ -40,6 +40,7 @@ add_library(gearcore_core STATIC
   cpp/src/moments.cpp
   cpp/src/model.cpp
   cpp/src/network.cpp
+  cpp/src/rack_mesh.cpp
   cpp/src/rattle.cpp
   cpp/src/solution.cpp
   cpp/src/spring_damper.cpp
@@ -153,6 +154,7 @@ if(GEARCORE_TESTS)
     cpp/tests/test_linearization.cpp
     cpp/tests/test_moments.cpp
     cpp/tests/test_motion.cpp
+    cpp/tests/test_rack_mesh.cpp
     cpp/tests/test_rattle.cpp
     cpp/tests/test_simulate.cpp
     cpp/tests/test_start_on_surface.cpp

@@ -213,6 +213,43 @@ void Model::add_gear_mesh(const std::string& name, const std::string& pinion,
     elements_.push_back(std::make_unique<GearMesh>(name, ip, ig, std::move(spec)));
 }
 
+void Model::add_rack_mesh(const std::string& name, const std::string& gear,
+                          const RackMeshSpec& spec) {
+    check_new_name(name, "element");
+    const std::string where = "rack mesh '" + name + "'";
+    const int ig = dof_index(gear);
+    if (dofs_[ig].kind != DofKind::rotational)
+        invalid(where + ": gear '" + gear + "' must be a rotational DOF (add_inertia)");
+    const double ca = std::cos(spec.pressure_angle), sa = std::sin(spec.pressure_angle);
+    // delta = r_b theta - cos(alpha) x_rack + cos(alpha) x_carrier + sin(alpha) y_normal
+    // + the extra terms: each a translational DOF, none twice.
+    std::vector<int> used{ig};
+    std::vector<Term> lateral;
+    auto add_term = [&](const std::string& dof, double coef, const std::string& what) {
+        const int i = dof_index(dof);
+        if (dofs_[i].kind != DofKind::translational)
+            invalid(where + ": " + what + " '" + dof + "' must be a translational DOF (add_mass)");
+        if (std::find(used.begin(), used.end(), i) != used.end())
+            invalid(where + ": " + what + " '" + dof + "' is already one of the mesh's DOFs");
+        used.push_back(i);
+        lateral.push_back({i, coef});
+    };
+    for (const auto& [dof, coef, what] :
+         {std::tuple<const std::string&, double, const char*>{spec.rack, -ca, "rack"},
+          {spec.carrier, ca, "carrier"},
+          {spec.normal, sa, "normal"}})
+        if (!dof.empty()) add_term(dof, coef, what);
+    for (size_t k = 0; k < spec.extra_terms.size(); ++k) {
+        const auto& [dof, coef] = spec.extra_terms[k];
+        const std::string what = "extra_terms[" + std::to_string(k) + "]";
+        require_finite(coef, (what + " coefficient").c_str(), where);
+        add_term(dof, coef, what + " DOF");
+    }
+    GearMeshSpec mesh = rack_gear_mesh_spec(spec, where);
+    mesh.lateral = std::move(lateral);
+    elements_.push_back(std::make_unique<GearMesh>(name, ig, -1, std::move(mesh)));
+}
+
 void Model::add_element(ElementPtr element) {
     if (!element) invalid("add_element: element must not be null");
     check_new_name(element->name(), "element");

@@ -11,6 +11,7 @@
 #include "gearcore/element.hpp"
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/motion.hpp"
+#include "gearcore/rack_mesh.hpp"
 
 namespace gearcore {
 
@@ -121,6 +122,10 @@ public:
     void add_gear_mesh(const std::string& name, const std::string& pinion, const std::string& gear,
                        GearMeshSpec spec, const std::string& lateral_pinion = "",
                        const std::string& lateral_gear = "");
+    // Rack mesh of the rotational DOF `gear` with a straight rack (see rack_mesh.hpp):
+    // spec.rack, spec.carrier, spec.normal name translational DOFs (empty: none), distinct
+    // from `gear` and each other, as are spec.extra_terms' DOFs.
+    void add_rack_mesh(const std::string& name, const std::string& gear, const RackMeshSpec& spec);
     // An element built elsewhere (its terms must reference this model's DOFs).
     void add_element(ElementPtr element);
     void add_load(const std::string& name, const std::string& dof, double mean,
