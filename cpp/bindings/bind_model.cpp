@@ -10,10 +10,12 @@
 
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
+#include "gearcore/rack_mesh.hpp"
 
 namespace py = pybind11;
 using gearcore::Harmonic;
 using gearcore::Model;
+using gearcore::RackMeshSpec;
 
 namespace {
 
@@ -58,6 +60,43 @@ std::vector<gearcore::ToothDefect> to_defects(const std::vector<DefectRow>& rows
     return out;
 }
 
+// The rack errors as Python tuples: (tooth, deviation m), (position m, step m),
+// (start m, end m, change m).
+using DeviationRow = std::pair<long, double>;
+using StepRow = std::pair<double, double>;
+using DriftRow = std::tuple<double, double, double>;
+
+std::vector<DeviationRow> deviation_rows(const RackMeshSpec& s) {
+    std::vector<DeviationRow> out;
+    for (const auto& d : s.pitch_deviations) out.emplace_back(d.tooth, d.deviation);
+    return out;
+}
+std::vector<gearcore::RackPitchDeviation> to_deviations(const std::vector<DeviationRow>& rows) {
+    std::vector<gearcore::RackPitchDeviation> out;
+    for (const auto& [tooth, deviation] : rows) out.push_back({tooth, deviation});
+    return out;
+}
+std::vector<StepRow> step_rows(const RackMeshSpec& s) {
+    std::vector<StepRow> out;
+    for (const auto& st : s.centre_steps) out.emplace_back(st.position, st.step);
+    return out;
+}
+std::vector<gearcore::RackCentreStep> to_steps(const std::vector<StepRow>& rows) {
+    std::vector<gearcore::RackCentreStep> out;
+    for (const auto& [position, step] : rows) out.push_back({position, step});
+    return out;
+}
+std::vector<DriftRow> drift_rows(const RackMeshSpec& s) {
+    std::vector<DriftRow> out;
+    for (const auto& d : s.centre_drifts) out.emplace_back(d.start, d.end, d.change);
+    return out;
+}
+std::vector<gearcore::RackCentreDrift> to_drifts(const std::vector<DriftRow>& rows) {
+    std::vector<gearcore::RackCentreDrift> out;
+    for (const auto& [start, end, change] : rows) out.push_back({start, end, change});
+    return out;
+}
+
 const gearcore::GearMesh& gear_mesh(const Model& self, const std::string& name) {
     const auto* mesh =
         dynamic_cast<const gearcore::GearMesh*>(self.elements()[self.element_index(name)].get());
@@ -65,9 +104,116 @@ const gearcore::GearMesh& gear_mesh(const Model& self, const std::string& name) 
     return *mesh;
 }
 
+// RackMeshSpec and the types of its fields, keyword-settable: the physical description,
+// validated by the core in Model::add_rack_mesh.
+void bind_rack_mesh(py::module_& m) {
+    using gearcore::PairProfile;
+    py::class_<PairProfile>(m, "PairProfile")
+        .def(py::init([](std::vector<double> knots, std::vector<Cubic> stiffness,
+                         std::vector<Cubic> error) {
+                 return PairProfile{std::move(knots), std::move(stiffness), std::move(error)};
+             }),
+             py::kw_only(), py::arg("knots") = std::vector<double>{},
+             py::arg("stiffness") = std::vector<Cubic>{}, py::arg("error") = std::vector<Cubic>{})
+        .def_readwrite("knots", &PairProfile::knots)
+        .def_readwrite("stiffness", &PairProfile::stiffness)
+        .def_readwrite("error", &PairProfile::error);
+
+    const RackMeshSpec d;  // the core's defaults, in one place
+    py::class_<RackMeshSpec>(m, "RackMeshSpec")
+        .def(py::init([](double base_radius, double pitch_radius, int teeth, double pressure_angle,
+                         double rack_pitch, double pitch_point_phase, double face_width,
+                         PairProfile profile, double backlash, double damping,
+                         const std::string& law, double phase_offset, long rack_tooth,
+                         bool error_in_damping, double jump_threshold, double jump_width,
+                         const std::vector<DeviationRow>& pitch_deviations,
+                         const std::vector<StepRow>& centre_steps,
+                         const std::vector<DriftRow>& centre_drifts, std::string rack,
+                         std::string carrier, std::string normal,
+                         std::vector<std::pair<std::string, double>> extra_terms, long max_teeth) {
+                 RackMeshSpec s;
+                 s.base_radius = base_radius;
+                 s.pitch_radius = pitch_radius;
+                 s.teeth = teeth;
+                 s.pressure_angle = pressure_angle;
+                 s.rack_pitch = rack_pitch;
+                 s.pitch_point_phase = pitch_point_phase;
+                 s.face_width = face_width;
+                 s.profile = std::move(profile);
+                 s.backlash = backlash;
+                 s.damping = damping;
+                 s.law = gearcore::parse_contact_law(law);
+                 s.phase_offset = phase_offset;
+                 s.rack_tooth = rack_tooth;
+                 s.error_in_damping = error_in_damping;
+                 s.jump_threshold = jump_threshold;
+                 s.jump_width = jump_width;
+                 s.pitch_deviations = to_deviations(pitch_deviations);
+                 s.centre_steps = to_steps(centre_steps);
+                 s.centre_drifts = to_drifts(centre_drifts);
+                 s.rack = std::move(rack);
+                 s.carrier = std::move(carrier);
+                 s.normal = std::move(normal);
+                 s.extra_terms = std::move(extra_terms);
+                 s.max_teeth = max_teeth;
+                 return s;
+             }),
+             py::kw_only(), py::arg("base_radius") = d.base_radius,
+             py::arg("pitch_radius") = d.pitch_radius, py::arg("teeth") = d.teeth,
+             py::arg("pressure_angle") = d.pressure_angle, py::arg("rack_pitch") = d.rack_pitch,
+             py::arg("pitch_point_phase") = d.pitch_point_phase,
+             py::arg("face_width") = d.face_width, py::arg("profile") = d.profile,
+             py::arg("backlash") = d.backlash, py::arg("damping") = d.damping,
+             py::arg("law") = std::string(gearcore::contact_law_name(d.law)),
+             py::arg("phase_offset") = d.phase_offset, py::arg("rack_tooth") = d.rack_tooth,
+             py::arg("error_in_damping") = d.error_in_damping,
+             py::arg("jump_threshold") = d.jump_threshold, py::arg("jump_width") = d.jump_width,
+             py::arg("pitch_deviations") = deviation_rows(d),
+             py::arg("centre_steps") = step_rows(d), py::arg("centre_drifts") = drift_rows(d),
+             py::arg("rack") = d.rack, py::arg("carrier") = d.carrier, py::arg("normal") = d.normal,
+             py::arg("extra_terms") = d.extra_terms, py::arg("max_teeth") = d.max_teeth)
+        .def_readwrite("base_radius", &RackMeshSpec::base_radius)
+        .def_readwrite("pitch_radius", &RackMeshSpec::pitch_radius)
+        .def_readwrite("teeth", &RackMeshSpec::teeth)
+        .def_readwrite("pressure_angle", &RackMeshSpec::pressure_angle)
+        .def_readwrite("rack_pitch", &RackMeshSpec::rack_pitch)
+        .def_readwrite("pitch_point_phase", &RackMeshSpec::pitch_point_phase)
+        .def_readwrite("face_width", &RackMeshSpec::face_width)
+        .def_readwrite("profile", &RackMeshSpec::profile)
+        .def_readwrite("backlash", &RackMeshSpec::backlash)
+        .def_readwrite("damping", &RackMeshSpec::damping)
+        .def_property(
+            "law",
+            [](const RackMeshSpec& s) { return std::string(gearcore::contact_law_name(s.law)); },
+            [](RackMeshSpec& s, const std::string& law) {
+                s.law = gearcore::parse_contact_law(law);
+            })
+        .def_readwrite("phase_offset", &RackMeshSpec::phase_offset)
+        .def_readwrite("rack_tooth", &RackMeshSpec::rack_tooth)
+        .def_readwrite("error_in_damping", &RackMeshSpec::error_in_damping)
+        .def_readwrite("jump_threshold", &RackMeshSpec::jump_threshold)
+        .def_readwrite("jump_width", &RackMeshSpec::jump_width)
+        .def_property("pitch_deviations", &deviation_rows,
+                      [](RackMeshSpec& s, const std::vector<DeviationRow>& v) {
+                          s.pitch_deviations = to_deviations(v);
+                      })
+        .def_property(
+            "centre_steps", &step_rows,
+            [](RackMeshSpec& s, const std::vector<StepRow>& v) { s.centre_steps = to_steps(v); })
+        .def_property(
+            "centre_drifts", &drift_rows,
+            [](RackMeshSpec& s, const std::vector<DriftRow>& v) { s.centre_drifts = to_drifts(v); })
+        .def_readwrite("rack", &RackMeshSpec::rack)
+        .def_readwrite("carrier", &RackMeshSpec::carrier)
+        .def_readwrite("normal", &RackMeshSpec::normal)
+        .def_readwrite("extra_terms", &RackMeshSpec::extra_terms)
+        .def_readwrite("max_teeth", &RackMeshSpec::max_teeth);
+}
+
 }  // namespace
 
 void bind_model(py::module_& m) {
+    bind_rack_mesh(m);
     py::class_<Model>(m, "Model")
         .def(py::init<>())
         .def("copy", [](const Model& self) { return Model(self); })
@@ -214,6 +360,8 @@ void bind_model(py::module_& m) {
             py::arg("offset_knots"), py::arg("offset_error"), py::arg("offset_backlash"),
             py::arg("defects"), py::arg("face_width"), py::arg("error_in_damping"),
             py::arg("jump_threshold"), py::arg("jump_width"), py::arg("terms"))
+        .def("add_rack_mesh", &Model::add_rack_mesh, py::arg("name"), py::arg("gear"),
+             py::arg("spec"))
         .def(
             "gear_mesh_offset",
             [](const Model& self, const std::string& name, const std::vector<double>& phi) {
@@ -228,6 +376,15 @@ void bind_model(py::module_& m) {
                 return out;
             },
             py::arg("name"), py::arg("phi"))
+        .def(
+            // The offset's knots and cubics as the mesh holds them (its spec): a rack mesh's
+            // centre-distance pieces, compared bit for bit by tests/test_rack_mesh_core.py.
+            "gear_mesh_offset_cubics",
+            [](const Model& self, const std::string& name) {
+                const gearcore::MeshOffset& off = gear_mesh(self, name).spec().offset;
+                return std::make_tuple(off.knots, off.error, off.backlash);
+            },
+            py::arg("name"))
         .def(
             "gear_mesh_info",
             [](const Model& self, const std::string& name) {

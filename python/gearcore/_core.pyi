@@ -86,6 +86,101 @@ class _BatchResult(TypedDict):
     values: npt.NDArray[np.float64]  # (variants, reducers)
     interrupted: bool
 
+class PairProfile(metaclass=_pybind11_type):
+    """One tooth pair's stiffness (N/m) and error (m) over its contact, in local phase
+    (rad of gear angle): cubic pieces in ``u = s - knots[i]`` (gearcore::PairProfile)."""
+
+    def __init__(
+        self,
+        *,
+        knots: Sequence[_Float] = ...,
+        stiffness: _Rows4 = ...,
+        error: _Rows4 = ...,
+    ) -> None: ...
+    @property
+    def knots(self) -> list[float]: ...
+    @knots.setter
+    def knots(self, value: Sequence[_Float]) -> None: ...
+    @property
+    def stiffness(self) -> list[list[float]]: ...
+    @stiffness.setter
+    def stiffness(self, value: _Rows4) -> None: ...
+    @property
+    def error(self) -> list[list[float]]: ...
+    @error.setter
+    def error(self, value: _Rows4) -> None: ...
+
+class RackMeshSpec(metaclass=_pybind11_type):
+    """A rack mesh, described physically (gearcore/rack_mesh.hpp; SI units): the gear,
+    the rack, one pair's profile, the rack's errors and the DOFs of the deflection. Every
+    field is keyword-settable; the core validates them in ``Model.add_rack_mesh``."""
+
+    def __init__(
+        self,
+        *,
+        base_radius: _Float = ...,
+        pitch_radius: _Float = ...,
+        teeth: _Int = ...,
+        pressure_angle: _Float = ...,
+        rack_pitch: _Float = ...,
+        pitch_point_phase: _Float = ...,
+        face_width: _Float = ...,
+        profile: PairProfile = ...,
+        backlash: _Float = ...,
+        damping: _Float = ...,
+        law: str = ...,
+        phase_offset: _Float = ...,
+        rack_tooth: _Int = ...,
+        error_in_damping: bool = ...,
+        jump_threshold: _Float = ...,
+        jump_width: _Float = ...,
+        pitch_deviations: Sequence[tuple[_Int, _Float]] = ...,
+        centre_steps: Sequence[tuple[_Float, _Float]] = ...,
+        centre_drifts: Sequence[tuple[_Float, _Float, _Float]] = ...,
+        rack: str = ...,
+        carrier: str = ...,
+        normal: str = ...,
+        extra_terms: Sequence[tuple[str, _Float]] = ...,
+        max_teeth: _Int = ...,
+    ) -> None: ...
+    base_radius: float  # m
+    pitch_radius: float  # m
+    teeth: int
+    pressure_angle: float  # rad
+    rack_pitch: float  # m
+    pitch_point_phase: float  # rad
+    face_width: float  # m
+    profile: PairProfile
+    backlash: float  # m
+    damping: float  # N s/m
+    law: str  # "elastobacklash" | "kelvin_voigt"
+    phase_offset: float  # rad
+    rack_tooth: int
+    error_in_damping: bool
+    jump_threshold: float
+    jump_width: float
+    # (tooth, deviation m), (position m, step m), (start m, end m, change m).
+    @property
+    def pitch_deviations(self) -> list[tuple[int, float]]: ...
+    @pitch_deviations.setter
+    def pitch_deviations(self, value: Sequence[tuple[_Int, _Float]]) -> None: ...
+    @property
+    def centre_steps(self) -> list[tuple[float, float]]: ...
+    @centre_steps.setter
+    def centre_steps(self, value: Sequence[tuple[_Float, _Float]]) -> None: ...
+    @property
+    def centre_drifts(self) -> list[tuple[float, float, float]]: ...
+    @centre_drifts.setter
+    def centre_drifts(self, value: Sequence[tuple[_Float, _Float, _Float]]) -> None: ...
+    rack: str  # "": none
+    carrier: str
+    normal: str
+    @property
+    def extra_terms(self) -> list[tuple[str, float]]: ...
+    @extra_terms.setter
+    def extra_terms(self, value: Sequence[tuple[str, _Float]]) -> None: ...
+    max_teeth: int
+
 class Model(metaclass=_pybind11_type):
     def __init__(self) -> None: ...
     def copy(self) -> Model: ...
@@ -200,7 +295,12 @@ class Model(metaclass=_pybind11_type):
         jump_width: _Float,
         terms: Sequence[tuple[str, _Float]],
     ) -> None: ...
+    def add_rack_mesh(self, name: str, gear: str, spec: RackMeshSpec) -> None: ...
     def gear_mesh_offset(self, name: str, phi: Sequence[_Float]) -> list[tuple[float, float]]: ...
+    # (knots rad, error cubics m, backlash cubics m) of the mesh offset, as held.
+    def gear_mesh_offset_cubics(
+        self, name: str
+    ) -> tuple[list[float], list[list[float]], list[list[float]]]: ...
     def gear_mesh_info(self, name: str) -> _GearMeshInfo: ...
     def gear_mesh_stiffness(self, name: str, phi: Sequence[_Float]) -> list[float]: ...
     def add_load(self, name: str, dof: str, mean: _Float, harmonics: _Harmonics) -> None: ...

@@ -1,0 +1,271 @@
+"""The rack mesh built in C++ (``gearcore._core.RackMeshSpec``, ``Model.add_rack_mesh``)
+against the Python path (``gearcore.Model.add_rack_mesh``, which assembles the per-pair
+errors and fits the centre-distance cubics by a 4 x 4 Vandermonde solve before calling
+the ``add_mesh`` binding).
+
+The C++ core computes the cubics in closed form. Where the centre distance is constant
+on a piece both give the same numbers, so a rack without drifts simulates bit for bit
+alike; inside a drift's smoothstep ramp the fit carries its round-off (measured below,
+about 1e-14 of the piece), and the runs then differ by the integrator's own error, not
+by that round-off (see ``test_drifts_differ_by_less_than_the_runs_own_error``).
+
+Model B is built with the public Python API for everything but the mesh, which goes
+through ``B._core.add_rack_mesh`` (the binding this replaces the Python assembly with).
+Once ``gearcore.Model.add_rack_mesh`` calls that binding itself, these comparisons hold
+trivially (bit for bit); the closed form's own accuracy is checked in
+cpp/tests/test_rack_mesh.cpp against a long-double reference and a test-local
+Vandermonde fit.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import gearcore as gc
+from gearcore import _core, gears
+
+deg = math.pi / 180
+# The seed's rack drive (seeds/002): module 8, 20 deg, a 19-tooth gear.
+GEAR = gears.Gear(19, 8e-3, 20 * deg, 0.03)
+RACK = gears.Rack(8e-3, 20 * deg, 0.03)
+PAIR = gears.GearPair(GEAR, RACK)
+ALPHA = PAIR.working_pressure_angle
+PITCH = RACK.pitch
+R = GEAR.pitch_radius
+V = 0.5  # m/s along the rack
+B = 1e-4  # m, backlash
+PUSH = 2000.0  # N on the carrier
+J0 = 2  # the rack tooth of pair 0
+XI0 = -3 * PITCH  # the gear centre on the rack at t = 0
+T_END = 0.5  # s: ten pitches, every error below
+
+
+def seed_errors(drifts: bool = True) -> gears.RackErrors:
+    """Every kind of rack error near pair 0: a pitch gap spread to its neighbours, random
+    pitch, centre-distance steps inside and outside two overlapping drifts."""
+    errs = (
+        gears.RackErrors(PITCH)
+        .with_pitch_gap(3, 2e-5, spread=(0.5,))
+        .with_random_pitch(5, 4, 3e-6, seed=7)
+        .with_centre_distance_step(2, 5e-6)
+        .with_centre_distance_step(5, -4e-6)
+        .with_centre_distance_step(-2, 3e-6)
+    )
+    if drifts:
+        errs = errs.with_centre_distance_drift(0, 3, -8e-6).with_centre_distance_drift(2, 6, 1.1e-5)
+    return errs
+
+
+def base_model() -> gc.Model:
+    """The gear rolling at V along a rack on a stiff guide; the carrier pushed after it,
+    the gear centre's approach on a guide, a slider in the deflection."""
+    m = gc.Model()
+    m.add_inertia("gear", 0.01)
+    m.add_mass("rack", 30.0)
+    m.add_mass("carrier", 20.0)
+    m.add_mass("normal", 5.0)
+    m.add_mass("slider", 2.0)
+    m.prescribe("gear", speed=-V / R)
+    m.set_speed("carrier", V)
+    m.add_spring("rack_guide", "rack", stiffness=5e8, damping=2e3)
+    m.add_spring("normal_guide", "normal", stiffness=5e8, damping=2e3)
+    m.add_spring("slider_spring", "slider", stiffness=1e6, damping=50.0)
+    m.add_load("push", "carrier", mean=PUSH)
+    k = PAIR.mean_mesh_stiffness()
+    ca = math.cos(ALPHA)
+    m.set_initial("carrier", position=(0.5 * B + PUSH / (ca * k)) / ca)
+    return m
+
+
+PHASE_OFFSET = gears.rack_mesh_phase_offset(
+    PAIR, gear_angle=0.0, carrier_position=XI0, rack_tooth=J0
+)
+DAMPING = 2e3
+
+
+def python_path(errors: gears.RackErrors | None) -> gc.Model:
+    m = base_model()
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=PAIR,
+        rack="rack",
+        carrier="carrier",
+        normal="normal",
+        backlash=B,
+        damping=DAMPING,
+        phase_offset=PHASE_OFFSET,
+        rack_tooth=J0,
+        errors=errors,
+        extra_terms=[("slider", 0.1)],
+    )
+    return m
+
+
+def spec_for(errors: gears.RackErrors | None) -> _core.RackMeshSpec:
+    """The same mesh, described physically."""
+    prof = PAIR.rectangular_wave()  # the Python path's default stiffness
+    return _core.RackMeshSpec(
+        base_radius=GEAR.base_radius,
+        pitch_radius=R,
+        teeth=GEAR.teeth,
+        pressure_angle=ALPHA,
+        rack_pitch=PITCH,
+        pitch_point_phase=PAIR.pitch_point_phase,
+        face_width=PAIR.face_width,
+        profile=_core.PairProfile(
+            knots=prof.knots.tolist(), stiffness=prof.stiffness.tolist(), error=prof.error.tolist()
+        ),
+        backlash=B,
+        damping=DAMPING,
+        phase_offset=PHASE_OFFSET,
+        rack_tooth=J0,
+        pitch_deviations=[] if errors is None else list(errors.pitch_deviations.items()),
+        centre_steps=[] if errors is None else list(errors.centre_steps),
+        centre_drifts=[] if errors is None else list(errors.centre_drifts),
+        rack="rack",
+        carrier="carrier",
+        normal="normal",
+        extra_terms=[("slider", 0.1)],
+    )
+
+
+def core_path(errors: gears.RackErrors | None) -> gc.Model:
+    m = base_model()
+    m._core.add_rack_mesh("mesh", "gear", spec_for(errors))
+    return m
+
+
+DOFS = ("rack", "carrier", "normal", "slider")
+
+
+def signals(sol) -> dict[str, np.ndarray]:
+    out = {f"position {d}": sol.position(d) for d in DOFS}
+    out.update({f"velocity {d}": sol.velocity(d) for d in DOFS})
+    out["force mesh"] = sol.force("mesh")
+    return out
+
+
+# -- the spec ---------------------------------------------------------------------------
+def test_spec_fields_are_keyword_constructible_and_settable():
+    s = _core.RackMeshSpec()
+    # The core's defaults.
+    assert (s.law, s.jump_threshold, s.jump_width, s.max_teeth) == (
+        "elastobacklash",
+        0.05,
+        0.02,
+        100000,
+    )
+    assert (s.rack, s.carrier, s.normal, s.rack_tooth, s.error_in_damping) == ("", "", "", 0, False)
+    assert s.pitch_deviations == [] and s.centre_steps == [] and s.extra_terms == []
+    s = spec_for(seed_errors())
+    assert s.teeth == 19 and s.pitch_radius == R and s.rack_pitch == PITCH
+    assert s.pitch_deviations == list(seed_errors().pitch_deviations.items())
+    assert s.centre_drifts == [(0.0, 3 * PITCH, -8e-6), (2 * PITCH, 6 * PITCH, 1.1e-5)]
+    assert s.extra_terms == [("slider", 0.1)]
+    s.law = "kelvin_voigt"
+    s.centre_steps = [(0.1, 1e-6)]
+    s.profile.knots = [0.0, 0.5]  # the spec's own profile, changed in place
+    assert (s.law, s.centre_steps, s.profile.knots) == ("kelvin_voigt", [(0.1, 1e-6)], [0.0, 0.5])
+    with pytest.raises(ValueError, match="law must be 'elastobacklash' or 'kelvin_voigt'"):
+        s.law = "rigid"
+    with pytest.raises(TypeError):
+        _core.RackMeshSpec(19)  # keywords only
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("pitch_radius", -1.0, "pitch_radius must be a positive finite number, got -1"),
+        (
+            "rack_pitch",
+            0.02,
+            "rack_pitch 0.02 m must be the gear's pitch 2 pi pitch_radius / teeth",
+        ),
+        ("pressure_angle", 2.0, "pressure_angle must lie in \\(0, pi/2\\) rad, got 2"),
+        ("centre_drifts", [(0.2, 0.1, 1e-6)], "centre_drifts\\[0\\]: the end 0.1"),
+        ("pitch_deviations", [(4, 1e-6), (4, 2e-6)], "are both for tooth 4"),
+        ("centre_steps", [(0.02, -2e-4)], "closes the backlash"),
+        ("carrier", "gear", "carrier 'gear' must be a translational DOF"),
+        ("normal", "nope", "unknown DOF 'nope'"),
+    ],
+)
+def test_add_rack_mesh_refuses_bad_fields_with_a_message_naming_them(field, value, message):
+    s = spec_for(None)
+    setattr(s, field, value)
+    m = base_model()
+    with pytest.raises(ValueError, match=message):
+        m._core.add_rack_mesh("mesh", "gear", s)
+
+
+# -- the element ------------------------------------------------------------------------
+def test_offset_cubics_against_the_vandermonde_fit():
+    errs = seed_errors()
+    a, b = python_path(errs), core_path(errs)
+    ka, ea, ba = a._core.gear_mesh_offset_cubics("mesh")
+    kb, eb, bb = b._core.gear_mesh_offset_cubics("mesh")
+    assert ka == kb  # the same knots, bit for bit (the same formula)
+    assert ea == eb == [[0.0] * 4] * len(ea)
+    assert a.gear_mesh_info("mesh") == b.gear_mesh_info("mesh")  # events, period, stiffness
+    ba_, bb_ = np.array(ba), np.array(bb)
+    h = np.diff(ka)[:, None] ** np.arange(4)  # each coefficient's reach over its piece
+    ramp = bb_[:, 3] != 0.0
+    assert ramp.sum() == 5  # the drifts cover 5 of the 8 pieces
+    # Constant pieces: a Vandermonde solve of four equal values is exact (pivot 1, every
+    # elimination exactly 0), and both sum the steps and drifts in the same order.
+    assert (ba_[~ramp] == bb_[~ramp]).all()
+    assert (bb_[~ramp, 1:] == 0.0).all()
+    # Ramp pieces: the fit's round-off (the closed form is within 1.4 ulp of the exact
+    # values and slopes at the knots: cpp/tests/test_rack_mesh.cpp). Measured: 9e-15 of
+    # the largest |c_k| h^k (5e-20 m); where the closed form has an exact zero (c1 at a
+    # drift's start, c2 at its middle) the fit leaves up to 2e-19 m of noise.
+    diff = np.abs(ba_ - bb_) * h
+    scale = np.max(np.abs(bb_) * h)
+    assert diff.max() <= 1e-13 * scale
+    # The offsets themselves on a dense grid (off the knots); measured 6.6e-16 of the
+    # largest offset (3e-21 m).
+    phi = np.linspace(ka[0] - 0.1, ka[-1] + 0.1, 20001) + 1e-9
+    oa, ob = a.rack_mesh_offset("mesh", phi), b.rack_mesh_offset("mesh", phi)
+    assert np.max(np.abs(oa - ob)) <= 1e-14 * np.max(np.abs(ob))
+
+
+def test_without_drifts_the_simulation_is_bit_identical():
+    errs = seed_errors(drifts=False)
+    a, b = python_path(errs), core_path(errs)
+    assert a._core.gear_mesh_offset_cubics("mesh") == b._core.gear_mesh_offset_cubics("mesh")
+    sa, sb = gc.simulate(a, T_END, 1e-4), gc.simulate(b, T_END, 1e-4)
+    assert sa.stats == sb.stats
+    for what, x in signals(sa).items():
+        assert np.array_equal(x, signals(sb)[what]), what
+    assert sa.events.equals(sb.events)
+
+
+def test_a_perfect_rack_is_bit_identical():
+    a, b = python_path(None), core_path(None)
+    assert b._core.gear_mesh_offset_cubics("mesh") == ([], [], [])
+    sa, sb = gc.simulate(a, 0.1, 1e-4), gc.simulate(b, 0.1, 1e-4)
+    for what, x in signals(sa).items():
+        assert np.array_equal(x, signals(sb)[what]), what
+
+
+def test_drifts_differ_by_less_than_the_runs_own_error():
+    # The offsets differ by ~1e-21 m inside the ramps (above): enough to tip some of
+    # CVODE's step-size decisions (its error test compares estimates with tolerances, and
+    # a borderline step may go the other way), after which the runs take different steps.
+    # So they differ by the integration error, not by the round-off: every signal of the
+    # two paths must differ by less than the run's own error, estimated as its distance
+    # from the same model at 1/100 of the tolerance (measured: 100 to 300 times less;
+    # positions within 1.4e-13 m, velocities 1.5e-9 m/s, the mesh force 7e-5 N).
+    errs = seed_errors()
+    a, b = python_path(errs), core_path(errs)
+    sa, sb = gc.simulate(a, T_END, 1e-4), gc.simulate(b, T_END, 1e-4)
+    ref = gc.simulate(b, T_END, 1e-4, rtol=1e-10)
+    assert len(sa.events) == len(sb.events)
+    xa, xb, xr = signals(sa), signals(sb), signals(ref)
+    for what in xa:
+        paths = np.max(np.abs(xa[what] - xb[what]))
+        own = np.max(np.abs(xb[what] - xr[what]))
+        assert paths <= own, f"{what}: the paths differ by {paths:.3g}, own error {own:.3g}"
