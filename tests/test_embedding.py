@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib.metadata
+import math
 import os
 import re
 import shutil
@@ -217,7 +218,7 @@ def test_c_api_error_paths_through_ctypes(installed):
     matrix is in cpp/tests/test_c_api.cpp)."""
     prefix, _ = installed
     lib = _c_api(prefix)
-    assert lib.gearcore_api_version() == 2
+    assert lib.gearcore_api_version() == 3  # 3: rack meshes
     assert lib.gearcore_model_create(None) == 1  # GEARCORE_ERROR_NULL_POINTER
     assert b"out is NULL" in lib.gearcore_last_error()
     model = ctypes.c_void_p()
@@ -234,3 +235,186 @@ def test_c_api_error_paths_through_ctypes(installed):
     assert lib.gearcore_model_free(model) == 0
     assert lib.gearcore_model_free(model) == 2  # freed twice
     assert b"not a live gearcore_model" in lib.gearcore_last_error()
+
+
+# A rack mesh through the installed C API (version 3), from a C89 program: the gear
+# rolling along a fixed rack with pitch deviations, a centre-distance step and a drift,
+# its carrier pushed after it. Its numbers are written from Python's (repr round-trips a
+# double exactly through a C literal), so the run must equal the Python binding's
+# (gearcore._core.RackMeshSpec) bit for bit: one core behind both.
+_RACK_C = """#include <stdio.h>
+#include "gearcore/gearcore_c.h"
+
+static int check(int status, const char* what) {
+    if (status != GEARCORE_OK)
+        fprintf(stderr, "%s: %s: %s\\n", what, gearcore_status_name(status), gearcore_last_error());
+    return status;
+}
+
+int main(void) {
+    const double knots[] = {KNOTS};
+    const double stiffness[] = {STIFFNESS};
+    gearcore_rack_pitch_deviation deviations[] = {DEVIATIONS};
+    const double steps[] = {STEPS};
+    const double drifts[] = {DRIFTS};
+    gearcore_model* m = NULL;
+    gearcore_rack_mesh g;
+    gearcore_options o;
+    gearcore_solution* sol = NULL;
+    const double* force = NULL;
+    const double* carrier = NULL;
+    long n = 0, events = 0;
+    if (check(gearcore_model_create(&m), "create") ||
+        check(gearcore_model_add_inertia(m, "gear", 0.01, NULL), "inertia") ||
+        check(gearcore_model_add_mass(m, "carrier", 20.0, NULL), "mass") ||
+        check(gearcore_model_add_mass(m, "normal", 5.0, NULL), "mass") ||
+        check(gearcore_model_prescribe(m, "gear", 0.0, GEAR_SPEED, 0, NULL), "prescribe") ||
+        check(gearcore_model_set_speed(m, "carrier", CARRIER_SPEED, 0.0, 0.0), "set_speed") ||
+        check(gearcore_model_set_initial(m, "carrier", 1, CARRIER_X0, 0, 0.0), "set_initial") ||
+        check(gearcore_model_add_spring(m, "guide", "normal", NULL, 5e8, 2e3, 1.0, 1.0), "spring") ||
+        check(gearcore_model_add_load(m, "push", "carrier", 2000.0, 0, NULL), "load") ||
+        check(gearcore_rack_mesh_init(&g), "rack_mesh_init"))
+        return 1;
+    g.base_radius = BASE_RADIUS;
+    g.pitch_radius = PITCH_RADIUS;
+    g.teeth = TEETH;
+    g.pressure_angle = PRESSURE_ANGLE;
+    g.rack_pitch = RACK_PITCH;
+    g.pitch_point_phase = PITCH_POINT_PHASE;
+    g.face_width = FACE_WIDTH;
+    g.n_segments = (int)(sizeof stiffness / sizeof stiffness[0] / 4);
+    g.knots = knots;
+    g.stiffness = stiffness;
+    g.backlash = 1e-4;
+    g.damping = 2e3;
+    g.phase_offset = PHASE_OFFSET;
+    g.rack_tooth = 2;
+    g.n_pitch_deviations = (int)(sizeof deviations / sizeof deviations[0]);
+    g.pitch_deviations = deviations;
+    g.n_centre_steps = (int)(sizeof steps / sizeof steps[0] / 2);
+    g.centre_steps = steps;
+    g.n_centre_drifts = (int)(sizeof drifts / sizeof drifts[0] / 3);
+    g.centre_drifts = drifts;
+    g.carrier = "carrier";
+    g.normal = "normal";
+    if (check(gearcore_model_add_rack_mesh(m, "mesh", "gear", &g), "add_rack_mesh") ||
+        check(gearcore_options_init(&o), "options_init"))
+        return 1;
+    o.t_end = 0.2;
+    o.dt = 1e-4;
+    if (check(gearcore_simulate(m, &o, &sol), "simulate") ||
+        check(gearcore_solution_num_samples(sol, &n), "num_samples") ||
+        check(gearcore_solution_num_events(sol, &events), "num_events") ||
+        check(gearcore_solution_force(sol, "mesh", &force), "force") ||
+        check(gearcore_solution_signal(sol, "carrier", GEARCORE_POSITION, &carrier), "signal"))
+        return 1;
+    printf("samples %ld\\nevents %ld\\nforce %.17g\\ncarrier %.17g\\n", n, events, force[n - 1],
+           carrier[n - 1]);
+    gearcore_solution_free(sol);
+    gearcore_model_free(m);
+    return 0;
+}
+"""
+
+
+def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path):
+    from gearcore import _core, gears
+
+    prefix, _ = installed
+    cc = _tool("cc") or _tool("gcc")
+    assert cc, "no C compiler"
+    deg = math.pi / 180
+    gear = gears.Gear(19, 8e-3, 20 * deg, 0.03)
+    rack = gears.Rack(8e-3, 20 * deg, 0.03)
+    pair = gears.GearPair(gear, rack)
+    prof = pair.rectangular_wave()
+    r, alpha = gear.pitch_radius, pair.working_pressure_angle
+    v, pitch = 0.5, rack.pitch
+    offset = gears.rack_mesh_phase_offset(pair, 0.0, -1.5 * pitch, rack_tooth=2)
+    x0 = (0.5e-4 + 2000.0 / (math.cos(alpha) * pair.mean_mesh_stiffness())) / math.cos(alpha)
+    deviations = [(3, 2e-5), (2, 1e-5), (5, -6e-6)]
+    steps = [(0.5 * pitch, 4e-6)]
+    drifts = [(-pitch, 1.5 * pitch, -6e-6)]
+
+    def c_list(values) -> str:
+        return ", ".join(repr(float(x)) for x in values)
+
+    numbers = {
+        "KNOTS": c_list(prof.knots),
+        "STIFFNESS": c_list(prof.stiffness.ravel()),
+        "DEVIATIONS": ", ".join(f"{{{j}, {f!r}}}" for j, f in deviations),
+        "STEPS": c_list(x for row in steps for x in row),
+        "DRIFTS": c_list(x for row in drifts for x in row),
+        "GEAR_SPEED": repr(-v / r),
+        "CARRIER_SPEED": repr(v),
+        "CARRIER_X0": repr(x0),
+        "BASE_RADIUS": repr(gear.base_radius),
+        "PITCH_RADIUS": repr(r),
+        "TEETH": str(gear.teeth),
+        "PRESSURE_ANGLE": repr(alpha),
+        "RACK_PITCH": repr(pitch),
+        "PITCH_POINT_PHASE": repr(pair.pitch_point_phase),
+        "FACE_WIDTH": repr(pair.face_width),
+        "PHASE_OFFSET": repr(offset),
+    }
+    source = _RACK_C
+    for key, value in numbers.items():
+        source = source.replace(key, value)
+    src, exe = tmp_path / "rack.c", tmp_path / "rack"
+    src.write_text(source)
+    lib = prefix / "lib"
+    _run(
+        [
+            cc,
+            "-std=c89",
+            "-pedantic-errors",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            f"-I{prefix / 'include'}",
+            src,
+            "-o",
+            exe,
+            f"-L{lib}",
+            "-lgearcore_c",
+            f"-Wl,-rpath,{lib}",
+        ]
+    )
+    printed = dict(line.split() for line in _run([exe]).stdout.splitlines())
+
+    m = gc.Model()
+    m.add_inertia("gear", 0.01)
+    m.add_mass("carrier", 20.0)
+    m.add_mass("normal", 5.0)
+    m.prescribe("gear", speed=-v / r)
+    m.set_speed("carrier", v)
+    m.set_initial("carrier", position=x0)
+    m.add_spring("guide", "normal", stiffness=5e8, damping=2e3)
+    m.add_load("push", "carrier", mean=2000.0)
+    spec = _core.RackMeshSpec(
+        base_radius=gear.base_radius,
+        pitch_radius=r,
+        teeth=gear.teeth,
+        pressure_angle=alpha,
+        rack_pitch=pitch,
+        pitch_point_phase=pair.pitch_point_phase,
+        face_width=pair.face_width,
+        profile=_core.PairProfile(
+            knots=prof.knots.tolist(), stiffness=prof.stiffness.tolist(), error=prof.error.tolist()
+        ),
+        backlash=1e-4,
+        damping=2e3,
+        phase_offset=offset,
+        rack_tooth=2,
+        pitch_deviations=deviations,
+        centre_steps=steps,
+        centre_drifts=drifts,
+        carrier="carrier",
+        normal="normal",
+    )
+    m._core.add_rack_mesh("mesh", "gear", spec)
+    sol = gc.simulate(m, 0.2, 1e-4)
+    assert int(printed["samples"]) == len(sol.t)
+    assert int(printed["events"]) == len(sol.events) > 0  # the step and the pair entries
+    assert float(printed["force"]) == sol.force("mesh")[-1]
+    assert float(printed["carrier"]) == sol.position("carrier")[-1]

@@ -177,24 +177,37 @@ std::vector<double> doubles(int n, const double* values, const char* count_arg,
     return std::vector<double>(values, values + n);
 }
 
-// One tooth pair's profile: n pieces of 4 cubic coefficients on n + 1 knots.
-gearcore::PairProfile pair_profile(const gearcore_gear_mesh& g) {
-    if (g.n_segments < 1)
+// One tooth pair's profile (a gear or rack mesh's mesh.n_segments, mesh.knots, ...): n
+// pieces of 4 cubic coefficients on n + 1 knots.
+gearcore::PairProfile pair_profile(int n_segments, const double* knots, const double* stiffness,
+                                   const double* error) {
+    if (n_segments < 1)
         fail(GEARCORE_ERROR_INVALID_ARGUMENT,
-             "mesh.n_segments must be >= 1, got " + std::to_string(g.n_segments));
-    require_pointer(g.knots, "mesh.knots");
-    require_pointer(g.stiffness, "mesh.stiffness");
-    const size_t n = static_cast<size_t>(g.n_segments);
+             "mesh.n_segments must be >= 1, got " + std::to_string(n_segments));
+    require_pointer(knots, "mesh.knots");
+    require_pointer(stiffness, "mesh.stiffness");
+    const size_t n = static_cast<size_t>(n_segments);
     gearcore::PairProfile p;
-    p.knots.assign(g.knots, g.knots + n + 1);
+    p.knots.assign(knots, knots + n + 1);
     p.stiffness.resize(n);
     p.error.resize(n, {0.0, 0.0, 0.0, 0.0});
     for (size_t i = 0; i < n; ++i)
         for (size_t c = 0; c < 4; ++c) {
-            p.stiffness[i][c] = g.stiffness[4 * i + c];
-            if (g.error) p.error[i][c] = g.error[4 * i + c];
+            p.stiffness[i][c] = stiffness[4 * i + c];
+            if (error) p.error[i][c] = error[4 * i + c];
         }
     return p;  // the values are checked by GearMesh
+}
+
+int law_code(gearcore::ContactLaw law) {
+    return law == gearcore::ContactLaw::kelvin_voigt ? GEARCORE_LAW_KELVIN_VOIGT
+                                                     : GEARCORE_LAW_ELASTOBACKLASH;
+}
+
+gearcore::ContactLaw contact_law(int law) {
+    check_law(law);
+    return law == GEARCORE_LAW_KELVIN_VOIGT ? gearcore::ContactLaw::kelvin_voigt
+                                            : gearcore::ContactLaw::elastobacklash;
 }
 
 std::vector<gearcore::ClutchStage> stages(int n, const double* quadruples, const char* count_arg,
@@ -476,8 +489,7 @@ int gearcore_gear_mesh_init(gearcore_gear_mesh* mesh) {
         *mesh = gearcore_gear_mesh{};
         mesh->backlash = d.backlash;
         mesh->damping = d.damping;
-        mesh->law = d.law == gearcore::ContactLaw::kelvin_voigt ? GEARCORE_LAW_KELVIN_VOIGT
-                                                                : GEARCORE_LAW_ELASTOBACKLASH;
+        mesh->law = law_code(d.law);
         mesh->phase_offset = d.phase_offset;
         mesh->face_width = d.face_width;
         mesh->error_in_damping = d.error_in_damping ? 1 : 0;
@@ -498,12 +510,10 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         spec.base_radius_gear = g.base_radius_gear;
         spec.teeth_pinion = g.teeth_pinion;
         spec.teeth_gear = g.teeth_gear;
-        spec.profile = pair_profile(g);
+        spec.profile = pair_profile(g.n_segments, g.knots, g.stiffness, g.error);
         spec.backlash = g.backlash;
         spec.damping = g.damping;
-        check_law(g.law);
-        spec.law = g.law == GEARCORE_LAW_KELVIN_VOIGT ? gearcore::ContactLaw::kelvin_voigt
-                                                      : gearcore::ContactLaw::elastobacklash;
+        spec.law = contact_law(g.law);
         spec.phase_offset = g.phase_offset;
         spec.pinion_errors = doubles(g.n_pinion_errors, g.pinion_errors, "mesh.n_pinion_errors",
                                      "mesh.pinion_errors");
@@ -521,6 +531,80 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         m.add_gear_mesh(name(name_, "name"), name(pinion, "pinion"), name(gear, "gear"),
                         std::move(spec), optional_name(lateral_pinion),
                         optional_name(lateral_gear));
+    });
+}
+
+int gearcore_rack_mesh_init(gearcore_rack_mesh* mesh) {
+    return guarded(__func__, [&] {
+        require_pointer(mesh, "mesh");
+        const gearcore::RackMeshSpec d;  // the core's defaults, in one place
+        *mesh = gearcore_rack_mesh{};
+        mesh->base_radius = d.base_radius;
+        mesh->pitch_radius = d.pitch_radius;
+        mesh->teeth = d.teeth;
+        mesh->pressure_angle = d.pressure_angle;
+        mesh->rack_pitch = d.rack_pitch;
+        mesh->pitch_point_phase = d.pitch_point_phase;
+        mesh->face_width = d.face_width;
+        mesh->backlash = d.backlash;
+        mesh->damping = d.damping;
+        mesh->law = law_code(d.law);
+        mesh->phase_offset = d.phase_offset;
+        mesh->rack_tooth = d.rack_tooth;
+        mesh->error_in_damping = d.error_in_damping ? 1 : 0;
+        mesh->jump_threshold = d.jump_threshold;
+        mesh->jump_width = d.jump_width;
+        mesh->max_teeth = d.max_teeth;
+    });
+}
+
+int gearcore_model_add_rack_mesh(gearcore_model* model, const char* name_, const char* gear,
+                                 const gearcore_rack_mesh* mesh) {
+    return guarded(__func__, [&] {
+        gearcore::Model& m = model_of(model);
+        require_pointer(mesh, "mesh");
+        const gearcore_rack_mesh& g = *mesh;
+        gearcore::RackMeshSpec spec;
+        spec.base_radius = g.base_radius;
+        spec.pitch_radius = g.pitch_radius;
+        spec.teeth = g.teeth;
+        spec.pressure_angle = g.pressure_angle;
+        spec.rack_pitch = g.rack_pitch;
+        spec.pitch_point_phase = g.pitch_point_phase;
+        spec.face_width = g.face_width;
+        spec.profile = pair_profile(g.n_segments, g.knots, g.stiffness, g.error);
+        spec.backlash = g.backlash;
+        spec.damping = g.damping;
+        spec.law = contact_law(g.law);
+        spec.phase_offset = g.phase_offset;
+        spec.rack_tooth = g.rack_tooth;
+        spec.error_in_damping = g.error_in_damping != 0;
+        spec.jump_threshold = g.jump_threshold;
+        spec.jump_width = g.jump_width;
+        require_count(g.n_pitch_deviations, g.pitch_deviations, "mesh.n_pitch_deviations",
+                      "mesh.pitch_deviations");
+        for (int k = 0; k < g.n_pitch_deviations; ++k)
+            spec.pitch_deviations.push_back(
+                {g.pitch_deviations[k].tooth, g.pitch_deviations[k].deviation});
+        require_count(g.n_centre_steps, g.centre_steps, "mesh.n_centre_steps", "mesh.centre_steps");
+        for (size_t k = 0; k < static_cast<size_t>(g.n_centre_steps); ++k)
+            spec.centre_steps.push_back({g.centre_steps[2 * k], g.centre_steps[2 * k + 1]});
+        require_count(g.n_centre_drifts, g.centre_drifts, "mesh.n_centre_drifts",
+                      "mesh.centre_drifts");
+        for (size_t k = 0; k < static_cast<size_t>(g.n_centre_drifts); ++k)
+            spec.centre_drifts.push_back(
+                {g.centre_drifts[3 * k], g.centre_drifts[3 * k + 1], g.centre_drifts[3 * k + 2]});
+        spec.rack = optional_name(g.rack);
+        spec.carrier = optional_name(g.carrier);
+        spec.normal = optional_name(g.normal);
+        require_count(g.n_extra_terms, g.extra_terms, "mesh.n_extra_terms", "mesh.extra_terms");
+        for (int k = 0; k < g.n_extra_terms; ++k) {
+            const std::string at = "mesh.extra_terms[" + std::to_string(k) + "].dof";
+            spec.extra_terms.emplace_back(name(g.extra_terms[k].dof, at.c_str()),
+                                          g.extra_terms[k].coefficient);
+        }
+        spec.max_teeth = g.max_teeth;
+        m.add_rack_mesh(name(name_, "name"), name(gear, "gear"), spec);
     });
 }
 

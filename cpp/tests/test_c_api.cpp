@@ -661,3 +661,207 @@ TEST_CASE("C API: gear mesh arguments are checked") {
     CHECK(add(g) == GEARCORE_ERROR_INVALID_ARGUMENT);  // the name is taken
     gearcore_model_free(m);
 }
+
+namespace {
+
+// A 19-tooth gear (module 8 mm, 20 deg) prescribed to roll along a fixed rack, its centre
+// a free carrier pushed along the rack, which has two pitch deviations, a centre-distance
+// step and a drift where the carrier passes in 20 ms: through the C API.
+struct RackArrays {
+    double knots[2] = {0.0, 1.6 * 2.0 * M_PI / 19.0};
+    double stiffness[4] = {4e8, 0.0, 0.0, 0.0};
+    gearcore_rack_pitch_deviation deviations[2] = {{1, 2e-6}, {-1, -1e-6}};
+    double steps[2] = {0.004, 1e-6};           // (position, step)
+    double drifts[3] = {0.002, 0.008, -2e-6};  // (start, end, change)
+    gearcore_mesh_term extra{"slider", 0.1};
+};
+
+constexpr double kRackV = 0.5;  // m/s along the rack
+const double kRackAlpha = 20.0 * M_PI / 180.0;
+const double kRackR = 19 * 8e-3 / 2.0;
+
+void fill_rack(gearcore_rack_mesh& g, const RackArrays& a) {
+    REQUIRE(gearcore_rack_mesh_init(&g) == GEARCORE_OK);
+    g.pitch_radius = kRackR;
+    g.base_radius = kRackR * std::cos(kRackAlpha);
+    g.teeth = 19;
+    g.pressure_angle = kRackAlpha;
+    g.rack_pitch = M_PI * 8e-3;
+    g.pitch_point_phase = 0.2;
+    g.face_width = 0.03;
+    g.n_segments = 1;
+    g.knots = a.knots;
+    g.stiffness = a.stiffness;
+    g.backlash = 1e-4;
+    g.damping = 2e3;
+    g.phase_offset = 0.2;  // the gear centre at xi = 0 on the rack at t = 0
+    g.n_pitch_deviations = 2;
+    g.pitch_deviations = a.deviations;
+    g.n_centre_steps = 1;
+    g.centre_steps = a.steps;
+    g.n_centre_drifts = 1;
+    g.centre_drifts = a.drifts;
+    g.carrier = "carrier";
+    g.n_extra_terms = 1;
+    g.extra_terms = &a.extra;
+}
+
+gearcore_model* rack_model_c() {
+    gearcore_model* m = nullptr;
+    REQUIRE(gearcore_model_create(&m) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_inertia(m, "gear", 0.01, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_mass(m, "carrier", 20.0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_mass(m, "slider", 1.0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_prescribe(m, "gear", 0.0, -kRackV / kRackR, 0, nullptr) == GEARCORE_OK);
+    REQUIRE(gearcore_model_set_speed(m, "carrier", kRackV, 0.0, 0.0) == GEARCORE_OK);
+    REQUIRE(gearcore_model_add_spring(m, "slider_spring", "slider", nullptr, 1e6, 50.0, 1.0, 1.0) ==
+            GEARCORE_OK);
+    REQUIRE(gearcore_model_add_load(m, "push", "carrier", 2000.0, 0, nullptr) == GEARCORE_OK);
+    return m;
+}
+
+}  // namespace
+
+TEST_CASE("C API: a rack mesh equals the C++ core's, bit for bit") {
+    CHECK(gearcore_api_version() == 3);
+    RackArrays arrays;
+    gearcore_rack_mesh g;
+    fill_rack(g, arrays);
+    gearcore_model* cm = rack_model_c();
+    REQUIRE(gearcore_model_add_rack_mesh(cm, "mesh", "gear", &g) == GEARCORE_OK);
+
+    gearcore::Model m;  // the same model through the C++ API
+    m.add_inertia("gear", 0.01);
+    m.add_mass("carrier", 20.0);
+    m.add_mass("slider", 1.0);
+    m.prescribe("gear", 0.0, -kRackV / kRackR, {});
+    m.set_speed("carrier", kRackV);
+    m.add_spring("slider_spring", "slider", "", 1e6, 50.0);
+    m.add_load("push", "carrier", 2000.0, {});
+    gearcore::RackMeshSpec s;
+    s.pitch_radius = kRackR;
+    s.base_radius = kRackR * std::cos(kRackAlpha);
+    s.teeth = 19;
+    s.pressure_angle = kRackAlpha;
+    s.rack_pitch = M_PI * 8e-3;
+    s.pitch_point_phase = 0.2;
+    s.face_width = 0.03;
+    s.profile.knots = {arrays.knots[0], arrays.knots[1]};
+    s.profile.stiffness = {{4e8, 0.0, 0.0, 0.0}};
+    s.profile.error = {{0.0, 0.0, 0.0, 0.0}};
+    s.backlash = 1e-4;
+    s.damping = 2e3;
+    s.phase_offset = 0.2;
+    s.pitch_deviations = {{1, 2e-6}, {-1, -1e-6}};
+    s.centre_steps = {{0.004, 1e-6}};
+    s.centre_drifts = {{0.002, 0.008, -2e-6}};
+    s.carrier = "carrier";
+    s.extra_terms = {{"slider", 0.1}};
+    m.add_rack_mesh("mesh", "gear", s);
+
+    gearcore_options opt;
+    gearcore_options_init(&opt);
+    opt.t_end = 0.02;
+    opt.dt = 1e-4;
+    gearcore_solution* sol = nullptr;
+    REQUIRE(gearcore_simulate(cm, &opt, &sol) == GEARCORE_OK);
+    gearcore::SimulationOptions o;
+    o.t_end = 0.02;
+    o.dt = 1e-4;
+    const gearcore::Solution ref = gearcore::simulate(m, o);
+    REQUIRE(ref.ok());
+    const double* force = nullptr;
+    REQUIRE(gearcore_solution_force(sol, "mesh", &force) == GEARCORE_OK);
+    long n = 0;
+    REQUIRE(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
+    REQUIRE(n == ref.filled);
+    const int e = m.element_index("mesh");
+    bool same = true;
+    double peak = 0.0;
+    for (long k = 0; k < n; ++k) {
+        same = same && force[k] == ref.force[static_cast<size_t>(e * ref.capacity + k)];
+        peak = std::max(peak, force[k]);
+    }
+    CHECK(same);
+    CHECK(peak > 2000.0 / std::cos(kRackAlpha));  // the mesh pushes the carrier along
+    long events = 0;
+    REQUIRE(gearcore_solution_num_events(sol, &events) == GEARCORE_OK);
+    CHECK(events >= 1);  // the centre-distance step at least
+    gearcore_solution_free(sol);
+    gearcore_model_free(cm);
+}
+
+TEST_CASE("C API: rack mesh arguments are checked") {
+    RackArrays arrays;
+    gearcore_rack_mesh g;
+    fill_rack(g, arrays);
+    gearcore::RackMeshSpec defaults;
+    gearcore_rack_mesh fresh;
+    REQUIRE(gearcore_rack_mesh_init(&fresh) == GEARCORE_OK);
+    CHECK(fresh.jump_threshold == defaults.jump_threshold);
+    CHECK(fresh.jump_width == defaults.jump_width);
+    CHECK(fresh.max_teeth == defaults.max_teeth);
+    CHECK(fresh.law == GEARCORE_LAW_ELASTOBACKLASH);
+    CHECK(fresh.knots == nullptr);
+    CHECK(fresh.rack == nullptr);
+    CHECK(fresh.n_pitch_deviations == 0);
+    CHECK(gearcore_rack_mesh_init(nullptr) == GEARCORE_ERROR_NULL_POINTER);
+
+    gearcore_model* m = rack_model_c();
+    auto add = [&](const gearcore_rack_mesh& spec) {
+        return gearcore_model_add_rack_mesh(m, "mesh", "gear", &spec);
+    };
+    CHECK(gearcore_model_add_rack_mesh(m, "mesh", "gear", nullptr) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(gearcore_model_add_rack_mesh(m, "mesh", nullptr, &g) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "gear is NULL"));
+    CHECK(gearcore_model_add_rack_mesh(nullptr, "mesh", "gear", &g) == GEARCORE_ERROR_NULL_POINTER);
+    gearcore_rack_mesh bad = g;
+    bad.knots = nullptr;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "mesh.knots is NULL"));
+    bad = g;
+    bad.law = 5;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "law"));
+    bad = g;
+    bad.pitch_deviations = nullptr;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "mesh.pitch_deviations is NULL"));
+    bad = g;
+    bad.n_centre_steps = -1;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "mesh.n_centre_steps must be >= 0"));
+    bad = g;
+    bad.centre_drifts = nullptr;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    bad = g;
+    const gearcore_mesh_term nameless{nullptr, 1.0};
+    bad.extra_terms = &nameless;
+    CHECK(add(bad) == GEARCORE_ERROR_NULL_POINTER);
+    CHECK(contains(gearcore_last_error(), "mesh.extra_terms[0].dof is NULL"));
+    bad = g;
+    const double backwards[3] = {0.008, 0.002, 1e-6};
+    bad.centre_drifts = backwards;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(),
+                   "rack mesh 'mesh': centre_drifts[0]: the end 0.002 m must lie beyond"));
+    bad = g;
+    bad.rack_pitch = 0.02;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "rack_pitch 0.02 m must be the gear's pitch"));
+    bad = g;
+    bad.max_teeth = 2;
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "above the limit max_teeth = 2"));
+    bad = g;
+    bad.normal = "nope";
+    CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
+    CHECK(contains(gearcore_last_error(), "nope"));
+    bad = g;
+    bad.carrier = "";  // "" is none, as NULL
+    bad.n_extra_terms = 0;
+    CHECK(gearcore_model_add_rack_mesh(m, "fixed", "gear", &bad) == GEARCORE_OK);
+    CHECK(add(g) == GEARCORE_OK);
+    CHECK(add(g) == GEARCORE_ERROR_INVALID_ARGUMENT);  // the name is taken
+    gearcore_model_free(m);
+}

@@ -1,4 +1,4 @@
-/* gearcore C API, version 2: build a model, simulate it, read the signals.
+/* gearcore C API, version 3: build a model, simulate it, read the signals.
  *
  * A small, stable C interface over the C++ core (gearcore/model.hpp, simulate.hpp) for
  * test-bench software, HIL rigs and other languages (anything with a C FFI). The header
@@ -48,7 +48,8 @@
 extern "C" {
 #endif
 
-#define GEARCORE_C_API_VERSION 2 /* 2: gearcore_simulate_polled, gear meshes */
+/* 2: gearcore_simulate_polled, gear meshes; 3: rack meshes (gearcore_model_add_rack_mesh) */
+#define GEARCORE_C_API_VERSION 3
 
 /* Status codes. */
 #define GEARCORE_OK 0
@@ -242,6 +243,74 @@ GEARCORE_C_API int gearcore_model_add_gear_mesh(gearcore_model* model, const cha
                                                 const char* lateral_pinion,
                                                 const char* lateral_gear,
                                                 const gearcore_gear_mesh* mesh);
+
+/* Rack tooth `tooth`'s pitch deviation f_j, m: the pitch from tooth j - 1 to j grows by
+ * it, so every later tooth moves with it (the tooth position error is cumulative). */
+typedef struct gearcore_rack_pitch_deviation {
+    long tooth;
+    double deviation;
+} gearcore_rack_pitch_deviation;
+
+/* A further translational DOF of a mesh's deflection with its coefficient (m/m). */
+typedef struct gearcore_mesh_term {
+    const char* dof;
+    double coefficient;
+} gearcore_mesh_term;
+
+/* A rack mesh (see gearcore/rack_mesh.hpp): a gear (rotational DOF) meshing with a
+ * straight rack, on delta = r_b theta - cos(alpha) (x_rack - x_carrier)
+ * + sin(alpha) y_normal (+ extra terms), mesh phase phi = theta + phase_offset (the
+ * gear's simulated angle). Pair n meets rack tooth rack_tooth - n and passes the pitch
+ * point at phi = n 2 pi / teeth + pitch_point_phase, where the gear centre is at
+ * xi = (rack_tooth - n) rack_pitch along the rack. The pair profile is given as in
+ * gearcore_gear_mesh, in gear angle. The rack's errors along its length: pitch
+ * deviations per tooth (pair n's error cos(alpha) P_j, P_j the cumulative position
+ * error of its tooth) and the centre-distance deviation Delta a(xi) (steps and
+ * smoothstep drifts; the backlash grows by 2 sin(alpha) Delta a at the gear centre's
+ * position). rack, carrier, normal: translational DOFs (NULL or "": none). Fill with
+ * gearcore_rack_mesh_init (the defaults), then set the fields. */
+typedef struct gearcore_rack_mesh {
+    double base_radius;       /* m, the gear's r_b = pitch_radius cos(pressure_angle) */
+    double pitch_radius;      /* m, r: rolls on the rack's pitch line */
+    int teeth;                /* z */
+    double pressure_angle;    /* rad, the working (transverse) pressure angle alpha */
+    double rack_pitch;        /* m, 2 pi pitch_radius / teeth */
+    double pitch_point_phase; /* rad, s_P: a pair's local phase at the pitch point */
+    double face_width;        /* m */
+    int n_segments;           /* the pair profile, as gearcore_gear_mesh */
+    const double* knots;
+    const double* stiffness;
+    const double* error;
+    double backlash;        /* m along the line of action, total (default 0) */
+    double damping;         /* N s/m, mean mesh damping (default 0) */
+    int law;                /* GEARCORE_LAW_* (default ElastoBacklash) */
+    double phase_offset;    /* rad of gear angle (default 0) */
+    long rack_tooth;        /* the rack tooth of pair 0 (default 0) */
+    int error_in_damping;   /* nonzero: the damping force acts on delta - error too */
+    double jump_threshold;  /* as gearcore_gear_mesh (default 0.05) */
+    double jump_width;      /* as gearcore_gear_mesh (default 0.02) */
+    int n_pitch_deviations; /* default none; each tooth once */
+    const gearcore_rack_pitch_deviation* pitch_deviations;
+    int n_centre_steps;          /* default none */
+    const double* centre_steps;  /* n pairs (position m, step m): Delta a grows by step
+                                    from xi >= position on */
+    int n_centre_drifts;         /* default none */
+    const double* centre_drifts; /* n triples (start m, end m, change m): a smoothstep
+                                    ramp of Delta a by change, end > start */
+    const char* rack;            /* the rack's translation along its length (default NULL) */
+    const char* carrier;         /* the gear centre's translation along the rack */
+    const char* normal;          /* the gear centre's approach towards the rack */
+    int n_extra_terms;           /* default none */
+    const gearcore_mesh_term* extra_terms;
+    long max_teeth; /* the widest span of deviated rack teeth (default 100000) */
+} gearcore_rack_mesh;
+
+/* The defaults listed in gearcore_rack_mesh (geometry and profile zero/NULL). */
+GEARCORE_C_API int gearcore_rack_mesh_init(gearcore_rack_mesh* mesh);
+/* Rack mesh of the rotational DOF gear; the arrays and names are copied. */
+GEARCORE_C_API int gearcore_model_add_rack_mesh(gearcore_model* model, const char* name,
+                                                const char* gear, const gearcore_rack_mesh* mesh);
+
 /* Load on a free DOF: mean + sum A cos(omega t + phase), N m or N. */
 GEARCORE_C_API int gearcore_model_add_load(gearcore_model* model, const char* name, const char* dof,
                                            double mean, int n_harmonics, const double* harmonics);
