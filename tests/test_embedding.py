@@ -318,7 +318,7 @@ int main(void) {
 
 
 def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path):
-    from gearcore import _core, gears
+    from gearcore import gears
 
     prefix, _ = installed
     cc = _tool("cc") or _tool("gcc")
@@ -391,28 +391,21 @@ def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path)
     m.set_initial("carrier", position=x0)
     m.add_spring("guide", "normal", stiffness=5e8, damping=2e3)
     m.add_load("push", "carrier", mean=2000.0)
-    spec = _core.RackMeshSpec(
-        base_radius=gear.base_radius,
-        pitch_radius=r,
-        teeth=gear.teeth,
-        pressure_angle=alpha,
-        rack_pitch=pitch,
-        pitch_point_phase=pair.pitch_point_phase,
-        face_width=pair.face_width,
-        profile=_core.PairProfile(
-            knots=prof.knots.tolist(), stiffness=prof.stiffness.tolist(), error=prof.error.tolist()
-        ),
+    errors = gears.RackErrors(
+        pitch, pitch_deviations=dict(deviations), centre_steps=steps, centre_drifts=drifts
+    )
+    m.add_rack_mesh(
+        "mesh",
+        "gear",
+        pair=pair,
+        carrier="carrier",
+        normal="normal",
         backlash=1e-4,
         damping=2e3,
         phase_offset=offset,
         rack_tooth=2,
-        pitch_deviations=deviations,
-        centre_steps=steps,
-        centre_drifts=drifts,
-        carrier="carrier",
-        normal="normal",
+        errors=errors,
     )
-    m._core.add_rack_mesh("mesh", "gear", spec)
     sol = gc.simulate(m, 0.2, 1e-4)
     assert int(printed["samples"]) == len(sol.t)
     assert int(printed["events"]) == len(sol.events) > 0  # the step and the pair entries

@@ -150,8 +150,8 @@ def test_rack_errors_far_apart_are_refused_before_one_error_per_tooth(tmp_path):
     )
     with pytest.raises(
         ValueError,
-        match=r"rack.toml:7: element\[0\]: errors: the deviated "
-        r"rack teeth 0\.\.1000000000: 1000000003 teeth is "
+        match=r"rack.toml:7: element\[0\]: rack mesh 'm': pitch_deviations: the deviated "
+        r"rack teeth 0\.\.1000000000 need 1000000003 per-pair errors, "
         r"above the limit max_teeth",
     ):
         mf.read_model(text, "rack.toml")

@@ -1,7 +1,8 @@
-"""The rack mesh built in C++ (``gearcore._core.RackMeshSpec``, ``Model.add_rack_mesh``)
-against the Python path (``gearcore.Model.add_rack_mesh``, which assembles the per-pair
-errors and fits the centre-distance cubics by a 4 x 4 Vandermonde solve before calling
-the ``add_mesh`` binding).
+"""The rack mesh built in C++ (``gearcore._core.RackMeshSpec``, ``Model.add_rack_mesh``,
+which ``gearcore.Model.add_rack_mesh`` calls) against the Python assembly it replaced
+(kept here as a fixed reference, ``_add_fitted``: the per-pair errors as explicit arrays
+and the centre-distance cubics fitted by a 4 x 4 Vandermonde solve, through the
+``add_mesh`` binding).
 
 The C++ core computes the cubics in closed form. Where the centre distance is constant
 on a piece both give the same numbers, so a rack without drifts simulates bit for bit
@@ -9,12 +10,9 @@ alike; inside a drift's smoothstep ramp the fit carries its round-off (measured 
 about 1e-14 of the piece), and the runs then differ by the integrator's own error, not
 by that round-off (see ``test_drifts_differ_by_less_than_the_runs_own_error``).
 
-Model B is built with the public Python API for everything but the mesh, which goes
-through ``B._core.add_rack_mesh`` (the binding this replaces the Python assembly with).
-Once ``gearcore.Model.add_rack_mesh`` calls that binding itself, these comparisons hold
-trivially (bit for bit); the closed form's own accuracy is checked in
-cpp/tests/test_rack_mesh.cpp against a long-double reference and a test-local
-Vandermonde fit.
+Model B is built with the public Python API. Model A has the same records, its compiled
+network rebuilt with the mesh assembled the old way. The closed form's own accuracy is
+checked in cpp/tests/test_rack_mesh.cpp against a long-double reference.
 """
 
 from __future__ import annotations
@@ -25,7 +23,8 @@ import numpy as np
 import pytest
 
 import gearcore as gc
-from gearcore import _core, gears
+from gearcore import _core, gears, limits
+from gearcore.model import assemble
 
 deg = math.pi / 180
 # The seed's rack drive (seeds/002): module 8, 20 deg, a 19-tooth gear.
@@ -134,9 +133,114 @@ def spec_for(errors: gears.RackErrors | None) -> _core.RackMeshSpec:
 
 
 def core_path(errors: gears.RackErrors | None) -> gc.Model:
-    m = base_model()
-    m._core.add_rack_mesh("mesh", "gear", spec_for(errors))
+    """The public API: Model.add_rack_mesh, through the C++ RackMeshSpec."""
+    m = python_path(errors)
+    # The same network as the binding built directly from spec_for (the test's own
+    # description of the fields).
+    direct = base_model()
+    direct._core.add_rack_mesh("mesh", "gear", spec_for(errors))
+    assert direct._core.gear_mesh_offset_cubics("mesh") == m._core.gear_mesh_offset_cubics("mesh")
     return m
+
+
+def fitted_path(errors: gears.RackErrors | None) -> gc.Model:
+    """The same records; the compiled network rebuilt with the old Python assembly of the
+    mesh (it is added last, so every element keeps its index)."""
+    m = python_path(errors)
+    core = assemble.build([r for r in m.specs if r.name != "mesh"])
+    _add_fitted(core, m.spec("mesh"))
+    m._core = core
+    return m
+
+
+def _add_fitted(core, e) -> None:
+    """The rack mesh as gearcore's Python side assembled it before the C++ core took it
+    over: per-pair errors as explicit arrays, each centre-distance cubic fitted by a 4 x 4
+    Vandermonde solve through four points of its piece (kept here as the reference)."""
+
+    if assemble._dof_kind(core, e.gear) != "rotational":
+        raise ValueError(f"gear {e.gear!r} must be a rotational DOF (add_inertia)")
+    for what in ("rack", "carrier", "normal"):
+        dof = getattr(e, what)
+        if dof is not None and assemble._dof_kind(core, dof) != "translational":
+            raise ValueError(f"{what} {dof!r} must be a translational DOF (add_mass)")
+    pair = e.pair
+    alpha = pair.working_pressure_angle
+    ca, sa = math.cos(alpha), math.sin(alpha)
+    z = pair.pinion.teeth
+    r = pair.pinion.pitch_radius
+    assert isinstance(pair.gear, gears.Rack)  # the record checks pair.is_rack
+    pitch = pair.gear.pitch
+    prof = assemble._profile(e, z, "gear")
+    j0 = e.rack_tooth
+    rack_errors: list[float] = []
+    first = 0
+    off_knots: list[float] = []
+    off_e: list[list[float]] = []
+    off_b: list[list[float]] = []
+    errors = e.errors
+    if errors is not None:
+        span = errors.deviated_teeth
+        if span is not None and span[1] - span[0] + 3 > limits.get().max_teeth:
+            # One error per rack tooth from the first to the last deviated one: two
+            # deviations a billion teeth apart would be 8 GB.
+            raise limits.refuse(
+                f"errors: the deviated rack teeth {span[0]}..{span[1]}",
+                span[1] - span[0] + 3,
+                "max_teeth",
+                " teeth",
+            )
+        if span is not None:
+            teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
+            first = j0 - int(teeth[0])
+            rack_errors = (ca * errors.tooth_position(teeth)).tolist()
+        s_p = pair.pitch_point_phase
+        xk = errors.centre_knots()
+        if xk:
+            phis = sorted(s_p + (j0 * pitch - x) / r for x in xk)
+            p = prof.period
+            off_knots = [phis[0] - p] + phis + [phis[-1] + p]
+            for lo, hi in zip(off_knots[:-1], off_knots[1:]):
+                h = hi - lo
+                u = h * np.array([0.1, 0.4, 0.7, 0.95])
+                xi = j0 * pitch - r * (lo + u - s_p)
+                vals = 2.0 * sa * errors.centre_distance(xi)
+                coef = np.linalg.solve(np.vander(u, 4, increasing=True), vals)
+                off_b.append([float(c) for c in coef])
+                off_e.append([0.0, 0.0, 0.0, 0.0])
+    used = [d for d in (e.gear, e.rack, e.carrier, e.normal) if d is not None]
+    terms = [(d, c) for d, c in ((e.rack, -ca), (e.carrier, ca), (e.normal, sa)) if d is not None]
+    extra = assemble._mesh_terms(core, e.extra_terms, "extra_terms", list(used))
+    core.add_mesh(
+        e.name,
+        e.gear,
+        "",
+        True,
+        pair.pinion.base_radius,
+        0.0,
+        z,
+        1,
+        [float(v) for v in prof.knots],
+        prof.stiffness.tolist(),
+        prof.error.tolist(),
+        e.backlash,
+        e.damping,
+        e.law,
+        e.phase_offset,
+        [],
+        [],
+        rack_errors,
+        first,
+        off_knots,
+        off_e,
+        off_b,
+        [],
+        pair.face_width,
+        e.error_in_damping,
+        e.jump_threshold,
+        e.jump_width,
+        terms + extra,
+    )
 
 
 DOFS = ("rack", "carrier", "normal", "slider")
@@ -204,7 +308,7 @@ def test_add_rack_mesh_refuses_bad_fields_with_a_message_naming_them(field, valu
 # -- the element ------------------------------------------------------------------------
 def test_offset_cubics_against_the_vandermonde_fit():
     errs = seed_errors()
-    a, b = python_path(errs), core_path(errs)
+    a, b = fitted_path(errs), core_path(errs)
     ka, ea, ba = a._core.gear_mesh_offset_cubics("mesh")
     kb, eb, bb = b._core.gear_mesh_offset_cubics("mesh")
     assert ka == kb  # the same knots, bit for bit (the same formula)
@@ -234,7 +338,7 @@ def test_offset_cubics_against_the_vandermonde_fit():
 
 def test_without_drifts_the_simulation_is_bit_identical():
     errs = seed_errors(drifts=False)
-    a, b = python_path(errs), core_path(errs)
+    a, b = fitted_path(errs), core_path(errs)
     assert a._core.gear_mesh_offset_cubics("mesh") == b._core.gear_mesh_offset_cubics("mesh")
     sa, sb = gc.simulate(a, T_END, 1e-4), gc.simulate(b, T_END, 1e-4)
     assert sa.stats == sb.stats
@@ -244,7 +348,7 @@ def test_without_drifts_the_simulation_is_bit_identical():
 
 
 def test_a_perfect_rack_is_bit_identical():
-    a, b = python_path(None), core_path(None)
+    a, b = fitted_path(None), core_path(None)
     assert b._core.gear_mesh_offset_cubics("mesh") == ([], [], [])
     sa, sb = gc.simulate(a, 0.1, 1e-4), gc.simulate(b, 0.1, 1e-4)
     for what, x in signals(sa).items():
@@ -260,7 +364,7 @@ def test_drifts_differ_by_less_than_the_runs_own_error():
     # from the same model at 1/100 of the tolerance (measured: 100 to 300 times less;
     # positions within 1.4e-13 m, velocities 1.5e-9 m/s, the mesh force 7e-5 N).
     errs = seed_errors()
-    a, b = python_path(errs), core_path(errs)
+    a, b = fitted_path(errs), core_path(errs)
     sa, sb = gc.simulate(a, T_END, 1e-4), gc.simulate(b, T_END, 1e-4)
     ref = gc.simulate(b, T_END, 1e-4, rtol=1e-10)
     assert len(sa.events) == len(sb.events)

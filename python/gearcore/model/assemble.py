@@ -14,8 +14,6 @@ import math
 from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
-import numpy as np
-
 from gearcore import _core, limits
 from gearcore.model import specs as s
 
@@ -310,6 +308,8 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
 
 
 def _add_rack_mesh(core: _core.Model, e: s.RackMesh) -> None:
+    """The rack mesh, described physically: the core (gearcore/rack_mesh.hpp) derives
+    the per-pair errors and the centre-distance cubics from the rack's errors."""
     from gearcore import gears
 
     if _dof_kind(core, e.gear) != "rotational":
@@ -319,82 +319,43 @@ def _add_rack_mesh(core: _core.Model, e: s.RackMesh) -> None:
         if dof is not None and _dof_kind(core, dof) != "translational":
             raise ValueError(f"{what} {dof!r} must be a translational DOF (add_mass)")
     pair = e.pair
-    alpha = pair.working_pressure_angle
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    z = pair.pinion.teeth
-    r = pair.pinion.pitch_radius
-    assert isinstance(pair.gear, gears.Rack)  # the record checks pair.is_rack
-    pitch = pair.gear.pitch
-    prof = _profile(e, z, "gear")
-    j0 = e.rack_tooth
-    rack_errors: list[float] = []
-    first = 0
-    off_knots: list[float] = []
-    off_e: list[list[float]] = []
-    off_b: list[list[float]] = []
-    errors = e.errors
-    if errors is not None:
-        span = errors.deviated_teeth
-        if span is not None and span[1] - span[0] + 3 > limits.get().max_teeth:
-            # One error per rack tooth from the first to the last deviated one: two
-            # deviations a billion teeth apart would be 8 GB.
-            raise limits.refuse(
-                f"errors: the deviated rack teeth {span[0]}..{span[1]}",
-                span[1] - span[0] + 3,
-                "max_teeth",
-                " teeth",
-            )
-        if span is not None:
-            teeth = np.arange(span[1] + 1, span[0] - 2, -1)  # pairs n ascending
-            first = j0 - int(teeth[0])
-            rack_errors = (ca * errors.tooth_position(teeth)).tolist()
-        s_p = pair.pitch_point_phase
-        xk = errors.centre_knots()
-        if xk:
-            phis = sorted(s_p + (j0 * pitch - x) / r for x in xk)
-            p = prof.period
-            off_knots = [phis[0] - p] + phis + [phis[-1] + p]
-            for lo, hi in zip(off_knots[:-1], off_knots[1:]):
-                h = hi - lo
-                u = h * np.array([0.1, 0.4, 0.7, 0.95])
-                xi = j0 * pitch - r * (lo + u - s_p)
-                vals = 2.0 * sa * errors.centre_distance(xi)
-                coef = np.linalg.solve(np.vander(u, 4, increasing=True), vals)
-                off_b.append([float(c) for c in coef])
-                off_e.append([0.0, 0.0, 0.0, 0.0])
+    gear = pair.pinion
+    rack = pair.gear
+    assert isinstance(rack, gears.Rack)  # the record checks pair.is_rack
+    prof = _profile(e, gear.teeth, "gear")
     used = [d for d in (e.gear, e.rack, e.carrier, e.normal) if d is not None]
-    terms = [(d, c) for d, c in ((e.rack, -ca), (e.carrier, ca), (e.normal, sa)) if d is not None]
-    extra = _mesh_terms(core, e.extra_terms, "extra_terms", list(used))
-    core.add_mesh(
-        e.name,
-        e.gear,
-        "",
-        True,
-        pair.pinion.base_radius,
-        0.0,
-        z,
-        1,
-        [float(v) for v in prof.knots],
-        prof.stiffness.tolist(),
-        prof.error.tolist(),
-        e.backlash,
-        e.damping,
-        e.law,
-        e.phase_offset,
-        [],
-        [],
-        rack_errors,
-        first,
-        off_knots,
-        off_e,
-        off_b,
-        [],
-        pair.face_width,
-        e.error_in_damping,
-        e.jump_threshold,
-        e.jump_width,
-        terms + extra,
+    errors = e.errors
+    spec = _core.RackMeshSpec(
+        base_radius=gear.base_radius,
+        pitch_radius=gear.pitch_radius,
+        teeth=gear.teeth,
+        pressure_angle=pair.working_pressure_angle,
+        rack_pitch=rack.pitch,
+        pitch_point_phase=pair.pitch_point_phase,
+        face_width=pair.face_width,
+        profile=_core.PairProfile(
+            knots=[float(v) for v in prof.knots],
+            stiffness=prof.stiffness.tolist(),
+            error=prof.error.tolist(),
+        ),
+        backlash=e.backlash,
+        damping=e.damping,
+        law=e.law,
+        phase_offset=e.phase_offset,
+        rack_tooth=e.rack_tooth,
+        error_in_damping=e.error_in_damping,
+        jump_threshold=e.jump_threshold,
+        jump_width=e.jump_width,
+        pitch_deviations=list(errors.pitch_deviations.items()) if errors is not None else [],
+        centre_steps=list(errors.centre_steps) if errors is not None else [],
+        centre_drifts=list(errors.centre_drifts) if errors is not None else [],
+        rack=e.rack or "",
+        carrier=e.carrier or "",
+        normal=e.normal or "",
+        extra_terms=_mesh_terms(core, e.extra_terms, "extra_terms", list(used)),
+        max_teeth=limits.get().max_teeth,
     )
+    core.add_rack_mesh(e.name, e.gear, spec)
 
 
 _ELEMENT_BUILDERS: dict[type, Callable[[_core.Model, Any], None]] = {
