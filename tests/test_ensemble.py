@@ -285,14 +285,19 @@ def test_a_rack_random_pitch_draws_a_new_rack_per_replicate():
 
     m = gc.presets.dual_idler_rack(errors=rack_defects.conditions()["pitch_gap"])
     meshes = [s.name for s in m.specs if isinstance(s, specs.RackMesh)]
-    p = gc.perturb.rack_random_pitch(meshes[0], first_tooth=8, count=11, amplitude=20e-6)
-    a = {s.name: s for s in p.apply(m.specs, np.random.default_rng(1))}[meshes[0]]
-    b = {s.name: s for s in p.apply(m.specs, np.random.default_rng(2))}[meshes[0]]
+    assert len(meshes) >= 2
+    p = gc.perturb.rack_random_pitch(first_tooth=8, count=11, amplitude=20e-6)
+    one = {s.name: s for s in p.apply(m.specs, np.random.default_rng(1))}
+    a, b = (
+        one[meshes[0]],
+        {s.name: s for s in p.apply(m.specs, np.random.default_rng(2))}[meshes[0]],
+    )
+    assert one[meshes[1]].errors == a.errors  # one rack under every mesh
     pa = [a.errors.tooth_position(j) for j in range(6, 22)]
     pb = [b.errors.tooth_position(j) for j in range(6, 22)]
     assert pa != pb
     assert pa[:2] == pb[:2]  # teeth before the varied ones keep the design's errors
-    with pytest.raises(ValueError, match="not a rack mesh"):
+    with pytest.raises(ValueError, match="not rack meshes"):
         gc.perturb.rack_random_pitch("nope", first_tooth=8, count=2, amplitude=1e-6).apply(
             m.specs, np.random.default_rng(0)
         )

@@ -5,6 +5,7 @@ study's outputs, bad input."""
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import gearcore as gc
@@ -142,12 +143,15 @@ def test_soft_floating_idler_load_split_is_the_compliance_split():
 
 
 def test_study_quick_run_writes_its_outputs(tmp_path):
-    df = rack_defects.run(tmp_path, quick=True)
+    df = rack_defects.run(tmp_path, quick=True, replicates=2, rtols=(1e-7, 1e-8))
     assert sorted(df.condition.unique()) == sorted(rack_defects.CONDITIONS)
     assert len(df) == 8
     for name in (
         "rack_defects.csv",
         "rack_defects.md",
+        "rack_ensemble.csv",
+        "rack_reductions.csv",
+        "rack_headline.md",
         "rack_acceleration.png",
         "rack_errors.png",
         "rack_severity.png",
@@ -169,6 +173,23 @@ def test_study_quick_run_writes_its_outputs(tmp_path):
     md = (tmp_path / "rack_defects.md").read_text()
     assert f"{flo.loc['pitch_gap'].reduction_pct:.1f}" in md
     assert "57.01" in md and "60.50" in md
+    # The ensemble: 10 designs x 2 replicates x 2 tolerances, reductions paired by
+    # replicate, each tolerance's mean checked against the tightest one's interval.
+    ens = pd.read_csv(tmp_path / "rack_ensemble.csv")
+    assert len(ens) == 10 * 2 * 2 and set(ens.status) == {"ok"}
+    red = pd.read_csv(tmp_path / "rack_reductions.csv")
+    assert len(red) == 8 and sorted(red.rtol.unique()) == [1e-8, 1e-7]
+    main = ens[ens.rtol == 1e-8]
+    for c in rack_defects.CONDITIONS:
+        r = main[(main.condition == c) & (main.variant == "rigid")].sort_values("replicate")
+        f = main[(main.condition == c) & (main.variant == "floating")].sort_values("replicate")
+        want = gc.uncertainty.reduction(r.V_s_mm_s.to_numpy(), f.V_s_mm_s.to_numpy(), paired=True)
+        row = red[(red.condition == c) & (red.rtol == 1e-8)].iloc[0]
+        assert row.reduction_pct == pytest.approx(want.mean, rel=1e-12)
+        assert bool(row.significant) == (not want.ci_low <= 0 <= want.ci_high)
+        assert bool(red[(red.condition == c) & (red.rtol == 1e-8)].within_reference_ci.iloc[0])
+    headline = (tmp_path / "rack_headline.md").read_text()
+    assert headline.startswith("Floating idler's reduction of V_s") and "2 paired" in headline
 
 
 def test_bad_input():

@@ -52,3 +52,17 @@ def test_readme_frequency_response_block_runs(tmp_path, monkeypatch):
     assert (down.from_value, down.to_value) == (0.8, 0.7975)
     assert (tmp_path / "frequency_response.png").stat().st_size > 1000
     plt.close("all")
+
+
+def test_readme_ensemble_block_runs():
+    import numpy as np
+
+    import gearcore as gc
+    from gearcore.units import rpm
+
+    scope: dict = {"gc": gc, "np": np, "omega": 800 * rpm}
+    exec(compile(_block("gc.ensemble("), "README.md", "exec"), scope)
+    ens = scope["ens"]
+    assert ens.replicates == 20 and len(ens.table) == 40
+    assert set(ens.summary().regime) == {"chaotic"}  # R2 rattles at both stiffnesses
+    plt.close("all")

@@ -132,8 +132,8 @@ def _demo(args) -> int:
         f"({held} of the seed's 4 conclusions hold)"
     )
     print(
-        f"wrote {args.out}/rack/rack_defects.md and its table and figures "
-        f"({len(result['rack'])} runs)"
+        f"wrote {args.out}/rack/rack_defects.md and its tables and figures "
+        f"({len(result['rack'])} nominal runs and their ensemble)"
     )
     return 0
 
@@ -174,8 +174,9 @@ def _rack_study(args, out: str | None = None) -> int:
     _out_dir(out)
     df = rack_defects.run(out)
     print(
-        f"wrote {out}/rack_defects.md, rack_defects.csv and its figures "
-        f"({len(df)} runs: {df.condition.nunique()} rack conditions, rigid and floating)"
+        f"wrote {out}/rack_defects.md, rack_defects.csv, rack_reductions.csv, "
+        f"rack_ensemble.csv and its figures ({len(df)} nominal runs: "
+        f"{df.condition.nunique()} rack conditions, rigid and floating; and their ensemble)"
     )
     return 0
 

@@ -124,5 +124,5 @@ def run_main_job(out: str | Path, *, progress: bool = True) -> dict:
     rows = run_demo(out)
     clutch = clutch_stiffness_sweep(Path(out) / "clutch", progress=progress)
     defect = tooth_defect_severity(Path(out) / "defect", progress=progress)
-    rack = rack_defects.run(Path(out) / "rack")
+    rack = rack_defects.run(Path(out) / "rack", progress=progress)
     return {"benchmark": rows, "clutch": clutch, "defect": defect, "rack": rack}

@@ -323,15 +323,16 @@ def excitation_phase(
 
 @dataclasses.dataclass(frozen=True)
 class RackRandomPitch(Perturbation):
-    """A new random pitch realization on a rack mesh (see :func:`rack_random_pitch`)."""
+    """A new random pitch realization of the rack (see :func:`rack_random_pitch`)."""
 
-    element: str
+    elements: tuple[str, ...] | None
     first_tooth: int
     count: int
     amplitude: float
 
     def apply(self, records: Sequence[s.Spec], rng: np.random.Generator) -> Records:
-        """The records with the rack mesh's pitch deviations redrawn.
+        """The records with the rack's pitch deviations redrawn, one rack for all the
+        chosen meshes.
 
         Parameters
         ----------
@@ -343,23 +344,27 @@ class RackRandomPitch(Perturbation):
         Returns
         -------
         list of specs
-            The records, the rack mesh's errors replaced.
+            The records, the rack meshes' errors replaced.
 
         Raises
         ------
         ValueError
-            If ``element`` is not a rack mesh of the model.
+            If a name in ``elements`` is not a rack mesh of the model, or the model has
+            no rack mesh.
         """
         meshes = [r.name for r in records if isinstance(r, s.RackMesh)]
-        if self.element not in meshes:
+        chosen = list(self.elements) if self.elements is not None else meshes
+        unknown = sorted(set(chosen) - set(meshes))
+        if unknown or not chosen:
             raise ValueError(
-                f"perturb.rack_random_pitch: {self.element!r} is not a rack mesh of the "
-                f"model; its rack meshes: {meshes}"
+                f"perturb.rack_random_pitch: {unknown or chosen} are not rack meshes of "
+                f"the model; its rack meshes: {meshes}"
             )
+        # One seed: the meshes of one rack see the same realization.
         seed = int(rng.integers(0, 2**63 - 1))
         out = []
         for r in records:
-            if isinstance(r, s.RackMesh) and r.name == self.element:
+            if isinstance(r, s.RackMesh) and r.name in chosen:
                 rack = r.pair.gear
                 assert isinstance(rack, gears.Rack)  # a RackMesh's pair has a Rack
                 base = r.errors if r.errors is not None else gears.RackErrors(rack.pitch)
@@ -372,19 +377,23 @@ class RackRandomPitch(Perturbation):
 
 
 def rack_random_pitch(
-    element: str, *, first_tooth: int, count: int, amplitude: float
+    elements: str | Sequence[str] | None = None,
+    *,
+    first_tooth: int,
+    count: int,
+    amplitude: float,
 ) -> RackRandomPitch:
-    """Give each replicate its own random pitch realization on a rack mesh.
+    """Give each replicate its own random pitch realization of the rack.
 
-    The rack mesh's errors get :meth:`gearcore.gears.RackErrors.with_random_pitch` on
+    The rack meshes' errors get :meth:`gearcore.gears.RackErrors.with_random_pitch` on
     teeth ``first_tooth .. first_tooth + count − 1`` (deviations uniform in
-    ±``amplitude``), seeded from the replicate's generator, on top of the design's
-    other rack errors.
+    ±``amplitude``, added to the design's), seeded once per replicate from its
+    generator: every chosen mesh sees the same rack.
 
     Parameters
     ----------
-    element : str
-        The rack mesh.
+    elements : str or list of str, optional
+        The rack meshes on that rack (default: every rack mesh of the model).
     first_tooth, count : int
         The first rack tooth varied and how many.
     amplitude : float
@@ -400,12 +409,17 @@ def rack_random_pitch(
     ValueError
         If a value is out of range (``count`` ≥ 1, ``amplitude`` ≥ 0).
     """
+    names = None
+    if elements is not None:
+        if isinstance(elements, str):
+            elements = [elements]
+        names = tuple(_checks.name(e, "elements item") for e in elements)
     first = gears._tooth(first_tooth, "first_tooth")
     n = gears._tooth(count, "count")
     if n < 1:
         raise ValueError(f"count must be positive, got {count!r}")
     return RackRandomPitch(
-        element=_checks.name(element, "element"),
+        elements=names,
         first_tooth=first,
         count=n,
         amplitude=_non_negative(amplitude, "amplitude"),

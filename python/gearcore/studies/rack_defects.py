@@ -20,6 +20,15 @@ decrease) with ±0.1 mm steps on the rigid device.
 Metrics over the whole run: ``V_s`` (:mod:`gearcore.severity`, housing x and y,
 10–1000 Hz, mm/s), the peak |housing x acceleration| (m/s²), the number of contact
 impacts of all meshes; ``reduction_pct = 100 (1 − floating/rigid)`` of V_s.
+
+Most runs rattle, so one run's V_s is one sample: the headline numbers come from an
+ensemble (:func:`gearcore.ensemble`) of :data:`REPLICATES` replicates per design, each
+started 1e-3 (m/s, rad/s) off the static equilibrium's velocities (normal draws,
+:func:`gearcore.perturb.initial`) and, under random pitch, on its own rack realization
+(seeded from the replicate: rigid and floating replicate r share it). Reductions are
+paired by replicate, with Fieller's 95 % interval (:mod:`gearcore.uncertainty`); a
+reduction is *significant* when its interval excludes 0. The same ensemble at rtol
+1e-6 and 1e-10 says whether a mean moves outside its interval with the tolerance.
 """
 
 from __future__ import annotations
@@ -30,14 +39,27 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gearcore import gears, presets
+from gearcore import gears, perturb, presets
+from gearcore.ensembles import Ensemble, ensemble
 from gearcore.severity import vibration_severity
 from gearcore.simulate import simulate
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["CONDITIONS", "PAPER_REDUCTION_PCT", "conditions", "report", "run"]
+__all__ = [
+    "CONDITIONS",
+    "PAPER_REDUCTION_PCT",
+    "REPLICATES",
+    "RTOLS",
+    "conditions",
+    "consistency",
+    "headline",
+    "reductions",
+    "report",
+    "run",
+    "run_ensemble",
+]
 
 #: The paper's effective-vibration reductions by the floating idler (§5, Fig. 14), %.
 PAPER_REDUCTION_PCT = {
@@ -53,6 +75,14 @@ CD_CONDITIONS = ("centre_distance_step", "gradual_centre_distance")
 DEFECT_TOOTH = 8
 SPEED = 0.5  # m/s
 DT = 2e-5  # s: the severity band's upper edge (1 kHz) needs dt <= 50 µs
+REPLICATES = 10  # per design: 95 % intervals of a few points on the reductions
+SEED = 2026
+RTOLS = (1e-6, 1e-8, 1e-10)  # the ensemble's default (1e-8) checked against both sides
+# m/s or rad/s: the replicates' initial deviation (sd), about the device's own vibration
+# (V_s 0.6-4 mm/s): a real start is not known better. 1e-6 left the replicates of a
+# 1.2 s run too alike: their intervals missed the shift rtol 1e-6 -> 1e-10 causes.
+INITIAL_VELOCITY = 1e-3
+RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE = 11, 20e-6  # teeth 8-18, uniform +-20 µm
 
 
 def conditions() -> dict[str, gears.RackErrors]:
@@ -73,8 +103,50 @@ def conditions() -> dict[str, gears.RackErrors]:
         "centre_distance_step": base.with_centre_distance_step(j, 0.1e-3),
         "gradual_centre_distance": base.with_centre_distance_drift(j, j + 10, 0.1e-3),
         "pitch_gap": base.with_pitch_gap(j, 0.1e-3, spread=(0.5,)),
-        "random_pitch": base.with_random_pitch(j, 11, 20e-6, seed=2026),
+        "random_pitch": base.with_random_pitch(
+            j, RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE, seed=2026
+        ),
     }
+
+
+#: The ensemble's designs: the four conditions rigid and floating, and the §5.2 pair of
+#: ±0.1 mm centre-distance steps on the rigid device.
+DESIGNS = [(c, v) for c in CONDITIONS for v in ("rigid", "floating")] + [
+    ("cd_increase", "rigid"),
+    ("cd_decrease", "rigid"),
+]
+
+
+def _errors(condition: str, rng: Any) -> gears.RackErrors:
+    pitch = presets.dual_idler_geometry()["rack"].pitch
+    if condition == "random_pitch":  # the replicate's own rack
+        seed = int(rng.integers(0, 2**31 - 1))
+        return gears.RackErrors(pitch).with_random_pitch(
+            DEFECT_TOOTH, RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE, seed=seed
+        )
+    if condition in ("cd_increase", "cd_decrease"):
+        step = 0.1e-3 if condition == "cd_increase" else -0.1e-3
+        return gears.RackErrors(pitch).with_centre_distance_step(DEFECT_TOOTH, step)
+    return conditions()[condition]
+
+
+def _device(condition: str, variant: str, rng: Any) -> Any:
+    """One design of the ensemble (a module-level function: it pickles)."""
+    errors = _errors(condition, rng)
+    return presets.dual_idler_rack(floating=variant == "floating", errors=errors, speed=SPEED)
+
+
+def _severity(sol: Any) -> float:
+    return float(vibration_severity(sol, ("housing_x", "housing_y"))["V_s"])
+
+
+def _impacts(sol: Any) -> float:
+    ev = sol.events
+    return float(np.sum(ev["kind"] == "impact")) if len(ev) else 0.0
+
+
+def _peak(sol: Any) -> float:
+    return float(np.max(np.abs(sol.acceleration("housing_x"))))
 
 
 def _run_time(quick: bool) -> float:
@@ -109,11 +181,21 @@ def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> d
     }
 
 
-def run(out: str | Path, quick: bool = False) -> pandas.DataFrame:
+def run(
+    out: str | Path,
+    quick: bool = False,
+    *,
+    replicates: int | None = None,
+    rtols: tuple[float, ...] | None = None,
+    progress: bool = False,
+) -> pandas.DataFrame:
     """Run the study, write ``rack_defects.csv``, ``rack_defects.md`` and the figures
-    (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``) under
-    ``out``; return the DataFrame (one row per condition and variant, with the paper's
-    reduction on the floating rows). ``quick``: shorter runs (the defect's start only).
+    (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``), the
+    ensemble's ``rack_ensemble.csv`` (one row per design × replicate × rtol),
+    ``rack_reductions.csv`` (per condition and rtol, with intervals) and
+    ``rack_headline.md`` (the sentence the README quotes) under ``out``; return the
+    nominal runs' DataFrame (one row per condition and variant, with the paper's
+    reduction on the floating rows).
 
     Parameters
     ----------
@@ -122,7 +204,15 @@ def run(out: str | Path, quick: bool = False) -> pandas.DataFrame:
         the same names are overwritten.
     quick : bool, default False
         Run until idler 2 is three rack pitches past the defect's start instead of
-        until idler 1 has passed the whole defect section (a shorter run for tests).
+        until idler 1 has passed the whole defect section (a shorter run for tests),
+        with 3 replicates at rtol 1e-8 only unless given.
+    replicates : int, optional
+        Replicates per design (default :data:`REPLICATES`; quick: 3).
+    rtols : tuple of float, optional
+        The tolerances of the ensemble, 1e-8 among them (default :data:`RTOLS`; quick:
+        ``(1e-8,)``). The smallest is the reference of the consistency check.
+    progress : bool, default False
+        Progress bars on a terminal.
 
     Returns
     -------
@@ -134,18 +224,26 @@ def run(out: str | Path, quick: bool = False) -> pandas.DataFrame:
         ``reduction_pct`` and ``paper_reduction_pct`` (%, floating rows; NaN on the
         rigid ones), ``approach_speed_max_m_s`` (largest rack-mesh impact approach
         speed, m/s) and ``offline_delta_v_m_s`` (the off-line contact Δv, m/s; NaN
-        without pitch errors). The same table is written to ``rack_defects.csv``.
+        without pitch errors): the nominal (unperturbed) runs. The same table is
+        written to ``rack_defects.csv``; the ensemble's statistics are in
+        ``df.attrs["reductions"]`` (``rack_reductions.csv``).
 
     Raises
     ------
     gearcore.IntegrationError
-        If a run's integration fails.
+        If a nominal run's integration fails.
+    ValueError
+        If ``rtols`` lacks 1e-8 or ``replicates`` is below 2.
     """
     import pandas as pd
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     t_end = _run_time(quick)
+    n_rep = (3 if quick else REPLICATES) if replicates is None else replicates
+    tolerances = ((1e-8,) if quick else RTOLS) if rtols is None else tuple(rtols)
+    if 1e-8 not in tolerances:
+        raise ValueError(f"rtols must include the default 1e-8, got {rtols!r}")
     errs = conditions()
     rows = [_one(name, errs[name], fl, t_end) for name in CONDITIONS for fl in (False, True)]
     sols = {(r["condition"], r["variant"]): r.pop("_sol") for r in rows}
@@ -165,14 +263,218 @@ def run(out: str | Path, quick: bool = False) -> pandas.DataFrame:
     df["offline_delta_v_m_s"] = [_offline(errs[r.condition]) for r in df.itertuples()]
     df.to_csv(out / "rack_defects.csv", index=False)
     _figures(out, sols, errs)
-    # Seed §5.2: a centre-distance increase excites more than a decrease (rigid).
-    pitch = presets.dual_idler_geometry()["rack"].pitch
-    sign = {}
-    for label, step in (("increase", 0.1e-3), ("decrease", -0.1e-3)):
-        e = gears.RackErrors(pitch).with_centre_distance_step(DEFECT_TOOTH, step)
-        sign[label] = _one(label, e, False, t_end)["V_s_mm_s"]
-    (out / "rack_defects.md").write_text(report(df, t_end, sign))
+
+    runs = {r: run_ensemble(t_end, n_rep, rtol=r, progress=progress) for r in tolerances}
+    table = pd.concat([e.table.assign(rtol=r) for r, e in runs.items()], ignore_index=True)
+    table.to_csv(out / "rack_ensemble.csv", index=False)
+    red = consistency({r: reductions(e) for r, e in runs.items()})
+    red.to_csv(out / "rack_reductions.csv", index=False)
+    main = runs[1e-8]
+    cd = {
+        label: main.estimate("V_s_mm_s", {"condition": f"cd_{label}", "variant": "rigid"})
+        for label in ("increase", "decrease")
+    }
+    df.attrs["reductions"] = red
+    (out / "rack_defects.md").write_text(report(df, t_end, red, cd, n_rep))
+    (out / "rack_headline.md").write_text(headline(red, n_rep))
     return df
+
+
+def consistency(by_rtol: dict[float, pandas.DataFrame]) -> pandas.DataFrame:
+    """The reductions of every tolerance in one table, each mean checked against the
+    reference (smallest) tolerance's interval.
+
+    Parameters
+    ----------
+    by_rtol : dict of float to DataFrame
+        ``rtol -> reductions(ensemble at that rtol)``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The rows of :func:`reductions` with ``rtol``, ``shift_pct_points`` (the
+        reduction's mean minus the reference's, percentage points) and
+        ``within_reference_ci`` (the mean lies in the reference tolerance's interval;
+        True on the reference rows) and ``consistent`` (the shift lies within the
+        combined 95 % half-width √(h² + h_ref²) of the two means: the tolerance changes
+        nothing the replicates can resolve).
+    """
+    import pandas as pd
+
+    ref_rtol = min(by_rtol)
+    ref = by_rtol[ref_rtol].set_index("condition")
+    parts = []
+    for r in sorted(by_rtol, reverse=True):
+        part = by_rtol[r].copy()
+        part.insert(1, "rtol", r)
+        part["shift_pct_points"] = [
+            float(m - ref.loc[c, "reduction_pct"])
+            for c, m in zip(part["condition"], part["reduction_pct"])
+        ]
+        # Two ensembles' means differ by chance too: consistent when the shift lies
+        # within the combined 95 % half-width sqrt(h^2 + h_ref^2) (each h the interval's
+        # mean half-width; Fieller intervals are nearly symmetric here).
+        half = (part["reduction_ci_high"] - part["reduction_ci_low"]) / 2
+        ref_half = [
+            (ref.loc[c, "reduction_ci_high"] - ref.loc[c, "reduction_ci_low"]) / 2
+            for c in part["condition"]
+        ]
+        part["consistent"] = [
+            bool(abs(d) <= math.hypot(h, hr)) or not math.isfinite(h + hr)
+            for d, h, hr in zip(part["shift_pct_points"], half, ref_half)
+        ]
+        part["within_reference_ci"] = [
+            bool(ref.loc[c, "reduction_ci_low"] <= m <= ref.loc[c, "reduction_ci_high"])
+            for c, m in zip(part["condition"], part["reduction_pct"])
+        ]
+        parts.append(part)
+    return pd.concat(parts, ignore_index=True)
+
+
+def _ci(mean: float, low: float, high: float, digits: int = 1) -> str:
+    return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def headline(red: pandas.DataFrame, replicates: int) -> str:
+    """The sentence the README quotes: the floating idler's reduction per condition at
+    rtol 1e-8 with its interval and significance.
+
+    Parameters
+    ----------
+    red : pandas.DataFrame
+        :func:`consistency`'s table.
+    replicates : int
+        Replicates per design (stated).
+
+    Returns
+    -------
+    str
+        One Markdown paragraph, ending in a newline.
+    """
+    main = red[red.rtol == 1e-8].set_index("condition")
+    parts = []
+    for c in CONDITIONS:
+        r = main.loc[c]
+        verdict = "significant" if r.significant else "not significant"
+        parts.append(
+            f"{c.replace('_', ' ')} "
+            f"{_ci(r.reduction_pct, r.reduction_ci_low, r.reduction_ci_high)} % "
+            f"({verdict}; paper {PAPER_REDUCTION_PCT[c]:g} %)"
+        )
+    stable = red.groupby("condition")["consistent"].all()
+    shift = red.groupby("condition")["shift_pct_points"].agg(lambda s: float(s.abs().max()))
+    moved = [
+        f"{c.replace('_', ' ')} (by up to {shift[c]:.2g} points)"
+        for c in CONDITIONS
+        if not stable.get(c, True)
+    ]
+    tolerances = ", ".join(f"{r:g}" for r in sorted(red.rtol.unique(), reverse=True))
+    rtol_text = (
+        f"at rtol {tolerances} every mean agrees with the tightest tolerance's within "
+        "their combined 95 % half-width"
+        if not moved
+        else f"at rtol {tolerances} the mean moves beyond the combined 95 % half-width of "
+        f"the tightest tolerance's for {', '.join(moved)}"
+    )
+    return (
+        f"Floating idler's reduction of V_s, mean [95 % CI] over {replicates} paired "
+        f"replicates per design: {'; '.join(parts)}; {rtol_text}.\n"
+    )
+
+
+def run_ensemble(
+    t_end: float,
+    replicates: int = REPLICATES,
+    *,
+    seed: int = SEED,
+    rtol: float = 1e-8,
+    progress: bool = True,
+) -> Ensemble:
+    """The study's ensemble: :data:`DESIGNS` × ``replicates`` perturbed runs.
+
+    Parameters
+    ----------
+    t_end : float
+        Duration of each run, s.
+    replicates : int
+        Replicates per design (at least 2).
+    seed : int
+        Seed of the perturbations (initial deviations, random pitch realizations).
+    rtol : float
+        Relative tolerance of every run.
+    progress : bool
+        A progress bar on a terminal.
+
+    Returns
+    -------
+    gearcore.ensembles.Ensemble
+        Parameters ``condition`` and ``variant``; metrics ``V_s_mm_s``, ``impacts``,
+        ``peak_accel_m_s2``.
+    """
+    import pandas as pd
+
+    designs = pd.DataFrame(DESIGNS, columns=["condition", "variant"])
+    return ensemble(
+        _device,
+        replicates,
+        perturb=perturb.initial(velocity=INITIAL_VELOCITY),
+        parameters=designs,
+        t_end=t_end,
+        dt=DT,
+        metrics={"V_s_mm_s": _severity, "impacts": _impacts, "peak_accel_m_s2": _peak},
+        seed=seed,
+        rtol=rtol,
+        progress=progress,
+    )
+
+
+def reductions(ens: Ensemble) -> pandas.DataFrame:
+    """Per condition: V_s of both variants and the floating idler's paired reduction,
+    each with its 95 % interval.
+
+    Parameters
+    ----------
+    ens : gearcore.ensembles.Ensemble
+        :func:`run_ensemble`'s result.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per condition of :data:`CONDITIONS`: ``V_s_rigid``, ``V_s_floating``
+        (mean, mm/s) with ``_ci_low``/``_ci_high``, ``reduction_pct`` with
+        ``reduction_ci_low``/``reduction_ci_high`` (paired, Fieller), ``significant``
+        (the interval excludes 0), ``paper_reduction_pct``, ``paper_in_ci`` and ``n``
+        (pairs).
+    """
+    import pandas as pd
+
+    rows = []
+    for c in CONDITIONS:
+        rigid = {"condition": c, "variant": "rigid"}
+        floating = {"condition": c, "variant": "floating"}
+        r = ens.estimate("V_s_mm_s", rigid)
+        f = ens.estimate("V_s_mm_s", floating)
+        red = ens.compare("V_s_mm_s", rigid, floating, kind="reduction")
+        paper = PAPER_REDUCTION_PCT[c]
+        rows.append(
+            {
+                "condition": c,
+                "V_s_rigid": r.mean,
+                "V_s_rigid_ci_low": r.ci_low,
+                "V_s_rigid_ci_high": r.ci_high,
+                "V_s_floating": f.mean,
+                "V_s_floating_ci_low": f.ci_low,
+                "V_s_floating_ci_high": f.ci_high,
+                "reduction_pct": red.mean,
+                "reduction_ci_low": red.ci_low,
+                "reduction_ci_high": red.ci_high,
+                "significant": not (red.ci_low <= 0.0 <= red.ci_high),
+                "paper_reduction_pct": paper,
+                "paper_in_ci": bool(red.ci_low <= paper <= red.ci_high),
+                "n": red.n,
+            }
+        )
+    return pd.DataFrame(rows)
 
 
 def _approach(sol: Any) -> float:
@@ -196,20 +498,31 @@ def _offline(errors: gears.RackErrors) -> float:
     return gears.offline_contact(geo["rack_pair"], step, speed=SPEED)["delta_v"]
 
 
-def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None = None) -> str:
-    """The Markdown comparison with the paper's conclusions, computed from ``df`` (and
-    ``cd_sign``: rigid V_s of a ±0.1 mm centre-distance step, keys increase/decrease).
+def report(
+    df: pandas.DataFrame,
+    t_end: float,
+    red: pandas.DataFrame,
+    cd_sign: dict[str, Any] | None = None,
+    replicates: int = REPLICATES,
+) -> str:
+    """The Markdown comparison with the paper's conclusions, computed from the
+    ensemble's reductions ``red`` (the nominal runs ``df`` in a table of their own).
 
     Parameters
     ----------
     df : pandas.DataFrame
-        The study's table as :func:`run` returns it: a ``rigid`` and a ``floating`` row
+        The nominal runs as :func:`run` returns them: a ``rigid`` and a ``floating`` row
         for each of :data:`CONDITIONS`.
     t_end : float
         Duration of each run, s (stated in the report).
-    cd_sign : dict of str to float, optional
-        Rigid ``V_s`` (mm/s) of a +0.1 mm (``"increase"``) and a −0.1 mm
-        (``"decrease"``) centre-distance step; None leaves out the §5.2 conclusion.
+    red : pandas.DataFrame
+        :func:`consistency`'s table (rows at rtol 1e-8 among them).
+    cd_sign : dict of str to Estimate, optional
+        Rigid ``V_s`` (mm/s, :class:`gearcore.uncertainty.Estimate` over the replicates)
+        of a +0.1 mm (``"increase"``) and a −0.1 mm (``"decrease"``) centre-distance
+        step; None leaves out the §5.2 conclusion.
+    replicates : int
+        Replicates per design (stated).
 
     Returns
     -------
@@ -219,18 +532,71 @@ def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None 
     Raises
     ------
     KeyError
-        If ``df`` lacks a condition of a variant, or ``cd_sign`` lacks ``increase`` or
+        If ``df`` or ``red`` lacks a condition, or ``cd_sign`` lacks ``increase`` or
         ``decrease``.
     AttributeError
         If ``df`` lacks a column of :func:`run`'s table (read as row attributes).
     """
     rigid = df[df.variant == "rigid"].set_index("condition")
     flo = df[df.variant == "floating"].set_index("condition")
+    main = red[red.rtol == 1e-8].set_index("condition")
     lines = [
         "# Rack defects: rigid vs floating idler",
         "",
         f"Dual-idler device, descent at {SPEED} m/s, {t_end:.2f} s per run; defect "
         "magnitudes are gearcore's choices (the paper gives none), fixed before comparing.",
+        "",
+        f"## Ensemble: {replicates} replicates per design (rtol 1e-8)",
+        "",
+        f"Each replicate starts {INITIAL_VELOCITY:g} (m/s, rad/s) off the static "
+        "equilibrium's velocities (normal draws); under random pitch each replicate has "
+        "its own rack (uniform ±20 µm on teeth 8–18), shared by its rigid and floating "
+        "runs. Means with 95 % intervals; the reduction 100 (1 − floating/rigid) is "
+        "paired by replicate (Fieller's interval), *significant* when its interval "
+        "excludes 0.",
+        "",
+        "| condition | V_s rigid (mm/s) | V_s floating (mm/s) | reduction (%) | significant "
+        "| paper (%) | paper in CI |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for c in CONDITIONS:
+        r = main.loc[c]
+        lines.append(
+            f"| {c.replace('_', ' ')} | "
+            f"{_ci(r.V_s_rigid, r.V_s_rigid_ci_low, r.V_s_rigid_ci_high, 3)} | "
+            f"{_ci(r.V_s_floating, r.V_s_floating_ci_low, r.V_s_floating_ci_high, 3)} | "
+            f"{_ci(r.reduction_pct, r.reduction_ci_low, r.reduction_ci_high)} | "
+            f"{'yes' if r.significant else 'no'} | {PAPER_REDUCTION_PCT[c]:.2f} | "
+            f"{'yes' if r.paper_in_ci else 'no'} |"
+        )
+    tolerances = sorted(red.rtol.unique(), reverse=True)
+    if len(tolerances) > 1:
+        lines += [
+            "",
+            "### The solver tolerance",
+            "",
+            "The same replicates at each tolerance: the reduction's mean [95 % CI]; "
+            f"*outside*: the mean lies outside the interval at rtol {min(tolerances):g} "
+            "(the reference), by the shift given; *inconsistent*: the shift exceeds the "
+            "two means' combined 95 % half-width √(h² + h_ref²), i.e. the tolerance "
+            "moves the result by more than the replicates can resolve.",
+            "",
+            "| condition | " + " | ".join(f"rtol {r:g}" for r in tolerances) + " |",
+            "|---|" + "---|" * len(tolerances),
+        ]
+        by = red.set_index(["condition", "rtol"])
+        for c in CONDITIONS:
+            cells = []
+            for r in tolerances:
+                x = by.loc[(c, r)]
+                mark = "" if x.within_reference_ci else f" (outside: {x.shift_pct_points:+.2g})"
+                if not x.consistent:
+                    mark += " inconsistent"
+                cells.append(_ci(x.reduction_pct, x.reduction_ci_low, x.reduction_ci_high) + mark)
+            lines.append(f"| {c.replace('_', ' ')} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        "## The nominal runs (unperturbed, one run each)",
         "",
         "| condition | V_s rigid (mm/s) | V_s floating (mm/s) | reduction (%) | paper (%) "
         "| peak accel rigid / floating (m/s²) | impacts rigid / floating |",
@@ -243,60 +609,75 @@ def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None 
             f"{f.reduction_pct:.1f} | {PAPER_REDUCTION_PCT[c]:.2f} | "
             f"{r.peak_accel_m_s2:.2f} / {f.peak_accel_m_s2:.2f} | {r.impacts} / {f.impacts} |"
         )
-    pitch_min = min(rigid.loc[c].V_s_mm_s for c in PITCH_CONDITIONS)
-    cd_max = max(rigid.loc[c].V_s_mm_s for c in CD_CONDITIONS)
-    pitch_mean = np.mean([rigid.loc[c].V_s_mm_s for c in PITCH_CONDITIONS])
-    cd_mean = np.mean([rigid.loc[c].V_s_mm_s for c in CD_CONDITIONS])
-    holds1 = pitch_min > cd_max
+    pitch_low = min(main.loc[c].V_s_rigid_ci_low for c in PITCH_CONDITIONS)
+    pitch_min = min(main.loc[c].V_s_rigid for c in PITCH_CONDITIONS)
+    cd_high = max(main.loc[c].V_s_rigid_ci_high for c in CD_CONDITIONS)
+    cd_max = max(main.loc[c].V_s_rigid for c in CD_CONDITIONS)
+    if pitch_low > cd_high:
+        verdict1 = "holds, the intervals apart"
+    elif pitch_min > cd_max:
+        verdict1 = "holds for the means, but the intervals overlap"
+    else:
+        verdict1 = "does not hold"
     lines += [
         "",
-        "## The paper's conclusions",
+        "## The paper's conclusions (from the ensemble)",
         "",
-        f"1. *Pitch errors excite more than centre-distance errors* (§5.1): "
-        f"{'holds' if holds1 else 'does not hold'} here — rigid V_s of the pitch "
-        f"conditions {pitch_mean:.3f} mm/s on average (least {pitch_min:.3f}) against "
-        f"{cd_mean:.3f} (most {cd_max:.3f}) for the centre-distance ones. "
+        f"1. *Pitch errors excite more than centre-distance errors* (§5.1): {verdict1} "
+        f"— rigid V_s of the pitch conditions at least {pitch_min:.3f} mm/s (mean; "
+        f"lowest interval bound {pitch_low:.3f}) against at most {cd_max:.3f} "
+        f"(highest bound {cd_high:.3f}) for the centre-distance ones. "
         "A pitch error g moves the loaded drive flank by g cos α (0.94 g) and, while "
         "the idlers straddle it, strains the over-constrained loop of the two idlers "
         "and the safety gear; a centre-distance change Δa only opens the backlash, "
         "moving the drive flank by Δa sin α (0.34 Δa) without straining the loop.",
     ]
-    red = {c: flo.loc[c].reduction_pct for c in CONDITIONS}
-    best = max(red, key=red.__getitem__)
-    worst = min(red, key=red.__getitem__)
+    red_mean = {c: float(main.loc[c].reduction_pct) for c in CONDITIONS}
+    significant = [c for c in CONDITIONS if main.loc[c].significant]
+    positive = [c for c in significant if red_mean[c] > 0]
+    best = max(positive, key=red_mean.__getitem__) if positive else None
     paper_best = max(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
-    paper_worst = min(PAPER_REDUCTION_PCT, key=PAPER_REDUCTION_PCT.__getitem__)
+    if best is None:
+        text2 = "no condition shows a significant reduction"
+    else:
+        text2 = (
+            f"the largest significant reduction is for {best.replace('_', ' ')} "
+            f"({red_mean[best]:.1f} %): "
+            f"{'holds' if best in PITCH_CONDITIONS else 'does not hold'}"
+        )
     lines += [
         f"2. *The floating idler helps most against pitch errors* (§5.3; the paper: "
-        f"{paper_best.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_best]} %, least "
-        f"{paper_worst.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_worst]} %): here the "
-        f"largest reduction is for {best.replace('_', ' ')} ({red[best]:.1f} %), the "
-        f"smallest for {worst.replace('_', ' ')} ({red[worst]:.1f} %): "
-        f"{'holds' if best in PITCH_CONDITIONS else 'does not hold'} for the largest, "
-        f"{'matches' if worst == paper_worst else 'differs from'} the paper's least. "
+        f"{paper_best.replace('_', ' ')} {PAPER_REDUCTION_PCT[paper_best]} %): {text2}. "
         "The floating idler's springs take the loop's misfit (pitch) instead of the "
         "meshes; with soft springs idler 2 carries little of the static load, so the "
         "parametric excitation of the remaining rack mesh rises, which can outweigh "
         "the gain where the defect does not strain the loop (centre distance)."
     ]
-    signs = sum(1 for c in CONDITIONS if (red[c] > 0) == (PAPER_REDUCTION_PCT[c] > 0))
+    noise = [c.replace("_", " ") for c in CONDITIONS if not main.loc[c].significant]
+    worse = [c.replace("_", " ") for c in significant if red_mean[c] < 0]
     lines += [
         f"3. *The floating idler reduces the vibration in all four conditions*: "
-        f"{signs} of 4 reductions have the paper's sign."
+        f"significant reductions in {len(positive)} of 4"
+        + (f"; within the noise: {', '.join(noise)}" if noise else "")
+        + (f"; significantly worse: {', '.join(worse)}" if worse else "")
+        + "."
     ]
     if cd_sign:
         up, down = cd_sign["increase"], cd_sign["decrease"]
         rp = presets.dual_idler_geometry()["rack_pair"]
         jam = rp.mean_mesh_stiffness() * 0.1e-3 * math.sin(rp.working_pressure_angle)
+        apart = up.ci_low > down.ci_high or down.ci_low > up.ci_high
         lines += [
             f"4. *A centre-distance increase excites more than a decrease* (§5.2): "
-            f"{'holds' if up > down else 'does not hold'} here — rigid V_s "
-            f"{up:.3f} mm/s for a +0.1 mm step against {down:.3f} mm/s for −0.1 mm. "
-            "An increase opens the loaded flank by Δa sin α and the housing drops onto "
-            "the next contact; a decrease drives the flank Δa sin α into the loaded "
-            f"tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in the "
-            "lumped linear mesh (the paper's solid contact and rack compliance, absent "
-            "here, would soften that interference)."
+            f"{'holds' if up.mean > down.mean else 'does not hold'}"
+            f"{'' if apart else ' (the intervals overlap: within the noise)'} here — "
+            f"rigid V_s {_ci(up.mean, up.ci_low, up.ci_high, 3)} mm/s for a +0.1 mm "
+            f"step against {_ci(down.mean, down.ci_low, down.ci_high, 3)} mm/s for "
+            "−0.1 mm. An increase opens the loaded flank by Δa sin α and the housing "
+            "drops onto the next contact; a decrease drives the flank Δa sin α into the "
+            f"loaded tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in "
+            "the lumped linear mesh (the paper's solid contact and rack compliance, "
+            "absent here, would soften that interference)."
         ]
     lines += [
         "",
@@ -305,7 +686,7 @@ def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None 
         "Normal impact velocity Δv of a rack tooth arriving early by the largest "
         "tooth-to-tooth step of its position error (corner contact off the line of "
         "action, :func:`gearcore.gears.offline_contact`), next to the largest normal "
-        "approach speed |δ'| of the simulated rack-mesh impacts (rigid):",
+        "approach speed |δ'| of the simulated rack-mesh impacts (rigid, nominal run):",
         "",
         "| condition | Δv off-line (m/s) | simulated approach (m/s) | ratio |",
         "|---|---|---|---|",
@@ -321,11 +702,6 @@ def report(df: pandas.DataFrame, t_end: float, cd_sign: dict[str, float] | None 
         "separation, whose speed the dynamics set (the loop's misfit and the "
         "backlash), not the corner geometry. The ratio is reported, not a "
         "validation: reproducing Δv needs a contact model of the tooth corner.",
-        "",
-        "Most runs rattle (the impact counts above): in that regime V_s is no smooth "
-        "function of the parameters (on the pitch-gap floating run, rtol 1e-8 vs "
-        "1e-10 moved it by 10 %), so reductions differing by a few points are not "
-        "distinct.",
         "",
         "The paper's V_s comes from a finite-element housing excited by Adams joint "
         "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
