@@ -1,10 +1,15 @@
 cmake_minimum_required(VERSION 3.18...3.31)
-project(gearcore VERSION 0.1.0 DESCRIPTION "Gear-train vibration simulation core" LANGUAGES CXX)
+# The package version comes from python/gearcore/_version.py, the C API version from
+# gearcore_c.h (cmake/gearcoreVersion.cmake): written once each.
+include(${CMAKE_CURRENT_SOURCE_DIR}/cmake/gearcoreVersion.cmake)
+project(gearcore VERSION ${GEARCORE_VERSION} DESCRIPTION "Gear-train vibration simulation core"
+  LANGUAGES CXX)
 
 option(GEARCORE_PYTHON "Build the Python extension module gearcore._core" ON)
 option(GEARCORE_TESTS "Build the C++ tests (ctest)" OFF)
 option(GEARCORE_WERROR "Treat compiler warnings as errors" OFF)
 option(GEARCORE_INSTALL "Install the C++ core and the C API (component 'development')" ON)
+option(GEARCORE_STATIC_SUNDIALS "Link SUNDIALS' static libraries (self-contained wheels)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -12,12 +17,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 include(GNUInstallDirs)
 
 # Dependencies come from the system (Debian: libeigen3-dev, libsundials-dev) through
-# find_package only. Imported targets' include directories are SYSTEM includes, so the
-# warnings below apply to gearcore's code alone.
+# find_package only (cmake/gearcoreDependencies.cmake: a message naming the package per
+# platform when one is missing; GEARCORE_SUNDIALS_LIBS, static or shared). Imported
+# targets' include directories are SYSTEM includes, so the warnings below apply to
+# gearcore's code alone.
 # The same calls are repeated by the installed package config (cmake/gearcoreConfig.cmake.in).
 set(GEARCORE_SUNDIALS_COMPONENTS cvode nvecserial sunlinsoldense sunmatrixdense)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6 CONFIG REQUIRED COMPONENTS ${GEARCORE_SUNDIALS_COMPONENTS})
+include(cmake/gearcoreDependencies.cmake)
 find_package(Threads REQUIRED)  # std::thread in the batch runner and the signal kernels
 
 add_library(gearcore_warnings INTERFACE)
@@ -75,19 +81,25 @@ target_include_directories(gearcore_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gearcore_core
   PUBLIC Eigen3::Eigen
-  PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunlinsoldense
-          SUNDIALS::sunmatrixdense Threads::Threads $<BUILD_INTERFACE:gearcore_warnings>)
+  PRIVATE ${GEARCORE_SUNDIALS_LIBS} Threads::Threads $<BUILD_INTERFACE:gearcore_warnings>)
 
 # The C API (cpp/include/gearcore/gearcore_c.h): a shared library exporting only the
 # gearcore_* functions, with the core linked in and hidden, so C programs and other
 # languages' FFIs (ctypes, ...) need neither the C++ headers nor a C++ linker.
 add_library(gearcore_c SHARED cpp/src/c_api.cpp)
 add_library(gearcore::c ALIAS gearcore_c)
-# SOVERSION: GEARCORE_C_API_VERSION of gearcore_c.h (the ABI), not the package version.
-set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c SOVERSION 1
+# SOVERSION = GEARCORE_C_API_VERSION of gearcore_c.h, read from the header, not the
+# package version. The rule: the C API version goes up with every change of gearcore_c.h
+# a program compiled against the previous header could notice (a function or struct
+# changed or removed; while gearcore is 0.x, additions too), and the soname
+# (libgearcore_c.so.N) with it, so the loader refuses a library of another C API instead
+# of a program calling into it blindly; gearcore_api_version() tells a program at run
+# time which one it got. Package releases that leave the header alone keep the soname.
+set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c SOVERSION ${GEARCORE_C_API_VERSION}
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+# gearcore_version(): the full package version ("0.2.0rc1"), as gearcore.__version__.
 target_compile_definitions(gearcore_c PRIVATE GEARCORE_C_BUILDING
-  GEARCORE_VERSION="${PROJECT_VERSION}")
+  GEARCORE_VERSION="${GEARCORE_VERSION_FULL}")
 target_include_directories(gearcore_c PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
@@ -99,7 +111,8 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
 endif()
 
 if(GEARCORE_PYTHON)
-  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  # requires-python of pyproject.toml: modelfile.py needs tomllib (3.11).
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 2.11 CONFIG REQUIRED)
   pybind11_add_module(_core MODULE
     cpp/bindings/module.cpp
@@ -111,6 +124,12 @@ if(GEARCORE_PYTHON)
     cpp/bindings/bind_queries.cpp
   )
   target_link_libraries(_core PRIVATE gearcore::core gearcore_warnings)
+  if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
+    # Static SUNDIALS and the core live inside the module: keep their symbols out of its
+    # dynamic symbol table, so another extension loading its own SUNDIALS into the same
+    # process neither binds to ours nor we to theirs.
+    target_link_options(_core PRIVATE "LINKER:--exclude-libs,ALL")
+  endif()
   # Component 'python': the only one the wheel installs (pyproject.toml install.components).
   install(TARGETS _core LIBRARY DESTINATION gearcore COMPONENT python)
 endif()
@@ -167,6 +186,5 @@ endif()
 # built beside the tests so the benchmarks find it in the same build directory.
 if(GEARCORE_TESTS)
   add_executable(gearcore_rattle_floor bench/floor/rattle_floor.cpp)
-  target_link_libraries(gearcore_rattle_floor PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial
-    SUNDIALS::sunlinsoldense SUNDIALS::sunmatrixdense)
+  target_link_libraries(gearcore_rattle_floor PRIVATE ${GEARCORE_SUNDIALS_LIBS})
 endif()

@@ -15,7 +15,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
               libsundials-dev doctest-dev)
-PY_BUILD=("scikit-build-core>=0.10" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
+PY_BUILD=("scikit-build-core>=0.11" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
 PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
 # Pinned exactly: another formatter version formats differently and CI would flip; mypy
@@ -60,12 +60,12 @@ build() {
   [ "${CI:-}" = "true" ] && werror=ON
   log "building gearcore (build dir $BUILD_DIR, -Werror $werror)"
   # No build isolation: the same compilers, pybind11 and cmake every time, so the build
-  # directory is reused incrementally by pip, ctest and the next run.
-  "$VENV/bin/python" -m pip install -q --no-build-isolation --no-deps \
-    -C build-dir="$BUILD_DIR" \
-    -C cmake.define.GEARCORE_TESTS=ON \
-    -C cmake.define.GEARCORE_WERROR="$werror" \
-    .
+  # directory is reused incrementally by pip, ctest and the next run. Its own
+  # build-dir: pyproject.toml sets none (a user's `pip install .` builds in a temporary
+  # folder).
+  BUILD_ARGS=(-C build-dir="$BUILD_DIR" -C cmake.define.GEARCORE_TESTS=ON
+              -C cmake.define.GEARCORE_WERROR="$werror")
+  "$VENV/bin/python" -m pip install -q --no-build-isolation --no-deps "${BUILD_ARGS[@]}" .
 }
 
 cmd="${1:-}"
