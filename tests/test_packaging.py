@@ -277,8 +277,15 @@ def test_wheel_is_self_contained(tmp_path):
         assert len(modules) == 1, names
         z.extract(modules[0], tmp_path)
     assert f"Requires-Python: >={'.'.join(map(str, _minimum_python()))}" in metadata
-    assert "License-Expression: MIT" in metadata
-    assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    # gearcore's MIT and the licenses of what is compiled in (licenses/README.md).
+    assert "License-Expression: MIT AND BSD-3-Clause AND MPL-2.0" in metadata
+    for lic in (
+        "LICENSE",
+        "licenses/SUNDIALS-LICENSE.txt",
+        "licenses/Eigen-MPL-2.0.txt",
+        "licenses/pybind11-LICENSE.txt",
+    ):
+        assert any(n.endswith(f".dist-info/licenses/{lic}") for n in names), lic
     assert not [n for n in names if "libsundials" in n], "SUNDIALS should be linked in, not bundled"
     readelf = shutil.which("readelf")
     if readelf:
@@ -287,3 +294,76 @@ def test_wheel_is_self_contained(tmp_path):
         ).stdout
         needed = re.findall(r"\(NEEDED\).*\[(.+?)\]", dynamic)
         assert needed and not [n for n in needed if "sundials" in n], needed
+
+
+# -- the files that repeat what pyproject.toml declares ------------------------------
+
+
+def _dev_sh_array(name: str) -> list[str]:
+    text = (ROOT / "tools" / "dev.sh").read_text()
+    m = re.search(rf"^{name}=\((.*?)\)", text, re.MULTILINE | re.DOTALL)
+    assert m, f"tools/dev.sh defines no {name}"
+    return re.findall(r'"([^"]+)"', m.group(1))
+
+
+def test_dev_environment_and_conda_file_declare_the_same_minimums():
+    declared = PYPROJECT["project"]["dependencies"]
+    assert _dev_sh_array("PY_RUNTIME") == declared
+    assert _dev_sh_array("PY_BUILD")[:2] == PYPROJECT["build-system"]["requires"]
+    conda = (ROOT / "environment.yml").read_text()
+    # matplotlib-base: conda-forge's matplotlib without a GUI toolkit.
+    for req in declared:
+        m = re.fullmatch(r"([\w-]+)>=([\d.]+)", req)
+        assert m, f"{req}: expected the form 'name>=X.Y'"
+        name, low = m.groups()
+        name = {"matplotlib": "matplotlib-base"}.get(name, name)
+        assert f"  - {name}>={low}\n" in conda, f"environment.yml: {name}>={low}"
+    assert "  - python>={}.{}\n".format(*_minimum_python()) in conda
+
+
+def test_cibuildwheel_configuration_names_files_that_exist():
+    cibw = PYPROJECT["tool"]["cibuildwheel"]
+    commands = [cibw["test-command"]] + [
+        cibw[p]["before-all"] for p in ("linux", "macos", "windows") if "before-all" in cibw[p]
+    ]
+    for command in commands:
+        for path in re.findall(r"\{project\}/(\S+)", command):
+            assert (ROOT / path).is_file(), f"[tool.cibuildwheel]: {path} does not exist"
+    # Every platform cibuildwheel builds for, and only the Pythons requires-python admits.
+    assert {"linux", "macos", "windows"} <= cibw.keys()
+    minimum = "cp{}{}".format(*_minimum_python())
+    assert cibw["build"][0] == f"{minimum}-*"
+
+
+def test_before_all_checks_accept_this_machines_packages():
+    # tools/cibw_before_all.sh's checks (SUNDIALS >= 6 with its CMake package, Eigen's
+    # CMake package), run against the Debian packages the dev environment installs.
+    if not Path("/usr/include/sundials/sundials_config.h").exists():
+        pytest.skip("SUNDIALS' headers are not under /usr")
+    env = {**os.environ, "GEARCORE_DEPS_FROM": "check", "GEARCORE_DEPS": "/usr"}
+    run = subprocess.run(
+        ["bash", str(ROOT / "tools" / "cibw_before_all.sh")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode == 0, run.stderr
+    assert "SUNDIALS 6" in run.stdout or "SUNDIALS 7" in run.stdout, run.stdout
+    env["GEARCORE_DEPS"] = str(ROOT / "no-such-prefix")
+    run = subprocess.run(
+        ["bash", str(ROOT / "tools" / "cibw_before_all.sh")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert run.returncode != 0 and "Eigen is not installed" in run.stderr, run.stderr
+
+
+def test_readme_install_section_keeps_the_quick_start():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    install = readme.split("## Install\n", 1)[1].split("\n## ", 1)[0]
+    for needed in ("environment.yml", "GEARCORE_STATIC_SUNDIALS", "libsundials-dev"):
+        assert needed in install, needed
+    assert "bash tools/dev.sh demo out/demo" in readme and "bash tools/dev.sh test " in readme

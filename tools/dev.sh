@@ -8,15 +8,20 @@
 #   bash tools/dev.sh lint         ruff (lint + format), clang-format, codespell, mypy:
 #                                  the hooks of .pre-commit-config.yaml, run over the tree
 #   bash tools/dev.sh typecheck    mypy alone (pyproject.toml [tool.mypy]; no build)
+#   bash tools/dev.sh wheel        the self-contained manylinux wheel into dist/
+#   bash tools/dev.sh wheel-check  that wheel in a bare Debian 12 chroot (debootstrap):
+#                                  the README tour and `gearcore study clutch`
+#   bash tools/dev.sh sdist        the sdist into dist/, checked, and a wheel built from it
+#   bash tools/dev.sh mindeps      the tests against the declared minimum dependency versions
 # Each command installs what it needs (Debian packages, a virtual environment in .venv,
-# the build in build/dev, reused by pip, ctest and later runs).
+# the build in build/dev, reused by pip, ctest, the wheel and later runs).
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
               libsundials-dev doctest-dev)
 PY_BUILD=("scikit-build-core>=0.11" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
-PY_RUNTIME=("numpy>=1.23" "scipy>=1.9" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
+PY_RUNTIME=("numpy>=1.23.2" "scipy>=1.9.2" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
 # Pinned exactly: another formatter version formats differently and CI would flip; mypy
 # also serves tests/test_typing.py (stubtest).
@@ -25,6 +30,8 @@ VENV=.venv
 BUILD_DIR=build/dev
 
 log() { printf '[dev] %s\n' "$*" >&2; }
+# wheel, wheel-check, sdist, mindeps (tools/packaging.sh).
+source tools/packaging.sh
 
 ensure_apt() {
   local missing=()
@@ -60,7 +67,7 @@ build() {
   [ "${CI:-}" = "true" ] && werror=ON
   log "building gearcore (build dir $BUILD_DIR, -Werror $werror)"
   # No build isolation: the same compilers, pybind11 and cmake every time, so the build
-  # directory is reused incrementally by pip, ctest and the next run. Its own
+  # directory is reused incrementally by pip, ctest, the wheel and the next run. Its own
   # build-dir: pyproject.toml sets none (a user's `pip install .` builds in a temporary
   # folder).
   BUILD_ARGS=(-C build-dir="$BUILD_DIR" -C cmake.define.GEARCORE_TESTS=ON
@@ -93,12 +100,12 @@ case "$cmd" in
     ensure_venv
     export PATH="$PWD/$VENV/bin:$PATH"
     log "ruff check, ruff format --check, clang-format, codespell, mypy"
-    ruff check python tests bench examples
-    ruff format --check python tests bench examples
+    ruff check python tests bench examples tools
+    ruff format --check python tests bench examples tools
     # Every C and C++ file git tracks, as the pre-commit hook sees them.
     git ls-files -z '*.cpp' '*.hpp' '*.h' '*.c' | xargs -0 clang-format --dry-run -Werror
     codespell --toml pyproject.toml python tests bench examples cpp docs tools .ci README.md \
-      RELIABILITY.md
+      RELIABILITY.md CHANGELOG.md CITATION.cff environment.yml licenses
     mypy
     ;;
   sanitize)
@@ -120,8 +127,20 @@ case "$cmd" in
     log "mypy (configuration: pyproject.toml [tool.mypy])"
     "$VENV/bin/python" -m mypy "$@"
     ;;
+  wheel)
+    wheel
+    ;;
+  wheel-check)
+    wheel_check
+    ;;
+  sdist)
+    sdist
+    ;;
+  mindeps)
+    mindeps "$@"
+    ;;
   *)
-    sed -n '2,12p' "$0"
+    sed -n '2,17p' "$0"
     exit 2
     ;;
 esac
