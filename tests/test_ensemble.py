@@ -194,6 +194,17 @@ def test_a_periodic_design_reads_as_one_orbit_and_a_rattling_one_as_chaotic():
     assert np.std(chaotic) / np.mean(chaotic) > 1e-2
     assert set(quiet.summary().regime) == {"periodic"}
     assert "_section.0.0" not in quiet.table.columns
+    # Metrics of several columns keep their names beside a section, in a list or a dict.
+    rattle = gc.sweep.rattle(
+        driving_gear="input", loose_gear="loose", reference="flywheel", mesh="mesh"
+    )
+    short = dict(kw, t_end=0.5, metrics=[rattle, gc.sweep.rms("loose")])
+    short["section"] = gc.ensembles.Section(("loose",), ORDER2_PERIOD, 4)
+    listed = gc.ensemble(gc.presets.rattle_benchmark("R2"), 2, **short)
+    plain = gc.ensemble(gc.presets.rattle_benchmark("R2"), 2, **dict(short, section=None))
+    assert listed.metrics == plain.metrics and "l_beta" in plain.metrics
+    named = gc.ensemble(gc.presets.rattle_benchmark("R2"), 2, **dict(short, metrics={"r": rattle}))
+    assert "r.l_beta" in named.metrics and named.regime().verdict in ("chaotic", "periodic")
 
 
 # -- the solver tolerance -------------------------------------------------------------------

@@ -68,6 +68,9 @@ def test_the_version_is_written_once():
 
 def _c_library() -> Path:
     build = Path(os.environ.get("GEARCORE_BUILD_DIR", ROOT / "build" / "dev"))
+    link = build / "libgearcore_c.so"
+    if link.is_symlink():  # the linker name points at the current soname (a reused
+        return link.resolve()  # build folder may hold older ones)
     found = sorted(build.glob("libgearcore_c.so.*")) or sorted(build.glob("libgearcore_c.*.dylib"))
     if not found:
         pytest.skip(f"no libgearcore_c in {build} (built by tools/dev.sh test)")

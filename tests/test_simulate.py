@@ -275,7 +275,7 @@ def test_signals_are_read_only_views():
     assert np.isfinite(x).all()  # the view keeps the solution alive
 
 
-def test_ctrl_c_interrupts_a_long_run_promptly():
+def test_ctrl_c_interrupts_a_long_run_promptly(python_sigint):
     """SIGINT (as Ctrl-C delivers it) during a run raises KeyboardInterrupt within a few
     hundred solver steps, not at the end of the 100 s simulation (~10 s of work)."""
     import _thread

@@ -258,7 +258,7 @@ def test_model_pickles_by_its_recorded_calls():
     assert pickle.loads(pickle.dumps(spec)) == spec
 
 
-def test_ctrl_c_raises_sweep_interrupted_with_the_finished_rows():
+def test_ctrl_c_raises_sweep_interrupted_with_the_finished_rows(python_sigint):
     # Ctrl-C arrives once three variants are done (a timer would race a loaded machine).
     done = []
 

@@ -362,19 +362,27 @@ def ensemble(
     return Ensemble(out, names, n_rep, entropy, confidence, section)
 
 
-def _with_section(metrics: Any, section: Section) -> dict:
-    from gearcore.sweep import _metrics
+class _PrefixedSection:
+    """A section as a list metric: its columns carry the ``_section.`` prefix themselves
+    (a list's callables name their dict's columns by the keys alone)."""
 
-    named: dict[str, Any] = {}
-    for m in _metrics(metrics):
-        if len(m.names) == 1:
-            named[m.names[0]] = m.spec
-        else:  # a built-in metric with several columns keeps its own names
-            named[m.names[0].rsplit(".", 1)[0]] = m.spec
-    if _SECTION in named:
-        raise ValueError(f"metrics: {_SECTION!r} is the section's column")
-    named[_SECTION] = section
-    return named
+    __name__ = _SECTION
+
+    def __init__(self, section: Section):
+        self.section = section
+
+    def __call__(self, solution: Any) -> dict[str, float]:
+        return {f"{_SECTION}.{k}": v for k, v in self.section(solution).items()}
+
+
+def _with_section(metrics: Any, section: Section) -> Any:
+    """The user's metrics, untouched, plus the section's columns ``_section.<j>.<k>``."""
+    if isinstance(metrics, Mapping):
+        if _SECTION in metrics:
+            raise ValueError(f"metrics: {_SECTION!r} is the section's column")
+        return {**metrics, _SECTION: section}  # a dict's callables are prefixed by key
+    items = [metrics] if callable(metrics) or not hasattr(metrics, "__iter__") else list(metrics)
+    return [*items, _PrefixedSection(section)]
 
 
 class Ensemble:
