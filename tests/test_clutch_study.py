@@ -93,40 +93,220 @@ def test_preset_bad_input():
         presets.neutral_rattle(hysteresis_reading="height")
 
 
-def test_study_writes_its_files_and_a_generated_report(tmp_path):
-    variants = clutch_stiffness.VARIANTS[:2]
-    df = clutch_stiffness_sweep(
-        tmp_path, stiffnesses=(15.44, 0.2), variants=variants, t_end=0.6, progress=False
-    )
+# The study's quick mode: two readings, two stiffnesses, short runs, 3 replicates, the
+# tolerance check at two tolerances (the conventional clutch and the 0.2 N m/deg
+# pre-damper; 0.2 is the softest k_t here).
+QUICK = dict(
+    stiffnesses=(15.44, 0.2),
+    variants=clutch_stiffness.VARIANTS[:2],
+    t_end=0.6,
+    replicates=3,
+    rtols=(1e-6, 1e-8),
+    progress=False,
+)
+QUICK_WINDOW = (0.3, 0.6)
+FILES = (
+    "clutch_sweep.csv",
+    "clutch_sweep.md",
+    "clutch_headline.md",
+    "clutch_ensemble.csv",
+    "clutch_summary.csv",
+    "clutch_table3.csv",
+    "clutch_tolerance.csv",
+    "clutch_first_principles.csv",
+    "clutch_lbeta.png",
+    "clutch_time.png",
+    "clutch_spectra.png",
+    "clutch_contact.png",
+    "clutch_conventional.wav",
+    "clutch_predamper.wav",
+)
+
+
+@pytest.fixture(scope="module")
+def quick_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("clutch")
+    df = clutch_stiffness_sweep(out, **QUICK)
+    return out, df
+
+
+def _runs(out):
+    import pandas as pd
+
+    runs = pd.read_csv(out / "clutch_ensemble.csv")
+    return runs[runs["rtol"] == clutch_stiffness.RTOL]
+
+
+def test_study_writes_its_files_and_a_generated_report(quick_study):
+    out, df = quick_study
+    variants = QUICK["variants"]
     assert len(df) == 4
     assert set(df["variant"]) == {v[0] for v in variants}
-    for name in (
-        "clutch_sweep.csv",
-        "clutch_sweep.md",
-        "clutch_table3.csv",
-        "clutch_first_principles.csv",
-        "clutch_lbeta.png",
-        "clutch_time.png",
-        "clutch_spectra.png",
-        "clutch_contact.png",
-        "clutch_conventional.wav",
-        "clutch_predamper.wav",
-    ):
-        assert (tmp_path / name).stat().st_size > 0, name
-    text = (tmp_path / "clutch_sweep.md").read_text(encoding="utf-8")
-    window = (0.3, 0.6)
-    assert text == clutch_stiffness.report(df, window)
-    # The report follows the numbers: change one and the text changes.
+    for name in FILES:
+        assert (out / name).stat().st_size > 0, name
+    text = (out / "clutch_sweep.md").read_text(encoding="utf-8")
+    assert text == clutch_stiffness.report(df, QUICK_WINDOW)
+    assert (out / "clutch_headline.md").read_text(encoding="utf-8") == clutch_stiffness.headline(df)
+    # The report and the headline follow the numbers: change one and the text changes.
     other = df.copy()
     other.attrs = df.attrs
     other.loc[0, "l_beta_db"] = -99.0
-    assert clutch_stiffness.report(other, window) != text
-    assert f"{df.loc[0, 'rattle_index']:.3g}" in text
+    assert clutch_stiffness.report(other, QUICK_WINDOW) != text
+    t3 = df.attrs["table3"].copy()
+    t3.loc[t3.metric == "l_beta_db", "difference"] = 4242.0
+    other.attrs = {**df.attrs, "table3": t3}
+    assert "4242" in clutch_stiffness.headline(other)
+    assert "4242" not in clutch_stiffness.headline(df)
     fp = df.attrs["first_principles"]
     assert fp.loc[1, "gearcore"] == pytest.approx(0.54, abs=0.005)
-    t3 = df.attrs["table3"]
-    assert list(t3["clutch"]) == ["conventional", "pre-damper"]
-    assert np.isfinite(t3["isolation_order1_pct"]).all()
+    assert list(df.attrs["table3"]["metric"]) == list(clutch_stiffness.TABLE_III_METRICS)
+    assert df.attrs["ensemble"]["replicates"] == QUICK["replicates"]
+
+
+def test_the_tidy_runs_are_one_row_per_design_and_replicate(quick_study):
+    out, df = quick_study
+    runs = _runs(out)
+    n = QUICK["replicates"]
+    designs = len(df) + 1  # Table I and the conventional clutch (0.2 is in Table I)
+    assert len(runs) == designs * n
+    assert (runs["status"] == "ok").all()
+    assert (
+        sorted(runs.groupby("design")["replicate"].apply(list).tolist())
+        == [list(range(n))] * designs
+    )
+    # The perturbation makes the replicates differ: a rattling run is chaotic.
+    for d in df["design"]:
+        assert runs[runs["design"] == d]["rattle.l_beta"].nunique() == n
+
+
+def test_the_table_is_the_statistics_of_the_replicates(quick_study):
+    """Every mean and interval of the returned table and of clutch_summary.csv is
+    gc.uncertainty.estimate of the replicates in clutch_ensemble.csv."""
+    import pandas as pd
+
+    out, df = quick_study
+    runs = _runs(out)
+    summary = pd.read_csv(out / "clutch_summary.csv")
+    for _, row in df.iterrows():
+        mine = runs[runs["design"] == row["design"]].sort_values("replicate")
+        for name, column in clutch_stiffness.METRICS.items():
+            e = gc.uncertainty.estimate(mine[column].to_numpy())
+            got = (row[name], row[f"{name}_ci_low"], row[f"{name}_ci_high"])
+            assert got == pytest.approx((e.mean, e.ci_low, e.ci_high), rel=1e-12, abs=1e-12)
+            s = summary[(summary["design"] == row["design"]) & (summary["metric"] == column)]
+            assert len(s) == 1
+            assert (s["mean"].item(), s["ci_low"].item(), s["ci_high"].item()) == pytest.approx(
+                (e.mean, e.ci_low, e.ci_high), rel=1e-12, abs=1e-12
+            )
+        assert row["rattling_replicates"] == int((mine["rattle.impacts"] > 0).sum())
+        lo, hi = row["l_beta_db_ci_low"], row["l_beta_db_ci_high"]
+        want = "rattles" if lo > 0 else "quiet" if hi < 0 else "within the noise"
+        assert row["l_beta_verdict"].startswith(want)
+
+
+def test_table_iii_is_the_paired_difference_of_the_replicates(quick_study):
+    out, df = quick_study
+    runs = _runs(out)
+    base = QUICK["variants"][0][0]
+    mine = runs[runs["variant"] == base]
+    conv = mine[mine["clutch"] == "conventional"].set_index("replicate").sort_index()
+    pre = mine[(mine["clutch"] == "pre-damper") & (mine["k_t_nm_per_deg"] == 0.2)]
+    pre = pre.set_index("replicate").sort_index()
+    assert list(conv.index) == list(pre.index) == list(range(QUICK["replicates"]))
+    t3 = df.attrs["table3"].set_index("metric")
+    for name in clutch_stiffness.TABLE_III_METRICS:
+        column = clutch_stiffness.METRICS[name]
+        d = gc.uncertainty.difference(pre[column], conv[column], paired=True)
+        r = t3.loc[name]
+        assert (r["difference"], r["difference_ci_low"], r["difference_ci_high"]) == (
+            pytest.approx((d.mean, d.ci_low, d.ci_high), rel=1e-12)
+        )
+        assert r["conventional"] == pytest.approx(conv[column].mean(), rel=1e-12)
+        assert r["verdict"] == ("within the noise" if d.contains(0.0) else "significant")
+        assert r["paper_difference"] == pytest.approx(
+            r["paper_pre_damper"] - r["paper_conventional"]
+        )
+    # The paper's Table III: isolation 56.44 % (order 1) with the pre-damper.
+    assert t3.loc["isolation_order1_pct", "paper_pre_damper"] == 56.44
+
+
+def test_the_tolerance_check_recomputes_from_the_runs(quick_study):
+    import pandas as pd
+
+    out, df = quick_study
+    runs = pd.read_csv(out / "clutch_ensemble.csv")
+    tol = pd.read_csv(out / "clutch_tolerance.csv")
+    assert set(tol["rtol"]) == set(QUICK["rtols"])
+    base = QUICK["variants"][0][0]
+    conv = runs[(runs["variant"] == base) & (runs["clutch"] == "conventional")]
+    # The checked design carries its main-ensemble index at every tolerance.
+    assert conv["design"].nunique() == 1
+    samples = {
+        r: g.sort_values("replicate")["rattle.l_beta"].to_numpy() for r, g in conv.groupby("rtol")
+    }
+    want = gc.uncertainty.tolerance_consistency(samples)
+    got = tol[(tol["design"] == "conventional") & (tol["metric"] == "l_beta_db")]
+    np.testing.assert_allclose(got["mean"], want["mean"], rtol=1e-12)
+    np.testing.assert_allclose(got["ci_low"], want["ci_low"], rtol=1e-12)
+    assert list(got["within"]) == list(want["within"])
+    # A looser tolerance integrates the same perturbed replicate differently.
+    assert not np.array_equal(samples[1e-6], samples[1e-8])
+
+
+def test_a_replicate_is_the_perturbed_model_simulated_alone(quick_study):
+    """Row (conventional clutch, replicate 1) against the model built by hand: the
+    preset, the initial velocities moved by the documented draw of replicate 1
+    (SeedSequence(seed, spawn_key=(1, 0))), simulate and gearcore.metrics."""
+    out, df = quick_study
+    runs = _runs(out)
+    base_label, order, reading = QUICK["variants"][0]
+    row = runs[
+        (runs["variant"] == base_label)
+        & (runs["clutch"] == "conventional")
+        & (runs["replicate"] == 1)
+    ].iloc[0]
+    model = presets.neutral_rattle(
+        clutch_stiffness=0.2, dominant_order=order, hysteresis_reading=reading, conventional=True
+    )
+    rng = np.random.default_rng(np.random.SeedSequence(clutch_stiffness.SEED, spawn_key=(1, 0)))
+    specs = gc.perturb.initial(velocity=clutch_stiffness.INITIAL_VELOCITY).apply(model.specs, rng)
+    sol = gc.simulate(gc.Model.from_specs(specs), t_end=0.6, dt=1e-4, rtol=clutch_stiffness.RTOL)
+    r = metrics.rattle(sol, **clutch_stiffness.MESH, window=QUICK_WINDOW)
+    assert row["rattle.l_beta"] == pytest.approx(r.l_beta, rel=1e-9)
+    assert row["rattle.rattle_index"] == pytest.approx(r.rattle_index, rel=1e-9)
+    f1 = presets.PAPER_IDLE_SPEED / (2 * math.pi)
+    iso = metrics.isolation(sol, "flywheel", "input", 2 * f1, window=QUICK_WINDOW)
+    assert row["isolation.order2_pct"] == pytest.approx(iso, rel=1e-9)
+
+
+def test_a_quiet_design_is_periodic_and_one_number():
+    # Order 2, loop height, 0.1 N m/deg settles on one orbit without impacts (r = 4.8):
+    # its replicates agree to the solver's error (seen: 1.6e-5 of L_beta for the interval
+    # of two replicates at rtol 1e-8; a rattling design's is 1e-2), and the regime says so.
+    df = clutch_stiffness_sweep(
+        None,
+        stiffnesses=(0.1,),
+        variants=[clutch_stiffness.VARIANTS[2]],
+        replicates=2,
+        rtols=(clutch_stiffness.RTOL,),
+        progress=False,
+    )
+    row = df.iloc[0]
+    assert row["regime"] == "periodic"
+    assert row["rattling_replicates"] == 0
+    assert row["l_beta_db_ci_high"] - row["l_beta_db_ci_low"] < 1e-4 * abs(row["l_beta_db"])
+    assert df.attrs["tolerance"] is None
+
+
+def test_study_bad_input():
+    with pytest.raises(ValueError, match="rtols"):
+        clutch_stiffness_sweep(None, stiffnesses=(0.2,), rtols=(1e-6,), progress=False)
+    with pytest.raises(ValueError, match="stiffnesses"):
+        clutch_stiffness_sweep(None, stiffnesses=(0.2, 0.2), progress=False)
+    with pytest.raises(ValueError, match="replicates"):
+        clutch_stiffness_sweep(
+            None, stiffnesses=(0.2,), replicates=1, t_end=0.2, rtols=(1e-8,), progress=False
+        )
 
 
 def test_preset_agrees_with_an_independent_solve_ivp_model():

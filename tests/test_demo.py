@@ -43,7 +43,13 @@ def _quick_studies(monkeypatch):
         gearcore.studies,
         "clutch_stiffness_sweep",
         lambda out, **kw: clutch(
-            out, stiffnesses=[0.2, 15.44], variants=VARIANTS[:1], t_end=0.2, progress=False
+            out,
+            stiffnesses=[0.2, 15.44],
+            variants=VARIANTS[:1],
+            t_end=0.2,
+            replicates=2,
+            rtols=(1e-8,),
+            progress=False,
         ),
     )
     monkeypatch.setattr(

@@ -149,8 +149,15 @@ def _study(args) -> int:
     if args.name == "all":  # each study in its own subfolder, as in the main job
         return _all_studies(args)
     df = clutch_stiffness_sweep(args.out)
-    print(f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds ({len(df)} runs)")
+    print(
+        f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds ({_clutch_runs(df)})"
+    )
     return 0
+
+
+def _clutch_runs(df) -> str:
+    """What the clutch study ran: Table I's designs times the replicates."""
+    return f"{len(df)} Table I designs x {df.attrs['ensemble']['replicates']} replicates"
 
 
 def _defect_study(args, out: str | None = None) -> int:
@@ -185,7 +192,10 @@ def _all_studies(args) -> int:
 
     out = Path(args.out)
     df = clutch_stiffness_sweep(out / "clutch")
-    print(f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds ({len(df)} runs)")
+    print(
+        f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds "
+        f"({_clutch_runs(df)})"
+    )
     code = _defect_study(args, str(out / "defect"))
     return code or _rack_study(args, str(out / "rack"))
 
