@@ -147,6 +147,8 @@ def test_study_writes_its_files_and_a_generated_report(quick_study):
     text = (out / "clutch_sweep.md").read_text(encoding="utf-8")
     assert text == clutch_stiffness.report(df, QUICK_WINDOW)
     assert (out / "clutch_headline.md").read_text(encoding="utf-8") == clutch_stiffness.headline(df)
+    # The README quotes this paragraph (tests/test_quoted.py looks for its opening).
+    assert clutch_stiffness.headline(df).startswith("Clutch study, mean [95 % CI]")
     # The report and the headline follow the numbers: change one and the text changes.
     other = df.copy()
     other.attrs = df.attrs
@@ -249,6 +251,8 @@ def test_the_tolerance_check_recomputes_from_the_runs(quick_study):
     np.testing.assert_allclose(got["mean"], want["mean"], rtol=1e-12)
     np.testing.assert_allclose(got["ci_low"], want["ci_low"], rtol=1e-12)
     assert list(got["within"]) == list(want["within"])
+    rattling = conv.groupby("rtol")["rattle.impacts"].agg(lambda x: int((x > 0).sum()))
+    assert list(got["rattling_replicates"]) == [rattling[r] for r in got["rtol"]]
     # A looser tolerance integrates the same perturbed replicate differently.
     assert not np.array_equal(samples[1e-6], samples[1e-8])
 
@@ -298,11 +302,34 @@ def test_a_quiet_design_is_periodic_and_one_number():
     assert df.attrs["tolerance"] is None
 
 
+def test_a_design_without_successful_replicates_is_refused(monkeypatch):
+    real = clutch_stiffness._model
+
+    def conventional_fails(**kw):
+        if kw["clutch"] == "conventional":
+            raise ValueError("no conventional clutch today")
+        return real(**kw)
+
+    monkeypatch.setattr(clutch_stiffness, "_model", conventional_fails)
+    with pytest.raises(ValueError, match="'clutch': 'conventional'.*no conventional clutch"):
+        clutch_stiffness_sweep(
+            None,
+            stiffnesses=(0.2,),
+            variants=clutch_stiffness.VARIANTS[:1],
+            t_end=0.2,
+            replicates=2,
+            rtols=(clutch_stiffness.RTOL,),
+            progress=False,
+        )
+
+
 def test_study_bad_input():
     with pytest.raises(ValueError, match="rtols"):
         clutch_stiffness_sweep(None, stiffnesses=(0.2,), rtols=(1e-6,), progress=False)
     with pytest.raises(ValueError, match="stiffnesses"):
         clutch_stiffness_sweep(None, stiffnesses=(0.2, 0.2), progress=False)
+    with pytest.raises(ValueError, match="variants"):
+        clutch_stiffness_sweep(None, variants=clutch_stiffness.VARIANTS[:1] * 2, progress=False)
     with pytest.raises(ValueError, match="replicates"):
         clutch_stiffness_sweep(
             None, stiffnesses=(0.2,), replicates=1, t_end=0.2, rtols=(1e-8,), progress=False

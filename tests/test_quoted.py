@@ -25,6 +25,14 @@ def test_readme_quotes_the_rack_headline():
     assert found["rack/rack_headline.md"].startswith("Floating idler's reduction of V_s")
 
 
+def test_readme_quotes_the_clutch_headline():
+    quoted = _tool()
+    found = dict(quoted.passages((ROOT / "README.md").read_text(encoding="utf-8")))
+    assert "clutch/clutch_headline.md" in found
+    # The opening clutch_stiffness.headline writes (tests/test_clutch_study.py).
+    assert found["clutch/clutch_headline.md"].startswith("Clutch study, mean [95 % CI]")
+
+
 def test_check_fails_on_a_drifted_passage_and_update_repairs_it(tmp_path, capsys):
     quoted = _tool()
     (tmp_path / "out" / "rack").mkdir(parents=True)

@@ -296,6 +296,23 @@ def _run(
     )
 
 
+def _require_runs(ens: Ensemble) -> None:
+    """Refuse an ensemble in which a design has fewer than two successful replicates
+    (no interval), naming it and its first failure."""
+    designs = ens.designs()
+    short = designs[designs["runs_ok"] < 2]
+    if short.empty:
+        return
+    d = int(short.index[0])
+    bad = ens.table[(ens.table["design"] == d) & (ens.table["status"] != "ok")]
+    why = f"{bad['status'].iloc[0]}: {bad['message'].iloc[0]}" if len(bad) else "no runs"
+    params = {p: designs.loc[d, p] for p in ens.parameters}
+    raise ValueError(
+        f"clutch study: design {params} has {int(short.loc[d, 'runs_ok'])} successful "
+        f"replicates of {ens.replicates}, too few for an interval ({why})"
+    )
+
+
 def _ci_columns(name: str, e: uncertainty.Estimate) -> dict[str, float]:
     return {name: e.mean, f"{name}_ci_low": e.ci_low, f"{name}_ci_high": e.ci_high}
 
@@ -420,17 +437,20 @@ def _tolerance(
     by_rtol: dict[float, Ensemble],
     checked: dict[str, dict[str, Any]],
 ) -> pandas.DataFrame:
-    """The tolerance check: L_beta of each checked design and Table III's paired
-    differences, the mean at every rtol against the smallest rtol's interval
-    (:func:`gearcore.uncertainty.tolerance_consistency`)."""
+    """The tolerance check: L_beta of each checked design (with its count of rattling
+    replicates) and Table III's paired differences, the mean at every rtol against the
+    smallest rtol's interval (:func:`gearcore.uncertainty.tolerance_consistency`)."""
     import pandas as pd
 
     parts = []
 
-    def add(label: str, metric: str, samples: dict[float, np.ndarray]) -> None:
+    def add(label: str, metric: str, samples: dict[float, np.ndarray], rattling=None) -> None:
         t = uncertainty.tolerance_consistency(samples)
         t.insert(0, "metric", metric)
         t.insert(0, "design", label)
+        t["rattling_replicates"] = [
+            rattling[r] if rattling is not None else math.nan for r in t["rtol"]
+        ]
         parts.append(t)
 
     for label, where in checked.items():
@@ -438,6 +458,7 @@ def _tolerance(
             label,
             "l_beta_db",
             {r: e.samples(METRICS["l_beta_db"], where) for r, e in by_rtol.items()},
+            {r: int((e.samples("rattle.impacts", where) > 0).sum()) for r, e in by_rtol.items()},
         )
     if {"conventional", "pre-damper"} <= set(checked):
         for name in TABLE_III_METRICS:
@@ -530,8 +551,12 @@ def clutch_stiffness_sweep(
     ------
     ValueError
         If a model, run or metric refuses its arguments (e.g. a non-positive stiffness
-        or a window outside the run), ``replicates`` is below 2 or ``rtols`` lacks
-        :data:`RTOL`.
+        or a window outside the run), ``replicates`` is below 2, ``rtols`` lacks
+        :data:`RTOL`, the stiffnesses or readings repeat, or a design has fewer than
+        two successful replicates (a failed run is a row of the ensemble, not an
+        exception; the message names the design and the failure).
+    gearcore.IntegrationError
+        If one of the two unperturbed runs behind the figures and the sound fails.
     """
     import pandas as pd
 
@@ -543,8 +568,8 @@ def clutch_stiffness_sweep(
     if out is not None:
         Path(out).mkdir(parents=True, exist_ok=True)  # fail before the runs, not after
     variants = list(variants)
-    if not variants:
-        raise ValueError("variants must name at least one reading")
+    if not variants or len({v[0] for v in variants}) != len(variants):
+        raise ValueError(f"variants must be readings with distinct labels, got {variants!r}")
     ks = [float(k) for k in stiffnesses]
     if not ks or len(set(ks)) != len(ks):
         raise ValueError(f"stiffnesses must be distinct values, got {list(stiffnesses)!r}")
@@ -563,6 +588,7 @@ def clutch_stiffness_sweep(
         t_end=t_end, dt=dt, window=window, seed=seed, threads=threads, progress=progress
     )
     ens = _run(designs, replicates, rtol=RTOL, section=_section(t_end, window), **run)
+    _require_runs(ens)
 
     summary = ens.summary()
     df = _table_i(ens, summary, table_i)
@@ -591,6 +617,7 @@ def clutch_stiffness_sweep(
         for r in tolerances:
             if r != RTOL:
                 by_rtol[r] = _run(subset, replicates, rtol=r, section=None, **run)
+                _require_runs(by_rtol[r])
     tolerance = _tolerance(by_rtol, checked) if len(by_rtol) > 1 else None
 
     # The tidy runs: every design's replicates at rtol RTOL, the checked designs' at the
@@ -693,9 +720,10 @@ def _transition(sub: pandas.DataFrame) -> str:
 
 
 def _largest_drop(sub: pandas.DataFrame) -> str | None:
-    """The largest fall of L_beta between neighbouring k_t (paired, with its interval)."""
+    """The largest fall of L_beta between neighbouring k_t (paired, with its interval);
+    None if it never falls."""
     s = sub.dropna(subset=["l_beta_step_db"])
-    if s.empty:
+    if s.empty or not (s["l_beta_step_db"] < 0).any():
         return None
     i = s["l_beta_step_db"].idxmin()
     row = s.loc[i]
@@ -758,7 +786,18 @@ def _tolerance_text(tol: pandas.DataFrame | None) -> str | None:
         ref = g[g["reference"]].iloc[0]
         shift = float(g.loc[~g["within"], "shift"].abs().max())
         half = 0.5 * float(ref["ci_high"] - ref["ci_low"])
-        moved.append(f"{metric} of {design} (by up to {shift:.2g}; its half-width {half:.2g})")
+        counts = g["rattling_replicates"]
+        basins = ""
+        if counts.notna().all() and counts.nunique() > 1:
+            basins = (
+                "; "
+                + ", ".join(f"{int(c)}" for c in counts)
+                + f" of {int(ref['n'])} replicates rattle at rtol "
+                + ", ".join(f"{r:g}" for r in g["rtol"])
+            )
+        moved.append(
+            f"{metric} of {design} (by up to {shift:.2g}; its half-width {half:.2g}{basins})"
+        )
     return (
         f"at rtol {rtols} the mean moves outside the tightest tolerance's interval for "
         + ", ".join(moved)
@@ -794,10 +833,9 @@ def headline(df: pandas.DataFrame) -> str:
         f"Clutch study, mean [95 % CI] over {info['replicates']} replicates per design "
         f"started {info['initial_velocity_rad_s']:g} rad/s apart (rtol {info['rtol']:g}), "
         f"{info['base_variant']}: the {SELECTED_K_T:g} N m/deg pre-damper against the "
-        f"conventional clutch (Table III) changes L_beta by {diff(lb, ' dB')} (from "
-        f"{_ci_of(lb, 'conventional')} to {_ci_of(lb, 'pre_damper')} dB), the isolation "
-        f"at engine order 1 by {diff(i1, ' points')} and at order 2 by "
-        f"{diff(i2, ' points')}."
+        f"conventional clutch (Table III) changes L_beta from {_ci_of(lb, 'conventional')} "
+        f"to {_ci_of(lb, 'pre_damper')} dB, by {diff(lb, ' dB')}, the isolation at engine "
+        f"order 1 by {diff(i1, ' points')} and at order 2 by {diff(i2, ' points')}."
     )
     sel = _at_selected(df)
     if len(sel):
@@ -965,9 +1003,10 @@ def report(df: pandas.DataFrame, window: tuple[float, float]) -> str:
             "",
             "## The solver tolerance",
             "",
-            "The same replicates at each tolerance: the mean [95 % CI], and whether the "
-            f"mean lies in the interval at rtol {min(rtols):g} (the reference); L_beta in "
-            "dB, isolation in percentage points.",
+            "The same replicates at each tolerance: the mean [95 % CI], whether the mean "
+            f"lies in the interval at rtol {min(rtols):g} (the reference) and, for L_beta, "
+            "how many replicates rattle (impacts in the window); L_beta in dB, isolation "
+            "in percentage points.",
             "",
             "| design | metric | " + " | ".join(f"rtol {r:g}" for r in rtols) + " |",
             "|---|---|" + "---|" * len(rtols),
@@ -978,6 +1017,8 @@ def report(df: pandas.DataFrame, window: tuple[float, float]) -> str:
             for r in rtols:
                 x = by.loc[(design, metric, r)]
                 mark = "" if x["within"] else f" (outside: {x['shift']:+.2g})"
+                if math.isfinite(x["rattling_replicates"]):
+                    mark += f"; {int(x['rattling_replicates'])} of {int(x['n'])} rattle"
                 cells.append(_ci(x["mean"], x["ci_low"], x["ci_high"]) + mark)
             lines.append(f"| {design} | {metric} | " + " | ".join(cells) + " |")
     lines += ["", "## Agreement and disagreement with the paper (from the ensemble)", ""]
