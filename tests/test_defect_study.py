@@ -30,6 +30,8 @@ def test_the_study_writes_its_files(study):
         "defect_spectra.png",
         "defect_indicators.png",
         "defect_severity_smooth.csv",
+        "defect_ensemble.csv",
+        "defect_headline.md",
     ):
         assert (out / name).stat().st_size > 0, name
     assert list(df["width_m"]) == WIDTHS
@@ -118,6 +120,98 @@ def test_the_indicators_match_an_independent_reduction(study):
     assert 0.9 * exact < row["rms"] < exact
 
 
+def test_the_noise_ensemble_matches_an_independent_estimate(study):
+    # FM4, NA4 and the residual RMS are the mean and 95 % interval of the replicates in
+    # defect_ensemble.csv (gc.uncertainty.estimate, recomputed here from the file), their
+    # ratios to healthy Fieller's unpaired interval (independent noise streams).
+    import pandas as pd
+
+    out, df = study
+    ens = pd.read_csv(out / "defect_ensemble.csv")
+    n_rep = df.attrs["settings"]["replicates"]
+    assert n_rep >= 2 and set(ens["replicate"]) == set(range(n_rep))
+    for name, table in (("rectangular", df), ("smooth", df.attrs["smooth"])):
+        sub = ens[ens["stiffness"] == name]
+        assert len(sub) == len(WIDTHS) * n_rep  # one row per width x replicate
+        healthy = {k: sub[sub["width_m"] == 0.0][k].to_numpy() for k in ("fm4", "na4")}
+        for i, w in enumerate(WIDTHS):
+            rows = sub[np.isclose(sub["width_m"], w, rtol=1e-12, atol=0)]
+            for key in ("fm4", "na4", "residual_rms"):
+                e = gc.uncertainty.estimate(rows[key].to_numpy())
+                for col, value in (
+                    (key, e.mean),
+                    (f"{key}_ci_low", e.ci_low),
+                    (f"{key}_ci_high", e.ci_high),
+                ):
+                    assert table[col].iloc[i] == pytest.approx(value, rel=1e-12), (name, w, col)
+                assert table[f"{key}_ci_low"].iloc[i] < table[key].iloc[i]
+            # The noise-free indicators: one number per design, the same in every row.
+            for key in ("rms", "peak", "crest_factor", "kurtosis"):
+                assert np.allclose(rows[key], table[key].iloc[i], rtol=1e-12, atol=0), key
+            for key in ("fm4", "na4"):
+                if i == 0:  # the reference
+                    assert table[f"{key}_ratio_ci_low"].iloc[0] == 1.0
+                    continue
+                r = gc.uncertainty.ratio(rows[key].to_numpy(), healthy[key])
+                assert table[f"{key}_ratio"].iloc[i] == pytest.approx(r.mean, rel=1e-12)
+                assert table[f"{key}_ratio_ci_low"].iloc[i] == pytest.approx(r.ci_low, rel=1e-12)
+                assert table[f"{key}_ratio_ci_high"].iloc[i] == pytest.approx(r.ci_high, rel=1e-12)
+
+
+def test_the_response_is_periodic_so_its_indicators_are_one_number(study):
+    # The pair is forced at the mesh frequency with one damaged tooth: its steady
+    # response repeats every pinion revolution, so each revolution's RMS, peak, crest
+    # factor and kurtosis are the same up to the solver's tolerance and the output grid.
+    # 0.02: the quick run settles for one revolution only, and the lightly damped smooth
+    # healthy pair keeps ~1 % of its start-up transient (the default run: below 2e-4).
+    _, df = study
+    for table in (df, df.attrs["smooth"]):
+        assert np.all(table["revolution_spread"] < 0.02), table["revolution_spread"].tolist()
+
+
+def test_the_noise_is_reproducible_from_the_seed(study):
+    # Replicate r of width k draws from SeedSequence(seed, spawn_key=(k, r)): a run with
+    # fewer replicates repeats the first ones exactly, another seed changes them.
+    import pandas as pd
+
+    _, df = study
+    ens = df.attrs["ensemble"]
+    few = tooth_defect_severity(
+        None, widths=WIDTHS, quick=True, progress=False, smooth=False, replicates=3
+    ).attrs["ensemble"]
+    cols = ["width_m", "replicate", "fm4", "na4", "residual_rms"]
+    pd.testing.assert_frame_equal(
+        few[cols].reset_index(drop=True),
+        ens[ens["replicate"] < 3][cols].reset_index(drop=True),
+    )
+    other = tooth_defect_severity(
+        None, widths=WIDTHS, quick=True, progress=False, smooth=False, replicates=3, seed=1
+    ).attrs["ensemble"]
+    assert not np.allclose(other["fm4"], few["fm4"])
+    assert np.allclose(other["kurtosis"], few["kurtosis"], rtol=1e-12, atol=0)
+
+
+def test_the_headline_is_generated_from_the_table(study):
+    from gearcore.studies.tooth_defect_severity import headline
+
+    out, df = study
+    text = (out / "defect_headline.md").read_text(encoding="utf-8")
+    assert text == headline(df) and text.endswith("\n") and text.count("\n") == 1
+    # The opening the README passage starts with (tests/test_quoted.py).
+    assert text.startswith("Tooth defect study, mean [95 % CI]")
+    s = df.attrs["settings"]
+    assert f"over {s['replicates']} realizations" in text
+    for table in (df, df.attrs["smooth"]):
+        for i in (1, len(WIDTHS) - 1):
+            lo, hi = table["fm4_ratio_ci_low"].iloc[i], table["fm4_ratio_ci_high"].iloc[i]
+            word = "significant" if lo > 1.1 else "not significant"
+            r = table["fm4_ratio"].iloc[i]
+            h = 0.5 * (hi - lo)
+            d = max(0, min(4, 1 - int(np.floor(np.log10(h)))))
+            assert f"FM4 ×{r:.{d}f} [{lo:.{d}f}, {hi:.{d}f}] ({word})" in text
+            assert f"kurtosis ×{table['kurtosis_ratio'].iloc[i]:.3g}" in text
+
+
 def test_the_markdown_verdicts_match_the_numbers(study):
     out, df = study
     text = (out / "defect_severity.md").read_text()
@@ -190,6 +284,7 @@ def test_bad_widths_are_value_errors(widths, match, tmp_path):
         ({"settle": 0}, "settle"),
         ({"dt": -1.0}, "dt"),
         ({"noise": -0.1}, "noise"),
+        ({"replicates": 0}, "replicates"),
         ({"revolutions": 2.5}, "revolutions"),
         ({"model": {"colour": 1}}, "unknown parameter"),
         ({"model": {"defects": []}}, "defects"),

@@ -33,6 +33,14 @@ def test_readme_quotes_the_clutch_headline():
     assert found["clutch/clutch_headline.md"].startswith("Clutch study, mean [95 % CI]")
 
 
+def test_readme_quotes_the_defect_headline():
+    quoted = _tool()
+    found = dict(quoted.passages((ROOT / "README.md").read_text(encoding="utf-8")))
+    assert "defect/defect_headline.md" in found
+    # The opening tooth_defect_severity.headline writes (tests/test_defect_study.py).
+    assert found["defect/defect_headline.md"].startswith("Tooth defect study, mean [95 % CI]")
+
+
 def test_check_fails_on_a_drifted_passage_and_update_repairs_it(tmp_path, capsys):
     quoted = _tool()
     (tmp_path / "out" / "rack").mkdir(parents=True)

@@ -22,6 +22,16 @@ Choices (the seed states neither):
   RMS, peak, crest factor and kurtosis are those of the simulated signal itself, as in
   the seed;
 * the output is anti-aliased and sampled synchronously with the mesh (see ``dt``);
+* the gear pair's response is periodic (one pinion revolution; the per-revolution
+  spread of RMS, peak, crest factor and kurtosis is reported as ``revolution_spread``),
+  so those four indicators are one number per design, exact to the solver's tolerance,
+  and comparisons between them are deterministic. The randomness is the measurement
+  noise: each width gets ``replicates`` independent noise realizations (one stream per
+  width and replicate, ``SeedSequence(seed, spawn_key=(width index, replicate))``),
+  and FM4, NA4 and the residual RMS are reported as mean [95 % CI] over them
+  (:func:`gearcore.uncertainty.estimate`), their ratios to healthy with Fieller's
+  interval for independent samples (:func:`gearcore.uncertainty.ratio`, unpaired: the
+  healthy and the damaged gear's noise streams are independent, as two measurements);
 * every width runs twice: with the preset's ISO rectangular-wave mesh stiffness and with
   a smooth one of the same mean (:func:`smooth_stiffness`), because the healthy signal's
   impulsiveness (the rectangular wave's jumps) decides which of crest factor and
@@ -40,7 +50,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gearcore import gears, indicators, spectrum, tsa
+from gearcore import gears, indicators, spectrum, tsa, uncertainty
 from gearcore import signal as gs
 from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
 from gearcore.simulate import simulate
@@ -51,6 +61,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "DEFAULT_FRACTIONS",
     "SENSOR",
+    "headline",
     "report",
     "smooth_stiffness",
     "tooth_defect_severity",
@@ -76,6 +87,10 @@ INDICATORS = {
 OVERSAMPLE = 4
 #: A rise of an indicator by this fraction over healthy counts as a detection.
 DETECTION_RISE = 0.10
+#: Indicators computed on the signal plus measurement noise: an ensemble over the noise
+#: realizations, reported as mean [95 % CI]. The others are of the noise-free periodic
+#: response, one number per design.
+NOISY = ("fm4", "na4", "residual_rms")
 
 
 def _widths(widths: Any, face_width: float) -> list[float]:
@@ -119,6 +134,7 @@ def tooth_defect_severity(
     dt: float = 5e-5,
     noise: float = 0.02,
     seed: int = 0,
+    replicates: int = 20,
     quick: bool = False,
     model: dict[str, Any] | None = None,
     smooth: bool = True,
@@ -132,7 +148,9 @@ def tooth_defect_severity(
     ----------
     out : path, optional
         Folder for ``defect_severity.csv``, ``defect_severity.md`` (the report, with the
-        seed comparison) and the figures ``defect_time.png`` (acceleration per width),
+        seed comparison), ``defect_ensemble.csv`` (one row per stiffness variant × width
+        × noise replicate), ``defect_headline.md`` (the paragraph the README quotes,
+        :func:`headline`) and the figures ``defect_time.png`` (acceleration per width),
         ``defect_spectra.png`` (mesh harmonics and shaft-rate sidebands marked),
         ``defect_indicators.png`` (indicators over width, normalized to healthy).
         ``None`` writes nothing.
@@ -157,7 +175,12 @@ def tooth_defect_severity(
         Measurement noise for the TSA indicators, as a fraction of the healthy
         signal's RMS (>= 0).
     seed : int
-        Seed of the noise (one stream per width, the same for every run).
+        Seed of the noise: replicate r of width number k (in increasing order) draws
+        from ``SeedSequence(seed, spawn_key=(k, r))``, the same for both stiffness
+        variants and whatever ``replicates`` is.
+    replicates : int
+        Noise realizations per width (>= 1); FM4, NA4 and the residual RMS are their
+        mean with a 95 % interval (none for one replicate).
     quick : bool
         A short run for tests: 3 recorded revolutions, 1 settling revolution.
     model : dict, optional
@@ -181,17 +204,24 @@ def tooth_defect_severity(
     pandas.DataFrame
         One row per width: ``width_m``, ``width_pct`` (of the face), the indicators
         ``rms`` (m/s²), ``peak`` (m/s²), ``crest_factor``, ``kurtosis`` (of the
-        simulated, anti-aliased samples), ``fm4``, ``na4`` (of its TSA with noise), each
-        also as ``<name>_ratio`` to healthy, ``residual_rms`` (m/s², RMS of the TSA's
-        residual), and the solver's ``steps`` and ``events`` (contact changes of the mesh).
-        ``df.attrs``: ``settings`` (the run), ``verdicts`` (:func:`verdicts`) and ``tsa``
-        (each width's :class:`gearcore.tsa.SynchronousAverage`, with the noise).
+        simulated, anti-aliased samples), ``fm4``, ``na4`` (of its TSA with noise: the
+        mean over the replicates, with ``<name>_ci_low``/``_ci_high``), each also as
+        ``<name>_ratio`` to healthy (the ratio of the means; for FM4 and NA4 with
+        ``_ratio_ci_low``/``_ratio_ci_high``, exactly 1 for healthy, the reference),
+        ``residual_rms`` (m/s², RMS of the TSA's residual, mean with its interval),
+        ``revolution_spread`` (the largest relative range of RMS, peak, crest factor and
+        kurtosis over the recorded revolutions: the response's periodicity),
+        ``replicates``, and the solver's ``steps`` and ``events`` (contact changes of
+        the mesh). ``df.attrs``: ``settings`` (the run), ``verdicts``
+        (:func:`verdicts`), ``tsa`` (each width's
+        :class:`gearcore.tsa.SynchronousAverage` of replicate 0, with the noise) and
+        ``ensemble`` (the replicates' table, one row per width × replicate).
 
     Raises
     ------
     ValueError
-        Widths outside [0, face width) or an empty list; non-positive revolutions or
-        dt; negative noise.
+        Widths outside [0, face width) or an empty list; non-positive revolutions,
+        replicates or dt; negative noise.
     gearcore.IntegrationError
         A simulation failed.
 
@@ -202,7 +232,8 @@ def tooth_defect_severity(
     (rectangular and smooth stiffness): 24 s of CPU, 40 s wall measured on the 2 cores
     shared with other jobs (load average ~9); the rectangular wave's stiffness jumps are
     located events, ~2000 per simulated second, the smooth runs cost a third as much.
-    ``quick=True``: 5 revolutions per width.
+    ``quick=True``: 5 revolutions per width. The noise ensemble repeats only the
+    noise, the TSA and its indicators (the simulation runs once per width).
     """
 
     overrides = dict(model or {})
@@ -212,7 +243,11 @@ def tooth_defect_severity(
     p = {**GEAR_PAIR_6DOF, **overrides}
     face = float(p["face_width"])
     ws = _widths(widths, face)
-    for what, value in (("revolutions", revolutions), ("settle", settle)):
+    for what, value in (
+        ("revolutions", revolutions),
+        ("settle", settle),
+        ("replicates", replicates),
+    ):
         if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
             raise ValueError(f"{what} must be an integer >= 1, got {value!r}")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -273,6 +308,7 @@ def tooth_defect_severity(
         "tsa_window": tsa_window,
         "noise": noise,
         "seed": seed,
+        "replicates": int(replicates),
         "face_width": face,
         "teeth": z_p,
         "pinion_hz": f_p,
@@ -296,6 +332,19 @@ def tooth_defect_severity(
     return df
 
 
+def _revolution_spread(x: np.ndarray, t: np.ndarray, f_p: float, settle: int, n: int) -> float:
+    """The largest relative range (max − min over |mean|) of RMS, peak, crest factor and
+    kurtosis over the ``n`` recorded revolutions: 0 for a response periodic in one
+    revolution, up to the solver's tolerance and the output grid."""
+    per = []
+    for j in range(n):
+        a, b = (settle + j) / f_p, (settle + j + 1) / f_p
+        m = gs.moments(x[(t >= a) & (t < b)])
+        per.append([m.rms, m.peak, m.crest_factor, m.kurtosis])
+    v = np.asarray(per, dtype=float)
+    return float(np.max((v.max(axis=0) - v.min(axis=0)) / np.abs(v.mean(axis=0))))
+
+
 def _indicators(ws: list[float], solutions: list[Any], settings: dict[str, Any]):
     """The table of one set of runs (one per width), with its verdicts."""
     import pandas as pd
@@ -303,50 +352,89 @@ def _indicators(ws: list[float], solutions: list[Any], settings: dict[str, Any])
     window, tsa_window = settings["window"], settings["tsa_window"]
     f_p, dt, z_p = settings["pinion_hz"], settings["dt"], settings["teeth"]
     face, revolutions, noise = settings["face_width"], settings["revolutions"], settings["noise"]
-    rng_root = np.random.SeedSequence(settings["seed"])
-    rngs = [np.random.default_rng(c) for c in rng_root.spawn(len(ws))]
+    seed, n_rep = settings["seed"], settings.get("replicates", 1)
     healthy = solutions[0]
     sigma = noise * float(gs.rms(healthy.acceleration(SENSOR)[healthy.window(window)]))
-    rows, history, averages = [], [], []
-    for width, sol, rng in zip(ws, solutions, rngs):
-        m = gs.moments(sol.acceleration(SENSOR)[sol.window(window)])
+    # The TSA's angle grid on the samples (at the nominal speed): whole samples per
+    # revolution when dt divides the revolution, else the default power of two.
+    per_rev = 1.0 / (f_p * dt)
+    spr = int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None
+    rows, ensemble, averages = [], [], []
+    history: list[list[float]] = [[] for _ in range(n_rep)]  # residual variances per replicate
+    for k, (width, sol) in enumerate(zip(ws, solutions)):
+        full = sol.acceleration(SENSOR)
+        m = gs.moments(full[sol.window(window)])
         s = sol.window(tsa_window)
-        t, x = sol.t[s], sol.acceleration(SENSOR)[s]
-        measured = x + sigma * rng.standard_normal(x.size)
-        # The TSA's angle grid on the samples (at the nominal speed): whole samples per
-        # revolution when dt divides the revolution, else the default power of two.
-        per_rev = 1.0 / (f_p * dt)
-        avg = tsa.synchronous_average(
-            measured,
-            t=t,
-            angle=sol.position("pinion")[s],
-            revolutions=revolutions,
-            samples_per_rev=int(round(per_rev)) if abs(per_rev - round(per_rev)) < 1e-6 else None,
+        t, x, angle = sol.t[s], full[s], sol.position("pinion")[s]
+        reps = []
+        for r in range(n_rep):
+            # One stream per (width, replicate): independent of the number of replicates
+            # and of the order they run in.
+            rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(k, r)))
+            measured = x + sigma * rng.standard_normal(x.size)
+            avg = tsa.synchronous_average(
+                measured, t=t, angle=angle, revolutions=revolutions, samples_per_rev=spr
+            )
+            parts = tsa.decompose(avg, z_p)
+            if r == 0:
+                averages.append(avg)
+            history[r].append(float(gs.var(parts.residual)))
+            reps.append(
+                {
+                    "fm4": float(indicators.fm4(parts.difference)),
+                    # NA4 as in a run to failure: the mean residual variance of this and
+                    # every smaller defect of the same replicate (Zakrajsek et al. 1993),
+                    # the widths in increasing order.
+                    "na4": float(indicators.na4(parts.residual, history[r][:-1])),
+                    "residual_rms": float(math.sqrt(history[r][-1])),
+                }
+            )
+        row: dict[str, Any] = {
+            "width_m": width,
+            "width_pct": 100.0 * width / face,
+            "rms": float(m.rms),
+            "peak": float(m.peak),
+            "crest_factor": float(m.crest_factor),
+            "kurtosis": float(m.kurtosis),
+        }
+        for key in NOISY:
+            e = uncertainty.estimate([q[key] for q in reps])
+            row.update({key: e.mean, f"{key}_ci_low": e.ci_low, f"{key}_ci_high": e.ci_high})
+        row["revolution_spread"] = _revolution_spread(
+            full, sol.t, f_p, settings["settle"], revolutions
         )
-        parts = tsa.decompose(avg, z_p)
-        averages.append(avg)
-        history.append(float(gs.var(parts.residual)))
-        rows.append(
-            {
-                "width_m": width,
-                "width_pct": 100.0 * width / face,
-                "rms": float(m.rms),
-                "peak": float(m.peak),
-                "crest_factor": float(m.crest_factor),
-                "kurtosis": float(m.kurtosis),
-                "fm4": float(indicators.fm4(parts.difference)),
-                # NA4 as in a run to failure: the mean residual variance of this and every
-                # smaller defect (Zakrajsek et al. 1993), the widths in increasing order.
-                "na4": float(indicators.na4(parts.residual, history[:-1])),
-                "residual_rms": float(math.sqrt(history[-1])),
-                "steps": int(sol.stats["steps"]),
-                "events": int(sol.stats["events"]),
-            }
-        )
+        row["replicates"] = n_rep
+        row["steps"] = int(sol.stats["steps"])
+        row["events"] = int(sol.stats["events"])
+        rows.append(row)
+        for r, q in enumerate(reps):
+            ensemble.append(
+                {
+                    "width_m": width,
+                    "width_pct": row["width_pct"],
+                    "replicate": r,
+                    **{key: row[key] for key in ("rms", "peak", "crest_factor", "kurtosis")},
+                    **q,
+                }
+            )
     df = pd.DataFrame(rows)
+    ens = pd.DataFrame(ensemble)
     for key in INDICATORS:
         df[f"{key}_ratio"] = df[key] / df[key].iloc[0]
+    for key in ("fm4", "na4"):
+        # Fieller's interval of mean(defect)/mean(healthy), unpaired: independent noise
+        # streams. Healthy over itself is the reference, exactly 1.
+        base = ens[ens["width_m"] == ws[0]][key].to_numpy()
+        lo, hi = [1.0], [1.0]
+        for width in ws[1:]:
+            e = uncertainty.ratio(ens[ens["width_m"] == width][key].to_numpy(), base)
+            lo.append(e.ci_low)
+            hi.append(e.ci_high)
+        at = df.columns.get_loc(f"{key}_ratio") + 1
+        df.insert(at, f"{key}_ratio_ci_low", lo)
+        df.insert(at + 1, f"{key}_ratio_ci_high", hi)
     df.attrs["settings"] = dict(settings)
+    df.attrs["ensemble"] = ens  # before the verdicts: they test the steps against it
     df.attrs["verdicts"] = verdicts(df)
     df.attrs["tsa"] = averages
     return df
@@ -415,6 +503,65 @@ def _kurtosis_ahead_from(df) -> float | None:
         if np.all(k[i:] > c[i:]):
             return float(df["width_pct"].iloc[1 + i])
     return None
+
+
+def _ci(mean: float, low: float, high: float) -> str:
+    """``mean [low, high]`` to two significant digits of the interval's half-width (at
+    most 4 decimals); the mean alone (3 digits) without an interval."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        return f"{mean:.3g}"
+    h = 0.5 * (high - low)
+    if h <= 0:
+        return f"{mean:.4g} (no spread)"
+    d = max(0, min(4, 1 - math.floor(math.log10(h))))
+    return f"{mean:.{d}f} [{low:.{d}f}, {high:.{d}f}]"
+
+
+def _ci_of(row: Any, name: str) -> str:
+    return _ci(row[name], row[f"{name}_ci_low"], row[f"{name}_ci_high"])
+
+
+def _bounds(df, key: str, i: int) -> tuple[float, float]:
+    """The interval of indicator ``key``'s ratio to healthy at row ``i``: its 95 % CI
+    for a noisy indicator, the point itself for a noise-free one (deterministic)."""
+    r = float(df[f"{key}_ratio"].iloc[i])
+    if f"{key}_ratio_ci_low" in df:
+        lo, hi = float(df[f"{key}_ratio_ci_low"].iloc[i]), float(df[f"{key}_ratio_ci_high"].iloc[i])
+        if math.isfinite(lo) and math.isfinite(hi):
+            return lo, hi
+    return r, r
+
+
+def _significant_detection(df, key: str) -> float | None:
+    """The smallest width (% of face) whose ratio's interval lies wholly above
+    1 + DETECTION_RISE (a noise-free indicator: its value)."""
+    for i in range(1, len(df)):
+        if _bounds(df, key, i)[0] > 1.0 + DETECTION_RISE:
+            return float(df["width_pct"].iloc[i])
+    return None
+
+
+def _steps_significance(df, key: str) -> str:
+    """Which steps between neighbouring widths the replicates resolve (Welch's interval
+    of the difference of the means excludes 0), from ``df.attrs["ensemble"]``."""
+    ens = df.attrs.get("ensemble")
+    if ens is None or len(ens) == 0 or ens["replicate"].nunique() < 2:
+        return ""
+    pct = df["width_pct"].to_numpy()
+    up: list[str] = []
+    down: list[str] = []
+    flat: list[str] = []
+    for i in range(len(df) - 1):
+        a = ens[ens["width_m"] == df["width_m"].iloc[i + 1]][key].to_numpy()
+        b = ens[ens["width_m"] == df["width_m"].iloc[i]][key].to_numpy()
+        e = uncertainty.difference(a, b)
+        step = f"{pct[i]:g} → {pct[i + 1]:g} %"
+        (up if e.ci_low > 0 else down if e.ci_high < 0 else flat).append(step)
+    parts = []
+    for name, steps in (("rises", up), ("falls", down), ("is within the noise", flat)):
+        if steps:
+            parts.append(f"{name} {', '.join(steps)}")
+    return "; over the noise replicates (Welch 95 % interval of each step) it " + ", ".join(parts)
 
 
 def verdicts(df) -> list[dict[str, Any]]:
@@ -496,6 +643,25 @@ def verdicts(df) -> list[dict[str, Any]]:
             f". At the smallest defect ({pct[1]:g} %) the largest relative rise is "
             f"{INDICATORS[best]}'s (×{df[best + '_ratio'].iloc[1]:.3g})"
         )
+    if len(df) > 1 and best in NOISY:
+        lo = _bounds(df, best, 1)[0]
+        rivals = [k for k in INDICATORS if k != best]
+        top_rival = max(rivals, key=lambda k: _bounds(df, k, 1)[1])
+        hi = _bounds(df, top_rival, 1)[1]
+        evidence += f", 95 % CI [{lo:.3g}, {_bounds(df, best, 1)[1]:.3g}] over the noise " + (
+            f"replicates: significantly above every other indicator's (the next, "
+            f"{INDICATORS[top_rival]}, at most ×{hi:.3g})"
+            if lo > hi
+            else f"replicates: not significantly above {INDICATORS[top_rival]}'s (up to ×{hi:.3g})"
+        )
+    if "revolution_spread" in df:
+        evidence += (
+            ". Kurtosis and crest factor are of the noise-free response, periodic in one "
+            "pinion revolution (largest relative range of RMS, peak, crest factor and "
+            f"kurtosis over the recorded revolutions {df['revolution_spread'].max():.1g}): "
+            "one number per design, exact to the solver's tolerance, so this comparison "
+            "is deterministic (no interval)"
+        )
     k0 = float(df["kurtosis"].iloc[0])
     evidence += f". The healthy signal's kurtosis is {k0:.3g} (Gaussian 3, a sine 1.5)" + (
         ": the tooth-pair entries and exits (mesh stiffness jumps) make it "
@@ -523,6 +689,14 @@ def verdicts(df) -> list[dict[str, Any]]:
             f"{INDICATORS[key]} {trend} ({series(key)}; healthy {v[0]:.3g}, first "
             f"+{100 * DETECTION_RISE:g} % {first(_first_detection(df, key))})"
         )
+        if f"{key}_ratio_ci_low" in df and df["replicates"].iloc[0] > 1:
+            text += (
+                f"; mean [95 % CI] of the ratio to healthy over {int(df['replicates'].iloc[0])} "
+                "noise replicates: "
+                + ", ".join(f"{p:g} %: {_ratio_ci(df, key, i)}" for i, p in enumerate(pct) if i > 0)
+                + f"; significantly above +{100 * DETECTION_RISE:g} % "
+                f"{first(_significant_detection(df, key))}" + _steps_significance(df, key)
+            )
         if trend != "rises" and top < len(v) - 1:
             loss = df[df["events"] > 0]["width_pct"]
             text += f"; it peaks at {pct[top]:g} % and falls for wider defects" + (
@@ -555,6 +729,74 @@ def _markdown_table(df, columns: Sequence[str]) -> list[str]:
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return lines
+
+
+def _ratio_ci(df, key: str, i: int) -> str:
+    return "×" + _ci(
+        float(df[f"{key}_ratio"].iloc[i]),
+        float(df[f"{key}_ratio_ci_low"].iloc[i]),
+        float(df[f"{key}_ratio_ci_high"].iloc[i]),
+    )
+
+
+def _headline_sentence(df) -> str:
+    """One table's part of :func:`headline`: the smallest and the largest defect."""
+    pct = df["width_pct"].to_numpy()
+    parts = []
+    for i in sorted({1, len(df) - 1}):
+        k, c = float(df["kurtosis_ratio"].iloc[i]), float(df["crest_factor_ratio"].iloc[i])
+        noisy = []
+        for key in ("fm4", "na4"):
+            lo = float(df[f"{key}_ratio_ci_low"].iloc[i])
+            verdict = (
+                "significant"
+                if lo > 1.0 + DETECTION_RISE
+                else "not significant"
+                if math.isfinite(lo)
+                else "no interval"
+            )
+            noisy.append(f"{INDICATORS[key]} {_ratio_ci(df, key, i)} ({verdict})")
+        parts.append(
+            f"at {pct[i]:g} % of the face kurtosis ×{k:.3g} against crest factor ×{c:.3g} "
+            f"(deterministic: kurtosis {'more' if k > c else 'not more'} sensitive), "
+            + " and ".join(noisy)
+        )
+    return "; ".join(parts)
+
+
+def headline(df) -> str:
+    """The paragraph the README quotes: the ratios to healthy of the noise-free
+    kurtosis and crest factor and of the noisy FM4 and NA4 (mean [95 % CI] over the
+    noise replicates, significant when the interval lies above the detection rise) at
+    the smallest and the largest defect, for each mesh stiffness.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table :func:`tooth_defect_severity` returns (with its ``attrs``).
+
+    Returns
+    -------
+    str
+        One Markdown paragraph, ending in a newline.
+    """
+    s = df.attrs["settings"]
+    tables = [df] + ([df.attrs["smooth"]] if df.attrs.get("smooth") is not None else [])
+    spread = max(float(t["revolution_spread"].max()) for t in tables)
+    text = (
+        f"Tooth defect study, mean [95 % CI] over {s['replicates']} realizations per width "
+        f"of the measurement noise (Gaussian, {100 * s['noise']:g} % of the healthy RMS, "
+        f"seed {s['seed']}) for the TSA indicators; RMS, peak, crest factor and kurtosis "
+        "are of the noise-free response, periodic in one pinion revolution (largest "
+        f"relative range over the recorded revolutions {spread:.1g}), one number per "
+        "design, so their comparisons are deterministic. Ratios to healthy (Fieller's "
+        "interval, unpaired: independent noise streams), "
+        f"'significant' when the interval lies above +{100 * DETECTION_RISE:g} %. "
+    )
+    text += " ".join(
+        f"With {t.attrs['settings']['mesh']}: {_headline_sentence(t)}." for t in tables
+    )
+    return text + "\n"
 
 
 def report(df) -> str:
@@ -607,6 +849,7 @@ def report(df) -> str:
                 "fm4",
                 "na4",
                 "residual_rms",
+                "revolution_spread",
                 "steps",
                 "events",
             ],
@@ -616,6 +859,7 @@ def report(df) -> str:
         "",
         *_markdown_table(df, ["width_pct"] + [f"{k}_ratio" for k in INDICATORS]),
         "",
+        *_ensemble_section(df),
         "## The seed's conclusions",
         "",
         "The seed (Abd-elhalim et al., *Dynamic modeling of vehicle gearbox for early "
@@ -669,6 +913,34 @@ def report(df) -> str:
     return "\n".join(lines)
 
 
+def _ensemble_section(df) -> list[str]:
+    """The noise ensemble: what is random, and FM4, NA4, residual RMS with intervals."""
+    s = df.attrs["settings"]
+    lines = [
+        "## The noise ensemble",
+        "",
+        "The simulated response is periodic (one pinion revolution; `revolution_spread`, "
+        "the largest relative range of RMS, peak, crest factor and kurtosis over the "
+        f"recorded revolutions, is at most {df['revolution_spread'].max():.1g}): those four "
+        "are one number per design, exact to the solver's tolerance, and comparisons "
+        "between them are deterministic. The randomness is the measurement noise: "
+        f"{s['replicates']} independent realizations per width "
+        f"(`SeedSequence({s['seed']}, spawn_key=(width index, replicate))`), the TSA "
+        "and its indicators recomputed for each (`defect_ensemble.csv`). Mean [95 % CI] "
+        "(Student t); ratios to healthy with Fieller's interval, unpaired (independent "
+        "noise streams for the healthy and the damaged gear).",
+        "",
+        "| width_pct | FM4 | NA4 | residual RMS [m/s²] | FM4 / healthy | NA4 / healthy |",
+        "|---|---|---|---|---|---|",
+    ]
+    for i in range(len(df)):
+        row = df.iloc[i]
+        ratios = ["1 (reference)"] * 2 if i == 0 else [_ratio_ci(df, k, i) for k in ("fm4", "na4")]
+        cells = [f"{row['width_pct']:g}"] + [_ci_of(row, k) for k in NOISY] + ratios
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
 def _verdict_lines(df) -> list[str]:
     lines = []
     for v in df.attrs["verdicts"]:
@@ -693,6 +965,17 @@ def _write(out: Path, df, solutions) -> None:
     if df.attrs.get("smooth") is not None:
         df.attrs["smooth"].to_csv(out / "defect_severity_smooth.csv", index=False)
     (out / "defect_severity.md").write_text(report(df), encoding="utf-8")
+    tables = [("rectangular", df)] + (
+        [("smooth", df.attrs["smooth"])] if df.attrs.get("smooth") is not None else []
+    )
+    import pandas as pd
+
+    pd.concat(
+        [t.attrs["ensemble"].assign(stiffness=name) for name, t in tables], ignore_index=True
+    )[["stiffness", "width_m", "width_pct", "replicate", *INDICATORS, "residual_rms"]].to_csv(
+        out / "defect_ensemble.csv", index=False
+    )
+    (out / "defect_headline.md").write_text(headline(df), encoding="utf-8")
     f_p, f_m, window = s["pinion_hz"], s["mesh_hz"], s["window"]
 
     # Acceleration per defect size over the first revolutions of the record; dotted
@@ -760,7 +1043,14 @@ def _write(out: Path, df, solutions) -> None:
     # Indicators against defect width, normalized to healthy.
     fig, ax = plt.subplots(figsize=(8, 4.5), layout="constrained")
     for key, label in INDICATORS.items():
-        ax.plot(df["width_pct"], df[f"{key}_ratio"], "o-", ms=4, label=label)
+        (line,) = ax.plot(df["width_pct"], df[f"{key}_ratio"], "o-", ms=4, label=label)
+        if f"{key}_ratio_ci_low" in df:  # the noise ensemble's 95 % interval
+            r = df[f"{key}_ratio"].to_numpy()
+            lo = np.nan_to_num(r - df[f"{key}_ratio_ci_low"].to_numpy(), posinf=0.0)
+            hi = np.nan_to_num(df[f"{key}_ratio_ci_high"].to_numpy() - r, posinf=0.0)
+            ax.errorbar(
+                df["width_pct"], r, yerr=[lo, hi], fmt="none", color=line.get_color(), capsize=3
+            )
     ax.axhline(
         1.0 + DETECTION_RISE,
         color="grey",
@@ -771,7 +1061,7 @@ def _write(out: Path, df, solutions) -> None:
     ax.set(
         xlabel="defect width [% of face width]",
         ylabel="indicator / healthy [–]",
-        title="Condition indicators against defect size",
+        title="Condition indicators against defect size (FM4, NA4: 95 % CI over the noise)",
     )
     ax.set_yscale("log")
     ax.grid(True, which="both", lw=0.4, alpha=0.6)
