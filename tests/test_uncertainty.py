@@ -44,6 +44,17 @@ def assert_covers(hits, what):
     assert abs(frac - 0.95) <= BINOMIAL_TOL, f"{what}: coverage {frac:.4f}"
 
 
+def check_ttest(e, result, confidence=0.95):
+    """``e`` against scipy's t-test result: its interval where scipy has one (1.10+;
+    Welch 1.11+), else (the declared minimum scipy, ``tools/dev.sh mindeps``) its t
+    statistic, which is mean/sem."""
+    if hasattr(result, "confidence_interval"):
+        ci = result.confidence_interval(confidence)
+        np.testing.assert_allclose([e.ci_low, e.ci_high], [ci.low, ci.high], rtol=1e-12)
+    else:
+        np.testing.assert_allclose(e.mean / e.sem, result.statistic, rtol=1e-12)
+
+
 # -- independent replicates: the Student-t interval -------------------------------------
 
 
@@ -54,8 +65,7 @@ def test_t_interval_equals_scipy(n, confidence):
     e = unc.estimate(x, confidence)
     lo, hi = stats.t.interval(confidence, n - 1, loc=np.mean(x), scale=stats.sem(x))
     np.testing.assert_allclose([e.ci_low, e.ci_high], [lo, hi], rtol=1e-12)
-    ci = stats.ttest_1samp(x, 0.0).confidence_interval(confidence)
-    np.testing.assert_allclose([e.ci_low, e.ci_high], [ci.low, ci.high], rtol=1e-12)
+    check_ttest(e, stats.ttest_1samp(x, 0.0), confidence)
     np.testing.assert_allclose(e.mean, np.mean(x), rtol=1e-14)
     np.testing.assert_allclose(e.std, np.std(x, ddof=1), rtol=1e-12)
     np.testing.assert_allclose(e.sem, stats.sem(x), rtol=1e-12)
@@ -422,8 +432,7 @@ def test_welch_equals_scipy(na, nb, confidence):
     rng = np.random.default_rng(na * 100 + nb)
     a, b = rng.normal(1.0, 1.0, na), rng.normal(0.4, 3.0, nb)
     e = unc.difference(a, b, confidence=confidence)
-    ci = stats.ttest_ind(a, b, equal_var=False).confidence_interval(confidence)
-    np.testing.assert_allclose([e.ci_low, e.ci_high], [ci.low, ci.high], rtol=1e-12)
+    check_ttest(e, stats.ttest_ind(a, b, equal_var=False), confidence)
     np.testing.assert_allclose(e.mean, a.mean() - b.mean(), rtol=1e-12)
     np.testing.assert_allclose(e.sem, math.sqrt(a.var(ddof=1) / na + b.var(ddof=1) / nb))
     np.testing.assert_allclose(e.std, math.sqrt(a.var(ddof=1) + b.var(ddof=1)), rtol=1e-12)
@@ -436,8 +445,7 @@ def test_paired_difference_equals_scipy(n):
     common = rng.normal(10.0, 5.0, n)  # the shared perturbation: paired is far narrower
     a, b = common + rng.normal(1.0, 0.3, n), common + rng.normal(0.0, 0.3, n)
     e = unc.difference(a, b, paired=True)
-    ci = stats.ttest_rel(a, b).confidence_interval()
-    np.testing.assert_allclose([e.ci_low, e.ci_high], [ci.low, ci.high], rtol=1e-12)
+    check_ttest(e, stats.ttest_rel(a, b))
     assert (e.n, e.method) == (n, "paired_t")
     if n > 2:
         assert e.half_width < unc.difference(a, b).half_width / 3
