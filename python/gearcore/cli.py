@@ -168,8 +168,9 @@ def _defect_study(args, out: str | None = None) -> int:
     df = tooth_defect_severity(out)
     held = sum(v["holds"] for v in df.attrs["verdicts"][:4])
     print(
-        f"wrote {out}/defect_severity.md, defect_severity.csv and its figures "
-        f"({len(df)} widths; {held} of the seed's 4 conclusions hold)"
+        f"wrote {out}/defect_severity.md, defect_severity.csv, defect_ensemble.csv, "
+        f"defect_headline.md and its figures ({len(df)} widths; {held} of the seed's 4 "
+        "conclusions hold)"
     )
     return 0
 
