@@ -6,28 +6,28 @@ repos:
     hooks:
       - id: ruff-check
         name: ruff check
-        entry: ruff check --force-exclude
+        entry: tools/hook.sh ruff check --force-exclude
         language: system
         types_or: [python, pyi]
       - id: ruff-format
         name: ruff format
-        entry: ruff format --check --force-exclude
+        entry: tools/hook.sh ruff format --check --force-exclude
         language: system
         types_or: [python, pyi]
       - id: clang-format
         name: clang-format
-        entry: clang-format --dry-run -Werror
+        entry: tools/hook.sh clang-format --dry-run -Werror
         language: system
         types_or: [c++, c]
       - id: codespell
         name: codespell
-        entry: codespell
+        entry: tools/hook.sh codespell
         language: system
         types_or: [text]
         exclude: '\.(png|wav|npz|csv)$'
       - id: mypy
         name: mypy
-        entry: mypy
+        entry: tools/hook.sh mypy
         language: system
         pass_filenames: false
         types_or: [python, pyi]

@@ -72,8 +72,7 @@ def _c_library() -> Path:
     if link.is_symlink():  # the linker name points at the current soname (a reused
         return link.resolve()  # build folder may hold older ones)
     found = sorted(build.glob("libgearcore_c.so.*")) or sorted(build.glob("libgearcore_c.*.dylib"))
-    if not found:
-        pytest.skip(f"no libgearcore_c in {build} (built by tools/dev.sh test)")
+    assert found, f"no libgearcore_c in {build} (bash tools/dev.sh test builds it)"
     return found[0]
 
 
@@ -172,8 +171,7 @@ def test_every_import_is_a_declared_dependency():
 @pytest.mark.parametrize("package", ["Eigen3", "SUNDIALS"])
 def test_cmake_names_the_package_to_install(tmp_path, package):
     cmake = _tool("cmake")
-    if not cmake:
-        pytest.skip("cmake not found")
+    assert cmake, "cmake not found (tools/dev.sh installs it into .venv)"
     run = subprocess.run(
         [
             cmake,
@@ -264,8 +262,7 @@ def test_sdist_holds_the_sources_and_nothing_built(tmp_path, monkeypatch):
 
 def _wheel() -> Path:
     wheels = sorted((ROOT / "dist").glob(f"gearcore_nvh-{gearcore.__version__}-*.whl"))
-    if not wheels:
-        pytest.skip("no wheel in dist/ (bash tools/dev.sh wheel builds one)")
+    assert wheels, "no wheel in dist/ (bash tools/dev.sh test and tools/dev.sh wheel build it)"
     return wheels[-1]
 
 
@@ -341,8 +338,9 @@ def test_cibuildwheel_configuration_names_files_that_exist():
 def test_before_all_checks_accept_this_machines_packages():
     # tools/cibw_before_all.sh's checks (SUNDIALS >= 6 with its CMake package, Eigen's
     # CMake package), run against the Debian packages the dev environment installs.
-    if not Path("/usr/include/sundials/sundials_config.h").exists():
-        pytest.skip("SUNDIALS' headers are not under /usr")
+    assert Path("/usr/include/sundials/sundials_config.h").exists(), (
+        "SUNDIALS' headers are not under /usr (tools/dev.sh installs libsundials-dev)"
+    )
     env = {**os.environ, "GEARCORE_DEPS_FROM": "check", "GEARCORE_DEPS": "/usr"}
     run = subprocess.run(
         ["bash", str(ROOT / "tools" / "cibw_before_all.sh")],

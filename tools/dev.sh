@@ -84,7 +84,9 @@ case "$cmd" in
     "$VENV/bin/python" -m gearcore demo --out "$out"
     ;;
   test)
-    build
+    # The wheel too, from the same build (seconds: nothing recompiles): the packaging
+    # tests check the artefact users install.
+    wheel
     log "C++ tests"
     "$VENV/bin/ctest" --test-dir "$BUILD_DIR" --output-on-failure 2>/dev/null \
       || ctest --test-dir "$BUILD_DIR" --output-on-failure

@@ -193,7 +193,10 @@ EOF
   # shellcheck disable=SC2086 # one word per requirement
   "$venv/bin/python" -m pip install -q --only-binary=:all: $reqs
   "$venv/bin/python" -m pip install -q --no-deps "$(ls "$DIST"/gearcore_nvh-*manylinux*.whl)"
-  "$venv/bin/python" -m pip install -q "${PY_TEST[@]}" "${PY_BUILD[@]}" $reqs
+  # mypy: tests/test_typing.py's stubtest (the pin of PY_LINT).
+  local mypy_pin
+  mypy_pin=$(printf '%s\n' "${PY_LINT[@]}" | grep '^mypy==')
+  "$venv/bin/python" -m pip install -q "${PY_TEST[@]}" "${PY_BUILD[@]}" "$mypy_pin" $reqs
   "$venv/bin/python" -m pip list --format=freeze | grep -iE '^(numpy|scipy|pandas|matplotlib|tqdm)=' >&2
   log "tests against the minimum versions"
   GEARCORE_BUILD_DIR="$PWD/$BUILD_DIR" MPLBACKEND=Agg "$venv/bin/python" -m pytest -q "$@"
