@@ -19,7 +19,6 @@ thread count, the executor or the other designs.
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -29,9 +28,8 @@ import numpy as np
 
 from gearcore import _checks, chaos, uncertainty
 from gearcore.model import Model
-from gearcore.model.paths import Parameters
 from gearcore.perturb import Perturbation
-from gearcore.sweep import STATUS_COLUMNS, sweep
+from gearcore.sweep import STATS, STATUS_COLUMNS, sweep, variant_records
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -119,27 +117,7 @@ class _Replicates:
         self.names = names
         self.perturbations = perturbations
         self.entropy = entropy
-        self.wants_rng = False
-        if isinstance(model, Model):
-            self.records: tuple[Any, ...] | None = model.specs
-            self.factory = None
-            params = Parameters(self.records)
-            self.paths = [params.resolve(n) for n in names]  # unknown names raise here
-        else:
-            self.records = None
-            self.factory = model
-            self.paths = []
-            try:
-                sig: inspect.Signature | None = inspect.signature(model)
-            except (TypeError, ValueError):
-                sig = None
-            self.wants_rng = sig is not None and "rng" in sig.parameters
-        self._params: Parameters | None = None
-
-    def __getstate__(self) -> dict:
-        state = dict(self.__dict__)
-        state["_params"] = None
-        return state
+        self.variants = variant_records(model, names)  # unknown names raise here
 
     def generator(self, replicate: int, stream: int) -> np.random.Generator:
         """The replicate's generator (stream 0: perturbations, 1: the factory's rng)."""
@@ -148,25 +126,11 @@ class _Replicates:
         )
 
     def __call__(self, replicate: int, **values: Any) -> Model:
-        ordered = [values[n] for n in self.names]
-        if self.factory is not None:
-            kw = dict(zip(self.names, ordered))
-            if self.wants_rng:
-                kw["rng"] = self.generator(replicate, 1)
-            built = self.factory(**kw)
-            if not isinstance(built, Model):
-                raise ValueError(
-                    f"the model factory must return a gearcore.Model, got {type(built).__name__}"
-                )
-            records: Sequence[Any] = built.specs
-        else:
-            assert self.records is not None
-            if self._params is None:
-                self._params = Parameters(self.records)
-            records = self._params.apply(self.paths, ordered) if self.names else self.records
-        rng = self.generator(replicate, 0)
+        rng = self.generator(replicate, 1) if self.variants.wants_rng else None
+        records = self.variants.records([values[n] for n in self.names], rng)
+        draws = self.generator(replicate, 0)
         for p in self.perturbations:
-            records = p.apply(list(records), rng)
+            records = p.apply(list(records), draws)
         return Model.from_specs(records)
 
 
@@ -423,10 +387,7 @@ class Ensemble:
         self.seed = seed
         self.confidence = confidence
         self.section = section
-        skip = {"design", "replicate", *self.parameters, *STATUS_COLUMNS}
-        from gearcore.sweep import STATS
-
-        skip |= set(STATS)
+        skip = {"design", "replicate", *self.parameters, *STATUS_COLUMNS, *STATS}
         self.metrics = [c for c in self.table.columns if c not in skip and c != "solution"]
 
     def __repr__(self) -> str:

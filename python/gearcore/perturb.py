@@ -19,6 +19,7 @@ process pool) exactly as it runs in the local threads.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
@@ -40,9 +41,10 @@ __all__ = [
 Records = list[s.Spec]
 
 
-class Perturbation:
+class Perturbation(abc.ABC):
     """Base of the perturbations: ``apply(records, rng) -> records``."""
 
+    @abc.abstractmethod
     def apply(self, records: Sequence[s.Spec], rng: np.random.Generator) -> Records:
         """The records of one replicate.
 
@@ -59,7 +61,6 @@ class Perturbation:
         list of specs
             The perturbed records.
         """
-        raise NotImplementedError
 
 
 def _sizes(value: Any, what: str) -> float | dict[str, float]:

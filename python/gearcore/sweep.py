@@ -767,14 +767,26 @@ class _Job:
         return state
 
     def build(self, values: Sequence[Any], seed: Any) -> Model:
+        if self.factory is None and not self.names:
+            assert self.model is not None  # __init__ sets exactly one of model and factory
+            return self.model
+        if self.factory is None:
+            return Model.from_specs(self.records(values, seed))
+        return self._from_factory(values, seed)
+
+    def records(self, values: Sequence[Any], seed: Any) -> Sequence[Any]:
+        """The variant's records (the base model's with ``values`` at their paths, or
+        the factory's model's), without compiling a network from them."""
         if self.factory is None:
             model = self.model
             assert model is not None  # __init__ sets exactly one of model and factory
             if self._params is None:
                 self._params = Parameters(model.specs)
-            if not self.names:
-                return model
-            return Model.from_specs(self._params.apply(self.targets, values))
+            return self._params.apply(self.targets, values) if self.names else model.specs
+        return self._from_factory(values, seed).specs
+
+    def _from_factory(self, values: Sequence[Any], seed: Any) -> Model:
+        assert self.factory is not None
         kwargs = dict(zip(self.names, values))
         if self.wants_rng:
             kwargs["rng"] = seed  # the variant's numpy Generator
@@ -784,6 +796,32 @@ class _Job:
                 f"the model factory must return a gearcore.Model, got {type(model).__name__}"
             )
         return model
+
+
+def variant_records(model: Model | Callable[..., Model], names: list[str]) -> _Job:
+    """What turns a sweep's parameter values into a variant's records, as the sweep does
+    it (for runners built on the sweep, such as :func:`gearcore.ensemble`).
+
+    Parameters
+    ----------
+    model : Model or callable
+        A base model whose values ``names`` address, or a factory ``f(**values)``
+        (given ``rng=`` if it takes one).
+    names : list of str
+        The parameter names.
+
+    Returns
+    -------
+    object
+        With ``records(values, rng) -> records`` (picklable when ``model`` is) and
+        ``wants_rng`` (the factory takes ``rng``).
+
+    Raises
+    ------
+    ValueError
+        If a name is unknown, two name one value, or the names do not fit the factory.
+    """
+    return _Job(model, names, [], {}, None)
 
 
 def _blank_row(status: str, flag: str, message: str) -> dict:

@@ -167,16 +167,14 @@ def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> d
     m = presets.dual_idler_rack(floating=floating, errors=errors, speed=SPEED)
     sol = simulate(m, t_end=t_end, dt=DT)
     sev = vibration_severity(sol, ("housing_x", "housing_y"))
-    ev = sol.events
-    impacts = int(np.sum(ev["kind"] == "impact")) if len(ev) else 0
     return {
         "condition": name,
         "variant": "floating" if floating else "rigid",
         "V_s_mm_s": sev["V_s"],
         "V_x_mm_s": sev["housing_x"],
         "V_y_mm_s": sev["housing_y"],
-        "peak_accel_m_s2": float(np.max(np.abs(sol.acceleration("housing_x")))),
-        "impacts": impacts,
+        "peak_accel_m_s2": _peak(sol),
+        "impacts": int(_impacts(sol)),
         "_sol": sol,
     }
 
