@@ -125,8 +125,8 @@ void bind_rack_mesh(py::module_& m) {
                          double rack_pitch, double pitch_point_phase, double face_width,
                          PairProfile profile, double backlash, double damping,
                          const std::string& law, double phase_offset, long rack_tooth,
-                         bool error_in_damping, double jump_threshold, double jump_width,
-                         const std::vector<DeviationRow>& pitch_deviations,
+                         bool error_in_damping, bool geometric, double jump_threshold,
+                         double jump_width, const std::vector<DeviationRow>& pitch_deviations,
                          const std::vector<StepRow>& centre_steps,
                          const std::vector<DriftRow>& centre_drifts, std::string rack,
                          std::string carrier, std::string normal,
@@ -146,6 +146,7 @@ void bind_rack_mesh(py::module_& m) {
                  s.phase_offset = phase_offset;
                  s.rack_tooth = rack_tooth;
                  s.error_in_damping = error_in_damping;
+                 s.geometric = geometric;
                  s.jump_threshold = jump_threshold;
                  s.jump_width = jump_width;
                  s.pitch_deviations = to_deviations(pitch_deviations);
@@ -166,7 +167,7 @@ void bind_rack_mesh(py::module_& m) {
              py::arg("backlash") = d.backlash, py::arg("damping") = d.damping,
              py::arg("law") = std::string(gearcore::contact_law_name(d.law)),
              py::arg("phase_offset") = d.phase_offset, py::arg("rack_tooth") = d.rack_tooth,
-             py::arg("error_in_damping") = d.error_in_damping,
+             py::arg("error_in_damping") = d.error_in_damping, py::arg("geometric") = d.geometric,
              py::arg("jump_threshold") = d.jump_threshold, py::arg("jump_width") = d.jump_width,
              py::arg("pitch_deviations") = deviation_rows(d),
              py::arg("centre_steps") = step_rows(d), py::arg("centre_drifts") = drift_rows(d),
@@ -191,6 +192,7 @@ void bind_rack_mesh(py::module_& m) {
         .def_readwrite("phase_offset", &RackMeshSpec::phase_offset)
         .def_readwrite("rack_tooth", &RackMeshSpec::rack_tooth)
         .def_readwrite("error_in_damping", &RackMeshSpec::error_in_damping)
+        .def_readwrite("geometric", &RackMeshSpec::geometric)
         .def_readwrite("jump_threshold", &RackMeshSpec::jump_threshold)
         .def_readwrite("jump_width", &RackMeshSpec::jump_width)
         .def_property("pitch_deviations", &deviation_rows,
@@ -376,6 +378,21 @@ void bind_model(py::module_& m) {
                 return out;
             },
             py::arg("name"), py::arg("phi"))
+        .def(
+            "gear_mesh_pair_clearance",
+            [](const Model& self, const std::string& name, long pair,
+               const std::vector<double>& s) {
+                const gearcore::GearMesh& g = gear_mesh(self, name);
+                std::vector<std::array<double, 3>> out;
+                out.reserve(s.size());
+                for (double x : s) {
+                    std::array<double, 3> v{};
+                    g.pair_clearance(pair, x, &v[0], &v[1], &v[2]);
+                    out.push_back(v);
+                }
+                return out;
+            },
+            py::arg("name"), py::arg("pair"), py::arg("s"))
         .def(
             // The offset's knots and cubics as the mesh holds them (its spec): a rack mesh's
             // centre-distance pieces, compared bit for bit by tests/test_rack_mesh_core.py.

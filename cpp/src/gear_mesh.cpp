@@ -71,6 +71,46 @@ Flank flank(double p, double r, double k, double c, ContactLaw law) {
     return {2.0 * fc, 2.0 * k, 0.0, 2.0 * p, 0.0};
 }
 
+// The relief of a rack tooth's tip corner against the gear's involute (gear_mesh.hpp),
+// u = s - s0 <= 0 of rolling before the corner reaches the line of action at l0 (m from
+// the base tangency point), and its first two u-derivatives. In the frame (m, n) of the
+// base tangency point the corner sits at a m + b n, a = r_b - r u sin(alpha),
+// b = l0 + r u cos(alpha): it moves with the rack.
+void rack_corner_relief(double rb, double alpha, double l0, double u, double* d, double* dd,
+                        double* ddd) {
+    const double r = rb / std::cos(alpha);
+    const double a = rb - r * u * std::sin(alpha), b = l0 + r * u * std::cos(alpha);
+    const double a1 = -r * std::sin(alpha), b1 = r * std::cos(alpha);
+    const double rho2 = a * a + b * b, rho2_1 = 2.0 * (a * a1 + b * b1), rho2_2 = 2.0 * r * r;
+    const double cross = a * b1 - b * a1;  // (angle of the corner)' * rho^2
+    const double angle = std::atan2(b, a), angle1 = cross / rho2,
+                 angle2 = -cross * rho2_1 / (rho2 * rho2);
+    const double l = std::sqrt(std::max(rho2 - rb * rb, 0.0));
+    const double l1 = rho2_1 / (2.0 * l), l2 = (rho2_2 - 2.0 * l1 * l1) / (2.0 * l);
+    const double tangent = std::atan2(l, rb), tangent1 = rb * l1 / rho2,
+                 tangent2 = rb * (l2 * rho2 - l1 * rho2_1) / (rho2 * rho2);
+    // F = beta + l / r_b, beta = angle - tangent.
+    const double f = angle - tangent + l / rb, f1 = angle1 - tangent1 + l1 / rb,
+                 f2 = angle2 - tangent2 + l2 / rb;
+    *d = rb * f - l0 - rb * u;
+    *dd = rb * f1 - rb;
+    *ddd = rb * f2;
+}
+
+// The relief of the gear's tip corner against the rack's flank, u = s - L >= 0 beyond the
+// tip, lt the tip's position on the line of action.
+void gear_corner_relief(double rb, double lt, double u, double* d, double* dd, double* ddd) {
+    const double su = std::sin(u), cu = std::cos(u);
+    *d = rb * (u - su) + lt * (1.0 - cu);
+    *dd = rb * (1.0 - cu) + lt * su;
+    *ddd = rb * su + lt * cu;
+}
+
+// A corner contact outlasting a pair's tenancy would lose its force when its slot changes
+// pair: the relief at the tenancy's blend must exceed this approach (m) besides the
+// clearance a tooth's centre deviation takes: ten times a heavily loaded tooth's.
+constexpr double kGeometricApproach = 1e-4;
+
 std::vector<Term> mesh_terms(int pinion, int gear, const GearMeshSpec& spec) {
     std::vector<Term> terms{{pinion, spec.base_radius_pinion}};
     if (!spec.rack) terms.push_back({gear, -spec.base_radius_gear});
@@ -186,6 +226,50 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
                 format_value(kMaxContactRatio) + ", got " + format_value(length_ / period_));
     slots_ = static_cast<int>(std::floor(length_ / period_ * (1.0 + 1e-12))) + 2;
     gap_ = slots_ * period_ - length_;
+    if (spec_.geometric) {
+        if (!spec_.rack) invalid(where + ": geometric tooth ends are implemented for racks only");
+        if (!spec_.offset.knots.empty())
+            invalid(where +
+                    ": a geometric mesh carries its centre distance per rack tooth "
+                    "(rack_centre), not as an offset");
+        if (!(std::isfinite(spec_.pressure_angle) && spec_.pressure_angle > 0.0 &&
+              spec_.pressure_angle < 0.5 * kPi))
+            invalid(where + ": pressure_angle must lie in (0, pi/2) rad, got " +
+                    format_value(spec_.pressure_angle));
+        require_positive(spec_.contact_start, "contact_start", where);
+        double worst_closer = 0.0;
+        for (double x : spec_.rack_centre) {
+            require_finite(x, "rack_centre", where);
+            worst_closer = std::max(worst_closer, -x);
+            if (spec_.backlash + 2.0 * std::sin(spec_.pressure_angle) * x < -1e-15)
+                invalid(where + ": a rack tooth's centre deviation " + format_value(x) +
+                        " m closes the backlash " + format_value(spec_.backlash) + " m");
+        }
+        const double rb = spec_.base_radius_pinion, sa = std::sin(spec_.pressure_angle);
+        const double l0 = spec_.contact_start - worst_closer / sa;
+        if (!(l0 > 0.0))
+            invalid(where + ": a rack tooth " + format_value(worst_closer) +
+                    " m closer to the gear would start contact before the base tangency point");
+        const double need = kGeometricApproach + sa * worst_closer;
+        const int first_slots = slots_;
+        for (;;) {
+            // The blend starts a quarter gap outside the profile; the closest tooth enters
+            // earliest, s0 = -worst_closer / (r_b sin(alpha)).
+            const double quarter = 0.25 * gap_;
+            double d_entry, d_exit, unused1, unused2;
+            rack_corner_relief(rb, spec_.pressure_angle, l0, -quarter + worst_closer / (rb * sa),
+                               &d_entry, &unused1, &unused2);
+            gear_corner_relief(rb, spec_.contact_start + rb * length_, quarter, &d_exit, &unused1,
+                               &unused2);
+            if (std::min(d_entry, d_exit) >= need) break;
+            if (slots_ >= first_slots + 4)
+                invalid(where + ": the tooth corners' relief stays below " + format_value(need) +
+                        " m within reach of a pair (contact ratio " +
+                        format_value(length_ / period_) + ")");
+            ++slots_;
+            gap_ = slots_ * period_ - length_;
+        }
+    }
 
     // Defects: the stiffness each tooth loses, the error it adds.
     const int zp = spec_.teeth_pinion, zg = spec_.teeth_gear;
@@ -234,8 +318,12 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     std::vector<Jump> jumps;
     for (size_t i = 0; i <= n_seg; ++i) {
         const double s = prof.knots[i];
-        const double left = i == 0 ? 0.0 : poly(prof.stiffness[i - 1], s - prof.knots[i - 1]);
-        const double right = i == n_seg ? 0.0 : prof.stiffness[i][0];
+        // Geometric ends continue the profile's end values: no jump there.
+        const double k_start = prof.stiffness[0][0];
+        const double k_end = poly(prof.stiffness[n_seg - 1], length_ - prof.knots[n_seg - 1]);
+        const double left = i == 0 ? (spec_.geometric ? k_start : 0.0)
+                                   : poly(prof.stiffness[i - 1], s - prof.knots[i - 1]);
+        const double right = i == n_seg ? (spec_.geometric ? k_end : 0.0) : prof.stiffness[i][0];
         if (std::abs(right - left) <= 1e-12 * k_pair_) continue;
         double x = std::fmod(s, period_);
         if (x >= period_ * (1.0 - 1e-9)) x = 0.0;  // the wrap point of the mesh period
@@ -327,13 +415,16 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     // with each interpolated jump replaced by a C1 bridge over at most half of each
     // neighbouring segment.
     std::vector<double> bounds{-0.5 * gap_};
-    std::vector<std::array<double, 4>> polys{{0.0, 0.0, 0.0, 0.0}};
+    const double k_head = spec_.geometric ? prof.stiffness[0][0] : 0.0;
+    const double k_tail =
+        spec_.geometric ? poly(prof.stiffness[n_seg - 1], length_ - prof.knots[n_seg - 1]) : 0.0;
+    std::vector<std::array<double, 4>> polys{{k_head, 0.0, 0.0, 0.0}};
     for (size_t i = 0; i < n_seg; ++i) {
         bounds.push_back(prof.knots[i]);
         polys.push_back(prof.stiffness[i]);
     }
     bounds.push_back(length_);
-    polys.push_back({0.0, 0.0, 0.0, 0.0});
+    polys.push_back({k_tail, 0.0, 0.0, 0.0});
     bounds.push_back(length_ + 0.5 * gap_);
     // bounds[i], bounds[i+1] delimit polys[i]; knot i of the profile is bounds[i + 1].
     std::vector<double> half(bounds.size(), 0.0);  // bridge half-width at each bound
@@ -385,6 +476,63 @@ double GearMesh::tooth_error(long n) const {
     }
     if (!spec_.defects.empty()) e += depth_pinion_[i] + depth_gear_[g];
     return e;
+}
+
+double GearMesh::centre_deviation(long n) const {
+    const long size = static_cast<long>(spec_.rack_centre.size());
+    if (size == 0) return 0.0;
+    return spec_.rack_centre[std::clamp(n - spec_.rack_centre_first, 0L, size - 1)];
+}
+
+void GearMesh::raw_clearance(long n, double s, double* w, double* dw, double* ddw) const {
+    const double rb = spec_.base_radius_pinion, sa = std::sin(spec_.pressure_angle);
+    const double da = centre_deviation(n);
+    const double s0 = da / (rb * sa);
+    *w = sa * da;
+    *dw = *ddw = 0.0;
+    double d = 0.0, dd = 0.0, ddd = 0.0;
+    if (s < s0) {
+        rack_corner_relief(rb, spec_.pressure_angle, spec_.contact_start + da / sa, s - s0, &d, &dd,
+                           &ddd);
+    } else if (s > length_) {
+        gear_corner_relief(rb, spec_.contact_start + rb * length_, s - length_, &d, &dd, &ddd);
+    }
+    *w += d;
+    *dw = dd;
+    *ddw = ddd;
+}
+
+void GearMesh::clearance_at(long n, double s, double* w, double* dw, double* ddw) const {
+    *w = *dw = *ddw = 0.0;
+    if (!spec_.geometric) return;
+    // As error_at: blended, over the outer quarter of each half gap, to the midpoint
+    // with the slot's neighbouring pair, so the flank surfaces stay continuous when the
+    // slot changes pair (where the relief keeps both far from contact).
+    const double quarter = 0.25 * gap_;
+    raw_clearance(n, s, w, dw, ddw);
+    double h, dh, ddh, mid, unused1, unused2, other;
+    if (s < -quarter) {
+        raw_clearance(n, -2.0 * quarter, &mid, &unused1, &unused2);
+        raw_clearance(n - slots_, length_ + 2.0 * quarter, &other, &unused1, &unused2);
+        mid = 0.5 * (mid + other);
+        smoothstep((s + 2.0 * quarter) / quarter, &h, &dh, &ddh);
+        dh /= quarter;
+        ddh /= quarter * quarter;
+    } else if (s > length_ + quarter) {
+        raw_clearance(n, length_ + 2.0 * quarter, &mid, &unused1, &unused2);
+        raw_clearance(n + slots_, -2.0 * quarter, &other, &unused1, &unused2);
+        mid = 0.5 * (mid + other);
+        smoothstep((length_ + 2.0 * quarter - s) / quarter, &h, &dh, &ddh);
+        dh = -dh / quarter;
+        ddh /= quarter * quarter;
+    } else {
+        return;
+    }
+    // w = mid + (W - mid) h: W at the tenancy's inner side (h = 1), the midpoint at its edge.
+    const double W = *w, dW = *dw, ddW = *ddw;
+    *w = mid + (W - mid) * h;
+    *dw = dW * h + (W - mid) * dh;
+    *ddw = ddW * h + 2.0 * dW * dh + (W - mid) * ddh;
 }
 
 long GearMesh::slot_pair(int slot, double phi) const {
@@ -610,26 +758,34 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
         e += off.e;
         de += off.de;
         dde += off.dde;
+        double w, dw, ddw;
+        clearance_at(n, s, &w, &dw, &ddw);
         const double c = k * c_per_k, dc = dk * c_per_k;
-        // With error_in_damping the damper sees delta' - e' = delta' - (de/ds) phi'.
-        const double shift = eid ? de * in.phase_rate : 0.0;
-        const double dshift_phase = eid ? dde * in.phase_rate : 0.0;
-        const double dshift_rate = eid ? de : 0.0;
-        if (side > 0) {
-            const Flank f = flank(in.delta - e - half, in.rate - shift, k, c, spec_.law);
-            out.force += f.f;
-            out.d_delta += f.fp;
-            out.d_rate += f.fr;
-            out.d_phase += f.fk * dk + f.fc * dc - f.fp * (de + 0.5 * off.db) - f.fr * dshift_phase;
-            out.d_phase_rate -= f.fr * dshift_rate;
-        } else {
-            // Mirror: the coast flank is the drive flank of -delta, the force sign flipped.
-            const Flank f = flank(-(in.delta - e + half), -(in.rate - shift), k, c, spec_.law);
-            out.force -= f.f;
-            out.d_delta += f.fp;
-            out.d_rate += f.fr;
-            out.d_phase -= f.fk * dk + f.fc * dc + f.fp * (de - 0.5 * off.db) + f.fr * dshift_phase;
-            out.d_phase_rate -= f.fr * dshift_rate;
+        // The flank's penetration P = side (delta - e) - (b/2 + w), positive in contact
+        // (the coast flank is the drive flank of -delta), and its rate R. With
+        // error_in_damping the damper sees e' = (de/ds) phi' too; it always sees the
+        // geometric relief's rate (zero in the lumped mesh).
+        const double sd = static_cast<double>(side);
+        const double e_rate = eid ? de : 0.0, e_curv = eid ? dde : 0.0;
+        const double P = sd * (in.delta - e) - half - w;
+        const double R = sd * (in.rate - e_rate * in.phase_rate) - dw * in.phase_rate;
+        const double dP_phase = -sd * de - dw - 0.5 * off.db;
+        const double dR_phase = -(sd * e_curv + ddw) * in.phase_rate;
+        const double dR_phase_rate = -sd * e_rate - dw;
+        const Flank f = flank(P, R, k, c, spec_.law);
+        const double df_phase = f.fk * dk + f.fc * dc + f.fp * dP_phase + f.fr * dR_phase;
+        out.force += sd * f.f;
+        out.d_delta += f.fp;
+        out.d_rate += f.fr;
+        out.d_phase += sd * df_phase;
+        out.d_phase_rate += sd * f.fr * dR_phase_rate;
+        if (spec_.geometric) {
+            // The pair's force on the pinion through the phase: -F dP/dphi.
+            out.phase_force -= f.f * dP_phase;
+            out.phase_force_d_delta -= f.fp * sd * dP_phase;
+            out.phase_force_d_rate -= f.fr * sd * dP_phase;
+            out.phase_force_d_phase -= df_phase * dP_phase + f.f * (-sd * dde - ddw);
+            out.phase_force_d_phase_rate -= f.fr * dR_phase_rate * dP_phase;
         }
     }
     return out;
@@ -645,11 +801,14 @@ void GearMesh::surfaces(const LawInput& in, double* g) const {
     for (int slot = 0; slot < slots_; ++slot) {
         const long n = slot_pair(slot, phi);
         double e, de, dde;
-        error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+        const double s = phi - static_cast<double>(n) * period_;
+        error_at(n, s, &e, &de, &dde);
         e += off.e;
+        double w, dw, ddw;
+        clearance_at(n, s, &w, &dw, &ddw);
         const int side = digit(in.mode, slot);
-        g[k + 2 * slot] = in.delta - e - half + (side > 0 ? band : 0.0);
-        g[k + 2 * slot + 1] = in.delta - e + half - (side < 0 ? band : 0.0);
+        g[k + 2 * slot] = in.delta - e - (half + w) + (side > 0 ? band : 0.0);
+        g[k + 2 * slot + 1] = in.delta - e + (half + w) - (side < 0 ? band : 0.0);
     }
     const int first = k + 2 * slots_;
     for (size_t i = 0; i < offset_jumps_.size(); ++i) g[first + i] = phi - offset_jumps_[i];
@@ -673,13 +832,17 @@ void GearMesh::surface_rates(const LawInput& in, double accel, double phase_acce
     for (int slot = 0; slot < slots_; ++slot) {
         const long n = slot_pair(slot, phi);
         double e, de, dde;
-        error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
-        // g = delta - e(phi) -/+ b(phi)/2: e and b change with phi only.
+        const double s = phi - static_cast<double>(n) * period_;
+        error_at(n, s, &e, &de, &dde);
+        double c, dc, ddc;
+        clearance_at(n, s, &c, &dc, &ddc);
+        // g = delta - e(phi) -/+ (b(phi)/2 + w(phi)): e, b and w change with phi only.
         const double e1 = de + off.de, e2 = dde + off.dde;
         const double rate = in.rate - e1 * w;
         const double curvature = accel - e2 * w * w - e1 * a;
-        const double half_rate = 0.5 * off.db * w;
-        const double half_curvature = 0.5 * (off.ddb * w * w + off.db * a);
+        const double h1 = 0.5 * off.db + dc, h2 = 0.5 * off.ddb + ddc;
+        const double half_rate = h1 * w;
+        const double half_curvature = h2 * w * w + h1 * a;
         dg[k + 2 * slot] = rate - half_rate;
         d2g[k + 2 * slot] = curvature - half_curvature;
         dg[k + 2 * slot + 1] = rate + half_rate;
@@ -747,12 +910,15 @@ int GearMesh::mode_for(const LawInput& in, const int* crossing) const {
         } else {
             const long n = slot_pair(slot, phi);
             double e, de, dde;
-            error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+            const double s = phi - static_cast<double>(n) * period_;
+            error_at(n, s, &e, &de, &dde);
             e += off.e;
+            double w, dw, ddw;
+            clearance_at(n, s, &w, &dw, &ddw);
             const int now = digit(in.mode, slot);
-            if (in.delta - e - half + (now > 0 ? band : 0.0) > 0.0)
+            if (in.delta - e - (half + w) + (now > 0 ? band : 0.0) > 0.0)
                 side = +1;
-            else if (in.delta - e + half - (now < 0 ? band : 0.0) < 0.0)
+            else if (in.delta - e + (half + w) - (now < 0 ? band : 0.0) < 0.0)
                 side = -1;
         }
         flanks += weight * (side == 0 ? 0 : (side > 0 ? 1 : 2));
@@ -788,12 +954,16 @@ double GearMesh::time_to_surface(const LawInput& in, double accel) const {
         if (digit(in.mode, slot) != 0) return 0.0;  // a flank closed: keep the fixed cap
         const long n = slot_pair(slot, phi);
         double e, de, dde;
-        error_at(n, phi - static_cast<double>(n) * period_, &e, &de, &dde);
+        const double s = phi - static_cast<double>(n) * period_;
+        error_at(n, s, &e, &de, &dde);
+        double w, dw, ddw;
+        clearance_at(n, s, &w, &dw, &ddw);
         const double rel = in.delta - e - off.e;
         // The backlash change moves the flanks too: allow for its rate as well.
         const double speed = std::abs(in.rate - (de + off.de) * in.phase_rate) +
-                             0.5 * std::abs(off.db * in.phase_rate);
-        horizon = std::min(horizon, time_to_cover(std::min(half - rel, rel + half), speed, accel));
+                             std::abs((0.5 * off.db + dw) * in.phase_rate);
+        const double open = half + w;
+        horizon = std::min(horizon, time_to_cover(std::min(open - rel, rel + open), speed, accel));
     }
     if (!offset_jumps_.empty() && in.phase_rate != 0.0) {
         const int behind = interval_behind(phi);
@@ -817,7 +987,13 @@ double GearMesh::mesh_stiffness(double phi) const {
     for (int slot = 0; slot < slots_; ++slot) {
         const long n = slot_pair(slot, phi);
         double k, dk;
-        stiffness_at(phi - static_cast<double>(n) * period_, false, n, 0, &k, &dk);
+        const double s = phi - static_cast<double>(n) * period_;
+        // Geometric ends: only the pairs between their entry and the gear's tip.
+        if (spec_.geometric && (s < centre_deviation(n) / (spec_.base_radius_pinion *
+                                                           std::sin(spec_.pressure_angle)) ||
+                                s > length_))
+            continue;
+        stiffness_at(s, false, n, 0, &k, &dk);
         sum += pair_scale(n) * k;
     }
     return sum;

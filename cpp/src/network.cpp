@@ -151,6 +151,7 @@ void Network::evaluate_elements(double t) {
         const LawOutput out = s.law->evaluate(law_input(e, t));
         law_out_[e] = out;
         for (const Term& term : s.terms) gen_force_[term.dof] -= term.coef * out.force;
+        if (s.phase_dof >= 0) gen_force_[s.phase_dof] += out.phase_force;
     }
 }
 
@@ -197,6 +198,20 @@ void Network::jacobian(double t, const double* y, double* jac, int ld) {
                 jac[cp * ld + n + ra] += scale * out.d_phase;
                 jac[(n + cp) * ld + n + ra] += scale * out.d_phase_rate;
             }
+        }
+        // The law's own force on the phase DOF (LawOutput::phase_force): its row.
+        const int rp = s.phase_state;
+        if (rp >= 0 && s.phase_dof >= 0) {
+            const double inv = dofs_[s.phase_dof].inv_inertia;
+            for (size_t b = 0; b < s.terms.size(); ++b) {
+                const int cb = s.state[b];
+                if (cb < 0) continue;
+                const double cc = inv * s.terms[b].coef;
+                jac[cb * ld + n + rp] += cc * out.phase_force_d_delta;
+                jac[(n + cb) * ld + n + rp] += cc * out.phase_force_d_rate;
+            }
+            jac[rp * ld + n + rp] += inv * out.phase_force_d_phase;
+            jac[(n + rp) * ld + n + rp] += inv * out.phase_force_d_phase_rate;
         }
     }
     // Angle loads: d(v'_i)/d(d_ref) = (dT/dtheta_ref) / J_i (d theta_ref / d d_ref = 1).

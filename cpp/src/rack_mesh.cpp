@@ -283,6 +283,42 @@ GearMeshSpec rack_gear_mesh_spec(const RackMeshSpec& s, const std::string& where
         g.rack_first_tooth = s.rack_tooth - (last + 1);
     }
 
+    if (s.geometric) {
+        // Contact starts where the rack's tip line crosses the line of action: the
+        // approach r_b s_P before the pitch point, at r_b tan(alpha) from the base
+        // tangency point.
+        g.geometric = true;
+        g.pressure_angle = s.pressure_angle;
+        g.contact_start = s.base_radius * (std::tan(s.pressure_angle) - s.pitch_point_phase);
+        if (!(g.contact_start > 0.0))
+            invalid(where +
+                    ": the rack's tip line reaches below the gear's base tangency point "
+                    "(pitch_point_phase " +
+                    format_value(s.pitch_point_phase) + " rad >= tan(pressure_angle))");
+        // Each rack tooth's own centre distance, from one tooth before the first knot to
+        // one after the last (constant beyond), per pair n = rack_tooth - j ascending.
+        const std::vector<double> xk = rack_centre_knots(s);
+        if (!xk.empty()) {
+            const double lo = std::floor(xk.front() / s.rack_pitch) - 1.0;
+            const double hi = std::ceil(xk.back() / s.rack_pitch) + 1.0;
+            if (hi - lo + 1.0 > static_cast<double>(s.max_teeth))
+                invalid(where + ": the centre-distance errors span " + format_value(hi - lo + 1.0) +
+                        " rack teeth, above the limit max_teeth = " + std::to_string(s.max_teeth) +
+                        " (raise max_teeth to allow it)");
+            const long j_lo = static_cast<long>(lo), j_hi = static_cast<long>(hi);
+            for (long j = j_hi; j >= j_lo; --j) {
+                const double da = rack_centre_distance(s, static_cast<double>(j) * s.rack_pitch);
+                if (s.backlash + 2.0 * sa * da < -1e-15)
+                    invalid(where + ": the centre-distance deviation " + format_value(da) +
+                            " m at rack tooth " + tooth_text(j) + " closes the backlash " +
+                            format_value(s.backlash) + " m; it must stay non-negative");
+                g.rack_centre.push_back(da);
+            }
+            g.rack_centre_first = s.rack_tooth - j_hi;
+        }
+        return g;
+    }
+
     // The centre-distance offset: the knots in mesh phase phi = s_P + (j0 pitch - x)/r
     // (increasing phi runs down the rack), one mesh period of constant value added on
     // each side, and on each interval the exact cubic of 2 sin(alpha) Delta a.

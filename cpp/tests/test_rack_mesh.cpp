@@ -17,6 +17,7 @@
 
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/model.hpp"
+#include "gearcore/network.hpp"
 #include "gearcore/rack_mesh.hpp"
 #include "gearcore/simulate.hpp"
 
@@ -701,4 +702,81 @@ TEST_CASE("rack mesh: the element equals a GearMesh built from explicit arrays (
         MESSAGE("with drifts: max difference / signal range: position "
                 << c.position << ", velocity " << c.velocity << ", force " << c.force);
     }
+}
+
+TEST_CASE("geometric rack mesh: the Jacobian, lever arm included, against finite differences") {
+    // States with a pair in corner contact: pair 0 just before its entry (the rack's
+    // tip corner on the gear's flank) and, later, pair 0 just beyond the gear's tip. The
+    // phase force (the corner's lever arm) enters the gear's row; central differences
+    // of the derivatives check it with everything else.
+    for (const double phi : {-0.02, 0.52}) {
+        Model m = rack_model();
+        RackMeshSpec s = base_spec();
+        s.geometric = true;
+        s.error_in_damping = true;
+        s.rack_tooth = 0;
+        s.centre_steps = {{-0.5 * s.rack_pitch, -20e-6}};  // every tooth from 0 down closer
+        s.rack = "rack";
+        s.carrier = "carrier";
+        s.normal = "normal";
+        m.add_rack_mesh("mesh", "gear", s);
+        m.add_spring("hold_rack", "rack", "", 1e6, 10.0);
+        m.add_spring("hold_carrier", "carrier", "", 1e6, 10.0);
+        m.add_spring("hold_normal", "normal", "", 1e6, 10.0);
+        Network net(m);
+        const int n = net.num_states();
+        REQUIRE(n == 10);  // gear, rack, carrier, normal, slider
+        const double rb = s.base_radius;
+        // delta = r_b theta - cos(a) (x_rack - x_carrier) + sin(a) y: 8 um into the drive
+        // flanks (the half backlash 50 um, 20 um sin(a) of it closed by the step).
+        const double theta = phi, delta = 0.5 * s.backlash + 8e-6;
+        const double x_rack = (rb * theta - delta) / std::cos(s.pressure_angle);
+        std::vector<double> y = {theta, x_rack, 0.0, 0.0, 0.0, 2.0, 0.02, -0.01, 0.005, 0.0};
+        const double t = 0.0;
+        std::vector<int> none(net.num_surfaces(), 0);
+        net.update_modes(t, y.data(), none.data());
+        std::vector<double> jac(n * n), fp(n), fm(n), f0(n);
+        net.jacobian(t, y.data(), jac.data(), n);
+        net.derivatives(t, y.data(), f0.data());
+        CHECK(std::abs(f0[n / 2]) > 1.0);  // the gear is loaded
+        for (int j = 0; j < n; ++j) {
+            const double h = (j < n / 2 ? 1e-10 : 1e-5) * std::max(1.0, std::abs(y[j]));
+            std::vector<double> yp = y, ym = y;
+            yp[j] += h;
+            ym[j] -= h;
+            net.derivatives(t, yp.data(), fp.data());
+            net.derivatives(t, ym.data(), fm.data());
+            double col = 1.0;
+            for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
+            for (int i = 0; i < n; ++i)
+                CHECK_MESSAGE(
+                    jac[j * n + i] ==
+                        doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col),
+                    "phi " << phi << " column " << j << " row " << i);
+        }
+    }
+}
+
+TEST_CASE("geometric rack mesh: per-tooth centre distance and its validation") {
+    Model m = rack_model();
+    RackMeshSpec s = base_spec();
+    s.geometric = true;
+    s.centre_steps = {{2.5 * s.rack_pitch, 30e-6}};  // teeth 3, 4, ... further
+    m.add_rack_mesh("mesh", "gear", s);
+    const GearMesh& g = mesh_of(m, "mesh");
+    CHECK(g.spec().geometric);
+    CHECK(g.spec().offset.knots.empty());  // no offset: the teeth carry it
+    const double sa = std::sin(s.pressure_angle), mid = 0.25;
+    double w, dw, ddw;
+    // Pair n meets rack tooth 3 - n: pairs 0, -1, ... on teeth 3, 4, ...
+    g.pair_clearance(0, mid, &w, &dw, &ddw);
+    CHECK(w == doctest::Approx(sa * 30e-6).epsilon(1e-12));
+    g.pair_clearance(-4, mid, &w, &dw, &ddw);
+    CHECK(w == doctest::Approx(sa * 30e-6).epsilon(1e-12));
+    g.pair_clearance(1, mid, &w, &dw, &ddw);
+    CHECK(w == 0.0);
+    // A step closing the backlash is refused, naming it.
+    Model m2 = rack_model();
+    s.centre_steps = {{2.5 * s.rack_pitch, -0.6 * s.backlash / sa}};
+    CHECK(message_has([&] { m2.add_rack_mesh("mesh", "gear", s); }, "closes the backlash"));
 }

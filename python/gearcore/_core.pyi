@@ -132,6 +132,7 @@ class RackMeshSpec(metaclass=_pybind11_type):
         phase_offset: _Float = ...,
         rack_tooth: _Int = ...,
         error_in_damping: bool = ...,
+        geometric: bool = ...,
         jump_threshold: _Float = ...,
         jump_width: _Float = ...,
         pitch_deviations: Sequence[tuple[_Int, _Float]] = ...,
@@ -157,6 +158,7 @@ class RackMeshSpec(metaclass=_pybind11_type):
     phase_offset: float  # rad
     rack_tooth: int
     error_in_damping: bool
+    geometric: bool
     jump_threshold: float
     jump_width: float
     # (tooth, deviation m), (position m, step m), (start m, end m, change m).
@@ -297,6 +299,9 @@ class Model(metaclass=_pybind11_type):
     ) -> None: ...
     def add_rack_mesh(self, name: str, gear: str, spec: RackMeshSpec) -> None: ...
     def gear_mesh_offset(self, name: str, phi: Sequence[_Float]) -> list[tuple[float, float]]: ...
+    def gear_mesh_pair_clearance(
+        self, name: str, pair: int, s: Sequence[_Float]
+    ) -> list[list[float]]: ...
     # (knots rad, error cubics m, backlash cubics m) of the mesh offset, as held.
     def gear_mesh_offset_cubics(
         self, name: str

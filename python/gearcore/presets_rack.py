@@ -75,6 +75,11 @@ DUAL_IDLER_RACK: dict[str, Any] = {
     "float_travel": 1e-3,  # m, slider travel either way (end stops)
     "errors": None,  # gearcore.gears.RackErrors (rack pitch)
     "law": "elastobacklash",
+    # The rack meshes' tooth ends: "lumped" (the stiffness switching at the nominal ends,
+    # the centre distance at the idler's position applied to every pair) or "geometric"
+    # (corner contact from the tooth geometry, the centre distance per rack tooth;
+    # Model.add_rack_mesh's geometric).
+    "rack_contact": "lumped",
 }
 """Default parameters of :func:`dual_idler_rack` (SI units); any of them is an override."""
 
@@ -231,7 +236,9 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
         ``drive`` (``"constant_speed"`` or ``"free_fall"``), ``mesh_model``
         (``"wave"`` or ``"constant"``), ``errors`` (a :class:`gearcore.gears.RackErrors`
         or None), ``law`` (the meshes' contact law, ``"elastobacklash"`` or
-        ``"kelvin_voigt"``, :meth:`Model.add_gear_mesh`).
+        ``"kelvin_voigt"``, :meth:`Model.add_gear_mesh`), ``rack_contact``
+        (``"lumped"`` or ``"geometric"``: the rack meshes' tooth ends,
+        :meth:`Model.add_rack_mesh`'s ``geometric``).
 
     Returns
     -------
@@ -255,6 +262,8 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
         raise ValueError(f"drive must be 'constant_speed' or 'free_fall', got {p['drive']!r}")
     if p["mesh_model"] not in ("wave", "constant"):
         raise ValueError(f"mesh_model must be 'wave' or 'constant', got {p['mesh_model']!r}")
+    if p["rack_contact"] not in ("lumped", "geometric"):
+        raise ValueError(f"rack_contact must be 'lumped' or 'geometric', got {p['rack_contact']!r}")
     safety, idler = geo["safety"], geo["idler"]
     gp, rp = geo["gear_pair"], geo["rack_pair"]
     alpha_r = rp.working_pressure_angle
@@ -391,6 +400,7 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
             law=p["law"],
             phase_offset=offs[f"rack_mesh_{k}"],
             errors=p["errors"],
+            geometric=p["rack_contact"] == "geometric",
             extra_terms=[(normal, -sa)],
         )
         meshes.append((f"rack_mesh_{k}", {f"idler_{k}": rb_i, carrier: ca, normal: -sa}))

@@ -38,6 +38,15 @@ struct LawOutput {
     double d_rate = 0.0;
     double d_phase = 0.0;
     double d_phase_rate = 0.0;
+    // A further generalized force on the phase DOF, beyond -coef * force: the lever arm
+    // a law of geometry gives the phase DOF when its contact point leaves the line the
+    // terms describe (a tooth corner off the line of action). Its partials in the same
+    // four inputs. Zero for every law that is a force along delta.
+    double phase_force = 0.0;
+    double phase_force_d_delta = 0.0;
+    double phase_force_d_rate = 0.0;
+    double phase_force_d_phase = 0.0;
+    double phase_force_d_phase_rate = 0.0;
 };
 
 class Element {

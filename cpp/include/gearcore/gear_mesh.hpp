@@ -59,6 +59,32 @@
 // Both may jump at a knot: every such jump point is an event (surface phi - x_jump), and
 // the internal mode also holds the offset interval (the number of jump points behind
 // phi), inside which the law continues that interval's cubics, smooth across the jump.
+//
+// Geometric tooth ends (GearMeshSpec::geometric; racks). The lumped mesh starts and ends a
+// pair's contact at fixed phases 0 and L, where its stiffness jumps. Here the geometry
+// decides instead: a pair's stiffness is continued (constant) beyond both ends of its
+// profile, and its flank clearance grows by the relief D(s) of the tooth corner that
+// carries the contact off the line of action, so the pair takes and sheds load where the
+// bodies touch:
+//  - before its entry s0, the rack tooth's tip corner Q against the gear's involute,
+//    D = r_b F(Q) - l0 - r_b (s - s0), F(X) = beta(X) + l_X / r_b the involute parameter of
+//    the point (X = r_b m(beta) + l_X n(beta): its base-circle tangent), l0 the entry's
+//    position on the line of action from the base tangency point, Q rolling with the
+//    rack (r (s - s0) along it);
+//  - beyond the gear's tip, s > L, the gear's tip corner against the rack's straight
+//    flank, D = r_b (u - sin u) + l_t (1 - cos u), u = s - L, l_t = l0_nominal + r_b L.
+// Both are zero with zero slope at the switch (the corner lies on the line of action
+// there), so the force is continuous and the switch is no event; the contact's start and
+// end are the pair's flank surfaces, located like any contact. The lever arm of a
+// corner contact differs from r_b: LawOutput::phase_force adds -F dP/dphi (P the pair's
+// penetration) to the pinion, so an undamped mesh conserves energy across the switches
+// (the whole error e(s) is treated as geometry here). Each rack tooth carries its own
+// centre-distance deviation (rack_centre, m, positive: further from the gear): its
+// clearance grows by sin(alpha) Delta a on each flank and its entry moves to
+// s0 = Delta a / (r_b sin(alpha)) (its tip line meets the line of action later). The coast
+// flank takes the same relief mirrored (the lumped mesh's symmetric-tooth assumption).
+// Corners are sharp; the gear centre's translations move the contact along the line of
+// action only (their effect on a corner's position, O(translation / r_b), is neglected).
 #pragma once
 
 #include <array>
@@ -123,6 +149,15 @@ struct GearMeshSpec {
     std::vector<double> rack_errors;  // m, pair rack_first_tooth + i (constant beyond)
     long rack_first_tooth = 0;
     MeshOffset offset;
+    // Geometric tooth ends (rack meshes; see above): the pressure angle alpha (rad), the
+    // nominal start of contact on the line of action, l0 (m from the base tangency point,
+    // positive), and each rack tooth's centre-distance deviation, pair rack_centre_first
+    // + i (constant beyond). No offset with it.
+    bool geometric = false;
+    double pressure_angle = 0.0;
+    double contact_start = 0.0;
+    std::vector<double> rack_centre;
+    long rack_centre_first = 0;
 };
 
 class GearMesh final : public Element {
@@ -177,6 +212,11 @@ public:
     void offset_at(double phi, double* error, double* backlash) const;
     // The offset interval held in `mode`.
     int offset_interval(int mode) const;
+    // Geometric mode: pair n's extra half-clearance w (m) at local phase s and its first
+    // two s-derivatives (zero in the lumped mesh).
+    void pair_clearance(long n, double s, double* w, double* dw, double* ddw) const {
+        clearance_at(n, s, w, dw, ddw);
+    }
 
 private:
     struct Segment {
@@ -199,6 +239,12 @@ private:
     // Error of pair n at local phase s (continuous in phi, blended out of the zone).
     void error_at(long n, double s, double* e, double* de, double* dde) const;
     double tooth_error(long n) const;
+    // Geometric mode: the extra half-clearance of pair n at local phase s, sin(alpha)
+    // Delta a + D(s), with its s-derivatives (blended out of the tenancy like the error);
+    // zero otherwise.
+    void clearance_at(long n, double s, double* w, double* dw, double* ddw) const;
+    void raw_clearance(long n, double s, double* w, double* dw, double* ddw) const;
+    double centre_deviation(long n) const;
     int code_of(int mode) const;
     int digit(int mode, int slot) const;
     // The offset in interval `interval` (continued beyond it) at phi: e, e', e'', b, b', b''.

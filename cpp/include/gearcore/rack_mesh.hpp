@@ -82,6 +82,12 @@ struct RackMeshSpec {
     double phase_offset = 0.0;  // rad of gear angle added to theta
     long rack_tooth = 0;        // the rack tooth of pair 0
     bool error_in_damping = false;
+    // Geometric tooth ends (gear_mesh.hpp): contact starts and ends where the tooth
+    // corners touch, and each rack tooth carries the centre distance at its own position
+    // (only the teeth beyond a joint are offset). false: the lumped mesh, its stiffness
+    // switching at the nominal ends and the centre distance at the gear centre's position
+    // applied to every pair at once.
+    bool geometric = false;
     double jump_threshold = 0.05;  // as GearMeshSpec
     double jump_width = 0.02;      // as GearMeshSpec
     // The rack's errors (none: a perfect rack). Pitch deviations in any order, each tooth
@@ -116,7 +122,8 @@ constexpr long long kMaxRackToothIndex = 1LL << 53;
 // the teeth up to it, in increasing tooth order. Assumes a validated spec.
 double rack_tooth_position(const RackMeshSpec& spec, long tooth);
 // Centre-distance deviation Delta a (m) at rack position xi (m); a step counts from its
-// position on (xi >= position).
+// position on (xi >= position). A geometric mesh gives rack tooth j the value at its
+// nominal position j pitch.
 double rack_centre_distance(const RackMeshSpec& spec, double xi);
 // Positions (m) where Delta a changes form: the steps and the drifts' ends, sorted,
 // without repeats.

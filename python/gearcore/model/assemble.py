@@ -344,6 +344,7 @@ def _add_rack_mesh(core: _core.Model, e: s.RackMesh) -> None:
         phase_offset=e.phase_offset,
         rack_tooth=e.rack_tooth,
         error_in_damping=e.error_in_damping,
+        geometric=e.geometric,
         jump_threshold=e.jump_threshold,
         jump_width=e.jump_width,
         pitch_deviations=list(errors.pitch_deviations.items()) if errors is not None else [],

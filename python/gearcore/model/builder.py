@@ -716,6 +716,7 @@ class Model:
         rack_tooth: int = 0,
         errors: Any = None,
         error_in_damping: bool = False,
+        geometric: bool = False,
         jump_threshold: float = 0.05,
         jump_width: float = 0.02,
         extra_terms: Iterable[Sequence[Any]] = (),
@@ -778,6 +779,15 @@ class Model:
             The rack's pitch and centre-distance errors (m); None: a perfect rack.
         error_in_damping : bool
             As :meth:`add_gear_mesh`: True makes the damping act on ``δ' − e_j'``.
+        geometric : bool
+            True: the tooth ends from geometry. A pair takes and sheds load where the tooth
+            corners touch (the rack's tip corner on the gear's involute before the
+            nominal start, the gear's tip corner on the rack's flank beyond its tip: off
+            the line of action, with the lever arm that gives), its stiffness continued
+            beyond the profile's ends, and every rack tooth carries the centre distance
+            at its own position, so only the teeth beyond a joint are offset. False: the
+            lumped mesh (the stiffness switching at the nominal ends, the centre distance
+            at the gear centre applied to every pair at once).
         jump_threshold, jump_width : float
             As :meth:`add_gear_mesh`: relative size of a stiffness jump (1, of the mean
             mesh stiffness) that is an event, and the fraction of the mesh period (1)
@@ -810,6 +820,7 @@ class Model:
                 rack_tooth=rack_tooth,
                 errors=errors,
                 error_in_damping=error_in_damping,
+                geometric=geometric,
                 jump_threshold=jump_threshold,
                 jump_width=jump_width,
                 extra_terms=extra_terms,
@@ -843,6 +854,44 @@ class Model:
             self._core.gear_mesh_offset(_checks.name(element, "element"), x.ravel().tolist())
         )
         return out[:, 1].reshape(x.shape) if out.size else np.zeros(x.shape)
+
+    def rack_pair_clearance(self, element: str, pair: int, s: Any) -> Any:
+        """A geometric rack mesh's extra flank clearance of one tooth pair: ``sin α Δa_j``
+        of its rack tooth plus the relief ``D(s)`` of the tooth corner that carries the
+        contact before its entry and beyond the gear's tip (:meth:`add_rack_mesh`'s
+        ``geometric``), with its first two derivatives.
+
+        Parameters
+        ----------
+        element : str
+            A rack mesh.
+        pair : int
+            The tooth pair n (it meets rack tooth ``rack_tooth − n``).
+        s : float or array_like
+            The pair's local phase, rad of gear angle (0: the nominal start of contact).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``s.shape + (3,)``: the clearance (m) and its derivatives in s (m/rad,
+            m/rad²); zeros for a lumped mesh.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown or ``pair`` is not an integer.
+        """
+        x = np.asarray(s, dtype=float)
+        if isinstance(pair, bool) or not isinstance(pair, (int, np.integer)):
+            raise ValueError(f"pair must be an integer (a tooth pair), got {pair!r}")
+        n = int(pair)
+        out = np.asarray(
+            self._core.gear_mesh_pair_clearance(
+                _checks.name(element, "element"), n, x.ravel().tolist()
+            ),
+            dtype=float,
+        )
+        return out.reshape(x.shape + (3,))
 
     def gear_mesh_info(self, element: str) -> dict[str, Any]:
         """What the core made of a gear mesh: ``period`` (rad), ``contact_length``

@@ -430,6 +430,7 @@ class RackMesh(Element):
     rack_tooth: int = 0
     errors: Any = None  # gearcore.gears.RackErrors
     error_in_damping: bool = False
+    geometric: bool = False
     jump_threshold: float = 0.05
     jump_width: float = 0.02
     extra_terms: Iterable[Sequence[Any]] = ()
@@ -464,6 +465,7 @@ class RackMesh(Element):
         _set(self, "phase_offset", _checks.real(self.phase_offset, "phase_offset"))
         _set(self, "rack_tooth", gears._tooth(self.rack_tooth, "rack_tooth"))
         _set(self, "error_in_damping", _flag(self.error_in_damping, "error_in_damping"))
+        _set(self, "geometric", _flag(self.geometric, "geometric"))
         if self.errors is not None:
             if not isinstance(self.errors, gears.RackErrors):
                 raise ValueError(f"errors must be a gearcore.gears.RackErrors, got {self.errors!r}")

@@ -4,8 +4,11 @@ severity, peak acceleration and impacts, and the floating idler's reduction next
 paper's.
 
 The device is :func:`gearcore.presets.dual_idler_rack` (constant-speed descent at
-0.5 m/s, gravity preloading the meshes). The defect magnitudes are gearcore's choices
-(the paper plots them without numbers), fixed before any comparison; they sit in the
+0.5 m/s, gravity preloading the meshes), its rack meshes geometric
+(:data:`RACK_CONTACT`: the tooth corners carry the contact off the line of action, each
+rack tooth its own centre distance, as the paper's off-line meshing of §2.2). The
+defect magnitudes are gearcore's choices (the paper plots them without numbers), fixed
+before any comparison; they sit in the
 middle section of the rack (seed Fig. 5: standard sections either side), ahead of both
 idlers, so that both pass it during the run:
 
@@ -50,6 +53,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "CONDITIONS",
     "PAPER_REDUCTION_PCT",
+    "RACK_CONTACT",
     "REPLICATES",
     "RTOLS",
     "conditions",
@@ -82,6 +86,9 @@ RTOLS = (1e-6, 1e-8, 1e-10)  # the ensemble's default (1e-8) checked against bot
 # (V_s 0.6-4 mm/s): a real start is not known better. 1e-6 left the replicates of a
 # 1.2 s run too alike: their intervals missed the shift rtol 1e-6 -> 1e-10 causes.
 INITIAL_VELOCITY = 1e-3
+# The rack meshes' tooth ends (presets.dual_idler_rack's rack_contact): a defect is
+# off-line meshing, so geometry decides where a displaced tooth takes its load.
+RACK_CONTACT = "geometric"
 RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE = 11, 20e-6  # teeth 8-18, uniform +-20 µm
 
 
@@ -133,7 +140,9 @@ def _errors(condition: str, rng: Any) -> gears.RackErrors:
 def _device(condition: str, variant: str, rng: Any) -> Any:
     """One design of the ensemble (a module-level function: it pickles)."""
     errors = _errors(condition, rng)
-    return presets.dual_idler_rack(floating=variant == "floating", errors=errors, speed=SPEED)
+    return presets.dual_idler_rack(
+        floating=variant == "floating", errors=errors, speed=SPEED, rack_contact=RACK_CONTACT
+    )
 
 
 def _severity(sol: Any) -> float:
@@ -164,7 +173,9 @@ def _run_time(quick: bool) -> float:
 
 
 def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> dict[str, Any]:
-    m = presets.dual_idler_rack(floating=floating, errors=errors, speed=SPEED)
+    m = presets.dual_idler_rack(
+        floating=floating, errors=errors, speed=SPEED, rack_contact=RACK_CONTACT
+    )
     sol = simulate(m, t_end=t_end, dt=DT)
     sev = vibration_severity(sol, ("housing_x", "housing_y"))
     return {
@@ -671,11 +682,13 @@ def report(
             f"{'' if apart else ' (the intervals overlap: within the noise)'} here — "
             f"rigid V_s {_ci(up.mean, up.ci_low, up.ci_high, 3)} mm/s for a +0.1 mm "
             f"step against {_ci(down.mean, down.ci_low, down.ci_high, 3)} mm/s for "
-            "−0.1 mm. An increase opens the loaded flank by Δa sin α and the housing "
-            "drops onto the next contact; a decrease drives the flank Δa sin α into the "
-            f"loaded tooth at once, a force step of k Δa sin α = {jam / 1e3:.1f} kN in "
-            "the lumped linear mesh (the paper's solid contact and rack compliance, "
-            "absent here, would soften that interference)."
+            "−0.1 mm. An increase opens the loaded flank of the teeth beyond the joint "
+            "by Δa sin α: the tooth entering there takes no load until the housing has "
+            "dropped onto it, and the loaded pair ahead leaves alone. A decrease moves "
+            "the next tooth's flank Δa sin α into the gear's, but its tip corner meets "
+            "the gear's flank early, off the line of action, and the load builds up "
+            "over the corner's relief instead of as a step (in the lumped mesh it was a "
+            f"step of k Δa sin α = {jam / 1e3:.1f} kN, and the decrease excited more)."
         ]
     lines += [
         "",
@@ -695,11 +708,12 @@ def report(
         lines.append(f"| {c.replace('_', ' ')} | {dv:.4f} | {sim:.4f} | {ratio:.2f} |")
     lines += [
         "",
-        "The lumped mesh has no corner contact: an early tooth enters its pair "
-        "already loaded (a stiffness event), so its impacts are re-contacts after "
-        "separation, whose speed the dynamics set (the loop's misfit and the "
-        "backlash), not the corner geometry. The ratio is reported, not a "
-        "validation: reproducing Δv needs a contact model of the tooth corner.",
+        "The geometric mesh has the corner contact: an early tooth's corner touches "
+        "the gear's flank off the line of action and slides onto it, with the "
+        "relief's lever arm. The simulated approach speed is that of the dynamics, "
+        "not Eq. 4's rigid-body difference of normal velocities, which assumes the "
+        "bodies keep their nominal speeds through the switch: the ratio is reported, "
+        "not a validation.",
         "",
         "The paper's V_s comes from a finite-element housing excited by Adams joint "
         "loads (§3.3.3); here it is the lumped housing's own velocity, so the "
