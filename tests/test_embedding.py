@@ -218,7 +218,7 @@ def test_c_api_error_paths_through_ctypes(installed):
     matrix is in cpp/tests/test_c_api.cpp)."""
     prefix, _ = installed
     lib = _c_api(prefix)
-    assert lib.gearcore_api_version() == 3  # 3: rack meshes
+    assert lib.gearcore_api_version() == 4  # 4: geometric rack meshes
     assert lib.gearcore_model_create(None) == 1  # GEARCORE_ERROR_NULL_POINTER
     assert b"out is NULL" in lib.gearcore_last_error()
     model = ctypes.c_void_p()
@@ -237,7 +237,8 @@ def test_c_api_error_paths_through_ctypes(installed):
     assert b"not a live gearcore_model" in lib.gearcore_last_error()
 
 
-# A rack mesh through the installed C API (version 3), from a C89 program: the gear
+# A rack mesh through the installed C API (version 4), lumped and geometric, from a C89
+# program: the gear
 # rolling along a fixed rack with pitch deviations, a centre-distance step and a drift,
 # its carrier pushed after it. Its numbers are written from Python's (repr round-trips a
 # double exactly through a C literal), so the run must equal the Python binding's
@@ -297,6 +298,7 @@ int main(void) {
     g.centre_drifts = drifts;
     g.carrier = "carrier";
     g.normal = "normal";
+    g.geometric = GEOMETRIC;
     if (check(gearcore_model_add_rack_mesh(m, "mesh", "gear", &g), "add_rack_mesh") ||
         check(gearcore_options_init(&o), "options_init"))
         return 1;
@@ -317,7 +319,8 @@ int main(void) {
 """
 
 
-def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path):
+@pytest.mark.parametrize("geometric", [False, True])
+def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path, geometric):
     from gearcore import gears
 
     prefix, _ = installed
@@ -356,6 +359,7 @@ def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path)
         "PITCH_POINT_PHASE": repr(pair.pitch_point_phase),
         "FACE_WIDTH": repr(pair.face_width),
         "PHASE_OFFSET": repr(offset),
+        "GEOMETRIC": str(int(geometric)),
     }
     source = _RACK_C
     for key, value in numbers.items():
@@ -405,9 +409,13 @@ def test_c_program_builds_a_rack_mesh_as_the_python_binding(installed, tmp_path)
         phase_offset=offset,
         rack_tooth=2,
         errors=errors,
+        geometric=geometric,
     )
     sol = gc.simulate(m, 0.2, 1e-4)
     assert int(printed["samples"]) == len(sol.t)
-    assert int(printed["events"]) == len(sol.events) > 0  # the step and the pair entries
+    # Lumped: the step and the pair entries are events. Geometric: a pair's start of
+    # contact is its own surface, and the mesh stays in contact (no event listed).
+    assert int(printed["events"]) == len(sol.events)
+    assert (len(sol.events) > 0) != geometric
     assert float(printed["force"]) == sol.force("mesh")[-1]
     assert float(printed["carrier"]) == sol.position("carrier")[-1]

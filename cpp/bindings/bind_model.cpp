@@ -45,17 +45,19 @@ std::vector<gearcore::ClutchStage> to_stages(const std::vector<std::array<double
 std::string or_ground(const std::optional<std::string>& b) { return b ? *b : std::string(); }
 
 using Cubic = std::array<double, 4>;
-// Rows (side "pinion" | "gear", tooth, width m, k_unit N/m/m (0: default), depth m).
-using DefectRow = std::tuple<std::string, int, double, double, double>;
+// Rows (side "pinion" | "gear", tooth, width m, k_unit N/m/m (0: default), depth m,
+// start, end: the depth's extent, fractions of the path of contact; 0, 0: all of it).
+using DefectRow = std::tuple<std::string, int, double, double, double, double, double>;
 
 std::vector<gearcore::ToothDefect> to_defects(const std::vector<DefectRow>& rows) {
     std::vector<gearcore::ToothDefect> out;
     for (size_t k = 0; k < rows.size(); ++k) {
-        const auto& [side, tooth, width, k_unit, depth] = rows[k];
+        const auto& [side, tooth, width, k_unit, depth, start, end] = rows[k];
         if (side != "pinion" && side != "gear")
             throw std::invalid_argument("defects[" + std::to_string(k) +
                                         "]: gear must be 'pinion' or 'gear', got '" + side + "'");
-        out.push_back(gearcore::ToothDefect{side == "gear", tooth, width, k_unit, depth});
+        out.push_back(
+            gearcore::ToothDefect{side == "gear", tooth, width, k_unit, depth, start, end});
     }
     return out;
 }

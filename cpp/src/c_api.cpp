@@ -522,7 +522,8 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         require_count(g.n_defects, g.defects, "mesh.n_defects", "mesh.defects");
         for (int k = 0; k < g.n_defects; ++k) {
             const gearcore_tooth_defect& d = g.defects[k];
-            spec.defects.push_back({d.on_gear != 0, d.tooth, d.width, d.k_unit, d.depth});
+            spec.defects.push_back(
+                {d.on_gear != 0, d.tooth, d.width, d.k_unit, d.depth, d.start, d.end});
         }
         spec.face_width = g.face_width;
         spec.error_in_damping = g.error_in_damping != 0;
@@ -555,6 +556,7 @@ int gearcore_rack_mesh_init(gearcore_rack_mesh* mesh) {
         mesh->jump_threshold = d.jump_threshold;
         mesh->jump_width = d.jump_width;
         mesh->max_teeth = d.max_teeth;
+        mesh->geometric = d.geometric ? 1 : 0;
     });
 }
 
@@ -579,6 +581,7 @@ int gearcore_model_add_rack_mesh(gearcore_model* model, const char* name_, const
         spec.phase_offset = g.phase_offset;
         spec.rack_tooth = g.rack_tooth;
         spec.error_in_damping = g.error_in_damping != 0;
+        spec.geometric = g.geometric != 0;
         spec.jump_threshold = g.jump_threshold;
         spec.jump_width = g.jump_width;
         require_count(g.n_pitch_deviations, g.pitch_deviations, "mesh.n_pitch_deviations",

@@ -294,7 +294,20 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         require_finite(def.depth, "depth", at);
         const double k_unit = def.k_unit > 0.0 ? def.k_unit : k_pair_ / spec_.face_width;
         (def.on_gear ? dk_gear_ : dk_pinion_)[def.tooth] += def.width * k_unit;
-        (def.on_gear ? depth_gear_ : depth_pinion_)[def.tooth] += def.depth;
+        require_finite(def.start, "start", at);
+        require_finite(def.end, "end", at);
+        if (def.start == 0.0 && def.end == 0.0) {
+            (def.on_gear ? depth_gear_ : depth_pinion_)[def.tooth] += def.depth;
+        } else {
+            if (!(def.start >= 0.0 && def.start < def.end && def.end <= 1.0))
+                invalid(at +
+                        ": the pit's extent must satisfy 0 <= start < end <= 1 (fractions "
+                        "of the path of contact), got start " +
+                        format_value(def.start) + ", end " + format_value(def.end));
+            if (def.depth != 0.0)
+                pits_.push_back(
+                    {def.on_gear, def.tooth, def.depth, def.start * length_, def.end * length_});
+        }
     }
     double rho_min = 1.0;
     if (!spec_.defects.empty()) {
@@ -476,6 +489,29 @@ double GearMesh::tooth_error(long n) const {
     }
     if (!spec_.defects.empty()) e += depth_pinion_[i] + depth_gear_[g];
     return e;
+}
+
+void GearMesh::pit_depth(long n, double s, double* e, double* de, double* dde) const {
+    const long i = positive_mod(n, spec_.teeth_pinion), g = positive_mod(n, spec_.teeth_gear);
+    for (const Pit& pit : pits_) {
+        if ((pit.on_gear ? g : i) != pit.tooth || s <= pit.a || s >= pit.b) continue;
+        // C1 edges over a tenth of the extent each: the mating flank runs into the pit's
+        // far rim fast but without a jump of the error (which the damping would feel).
+        const double ramp = 0.1 * (pit.b - pit.a);
+        double h = 1.0, dh = 0.0, ddh = 0.0;
+        if (s < pit.a + ramp) {
+            smoothstep((s - pit.a) / ramp, &h, &dh, &ddh);
+            dh /= ramp;
+            ddh /= ramp * ramp;
+        } else if (s > pit.b - ramp) {
+            smoothstep((pit.b - s) / ramp, &h, &dh, &ddh);
+            dh = -dh / ramp;
+            ddh /= ramp * ramp;
+        }
+        *e += pit.depth * h;
+        *de += pit.depth * dh;
+        *dde += pit.depth * ddh;
+    }
 }
 
 double GearMesh::centre_deviation(long n) const {
@@ -660,6 +696,7 @@ void GearMesh::error_at(long n, double s, double* e, double* de, double* dde) co
     }
     own(s, e, de, dde);
     *e += tooth_error(n);
+    if (!pits_.empty()) pit_depth(n, s, e, de, dde);
 }
 
 int GearMesh::code_of(int mode) const { return static_cast<int>(positive_mod(mode, codes_)); }

@@ -498,13 +498,14 @@ TEST_CASE("C API: version and status names") {
 
 namespace {
 
-// A loaded gear pair with a rectangular-wave mesh (contact ratio 1.6), one tooth defect,
-// a pinion tooth error and a lateral pinion DOF: through the C API.
+// A loaded gear pair with a rectangular-wave mesh (contact ratio 1.6), one tooth defect
+// (a pit of 8 um over 30-60 % of the path of contact), a pinion tooth error and a lateral
+// pinion DOF: through the C API.
 struct MeshArrays {
     double knots[2] = {0.0, 1.6 * 2.0 * M_PI / 20.0};
     double stiffness[4] = {2e8, 0.0, 0.0, 0.0};
     double pinion_errors[20] = {};
-    gearcore_tooth_defect defect{0, 3, 4e-3, 0.0, 0.0};
+    gearcore_tooth_defect defect{0, 3, 4e-3, 0.0, 8e-6, 0.3, 0.6};
     MeshArrays() { pinion_errors[7] = 5e-6; }
 };
 
@@ -571,7 +572,7 @@ TEST_CASE("C API: a gear mesh equals the C++ core's, bit for bit") {
     s.backlash = 1e-4;
     s.damping = 400.0;
     s.pinion_errors.assign(arrays.pinion_errors, arrays.pinion_errors + 20);
-    s.defects = {{false, 3, 4e-3, 0.0, 0.0}};
+    s.defects = {{false, 3, 4e-3, 0.0, 8e-6, 0.3, 0.6}};
     s.face_width = 0.02;
     m.add_gear_mesh("mesh", "pinion", "gear", s, "pinion_y", "");
 
@@ -723,7 +724,7 @@ gearcore_model* rack_model_c() {
 }  // namespace
 
 TEST_CASE("C API: a rack mesh equals the C++ core's, bit for bit") {
-    CHECK(gearcore_api_version() == 3);
+    CHECK(gearcore_api_version() == 4);
     RackArrays arrays;
     gearcore_rack_mesh g;
     fill_rack(g, arrays);
@@ -801,6 +802,7 @@ TEST_CASE("C API: rack mesh arguments are checked") {
     CHECK(fresh.jump_threshold == defaults.jump_threshold);
     CHECK(fresh.jump_width == defaults.jump_width);
     CHECK(fresh.max_teeth == defaults.max_teeth);
+    CHECK(fresh.geometric == 0);
     CHECK(fresh.law == GEARCORE_LAW_ELASTOBACKLASH);
     CHECK(fresh.knots == nullptr);
     CHECK(fresh.rack == nullptr);

@@ -299,6 +299,32 @@ TEST_CASE("defect: the damaged pair's stiffness scaled by 1 - f/b") {
     CHECK(g.mesh_stiffness(5.3 * p) == doctest::Approx(1.75 * 2e8));  // with pair 4
 }
 
+TEST_CASE("defect: a pit's depth over its extent only, with C1 edges; its validation") {
+    GearMeshSpec s = spec_for(rectangular(2e8, 1.6, 20));
+    s.defects = {ToothDefect{false, 5, 0.005, 0.0, 10e-6, 0.25, 0.75}};
+    GearMesh g("m", 0, 1, s);
+    const double length = g.contact_length();
+    auto error_of = [&](long n, double frac) {
+        // The error through the flank surface g = delta - e - b/2 at delta = 0.
+        LawInput in;
+        in.phase = n * g.period() + frac * length;
+        std::vector<double> surf(g.num_surfaces());
+        g.surfaces(in, surf.data());
+        const int slot = static_cast<int>(((n % g.slots()) + g.slots()) % g.slots());
+        return -surf[g.num_phase() + 2 * slot] - 0.5 * s.backlash;
+    };
+    CHECK(error_of(5, 0.5) == doctest::Approx(10e-6));       // inside: the full depth
+    CHECK(error_of(5, 0.2) == 0.0);                          // before the pit
+    CHECK(error_of(5, 0.8) == 0.0);                          // after it
+    CHECK(error_of(6, 0.5) == 0.0);                          // another tooth
+    CHECK(error_of(5 + 20, 0.5) == doctest::Approx(10e-6));  // the same tooth a turn later
+    const double edge = error_of(5, 0.25 + 0.025);           // mid-ramp: half the depth
+    CHECK(edge == doctest::Approx(5e-6));
+    s.defects = {ToothDefect{false, 5, 0.005, 0.0, 10e-6, 0.6, 0.4}};
+    CHECK_THROWS_WITH_AS(GearMesh("m", 0, 1, s), doctest::Contains("0 <= start < end <= 1"),
+                         std::invalid_argument);
+}
+
 TEST_CASE("network: the phase column of the Jacobian against finite differences") {
     Model m;
     m.add_inertia("motor", 0.01);

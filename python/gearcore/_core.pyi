@@ -24,8 +24,9 @@ _Harmonics: TypeAlias = Sequence[Sequence[_Float]]
 # std::vector<std::array<double, 4>> rows: clutch stages (end_angle rad, stiffness N m/rad,
 # friction N m, damping N m s/rad) or cubic spline pieces (c0, c1, c2, c3).
 _Rows4: TypeAlias = Sequence[Sequence[_Float]]
-# Tooth defects: (side "pinion" | "gear", tooth, width m, k_unit N/m/m (0: default), depth m).
-_Defect: TypeAlias = tuple[str, _Int, _Float, _Float, _Float]
+# Tooth defects: (side "pinion" | "gear", tooth, width m, k_unit N/m/m (0: default), depth m,
+# start, end: the depth's extent as fractions of the path of contact, 0, 0: all of it).
+_Defect: TypeAlias = tuple[str, _Int, _Float, _Float, _Float, _Float, _Float]
 # A 1-D input (a float statistic) or an N-D one (an array of the other axes).
 _Values: TypeAlias = float | npt.NDArray[np.float64]
 _Counts: TypeAlias = int | npt.NDArray[np.int64]

@@ -116,12 +116,19 @@ struct MeshOffset {
 };
 
 // A localized tooth defect (pit, spall) of width `width` (m) across the face on one tooth.
+// Its depth is material missing: added to the error of the tooth's pairs, over the whole
+// contact (start = end = 0) or over the pit's extent on the flank only, [start, end] as
+// fractions of the path of contact (0: the start of contact, near the driving pinion's
+// root and the gear's tip; 1: its end), its edges C1 ramps over a tenth of the extent
+// each. The stiffness loss width k_unit holds over the tooth's whole contact.
 struct ToothDefect {
     bool on_gear = false;  // false: pinion tooth
     int tooth = 0;
     double width = 0.0;   // m, 0 < width <= face width
     double k_unit = 0.0;  // N/m per m of face width lost; 0: k_pair / face_width
-    double depth = 0.0;   // m, added to the error of every pair the tooth is in
+    double depth = 0.0;   // m, added to the error of the tooth's pairs
+    double start = 0.0;   // the pit's extent (fractions of the path of contact);
+    double end = 0.0;     // start = end = 0: the whole contact
 };
 
 struct GearMeshSpec {
@@ -263,6 +270,14 @@ private:
     double k_mean_ = 0.0, k_pair_ = 0.0;
     std::vector<double> phase_points_;  // sorted in [0, p)
     std::vector<double> dk_pinion_, dk_gear_, depth_pinion_, depth_gear_;
+    // Pits with a flank extent: depth over local phases [a, b] of the tooth's pairs.
+    struct Pit {
+        bool on_gear;
+        int tooth;
+        double depth, a, b;
+    };
+    std::vector<Pit> pits_;
+    void pit_depth(long n, double s, double* e, double* de, double* dde) const;
     int bridged_ = 0;
     long codes_ = 1;        // 2 K, or 1 without phase events
     long flank_codes_ = 1;  // 3^S

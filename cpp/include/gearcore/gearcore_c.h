@@ -48,8 +48,10 @@
 extern "C" {
 #endif
 
-/* 2: gearcore_simulate_polled, gear meshes; 3: rack meshes (gearcore_model_add_rack_mesh) */
-#define GEARCORE_C_API_VERSION 3
+/* 2: gearcore_simulate_polled, gear meshes; 3: rack meshes (gearcore_model_add_rack_mesh);
+ * 4: geometric rack meshes (gearcore_rack_mesh.geometric), pits with a flank extent
+ * (gearcore_tooth_defect.start, end) */
+#define GEARCORE_C_API_VERSION 4
 
 /* Status codes. */
 #define GEARCORE_OK 0
@@ -195,6 +197,8 @@ typedef struct gearcore_tooth_defect {
     double width;  /* m, 0 < width <= face_width */
     double k_unit; /* N/m per m of face width lost; 0: the pair's stiffness / face_width */
     double depth;  /* m, added to the error of every pair the tooth is in (0: none) */
+    double start;  /* the depth's extent on the flank, fractions of the path of contact */
+    double end;    /* (0 <= start < end <= 1); start = end = 0: the whole contact */
 } gearcore_tooth_defect;
 
 /* A gear mesh (see gearcore/gear_mesh.hpp): the tooth pairs in contact, each with its own
@@ -303,6 +307,8 @@ typedef struct gearcore_rack_mesh {
     int n_extra_terms;           /* default none */
     const gearcore_mesh_term* extra_terms;
     long max_teeth; /* the widest span of deviated rack teeth (default 100000) */
+    int geometric;  /* nonzero: tooth ends from geometry, the centre distance per rack
+                       tooth (gearcore/gear_mesh.hpp; default 0, the lumped mesh) */
 } gearcore_rack_mesh;
 
 /* The defaults listed in gearcore_rack_mesh (geometry and profile zero/NULL). */

@@ -1,0 +1,63 @@
+"""The cost of fidelity (issue 25): the dual-idler rack (gc.presets.dual_idler_rack, rigid,
+constant-speed descent, the rack study's 1.21 s run) with geometric tooth ends
+(rack_contact="geometric": corner contact, the centre distance per rack tooth) against the
+lumped mesh, on a perfect rack and with the study's +0.1 mm centre-distance step. Five
+interleaved rounds; medians of the time per simulated second, and the ratio geometric /
+lumped measured in the same round; the solver's steps and events of one run.
+Correctness: a perfect rack's severity agrees between the meshes within 10 % (their
+entries differ: the geometric pair takes its load over the corner's relief).
+
+    bash tools/dev.sh bench -k rack_contact -s
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import gearcore as gc
+from gearcore import gears
+from gearcore.severity import vibration_severity
+from gearcore.studies import rack_defects
+
+ROUNDS = 5
+
+
+def _model(contact: str, step: float):
+    pitch = gc.presets.dual_idler_geometry()["rack"].pitch
+    errors = gears.RackErrors(pitch)
+    if step:
+        errors = errors.with_centre_distance_step(rack_defects.DEFECT_TOOTH, step)
+    return gc.presets.dual_idler_rack(errors=errors, speed=rack_defects.SPEED, rack_contact=contact)
+
+
+def test_geometric_rack_mesh_against_the_lumped_one():
+    t_end = rack_defects._run_time(False)
+    cases = [(c, s) for s in (0.0, 0.1e-3) for c in ("lumped", "geometric")]
+    models = {case: _model(*case) for case in cases}
+    times: dict[tuple[str, float], list[float]] = {case: [] for case in cases}
+    runs = {}
+    for _ in range(ROUNDS):
+        for case in cases:
+            t = time.perf_counter()
+            sol = gc.simulate(models[case], t_end=t_end, dt=rack_defects.DT)
+            times[case].append((time.perf_counter() - t) / t_end)
+            runs[case] = sol
+    severity = {
+        case: vibration_severity(runs[case], ("housing_x", "housing_y"))["V_s"] for case in cases
+    }
+    perfect = severity[("geometric", 0.0)] / severity[("lumped", 0.0)]
+    assert abs(perfect - 1.0) < 0.1, perfect
+    print(f"\ndual-idler rack, rigid, {t_end} s per run, {ROUNDS} rounds (medians)")
+    print("| rack | mesh | s per simulated s | geometric / lumped | steps | events | V_s mm/s |")
+    print("|---|---|---|---|---|---|---|")
+    for case in cases:
+        contact, step = case
+        lumped = times[("lumped", step)]
+        ratio = statistics.median(g / lp for g, lp in zip(times[case], lumped))
+        stats = runs[case].stats
+        print(
+            f"| {'+0.1 mm step' if step else 'perfect'} | {contact} | "
+            f"{statistics.median(times[case]):.3f} | {ratio:.2f} | {stats['steps']} | "
+            f"{len(runs[case].events)} | {severity[case]:.3f} |"
+        )
