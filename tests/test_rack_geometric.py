@@ -120,8 +120,8 @@ def test_corner_relief_matches_the_geometry():
     # involute is still above the base circle; beyond, it is the flank's root end).
     u_entry = np.linspace(0.01, 0.1, 10) * p
     u = np.linspace(0.02, 0.2, 10) * p
-    entry = m.rack_pair_clearance("mesh", 0, -u_entry)[:, 0]
-    tip = m.rack_pair_clearance("mesh", 0, length + u)[:, 0]
+    entry = m.mesh_pair_clearance("mesh", 0, -u_entry)[:, 0]
+    tip = m.mesh_pair_clearance("mesh", 0, length + u)[:, 0]
     assert entry[-1] > 8e-5
     ref_entry = [_entry_relief(idler, pair, -x) for x in u_entry]
     ref_tip = [_tip_relief(idler, pair, x) for x in u]
@@ -129,7 +129,7 @@ def test_corner_relief_matches_the_geometry():
     np.testing.assert_allclose(tip, ref_tip, rtol=0, atol=1e-10)
     assert np.all(np.diff(entry) > 0) and np.all(np.diff(tip) > 0)  # grows off the line
     # On the line of action: no relief; continuous with zero slope at both switches.
-    inside = m.rack_pair_clearance("mesh", 0, [0.0, 0.5 * length, length])
+    inside = m.mesh_pair_clearance("mesh", 0, [0.0, 0.5 * length, length])
     np.testing.assert_array_equal(inside[:, :2], 0.0)
 
 
@@ -141,9 +141,9 @@ def test_corner_relief_derivatives():
     p, length = info["period"], info["contact_length"]
     h = 1e-5
     for s in (-0.15 * p, -0.05 * p, length + 0.05 * p, length + 0.15 * p):
-        w, dw, ddw = m.rack_pair_clearance("mesh", 0, s)
-        lo, hi = m.rack_pair_clearance("mesh", 0, [s - h, s + h])[:, 0]
-        d_lo, d_hi = m.rack_pair_clearance("mesh", 0, [s - h, s + h])[:, 1]
+        w, dw, ddw = m.mesh_pair_clearance("mesh", 0, s)
+        lo, hi = m.mesh_pair_clearance("mesh", 0, [s - h, s + h])[:, 0]
+        d_lo, d_hi = m.mesh_pair_clearance("mesh", 0, [s - h, s + h])[:, 1]
         assert dw == pytest.approx((hi - lo) / (2 * h), rel=1e-6, abs=1e-12)
         assert ddw == pytest.approx((d_hi - d_lo) / (2 * h), rel=1e-6, abs=1e-9)
 
@@ -160,10 +160,10 @@ def test_centre_distance_is_carried_per_rack_tooth():
     length = m.gear_mesh_info("mesh")["contact_length"]
     mid = 0.5 * length
     for n, expected in ((-5, step), (0, step), (3, step), (4, 0.0), (9, 0.0)):
-        w = m.rack_pair_clearance("mesh", n, mid)[0]
+        w = m.mesh_pair_clearance("mesh", n, mid)[0]
         assert w == pytest.approx(math.sin(alpha) * expected, abs=1e-18)
     s0 = step / (idler.base_radius * math.sin(alpha))
-    at_entry = m.rack_pair_clearance("mesh", 3, [s0 - 1e-4, s0 + 1e-4])[:, 0]
+    at_entry = m.mesh_pair_clearance("mesh", 3, [s0 - 1e-4, s0 + 1e-4])[:, 0]
     assert at_entry[0] > math.sin(alpha) * step and at_entry[1] == pytest.approx(
         math.sin(alpha) * step, abs=1e-18
     )

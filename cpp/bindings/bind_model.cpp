@@ -284,7 +284,8 @@ void bind_model(py::module_& m) {
                const std::vector<double>& pinion_errors, const std::vector<double>& gear_errors,
                const std::vector<DefectRow>& defects, double face_width, bool error_in_damping,
                double jump_threshold, double jump_width, const std::string& lateral_pinion,
-               const std::string& lateral_gear) {
+               const std::string& lateral_gear, bool geometric, double pressure_angle,
+               double contact_start) {
                 gearcore::GearMeshSpec spec;
                 spec.base_radius_pinion = r_pinion;
                 spec.base_radius_gear = r_gear;
@@ -302,6 +303,9 @@ void bind_model(py::module_& m) {
                 spec.error_in_damping = error_in_damping;
                 spec.jump_threshold = jump_threshold;
                 spec.jump_width = jump_width;
+                spec.geometric = geometric;
+                spec.pressure_angle = pressure_angle;
+                spec.contact_start = contact_start;
                 self.add_gear_mesh(name, pinion, gear, std::move(spec), lateral_pinion,
                                    lateral_gear);
             },
@@ -311,7 +315,9 @@ void bind_model(py::module_& m) {
             py::arg("law"), py::arg("phase_offset"), py::arg("pinion_errors"),
             py::arg("gear_errors"), py::arg("defects"), py::arg("face_width"),
             py::arg("error_in_damping"), py::arg("jump_threshold"), py::arg("jump_width"),
-            py::arg("lateral_pinion"), py::arg("lateral_gear"))
+            py::arg("lateral_pinion"), py::arg("lateral_gear"), py::kw_only(),
+            py::arg("geometric") = false, py::arg("pressure_angle") = 0.0,
+            py::arg("contact_start") = 0.0)
         .def(
             // A gear or rack mesh with terms of any coefficient (a rack's and its
             // carrier's translations, a floating shaft's slider DOFs): the GearMesh built
@@ -327,7 +333,8 @@ void bind_model(py::module_& m) {
                const std::vector<double>& offset_knots, const std::vector<Cubic>& offset_error,
                const std::vector<Cubic>& offset_backlash, const std::vector<DefectRow>& defects,
                double face_width, bool error_in_damping, double jump_threshold, double jump_width,
-               const std::vector<std::pair<std::string, double>>& terms) {
+               const std::vector<std::pair<std::string, double>>& terms, bool geometric,
+               double pressure_angle, double contact_start) {
                 gearcore::GearMeshSpec spec;
                 spec.base_radius_pinion = r_pinion;
                 spec.base_radius_gear = r_gear;
@@ -349,6 +356,9 @@ void bind_model(py::module_& m) {
                 spec.error_in_damping = error_in_damping;
                 spec.jump_threshold = jump_threshold;
                 spec.jump_width = jump_width;
+                spec.geometric = geometric;
+                spec.pressure_angle = pressure_angle;
+                spec.contact_start = contact_start;
                 for (const auto& [dof, coef] : terms)
                     spec.lateral.push_back({self.dof_index(dof), coef});
                 const int ip = self.dof_index(pinion);
@@ -363,7 +373,9 @@ void bind_model(py::module_& m) {
             py::arg("gear_errors"), py::arg("rack_errors"), py::arg("rack_first_tooth"),
             py::arg("offset_knots"), py::arg("offset_error"), py::arg("offset_backlash"),
             py::arg("defects"), py::arg("face_width"), py::arg("error_in_damping"),
-            py::arg("jump_threshold"), py::arg("jump_width"), py::arg("terms"))
+            py::arg("jump_threshold"), py::arg("jump_width"), py::arg("terms"), py::kw_only(),
+            py::arg("geometric") = false, py::arg("pressure_angle") = 0.0,
+            py::arg("contact_start") = 0.0)
         .def("add_rack_mesh", &Model::add_rack_mesh, py::arg("name"), py::arg("gear"),
              py::arg("spec"))
         .def(

@@ -529,6 +529,9 @@ int gearcore_model_add_gear_mesh(gearcore_model* model, const char* name_, const
         spec.error_in_damping = g.error_in_damping != 0;
         spec.jump_threshold = g.jump_threshold;
         spec.jump_width = g.jump_width;
+        spec.geometric = g.geometric != 0;
+        spec.pressure_angle = g.pressure_angle;
+        spec.contact_start = g.contact_start;
         m.add_gear_mesh(name(name_, "name"), name(pinion, "pinion"), name(gear, "gear"),
                         std::move(spec), optional_name(lateral_pinion),
                         optional_name(lateral_gear));

@@ -71,6 +71,27 @@ Flank flank(double p, double r, double k, double c, ContactLaw law) {
     return {2.0 * fc, 2.0 * k, 0.0, 2.0 * p, 0.0};
 }
 
+// The involute parameter F(X) = beta + l / r_b of a point X = a m + b n relative to a base
+// circle of radius rb at the origin (X = r_b m(beta) + l n(beta), n(beta) the
+// counter-clockwise tangent: F is constant on that circle's involutes, F = l / r_b on the
+// tangent line through (r_b, 0)), along a path a(u), b(u) given with its first two
+// derivatives, and F's first two u-derivatives.
+void involute_parameter(double a, double a1, double a2, double b, double b1, double b2, double rb,
+                        double* f, double* f1, double* f2) {
+    const double rho2 = a * a + b * b, rho2_1 = 2.0 * (a * a1 + b * b1);
+    const double rho2_2 = 2.0 * (a1 * a1 + a * a2 + b1 * b1 + b * b2);
+    const double cross = a * b1 - b * a1, cross1 = a * b2 - b * a2;
+    const double angle = std::atan2(b, a), angle1 = cross / rho2,
+                 angle2 = cross1 / rho2 - cross * rho2_1 / (rho2 * rho2);
+    const double l = std::sqrt(std::max(rho2 - rb * rb, 0.0));
+    const double l1 = rho2_1 / (2.0 * l), l2 = (0.5 * rho2_2 - l1 * l1) / l;
+    const double tangent = std::atan2(l, rb), tangent1 = rb * l1 / rho2,
+                 tangent2 = rb * (l2 * rho2 - l1 * rho2_1) / (rho2 * rho2);
+    *f = angle - tangent + l / rb;
+    *f1 = angle1 - tangent1 + l1 / rb;
+    *f2 = angle2 - tangent2 + l2 / rb;
+}
+
 // The relief of a rack tooth's tip corner against the gear's involute (gear_mesh.hpp),
 // u = s - s0 <= 0 of rolling before the corner reaches the line of action at l0 (m from
 // the base tangency point), and its first two u-derivatives. In the frame (m, n) of the
@@ -79,22 +100,53 @@ Flank flank(double p, double r, double k, double c, ContactLaw law) {
 void rack_corner_relief(double rb, double alpha, double l0, double u, double* d, double* dd,
                         double* ddd) {
     const double r = rb / std::cos(alpha);
-    const double a = rb - r * u * std::sin(alpha), b = l0 + r * u * std::cos(alpha);
     const double a1 = -r * std::sin(alpha), b1 = r * std::cos(alpha);
-    const double rho2 = a * a + b * b, rho2_1 = 2.0 * (a * a1 + b * b1), rho2_2 = 2.0 * r * r;
-    const double cross = a * b1 - b * a1;  // (angle of the corner)' * rho^2
-    const double angle = std::atan2(b, a), angle1 = cross / rho2,
-                 angle2 = -cross * rho2_1 / (rho2 * rho2);
-    const double l = std::sqrt(std::max(rho2 - rb * rb, 0.0));
-    const double l1 = rho2_1 / (2.0 * l), l2 = (rho2_2 - 2.0 * l1 * l1) / (2.0 * l);
-    const double tangent = std::atan2(l, rb), tangent1 = rb * l1 / rho2,
-                 tangent2 = rb * (l2 * rho2 - l1 * rho2_1) / (rho2 * rho2);
-    // F = beta + l / r_b, beta = angle - tangent.
-    const double f = angle - tangent + l / rb, f1 = angle1 - tangent1 + l1 / rb,
-                 f2 = angle2 - tangent2 + l2 / rb;
+    double f, f1, f2;
+    involute_parameter(rb + a1 * u, a1, 0.0, l0 + b1 * u, b1, 0.0, rb, &f, &f1, &f2);
     *d = rb * f - l0 - rb * u;
     *dd = rb * f1 - rb;
     *ddd = rb * f2;
+}
+
+// Gear pairs, in the frame (m, n) of the pinion's base tangency point T1 (pinion centre
+// O1 at the origin, T1 = r_b1 m, the gear's centre O2 = (r_b1 + r_b2) m + T1T2 n, T1T2 =
+// (r_b1 + r_b2) tan(alpha) the line of action between the base circles).
+// Before entry, u = s <= 0: the gear's tip corner, on the line of action at l_start when
+// u = 0, turning clockwise about O2 by (r_b1 / r_b2) u, against the pinion's involute:
+// D = r_b1 F1(Q) - l_start - r_b1 u.
+void gear_entry_relief(double rb1, double rb2, double alpha, double l_start, double u, double* d,
+                       double* dd, double* ddd) {
+    const double t12 = (rb1 + rb2) * std::tan(alpha);
+    const double ox = rb1 + rb2, oy = t12;
+    const double qa = rb1 - ox, qb = l_start - oy;  // the corner from O2 at u = 0
+    const double g = rb1 / rb2, th = g * u, c = std::cos(th), sn = std::sin(th);
+    const double a = ox + qa * c + qb * sn, b = oy - qa * sn + qb * c;
+    const double a1 = g * (-qa * sn + qb * c), b1 = g * (-qa * c - qb * sn);
+    const double a2 = -g * g * (qa * c + qb * sn), b2 = -g * g * (-qa * sn + qb * c);
+    double f, f1, f2;
+    involute_parameter(a, a1, a2, b, b1, b2, rb1, &f, &f1, &f2);
+    *d = rb1 * f - l_start - rb1 * u;
+    *dd = rb1 * f1 - rb1;
+    *ddd = rb1 * f2;
+}
+
+// Beyond the pinion's tip, u = s - L >= 0: its tip corner K, on the line of action at
+// l_end when u = 0, turning counter-clockwise about O1 by u, against the gear's involute:
+// D = r_b2 (F2(K) - F2(C)), F2 the gear's involute parameter, read in the frame turned by
+// pi about O2 (X' = O2 - X, where the gear's tangency point is (r_b2, 0)), and on the line
+// of action F2(C) = (T1T2 - l_end - r_b1 u) / r_b2.
+void gear_tip_relief(double rb1, double rb2, double alpha, double l_end, double u, double* d,
+                     double* dd, double* ddd) {
+    const double t12 = (rb1 + rb2) * std::tan(alpha);
+    const double c = std::cos(u), sn = std::sin(u);
+    const double kx = rb1 * c - l_end * sn, ky = rb1 * sn + l_end * c;
+    const double kx1 = -rb1 * sn - l_end * c, ky1 = rb1 * c - l_end * sn;
+    const double a = rb1 + rb2 - kx, b = t12 - ky;
+    double f, f1, f2;
+    involute_parameter(a, -kx1, kx, b, -ky1, ky, rb2, &f, &f1, &f2);  // K'' = -K
+    *d = rb2 * f - (t12 - l_end) + rb1 * u;
+    *dd = rb2 * f1 + rb1;
+    *ddd = rb2 * f2;
 }
 
 // The relief of the gear's tip corner against the rack's flank, u = s - L >= 0 beyond the
@@ -227,7 +279,6 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
     slots_ = static_cast<int>(std::floor(length_ / period_ * (1.0 + 1e-12))) + 2;
     gap_ = slots_ * period_ - length_;
     if (spec_.geometric) {
-        if (!spec_.rack) invalid(where + ": geometric tooth ends are implemented for racks only");
         if (!spec_.offset.knots.empty())
             invalid(where +
                     ": a geometric mesh carries its centre distance per rack tooth "
@@ -237,6 +288,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
             invalid(where + ": pressure_angle must lie in (0, pi/2) rad, got " +
                     format_value(spec_.pressure_angle));
         require_positive(spec_.contact_start, "contact_start", where);
+        if (!spec_.rack && !spec_.rack_centre.empty())
+            invalid(where + ": rack_centre is a rack's (per rack tooth); a gear pair has none");
         double worst_closer = 0.0;
         for (double x : spec_.rack_centre) {
             require_finite(x, "rack_centre", where);
@@ -250,17 +303,37 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         if (!(l0 > 0.0))
             invalid(where + ": a rack tooth " + format_value(worst_closer) +
                     " m closer to the gear would start contact before the base tangency point");
+        if (!spec_.rack) {
+            // The path of contact must end before the gear's base tangency point.
+            const double t12 = (rb + spec_.base_radius_gear) * std::tan(spec_.pressure_angle);
+            const double l_end = spec_.contact_start + rb * length_;
+            if (!(l_end < t12))
+                invalid(where + ": the path of contact (from " + format_value(spec_.contact_start) +
+                        " to " + format_value(l_end) +
+                        " m from the pinion's base tangency point) must end before the "
+                        "gear's, at " +
+                        format_value(t12) + " m (interference)");
+        }
         const double need = kGeometricApproach + sa * worst_closer;
         const int first_slots = slots_;
         for (;;) {
-            // The blend starts a quarter gap outside the profile; the closest tooth enters
-            // earliest, s0 = -worst_closer / (r_b sin(alpha)).
+            // The blend starts a quarter gap outside the profile; the closest rack tooth
+            // enters earliest, s0 = -worst_closer / (r_b sin(alpha)).
             const double quarter = 0.25 * gap_;
             double d_entry, d_exit, unused1, unused2;
-            rack_corner_relief(rb, spec_.pressure_angle, l0, -quarter + worst_closer / (rb * sa),
-                               &d_entry, &unused1, &unused2);
-            gear_corner_relief(rb, spec_.contact_start + rb * length_, quarter, &d_exit, &unused1,
-                               &unused2);
+            if (spec_.rack) {
+                rack_corner_relief(rb, spec_.pressure_angle, l0,
+                                   -quarter + worst_closer / (rb * sa), &d_entry, &unused1,
+                                   &unused2);
+                gear_corner_relief(rb, spec_.contact_start + rb * length_, quarter, &d_exit,
+                                   &unused1, &unused2);
+            } else {
+                gear_entry_relief(rb, spec_.base_radius_gear, spec_.pressure_angle,
+                                  spec_.contact_start, -quarter, &d_entry, &unused1, &unused2);
+                gear_tip_relief(rb, spec_.base_radius_gear, spec_.pressure_angle,
+                                spec_.contact_start + rb * length_, quarter, &d_exit, &unused1,
+                                &unused2);
+            }
             if (std::min(d_entry, d_exit) >= need) break;
             if (slots_ >= first_slots + 4)
                 invalid(where + ": the tooth corners' relief stays below " + format_value(need) +
@@ -527,7 +600,14 @@ void GearMesh::raw_clearance(long n, double s, double* w, double* dw, double* dd
     *w = sa * da;
     *dw = *ddw = 0.0;
     double d = 0.0, dd = 0.0, ddd = 0.0;
-    if (s < s0) {
+    if (!spec_.rack) {
+        const double rb2 = spec_.base_radius_gear;
+        if (s < 0.0)
+            gear_entry_relief(rb, rb2, spec_.pressure_angle, spec_.contact_start, s, &d, &dd, &ddd);
+        else if (s > length_)
+            gear_tip_relief(rb, rb2, spec_.pressure_angle, spec_.contact_start + rb * length_,
+                            s - length_, &d, &dd, &ddd);
+    } else if (s < s0) {
         rack_corner_relief(rb, spec_.pressure_angle, spec_.contact_start + da / sa, s - s0, &d, &dd,
                            &ddd);
     } else if (s > length_) {

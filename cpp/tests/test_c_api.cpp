@@ -547,67 +547,77 @@ gearcore_model* loaded_pair_c(const gearcore_gear_mesh& g) {
 }  // namespace
 
 TEST_CASE("C API: a gear mesh equals the C++ core's, bit for bit") {
-    MeshArrays arrays;
-    gearcore_gear_mesh g;
-    fill_mesh(g, arrays);
-    gearcore_model* cm = loaded_pair_c(g);
+    // Lumped, then geometric (contact starting 5 mm from the pinion's base tangency point).
+    for (const bool geometric : {false, true}) {
+        MeshArrays arrays;
+        gearcore_gear_mesh g;
+        fill_mesh(g, arrays);
+        g.geometric = geometric ? 1 : 0;
+        g.pressure_angle = 20.0 * M_PI / 180.0;
+        g.contact_start = 0.005;
+        gearcore_model* cm = loaded_pair_c(g);
 
-    gearcore::Model m;  // the same model through the C++ API
-    m.add_inertia("pinion", 2e-3);
-    m.add_inertia("gear", 5e-3);
-    m.add_mass("pinion_y", 2.0);
-    m.set_speed("pinion", 100.0);
-    m.set_speed("gear", 100.0 * 20.0 / 31.0);
-    m.add_spring("bearing", "pinion_y", "", 5e8, 300.0);
-    m.add_load("drive", "pinion", 20.0, {});
-    m.add_load("brake", "gear", -31.0, {});
-    gearcore::GearMeshSpec s;
-    s.base_radius_pinion = 0.03;
-    s.base_radius_gear = 0.0465;
-    s.teeth_pinion = 20;
-    s.teeth_gear = 31;
-    s.profile.knots = {arrays.knots[0], arrays.knots[1]};
-    s.profile.stiffness = {{2e8, 0.0, 0.0, 0.0}};
-    s.profile.error = {{0.0, 0.0, 0.0, 0.0}};
-    s.backlash = 1e-4;
-    s.damping = 400.0;
-    s.pinion_errors.assign(arrays.pinion_errors, arrays.pinion_errors + 20);
-    s.defects = {{false, 3, 4e-3, 0.0, 8e-6, 0.3, 0.6}};
-    s.face_width = 0.02;
-    m.add_gear_mesh("mesh", "pinion", "gear", s, "pinion_y", "");
+        gearcore::Model m;  // the same model through the C++ API
+        m.add_inertia("pinion", 2e-3);
+        m.add_inertia("gear", 5e-3);
+        m.add_mass("pinion_y", 2.0);
+        m.set_speed("pinion", 100.0);
+        m.set_speed("gear", 100.0 * 20.0 / 31.0);
+        m.add_spring("bearing", "pinion_y", "", 5e8, 300.0);
+        m.add_load("drive", "pinion", 20.0, {});
+        m.add_load("brake", "gear", -31.0, {});
+        gearcore::GearMeshSpec s;
+        s.base_radius_pinion = 0.03;
+        s.base_radius_gear = 0.0465;
+        s.teeth_pinion = 20;
+        s.teeth_gear = 31;
+        s.profile.knots = {arrays.knots[0], arrays.knots[1]};
+        s.profile.stiffness = {{2e8, 0.0, 0.0, 0.0}};
+        s.profile.error = {{0.0, 0.0, 0.0, 0.0}};
+        s.backlash = 1e-4;
+        s.damping = 400.0;
+        s.pinion_errors.assign(arrays.pinion_errors, arrays.pinion_errors + 20);
+        s.defects = {{false, 3, 4e-3, 0.0, 8e-6, 0.3, 0.6}};
+        s.face_width = 0.02;
+        s.geometric = geometric;
+        s.pressure_angle = g.pressure_angle;
+        s.contact_start = g.contact_start;
+        m.add_gear_mesh("mesh", "pinion", "gear", s, "pinion_y", "");
 
-    gearcore_options opt;
-    gearcore_options_init(&opt);
-    opt.t_end = 0.05;
-    opt.dt = 1e-4;
-    gearcore_solution* sol = nullptr;
-    REQUIRE(gearcore_simulate(cm, &opt, &sol) == GEARCORE_OK);
-    gearcore::SimulationOptions o;
-    o.t_end = 0.05;
-    o.dt = 1e-4;
-    const gearcore::Solution ref = gearcore::simulate(m, o);
-    REQUIRE(ref.ok());
-    const double *force = nullptr, *speed = nullptr;
-    REQUIRE(gearcore_solution_force(sol, "mesh", &force) == GEARCORE_OK);
-    REQUIRE(gearcore_solution_signal(sol, "gear", GEARCORE_VELOCITY, &speed) == GEARCORE_OK);
-    long n = 0;
-    REQUIRE(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
-    REQUIRE(n == ref.filled);
-    const int e = m.element_index("mesh"), d = m.dof_index("gear");
-    bool same = true;
-    double peak = 0.0;
-    for (long k = 0; k < n; ++k) {
-        same = same && force[k] == ref.force[static_cast<size_t>(e * ref.capacity + k)] &&
-               speed[k] == ref.velocity[static_cast<size_t>(d * ref.capacity + k)];
-        peak = std::max(peak, force[k]);
+        gearcore_options opt;
+        gearcore_options_init(&opt);
+        opt.t_end = 0.05;
+        opt.dt = 1e-4;
+        gearcore_solution* sol = nullptr;
+        REQUIRE(gearcore_simulate(cm, &opt, &sol) == GEARCORE_OK);
+        gearcore::SimulationOptions o;
+        o.t_end = 0.05;
+        o.dt = 1e-4;
+        const gearcore::Solution ref = gearcore::simulate(m, o);
+        REQUIRE(ref.ok());
+        const double *force = nullptr, *speed = nullptr;
+        REQUIRE(gearcore_solution_force(sol, "mesh", &force) == GEARCORE_OK);
+        REQUIRE(gearcore_solution_signal(sol, "gear", GEARCORE_VELOCITY, &speed) == GEARCORE_OK);
+        long n = 0;
+        REQUIRE(gearcore_solution_num_samples(sol, &n) == GEARCORE_OK);
+        REQUIRE(n == ref.filled);
+        const int e = m.element_index("mesh"), d = m.dof_index("gear");
+        bool same = true;
+        double peak = 0.0;
+        for (long k = 0; k < n; ++k) {
+            same = same && force[k] == ref.force[static_cast<size_t>(e * ref.capacity + k)] &&
+                   speed[k] == ref.velocity[static_cast<size_t>(d * ref.capacity + k)];
+            peak = std::max(peak, force[k]);
+        }
+        CHECK(same);
+        CHECK(peak > 31.0 / 0.0465);  // the mesh carries the load (and its dynamic part)
+        gearcore_stats stats;
+        REQUIRE(gearcore_solution_stats(sol, &stats) == GEARCORE_OK);
+        // Lumped: the stiffness jumps are located events; geometric: no jumps to locate.
+        if (!geometric) CHECK(stats.reinitializations > 20);
+        gearcore_solution_free(sol);
+        gearcore_model_free(cm);
     }
-    CHECK(same);
-    CHECK(peak > 31.0 / 0.0465);  // the mesh carries the load (and its dynamic part)
-    gearcore_stats stats;
-    REQUIRE(gearcore_solution_stats(sol, &stats) == GEARCORE_OK);
-    CHECK(stats.reinitializations > 20);  // the stiffness jumps are located events
-    gearcore_solution_free(sol);
-    gearcore_model_free(cm);
 }
 
 TEST_CASE("C API: gear mesh arguments are checked") {
@@ -652,7 +662,7 @@ TEST_CASE("C API: gear mesh arguments are checked") {
     CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
     CHECK(contains(gearcore_last_error(), "pinion_errors"));
     bad = g;
-    gearcore_tooth_defect wide{0, 3, 0.5, 0.0, 0.0};
+    gearcore_tooth_defect wide{0, 3, 0.5, 0.0, 0.0, 0.0, 0.0};
     bad.defects = &wide;
     CHECK(add(bad) == GEARCORE_ERROR_INVALID_ARGUMENT);
     CHECK(contains(gearcore_last_error(), "width"));

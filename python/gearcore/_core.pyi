@@ -266,6 +266,10 @@ class Model(metaclass=_pybind11_type):
         jump_width: _Float,
         lateral_pinion: str,
         lateral_gear: str,
+        *,
+        geometric: bool = ...,
+        pressure_angle: _Float = ...,
+        contact_start: _Float = ...,
     ) -> None: ...
     def add_mesh(
         self,
@@ -297,6 +301,10 @@ class Model(metaclass=_pybind11_type):
         jump_threshold: _Float,
         jump_width: _Float,
         terms: Sequence[tuple[str, _Float]],
+        *,
+        geometric: bool = ...,
+        pressure_angle: _Float = ...,
+        contact_start: _Float = ...,
     ) -> None: ...
     def add_rack_mesh(self, name: str, gear: str, spec: RackMeshSpec) -> None: ...
     def gear_mesh_offset(self, name: str, phi: Sequence[_Float]) -> list[tuple[float, float]]: ...

@@ -53,6 +53,9 @@ GEAR_PAIR_6DOF: dict[str, Any] = {
     "defects": (),  # gearcore.gears.ToothDefect, e.g. a pinion spall
     "stiffness": None,  # a gearcore.gears.PairStiffness; None: ISO rectangular wave
     "law": "elastobacklash",
+    # The mesh's tooth ends: False, the lumped mesh (stiffness switching at the nominal
+    # ends); True, from the tooth corners (Model.add_gear_mesh's geometric).
+    "geometric": False,
 }
 """Default parameters of :func:`gear_pair_6dof` (SI units); any of them is an override."""
 
@@ -89,7 +92,7 @@ def gear_pair_6dof(**overrides: Any) -> Model:
     **overrides
         Any of :data:`GEAR_PAIR_6DOF`'s parameters, in its units (SI): e.g.
         ``load_torque=40.0`` (N m), ``speed=1000 * units.rpm`` (rad/s),
-        ``defects=defect(2e-3)``.
+        ``defects=defect(2e-3)``, ``geometric=True`` (tooth ends from the corners).
 
     Returns
     -------
@@ -174,6 +177,7 @@ def gear_pair_6dof(**overrides: Any) -> Model:
         law=p["law"],
         defects=list(p["defects"]),
         lateral=("pinion_y", "gear_y"),
+        geometric=p["geometric"],
     )
     slope = float(p["motor_slope"])
     m.add_drag("motor_slip", "motor", viscous=slope)

@@ -60,8 +60,8 @@
 // the internal mode also holds the offset interval (the number of jump points behind
 // phi), inside which the law continues that interval's cubics, smooth across the jump.
 //
-// Geometric tooth ends (GearMeshSpec::geometric; racks). The lumped mesh starts and ends a
-// pair's contact at fixed phases 0 and L, where its stiffness jumps. Here the geometry
+// Geometric tooth ends (GearMeshSpec::geometric; racks and gear pairs). The lumped mesh starts and
+// ends a pair's contact at fixed phases 0 and L, where its stiffness jumps. Here the geometry
 // decides instead: a pair's stiffness is continued (constant) beyond both ends of its
 // profile, and its flank clearance grows by the relief D(s) of the tooth corner that
 // carries the contact off the line of action, so the pair takes and sheds load where the
@@ -73,6 +73,10 @@
 //    rack (r (s - s0) along it);
 //  - beyond the gear's tip, s > L, the gear's tip corner against the rack's straight
 //    flank, D = r_b (u - sin u) + l_t (1 - cos u), u = s - L, l_t = l0_nominal + r_b L.
+// A gear pair's are both corners against involutes: before entry the gear's tip corner,
+// turning about the gear centre, against the pinion's involute (D = r_b1 F1(Q) - l0 -
+// r_b1 s), beyond the pinion's tip its tip corner against the gear's involute
+// (D = r_b2 (F2(K) - F2(C)), C the virtual contact point on the line of action).
 // Both are zero with zero slope at the switch (the corner lies on the line of action
 // there), so the force is continuous and the switch is no event; the contact's start and
 // end are the pair's flank surfaces, located like any contact. The lever arm of a
@@ -156,10 +160,10 @@ struct GearMeshSpec {
     std::vector<double> rack_errors;  // m, pair rack_first_tooth + i (constant beyond)
     long rack_first_tooth = 0;
     MeshOffset offset;
-    // Geometric tooth ends (rack meshes; see above): the pressure angle alpha (rad), the
-    // nominal start of contact on the line of action, l0 (m from the base tangency point,
-    // positive), and each rack tooth's centre-distance deviation, pair rack_centre_first
-    // + i (constant beyond). No offset with it.
+    // Geometric tooth ends (see above): the working pressure angle alpha (rad), the
+    // nominal start of contact on the line of action, l0 (m from the pinion's base
+    // tangency point, positive), and, for a rack, each rack tooth's centre-distance
+    // deviation, pair rack_centre_first + i (constant beyond). No offset with it.
     bool geometric = false;
     double pressure_angle = 0.0;
     double contact_start = 0.0;

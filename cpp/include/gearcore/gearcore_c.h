@@ -49,7 +49,8 @@ extern "C" {
 #endif
 
 /* 2: gearcore_simulate_polled, gear meshes; 3: rack meshes (gearcore_model_add_rack_mesh);
- * 4: geometric rack meshes (gearcore_rack_mesh.geometric), pits with a flank extent
+ * 4: geometric gear and rack meshes (gearcore_gear_mesh.geometric, pressure_angle,
+ * contact_start; gearcore_rack_mesh.geometric), pits with a flank extent
  * (gearcore_tooth_defect.start, end) */
 #define GEARCORE_C_API_VERSION 4
 
@@ -235,6 +236,11 @@ typedef struct gearcore_gear_mesh {
     double jump_threshold; /* summed stiffness jumps below this fraction of the mean
                               stiffness are bridged, not events (default 0.05) */
     double jump_width;     /* fraction of a pitch a bridged jump is spread over (0.02) */
+    int geometric;         /* nonzero: tooth ends from geometry (gearcore/gear_mesh.hpp;
+                              default 0, the lumped mesh), with: */
+    double pressure_angle; /* rad, the working transverse pressure angle */
+    double contact_start;  /* m, the start of contact on the line of action from the
+                              pinion's base tangency point */
 } gearcore_gear_mesh;
 
 /* The defaults listed in gearcore_gear_mesh (radii, teeth and profile zero/NULL). */

@@ -251,6 +251,18 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
     gear_errors = list(e.gear_errors or ())
     terms = _mesh_terms(core, e.extra_terms, "extra_terms", [e.pinion, e.gear, lat_p, lat_g])
     profile = ([float(v) for v in prof.knots], prof.stiffness.tolist(), prof.error.tolist())
+    geometry: dict[str, Any] = {}
+    if e.geometric:
+        pair = e.pair
+        assert pair is not None  # the record checks: geometric needs pair
+        alpha = pair.working_pressure_angle
+        # The start of contact on the line of action from the pinion's base tangency point:
+        # the pitch point (r_b1 tan alpha) less the approach (r_b1 s_P).
+        geometry = {
+            "geometric": True,
+            "pressure_angle": alpha,
+            "contact_start": r1 * (math.tan(alpha) - pair.pitch_point_phase),
+        }
     if terms:
         terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
         core.add_mesh(
@@ -280,6 +292,7 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
             e.jump_threshold,
             e.jump_width,
             terms,
+            **geometry,
         )
         return
     core.add_gear_mesh(
@@ -304,6 +317,7 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
         e.jump_width,
         lat_p or "",
         lat_g or "",
+        **geometry,
     )
 
 

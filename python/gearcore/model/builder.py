@@ -563,6 +563,7 @@ class Model:
         gear_errors: Sequence[float] | None = None,
         defects: Iterable[Any] = (),
         error_in_damping: bool = False,
+        geometric: bool = False,
         jump_threshold: float = 0.05,
         jump_width: float = 0.02,
         lateral: Sequence[str | None] = (None, None),
@@ -622,6 +623,14 @@ class Model:
         error_in_damping : bool
             False (default): the error enters through the spring only, so a step in it
             is no Dirac force. True: the damping acts on ``δ' − e_j'``.
+        geometric : bool
+            True (needs ``pair``): the tooth ends from geometry. A pair takes and sheds
+            its load where the tooth corners touch, off the line of action (the gear's
+            tip corner on the pinion's involute before the nominal start, the pinion's
+            tip corner on the gear's involute beyond its tip), with the lever arm that
+            gives, its stiffness continued beyond the profile's ends: premature and
+            prolonged contact under load come out of the geometry. False: the lumped
+            mesh, the stiffness switching at the nominal ends.
         jump_threshold, jump_width : float
             At every mesh phase where the pair stiffness jumps, the jumps of all pairs
             are summed; if that is at least ``jump_threshold`` times the mean mesh
@@ -692,6 +701,7 @@ class Model:
                 gear_errors=gear_errors,
                 defects=defects,
                 error_in_damping=error_in_damping,
+                geometric=geometric,
                 jump_threshold=jump_threshold,
                 jump_width=jump_width,
                 lateral=lateral,
@@ -855,18 +865,20 @@ class Model:
         )
         return out[:, 1].reshape(x.shape) if out.size else np.zeros(x.shape)
 
-    def rack_pair_clearance(self, element: str, pair: int, s: Any) -> Any:
-        """A geometric rack mesh's extra flank clearance of one tooth pair: ``sin α Δa_j``
-        of its rack tooth plus the relief ``D(s)`` of the tooth corner that carries the
-        contact before its entry and beyond the gear's tip (:meth:`add_rack_mesh`'s
-        ``geometric``), with its first two derivatives.
+    def mesh_pair_clearance(self, element: str, pair: int, s: Any) -> Any:
+        """A geometric mesh's extra flank clearance of one tooth pair: the relief ``D(s)``
+        of the tooth corner that carries the contact before its entry and beyond the
+        pinion's (gear's) tip, plus, on a rack, ``sin α Δa_j`` of its rack tooth
+        (``geometric`` of :meth:`add_gear_mesh` and :meth:`add_rack_mesh`), with its first
+        two derivatives.
 
         Parameters
         ----------
         element : str
-            A rack mesh.
+            A gear or rack mesh.
         pair : int
-            The tooth pair n (it meets rack tooth ``rack_tooth − n``).
+            The tooth pair n (pinion tooth n mod z; on a rack it meets rack tooth
+            ``rack_tooth − n``).
         s : float or array_like
             The pair's local phase, rad of gear angle (0: the nominal start of contact).
 

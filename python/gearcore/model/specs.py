@@ -309,6 +309,7 @@ class GearMesh(Element):
     gear_errors: Sequence[float] | None = None
     defects: Iterable[Any] = ()  # gearcore.gears.ToothDefect
     error_in_damping: bool = False
+    geometric: bool = False
     jump_threshold: float = 0.05
     jump_width: float = 0.02
     lateral: Sequence[str | None] = (None, None)
@@ -383,6 +384,12 @@ class GearMesh(Element):
                 )
         _set(self, "defects", defects)
         _set(self, "error_in_damping", _flag(self.error_in_damping, "error_in_damping"))
+        _set(self, "geometric", _flag(self.geometric, "geometric"))
+        if self.geometric and self.pair is None:
+            raise ValueError(
+                "geometric tooth ends need pair (a gearcore.gears.GearPair: its tips and "
+                "working pressure angle)"
+            )
         _set(self, "jump_threshold", _checks.real(self.jump_threshold, "jump_threshold"))
         _set(self, "jump_width", _checks.real(self.jump_width, "jump_width"))
         try:

@@ -1,4 +1,6 @@
-"""The cost of fidelity (issue 25): the dual-idler rack (gc.presets.dual_idler_rack, rigid,
+"""The cost of fidelity (issue 25): geometric tooth ends against the lumped mesh.
+
+The dual-idler rack (gc.presets.dual_idler_rack, rigid,
 constant-speed descent, the rack study's 1.21 s run) with geometric tooth ends
 (rack_contact="geometric": corner contact, the centre distance per rack tooth) against the
 lumped mesh, on a perfect rack and with the study's +0.1 mm centre-distance step. Five
@@ -7,13 +9,19 @@ lumped measured in the same round; the solver's steps and events of one run.
 Correctness: a perfect rack's severity agrees between the meshes within 10 % (their
 entries differ: the geometric pair takes its load over the corner's relief).
 
-    bash tools/dev.sh bench -k rack_contact -s
+The 6-DOF gear pair (gc.presets.gear_pair_6dof, 1500 rpm, 20 N m), healthy and with a
+20 µm pit over 40-60 % of a pinion tooth's path of contact, 0.5 s: the same medians and
+ratios. Correctness: the mean mesh force carries the load (T / r_b2) within 1 %.
+
+    bash tools/dev.sh bench -k tooth_contact -s
 """
 
 from __future__ import annotations
 
 import statistics
 import time
+
+import numpy as np
 
 import gearcore as gc
 from gearcore import gears
@@ -60,4 +68,42 @@ def test_geometric_rack_mesh_against_the_lumped_one():
             f"| {'+0.1 mm step' if step else 'perfect'} | {contact} | "
             f"{statistics.median(times[case]):.3f} | {ratio:.2f} | {stats['steps']} | "
             f"{len(runs[case].events)} | {severity[case]:.3f} |"
+        )
+
+
+def test_geometric_gear_pair_against_the_lumped_one():
+    t_end, dt = 0.5, 5e-5
+    pit = gears.ToothDefect("pinion", 3, 2e-3, depth=20e-6, extent=(0.4, 0.6))
+    cases = [(g, d) for d in ("healthy", "pit") for g in (False, True)]
+    models = {
+        case: gc.presets.gear_pair_6dof(
+            geometric=case[0], defects=[pit] if case[1] == "pit" else []
+        )
+        for case in cases
+    }
+    times: dict[tuple[bool, str], list[float]] = {case: [] for case in cases}
+    runs = {}
+    for _ in range(ROUNDS):
+        for case in cases:
+            t = time.perf_counter()
+            runs[case] = gc.simulate(models[case], t_end=t_end, dt=dt)
+            times[case].append((time.perf_counter() - t) / t_end)
+    load = gc.presets_gears.GEAR_PAIR_6DOF["load_torque"]
+    print(f"\n6-DOF gear pair, 1500 rpm, {t_end} s per run, {ROUNDS} rounds (medians)")
+    print("| tooth | mesh | s per simulated s | geometric / lumped | steps | mean force / load |")
+    print("|---|---|---|---|---|---|")
+    for case in cases:
+        geometric, defect = case
+        sol = runs[case]
+        m = models[case]
+        r_b2 = m.spec("mesh").pair.base_radii[1]
+        late = sol.t > 0.1
+        ratio_load = float(np.mean(sol.force("mesh")[late])) / (load / r_b2)
+        assert abs(ratio_load - 1.0) < 0.01, (case, ratio_load)
+        lumped = times[(False, defect)]
+        ratio = statistics.median(g / lp for g, lp in zip(times[case], lumped))
+        print(
+            f"| {defect} | {'geometric' if geometric else 'lumped'} | "
+            f"{statistics.median(times[case]):.3f} | {ratio:.2f} | {sol.stats['steps']} | "
+            f"{ratio_load:.4f} |"
         )
