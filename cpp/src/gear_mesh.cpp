@@ -366,10 +366,10 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         require_non_negative(def.k_unit, "k_unit", at);
         require_finite(def.depth, "depth", at);
         const double k_unit = def.k_unit > 0.0 ? def.k_unit : k_pair_ / spec_.face_width;
-        (def.on_gear ? dk_gear_ : dk_pinion_)[def.tooth] += def.width * k_unit;
         require_finite(def.start, "start", at);
         require_finite(def.end, "end", at);
         if (def.start == 0.0 && def.end == 0.0) {
+            (def.on_gear ? dk_gear_ : dk_pinion_)[def.tooth] += def.width * k_unit;
             (def.on_gear ? depth_gear_ : depth_pinion_)[def.tooth] += def.depth;
         } else {
             if (!(def.start >= 0.0 && def.start < def.end && def.end <= 1.0))
@@ -377,9 +377,8 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
                         ": the pit's extent must satisfy 0 <= start < end <= 1 (fractions "
                         "of the path of contact), got start " +
                         format_value(def.start) + ", end " + format_value(def.end));
-            if (def.depth != 0.0)
-                pits_.push_back(
-                    {def.on_gear, def.tooth, def.depth, def.start * length_, def.end * length_});
+            pits_.push_back({def.on_gear, def.tooth, def.depth, def.width * k_unit,
+                             def.start * length_, def.end * length_});
         }
     }
     double rho_min = 1.0;
@@ -387,7 +386,10 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         const long hunting = spec_.rack ? static_cast<long>(zp)
                                         : std::lcm(static_cast<long>(zp), static_cast<long>(zg));
         for (long n = 0; n < hunting; ++n) {
-            const double rho = pair_scale(n);
+            // The pits' losses counted in full, as if their extents overlapped.
+            double rho = pair_scale(n);
+            for (const Pit& pit : pits_)
+                if ((pit.on_gear ? n % zg : n % zp) == pit.tooth) rho -= pit.dk / k_pair_;
             if (rho < 0.05)
                 invalid(where + ": defects leave pair " + std::to_string(n) + " (pinion tooth " +
                         std::to_string(n % zp) + ", gear tooth " + std::to_string(n % zg) + ") " +
@@ -564,26 +566,49 @@ double GearMesh::tooth_error(long n) const {
     return e;
 }
 
+void GearMesh::pit_window(const Pit& pit, double s, double* h, double* dh, double* ddh) {
+    *h = *dh = *ddh = 0.0;
+    if (s <= pit.a || s >= pit.b) return;
+    // C1 edges over a tenth of the extent each: the mating flank runs into the pit's far
+    // rim fast but without a jump of the error (which the damping would feel).
+    const double ramp = 0.1 * (pit.b - pit.a);
+    *h = 1.0;
+    if (s < pit.a + ramp) {
+        smoothstep((s - pit.a) / ramp, h, dh, ddh);
+        *dh /= ramp;
+        *ddh /= ramp * ramp;
+    } else if (s > pit.b - ramp) {
+        smoothstep((pit.b - s) / ramp, h, dh, ddh);
+        *dh = -*dh / ramp;
+        *ddh /= ramp * ramp;
+    }
+}
+
+bool GearMesh::has_pit(const Pit& pit, long n) const {
+    return (pit.on_gear ? positive_mod(n, spec_.teeth_gear)
+                        : positive_mod(n, spec_.teeth_pinion)) == pit.tooth;
+}
+
 void GearMesh::pit_depth(long n, double s, double* e, double* de, double* dde) const {
-    const long i = positive_mod(n, spec_.teeth_pinion), g = positive_mod(n, spec_.teeth_gear);
     for (const Pit& pit : pits_) {
-        if ((pit.on_gear ? g : i) != pit.tooth || s <= pit.a || s >= pit.b) continue;
-        // C1 edges over a tenth of the extent each: the mating flank runs into the pit's
-        // far rim fast but without a jump of the error (which the damping would feel).
-        const double ramp = 0.1 * (pit.b - pit.a);
-        double h = 1.0, dh = 0.0, ddh = 0.0;
-        if (s < pit.a + ramp) {
-            smoothstep((s - pit.a) / ramp, &h, &dh, &ddh);
-            dh /= ramp;
-            ddh /= ramp * ramp;
-        } else if (s > pit.b - ramp) {
-            smoothstep((pit.b - s) / ramp, &h, &dh, &ddh);
-            dh = -dh / ramp;
-            ddh /= ramp * ramp;
-        }
+        if (pit.depth == 0.0 || !has_pit(pit, n)) continue;
+        double h, dh, ddh;
+        pit_window(pit, s, &h, &dh, &ddh);
         *e += pit.depth * h;
         *de += pit.depth * dh;
         *dde += pit.depth * ddh;
+    }
+}
+
+void GearMesh::pair_factor(long n, double s, double* rho, double* drho) const {
+    *rho = pair_scale(n);
+    *drho = 0.0;
+    for (const Pit& pit : pits_) {
+        if (pit.dk == 0.0 || !has_pit(pit, n)) continue;
+        double h, dh, ddh;
+        pit_window(pit, s, &h, &dh, &ddh);
+        *rho -= pit.dk * h / k_pair_;
+        *drho -= pit.dk * dh / k_pair_;
     }
 }
 
@@ -867,9 +892,10 @@ LawOutput GearMesh::evaluate(const LawInput& in) const {
         double k, dk;
         stiffness_at(s, clamp, n, j, &k, &dk);
         if (k == 0.0 && dk == 0.0) continue;  // out of the contact zone
-        const double rho = pair_scale(n);
+        double rho, drho;
+        pair_factor(n, s, &rho, &drho);
+        dk = dk * rho + k * drho;
         k *= rho;
-        dk *= rho;
         double e, de, dde;
         error_at(n, s, &e, &de, &dde);
         e += off.e;
@@ -1111,7 +1137,9 @@ double GearMesh::mesh_stiffness(double phi) const {
                                 s > length_))
             continue;
         stiffness_at(s, false, n, 0, &k, &dk);
-        sum += pair_scale(n) * k;
+        double rho, drho;
+        pair_factor(n, s, &rho, &drho);
+        sum += rho * k;
     }
     return sum;
 }

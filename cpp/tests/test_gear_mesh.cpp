@@ -320,6 +320,11 @@ TEST_CASE("defect: a pit's depth over its extent only, with C1 edges; its valida
     CHECK(error_of(5 + 20, 0.5) == doctest::Approx(10e-6));  // the same tooth a turn later
     const double edge = error_of(5, 0.25 + 0.025);           // mid-ramp: half the depth
     CHECK(edge == doctest::Approx(5e-6));
+    // The stiffness loss (a quarter of the face) over the extent only: pair 5 alone at
+    // half its contact, with pair 4 before the pit.
+    const double p = g.period();
+    CHECK(g.mesh_stiffness(5 * p + 0.5 * length) == doctest::Approx(0.75 * 2e8));
+    CHECK(g.mesh_stiffness(5 * p + 0.1 * length) == doctest::Approx(2.0 * 2e8));
     s.defects = {ToothDefect{false, 5, 0.005, 0.0, 10e-6, 0.6, 0.4}};
     CHECK_THROWS_WITH_AS(GearMesh("m", 0, 1, s), doctest::Contains("0 <= start < end <= 1"),
                          std::invalid_argument);

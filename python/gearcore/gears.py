@@ -2098,9 +2098,10 @@ class ToothDefect:
         contact (0: the start of contact, near the driving pinion's root and the gear's
         tip; 1: its end), ``0 ≤ start < end ≤ 1``; the depth ramps in and out (C1) over
         a tenth of the extent at each edge. A pit, then: the mating flank loses contact
-        over it where the load's deflection is smaller than the depth. None: the depth
-        over the tooth's whole contact. The stiffness loss holds over the whole contact
-        either way.
+        over it where the load's deflection is smaller than the depth. The stiffness
+        loss ``width · k_unit`` holds over the same extent (same ramps): a pit across
+        part of the face takes that part's stiffness only while the contact crosses it.
+        None: the depth and the loss over the tooth's whole contact.
 
     Raises
     ------

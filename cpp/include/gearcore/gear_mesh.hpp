@@ -124,7 +124,8 @@ struct MeshOffset {
 // contact (start = end = 0) or over the pit's extent on the flank only, [start, end] as
 // fractions of the path of contact (0: the start of contact, near the driving pinion's
 // root and the gear's tip; 1: its end), its edges C1 ramps over a tenth of the extent
-// each. The stiffness loss width k_unit holds over the tooth's whole contact.
+// each. The stiffness loss width k_unit holds where the depth does: over the whole
+// contact, or over the pit's extent (with the same ramps).
 struct ToothDefect {
     bool on_gear = false;  // false: pinion tooth
     int tooth = 0;
@@ -278,10 +279,14 @@ private:
     struct Pit {
         bool on_gear;
         int tooth;
-        double depth, a, b;
+        double depth, dk, a, b;  // m, N/m lost, local phases
     };
     std::vector<Pit> pits_;
+    static void pit_window(const Pit& pit, double s, double* h, double* dh, double* ddh);
+    bool has_pit(const Pit& pit, long n) const;
     void pit_depth(long n, double s, double* e, double* de, double* dde) const;
+    // The pair's stiffness factor at local phase s: pair_scale(n) less its pits' losses.
+    void pair_factor(long n, double s, double* rho, double* drho) const;
     int bridged_ = 0;
     long codes_ = 1;        // 2 K, or 1 without phase events
     long flank_codes_ = 1;  // 3^S

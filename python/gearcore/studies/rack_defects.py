@@ -59,6 +59,7 @@ __all__ = [
     "conditions",
     "consistency",
     "headline",
+    "lumped_centre_steps",
     "reductions",
     "report",
     "run",
@@ -284,9 +285,34 @@ def run(
         for label in ("increase", "decrease")
     }
     df.attrs["reductions"] = red
-    (out / "rack_defects.md").write_text(report(df, t_end, red, cd, n_rep))
+    lumped = lumped_centre_steps(t_end)
+    (out / "rack_defects.md").write_text(report(df, t_end, red, cd, n_rep, lumped))
     (out / "rack_headline.md").write_text(headline(red, n_rep))
     return df
+
+
+def lumped_centre_steps(t_end: float) -> dict[str, float]:
+    """The rigid device's V_s (mm/s) under the ±0.1 mm centre-distance steps with the
+    lumped rack mesh (``rack_contact="lumped"``), one nominal run each: the comparison
+    that shows what the geometric mesh changes in §5.2.
+
+    Parameters
+    ----------
+    t_end : float
+        Duration of each run, s.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"increase": V_s, "decrease": V_s}``.
+    """
+    out = {}
+    for label in ("increase", "decrease"):
+        m = presets.dual_idler_rack(
+            errors=_errors(f"cd_{label}", None), speed=SPEED, rack_contact="lumped"
+        )
+        out[label] = _severity(simulate(m, t_end=t_end, dt=DT))
+    return out
 
 
 def consistency(by_rtol: dict[float, pandas.DataFrame]) -> pandas.DataFrame:
@@ -513,6 +539,7 @@ def report(
     red: pandas.DataFrame,
     cd_sign: dict[str, Any] | None = None,
     replicates: int = REPLICATES,
+    lumped: dict[str, float] | None = None,
 ) -> str:
     """The Markdown comparison with the paper's conclusions, computed from the
     ensemble's reductions ``red`` (the nominal runs ``df`` in a table of their own).
@@ -532,6 +559,9 @@ def report(
         step; None leaves out the §5.2 conclusion.
     replicates : int
         Replicates per design (stated).
+    lumped : dict of str to float, optional
+        The same two steps' rigid ``V_s`` (mm/s) with the lumped rack mesh, one nominal
+        run each (:func:`lumped_centre_steps`): what the geometric mesh changes.
 
     Returns
     -------
@@ -687,8 +717,17 @@ def report(
             "dropped onto it, and the loaded pair ahead leaves alone. A decrease moves "
             "the next tooth's flank Δa sin α into the gear's, but its tip corner meets "
             "the gear's flank early, off the line of action, and the load builds up "
-            "over the corner's relief instead of as a step (in the lumped mesh it was a "
-            f"step of k Δa sin α = {jam / 1e3:.1f} kN, and the decrease excited more)."
+            "over the corner's relief instead of as a step of k Δa sin α = "
+            f"{jam / 1e3:.1f} kN, as in the lumped mesh"
+            + (
+                f" (one nominal run each there: {lumped['increase']:.3f} mm/s for +0.1 mm "
+                f"against {lumped['decrease']:.3f} mm/s for −0.1 mm, the "
+                f"{'increase' if lumped['increase'] > lumped['decrease'] else 'decrease'} "
+                "exciting more)"
+                if lumped
+                else ""
+            )
+            + "."
         ]
     lines += [
         "",
