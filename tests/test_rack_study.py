@@ -190,6 +190,17 @@ def test_study_quick_run_writes_its_outputs(tmp_path):
         assert bool(red[(red.condition == c) & (red.rtol == 1e-8)].within_reference_ci.iloc[0])
     headline = (tmp_path / "rack_headline.md").read_text()
     assert headline.startswith("Floating idler's reduction of V_s") and "2 paired" in headline
+    # The design space (quick: the preset's 2e6 N/m and 6e6): its 2e6 rows are the main
+    # ensemble's reductions, the same paired runs; the lumped §5.2 comparison is reported.
+    space = pd.read_csv(tmp_path / "rack_design_space.csv")
+    assert len(space) == 4 * 2 and (tmp_path / "rack_design_space.png").stat().st_size > 0
+    for c in rack_defects.CONDITIONS:
+        row = space[(space.condition == c) & (space.float_stiffness == 2e6)].iloc[0]
+        ref = red[(red.condition == c) & (red.rtol == 1e-8)].iloc[0]
+        assert row.reduction_pct == ref.reduction_pct
+        assert space[space.condition == c].best.sum() == 1
+    assert "## Design space: the floating idler's springs" in md
+    assert "one nominal run each there" in md
 
 
 def test_bad_input():

@@ -183,8 +183,9 @@ def _rack_study(args, out: str | None = None) -> int:
     df = rack_defects.run(out)
     print(
         f"wrote {out}/rack_defects.md, rack_defects.csv, rack_reductions.csv, "
-        f"rack_ensemble.csv and its figures ({len(df)} nominal runs: "
-        f"{df.condition.nunique()} rack conditions, rigid and floating; and their ensemble)"
+        f"rack_ensemble.csv, rack_design_space.csv and their figures ({len(df)} nominal "
+        f"runs: {df.condition.nunique()} rack conditions, rigid and floating; their "
+        "ensemble; the floating idler's springs)"
     )
     return 0
 

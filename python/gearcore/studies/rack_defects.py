@@ -60,6 +60,8 @@ __all__ = [
     "consistency",
     "headline",
     "lumped_centre_steps",
+    "design_space",
+    "design_space_lines",
     "reductions",
     "report",
     "run",
@@ -91,6 +93,11 @@ INITIAL_VELOCITY = 1e-3
 # off-line meshing, so geometry decides where a displaced tooth takes its load.
 RACK_CONTACT = "geometric"
 RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE = 11, 20e-6  # teeth 8-18, uniform +-20 µm
+#: The design space of the floating idler's springs (N/m, x and y; the preset's 2e6 in
+#: the middle), each against the rigid device, :data:`DESIGN_REPLICATES` paired
+#: replicates per design at rtol 1e-8.
+FLOAT_STIFFNESS = (2e5, 6e5, 2e6, 6e6, 2e7)
+DESIGN_REPLICATES = 4
 
 
 def conditions() -> dict[str, gears.RackErrors]:
@@ -202,8 +209,10 @@ def run(
     """Run the study, write ``rack_defects.csv``, ``rack_defects.md`` and the figures
     (``rack_acceleration.png``, ``rack_errors.png``, ``rack_severity.png``), the
     ensemble's ``rack_ensemble.csv`` (one row per design × replicate × rtol),
-    ``rack_reductions.csv`` (per condition and rtol, with intervals) and
-    ``rack_headline.md`` (the sentence the README quotes) under ``out``; return the
+    ``rack_reductions.csv`` (per condition and rtol, with intervals), the floating
+    idler's design space (:func:`design_space`: ``rack_design_space.csv`` and
+    ``rack_design_space.png``, a section of the report) and ``rack_headline.md`` (the
+    sentence the README quotes) under ``out``; return the
     nominal runs' DataFrame (one row per condition and variant, with the paper's
     reduction on the floating rows).
 
@@ -286,7 +295,19 @@ def run(
     }
     df.attrs["reductions"] = red
     lumped = lumped_centre_steps(t_end)
-    (out / "rack_defects.md").write_text(report(df, t_end, red, cd, n_rep, lumped))
+    # quick: the main ensemble's replicates and the preset's stiffness among two, so that
+    # its row must equal the main ensemble's reduction (the same paired runs).
+    space = design_space(
+        t_end,
+        n_rep if quick else DESIGN_REPLICATES,
+        stiffness=FLOAT_STIFFNESS[2:4] if quick else FLOAT_STIFFNESS,
+        progress=progress,
+    )
+    space.to_csv(out / "rack_design_space.csv", index=False)
+    df.attrs["design_space"] = space
+    _design_figure(out, space)
+    text = report(df, t_end, red, cd, n_rep, lumped)
+    (out / "rack_defects.md").write_text(text + "\n" + "\n".join(design_space_lines(space)))
     (out / "rack_headline.md").write_text(headline(red, n_rep))
     return df
 
@@ -313,6 +334,156 @@ def lumped_centre_steps(t_end: float) -> dict[str, float]:
         )
         out[label] = _severity(simulate(m, t_end=t_end, dt=DT))
     return out
+
+
+def _spring_device(condition: str, variant: str, float_stiffness: float, rng: Any) -> Any:
+    """One design of the design space (a module-level function: it pickles)."""
+    kw = {"float_stiffness": float_stiffness} if variant == "floating" else {}
+    return presets.dual_idler_rack(
+        floating=variant == "floating",
+        errors=_errors(condition, rng),
+        speed=SPEED,
+        rack_contact=RACK_CONTACT,
+        **kw,
+    )
+
+
+def design_space(
+    t_end: float,
+    replicates: int = DESIGN_REPLICATES,
+    *,
+    stiffness: tuple[float, ...] = FLOAT_STIFFNESS,
+    conditions: tuple[str, ...] = CONDITIONS,
+    seed: int = SEED,
+    progress: bool = False,
+) -> pandas.DataFrame:
+    """The floating idler's reduction of V_s against its spring stiffness, per rack
+    condition: which springs help, and how much (seed §4.1 gives none).
+
+    Every stiffness runs against the rigid device on the same replicates (the
+    perturbations of :func:`run_ensemble`, paired by replicate: with the same seed and
+    the preset's 2e6 N/m the reduction is the main ensemble's).
+
+    Parameters
+    ----------
+    t_end : float
+        Duration of each run, s.
+    replicates : int
+        Replicates per design (at least 2).
+    stiffness : tuple of float
+        Spring stiffnesses, N/m (x and y).
+    conditions : tuple of str
+        Rack conditions, of :data:`CONDITIONS`.
+    seed : int
+        Seed of the perturbations.
+    progress : bool
+        A progress bar on a terminal.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per condition × stiffness: ``condition``, ``float_stiffness`` (N/m),
+        ``reduction_pct`` with ``reduction_ci_low``/``reduction_ci_high`` (paired,
+        Fieller), ``significant`` (the interval excludes 0), ``best`` (the largest mean
+        reduction of its condition), ``paper_reduction_pct``, ``n``.
+    """
+    import pandas as pd
+
+    rows = []
+    for c in conditions:
+        rows.append((c, "rigid", float("nan")))
+        rows += [(c, "floating", float(k)) for k in stiffness]
+    designs = pd.DataFrame(rows, columns=["condition", "variant", "float_stiffness"])
+    ens = ensemble(
+        _spring_device,
+        replicates,
+        perturb=perturb.initial(velocity=INITIAL_VELOCITY),
+        parameters=designs,
+        t_end=t_end,
+        dt=DT,
+        metrics={"V_s_mm_s": _severity},
+        seed=seed,
+        progress=progress,
+    )
+    out = []
+    for c in conditions:
+        rigid = {"condition": c, "variant": "rigid"}
+        for k in stiffness:
+            red = ens.compare(
+                "V_s_mm_s",
+                rigid,
+                {"condition": c, "variant": "floating", "float_stiffness": float(k)},
+                kind="reduction",
+            )
+            out.append(
+                {
+                    "condition": c,
+                    "float_stiffness": float(k),
+                    "reduction_pct": red.mean,
+                    "reduction_ci_low": red.ci_low,
+                    "reduction_ci_high": red.ci_high,
+                    "significant": not (red.ci_low <= 0.0 <= red.ci_high),
+                    "paper_reduction_pct": PAPER_REDUCTION_PCT[c],
+                    "n": red.n,
+                }
+            )
+    df = pd.DataFrame(out)
+    df["best"] = df.groupby("condition")["reduction_pct"].transform("max") == df["reduction_pct"]
+    return df
+
+
+def design_space_lines(space: pandas.DataFrame) -> list[str]:
+    """The report's design-space section, generated from :func:`design_space`'s table.
+
+    Parameters
+    ----------
+    space : pandas.DataFrame
+        :func:`design_space`'s table.
+
+    Returns
+    -------
+    list of str
+        Markdown lines.
+    """
+    ks = sorted(space.float_stiffness.unique())
+    lines = [
+        "## Design space: the floating idler's springs",
+        "",
+        f"Reduction of V_s (%, mean [95 % CI], {int(space.n.min())} paired replicates per "
+        "design, rtol 1e-8) against the springs' stiffness (x and y; the preset's "
+        "2e6 N/m is the main ensemble's design); **bold**: the best of its condition.",
+        "",
+        "| condition | " + " | ".join(f"{k:.0e} N/m" for k in ks) + " | paper (%) |",
+        "|---|" + "---|" * (len(ks) + 1),
+    ]
+    for c, rows in space.groupby("condition", sort=False):
+        cells = []
+        for k in ks:
+            r = rows[rows.float_stiffness == k].iloc[0]
+            text = _ci(r.reduction_pct, r.reduction_ci_low, r.reduction_ci_high)
+            cells.append(f"**{text}**" if r.best else text)
+        lines.append(
+            f"| {c.replace('_', ' ')} | "
+            + " | ".join(cells)
+            + f" | {rows.paper_reduction_pct.iloc[0]:g} |"
+        )
+    lines.append("")
+    helps = []
+    for c, rows in space.groupby("condition", sort=False):
+        best = rows[rows.best].iloc[0]
+        sig = rows[rows.significant & (rows.reduction_pct > 0)]
+        at = ", ".join(f"{k:.0e}" for k in sig.float_stiffness)
+        helps.append(
+            f"{c.replace('_', ' ')}: best {best.reduction_pct:.1f} % at "
+            f"{best.float_stiffness:.0e} N/m"
+            + (
+                f", significant reductions at {at} N/m"
+                if len(sig)
+                else ", no significant reduction at any stiffness"
+            )
+        )
+    lines += ["Per condition: " + "; ".join(helps) + ".", ""]
+    return lines
 
 
 def consistency(by_rtol: dict[float, pandas.DataFrame]) -> pandas.DataFrame:
@@ -760,6 +931,30 @@ def report(
         "",
     ]
     return "\n".join(lines)
+
+
+def _design_figure(out: Path, space: pandas.DataFrame) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for c, rows in space.groupby("condition", sort=False):
+        k = rows.float_stiffness.to_numpy()
+        m = rows.reduction_pct.to_numpy()
+        err = [m - rows.reduction_ci_low.to_numpy(), rows.reduction_ci_high.to_numpy() - m]
+        line = ax.errorbar(k, m, yerr=err, marker="o", capsize=3, label=c.replace("_", " "))
+        ax.axhline(PAPER_REDUCTION_PCT[c], ls=":", color=line[0].get_color(), lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xscale("log")
+    ax.set_xlabel("floating idler spring stiffness [N/m]")
+    ax.set_ylabel("reduction of V_s [%] (95 % CI)")
+    ax.set_title("floating idler against its springs (dotted: the paper)", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "rack_design_space.png", dpi=110)
+    plt.close(fig)
 
 
 def _figures(out: Path, sols: dict, errs: dict) -> None:
