@@ -211,36 +211,29 @@ def _add_fitted(core, e) -> None:
     used = [d for d in (e.gear, e.rack, e.carrier, e.normal) if d is not None]
     terms = [(d, c) for d, c in ((e.rack, -ca), (e.carrier, ca), (e.normal, sa)) if d is not None]
     extra = assemble._mesh_terms(core, e.extra_terms, "extra_terms", list(used))
-    core.add_mesh(
-        e.name,
-        e.gear,
-        "",
-        True,
-        pair.pinion.base_radius,
-        0.0,
-        z,
-        1,
-        [float(v) for v in prof.knots],
-        prof.stiffness.tolist(),
-        prof.error.tolist(),
-        e.backlash,
-        e.damping,
-        e.law,
-        e.phase_offset,
-        [],
-        [],
-        rack_errors,
-        first,
-        off_knots,
-        off_e,
-        off_b,
-        [],
-        pair.face_width,
-        e.error_in_damping,
-        e.jump_threshold,
-        e.jump_width,
-        terms + extra,
+    spec = _core.GearMeshSpec(
+        base_radius_pinion=pair.pinion.base_radius,
+        teeth_pinion=z,
+        teeth_gear=1,
+        profile=_core.PairProfile(
+            knots=[float(v) for v in prof.knots],
+            stiffness=prof.stiffness.tolist(),
+            error=prof.error.tolist(),
+        ),
+        backlash=e.backlash,
+        damping=e.damping,
+        law=e.law,
+        phase_offset=e.phase_offset,
+        rack=True,
+        rack_errors=rack_errors,
+        rack_first_tooth=first,
+        offset=_core.MeshOffset(knots=off_knots, error=off_e, backlash=off_b),
+        face_width=pair.face_width,
+        error_in_damping=e.error_in_damping,
+        jump_threshold=e.jump_threshold,
+        jump_width=e.jump_width,
     )
+    core.add_mesh(e.name, e.gear, "", spec, terms + extra)
 
 
 DOFS = ("rack", "carrier", "normal", "slider")

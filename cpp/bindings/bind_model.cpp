@@ -214,10 +214,118 @@ void bind_rack_mesh(py::module_& m) {
         .def_readwrite("max_teeth", &RackMeshSpec::max_teeth);
 }
 
+std::vector<DefectRow> defect_rows(const gearcore::GearMeshSpec& s) {
+    std::vector<DefectRow> out;
+    for (const auto& d : s.defects)
+        out.emplace_back(d.on_gear ? "gear" : "pinion", d.tooth, d.width, d.k_unit, d.depth,
+                         d.start, d.end);
+    return out;
+}
+
+// A gear (or rack) mesh's spec with named fields (gear_mesh.hpp), the core's defaults in
+// one place; its DOF terms (GearMeshSpec::lateral) are given by name to add_mesh.
+void bind_gear_mesh_spec(py::module_& m) {
+    using gearcore::GearMeshSpec;
+    using gearcore::MeshOffset;
+    py::class_<MeshOffset>(m, "MeshOffset")
+        .def(py::init([](std::vector<double> knots, std::vector<Cubic> error,
+                         std::vector<Cubic> backlash) {
+                 return MeshOffset{std::move(knots), std::move(error), std::move(backlash)};
+             }),
+             py::kw_only(), py::arg("knots") = std::vector<double>{},
+             py::arg("error") = std::vector<Cubic>{}, py::arg("backlash") = std::vector<Cubic>{})
+        .def_readwrite("knots", &MeshOffset::knots)
+        .def_readwrite("error", &MeshOffset::error)
+        .def_readwrite("backlash", &MeshOffset::backlash);
+
+    const GearMeshSpec d;
+    py::class_<GearMeshSpec>(m, "GearMeshSpec")
+        .def(py::init([](double base_radius_pinion, double base_radius_gear, int teeth_pinion,
+                         int teeth_gear, gearcore::PairProfile profile, double backlash,
+                         double damping, const std::string& law, double phase_offset,
+                         std::vector<double> pinion_errors, std::vector<double> gear_errors,
+                         const std::vector<DefectRow>& defects, double face_width,
+                         bool error_in_damping, double jump_threshold, double jump_width, bool rack,
+                         std::vector<double> rack_errors, long rack_first_tooth, MeshOffset offset,
+                         bool geometric, double pressure_angle, double contact_start) {
+                 GearMeshSpec s;
+                 s.base_radius_pinion = base_radius_pinion;
+                 s.base_radius_gear = base_radius_gear;
+                 s.teeth_pinion = teeth_pinion;
+                 s.teeth_gear = teeth_gear;
+                 s.profile = std::move(profile);
+                 s.backlash = backlash;
+                 s.damping = damping;
+                 s.law = gearcore::parse_contact_law(law);
+                 s.phase_offset = phase_offset;
+                 s.pinion_errors = std::move(pinion_errors);
+                 s.gear_errors = std::move(gear_errors);
+                 s.defects = to_defects(defects);
+                 s.face_width = face_width;
+                 s.error_in_damping = error_in_damping;
+                 s.jump_threshold = jump_threshold;
+                 s.jump_width = jump_width;
+                 s.rack = rack;
+                 s.rack_errors = std::move(rack_errors);
+                 s.rack_first_tooth = rack_first_tooth;
+                 s.offset = std::move(offset);
+                 s.geometric = geometric;
+                 s.pressure_angle = pressure_angle;
+                 s.contact_start = contact_start;
+                 return s;
+             }),
+             py::kw_only(), py::arg("base_radius_pinion") = d.base_radius_pinion,
+             py::arg("base_radius_gear") = d.base_radius_gear,
+             py::arg("teeth_pinion") = d.teeth_pinion, py::arg("teeth_gear") = d.teeth_gear,
+             py::arg("profile") = d.profile, py::arg("backlash") = d.backlash,
+             py::arg("damping") = d.damping,
+             py::arg("law") = std::string(gearcore::contact_law_name(d.law)),
+             py::arg("phase_offset") = d.phase_offset, py::arg("pinion_errors") = d.pinion_errors,
+             py::arg("gear_errors") = d.gear_errors, py::arg("defects") = defect_rows(d),
+             py::arg("face_width") = d.face_width, py::arg("error_in_damping") = d.error_in_damping,
+             py::arg("jump_threshold") = d.jump_threshold, py::arg("jump_width") = d.jump_width,
+             py::arg("rack") = d.rack, py::arg("rack_errors") = d.rack_errors,
+             py::arg("rack_first_tooth") = d.rack_first_tooth, py::arg("offset") = d.offset,
+             py::arg("geometric") = d.geometric, py::arg("pressure_angle") = d.pressure_angle,
+             py::arg("contact_start") = d.contact_start)
+        .def_readwrite("base_radius_pinion", &GearMeshSpec::base_radius_pinion)
+        .def_readwrite("base_radius_gear", &GearMeshSpec::base_radius_gear)
+        .def_readwrite("teeth_pinion", &GearMeshSpec::teeth_pinion)
+        .def_readwrite("teeth_gear", &GearMeshSpec::teeth_gear)
+        .def_readwrite("profile", &GearMeshSpec::profile)
+        .def_readwrite("backlash", &GearMeshSpec::backlash)
+        .def_readwrite("damping", &GearMeshSpec::damping)
+        .def_property(
+            "law",
+            [](const GearMeshSpec& s) { return std::string(gearcore::contact_law_name(s.law)); },
+            [](GearMeshSpec& s, const std::string& law) {
+                s.law = gearcore::parse_contact_law(law);
+            })
+        .def_readwrite("phase_offset", &GearMeshSpec::phase_offset)
+        .def_readwrite("pinion_errors", &GearMeshSpec::pinion_errors)
+        .def_readwrite("gear_errors", &GearMeshSpec::gear_errors)
+        .def_property("defects", &defect_rows,
+                      [](GearMeshSpec& s, const std::vector<DefectRow>& rows) {
+                          s.defects = to_defects(rows);
+                      })
+        .def_readwrite("face_width", &GearMeshSpec::face_width)
+        .def_readwrite("error_in_damping", &GearMeshSpec::error_in_damping)
+        .def_readwrite("jump_threshold", &GearMeshSpec::jump_threshold)
+        .def_readwrite("jump_width", &GearMeshSpec::jump_width)
+        .def_readwrite("rack", &GearMeshSpec::rack)
+        .def_readwrite("rack_errors", &GearMeshSpec::rack_errors)
+        .def_readwrite("rack_first_tooth", &GearMeshSpec::rack_first_tooth)
+        .def_readwrite("offset", &GearMeshSpec::offset)
+        .def_readwrite("geometric", &GearMeshSpec::geometric)
+        .def_readwrite("pressure_angle", &GearMeshSpec::pressure_angle)
+        .def_readwrite("contact_start", &GearMeshSpec::contact_start);
+}
+
 }  // namespace
 
 void bind_model(py::module_& m) {
     bind_rack_mesh(m);
+    bind_gear_mesh_spec(m);
     py::class_<Model>(m, "Model")
         .def(py::init<>())
         .def("copy", [](const Model& self) { return Model(self); })
@@ -274,108 +382,25 @@ void bind_model(py::module_& m) {
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("drive"), py::arg("coast"),
             py::arg("end_stop_stiffness"), py::arg("friction_speed"), py::arg("arm_a"),
             py::arg("arm_b"))
-        .def(
-            "add_gear_mesh",
-            [](Model& self, const std::string& name, const std::string& pinion,
-               const std::string& gear, double r_pinion, double r_gear, int z_pinion, int z_gear,
-               const std::vector<double>& knots, const std::vector<Cubic>& stiffness,
-               const std::vector<Cubic>& error, double backlash, double damping,
-               const std::string& law, double phase_offset,
-               const std::vector<double>& pinion_errors, const std::vector<double>& gear_errors,
-               const std::vector<DefectRow>& defects, double face_width, bool error_in_damping,
-               double jump_threshold, double jump_width, const std::string& lateral_pinion,
-               const std::string& lateral_gear, bool geometric, double pressure_angle,
-               double contact_start) {
-                gearcore::GearMeshSpec spec;
-                spec.base_radius_pinion = r_pinion;
-                spec.base_radius_gear = r_gear;
-                spec.teeth_pinion = z_pinion;
-                spec.teeth_gear = z_gear;
-                spec.profile = gearcore::PairProfile{knots, stiffness, error};
-                spec.backlash = backlash;
-                spec.damping = damping;
-                spec.law = gearcore::parse_contact_law(law);
-                spec.phase_offset = phase_offset;
-                spec.pinion_errors = pinion_errors;
-                spec.gear_errors = gear_errors;
-                spec.defects = to_defects(defects);
-                spec.face_width = face_width;
-                spec.error_in_damping = error_in_damping;
-                spec.jump_threshold = jump_threshold;
-                spec.jump_width = jump_width;
-                spec.geometric = geometric;
-                spec.pressure_angle = pressure_angle;
-                spec.contact_start = contact_start;
-                self.add_gear_mesh(name, pinion, gear, std::move(spec), lateral_pinion,
-                                   lateral_gear);
-            },
-            py::arg("name"), py::arg("pinion"), py::arg("gear"), py::arg("r_pinion"),
-            py::arg("r_gear"), py::arg("z_pinion"), py::arg("z_gear"), py::arg("knots"),
-            py::arg("stiffness"), py::arg("error"), py::arg("backlash"), py::arg("damping"),
-            py::arg("law"), py::arg("phase_offset"), py::arg("pinion_errors"),
-            py::arg("gear_errors"), py::arg("defects"), py::arg("face_width"),
-            py::arg("error_in_damping"), py::arg("jump_threshold"), py::arg("jump_width"),
-            py::arg("lateral_pinion"), py::arg("lateral_gear"), py::kw_only(),
-            py::arg("geometric") = false, py::arg("pressure_angle") = 0.0,
-            py::arg("contact_start") = 0.0)
+        .def("add_gear_mesh", &Model::add_gear_mesh, py::arg("name"), py::arg("pinion"),
+             py::arg("gear"), py::arg("spec"), py::arg("lateral_pinion") = std::string(),
+             py::arg("lateral_gear") = std::string())
         .def(
             // A gear or rack mesh with terms of any coefficient (a rack's and its
             // carrier's translations, a floating shaft's slider DOFs): the GearMesh built
             // here and added as a generic element (the core checks the DOF indices).
             "add_mesh",
             [](Model& self, const std::string& name, const std::string& pinion,
-               const std::string& gear, bool rack, double r_pinion, double r_gear, int z_pinion,
-               int z_gear, const std::vector<double>& knots, const std::vector<Cubic>& stiffness,
-               const std::vector<Cubic>& error, double backlash, double damping,
-               const std::string& law, double phase_offset,
-               const std::vector<double>& pinion_errors, const std::vector<double>& gear_errors,
-               const std::vector<double>& rack_errors, long rack_first_tooth,
-               const std::vector<double>& offset_knots, const std::vector<Cubic>& offset_error,
-               const std::vector<Cubic>& offset_backlash, const std::vector<DefectRow>& defects,
-               double face_width, bool error_in_damping, double jump_threshold, double jump_width,
-               const std::vector<std::pair<std::string, double>>& terms, bool geometric,
-               double pressure_angle, double contact_start) {
-                gearcore::GearMeshSpec spec;
-                spec.base_radius_pinion = r_pinion;
-                spec.base_radius_gear = r_gear;
-                spec.teeth_pinion = z_pinion;
-                spec.teeth_gear = z_gear;
-                spec.profile = gearcore::PairProfile{knots, stiffness, error};
-                spec.backlash = backlash;
-                spec.damping = damping;
-                spec.law = gearcore::parse_contact_law(law);
-                spec.phase_offset = phase_offset;
-                spec.pinion_errors = pinion_errors;
-                spec.gear_errors = gear_errors;
-                spec.rack = rack;
-                spec.rack_errors = rack_errors;
-                spec.rack_first_tooth = rack_first_tooth;
-                spec.offset = gearcore::MeshOffset{offset_knots, offset_error, offset_backlash};
-                spec.defects = to_defects(defects);
-                spec.face_width = face_width;
-                spec.error_in_damping = error_in_damping;
-                spec.jump_threshold = jump_threshold;
-                spec.jump_width = jump_width;
-                spec.geometric = geometric;
-                spec.pressure_angle = pressure_angle;
-                spec.contact_start = contact_start;
+               const std::string& gear, gearcore::GearMeshSpec spec,
+               const std::vector<std::pair<std::string, double>>& terms) {
                 for (const auto& [dof, coef] : terms)
                     spec.lateral.push_back({self.dof_index(dof), coef});
                 const int ip = self.dof_index(pinion);
-                const int ig = rack ? -1 : self.dof_index(gear);
+                const int ig = spec.rack ? -1 : self.dof_index(gear);
                 self.add_element(
                     std::make_unique<gearcore::GearMesh>(name, ip, ig, std::move(spec)));
             },
-            py::arg("name"), py::arg("pinion"), py::arg("gear"), py::arg("rack"),
-            py::arg("r_pinion"), py::arg("r_gear"), py::arg("z_pinion"), py::arg("z_gear"),
-            py::arg("knots"), py::arg("stiffness"), py::arg("error"), py::arg("backlash"),
-            py::arg("damping"), py::arg("law"), py::arg("phase_offset"), py::arg("pinion_errors"),
-            py::arg("gear_errors"), py::arg("rack_errors"), py::arg("rack_first_tooth"),
-            py::arg("offset_knots"), py::arg("offset_error"), py::arg("offset_backlash"),
-            py::arg("defects"), py::arg("face_width"), py::arg("error_in_damping"),
-            py::arg("jump_threshold"), py::arg("jump_width"), py::arg("terms"), py::kw_only(),
-            py::arg("geometric") = false, py::arg("pressure_angle") = 0.0,
-            py::arg("contact_start") = 0.0)
+            py::arg("name"), py::arg("pinion"), py::arg("gear"), py::arg("spec"), py::arg("terms"))
         .def("add_rack_mesh", &Model::add_rack_mesh, py::arg("name"), py::arg("gear"),
              py::arg("spec"))
         .def(

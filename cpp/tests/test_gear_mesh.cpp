@@ -11,6 +11,7 @@
 #include "gearcore/gear_mesh.hpp"
 #include "gearcore/network.hpp"
 #include "gearcore/simulate.hpp"
+#include "jacobian_check.hpp"
 
 using namespace gearcore;
 
@@ -331,113 +332,42 @@ TEST_CASE("defect: a pit's depth over its extent only, with C1 edges; its valida
 }
 
 TEST_CASE("network: the phase column of the Jacobian against finite differences") {
-    Model m;
-    m.add_inertia("motor", 0.01);
-    m.add_inertia("pinion", 2e-4);
-    m.add_inertia("gear", 6e-4);
-    m.add_mass("yp", 1.5);
-    m.add_mass("yg", 2.5);
-    const double w = 150.0;
-    m.set_speed("motor", w);
-    m.set_speed("pinion", w);
-    m.set_speed("gear", w * 0.03 / 0.0465);
-    m.add_spring("shaft", "motor", "pinion", 500.0, 0.1);
-    m.add_spring("bp", "yp", "", 1e8, 100.0);
-    m.add_spring("bg", "yg", "", 1e8, 100.0);
-    const int zp = 20;
-    const double p = 2.0 * kPi / zp;
-    PairProfile prof;
-    prof.knots = {0.0, 0.8 * p, 1.55 * p};
-    prof.stiffness = {{1.5e8, 1e8 / p, 0.0, 0.0}, {2.3e8, -1e8 / p, 0.0, 0.0}};
-    prof.error = {{1e-6, 1e-6 / p, 0.0, 0.0}, {1.8e-6, 0.0, -2e-6 / (p * p), 0.0}};
-    GearMeshSpec s = spec_for(prof, zp, 31);
-    s.error_in_damping = true;
-    m.add_gear_mesh("mesh", "pinion", "gear", s, "yp", "yg");
-    Network net(m);
-    const int n = net.num_states();
-    REQUIRE(n == 10);
-    // Pinion ahead of the gear: contact on the drive flank.
-    std::vector<double> y = {1e-3, 4e-3, 1e-3, 1e-6, -2e-6, 0.2, 0.1, -0.05, 1e-3, 2e-3};
-    const double t = 0.0123;
-    std::vector<int> none(net.num_surfaces(), 0);
-    net.update_modes(t, y.data(), none.data());
-    std::vector<double> jac(n * n), fp(n), fm(n);
-    net.jacobian(t, y.data(), jac.data(), n);
-    for (int j = 0; j < n; ++j) {
-        // Positions move the contact by nanometres; velocities need a larger step for
-        // the damping force to rise above the rounding of the contact force.
-        const double h = (j < n / 2 ? 1e-9 : 1e-5) * std::max(1.0, std::abs(y[j]));
-        std::vector<double> yp = y, ym = y;
-        yp[j] += h;
-        ym[j] -= h;
-        net.derivatives(t, yp.data(), fp.data());
-        net.derivatives(t, ym.data(), fm.data());
-        double col = 1.0;
-        for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
-        for (int i = 0; i < n; ++i)
-            CHECK_MESSAGE(jac[j * n + i] ==
-                              doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col),
-                          "column " << j << " row " << i);
-    }
-    CHECK(net.modes()[0] == 0);  // the spring
-}
-
-TEST_CASE("network: a geometric mesh in corner contact, its Jacobian against finite differences") {
-    // As above, geometric, at a phase where pair 5 is 0.02 periods beyond the pinion's
-    // tip (its tip corner on the gear's flank, the lever arm in the pinion's row) and
+    // Lumped, then geometric at a phase where pair 5 is 0.02 periods beyond the pinion's
+    // tip (its tip corner on the gear's flank: the lever arm in the pinion's row) and
     // pair 6 on its flank.
-    Model m;
-    m.add_inertia("motor", 0.01);
-    m.add_inertia("pinion", 2e-4);
-    m.add_inertia("gear", 6e-4);
-    m.add_mass("yp", 1.5);
-    m.add_mass("yg", 2.5);
-    const double w = 150.0;
-    m.set_speed("motor", w);
-    m.set_speed("pinion", w);
-    m.set_speed("gear", w * 0.03 / 0.0465);
-    m.add_spring("shaft", "motor", "pinion", 500.0, 0.1);
-    m.add_spring("bp", "yp", "", 1e8, 100.0);
-    m.add_spring("bg", "yg", "", 1e8, 100.0);
-    const int zp = 20;
-    const double p = 2.0 * kPi / zp;
-    PairProfile prof;
-    prof.knots = {0.0, 0.8 * p, 1.55 * p};
-    prof.stiffness = {{1.5e8, 1e8 / p, 0.0, 0.0}, {2.3e8, -1e8 / p, 0.0, 0.0}};
-    prof.error = {{1e-6, 1e-6 / p, 0.0, 0.0}, {1.8e-6, 0.0, -2e-6 / (p * p), 0.0}};
-    GearMeshSpec s = spec_for(prof, zp, 31);
-    s.error_in_damping = true;
-    s.geometric = true;
-    s.pressure_angle = 20.0 * kPi / 180.0;
-    s.contact_start = 0.006;
-    m.add_gear_mesh("mesh", "pinion", "gear", s, "yp", "yg");
-    Network net(m);
-    const int n = net.num_states();
-    REQUIRE(n == 10);
-    // Pinion ahead of the gear: contact on the drive flank.
-    std::vector<double> y = {1e-3, 4e-3, 1e-3, 1e-6, -2e-6, 0.2, 0.1, -0.05, 1e-3, 2e-3};
-    const double t = (6.57 * p - 4e-3) / w;
-    std::vector<int> none(net.num_surfaces(), 0);
-    net.update_modes(t, y.data(), none.data());
-    std::vector<double> jac(n * n), fp(n), fm(n);
-    net.jacobian(t, y.data(), jac.data(), n);
-    for (int j = 0; j < n; ++j) {
-        // Positions move the contact by nanometres; velocities need a larger step for
-        // the damping force to rise above the rounding of the contact force.
-        const double h = (j < n / 2 ? 1e-9 : 1e-5) * std::max(1.0, std::abs(y[j]));
-        std::vector<double> yp = y, ym = y;
-        yp[j] += h;
-        ym[j] -= h;
-        net.derivatives(t, yp.data(), fp.data());
-        net.derivatives(t, ym.data(), fm.data());
-        double col = 1.0;
-        for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
-        for (int i = 0; i < n; ++i)
-            CHECK_MESSAGE(jac[j * n + i] ==
-                              doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col),
-                          "column " << j << " row " << i);
+    for (const bool geometric : {false, true}) {
+        Model m;
+        m.add_inertia("motor", 0.01);
+        m.add_inertia("pinion", 2e-4);
+        m.add_inertia("gear", 6e-4);
+        m.add_mass("yp", 1.5);
+        m.add_mass("yg", 2.5);
+        const double w = 150.0;
+        m.set_speed("motor", w);
+        m.set_speed("pinion", w);
+        m.set_speed("gear", w * 0.03 / 0.0465);
+        m.add_spring("shaft", "motor", "pinion", 500.0, 0.1);
+        m.add_spring("bp", "yp", "", 1e8, 100.0);
+        m.add_spring("bg", "yg", "", 1e8, 100.0);
+        const int zp = 20;
+        const double p = 2.0 * kPi / zp;
+        PairProfile prof;
+        prof.knots = {0.0, 0.8 * p, 1.55 * p};
+        prof.stiffness = {{1.5e8, 1e8 / p, 0.0, 0.0}, {2.3e8, -1e8 / p, 0.0, 0.0}};
+        prof.error = {{1e-6, 1e-6 / p, 0.0, 0.0}, {1.8e-6, 0.0, -2e-6 / (p * p), 0.0}};
+        GearMeshSpec s = spec_for(prof, zp, 31);
+        s.error_in_damping = true;
+        s.geometric = geometric;
+        s.pressure_angle = 20.0 * kPi / 180.0;
+        s.contact_start = 0.006;
+        m.add_gear_mesh("mesh", "pinion", "gear", s, "yp", "yg");
+        Network net(m);
+        REQUIRE(net.num_states() == 10);
+        // Pinion ahead of the gear: contact on the drive flank.
+        const std::vector<double> y = {1e-3, 4e-3, 1e-3, 1e-6, -2e-6, 0.2, 0.1, -0.05, 1e-3, 2e-3};
+        check_jacobian(net, y, geometric ? (6.57 * p - 4e-3) / w : 0.0123);
+        CHECK(net.modes()[0] == 0);  // the spring
     }
-    CHECK(net.modes()[0] == 0);  // the spring
 }
 
 TEST_CASE("simulation: the force follows k(phi) of the imposed pinion angle at every sample") {

@@ -20,6 +20,7 @@
 #include "gearcore/network.hpp"
 #include "gearcore/rack_mesh.hpp"
 #include "gearcore/simulate.hpp"
+#include "jacobian_check.hpp"
 
 using namespace gearcore;
 
@@ -731,29 +732,11 @@ TEST_CASE("geometric rack mesh: the Jacobian, lever arm included, against finite
         // flanks (the half backlash 50 um, 20 um sin(a) of it closed by the step).
         const double theta = phi, delta = 0.5 * s.backlash + 8e-6;
         const double x_rack = (rb * theta - delta) / std::cos(s.pressure_angle);
-        std::vector<double> y = {theta, x_rack, 0.0, 0.0, 0.0, 2.0, 0.02, -0.01, 0.005, 0.0};
-        const double t = 0.0;
-        std::vector<int> none(net.num_surfaces(), 0);
-        net.update_modes(t, y.data(), none.data());
-        std::vector<double> jac(n * n), fp(n), fm(n), f0(n);
-        net.jacobian(t, y.data(), jac.data(), n);
-        net.derivatives(t, y.data(), f0.data());
+        const std::vector<double> y = {theta, x_rack, 0.0, 0.0, 0.0, 2.0, 0.02, -0.01, 0.005, 0.0};
+        check_jacobian(net, y, 0.0, 1e-10);  // sets the modes from y
+        std::vector<double> f0(n);
+        net.derivatives(0.0, y.data(), f0.data());
         CHECK(std::abs(f0[n / 2]) > 1.0);  // the gear is loaded
-        for (int j = 0; j < n; ++j) {
-            const double h = (j < n / 2 ? 1e-10 : 1e-5) * std::max(1.0, std::abs(y[j]));
-            std::vector<double> yp = y, ym = y;
-            yp[j] += h;
-            ym[j] -= h;
-            net.derivatives(t, yp.data(), fp.data());
-            net.derivatives(t, ym.data(), fm.data());
-            double col = 1.0;
-            for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
-            for (int i = 0; i < n; ++i)
-                CHECK_MESSAGE(
-                    jac[j * n + i] ==
-                        doctest::Approx((fp[i] - fm[i]) / (2 * h)).epsilon(1e-5).scale(col),
-                    "phi " << phi << " column " << j << " row " << i);
-        }
     }
 }
 

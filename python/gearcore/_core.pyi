@@ -111,6 +111,84 @@ class PairProfile(metaclass=_pybind11_type):
     @error.setter
     def error(self, value: _Rows4) -> None: ...
 
+class MeshOffset(metaclass=_pybind11_type):
+    """A mesh offset: error and backlash-change cubics on knots in mesh phase
+    (gearcore::MeshOffset)."""
+
+    def __init__(
+        self, *, knots: Sequence[_Float] = ..., error: _Rows4 = ..., backlash: _Rows4 = ...
+    ) -> None: ...
+    @property
+    def knots(self) -> list[float]: ...
+    @knots.setter
+    def knots(self, value: Sequence[_Float]) -> None: ...
+    @property
+    def error(self) -> list[list[float]]: ...
+    @error.setter
+    def error(self, value: _Rows4) -> None: ...
+    @property
+    def backlash(self) -> list[list[float]]: ...
+    @backlash.setter
+    def backlash(self, value: _Rows4) -> None: ...
+
+class GearMeshSpec(metaclass=_pybind11_type):
+    """A gear (or rack) mesh's fields (gearcore::GearMeshSpec); its DOF terms are given
+    to Model.add_gear_mesh / add_mesh by name."""
+
+    def __init__(
+        self,
+        *,
+        base_radius_pinion: _Float = ...,
+        base_radius_gear: _Float = ...,
+        teeth_pinion: _Int = ...,
+        teeth_gear: _Int = ...,
+        profile: PairProfile = ...,
+        backlash: _Float = ...,
+        damping: _Float = ...,
+        law: str = ...,
+        phase_offset: _Float = ...,
+        pinion_errors: Sequence[_Float] = ...,
+        gear_errors: Sequence[_Float] = ...,
+        defects: Sequence[_Defect] = ...,
+        face_width: _Float = ...,
+        error_in_damping: bool = ...,
+        jump_threshold: _Float = ...,
+        jump_width: _Float = ...,
+        rack: bool = ...,
+        rack_errors: Sequence[_Float] = ...,
+        rack_first_tooth: _Int = ...,
+        offset: MeshOffset = ...,
+        geometric: bool = ...,
+        pressure_angle: _Float = ...,
+        contact_start: _Float = ...,
+    ) -> None: ...
+    base_radius_pinion: float
+    base_radius_gear: float
+    teeth_pinion: int
+    teeth_gear: int
+    profile: PairProfile
+    backlash: float
+    damping: float
+    law: str
+    phase_offset: float
+    pinion_errors: list[float]
+    gear_errors: list[float]
+    @property
+    def defects(self) -> list[tuple[str, int, float, float, float, float, float]]: ...
+    @defects.setter
+    def defects(self, value: Sequence[_Defect]) -> None: ...
+    face_width: float
+    error_in_damping: bool
+    jump_threshold: float
+    jump_width: float
+    rack: bool
+    rack_errors: list[float]
+    rack_first_tooth: int
+    offset: MeshOffset
+    geometric: bool
+    pressure_angle: float
+    contact_start: float
+
 class RackMeshSpec(metaclass=_pybind11_type):
     """A rack mesh, described physically (gearcore/rack_mesh.hpp; SI units): the gear,
     the rack, one pair's profile, the rack's errors and the DOFs of the deflection. Every
@@ -246,65 +324,17 @@ class Model(metaclass=_pybind11_type):
         name: str,
         pinion: str,
         gear: str,
-        r_pinion: _Float,
-        r_gear: _Float,
-        z_pinion: _Int,
-        z_gear: _Int,
-        knots: Sequence[_Float],
-        stiffness: _Rows4,
-        error: _Rows4,
-        backlash: _Float,
-        damping: _Float,
-        law: str,
-        phase_offset: _Float,
-        pinion_errors: Sequence[_Float],
-        gear_errors: Sequence[_Float],
-        defects: Sequence[_Defect],
-        face_width: _Float,
-        error_in_damping: bool,
-        jump_threshold: _Float,
-        jump_width: _Float,
-        lateral_pinion: str,
-        lateral_gear: str,
-        *,
-        geometric: bool = ...,
-        pressure_angle: _Float = ...,
-        contact_start: _Float = ...,
+        spec: GearMeshSpec,
+        lateral_pinion: str = ...,
+        lateral_gear: str = ...,
     ) -> None: ...
     def add_mesh(
         self,
         name: str,
         pinion: str,
         gear: str,
-        rack: bool,
-        r_pinion: _Float,
-        r_gear: _Float,
-        z_pinion: _Int,
-        z_gear: _Int,
-        knots: Sequence[_Float],
-        stiffness: _Rows4,
-        error: _Rows4,
-        backlash: _Float,
-        damping: _Float,
-        law: str,
-        phase_offset: _Float,
-        pinion_errors: Sequence[_Float],
-        gear_errors: Sequence[_Float],
-        rack_errors: Sequence[_Float],
-        rack_first_tooth: _Int,
-        offset_knots: Sequence[_Float],
-        offset_error: _Rows4,
-        offset_backlash: _Rows4,
-        defects: Sequence[_Defect],
-        face_width: _Float,
-        error_in_damping: bool,
-        jump_threshold: _Float,
-        jump_width: _Float,
+        spec: GearMeshSpec,
         terms: Sequence[tuple[str, _Float]],
-        *,
-        geometric: bool = ...,
-        pressure_angle: _Float = ...,
-        contact_start: _Float = ...,
     ) -> None: ...
     def add_rack_mesh(self, name: str, gear: str, spec: RackMeshSpec) -> None: ...
     def gear_mesh_offset(self, name: str, phi: Sequence[_Float]) -> list[tuple[float, float]]: ...

@@ -250,7 +250,11 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
     pinion_errors = list(e.pinion_errors or ())
     gear_errors = list(e.gear_errors or ())
     terms = _mesh_terms(core, e.extra_terms, "extra_terms", [e.pinion, e.gear, lat_p, lat_g])
-    profile = ([float(v) for v in prof.knots], prof.stiffness.tolist(), prof.error.tolist())
+    profile = _core.PairProfile(
+        knots=[float(v) for v in prof.knots],
+        stiffness=prof.stiffness.tolist(),
+        error=prof.error.tolist(),
+    )
     geometry: dict[str, Any] = {}
     if e.geometric:
         pair = e.pair
@@ -263,62 +267,30 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
             "pressure_angle": alpha,
             "contact_start": r1 * (math.tan(alpha) - pair.pitch_point_phase),
         }
-    if terms:
-        terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
-        core.add_mesh(
-            e.name,
-            e.pinion,
-            e.gear,
-            False,
-            r1,
-            r2,
-            z1,
-            z2,
-            *profile,
-            b,
-            e.damping,
-            e.law,
-            e.phase_offset,
-            pinion_errors,
-            gear_errors,
-            [],
-            0,
-            [],
-            [],
-            [],
-            defects,
-            face,
-            e.error_in_damping,
-            e.jump_threshold,
-            e.jump_width,
-            terms,
-            **geometry,
-        )
-        return
-    core.add_gear_mesh(
-        e.name,
-        e.pinion,
-        e.gear,
-        r1,
-        r2,
-        z1,
-        z2,
-        *profile,
-        b,
-        e.damping,
-        e.law,
-        e.phase_offset,
-        pinion_errors,
-        gear_errors,
-        defects,
-        face,
-        e.error_in_damping,
-        e.jump_threshold,
-        e.jump_width,
-        lat_p or "",
-        lat_g or "",
+    spec = _core.GearMeshSpec(
+        base_radius_pinion=r1,
+        base_radius_gear=r2,
+        teeth_pinion=z1,
+        teeth_gear=z2,
+        profile=profile,
+        backlash=b,
+        damping=e.damping,
+        law=e.law,
+        phase_offset=e.phase_offset,
+        pinion_errors=pinion_errors,
+        gear_errors=gear_errors,
+        defects=defects,
+        face_width=face,
+        error_in_damping=e.error_in_damping,
+        jump_threshold=e.jump_threshold,
+        jump_width=e.jump_width,
         **geometry,
     )
+    if terms:
+        terms = terms + [(d, c) for d, c in ((lat_p, 1.0), (lat_g, -1.0)) if d]
+        core.add_mesh(e.name, e.pinion, e.gear, spec, terms)
+    else:
+        core.add_gear_mesh(e.name, e.pinion, e.gear, spec, lat_p or "", lat_g or "")
 
 
 def _add_rack_mesh(core: _core.Model, e: s.RackMesh) -> None:
