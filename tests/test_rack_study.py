@@ -155,6 +155,7 @@ def test_study_quick_run_writes_its_outputs(tmp_path):
         "rack_acceleration.png",
         "rack_errors.png",
         "rack_severity.png",
+        "rack_reductions.png",
     ):
         assert (tmp_path / name).stat().st_size > 0
     rigid = df[df.variant == "rigid"].set_index("condition")
@@ -233,3 +234,24 @@ def test_pickled_model_replays_exactly():
     b = gc.simulate(m2, t_end=0.01, dt=1e-4)
     np.testing.assert_array_equal(a.position("housing_x"), b.position("housing_x"))
     np.testing.assert_array_equal(a.force("rack_mesh_2"), b.force("rack_mesh_2"))
+
+
+def test_idler_passages_over_the_defect():
+    # Idler 2 (ahead) passes the joint first, both within the full run; the quick run
+    # ends three pitches after idler 2's passage. A +0.1 mm step on the rigid device
+    # first shakes the housing when idler 2 reaches it.
+    t = rack_defects.idler_passages()
+    geo = dual_idler_geometry()
+    pitch, v = geo["rack"].pitch, rack_defects.SPEED
+    assert 0 < t["idler_2"] < t["idler_1"] < rack_defects._run_time(False)
+    assert t["idler_1"] - t["idler_2"] == pytest.approx(geo["spacing"] / v, rel=1e-12)
+    assert rack_defects._run_time(True) == pytest.approx(t["idler_2"] + 3.5 * pitch / v, abs=0.01)
+    errors = gears.RackErrors(pitch).with_centre_distance_step(rack_defects.DEFECT_TOOTH, 0.1e-3)
+    perfect = gc.presets.dual_idler_rack(speed=v, rack_contact="geometric")
+    stepped = gc.presets.dual_idler_rack(errors=errors, speed=v, rack_contact="geometric")
+    t_end = round((t["idler_2"] + 0.05) / rack_defects.DT) * rack_defects.DT
+    a0 = gc.simulate(perfect, t_end=t_end, dt=rack_defects.DT).acceleration("housing_x")
+    sol = gc.simulate(stepped, t_end=t_end, dt=rack_defects.DT)
+    a = sol.acceleration("housing_x")
+    first = sol.t[np.argmax(np.abs(a - a0) > 1.0)]  # m/s², against peaks of tens
+    assert t["idler_2"] - 0.01 < first < t["idler_2"] + 0.01

@@ -59,6 +59,7 @@ __all__ = [
     "conditions",
     "consistency",
     "headline",
+    "idler_passages",
     "lumped_centre_steps",
     "design_space",
     "design_space_lines",
@@ -288,6 +289,7 @@ def run(
     table.to_csv(out / "rack_ensemble.csv", index=False)
     red = consistency({r: reductions(e) for r, e in runs.items()})
     red.to_csv(out / "rack_reductions.csv", index=False)
+    _reduction_figure(out, red)
     main = runs[1e-8]
     cd = {
         label: main.estimate("V_s_mm_s", {"condition": f"cd_{label}", "variant": "rigid"})
@@ -754,7 +756,14 @@ def report(
         "# Rack defects: rigid vs floating idler",
         "",
         f"Dual-idler device, descent at {SPEED} m/s, {t_end:.2f} s per run; defect "
-        "magnitudes are gearcore's choices (the paper gives none), fixed before comparing.",
+        "magnitudes are gearcore's choices (the paper gives none), fixed before comparing. "
+        f"Rack meshes: {RACK_CONTACT} (the ISO 6336 pair stiffness, constant over a pair's "
+        "contact; which pairs carry load, and where each starts and ends, follows from the "
+        "tooth corners' geometry, so a perfect rack's mesh stiffness is the physical "
+        "alternation of one and two pairs, not a prescribed wave). Figures: "
+        "`rack_acceleration.png` (the idlers' passages over the defect marked), "
+        "`rack_reductions.png` (the reductions with their intervals beside the paper's), "
+        "`rack_design_space.png`.",
         "",
         f"## Ensemble: {replicates} replicates per design (rtol 1e-8)",
         "",
@@ -957,17 +966,77 @@ def _design_figure(out: Path, space: pandas.DataFrame) -> None:
     plt.close(fig)
 
 
+def idler_passages() -> dict[str, float]:
+    """When each idler's centre passes the defect's joint (before rack tooth
+    :data:`DEFECT_TOOTH`), s: the idler centres start at ∓spacing/2 from the housing's
+    and travel at :data:`SPEED`.
+
+    Returns
+    -------
+    dict of str to float
+        ``{"idler_1": t, "idler_2": t}``.
+    """
+    geo = presets.dual_idler_geometry()
+    joint = gears.RackErrors(geo["rack"].pitch).joint_position(DEFECT_TOOTH)
+    half = 0.5 * geo["spacing"]
+    return {"idler_1": (joint + half) / SPEED, "idler_2": (joint - half) / SPEED}
+
+
+def _reduction_figure(out: Path, red: pandas.DataFrame) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    main = red[red.rtol == 1e-8].set_index("condition").loc[list(CONDITIONS)]
+    x = np.arange(len(CONDITIONS))
+    m = main.reduction_pct.to_numpy()
+    err = [m - main.reduction_ci_low.to_numpy(), main.reduction_ci_high.to_numpy() - m]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.errorbar(x, m, yerr=err, fmt="o", capsize=4, label="gearcore, mean [95 % CI]")
+    ax.scatter(
+        x,
+        [PAPER_REDUCTION_PCT[c] for c in CONDITIONS],
+        marker="x",
+        color="C3",
+        label="paper",
+        zorder=3,
+    )
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xticks(x, [c.replace("_", "\n") for c in CONDITIONS], fontsize=8)
+    ax.set_ylabel("floating idler's reduction of V_s [%]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "rack_reductions.png", dpi=110)
+    plt.close(fig)
+
+
 def _figures(out: Path, sols: dict, errs: dict) -> None:
     import matplotlib
 
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
+    passages = idler_passages()
     fig, axes = plt.subplots(len(CONDITIONS), 1, figsize=(8, 9), sharex=True)
     for ax, c in zip(axes, CONDITIONS):
         for variant in ("rigid", "floating"):
             sol = sols[(c, variant)]
             ax.plot(sol.t, sol.acceleration("housing_x"), lw=0.6, label=variant)
+        for idler, t_k in passages.items():
+            if t_k > sol.t[-1]:
+                continue  # a quick run ends before idler 1 gets there
+            ax.axvline(t_k, color="k", ls="--", lw=0.7)
+            ax.annotate(
+                idler.replace("_", " ") + " at the defect",
+                (t_k, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(3, -3),
+                textcoords="offset points",
+                fontsize=7,
+                ha="left",
+                va="top",
+            )
         ax.set_title(c.replace("_", " "), fontsize=9)
         ax.set_ylabel("a_x [m/s²]")
     axes[0].legend(fontsize=8)
