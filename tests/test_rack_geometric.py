@@ -228,3 +228,27 @@ def test_undamped_mesh_energy_across_flank_and_corner_switches(geometric):
         assert change < 1e-8
     else:
         assert change > 1e-6
+
+
+def test_geometric_input_errors_name_their_argument():
+    _, rack, pair = _geometry()
+    m = gc.Model()
+    m.add_inertia("gear", 1e-3)
+    with pytest.raises(ValueError, match="geometric"):
+        m.add_rack_mesh("mesh", "gear", pair=pair, stiffness=pair.rectangular_wave(), geometric=1)
+    # A tooth moved towards the gear by more than the half backlash's share closes it.
+    closer = gears.RackErrors(rack.pitch).with_centre_distance_step(3, -0.2e-3)
+    with pytest.raises(ValueError, match="closes the backlash"):
+        m.add_rack_mesh(
+            "mesh",
+            "gear",
+            pair=pair,
+            stiffness=pair.rectangular_wave(),
+            backlash=50e-6,
+            errors=closer,
+            geometric=True,
+        )
+    with pytest.raises(ValueError, match="rack_contact"):
+        gc.presets.dual_idler_rack(rack_contact="exact")
+    with pytest.raises(ValueError, match="pair must be an integer"):
+        _mesh_model()[0].mesh_pair_clearance("mesh", 1.5, 0.0)
