@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gearcore/network.hpp"
+#include "jacobian_check.hpp"
 
 using namespace gearcore;
 
@@ -82,28 +83,14 @@ TEST_CASE("angle load: Jacobian column of the reference against finite differenc
     const int n = net.num_states();
     REQUIRE(n == 6);
     const std::vector<double> y = {0.02, -0.01, 0.03, 0.5, -0.4, 0.2};
-    std::vector<double> jac(n * n), f_plus(n), f_minus(n);
+    // Central differences at h = 1e-7: O(h^2) truncation (A n^2 h^2 / J ~ 1e-11) and
+    // O(eps/h) rounding (~1e-7 of |ydot|) are far below 1e-5 of the column's largest entry.
+    std::vector<double> jac(n * n);
     for (double t : {0.0, 0.0123, 0.71}) {
-        net.jacobian(t, y.data(), jac.data(), n);
-        for (int j = 0; j < n; ++j) {
-            const double h = 1e-7 * std::max(1.0, std::abs(y[j]));
-            std::vector<double> yp = y, ym = y;
-            yp[j] += h;
-            ym[j] -= h;
-            net.derivatives(t, yp.data(), f_plus.data());
-            net.derivatives(t, ym.data(), f_minus.data());
-            double col = 1.0;
-            for (int r = 0; r < n; ++r) col = std::max(col, std::abs(jac[j * n + r]));
-            for (int i = 0; i < n; ++i) {
-                const double fd = (f_plus[i] - f_minus[i]) / (2 * h);
-                // Central differences at h = 1e-7: O(h^2) truncation (A n^2 h^2 / J
-                // ~ 1e-11) and O(eps/h) rounding (~1e-7 of |ydot|) are far below 1e-5 of
-                // the column's largest entry.
-                CHECK(jac[j * n + i] == doctest::Approx(fd).epsilon(1e-5).scale(col));
-            }
-        }
+        check_jacobian(net, y, t, 1e-7, 1e-7);
         // The load terms are there: the fly column's entry in input's velocity row holds
         // the spring (+k/J_input) plus the ripple's slope / J_input.
+        net.jacobian(t, y.data(), jac.data(), n);
         const double theta = 0.3 + 80.0 * t + 7.5 * t * t + y[0];
         const double ripple = -1.0 * 0.5 * std::sin(0.5 * theta + 0.2) / 0.005;
         CHECK(jac[0 * n + 3 + 1] == doctest::Approx(11.0 / 0.005 + ripple).epsilon(1e-12));
