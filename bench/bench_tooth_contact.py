@@ -1,9 +1,9 @@
 """The cost of fidelity (issue 25): geometric tooth ends against the lumped mesh.
 
-The dual-idler rack (gc.presets.dual_idler_rack, rigid,
-constant-speed descent, the rack study's 1.21 s run) with geometric tooth ends
-(rack_contact="geometric": corner contact, the centre distance per rack tooth) against the
-lumped mesh, on a perfect rack and with the study's +0.1 mm centre-distance step. Five
+The dual-idler rack (gc.presets.dual_idler_rack, rigid, constant-speed descent, the rack
+study's 1.21 s run) with geometric tooth ends in all four meshes (tooth_contact=
+"geometric": corner contact, the centre distance per rack tooth) against the lumped
+meshes, on a perfect rack and with the study's +0.1 mm centre-distance step. Five
 interleaved rounds; medians of the time per simulated second, and the ratio geometric /
 lumped measured in the same round; the solver's steps and events of one run.
 Correctness: a perfect rack's severity agrees between the meshes within 10 % (their
@@ -37,7 +37,9 @@ def _model(contact: str, step: float):
     errors = gears.RackErrors(pitch)
     if step:
         errors = errors.with_centre_distance_step(rack_defects.DEFECT_TOOTH, step)
-    return gc.presets.dual_idler_rack(errors=errors, speed=rack_defects.SPEED, rack_contact=contact)
+    return gc.presets.dual_idler_rack(
+        errors=errors, speed=rack_defects.SPEED, tooth_contact=contact
+    )
 
 
 def test_geometric_rack_mesh_against_the_lumped_one():

@@ -248,7 +248,7 @@ def test_geometric_input_errors_name_their_argument():
             errors=closer,
             geometric=True,
         )
-    with pytest.raises(ValueError, match="rack_contact"):
-        gc.presets.dual_idler_rack(rack_contact="exact")
+    with pytest.raises(ValueError, match="tooth_contact"):
+        gc.presets.dual_idler_rack(tooth_contact="exact")
     with pytest.raises(ValueError, match="pair must be an integer"):
         _mesh_model()[0].mesh_pair_clearance("mesh", 1.5, 0.0)

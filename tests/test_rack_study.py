@@ -247,8 +247,8 @@ def test_idler_passages_over_the_defect():
     assert t["idler_1"] - t["idler_2"] == pytest.approx(geo["spacing"] / v, rel=1e-12)
     assert rack_defects._run_time(True) == pytest.approx(t["idler_2"] + 3.5 * pitch / v, abs=0.01)
     errors = gears.RackErrors(pitch).with_centre_distance_step(rack_defects.DEFECT_TOOTH, 0.1e-3)
-    perfect = gc.presets.dual_idler_rack(speed=v, rack_contact="geometric")
-    stepped = gc.presets.dual_idler_rack(errors=errors, speed=v, rack_contact="geometric")
+    perfect = gc.presets.dual_idler_rack(speed=v, tooth_contact="geometric")
+    stepped = gc.presets.dual_idler_rack(errors=errors, speed=v, tooth_contact="geometric")
     t_end = round((t["idler_2"] + 0.05) / rack_defects.DT) * rack_defects.DT
     a0 = gc.simulate(perfect, t_end=t_end, dt=rack_defects.DT).acceleration("housing_x")
     sol = gc.simulate(stepped, t_end=t_end, dt=rack_defects.DT)

@@ -75,11 +75,11 @@ DUAL_IDLER_RACK: dict[str, Any] = {
     "float_travel": 1e-3,  # m, slider travel either way (end stops)
     "errors": None,  # gearcore.gears.RackErrors (rack pitch)
     "law": "elastobacklash",
-    # The rack meshes' tooth ends: "lumped" (the stiffness switching at the nominal ends,
-    # the centre distance at the idler's position applied to every pair) or "geometric"
-    # (corner contact from the tooth geometry, the centre distance per rack tooth;
-    # Model.add_rack_mesh's geometric).
-    "rack_contact": "lumped",
+    # The meshes' tooth ends: "lumped" (the stiffness switching at the nominal ends, the
+    # rack's centre distance at the idler's position applied to every pair) or
+    # "geometric" (corner contact from the tooth geometry in the gear and rack meshes, the
+    # centre distance per rack tooth; Model.add_gear_mesh's and add_rack_mesh's geometric).
+    "tooth_contact": "lumped",
 }
 """Default parameters of :func:`dual_idler_rack` (SI units); any of them is an override."""
 
@@ -236,9 +236,9 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
         ``drive`` (``"constant_speed"`` or ``"free_fall"``), ``mesh_model``
         (``"wave"`` or ``"constant"``), ``errors`` (a :class:`gearcore.gears.RackErrors`
         or None), ``law`` (the meshes' contact law, ``"elastobacklash"`` or
-        ``"kelvin_voigt"``, :meth:`Model.add_gear_mesh`), ``rack_contact``
-        (``"lumped"`` or ``"geometric"``: the rack meshes' tooth ends,
-        :meth:`Model.add_rack_mesh`'s ``geometric``).
+        ``"kelvin_voigt"``, :meth:`Model.add_gear_mesh`), ``tooth_contact``
+        (``"lumped"`` or ``"geometric"``: the tooth ends of all four meshes,
+        ``geometric`` of :meth:`Model.add_gear_mesh` and :meth:`Model.add_rack_mesh`).
 
     Returns
     -------
@@ -262,8 +262,10 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
         raise ValueError(f"drive must be 'constant_speed' or 'free_fall', got {p['drive']!r}")
     if p["mesh_model"] not in ("wave", "constant"):
         raise ValueError(f"mesh_model must be 'wave' or 'constant', got {p['mesh_model']!r}")
-    if p["rack_contact"] not in ("lumped", "geometric"):
-        raise ValueError(f"rack_contact must be 'lumped' or 'geometric', got {p['rack_contact']!r}")
+    if p["tooth_contact"] not in ("lumped", "geometric"):
+        raise ValueError(
+            f"tooth_contact must be 'lumped' or 'geometric', got {p['tooth_contact']!r}"
+        )
     safety, idler = geo["safety"], geo["idler"]
     gp, rp = geo["gear_pair"], geo["rack_pair"]
     alpha_r = rp.working_pressure_angle
@@ -381,6 +383,7 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
             law=p["law"],
             phase_offset=offs[f"gear_mesh_{k}"],
             extra_terms=extra,
+            geometric=p["tooth_contact"] == "geometric",
         )
         terms = {"safety": rb_s, f"idler_{k}": -rb_i}
         terms.update({dof: c for dof, c in extra})
@@ -400,7 +403,7 @@ def dual_idler_rack(floating: bool = False, **overrides: Any) -> Model:
             law=p["law"],
             phase_offset=offs[f"rack_mesh_{k}"],
             errors=p["errors"],
-            geometric=p["rack_contact"] == "geometric",
+            geometric=p["tooth_contact"] == "geometric",
             extra_terms=[(normal, -sa)],
         )
         meshes.append((f"rack_mesh_{k}", {f"idler_{k}": rb_i, carrier: ca, normal: -sa}))

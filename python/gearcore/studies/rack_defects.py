@@ -4,8 +4,8 @@ severity, peak acceleration and impacts, and the floating idler's reduction next
 paper's.
 
 The device is :func:`gearcore.presets.dual_idler_rack` (constant-speed descent at
-0.5 m/s, gravity preloading the meshes), its rack meshes geometric
-(:data:`RACK_CONTACT`: the tooth corners carry the contact off the line of action, each
+0.5 m/s, gravity preloading the meshes), all four meshes geometric
+(:data:`TOOTH_CONTACT`: the tooth corners carry the contact off the line of action, each
 rack tooth its own centre distance, as the paper's off-line meshing of §2.2). The
 defect magnitudes are gearcore's choices (the paper plots them without numbers), fixed
 before any comparison; they sit in the
@@ -53,7 +53,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "CONDITIONS",
     "PAPER_REDUCTION_PCT",
-    "RACK_CONTACT",
+    "TOOTH_CONTACT",
     "REPLICATES",
     "RTOLS",
     "conditions",
@@ -90,9 +90,10 @@ RTOLS = (1e-6, 1e-8, 1e-10)  # the ensemble's default (1e-8) checked against bot
 # (V_s 0.6-4 mm/s): a real start is not known better. 1e-6 left the replicates of a
 # 1.2 s run too alike: their intervals missed the shift rtol 1e-6 -> 1e-10 causes.
 INITIAL_VELOCITY = 1e-3
-# The rack meshes' tooth ends (presets.dual_idler_rack's rack_contact): a defect is
-# off-line meshing, so geometry decides where a displaced tooth takes its load.
-RACK_CONTACT = "geometric"
+# The meshes' tooth ends (presets.dual_idler_rack's tooth_contact): a defect is off-line
+# meshing, so geometry decides where a displaced tooth takes its load; and the healthy
+# baseline is then not a prescribed stiffness wave.
+TOOTH_CONTACT = "geometric"
 RANDOM_PITCH_COUNT, RANDOM_PITCH_AMPLITUDE = 11, 20e-6  # teeth 8-18, uniform +-20 µm
 #: The design space of the floating idler's springs (N/m, x and y; the preset's 2e6 in
 #: the middle), each against the rigid device, :data:`DESIGN_REPLICATES` paired
@@ -150,7 +151,7 @@ def _device(condition: str, variant: str, rng: Any) -> Any:
     """One design of the ensemble (a module-level function: it pickles)."""
     errors = _errors(condition, rng)
     return presets.dual_idler_rack(
-        floating=variant == "floating", errors=errors, speed=SPEED, rack_contact=RACK_CONTACT
+        floating=variant == "floating", errors=errors, speed=SPEED, tooth_contact=TOOTH_CONTACT
     )
 
 
@@ -183,7 +184,7 @@ def _run_time(quick: bool) -> float:
 
 def _one(name: str, errors: gears.RackErrors, floating: bool, t_end: float) -> dict[str, Any]:
     m = presets.dual_idler_rack(
-        floating=floating, errors=errors, speed=SPEED, rack_contact=RACK_CONTACT
+        floating=floating, errors=errors, speed=SPEED, tooth_contact=TOOTH_CONTACT
     )
     sol = simulate(m, t_end=t_end, dt=DT)
     sev = vibration_severity(sol, ("housing_x", "housing_y"))
@@ -316,7 +317,7 @@ def run(
 
 def lumped_centre_steps(t_end: float) -> dict[str, float]:
     """The rigid device's V_s (mm/s) under the ±0.1 mm centre-distance steps with the
-    lumped rack mesh (``rack_contact="lumped"``), one nominal run each: the comparison
+    lumped rack mesh (``tooth_contact="lumped"``), one nominal run each: the comparison
     that shows what the geometric mesh changes in §5.2.
 
     Parameters
@@ -332,7 +333,7 @@ def lumped_centre_steps(t_end: float) -> dict[str, float]:
     out = {}
     for label in ("increase", "decrease"):
         m = presets.dual_idler_rack(
-            errors=_errors(f"cd_{label}", None), speed=SPEED, rack_contact="lumped"
+            errors=_errors(f"cd_{label}", None), speed=SPEED, tooth_contact="lumped"
         )
         out[label] = _severity(simulate(m, t_end=t_end, dt=DT))
     return out
@@ -345,7 +346,7 @@ def _spring_device(condition: str, variant: str, float_stiffness: float, rng: An
         floating=variant == "floating",
         errors=_errors(condition, rng),
         speed=SPEED,
-        rack_contact=RACK_CONTACT,
+        tooth_contact=TOOTH_CONTACT,
         **kw,
     )
 
@@ -757,10 +758,10 @@ def report(
         "",
         f"Dual-idler device, descent at {SPEED} m/s, {t_end:.2f} s per run; defect "
         "magnitudes are gearcore's choices (the paper gives none), fixed before comparing. "
-        f"Rack meshes: {RACK_CONTACT} (the ISO 6336 pair stiffness, constant over a pair's "
-        "contact; which pairs carry load, and where each starts and ends, follows from the "
-        "tooth corners' geometry, so a perfect rack's mesh stiffness is the physical "
-        "alternation of one and two pairs, not a prescribed wave). Figures: "
+        f"Gear and rack meshes: {TOOTH_CONTACT} (the ISO 6336 pair stiffness, constant over a "
+        "pair's contact; which pairs carry load, and where each starts and ends, follows "
+        "from the tooth corners' geometry, so a perfect rack's mesh stiffness is the "
+        "physical alternation of one and two pairs, not a prescribed wave). Figures: "
         "`rack_acceleration.png` (the idlers' passages over the defect marked), "
         "`rack_reductions.png` (the reductions with their intervals beside the paper's), "
         "`rack_design_space.png`.",
