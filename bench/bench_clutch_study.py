@@ -1,7 +1,7 @@
 """The clutch study's ten Table-I simulations and metrics: gearcore vs solve_ivp.
 
 Both integrate the same equations (presets.neutral_rattle, order 1 dominant, loop-height
-hysteresis, and its hand-written twin tests/rattle_reference.neutral_rattle_rhs) over
+hysteresis, and its hand-written twin gearcore.testing.neutral_rattle_rhs) over
 1 s and evaluate L_beta over 0.5-1 s. solve_ivp uses LSODA (the fastest scipy method on
 the rattle benchmark) with gearcore's default step cap. LSODA runs at rtol 1e-6 and 1e-7,
 gearcore at 1e-7, 1e-8, 1e-9; each is timed at the loosest tolerance whose L_beta values have converged
@@ -14,7 +14,6 @@ timed. Target: >= 10x.
 from __future__ import annotations
 
 import math
-import sys
 import time
 from pathlib import Path
 
@@ -22,11 +21,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
-from gearcore import metrics, presets
+from gearcore import presets
+from gearcore.results import metrics
+from gearcore.testing import neutral_rattle_rhs
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from rattle_reference import neutral_rattle_rhs  # noqa: E402
 
 T_END, WINDOW, DT = 1.0, (0.5, 1.0), 1e-4
 ACCELERATION = 300.0

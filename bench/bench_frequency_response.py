@@ -167,7 +167,7 @@ def test_frequency_response_sweep_against_scipy():
     runs_sp = [first] + runs_rest
     t_sp = statistics.median(runs_sp)
     # The same answer on every step, impacting ones included (both settled to 1e-6),
-    # except within 0.004 of the two folds (0.7981, 0.9091: gearcore.periodic), where
+    # except within 0.004 of the two folds (0.7981, 0.9091: gearcore.dynamics.periodic), where
     # the transient crawls (critical slowing down, the ghost of the vanished orbit just
     # past it) and where a sweep jumps depends on how settling is judged; both must
     # still jump there.

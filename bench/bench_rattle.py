@@ -19,7 +19,6 @@ import math
 import os
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -28,10 +27,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
+from gearcore.testing import r1_rhs, rattle_rhs  # shared with the tests
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from rattle_reference import r1_rhs, rattle_rhs  # noqa: E402  (shared with the tests)
 
 FLOOR = ROOT / "build" / "dev" / "gearcore_rattle_floor"
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "7"))
@@ -169,7 +167,7 @@ def test_work_precision_r1_against_solve_ivp(tmp_path):
 
 
 def test_r2_wall_time_per_simulated_second():
-    """R2 at rtol 1e-8, where its statistics have converged (tests/test_clearance.py):
+    """R2 at rtol 1e-8, where its statistics have converged (tests/model/test_clearance.py):
     gearcore vs the floor vs LSODA (the best scipy method on R1), impact rates compared."""
     model = gc.presets.rattle_benchmark("R2")
     max_step = gc._core.default_max_step(model._core)

@@ -1,7 +1,7 @@
 """Signal statistics kernels against scipy / numpy on the same arrays.
 
-* sizes 1e3, 1e5, 1e7 float64: gearcore.signal.kurtosis (one thread and default
-  threads) and gearcore.signal.moments vs scipy.stats.kurtosis, a numpy two-pass
+* sizes 1e3, 1e5, 1e7 float64: gearcore.analysis.signal.kurtosis (one thread and default
+  threads) and gearcore.analysis.signal.moments vs scipy.stats.kurtosis, a numpy two-pass
   (mean, then mean of d^4 / mean of d^2 squared) and numpy.sum (the memory-bandwidth
   floor). Targets: >= 10x scipy at 1e7, <= 3x numpy.sum, <= 5 us per call at 1e3.
 * a batch of 1000 signals x 1e4 samples: 2 threads vs 1 thread, judged against what the

@@ -25,7 +25,6 @@ from __future__ import annotations
 import os
 import statistics
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -33,10 +32,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
+from gearcore.testing import rattle_rhs  # shared with the tests
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
-from rattle_reference import rattle_rhs  # noqa: E402  (shared with the tests)
 
 FLOOR = ROOT / "build" / "dev" / "gearcore_rattle_floor"
 VARIANTS = int(os.environ.get("GEARCORE_BENCH_VARIANTS", "1000"))

@@ -26,7 +26,7 @@ import numpy as np
 
 import gearcore as gc
 from gearcore import gears
-from gearcore.severity import vibration_severity
+from gearcore.analysis.severity import vibration_severity
 from gearcore.studies import rack_defects
 
 ROUNDS = 5
@@ -91,7 +91,7 @@ def test_geometric_gear_pair_against_the_lumped_one():
             t = time.perf_counter()
             runs[case] = gc.simulate(models[case], t_end=t_end, dt=dt)
             times[case].append((time.perf_counter() - t) / t_end)
-    load = gc.presets_gears.GEAR_PAIR_6DOF["load_torque"]
+    load = gc.presets.gear_pair.GEAR_PAIR_6DOF["load_torque"]
     print(f"\n6-DOF gear pair, 1500 rpm, {t_end} s per run, {ROUNDS} rounds (medians)")
     print("| tooth | mesh | s per simulated s | geometric / lumped | steps | mean force / load |")
     print("|---|---|---|---|---|---|")

@@ -18,7 +18,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import gearcore as gc
-from gearcore.recording import comparison_table, plot_comparison, plot_spectra
+from gearcore.plotting.comparison import plot_comparison, plot_spectra
+from gearcore.results.recording import comparison_table
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else ".")
 out.mkdir(parents=True, exist_ok=True)

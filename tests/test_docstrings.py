@@ -182,8 +182,9 @@ def test_the_walk_covers_the_package():
     # the private and not-yet-swept ones must not.
     names = public_modules()
     for expected in (
-        "gearcore.sweep",
-        "gearcore.solution",
+        "gearcore.simulation.sweeps",
+        "gearcore.gears.geometry",
+        "gearcore.results.solution",
         "gearcore.units",
         "gearcore.studies",
         "gearcore.studies.clutch_stiffness",
@@ -191,10 +192,10 @@ def test_the_walk_covers_the_package():
         assert expected in names
     assert "gearcore._checks" not in names and "gearcore.__main__" not in names
     assert not NOT_YET_SWEPT & set(names)
-    solution = importlib.import_module("gearcore.solution")
+    solution = importlib.import_module("gearcore.results.solution")
     checked = dict(checked_objects(solution))
-    assert "gearcore.solution.Solution.plot_time" in checked
-    assert "gearcore.solution.Solution.t" in checked  # a property
+    assert "gearcore.results.solution.Solution.plot_time" in checked
+    assert "gearcore.results.solution.Solution.t" in checked  # a property
     assert not any(n.split(".")[-1].startswith("_") for n in checked)
 
 

@@ -11,8 +11,9 @@ import tomllib
 
 import gearcore as gc
 from gearcore import gears
-from gearcore import modelfile as mf
 from gearcore.cli import main
+from gearcore.io import model_file as mf
+from gearcore.io import model_writer
 
 BAD = [
     "a\x00b",
@@ -98,7 +99,7 @@ def test_names_beyond_ascii_still_work_and_round_trip(tmp_path):
 def test_toml_strings_escape_control_characters():
     # Names cannot hold them any more, but the writer stays valid for any string.
     text = 'a\x00b\n\t\x1b\x7f"\\'
-    assert tomllib.loads(f"x = {mf._toml_value(text)}")["x"] == text
+    assert tomllib.loads(f"x = {model_writer._toml_value(text)}")["x"] == text
 
 
 # -- the CLI's outputs ------------------------------------------------------------------

@@ -29,7 +29,7 @@ def test_readme_quotes_the_clutch_headline():
     quoted = _tool()
     found = dict(quoted.passages((ROOT / "README.md").read_text(encoding="utf-8")))
     assert "clutch/clutch_headline.md" in found
-    # The opening clutch_stiffness.headline writes (tests/test_clutch_study.py).
+    # The opening clutch_stiffness.headline writes (tests/studies/test_clutch_study.py).
     assert found["clutch/clutch_headline.md"].startswith("Clutch study, mean [95 % CI]")
 
 
@@ -37,7 +37,7 @@ def test_readme_quotes_the_defect_headline():
     quoted = _tool()
     found = dict(quoted.passages((ROOT / "README.md").read_text(encoding="utf-8")))
     assert "defect/defect_headline.md" in found
-    # The opening tooth_defect_severity.headline writes (tests/test_defect_study.py).
+    # The opening tooth_defect_severity.headline writes (tests/studies/test_defect_study.py).
     assert found["defect/defect_headline.md"].startswith("Tooth defect study, mean [95 % CI]")
 
 

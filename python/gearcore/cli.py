@@ -1,11 +1,11 @@
 """Command line (``gearcore ...`` or ``python -m gearcore ...``):
 
 * ``gearcore demo --out DIR``: the main job — the idle-rattle benchmark cases, the
-  clutch pre-damper study (seeds/001), the tooth defect study (seeds/000) and the
-  rack-defect study (seeds/002) with figures, tables, sounds and reports;
+  clutch pre-damper study, the tooth defect study and the rack-defect study with
+  figures, tables, sounds and reports;
 * ``gearcore study clutch|rattle|defect|rack|all --out DIR``: the reference studies: the
-  clutch pre-damper study (``rattle`` is its other name), the tooth defect study
-  (seeds/000), the rack-defect study (seeds/002); ``all`` writes each into its
+  clutch pre-damper study (``rattle`` is its other name), the tooth defect study,
+  the rack-defect study; ``all`` writes each into its
   subfolder ``clutch/``, ``defect/``, ``rack/``;
 * ``gearcore run MODEL.toml --out DIR``: simulate a model file; signals (CSV), figures
   and a summary (Markdown);
@@ -118,7 +118,7 @@ def _out_dir(path: str) -> Path:
 
 
 def _demo(args) -> int:
-    from gearcore.demo import run_main_job
+    from gearcore.studies.demo import run_main_job
 
     _out_dir(args.out)
     result = run_main_job(args.out)
@@ -139,7 +139,7 @@ def _demo(args) -> int:
 
 
 def _study(args) -> int:
-    from gearcore.studies import clutch_stiffness_sweep
+    from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
 
     _out_dir(args.out)
     if args.name == "defect":
@@ -165,7 +165,7 @@ def _defect_study(args, out: str | None = None) -> int:
 
     out = out or args.out
     _out_dir(out)
-    df = tooth_defect_severity(out)
+    df = tooth_defect_severity.run(out)
     held = sum(v["holds"] for v in df.attrs["verdicts"][:4])
     print(
         f"wrote {out}/defect_severity.md, defect_severity.csv, defect_ensemble.csv, "
@@ -191,7 +191,7 @@ def _rack_study(args, out: str | None = None) -> int:
 
 
 def _all_studies(args) -> int:
-    from gearcore.studies import clutch_stiffness_sweep
+    from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
 
     out = Path(args.out)
     df = clutch_stiffness_sweep(out / "clutch")
@@ -204,14 +204,14 @@ def _all_studies(args) -> int:
 
 
 def _load(path: str):
-    from gearcore.modelfile import load_model
+    from gearcore.io.model_file import load_model
 
     return load_model(path, with_settings=True)
 
 
 def _run(args) -> int:
     from gearcore.errors import IntegrationError
-    from gearcore.simulate import simulate
+    from gearcore.simulation.run import simulate
 
     model, settings = _load(args.model)
     if args.t_end is not None:
@@ -307,7 +307,7 @@ def _sweep(args) -> int:
     import matplotlib.pyplot as plt
 
     from gearcore import plotting
-    from gearcore.sweep import sweep
+    from gearcore.simulation.sweeps import sweep
 
     model, settings = _load(args.model)
     for key in ("t_end", "dt"):
@@ -382,7 +382,7 @@ def _is_log(values) -> bool:
 
 
 def _modal(args) -> int:
-    from gearcore.modal import modal
+    from gearcore.dynamics.modal import modal
 
     model, _ = _load(args.model)
     table = modal(model, clearances="open" if args.open else "contact").table()
@@ -417,7 +417,7 @@ def _analyze(args) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from gearcore.recording import read_recording, to_markdown
+    from gearcore.results.recording import read_recording, to_markdown
     from gearcore.units import to_rpm
 
     suffix = Path(args.file).suffix.lower()
@@ -623,7 +623,7 @@ def main(argv: list[str] | None = None) -> int:
         "--out", default="out/study", help=f"output folder (default: out/study){_OVERWRITES}"
     )
     run = sub.add_parser("run", help="simulate a TOML model file; write CSV, PNG, Markdown")
-    run.add_argument("model", help="the model file (see gearcore.modelfile)")
+    run.add_argument("model", help="the model file (see gearcore.io.model_file)")
     run.add_argument(
         "--out", default="out/run", help=f"output folder (default: out/run){_OVERWRITES}"
     )

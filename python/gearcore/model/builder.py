@@ -17,7 +17,7 @@ from typing import Any, Union
 
 import numpy as np
 
-from gearcore import _checks
+from gearcore import _checks, _core
 from gearcore.model import assemble
 from gearcore.model import specs as s
 from gearcore.model.specs import CLUTCH_END_STOP_STIFFNESS, CLUTCH_FRICTION_SPEED
@@ -439,9 +439,9 @@ class Model:
             ``f = T_spring(delta) + c_i*delta' + T_f,i*tanh(delta'/friction_speed)``
 
         with ``T_spring`` the continuous piecewise-linear curve of the stages and ``i``
-        the stage holding ``delta``. After the neutral-rattle paper (DESIGN.md §1A,
-        ``seeds/001``): a pre-damper (idle) stage of 9° travel with hysteresis 1.2 N m,
-        then the main damper.
+        the stage holding ``delta``. After the clutch pre-damper paper (*Design and
+        Analysis of Clutch Pre Damper to Reduce Neural Gear Rattle*): a pre-damper (idle)
+        stage of 9° travel with hysteresis 1.2 N m, then the main damper.
 
         Parameters
         ----------
@@ -642,8 +642,8 @@ class Model:
             Translational DOFs of the pinion and gear along the drive line of action
             (positive in the direction of the force the pinion exerts on the gear). The
             coast flank's line of action is the mirror one (2·α_wt apart); with one
-            lateral DOF per gear it is approximated by the drive line (DESIGN.md §1B's
-            6-DOF model).
+            lateral DOF per gear it is approximated by the drive line (the 6-DOF model of
+            Abd-elhalim et al.).
         extra_terms : list of (str, float)
             Further translational DOFs of δ with their coefficients (m/m): the
             projection of a gear centre's motion in two directions (a floating shaft on
@@ -996,7 +996,7 @@ class Model:
         *absolute* simulated angle of ``reference`` (nominal motion plus deviation,
         including the initial position), not time: when the speed fluctuates or ramps,
         the engine orders follow the crank. After the neutral-rattle paper's engine
-        torque ``T_e = T_m + T_p`` (DESIGN.md §1A, ``seeds/001``), whose two-cylinder
+        torque ``T_e = T_m + T_p`` (the pre-damper paper), whose two-cylinder
         four-stroke diesel fires at engine order 1 (13.3 Hz at 800 rpm), order 2 also
         present.
 
@@ -1132,6 +1132,27 @@ class Model:
         assert isinstance(record, s.Element)
         return record.dofs
 
+    def nominal_drag_torque(self, dof: str) -> float:
+        """The drag torque (N m) on ``dof`` from its drag elements at the nominal speeds
+        (every DOF at its set speed): what the rattle criteria divide by.
+
+        Parameters
+        ----------
+        dof : str
+            A DOF name (the loose gear).
+
+        Returns
+        -------
+        float
+            The torque, N m (N on a translational DOF); 0.0 with no drag element on it.
+
+        Raises
+        ------
+        ValueError
+            If ``dof`` is unknown.
+        """
+        return float(_core.nominal_drag_torque(self._core, dof))
+
     def inertia(self, dof: str) -> float:
         """Inertia (kg m²) or mass (kg) of ``dof``.
 
@@ -1211,14 +1232,14 @@ class Model:
         return (Model.from_specs, (self.specs,))
 
     def to_toml(self, simulation: dict[str, Any] | None = None) -> str:
-        """This model as a TOML model file (:mod:`gearcore.modelfile`), optionally with
+        """This model as a TOML model file (:mod:`gearcore.io.model_file`), optionally with
         a [simulation] table; :func:`gearcore.load_model` reads it back exactly.
 
         Parameters
         ----------
         simulation : dict[str, Any] or None
             Settings for the ``[simulation]`` table (keys among
-            :data:`gearcore.modelfile.SIMULATION_KEYS`, SI units); None: none.
+            :data:`gearcore.io.model_file.SIMULATION_KEYS`, SI units); None: none.
 
         Returns
         -------
@@ -1230,9 +1251,9 @@ class Model:
         ValueError
             If a ``simulation`` key is unknown or a value has no TOML form.
         """
-        from gearcore.modelfile import to_toml
+        from gearcore.io.model_writer import toml_of_specs
 
-        return to_toml(self, simulation)
+        return toml_of_specs(self.specs, simulation)
 
     def copy(self) -> Model:
         """An independent copy (the C++ model is cloned).

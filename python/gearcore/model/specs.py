@@ -349,7 +349,11 @@ class GearMesh(Element):
                 ),
             )
             zz = _checks.pair(self.teeth, "teeth", "(z_pinion, z_gear)")
-            _set(self, "teeth", (gears._teeth(zz[0], "teeth[0]"), gears._teeth(zz[1], "teeth[1]")))
+            _set(
+                self,
+                "teeth",
+                (gears.teeth_count(zz[0], "teeth[0]"), gears.teeth_count(zz[1], "teeth[1]")),
+            )
         if self.stiffness is not None and not isinstance(self.stiffness, gears.PairStiffness):
             raise ValueError(
                 f"stiffness must be a gearcore.gears.PairStiffness, got {self.stiffness!r}"
@@ -470,7 +474,7 @@ class RackMesh(Element):
         if not isinstance(self.law, str):
             raise ValueError(f"law must be 'elastobacklash' or 'kelvin_voigt', got {self.law!r}")
         _set(self, "phase_offset", _checks.real(self.phase_offset, "phase_offset"))
-        _set(self, "rack_tooth", gears._tooth(self.rack_tooth, "rack_tooth"))
+        _set(self, "rack_tooth", gears.tooth_index(self.rack_tooth, "rack_tooth"))
         _set(self, "error_in_damping", _flag(self.error_in_damping, "error_in_damping"))
         _set(self, "geometric", _flag(self.geometric, "geometric"))
         if self.errors is not None:

@@ -1,4 +1,4 @@
-"""The clutch pre-damper study of the neutral-rattle paper (seeds/001, its Tables I, III).
+"""The clutch pre-damper study of the neutral-rattle paper (its Tables I, III).
 
 Sweeps the idle-stage stiffness k_t over the paper's Table I under the readings the paper
 leaves open — engine order 1 or order 2 dominating the excitation; "hysteresis 1.2 N m"
@@ -11,16 +11,16 @@ ways within tens of milliseconds, so one run's L_beta is one sample. Every numbe
 the study is a statistic over an ensemble (:func:`gearcore.ensemble`): :data:`REPLICATES`
 replicates per design, each started with the free DOFs' initial velocities moved by
 normal draws of standard deviation :data:`INITIAL_VELOCITY` (rad/s,
-:func:`gearcore.perturb.initial`; replicate r of every design gets the same draw, so
+:func:`gearcore.simulation.perturb.initial`; replicate r of every design gets the same draw, so
 designs compare pair by pair), at rtol :data:`RTOL`. A metric is its mean with the
 95 % Student-t interval over the replicates; a comparison of two designs is the paired
-difference with its interval (:meth:`gearcore.ensembles.Ensemble.compare`). Verdicts
+difference with its interval (:meth:`gearcore.simulation.ensembles.Ensemble.compare`). Verdicts
 come from the intervals: L_beta is *significantly* above (rattle) or below (quiet)
 0 dB when its interval excludes 0 dB and *within the noise* when it straddles it; a
 difference is *significant* when its interval excludes 0. A Poincaré section of the
 input and loose gears' velocities, once per engine cycle over the steady window, tells
 periodic designs (one orbit: one number, its interval at the solver's error) from
-chaotic ones (:meth:`gearcore.ensembles.Ensemble.regime`). The conventional clutch, the
+chaotic ones (:meth:`gearcore.simulation.ensembles.Ensemble.regime`). The conventional clutch, the
 selected 0.2 N m/deg pre-damper and the softest k_t of the first reading are run again
 at every tolerance of :data:`RTOLS` with the same replicates: the check that a headline
 number is physics, not ``rtol``.
@@ -36,10 +36,14 @@ from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 
-from gearcore import driveline, metrics, perturb, presets, spectrum, uncertainty, units
-from gearcore.ensembles import Ensemble, Section, ensemble
-from gearcore.simulate import simulate
-from gearcore.sweep import rattle as _rattle_metric
+from gearcore import presets, units
+from gearcore.analysis import spectrum, uncertainty
+from gearcore.dynamics import driveline
+from gearcore.results import metrics
+from gearcore.simulation import perturb
+from gearcore.simulation.ensembles import Ensemble, Section, ensemble
+from gearcore.simulation.run import simulate
+from gearcore.simulation.sweeps import rattle as _rattle_metric
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -101,7 +105,7 @@ MAX_SECTION_CYCLES = 16
 
 
 class _Mesh(TypedDict):
-    """The keyword arguments of :func:`gearcore.metrics.rattle` that name the mesh."""
+    """The keyword arguments of :func:`gearcore.results.metrics.rattle` that name the mesh."""
 
     driving_gear: str
     loose_gear: str
@@ -146,7 +150,7 @@ def first_principles() -> pandas.DataFrame:
     pandas.DataFrame
         One row per quantity: ``quantity`` (its unit in the text: rad/s, N m/deg or
         dimensionless), ``paper`` (the printed value, NaN where it gives none),
-        ``gearcore`` (recomputed from :mod:`gearcore.driveline`), ``how`` (formula or
+        ``gearcore`` (recomputed from :mod:`gearcore.dynamics.driveline`), ``how`` (formula or
         remark) and ``ratio`` (gearcore / paper).
     """
     import pandas as pd
@@ -248,7 +252,7 @@ def _model(
 @dataclasses.dataclass(frozen=True)
 class _Isolation:
     """Vibration isolation flywheel -> input at engine orders 1 and 2, % (a sweep
-    metric: :func:`gearcore.metrics.isolation` over ``window``)."""
+    metric: :func:`gearcore.results.metrics.isolation` over ``window``)."""
 
     window: tuple[float, float]
 
@@ -439,7 +443,7 @@ def _tolerance(
 ) -> pandas.DataFrame:
     """The tolerance check: L_beta of each checked design (with its count of rattling
     replicates) and Table III's paired differences, the mean at every rtol against the
-    smallest rtol's interval (:func:`gearcore.uncertainty.tolerance_consistency`)."""
+    smallest rtol's interval (:func:`gearcore.analysis.uncertainty.tolerance_consistency`)."""
     import pandas as pd
 
     parts = []
@@ -542,7 +546,7 @@ def clutch_stiffness_sweep(
         change from the next stiffer k_t, dB; NaN on the stiffest) and the paper's
         ``paper_rattle_index``, ``paper_beta_rms``, ``paper_l_beta_db``.
         ``df.attrs`` holds ``"table3"`` (Table III with the paired differences),
-        ``"summary"`` (:meth:`gearcore.ensembles.Ensemble.summary` with the labels),
+        ``"summary"`` (:meth:`gearcore.simulation.ensembles.Ensemble.summary` with the labels),
         ``"tolerance"`` (the check, None without one), ``"first_principles"``
         (:func:`first_principles`) and ``"ensemble"`` (replicates, seed, perturbation,
         rtol, window).

@@ -1,7 +1,7 @@
-"""The rack-defect study of the dual-idler rack seed (``seeds/002``, §§3–4, Figs. 8, 10,
-13, 14): four rack conditions × {rigid, floating idler}, the housing's vibration
-severity, peak acceleration and impacts, and the floating idler's reduction next to the
-paper's.
+"""The rack-defect study of the dual-idler gear–rack paper (Han et al. 2025,
+doi:10.59400/sv3284, §§3–4, Figs. 8, 10, 13, 14): four rack conditions × {rigid,
+floating idler}, the housing's vibration severity, peak acceleration and impacts, and the
+floating idler's reduction next to the paper's.
 
 The device is :func:`gearcore.presets.dual_idler_rack` (constant-speed descent at
 0.5 m/s, gravity preloading the meshes), all four meshes geometric
@@ -20,16 +20,16 @@ idlers, so that both pass it during the run:
 The report also checks the seed's §5.2 (a centre-distance increase excites more than a
 decrease) with ±0.1 mm steps on the rigid device.
 
-Metrics over the whole run: ``V_s`` (:mod:`gearcore.severity`, housing x and y,
+Metrics over the whole run: ``V_s`` (:mod:`gearcore.analysis.severity`, housing x and y,
 10–1000 Hz, mm/s), the peak |housing x acceleration| (m/s²), the number of contact
 impacts of all meshes; ``reduction_pct = 100 (1 − floating/rigid)`` of V_s.
 
 Most runs rattle, so one run's V_s is one sample: the headline numbers come from an
 ensemble (:func:`gearcore.ensemble`) of :data:`REPLICATES` replicates per design, each
 started 1e-3 (m/s, rad/s) off the static equilibrium's velocities (normal draws,
-:func:`gearcore.perturb.initial`) and, under random pitch, on its own rack realization
+:func:`gearcore.simulation.perturb.initial`) and, under random pitch, on its own rack realization
 (seeded from the replicate: rigid and floating replicate r share it). Reductions are
-paired by replicate, with Fieller's 95 % interval (:mod:`gearcore.uncertainty`); a
+paired by replicate, with Fieller's 95 % interval (:mod:`gearcore.analysis.uncertainty`); a
 reduction is *significant* when its interval excludes 0. The same ensemble at rtol
 1e-6 and 1e-10 says whether a mean moves outside its interval with the tolerance.
 """
@@ -42,10 +42,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gearcore import gears, perturb, presets
-from gearcore.ensembles import Ensemble, ensemble
-from gearcore.severity import vibration_severity
-from gearcore.simulate import simulate
+from gearcore import gears, presets
+from gearcore.analysis.severity import vibration_severity
+from gearcore.simulation import perturb
+from gearcore.simulation.ensembles import Ensemble, ensemble
+from gearcore.simulation.run import simulate
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -616,7 +617,7 @@ def run_ensemble(
 
     Returns
     -------
-    gearcore.ensembles.Ensemble
+    gearcore.simulation.ensembles.Ensemble
         Parameters ``condition`` and ``variant``; metrics ``V_s_mm_s``, ``impacts``,
         ``peak_accel_m_s2``.
     """
@@ -643,7 +644,7 @@ def reductions(ens: Ensemble) -> pandas.DataFrame:
 
     Parameters
     ----------
-    ens : gearcore.ensembles.Ensemble
+    ens : gearcore.simulation.ensembles.Ensemble
         :func:`run_ensemble`'s result.
 
     Returns
@@ -728,7 +729,7 @@ def report(
     red : pandas.DataFrame
         :func:`consistency`'s table (rows at rtol 1e-8 among them).
     cd_sign : dict of str to Estimate, optional
-        Rigid ``V_s`` (mm/s, :class:`gearcore.uncertainty.Estimate` over the replicates)
+        Rigid ``V_s`` (mm/s, :class:`gearcore.analysis.uncertainty.Estimate` over the replicates)
         of a +0.1 mm (``"increase"``) and a −0.1 mm (``"decrease"``) centre-distance
         step; None leaves out the §5.2 conclusion.
     replicates : int

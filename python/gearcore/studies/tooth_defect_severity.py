@@ -1,11 +1,12 @@
-"""The localized tooth defect study of the defect seed (``seeds/000``, DESIGN.md §1B).
+"""The localized tooth defect study of Abd-elhalim et al. (*Dynamic Modeling of Vehicle Gearbox
+for Early Detection of Localized Tooth Defect*).
 
 A spall of growing width across the face of one pinion tooth of the 6-DOF gear pair
 (:func:`gearcore.presets.gear_pair_6dof`): from healthy to 40 % of the face width. For
 each width the pinion bearing's acceleration is simulated and reduced to the seed's
 indicators (RMS, peak, crest factor, kurtosis) and to the condition indicators of its
 time-synchronous average (FM4 of the difference signal, NA4 of the residual signal;
-:mod:`gearcore.tsa`, :mod:`gearcore.indicators`). The report checks the seed's
+:mod:`gearcore.analysis.tsa`, :mod:`gearcore.analysis.indicators`). The report checks the seed's
 conclusions — the acceleration's amplitude, crest factor and kurtosis rise with the
 defect size, and kurtosis is the better indicator — against the numbers, which it
 ships with; every verdict is computed from the table.
@@ -29,8 +30,8 @@ Choices (the seed states neither):
   noise: each width gets ``replicates`` independent noise realizations (one stream per
   width and replicate, ``SeedSequence(seed, spawn_key=(width index, replicate))``),
   and FM4, NA4 and the residual RMS are reported as mean [95 % CI] over them
-  (:func:`gearcore.uncertainty.estimate`), their ratios to healthy with Fieller's
-  interval for independent samples (:func:`gearcore.uncertainty.ratio`, unpaired: the
+  (:func:`gearcore.analysis.uncertainty.estimate`), their ratios to healthy with Fieller's
+  interval for independent samples (:func:`gearcore.analysis.uncertainty.ratio`, unpaired: the
   healthy and the damaged gear's noise streams are independent, as two measurements);
 * every width runs twice: with the preset's ISO rectangular-wave mesh stiffness and with
   a smooth one of the same mean (:func:`smooth_stiffness`), because the healthy signal's
@@ -50,10 +51,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gearcore import gears, indicators, spectrum, tsa, uncertainty
-from gearcore import signal as gs
-from gearcore.presets_gears import GEAR_PAIR_6DOF, defect, gear_pair_6dof
-from gearcore.simulate import simulate
+from gearcore import gears
+from gearcore.analysis import indicators, spectrum, tsa, uncertainty
+from gearcore.analysis import signal as gs
+from gearcore.presets.gear_pair import GEAR_PAIR_6DOF, defect, gear_pair_6dof
+from gearcore.simulation.run import simulate
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -64,7 +66,7 @@ __all__ = [
     "headline",
     "report",
     "smooth_stiffness",
-    "tooth_defect_severity",
+    "run",
     "verdicts",
 ]
 
@@ -125,7 +127,7 @@ def _revolution_times(t: np.ndarray, angle: np.ndarray) -> np.ndarray:
     return np.interp(2 * math.pi * n, angle, t)
 
 
-def tooth_defect_severity(
+def run(
     out: str | Path | None = None,
     *,
     widths: Sequence[float] | None = None,
@@ -214,7 +216,7 @@ def tooth_defect_severity(
         ``replicates``, and the solver's ``steps`` and ``events`` (contact changes of
         the mesh). ``df.attrs``: ``settings`` (the run), ``verdicts``
         (:func:`verdicts`), ``tsa`` (each width's
-        :class:`gearcore.tsa.SynchronousAverage` of replicate 0, with the noise) and
+        :class:`gearcore.analysis.tsa.SynchronousAverage` of replicate 0, with the noise) and
         ``ensemble`` (the replicates' table, one row per width × replicate).
 
     Raises
@@ -571,7 +573,7 @@ def verdicts(df) -> list[dict[str, Any]]:
     Parameters
     ----------
     df : pandas.DataFrame
-        The table of :func:`tooth_defect_severity` (one row per width, with the ratio
+        The table of :func:`run` (one row per width, with the ratio
         columns and ``attrs["settings"]``).
 
     Returns
@@ -773,7 +775,7 @@ def headline(df) -> str:
     Parameters
     ----------
     df : pandas.DataFrame
-        The table :func:`tooth_defect_severity` returns (with its ``attrs``).
+        The table :func:`run` returns (with its ``attrs``).
 
     Returns
     -------
@@ -805,7 +807,7 @@ def report(df) -> str:
     Parameters
     ----------
     df : pandas.DataFrame
-        The table of :func:`tooth_defect_severity` (with ``attrs["settings"]`` and, if
+        The table of :func:`run` (with ``attrs["settings"]`` and, if
         run, ``attrs["smooth"]``).
 
     Returns
