@@ -126,6 +126,9 @@ def _demo(args) -> int:
     ri = ", ".join(f"{case} RI {r['rattle_index']:.3g}" for case, r in rows.items())
     print(f"wrote {args.out}/rattle.png, rattle.md, rattle_R1.csv, rattle_R2.csv ({ri})")
     print(f"wrote {args.out}/clutch/clutch_sweep.md and its tables, figures and sounds")
+    print(
+        f"wrote {args.out}/clutch/clutch_map.md, its table and figure ({_map_runs(result['map'])})"
+    )
     held = sum(v["holds"] for v in result["defect"].attrs["verdicts"][:4])
     print(
         f"wrote {args.out}/defect/defect_severity.md and its table and figures "
@@ -139,20 +142,41 @@ def _demo(args) -> int:
 
 
 def _study(args) -> int:
-    from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
-
     _out_dir(args.out)
     if args.name == "defect":
         return _defect_study(args)
     if args.name == "rack":
         return _rack_study(args)
+    if args.name == "map":
+        return _map_study(args.out)
     if args.name == "all":  # each study in its own subfolder, as in the main job
         return _all_studies(args)
-    df = clutch_stiffness_sweep(args.out)
+    return _clutch_study(args.out)
+
+
+def _clutch_study(out: str | Path) -> int:
+    """The clutch study and its rattle map, both into ``out``."""
+    from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
+
+    df = clutch_stiffness_sweep(out)
+    print(f"wrote {out}/clutch_sweep.md and its tables, figures and sounds ({_clutch_runs(df)})")
+    return _map_study(out)
+
+
+def _map_study(out: str | Path) -> int:
+    from gearcore.studies import rattle_map
+
+    df = rattle_map.run(out)
     print(
-        f"wrote {args.out}/clutch_sweep.md and its tables, figures and sounds ({_clutch_runs(df)})"
+        f"wrote {out}/clutch_map.md, clutch_map.csv, clutch_map_limits.csv, "
+        f"clutch_map_headline.md and clutch_map.png ({_map_runs(df)})"
     )
     return 0
+
+
+def _map_runs(df) -> str:
+    """What the rattle map ran: its cells times the replicates."""
+    return f"{len(df)} cells x {df.attrs['replicates']} replicates"
 
 
 def _clutch_runs(df) -> str:
@@ -191,15 +215,9 @@ def _rack_study(args, out: str | None = None) -> int:
 
 
 def _all_studies(args) -> int:
-    from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
-
     out = Path(args.out)
-    df = clutch_stiffness_sweep(out / "clutch")
-    print(
-        f"wrote {out}/clutch/clutch_sweep.md and its tables, figures and sounds "
-        f"({_clutch_runs(df)})"
-    )
-    code = _defect_study(args, str(out / "defect"))
+    code = _clutch_study(out / "clutch")
+    code = code or _defect_study(args, str(out / "defect"))
     return code or _rack_study(args, str(out / "rack"))
 
 
@@ -613,8 +631,9 @@ def main(argv: list[str] | None = None) -> int:
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
     study.add_argument(
         "name",
-        choices=["clutch", "rattle", "defect", "rack", "all"],
-        help="clutch (or rattle): pre-damper vs neutral rattle; defect: tooth "
+        choices=["clutch", "rattle", "map", "defect", "rack", "all"],
+        help="clutch (or rattle): pre-damper vs neutral rattle, with the rattle map; "
+        "map: the rattle map alone (idle-stage stiffness x excitation); defect: tooth "
         "defect size vs condition indicators; rack: rack errors vs "
         "vibration severity, rigid vs floating idler; all: every study, "
         "each in its subfolder",

@@ -41,6 +41,7 @@ def _quick_studies(monkeypatch):
         gearcore.studies.tooth_defect_severity.run,
     )
     rack = gearcore.studies.rack_defects.run
+    rattle_map = gearcore.studies.rattle_map.run
     face = GEAR_PAIR_6DOF["face_width"]
     monkeypatch.setattr(
         gearcore.studies.clutch_stiffness,
@@ -63,8 +64,28 @@ def _quick_studies(monkeypatch):
     monkeypatch.setattr(
         gearcore.studies.rack_defects, "run", lambda out, **kw: rack(out, quick=True)
     )
+    monkeypatch.setattr(
+        gearcore.studies.rattle_map,
+        "run",
+        lambda out, **kw: rattle_map(
+            out,
+            stiffnesses=(0.1, 3.0),
+            accelerations=(100.0, 300.0),
+            readings=gearcore.studies.rattle_map.READINGS[:1],
+            replicates=2,
+            t_end=0.4,
+            progress=False,
+        ),
+    )
 
 
+MAP_FILES = (
+    "clutch_map.md",
+    "clutch_map.csv",
+    "clutch_map_limits.csv",
+    "clutch_map_headline.md",
+    "clutch_map.png",
+)
 RACK_FILES = (
     "rack_defects.md",
     "rack_defects.csv",
@@ -78,6 +99,8 @@ def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeyp
     _quick_studies(monkeypatch)
     assert main(["study", "all", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "clutch" / "clutch_sweep.md").stat().st_size > 0
+    for name in MAP_FILES:
+        assert (tmp_path / "clutch" / name).stat().st_size > 0
     for name in (
         "defect_severity.md",
         "defect_severity.csv",
@@ -90,6 +113,7 @@ def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeyp
         assert (tmp_path / "rack" / name).stat().st_size > 0
     out = capsys.readouterr().out
     assert "clutch/clutch_sweep.md" in out and "defect/defect_severity.md" in out
+    assert "clutch/clutch_map.md" in out
     assert "rack/rack_defects.md" in out
 
 
@@ -103,3 +127,4 @@ def test_main_job_includes_the_defect_and_rack_studies(tmp_path, monkeypatch):
     assert len(result["defect"]) == 2 and "verdicts" in result["defect"].attrs
     assert (tmp_path / "rack" / "rack_defects.md").stat().st_size > 0
     assert set(result["rack"].variant) == {"rigid", "floating"}
+    assert len(result["map"]) == 4 and (tmp_path / "clutch" / "clutch_map.png").stat().st_size > 0

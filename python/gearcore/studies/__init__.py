@@ -3,6 +3,8 @@ figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report.
 
 - :mod:`~gearcore.studies.clutch_stiffness` (the pre-damper paper):
   :func:`~gearcore.studies.clutch_stiffness.clutch_stiffness_sweep`;
+- :mod:`~gearcore.studies.rattle_map` (the pre-damper paper's question as a map):
+  :func:`~gearcore.studies.rattle_map.run`;
 - :mod:`~gearcore.studies.tooth_defect_severity` (Abd-elhalim et al.):
   :func:`~gearcore.studies.tooth_defect_severity.run`;
 - :mod:`~gearcore.studies.rack_defects` (Han et al. 2025, doi:10.59400/sv3284):
@@ -10,7 +12,13 @@ figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report.
 - :mod:`~gearcore.studies.demo`: the main job, the benchmark cases and the three studies.
 """
 
-from gearcore.studies import clutch_stiffness, demo, rack_defects, tooth_defect_severity
+from gearcore.studies import (
+    clutch_stiffness,
+    demo,
+    rack_defects,
+    rattle_map,
+    tooth_defect_severity,
+)
 from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
 
 __all__ = [
@@ -18,5 +26,6 @@ __all__ = [
     "clutch_stiffness_sweep",
     "demo",
     "rack_defects",
+    "rattle_map",
     "tooth_defect_severity",
 ]
