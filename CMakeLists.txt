@@ -77,17 +77,21 @@ foreach(variant IN LISTS GEARCORE_KERNEL_VARIANTS)
   endif()
   target_sources(gearcore_core PRIVATE $<TARGET_OBJECTS:gearcore_kernel_${variant}>)
 endforeach()
+# Public headers in cpp/include/gearcore/ (installed; gearcore.hpp includes them all),
+# internal ones beside their sources in cpp/src/ (never installed).
 target_include_directories(gearcore_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(gearcore_core
   PUBLIC Eigen3::Eigen
   PRIVATE ${GEARCORE_SUNDIALS_LIBS} Threads::Threads $<BUILD_INTERFACE:gearcore_warnings>)
 
-# The C API (cpp/include/gearcore/gearcore_c.h): a shared library exporting only the
-# gearcore_* functions, with the core linked in and hidden, so C programs and other
-# languages' FFIs (ctypes, ...) need neither the C++ headers nor a C++ linker.
-add_library(gearcore_c SHARED cpp/src/c_api.cpp)
+# The C API (cpp/capi/c_api.cpp; its header, installed as gearcore/gearcore_c.h, is
+# cpp/include/gearcore/gearcore_c.h): a shared library exporting only the gearcore_*
+# functions, with the core linked in and hidden, so C programs and other languages' FFIs
+# (ctypes, ...) need neither the C++ headers nor a C++ linker.
+add_library(gearcore_c SHARED cpp/capi/c_api.cpp)
 add_library(gearcore::c ALIAS gearcore_c)
 # SOVERSION = GEARCORE_C_API_VERSION of gearcore_c.h, read from the header, not the
 # package version. The rule: the C API version goes up with every change of gearcore_c.h
@@ -101,9 +105,12 @@ set_target_properties(gearcore_c PROPERTIES EXPORT_NAME c SOVERSION ${GEARCORE_C
 # gearcore_version(): the full package version ("0.2.0rc1"), as gearcore.__version__.
 target_compile_definitions(gearcore_c PRIVATE GEARCORE_C_BUILDING
   GEARCORE_VERSION="${GEARCORE_VERSION_FULL}")
+# Built with the core, the C API shares its argument checks (cpp/src/validate.hpp), so
+# its messages read as the C++ API's.
 target_include_directories(gearcore_c PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(gearcore_c PRIVATE gearcore_core gearcore_warnings)
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux")
   # The core's objects come from a static library: keep their symbols out of the
@@ -179,9 +186,38 @@ if(GEARCORE_TESTS)
     cpp/tests/test_start_on_surface.cpp
     cpp/tests/test_window.cpp
   )
+  # The tests also reach the core's internal headers (the Network, the argument checks).
+  target_include_directories(gearcore_cpp_tests PRIVATE cpp/src)
   target_link_libraries(gearcore_cpp_tests PRIVATE gearcore::core gearcore::c doctest::doctest
     gearcore_warnings)
   add_test(NAME gearcore_cpp_tests COMMAND gearcore_cpp_tests)
+
+  # The public/private boundary, checked at build time: every header under
+  # cpp/include/gearcore/ compiles on its own with nothing but the public include
+  # directory (and Eigen) on the path, so none of them reaches into cpp/src/; and the
+  # umbrella gearcore.hpp names every C++ one.
+  file(GLOB_RECURSE _gearcore_public_headers RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include
+    CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include/gearcore/*.hpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include/gearcore/*.h)
+  file(READ ${CMAKE_CURRENT_SOURCE_DIR}/cpp/include/gearcore/gearcore.hpp _gearcore_umbrella)
+  set(_gearcore_header_checks)
+  foreach(header IN LISTS _gearcore_public_headers)
+    if(header MATCHES "\\.hpp$" AND NOT header STREQUAL "gearcore/gearcore.hpp")
+      string(FIND "${_gearcore_umbrella}" "#include \"${header}\"" _found)
+      if(_found EQUAL -1)
+        message(FATAL_ERROR
+          "gearcore: cpp/include/gearcore/gearcore.hpp does not include ${header}")
+      endif()
+    endif()
+    string(MAKE_C_IDENTIFIER "${header}" _id)
+    set(_check ${CMAKE_CURRENT_BINARY_DIR}/header_check/${_id}.cpp)
+    file(CONFIGURE OUTPUT ${_check} CONTENT "#include \"${header}\"  // compiles on its own\n")
+    list(APPEND _gearcore_header_checks ${_check})
+  endforeach()
+  add_library(gearcore_header_check OBJECT ${_gearcore_header_checks})
+  target_include_directories(gearcore_header_check PRIVATE cpp/include)
+  target_link_libraries(gearcore_header_check PRIVATE Eigen3::Eigen gearcore_warnings)
+  add_dependencies(gearcore_cpp_tests gearcore_header_check)
 endif()
 
 # The performance floor of bench/: a bare CVODE program for the rattle benchmark cases,

@@ -8,9 +8,9 @@
 #include <tuple>
 #include <utility>
 
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
+#include "gearcore/elements/rack_mesh.hpp"
 #include "gearcore/model.hpp"
-#include "gearcore/rack_mesh.hpp"
 
 namespace py = pybind11;
 using gearcore::Harmonic;
@@ -222,7 +222,7 @@ std::vector<DefectRow> defect_rows(const gearcore::GearMeshSpec& s) {
     return out;
 }
 
-// A gear (or rack) mesh's spec with named fields (gear_mesh.hpp), the core's defaults in
+// A gear (or rack) mesh's spec with named fields (elements/gear_mesh.hpp), the core's defaults in
 // one place; its DOF terms (GearMeshSpec::lateral) are given by name to add_mesh.
 void bind_gear_mesh_spec(py::module_& m) {
     using gearcore::GearMeshSpec;

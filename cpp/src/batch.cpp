@@ -11,8 +11,8 @@
 #include "gearcore/moments.hpp"
 #include "gearcore/parallel.hpp"
 #include "gearcore/rattle.hpp"
-#include "gearcore/validate.hpp"
 #include "gearcore/window.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

@@ -1,9 +1,9 @@
-#include "gearcore/clearance.hpp"
+#include "gearcore/elements/clearance.hpp"
 
 #include <algorithm>
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

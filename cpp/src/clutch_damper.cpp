@@ -1,11 +1,11 @@
-#include "gearcore/clutch_damper.hpp"
+#include "gearcore/elements/clutch_damper.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/network.hpp"
 #include "gearcore/simulate.hpp"
-#include "gearcore/validate.hpp"
+#include "network.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

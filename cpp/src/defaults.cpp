@@ -5,7 +5,7 @@
 
 #include "gearcore/linearization.hpp"
 #include "gearcore/simulate.hpp"
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

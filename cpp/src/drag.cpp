@@ -1,9 +1,9 @@
-#include "gearcore/drag.hpp"
+#include "gearcore/elements/drag.hpp"
 
 #include <cmath>
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

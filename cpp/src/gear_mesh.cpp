@@ -1,4 +1,4 @@
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -7,7 +7,7 @@
 #include <numeric>
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

@@ -5,11 +5,11 @@
 #include <tuple>
 #include <utility>
 
-#include "gearcore/clearance.hpp"
-#include "gearcore/clutch_damper.hpp"
-#include "gearcore/drag.hpp"
-#include "gearcore/spring_damper.hpp"
-#include "gearcore/validate.hpp"
+#include "gearcore/elements/clearance.hpp"
+#include "gearcore/elements/clutch_damper.hpp"
+#include "gearcore/elements/drag.hpp"
+#include "gearcore/elements/spring_damper.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

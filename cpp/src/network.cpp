@@ -1,4 +1,4 @@
-#include "gearcore/network.hpp"
+#include "network.hpp"
 
 #include <algorithm>
 #include <cmath>

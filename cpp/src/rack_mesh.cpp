@@ -1,4 +1,4 @@
-#include "gearcore/rack_mesh.hpp"
+#include "gearcore/elements/rack_mesh.hpp"
 
 #include <algorithm>
 #include <array>
@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

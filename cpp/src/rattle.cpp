@@ -3,8 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include "gearcore/drag.hpp"
-#include "gearcore/validate.hpp"
+#include "gearcore/elements/drag.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

@@ -1,8 +1,8 @@
-#include "gearcore/spring_damper.hpp"
+#include "gearcore/elements/spring_damper.hpp"
 
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 

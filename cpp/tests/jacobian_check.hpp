@@ -10,7 +10,7 @@
 #include <cmath>
 #include <vector>
 
-#include "gearcore/network.hpp"
+#include "network.hpp"
 
 inline void check_jacobian(gearcore::Network& net, const std::vector<double>& y, double t,
                            double pos_step = 1e-9, double vel_step = 1e-5) {

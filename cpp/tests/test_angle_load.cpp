@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/network.hpp"
 #include "jacobian_check.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

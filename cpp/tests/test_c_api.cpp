@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/gearcore_c.h"
 #include "gearcore/model.hpp"
 #include "gearcore/simulate.hpp"

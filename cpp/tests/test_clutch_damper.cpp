@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/clutch_damper.hpp"
-#include "gearcore/network.hpp"
+#include "gearcore/elements/clutch_damper.hpp"
 #include "gearcore/simulate.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

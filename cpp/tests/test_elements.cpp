@@ -6,10 +6,10 @@
 #include <stdexcept>
 #include <vector>
 
-#include "gearcore/clearance.hpp"
-#include "gearcore/drag.hpp"
-#include "gearcore/network.hpp"
-#include "gearcore/spring_damper.hpp"
+#include "gearcore/elements/clearance.hpp"
+#include "gearcore/elements/drag.hpp"
+#include "gearcore/elements/spring_damper.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/gear_mesh.hpp"
-#include "gearcore/network.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/simulate.hpp"
 #include "jacobian_check.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

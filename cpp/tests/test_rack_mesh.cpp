@@ -15,12 +15,12 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
+#include "gearcore/elements/rack_mesh.hpp"
 #include "gearcore/model.hpp"
-#include "gearcore/network.hpp"
-#include "gearcore/rack_mesh.hpp"
 #include "gearcore/simulate.hpp"
 #include "jacobian_check.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

@@ -8,11 +8,11 @@
 #include <cmath>
 #include <vector>
 
-#include "gearcore/clearance.hpp"
-#include "gearcore/clutch_damper.hpp"
-#include "gearcore/gear_mesh.hpp"
-#include "gearcore/network.hpp"
+#include "gearcore/elements/clearance.hpp"
+#include "gearcore/elements/clutch_damper.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/simulate.hpp"
+#include "network.hpp"
 
 using namespace gearcore;
 

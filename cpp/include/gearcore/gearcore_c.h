@@ -76,7 +76,7 @@ extern "C" {
 #define GEARCORE_METHOD_BDF 0   /* stiff (default) */
 #define GEARCORE_METHOD_ADAMS 1 /* Adams-Moulton, non-stiff */
 
-/* Contact laws of a clearance (see gearcore/clearance.hpp). */
+/* Contact laws of a clearance (see gearcore/elements/clearance.hpp). */
 #define GEARCORE_LAW_ELASTOBACKLASH 0 /* f = f_c + min(f_c, f_d), continuous at onset */
 #define GEARCORE_LAW_KELVIN_VOIGT 1   /* f = max(0, f_c + f_d) */
 
@@ -180,7 +180,7 @@ GEARCORE_C_API int gearcore_model_add_clearance(gearcore_model* model, const cha
                                                 const char* a, const char* b, double stiffness,
                                                 double backlash, double damping, double arm_a,
                                                 double arm_b, int law);
-/* Multi-stage clutch damper (see gearcore/clutch_damper.hpp). drive: n_drive quadruples
+/* Multi-stage clutch damper (see gearcore/elements/clutch_damper.hpp). drive: n_drive quadruples
  * (end_angle rad, stiffness N m/rad, friction N m, damping N m s/rad) from zero twist
  * outwards; coast likewise for negative twist, or n_coast 0 (coast may be NULL) for the
  * mirror image of drive. end_stop_stiffness N m/rad; friction_speed rad/s (the tanh
@@ -202,7 +202,7 @@ typedef struct gearcore_tooth_defect {
     double end;    /* (0 <= start < end <= 1); start = end = 0: the whole contact */
 } gearcore_tooth_defect;
 
-/* A gear mesh (see gearcore/gear_mesh.hpp): the tooth pairs in contact, each with its own
+/* A gear mesh (see gearcore/elements/gear_mesh.hpp): the tooth pairs in contact, each with its own
  * stiffness and error as functions of the mesh phase phi = theta_pinion + phase_offset
  * (the pinion's simulated angle), on delta = r_b1 theta_p - r_b2 theta_g + y_p - y_g.
  * Pair n starts contact at phi = n 2 pi / teeth_pinion. One pair's profile over its
@@ -236,7 +236,7 @@ typedef struct gearcore_gear_mesh {
     double jump_threshold; /* summed stiffness jumps below this fraction of the mean
                               stiffness are bridged, not events (default 0.05) */
     double jump_width;     /* fraction of a pitch a bridged jump is spread over (0.02) */
-    int geometric;         /* nonzero: tooth ends from geometry (gearcore/gear_mesh.hpp;
+    int geometric;         /* nonzero: tooth ends from geometry (gearcore/elements/gear_mesh.hpp;
                               default 0, the lumped mesh), with: */
     double pressure_angle; /* rad, the working transverse pressure angle */
     double contact_start;  /* m, the start of contact on the line of action from the
@@ -267,7 +267,7 @@ typedef struct gearcore_mesh_term {
     double coefficient;
 } gearcore_mesh_term;
 
-/* A rack mesh (see gearcore/rack_mesh.hpp): a gear (rotational DOF) meshing with a
+/* A rack mesh (see gearcore/elements/rack_mesh.hpp): a gear (rotational DOF) meshing with a
  * straight rack, on delta = r_b theta - cos(alpha) (x_rack - x_carrier)
  * + sin(alpha) y_normal (+ extra terms), mesh phase phi = theta + phase_offset (the
  * gear's simulated angle). Pair n meets rack tooth rack_tooth - n and passes the pitch
@@ -314,7 +314,7 @@ typedef struct gearcore_rack_mesh {
     const gearcore_mesh_term* extra_terms;
     long max_teeth; /* the widest span of deviated rack teeth (default 100000) */
     int geometric;  /* nonzero: tooth ends from geometry, the centre distance per rack
-                       tooth (gearcore/gear_mesh.hpp; default 0, the lumped mesh) */
+                       tooth (gearcore/elements/gear_mesh.hpp; default 0, the lumped mesh) */
 } gearcore_rack_mesh;
 
 /* The defaults listed in gearcore_rack_mesh (geometry and profile zero/NULL). */

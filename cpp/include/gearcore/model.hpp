@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "gearcore/clutch_damper.hpp"
 #include "gearcore/element.hpp"
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/clutch_damper.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
+#include "gearcore/elements/rack_mesh.hpp"
 #include "gearcore/motion.hpp"
-#include "gearcore/rack_mesh.hpp"
 
 namespace gearcore {
 
@@ -103,18 +103,18 @@ public:
                   double viscous, double coulomb, double coulomb_speed, double arm_a = 1.0,
                   double arm_b = 1.0);
     // Backlash: total free play `backlash` in units of delta = arm_a*q_a - arm_b*q_b;
-    // law "elastobacklash" or "kelvin_voigt" (see clearance.hpp).
+    // law "elastobacklash" or "kelvin_voigt" (see elements/clearance.hpp).
     void add_clearance(const std::string& name, const std::string& a, const std::string& b,
                        double stiffness, double backlash, double damping, double arm_a,
                        double arm_b, const std::string& law);
-    // Multi-stage clutch damper on delta = arm_a*q_a - arm_b*q_b (see clutch_damper.hpp):
+    // Multi-stage clutch damper on delta = arm_a*q_a - arm_b*q_b (see elements/clutch_damper.hpp):
     // drive stages for delta > 0, coast stages for delta < 0 (empty: mirror of drive),
     // end stop stiffness N m/rad, friction_speed rad/s (the tanh regularization speed).
     void add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,
                            const std::vector<ClutchStage>& drive,
                            const std::vector<ClutchStage>& coast, double end_stop_stiffness,
                            double friction_speed, double arm_a = 1.0, double arm_b = 1.0);
-    // Gear mesh between the rotational DOFs `pinion` and `gear` (see gear_mesh.hpp):
+    // Gear mesh between the rotational DOFs `pinion` and `gear` (see elements/gear_mesh.hpp):
     // delta = r_b1 theta_p - r_b2 theta_g + y_p - y_g, with y_p, y_g the translational
     // DOFs lateral_pinion, lateral_gear (empty: none) displaced along the drive line of
     // action, in the direction of the force the pinion exerts on the gear. The mesh phase
@@ -122,7 +122,7 @@ public:
     void add_gear_mesh(const std::string& name, const std::string& pinion, const std::string& gear,
                        GearMeshSpec spec, const std::string& lateral_pinion = "",
                        const std::string& lateral_gear = "");
-    // Rack mesh of the rotational DOF `gear` with a straight rack (see rack_mesh.hpp):
+    // Rack mesh of the rotational DOF `gear` with a straight rack (see elements/rack_mesh.hpp):
     // spec.rack, spec.carrier, spec.normal name translational DOFs (empty: none), distinct
     // from `gear` and each other, as are spec.extra_terms' DOFs.
     void add_rack_mesh(const std::string& name, const std::string& gear, const RackMeshSpec& spec);

@@ -94,8 +94,8 @@
 #include <array>
 #include <vector>
 
-#include "gearcore/clearance.hpp"
 #include "gearcore/element.hpp"
+#include "gearcore/elements/clearance.hpp"
 
 namespace gearcore {
 

@@ -40,8 +40,8 @@
 #include <utility>
 #include <vector>
 
-#include "gearcore/clearance.hpp"
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/clearance.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 
 namespace gearcore {
 

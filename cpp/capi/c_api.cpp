@@ -16,13 +16,13 @@
 #include <utility>
 #include <vector>
 
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/gearcore_c.h"
 #include "gearcore/model.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
-#include "gearcore/validate.hpp"
 #include "gearcore/window.hpp"
+#include "validate.hpp"
 
 struct gearcore_model {
     gearcore::Model model;
