@@ -8,6 +8,7 @@
 #include <tuple>
 #include <utility>
 
+#include "enums.hpp"
 #include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/elements/rack_mesh.hpp"
 #include "gearcore/model.hpp"
@@ -144,7 +145,7 @@ void bind_rack_mesh(py::module_& m) {
                  s.profile = std::move(profile);
                  s.backlash = backlash;
                  s.damping = damping;
-                 s.law = gearcore::parse_contact_law(law);
+                 s.law = gearcore::bindings::parse_contact_law(law);
                  s.phase_offset = phase_offset;
                  s.rack_tooth = rack_tooth;
                  s.error_in_damping = error_in_damping;
@@ -167,7 +168,7 @@ void bind_rack_mesh(py::module_& m) {
              py::arg("pitch_point_phase") = d.pitch_point_phase,
              py::arg("face_width") = d.face_width, py::arg("profile") = d.profile,
              py::arg("backlash") = d.backlash, py::arg("damping") = d.damping,
-             py::arg("law") = std::string(gearcore::contact_law_name(d.law)),
+             py::arg("law") = std::string(gearcore::bindings::contact_law_name(d.law)),
              py::arg("phase_offset") = d.phase_offset, py::arg("rack_tooth") = d.rack_tooth,
              py::arg("error_in_damping") = d.error_in_damping, py::arg("geometric") = d.geometric,
              py::arg("jump_threshold") = d.jump_threshold, py::arg("jump_width") = d.jump_width,
@@ -187,9 +188,11 @@ void bind_rack_mesh(py::module_& m) {
         .def_readwrite("damping", &RackMeshSpec::damping)
         .def_property(
             "law",
-            [](const RackMeshSpec& s) { return std::string(gearcore::contact_law_name(s.law)); },
+            [](const RackMeshSpec& s) {
+                return std::string(gearcore::bindings::contact_law_name(s.law));
+            },
             [](RackMeshSpec& s, const std::string& law) {
-                s.law = gearcore::parse_contact_law(law);
+                s.law = gearcore::bindings::parse_contact_law(law);
             })
         .def_readwrite("phase_offset", &RackMeshSpec::phase_offset)
         .def_readwrite("rack_tooth", &RackMeshSpec::rack_tooth)
@@ -256,7 +259,7 @@ void bind_gear_mesh_spec(py::module_& m) {
                  s.profile = std::move(profile);
                  s.backlash = backlash;
                  s.damping = damping;
-                 s.law = gearcore::parse_contact_law(law);
+                 s.law = gearcore::bindings::parse_contact_law(law);
                  s.phase_offset = phase_offset;
                  s.pinion_errors = std::move(pinion_errors);
                  s.gear_errors = std::move(gear_errors);
@@ -279,7 +282,7 @@ void bind_gear_mesh_spec(py::module_& m) {
              py::arg("teeth_pinion") = d.teeth_pinion, py::arg("teeth_gear") = d.teeth_gear,
              py::arg("profile") = d.profile, py::arg("backlash") = d.backlash,
              py::arg("damping") = d.damping,
-             py::arg("law") = std::string(gearcore::contact_law_name(d.law)),
+             py::arg("law") = std::string(gearcore::bindings::contact_law_name(d.law)),
              py::arg("phase_offset") = d.phase_offset, py::arg("pinion_errors") = d.pinion_errors,
              py::arg("gear_errors") = d.gear_errors, py::arg("defects") = defect_rows(d),
              py::arg("face_width") = d.face_width, py::arg("error_in_damping") = d.error_in_damping,
@@ -297,9 +300,11 @@ void bind_gear_mesh_spec(py::module_& m) {
         .def_readwrite("damping", &GearMeshSpec::damping)
         .def_property(
             "law",
-            [](const GearMeshSpec& s) { return std::string(gearcore::contact_law_name(s.law)); },
+            [](const GearMeshSpec& s) {
+                return std::string(gearcore::bindings::contact_law_name(s.law));
+            },
             [](GearMeshSpec& s, const std::string& law) {
-                s.law = gearcore::parse_contact_law(law);
+                s.law = gearcore::bindings::parse_contact_law(law);
             })
         .def_readwrite("phase_offset", &GearMeshSpec::phase_offset)
         .def_readwrite("pinion_errors", &GearMeshSpec::pinion_errors)
@@ -366,7 +371,7 @@ void bind_model(py::module_& m) {
                const std::optional<std::string>& b, double stiffness, double backlash,
                double damping, double arm_a, double arm_b, const std::string& law) {
                 self.add_clearance(name, a, or_ground(b), stiffness, backlash, damping, arm_a,
-                                   arm_b, law);
+                                   arm_b, gearcore::bindings::parse_contact_law(law));
             },
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("stiffness"), py::arg("backlash"),
             py::arg("damping"), py::arg("arm_a"), py::arg("arm_b"), py::arg("law"))

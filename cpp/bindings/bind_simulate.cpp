@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "enums.hpp"
 #include "gearcore/simulate.hpp"
 
 namespace py = pybind11;
@@ -29,12 +30,6 @@ py::array time_view(const Solution& sol, py::handle owner) {
                   {static_cast<py::ssize_t>(sizeof(double))}, sol.t.data(), owner);
     out.attr("flags").attr("writeable") = false;
     return out;
-}
-
-gearcore::Method parse_method(const std::string& method) {
-    if (method == "bdf") return gearcore::Method::bdf;
-    if (method == "adams") return gearcore::Method::adams;
-    throw std::invalid_argument("simulate: method must be 'bdf' or 'adams', got '" + method + "'");
 }
 
 }  // namespace
@@ -157,7 +152,7 @@ void bind_simulate(py::module_& m) {
             opt.dt = dt;
             opt.rtol = rtol;
             opt.atol = std::move(atol);
-            opt.method = parse_method(method);
+            opt.method = gearcore::bindings::parse_method(method, "simulate");
             opt.max_step = max_step;
             opt.max_steps = max_steps;
             opt.initial_state = std::move(initial_state);

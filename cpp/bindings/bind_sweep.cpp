@@ -8,36 +8,15 @@
 #include <string>
 #include <vector>
 
+#include "enums.hpp"
 #include "gearcore/batch.hpp"
 #include "gearcore/parallel.hpp"
 
 namespace py = pybind11;
 using gearcore::Batch;
 using gearcore::Reducer;
-using gearcore::ReducerKind;
 
 namespace {
-
-ReducerKind parse_kind(const std::string& kind) {
-    static const std::pair<const char*, ReducerKind> kinds[] = {
-        {"rms", ReducerKind::rms},
-        {"scaled_rms", ReducerKind::scaled_rms},
-        {"peak", ReducerKind::peak},
-        {"crest_factor", ReducerKind::crest_factor},
-        {"kurtosis", ReducerKind::kurtosis},
-        {"impacts", ReducerKind::impacts},
-        {"impact_rate", ReducerKind::impact_rate},
-        {"free_flight_fraction", ReducerKind::free_flight_fraction}};
-    for (const auto& [name, k] : kinds)
-        if (kind == name) return k;
-    throw std::invalid_argument("reducer kind '" + kind + "' is unknown");
-}
-
-gearcore::Method parse_method(const std::string& method) {
-    if (method == "bdf") return gearcore::Method::bdf;
-    if (method == "adams") return gearcore::Method::adams;
-    throw std::invalid_argument("run_batch: method must be 'bdf' or 'adams', got '" + method + "'");
-}
 
 // A variant's per-state vectors: one list for all variants, one per variant, or none.
 const std::vector<double>& pick(const std::vector<std::vector<double>>& lists, std::size_t i) {
@@ -57,7 +36,7 @@ void bind_sweep(py::module_& m) {
         .def(py::init([](const std::string& kind, const std::string& target, py::object window,
                          double threshold, double scale) {
                  Reducer r;
-                 r.kind = parse_kind(kind);
+                 r.kind = gearcore::bindings::parse_reducer_kind(kind);
                  r.target = target;
                  if (!window.is_none()) {
                      auto w = window.cast<std::pair<double, double>>();
@@ -94,6 +73,8 @@ void bind_sweep(py::module_& m) {
                     "run_batch: atol and initial_state need 0, 1 or n lists");
             // `models` was copied from the Python objects under the GIL: the workers own
             // their data, so nothing the caller does meanwhile can race with them.
+            const gearcore::Method method_enum =
+                gearcore::bindings::parse_method(method, "run_batch");
             std::vector<gearcore::SimulationOptions> options(
                 atol.size() > 1 || initial_state.size() > 1 ? n : 1);
             for (std::size_t i = 0; i < options.size(); ++i) {
@@ -103,7 +84,7 @@ void bind_sweep(py::module_& m) {
                 o.dt = dt;
                 o.rtol = rtol;
                 o.atol = pick(atol, i);
-                o.method = parse_method(method);
+                o.method = method_enum;
                 o.max_step = max_step;
                 o.max_steps = max_steps;
                 o.initial_state = pick(initial_state, i);

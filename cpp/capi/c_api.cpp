@@ -461,11 +461,9 @@ int gearcore_model_add_clearance(gearcore_model* model, const char* name_, const
                                  double arm_a, double arm_b, int law) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
-        check_law(law);
-        const char* law_name =
-            law == GEARCORE_LAW_ELASTOBACKLASH ? "elastobacklash" : "kelvin_voigt";
+        const gearcore::ContactLaw contact = contact_law(law);
         m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness, backlash,
-                        damping, arm_a, arm_b, law_name);
+                        damping, arm_a, arm_b, contact);
     });
 }
 

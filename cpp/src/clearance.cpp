@@ -29,16 +29,6 @@ LawOutput flank(double p, double rate, double k, double c, ContactLaw law) {
 
 }  // namespace
 
-const char* contact_law_name(ContactLaw law) {
-    return law == ContactLaw::kelvin_voigt ? "kelvin_voigt" : "elastobacklash";
-}
-
-ContactLaw parse_contact_law(const std::string& name) {
-    if (name == "elastobacklash") return ContactLaw::elastobacklash;
-    if (name == "kelvin_voigt") return ContactLaw::kelvin_voigt;
-    invalid("law must be 'elastobacklash' or 'kelvin_voigt', got '" + name + "'");
-}
-
 Clearance::Clearance(std::string name, std::vector<Term> terms, double stiffness, double backlash,
                      double damping, ContactLaw law)
     : Element(std::move(name), std::move(terms)), stiffness_(stiffness), backlash_(backlash),

@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "gearcore/elements/clearance.hpp"
+
 namespace gearcore {
 
 namespace {
@@ -80,10 +82,13 @@ LinearMatrices linearize_at_rest(const Model& model) { return linearize(model, {
 
 namespace {
 
+// By type, not by kind(): an element's kind is a free-form name.
+bool is_clearance(const Element& e) { return dynamic_cast<const Clearance*>(&e) != nullptr; }
+
 // Stiffness of element e at the operating point: its rest value, zero for an open
 // clearance, or the law's slope at the given deflection in the mode it implies.
 double stiffness_at(const Element& e, size_t index, const LinearizationPoint& point) {
-    if (point.open_clearances && std::string(e.kind()) == "clearance") return 0.0;
+    if (point.open_clearances && is_clearance(e)) return 0.0;
     if (index >= point.deflection.size() || std::isnan(point.deflection[index]))
         return e.rest_stiffness();
     LawInput in;
@@ -118,7 +123,7 @@ LinearMatrices linearize(const Model& model, const LinearizationPoint& point) {
     std::vector<StiffLink> links;
     for (size_t index = 0; index < model.elements().size(); ++index) {
         const ElementPtr& e = model.elements()[index];
-        const bool open = point.open_clearances && std::string(e->kind()) == "clearance";
+        const bool open = point.open_clearances && is_clearance(*e);
         const double k = stiffness_at(*e, index, point);
         const double c = open ? 0.0 : e->rest_damping();
         lin.element_stiffness.push_back(k);

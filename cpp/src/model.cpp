@@ -167,11 +167,20 @@ void Model::add_drag(const std::string& name, const std::string& a, const std::s
 
 void Model::add_clearance(const std::string& name, const std::string& a, const std::string& b,
                           double stiffness, double backlash, double damping, double arm_a,
-                          double arm_b, const std::string& law) {
+                          double arm_b, ContactLaw law) {
     check_new_name(name, "element");
-    const ContactLaw parsed = parse_contact_law(law);
     elements_.push_back(std::make_unique<Clearance>(name, two_point_terms(name, a, b, arm_a, arm_b),
-                                                    stiffness, backlash, damping, parsed));
+                                                    stiffness, backlash, damping, law));
+}
+
+void Model::add_clearance(const std::string& name, const std::string& a, const std::string& b,
+                          double stiffness, double backlash, double damping, double arm_a,
+                          double arm_b, const std::string& law) {
+    check_new_name(name, "element");  // first, as before ContactLaw
+    if (law != "elastobacklash" && law != "kelvin_voigt")
+        invalid("law must be 'elastobacklash' or 'kelvin_voigt', got '" + law + "'");
+    add_clearance(name, a, b, stiffness, backlash, damping, arm_a, arm_b,
+                  law == "kelvin_voigt" ? ContactLaw::kelvin_voigt : ContactLaw::elastobacklash);
 }
 
 void Model::add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,

@@ -20,7 +20,8 @@ constexpr double kPi = 3.14159265358979323846;
 Model walls(double v0, double backlash, double k = 1e6, double mass = 1.0) {
     Model m;
     m.add_mass("x", mass);
-    m.add_clearance("gap", "x", "", k, backlash, 0.0, 1.0, 1.0, "elastobacklash");
+    m.add_clearance("gap", "x", "", k, backlash, 0.0, 1.0, 1.0,
+                    gearcore::ContactLaw::elastobacklash);
     m.set_initial("x", std::nullopt, v0);
     return m;
 }

@@ -50,7 +50,8 @@ struct Graze {
         Model mo;
         mo.add_mass("x", m);
         mo.add_spring("spring", "x", "", k, 0.0);
-        mo.add_clearance("gap", "x", "", kc, 2.0 * half, 0.0, 1.0, 1.0, "elastobacklash");
+        mo.add_clearance("gap", "x", "", kc, 2.0 * half, 0.0, 1.0, 1.0,
+                         gearcore::ContactLaw::elastobacklash);
         mo.add_load("push", "x", k * x_e, {});
         mo.set_initial("x", x_e - amplitude, 0.0);
         return mo;

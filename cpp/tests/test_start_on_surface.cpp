@@ -51,7 +51,8 @@ TEST_CASE("backlash-0 clearance pushed closed at rest: the contact holds from t0
     for (double sign : {1.0, -1.0}) {
         Model m;
         m.add_mass("x", 1.0);
-        m.add_clearance("gap", "x", "", 1e4, 0.0, 0.0, 1.0, 1.0, "elastobacklash");
+        m.add_clearance("gap", "x", "", 1e4, 0.0, 0.0, 1.0, 1.0,
+                        gearcore::ContactLaw::elastobacklash);
         m.add_load("push", "x", 100.0 * sign, {});
         SimulationOptions opt;
         opt.t_end = 0.2;
@@ -72,7 +73,7 @@ TEST_CASE("backlash-0 clearance pushed closed at rest: the contact holds from t0
 TEST_CASE("damped backlash-0 contact pushed closed settles at F/k") {
     Model m;
     m.add_mass("x", 1.0);
-    m.add_clearance("gap", "x", "", 1e4, 0.0, 100.0, 1.0, 1.0, "kelvin_voigt");
+    m.add_clearance("gap", "x", "", 1e4, 0.0, 100.0, 1.0, 1.0, gearcore::ContactLaw::kelvin_voigt);
     m.add_load("push", "x", 100.0, {});
     SimulationOptions opt;
     opt.t_end = 1.0;
@@ -88,7 +89,7 @@ TEST_CASE("a contact entered at t0 with a velocity into it: decided by the rate"
     Model m;
     m.add_mass("x", 1.0);
     // A 2 m backlash: the far flank stays out of reach.
-    m.add_clearance("gap", "x", "", 1e4, 2.0, 0.0, 1.0, 1.0, "elastobacklash");
+    m.add_clearance("gap", "x", "", 1e4, 2.0, 0.0, 1.0, 1.0, gearcore::ContactLaw::elastobacklash);
     m.set_initial("x", 1.0, 1.0);  // exactly on the positive flank (b/2)
     SimulationOptions opt;
     opt.t_end = 0.1;
@@ -113,7 +114,8 @@ TEST_CASE("at rest on a surface, unforced at t0: the side is taken when it leave
         Model m;
         m.add_mass("x", 1.0);
         if (clearance)
-            m.add_clearance("gap", "x", "", 1e4, 0.0, 0.0, 1.0, 1.0, "elastobacklash");
+            m.add_clearance("gap", "x", "", 1e4, 0.0, 0.0, 1.0, 1.0,
+                            gearcore::ContactLaw::elastobacklash);
         else
             m.add_spring("gap", "x", "", 1e4, 0.0);
         m.add_load("push", "x", 0.0, {{10.0, 100.0, -0.5 * kPi}});  // 100 sin(10 t)

@@ -102,8 +102,14 @@ public:
     void add_drag(const std::string& name, const std::string& a, const std::string& b,
                   double viscous, double coulomb, double coulomb_speed, double arm_a = 1.0,
                   double arm_b = 1.0);
-    // Backlash: total free play `backlash` in units of delta = arm_a*q_a - arm_b*q_b;
-    // law "elastobacklash" or "kelvin_voigt" (see elements/clearance.hpp).
+    // Backlash: total free play `backlash` in units of delta = arm_a*q_a - arm_b*q_b,
+    // with the contact law `law` (see elements/clearance.hpp).
+    void add_clearance(const std::string& name, const std::string& a, const std::string& b,
+                       double stiffness, double backlash, double damping, double arm_a,
+                       double arm_b, ContactLaw law = ContactLaw::elastobacklash);
+    // Deprecated: the law by name, "elastobacklash" or "kelvin_voigt" (std::invalid_argument
+    // for another), for code written before ContactLaw; it goes once examples/cpp uses
+    // the overload above.
     void add_clearance(const std::string& name, const std::string& a, const std::string& b,
                        double stiffness, double backlash, double damping, double arm_a,
                        double arm_b, const std::string& law);

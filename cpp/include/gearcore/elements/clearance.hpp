@@ -60,7 +60,4 @@ private:
     ContactLaw law_;
 };
 
-const char* contact_law_name(ContactLaw law);
-ContactLaw parse_contact_law(const std::string& name);  // throws std::invalid_argument
-
 }  // namespace gearcore
