@@ -298,8 +298,8 @@ int simulate_model(const char* function, const gearcore_model* model,
         gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
 
         m.check_complete();
-        // Refuse outputs beyond the budget before allocating them: the same count as
-        // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
+        // Refuse outputs beyond the budget before allocating them, counted per sample: t;
+        // 5 signals per DOF; force and mode per element.
         const double samples =
             static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
         const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
@@ -667,7 +667,7 @@ int gearcore_options_init(gearcore_options* options) {
         options->max_steps = d.max_steps;
         options->method = GEARCORE_METHOD_BDF;
         options->exact_rms = d.exact_rms ? 1 : 0;
-        options->max_output_bytes = 4e9;  // as gearcore.simulate's max_output_bytes
+        options->max_output_bytes = 4e9;  // 4 GB of signals
     });
 }
 

@@ -54,7 +54,7 @@ long find(const std::vector<std::string>& names, const std::string& name) {
 }
 
 // Contact onsets and free flight of element `e` between samples first..last, from the
-// solution's events (the rule gearcore.metrics.rattle applies to the same events).
+// solution's events (contact_summary, rattle.hpp: the one rule for every caller).
 ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, double threshold) {
     const std::size_t n = sol.events.size();
     std::vector<double> t(n), rate(n);

@@ -106,7 +106,7 @@ TEST_CASE("C API: exact RMS and rattle index of prescribed harmonics") {
     REQUIRE(gearcore_simulate(m, &opt, &sol) == GEARCORE_OK);
     double rms = 0.0, ri = 0.0;
     REQUIRE(gearcore_solution_rms(sol, "ref", 0.1, 0.3, &rms) == GEARCORE_OK);
-    // 1e-8: the quadrature of a prescribed (exactly known) acceleration, as the Python test.
+    // 1e-8: the quadrature of a prescribed (exactly known) acceleration.
     CHECK(rms == doctest::Approx(a1 * w1 * w1 / std::sqrt(2.0)).epsilon(1e-8));
     REQUIRE(gearcore_solution_rattle_index(sol, "gear", "ref", 0.1, 0.3, &ri) == GEARCORE_OK);
     CHECK(ri == doctest::Approx((a2 * w2 * w2) / (a1 * w1 * w1)).epsilon(1e-8));

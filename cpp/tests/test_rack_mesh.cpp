@@ -1,8 +1,8 @@
 // The rack mesh's assembly (rack_mesh.hpp): per-pair errors and the centre-distance
 // offset against a case worked by hand, the exact offset cubics against the
 // centre-distance function itself (on a dense grid, and in value and slope at every
-// knot), the element against one built from explicit arrays as the Python layer builds
-// it (a Vandermonde fit of the offset), the DOF terms, and every field's validation.
+// knot), the element against one built from explicit arrays (a Vandermonde fit of the
+// offset), the DOF terms, and every field's validation.
 #include <doctest/doctest.h>
 
 #include <Eigen/Dense>
@@ -396,9 +396,9 @@ void reference(const RackMeshSpec& s, long double phi, long double xi_mid, long 
     *slope = k * d;
 }
 
-// The per-pair errors and offset exactly as python/gearcore/model.py's add_rack_mesh
-// assembles them for the "add_mesh" binding (explicit arrays: independent loops here, and
-// its 4 x 4 Vandermonde fit of each offset piece at u = h (0.1, 0.4, 0.7, 0.95)).
+// The per-pair errors and offset as explicit arrays, assembled independently of
+// rack_gear_mesh_spec (plain loops, and a 4 x 4 Vandermonde fit of each offset piece at
+// u = h (0.1, 0.4, 0.7, 0.95)), for a GearMesh built generically (Model::add_element).
 GearMeshSpec explicit_arrays(const RackMeshSpec& s, const std::vector<Term>& terms) {
     const double ca = std::cos(s.pressure_angle), sa = std::sin(s.pressure_angle);
     GearMeshSpec g;
@@ -569,9 +569,9 @@ TEST_CASE(
     CHECK(worst_slope <= 4.0 * eps * slope_scale);
 }
 
-TEST_CASE("rack mesh: the element equals a GearMesh built from explicit arrays (the Python path)") {
-    // python/gearcore/model.py's add_rack_mesh builds the same GearMesh from explicit
-    // arrays (explicit_arrays above): the per-pair errors, knots and DOF terms must agree
+TEST_CASE("rack mesh: the element equals a GearMesh built from explicit arrays") {
+    // The same GearMesh from explicit arrays (explicit_arrays above, the generic
+    // construction): the per-pair errors, knots and DOF terms must agree
     // bit for bit; the offset's pieces too where they are constants (a Vandermonde solve
     // of four equal values is exact: the first pivot is 1 and every elimination gives
     // exactly 0); inside the drifts' ramps the fit differs from the closed form by its

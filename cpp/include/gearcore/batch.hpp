@@ -44,8 +44,8 @@ enum class ReducerKind {
 struct Reducer {
     ReducerKind kind = ReducerKind::rms;
     std::string target;
-    // Window (t_from, t_to) in s; edges at the nearest output samples, the rule of the
-    // Python Solution.window. whole_run: every sample.
+    // Window (t_from, t_to) in s; edges at the nearest output samples (sample_window,
+    // window.hpp: the one window rule). whole_run: every sample.
     bool whole_run = true;
     double t_from = 0.0;
     double t_to = 0.0;

@@ -184,7 +184,7 @@ GEARCORE_C_API int gearcore_model_add_clearance(gearcore_model* model, const cha
  * (end_angle rad, stiffness N m/rad, friction N m, damping N m s/rad) from zero twist
  * outwards; coast likewise for negative twist, or n_coast 0 (coast may be NULL) for the
  * mirror image of drive. end_stop_stiffness N m/rad; friction_speed rad/s (the tanh
- * regularization speed of the friction; the Python default is 1e-3). */
+ * regularization speed of the friction, e.g. 1e-3). */
 GEARCORE_C_API int gearcore_model_add_clutch_damper(gearcore_model* model, const char* name,
                                                     const char* a, const char* b, int n_drive,
                                                     const double* drive, int n_coast,
@@ -378,7 +378,7 @@ GEARCORE_C_API int gearcore_solution_signal(const gearcore_solution* solution, c
 GEARCORE_C_API int gearcore_solution_force(const gearcore_solution* solution, const char* element,
                                            const double** out);
 /* Exact RMS of a DOF's acceleration over the window [t_from, t_to] s (edges at the
- * nearest samples, as Solution.rms in Python), from the acceleration^2 integral over
+ * nearest samples, the window rule of gearcore/window.hpp), from the acceleration^2 integral over
  * the solver steps: impacts between samples count in full. Needs exact_rms. */
 GEARCORE_C_API int gearcore_solution_rms(const gearcore_solution* solution, const char* dof,
                                          double t_from, double t_to, double* out);

@@ -104,7 +104,7 @@ struct RackMeshSpec {
     std::vector<std::pair<std::string, double>> extra_terms;
     // The widest span of deviated rack teeth (their errors are held per pair, one per
     // tooth from the first deviated to the last: two deviations a billion teeth apart
-    // would be 8 GB). gearcore.limits' max_teeth in Python.
+    // would be 8 GB).
     long max_teeth = GearMesh::kMaxTeeth;
 };
 
