@@ -1,27 +1,23 @@
 // Signal statistics: numpy arrays of any shape and strides in, one value per signal out.
-// The binding only walks the array layout; the statistics live in gearcore/moments.hpp.
+// The binding only walks the array layout and converts; the statistics, their batches
+// and the flags counted over them live in gearcore/moments.hpp.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "enums.hpp"
 #include "gearcore/moments.hpp"
-#include "gearcore/parallel.hpp"
 
 namespace py = pybind11;
 namespace sig = gearcore::signal;
 
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-enum class Stat { mean, variance, std, rms, peak, peak_to_peak, crest_factor, skewness, kurtosis };
 
 // The signals of an array along `axis`: element offsets of their first samples, their
 // length and the stride between samples, in elements.
@@ -98,30 +94,6 @@ void require_float(const py::array& x) {
         throw std::invalid_argument("x must be a native float32 or float64 array");
 }
 
-double stat_of(const sig::Moments& m, Stat s, double ddof) {
-    switch (s) {
-        case Stat::mean:
-            return sig::mean(m);
-        case Stat::variance:
-            return sig::variance(m, ddof);
-        case Stat::std:
-            return sig::standard_deviation(m, ddof);
-        case Stat::rms:
-            return sig::rms(m);
-        case Stat::peak:
-            return sig::peak(m);
-        case Stat::peak_to_peak:
-            return sig::peak_to_peak(m);
-        case Stat::crest_factor:
-            return sig::crest_factor(m);
-        case Stat::skewness:
-            return sig::skewness(m);
-        case Stat::kurtosis:
-            return sig::kurtosis(m);
-    }
-    return 0.0;
-}
-
 // A scalar for a 1-D input, else an array of the outer shape.
 py::object shaped(const std::vector<double>& values, const Layout& l) {
     if (l.outer_shape.empty()) return py::float_(values[0]);
@@ -130,46 +102,21 @@ py::object shaped(const std::vector<double>& values, const Layout& l) {
     return std::move(out);
 }
 
-// Per-call flags the Python side turns into errors or warnings.
-struct Flags {
-    std::int64_t with_nan = 0;  // signals containing NaN
-    std::int64_t constant = 0;  // constant signals (normalized moments undefined)
-    std::int64_t all_nan = 0;   // signals with no samples left after omitting NaNs
-};
-
-Flags flags_of(const std::vector<sig::Moments>& ms) {
-    Flags f;
-    for (const auto& m : ms) {
-        f.with_nan += m.nan_count > 0;
-        f.constant += sig::is_constant(m);
-        f.all_nan += m.count == 0;
-    }
-    return f;
+// Per call, the flags the Python side turns into errors or warnings, after the values.
+py::tuple with_flags(py::object values, const std::vector<sig::Moments>& ms) {
+    const sig::BatchFlags f = sig::batch_flags(ms.data(), static_cast<std::int64_t>(ms.size()));
+    return py::make_tuple(std::move(values), f.with_nan, f.constant, f.empty);
 }
 
 py::tuple one_stat(const py::array& x, int axis, const std::string& name, bool omit, double ddof,
                    int threads) {
-    static const std::pair<const char*, Stat> names[] = {{"mean", Stat::mean},
-                                                         {"var", Stat::variance},
-                                                         {"std", Stat::std},
-                                                         {"rms", Stat::rms},
-                                                         {"peak", Stat::peak},
-                                                         {"peak_to_peak", Stat::peak_to_peak},
-                                                         {"crest_factor", Stat::crest_factor},
-                                                         {"skewness", Stat::skewness},
-                                                         {"kurtosis", Stat::kurtosis}};
-    Stat which = Stat::mean;
-    bool found = false;
-    for (const auto& [key, value] : names)
-        if (name == key) which = value, found = true;
-    if (!found) throw std::invalid_argument("unknown statistic '" + name + "'");
+    const sig::Statistic which = gearcore::bindings::parse_statistic(name);
     require_float(x);
     const Layout l = layout_of(x, axis);
     const auto ms = reduce_all(x, l, omit, threads);
     std::vector<double> values(ms.size());
-    for (std::size_t i = 0; i < ms.size(); ++i) values[i] = stat_of(ms[i], which, ddof);
-    const Flags f = flags_of(ms);
-    return py::make_tuple(shaped(values, l), f.with_nan, f.constant, f.all_nan);
+    for (std::size_t i = 0; i < ms.size(); ++i) values[i] = sig::statistic(ms[i], which, ddof);
+    return with_flags(shaped(values, l), ms);
 }
 
 py::tuple moments(const py::array& x, int axis, bool omit, int threads) {
@@ -179,16 +126,11 @@ py::tuple moments(const py::array& x, int axis, bool omit, int threads) {
     // The fields of gearcore.signal.Moments, in its order: count first (integers).
     using Field = double (*)(const sig::Moments&);
     static const Field fields[] = {
-        sig::mean,
-        [](const sig::Moments& m) { return sig::standard_deviation(m, 0.0); },
-        sig::rms,
-        [](const sig::Moments& m) { return m.count ? m.min : kNaN; },
-        [](const sig::Moments& m) { return m.count ? m.max : kNaN; },
-        sig::peak,
-        sig::peak_to_peak,
-        sig::crest_factor,
-        sig::skewness,
-        sig::kurtosis,
+        sig::mean,         [](const sig::Moments& m) { return sig::standard_deviation(m, 0.0); },
+        sig::rms,          sig::minimum,
+        sig::maximum,      sig::peak,
+        sig::peak_to_peak, sig::crest_factor,
+        sig::skewness,     sig::kurtosis,
     };
     constexpr std::size_t kFields = sizeof(fields) / sizeof(fields[0]);
     py::tuple out(kFields + 1);
@@ -205,35 +147,28 @@ py::tuple moments(const py::array& x, int axis, bool omit, int threads) {
             out[j + 1] = column;
         }
     }
-    const Flags f = flags_of(ms);
-    return py::make_tuple(out, f.with_nan, f.constant, f.all_nan);
+    return with_flags(std::move(out), ms);
 }
 
 py::tuple standardized_moment(const py::array& x, int axis, int k, bool omit, int threads) {
-    if (k < 1 || k > 64)
-        throw std::invalid_argument("k must be an integer in 1..64, got " + std::to_string(k));
+    sig::require_moment_order(k);  // before the array's checks, as always
     require_float(x);
     const Layout l = layout_of(x, axis);
     const auto ms = reduce_all(x, l, omit, threads);
     std::vector<double> values(ms.size());
     {
-        py::gil_scoped_release release;
-        const bool f64 = x.itemsize() == 8;
-        gearcore::parallel_for(
-            static_cast<std::int64_t>(ms.size()),
-            l.length * static_cast<std::int64_t>(ms.size()) < (1 << 18) ? 1 : threads,
-            [&](std::int64_t i) {
-                const auto& m = ms[static_cast<std::size_t>(i)];
-                const auto off = l.offsets[static_cast<std::size_t>(i)];
-                values[static_cast<std::size_t>(i)] =
-                    f64 ? sig::standardized_moment(static_cast<const double*>(x.data()) + off,
-                                                   l.length, l.stride, m, k, omit)
-                        : sig::standardized_moment(static_cast<const float*>(x.data()) + off,
-                                                   l.length, l.stride, m, k, omit);
-            });
+        py::gil_scoped_release release;  // a second pass over the data, on C++ threads
+        const auto n = static_cast<std::int64_t>(ms.size());
+        if (x.itemsize() == 8)
+            sig::standardized_moment_batch(static_cast<const double*>(x.data()), l.offsets.data(),
+                                           n, l.length, l.stride, ms.data(), k, omit, threads,
+                                           values.data());
+        else
+            sig::standardized_moment_batch(static_cast<const float*>(x.data()), l.offsets.data(), n,
+                                           l.length, l.stride, ms.data(), k, omit, threads,
+                                           values.data());
     }
-    const Flags f = flags_of(ms);
-    return py::make_tuple(shaped(values, l), f.with_nan, f.constant, f.all_nan);
+    return with_flags(shaped(values, l), ms);
 }
 
 }  // namespace

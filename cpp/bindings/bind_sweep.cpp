@@ -10,7 +10,6 @@
 
 #include "enums.hpp"
 #include "gearcore/batch.hpp"
-#include "gearcore/parallel.hpp"
 
 namespace py = pybind11;
 using gearcore::Batch;
@@ -117,9 +116,7 @@ void bind_sweep(py::module_& m) {
             const bool callback = !on_done.is_none();
             // Kept solutions wait for this thread's callback: a few per worker at most.
             if (callback)
-                bo.max_pending_solutions = 2 * static_cast<std::size_t>(gearcore::resolve_threads(
-                                                   threads, static_cast<std::int64_t>(n))) +
-                                           2;
+                bo.max_pending_solutions = gearcore::pending_solutions_for_consumer(threads, n);
             Batch batch(std::move(models), std::move(options), std::move(per_variant),
                         std::move(bo));
 

@@ -9,6 +9,7 @@
 
 #include "gearcore/batch.hpp"
 #include "gearcore/elements/clearance.hpp"
+#include "gearcore/moments.hpp"
 #include "gearcore/simulate.hpp"
 
 namespace gearcore::bindings {
@@ -32,6 +33,19 @@ inline constexpr std::pair<const char*, ReducerKind> kReducerKinds[] = {
     {"impacts", ReducerKind::impacts},
     {"impact_rate", ReducerKind::impact_rate},
     {"free_flight_fraction", ReducerKind::free_flight_fraction},
+};
+
+// The names of gearcore.signal's statistics.
+inline constexpr std::pair<const char*, signal::Statistic> kStatistics[] = {
+    {"mean", signal::Statistic::mean},
+    {"var", signal::Statistic::variance},
+    {"std", signal::Statistic::standard_deviation},
+    {"rms", signal::Statistic::rms},
+    {"peak", signal::Statistic::peak},
+    {"peak_to_peak", signal::Statistic::peak_to_peak},
+    {"crest_factor", signal::Statistic::crest_factor},
+    {"skewness", signal::Statistic::skewness},
+    {"kurtosis", signal::Statistic::kurtosis},
 };
 
 // The entry of `table` named `name`, or nullptr.
@@ -62,6 +76,11 @@ inline Method parse_method(const std::string& method, const char* where) {
     if (const Method* found = find_named(kMethods, method)) return *found;
     throw std::invalid_argument(std::string(where) + ": method must be 'bdf' or 'adams', got '" +
                                 method + "'");
+}
+
+inline signal::Statistic parse_statistic(const std::string& name) {
+    if (const signal::Statistic* found = find_named(kStatistics, name)) return *found;
+    throw std::invalid_argument("unknown statistic '" + name + "'");
 }
 
 inline ReducerKind parse_reducer_kind(const std::string& kind) {

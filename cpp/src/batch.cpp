@@ -9,9 +9,9 @@
 #include <utility>
 
 #include "gearcore/moments.hpp"
-#include "gearcore/parallel.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/window.hpp"
+#include "parallel.hpp"
 #include "validate.hpp"
 
 namespace gearcore {
@@ -73,6 +73,12 @@ ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, doubl
 }
 
 }  // namespace
+
+std::size_t pending_solutions_for_consumer(int threads, std::size_t variants) {
+    return 2 * static_cast<std::size_t>(
+                   resolve_threads(threads, static_cast<std::int64_t>(variants))) +
+           2;
+}
 
 SampleRange window_samples(const Solution& sol, const Reducer& reducer) {
     const long n = sol.filled;

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
-#include "gearcore/parallel.hpp"
 #include "moments_kernel.hpp"
+#include "parallel.hpp"
 
 namespace gearcore::signal {
 
@@ -288,6 +290,42 @@ double standardized_moment(const float* x, std::int64_t n, std::int64_t stride, 
     return standardized_impl(x, n, stride, m, k, omit_nan);
 }
 
+void require_moment_order(int k) {
+    if (k < 1 || k > 64)
+        throw std::invalid_argument("k must be an integer in 1..64, got " + std::to_string(k));
+}
+
+namespace {
+
+template <class T>
+void standardized_batch_impl(const T* base, const std::int64_t* offsets, std::int64_t num_signals,
+                             std::int64_t n, std::int64_t stride, const Moments* moments, int k,
+                             bool omit_nan, int threads, double* out) {
+    require_moment_order(k);
+    // A second pass over every signal; threads only where it is long enough to pay for
+    // their start (~50 us each).
+    parallel_for(num_signals, n * num_signals < (1 << 18) ? 1 : threads, [&](std::int64_t i) {
+        out[i] = standardized_moment(base + offsets[i], n, stride, moments[i], k, omit_nan);
+    });
+}
+
+}  // namespace
+
+void standardized_moment_batch(const double* base, const std::int64_t* offsets,
+                               std::int64_t num_signals, std::int64_t n, std::int64_t stride,
+                               const Moments* moments, int k, bool omit_nan, int threads,
+                               double* out) {
+    standardized_batch_impl(base, offsets, num_signals, n, stride, moments, k, omit_nan, threads,
+                            out);
+}
+void standardized_moment_batch(const float* base, const std::int64_t* offsets,
+                               std::int64_t num_signals, std::int64_t n, std::int64_t stride,
+                               const Moments* moments, int k, bool omit_nan, int threads,
+                               double* out) {
+    standardized_batch_impl(base, offsets, num_signals, n, stride, moments, k, omit_nan, threads,
+                            out);
+}
+
 bool is_constant(const Moments& m) {
     if (m.count == 0 || std::isnan(m.mean)) return false;
     if (m.min == m.max) return true;
@@ -353,6 +391,44 @@ double kurtosis(const Moments& m) {
     const double n = static_cast<double>(m.count);
     const double var = m.m2 / n;
     return (m.m4 / n) / (var * var);
+}
+
+double minimum(const Moments& m) { return m.count ? m.min : kNaN; }
+double maximum(const Moments& m) { return m.count ? m.max : kNaN; }
+
+double statistic(const Moments& m, Statistic s, double ddof) {
+    switch (s) {
+        case Statistic::mean:
+            return mean(m);
+        case Statistic::variance:
+            return variance(m, ddof);
+        case Statistic::standard_deviation:
+            return standard_deviation(m, ddof);
+        case Statistic::rms:
+            return rms(m);
+        case Statistic::peak:
+            return peak(m);
+        case Statistic::peak_to_peak:
+            return peak_to_peak(m);
+        case Statistic::crest_factor:
+            return crest_factor(m);
+        case Statistic::skewness:
+            return skewness(m);
+        case Statistic::kurtosis:
+            return kurtosis(m);
+    }
+    return kNaN;
+}
+
+BatchFlags batch_flags(const Moments* moments, std::int64_t num_signals) {
+    BatchFlags f;
+    for (std::int64_t i = 0; i < num_signals; ++i) {
+        const Moments& m = moments[i];
+        f.with_nan += m.nan_count > 0;
+        f.constant += is_constant(m);
+        f.empty += m.count == 0;
+    }
+    return f;
 }
 
 }  // namespace gearcore::signal

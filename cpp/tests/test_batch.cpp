@@ -242,3 +242,10 @@ TEST_CASE("kept solutions are handed over in completion order with back-pressure
     batch.join();
     for (int s : seen) CHECK(s == 1);
 }
+
+TEST_CASE("a consumer's back-pressure: two kept solutions per worker the batch runs, plus two") {
+    CHECK(gearcore::pending_solutions_for_consumer(1, 10) == 4);
+    CHECK(gearcore::pending_solutions_for_consumer(3, 10) == 8);
+    CHECK(gearcore::pending_solutions_for_consumer(4, 2) == 6);  // never more workers than variants
+    CHECK(gearcore::pending_solutions_for_consumer(2, 0) == 4);  // at least one worker
+}

@@ -3,8 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "gearcore/moments.hpp"
@@ -197,4 +200,79 @@ TEST_CASE("extreme magnitudes: overflow, underflow and denormals are scaled away
     CHECK_FALSE(sig::is_constant(mt));
     CHECK(sig::kurtosis(mt) == doctest::Approx(1.0).epsilon(1e-14));
     CHECK(sig::standard_deviation(mt) == doctest::Approx(1e-310).epsilon(1e-10));
+}
+
+// The batch queries the bindings and other callers share (moments.hpp): a statistic by
+// value, the flags of a batch, standardized moments of many signals.
+TEST_CASE("statistic(m, s) is the statistic's own function, bit for bit") {
+    const auto x = gaussian(3001, 5.0, 11);
+    const auto m = sig::reduce(x.data(), 3001, 1, false);
+    using S = sig::Statistic;
+    auto same = [](double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; };
+    CHECK(same(sig::statistic(m, S::mean), sig::mean(m)));
+    CHECK(same(sig::statistic(m, S::variance, 1.0), sig::variance(m, 1.0)));
+    CHECK(same(sig::statistic(m, S::standard_deviation, 1.0), sig::standard_deviation(m, 1.0)));
+    CHECK(same(sig::statistic(m, S::standard_deviation), sig::standard_deviation(m, 0.0)));
+    CHECK(same(sig::statistic(m, S::rms), sig::rms(m)));
+    CHECK(same(sig::statistic(m, S::peak), sig::peak(m)));
+    CHECK(same(sig::statistic(m, S::peak_to_peak), sig::peak_to_peak(m)));
+    CHECK(same(sig::statistic(m, S::crest_factor), sig::crest_factor(m)));
+    CHECK(same(sig::statistic(m, S::skewness), sig::skewness(m)));
+    CHECK(same(sig::statistic(m, S::kurtosis), sig::kurtosis(m)));
+    CHECK(sig::minimum(m) == *std::min_element(x.begin(), x.end()));
+    CHECK(sig::maximum(m) == *std::max_element(x.begin(), x.end()));
+}
+
+TEST_CASE("batch flags count NaN, constant and empty signals; min and max of none are NaN") {
+    const double nan = std::nan("");
+    // Four signals of three samples: ordinary, with a NaN, constant, all NaN.
+    const std::vector<double> x = {1.0, 2.0, 4.0, 1.0, nan, 3.0, 0.5, 0.5, 0.5, nan, nan, nan};
+    const std::int64_t offsets[] = {0, 3, 6, 9};
+    for (bool omit : {false, true}) {
+        sig::Moments ms[4];
+        sig::reduce_batch(x.data(), offsets, 4, 3, 1, omit, 1, ms);
+        const sig::BatchFlags f = sig::batch_flags(ms, 4);
+        CHECK(f.with_nan == 2);
+        CHECK(f.constant == 1);
+        CHECK(f.empty == (omit ? 1 : 0));
+        CHECK(sig::minimum(ms[0]) == 1.0);
+        CHECK(sig::maximum(ms[0]) == 4.0);
+        if (omit) {
+            CHECK(std::isnan(sig::minimum(ms[3])));
+            CHECK(std::isnan(sig::maximum(ms[3])));
+        }
+    }
+}
+
+TEST_CASE("standardized_moment_batch: each signal's standardized_moment, any thread count") {
+    // 3 signals of 100003 samples, interleaved (stride 3): above the threading threshold.
+    const std::int64_t n = 100003;
+    const auto flat = gaussian(static_cast<std::size_t>(3 * n), 2.0, 5);
+    std::vector<float> flat32(flat.begin(), flat.end());
+    const std::int64_t offsets[] = {0, 1, 2};
+    for (int k : {1, 4, 6, 8}) {
+        sig::Moments ms[3], ms32[3];
+        sig::reduce_batch(flat.data(), offsets, 3, n, 3, false, 1, ms);
+        sig::reduce_batch(flat32.data(), offsets, 3, n, 3, false, 1, ms32);
+        for (int threads : {1, 2, 3}) {
+            double out[3], out32[3];
+            sig::standardized_moment_batch(flat.data(), offsets, 3, n, 3, ms, k, false, threads,
+                                           out);
+            sig::standardized_moment_batch(flat32.data(), offsets, 3, n, 3, ms32, k, false, threads,
+                                           out32);
+            for (int i = 0; i < 3; ++i) {
+                CHECK(out[i] == sig::standardized_moment(flat.data() + i, n, 3, ms[i], k, false));
+                CHECK(out32[i] ==
+                      sig::standardized_moment(flat32.data() + i, n, 3, ms32[i], k, false));
+            }
+        }
+    }
+    double out = 0.0;
+    sig::Moments m = sig::reduce(flat.data(), 10, 1, false);
+    for (int k : {0, 65})
+        CHECK_THROWS_WITH_AS(
+            sig::standardized_moment_batch(flat.data(), offsets, 1, 10, 1, &m, k, false, 1, &out),
+            ("k must be an integer in 1..64, got " + std::to_string(k)).c_str(),
+            std::invalid_argument);
+    CHECK_NOTHROW(sig::require_moment_order(64));
 }

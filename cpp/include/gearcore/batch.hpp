@@ -92,6 +92,11 @@ struct BatchOptions {
     std::size_t max_pending_solutions = 0;
 };
 
+// max_pending_solutions for a consumer taking each kept solution as it comes, on one
+// thread (the Python sweep's callback): two per worker thread the batch will run, plus
+// two, so no worker waits while the consumer keeps up.
+std::size_t pending_solutions_for_consumer(int threads, std::size_t variants);
+
 // A batch run in the background. Typical use: start(); loop next_finished() until it
 // returns kAllReported, handling each finished variant; or cancel() to stop early.
 // Results are read after a variant has been returned by next_finished, or after join().

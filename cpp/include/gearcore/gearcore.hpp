@@ -20,7 +20,6 @@
 #include "gearcore/model.hpp"
 #include "gearcore/moments.hpp"
 #include "gearcore/motion.hpp"
-#include "gearcore/parallel.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
 #include "gearcore/solution.hpp"

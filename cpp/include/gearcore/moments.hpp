@@ -69,6 +69,22 @@ double standardized_moment(const double* x, std::int64_t n, std::int64_t stride,
 double standardized_moment(const float* x, std::int64_t n, std::int64_t stride, const Moments& m,
                            int k, bool omit_nan);
 
+// The orders standardized_moment takes: throws std::invalid_argument naming k unless
+// 1 <= k <= 64.
+void require_moment_order(int k);
+
+// Batch of standardized_moment: out[i] for signal i of reduce_batch's layout, with
+// moments[i] its reduction. Spread over `threads` threads (0 = hardware concurrency) from
+// ~2.5e5 samples in all. Throws as require_moment_order. out must hold num_signals entries.
+void standardized_moment_batch(const double* base, const std::int64_t* offsets,
+                               std::int64_t num_signals, std::int64_t n, std::int64_t stride,
+                               const Moments* moments, int k, bool omit_nan, int threads,
+                               double* out);
+void standardized_moment_batch(const float* base, const std::int64_t* offsets,
+                               std::int64_t num_signals, std::int64_t n, std::int64_t stride,
+                               const Moments* moments, int k, bool omit_nan, int threads,
+                               double* out);
+
 // Statistics derived from a reduction. NaN where undefined: no samples, NaN samples under
 // propagation, or a constant signal for the normalized moments (see is_constant).
 bool is_constant(const Moments& m);
@@ -82,5 +98,30 @@ double peak_to_peak(const Moments& m);
 double crest_factor(const Moments& m);
 double skewness(const Moments& m);  // biased (population) estimator, as scipy's default
 double kurtosis(const Moments& m);  // Pearson: 3 for a Gaussian
+double minimum(const Moments& m);   // of the counted samples; NaN for none
+double maximum(const Moments& m);
+
+// The statistics above by value, for callers that choose one at run time.
+enum class Statistic {
+    mean,
+    variance,
+    standard_deviation,
+    rms,
+    peak,
+    peak_to_peak,
+    crest_factor,
+    skewness,
+    kurtosis,
+};
+// ddof: variance and standard_deviation only.
+double statistic(const Moments& m, Statistic s, double ddof = 0.0);
+
+// What a batch's callers warn about or refuse, counted over its signals.
+struct BatchFlags {
+    std::int64_t with_nan = 0;  // signals containing NaN
+    std::int64_t constant = 0;  // constant signals (is_constant: normalized moments undefined)
+    std::int64_t empty = 0;     // signals with no samples counted (all NaN, omitted)
+};
+BatchFlags batch_flags(const Moments* moments, std::int64_t num_signals);
 
 }  // namespace gearcore::signal
