@@ -316,15 +316,15 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
         }
         const double need = kGeometricApproach + sa * worst_closer;
         const int first_slots = slots_;
+        // The closest rack tooth enters earliest.
+        const double earliest_entry = entry_phase(-worst_closer);
         for (;;) {
-            // The blend starts a quarter gap outside the profile; the closest rack tooth
-            // enters earliest, s0 = -worst_closer / (r_b sin(alpha)).
+            // The blend starts a quarter gap outside the profile.
             const double quarter = 0.25 * gap_;
             double d_entry, d_exit, unused1, unused2;
             if (spec_.rack) {
-                rack_corner_relief(rb, spec_.pressure_angle, l0,
-                                   -quarter + worst_closer / (rb * sa), &d_entry, &unused1,
-                                   &unused2);
+                rack_corner_relief(rb, spec_.pressure_angle, l0, -quarter - earliest_entry,
+                                   &d_entry, &unused1, &unused2);
                 gear_corner_relief(rb, spec_.contact_start + rb * length_, quarter, &d_exit,
                                    &unused1, &unused2);
             } else {
@@ -341,6 +341,19 @@ GearMesh::GearMesh(std::string name, int pinion, int gear, GearMeshSpec spec)
                         format_value(length_ / period_) + ")");
             ++slots_;
             gap_ = slots_ * period_ - length_;
+        }
+        // The blend's midpoints (clearance_at): one per pair from rack_centre_first up to
+        // the last whose predecessor in its slot still has its own deviation; one for
+        // all pairs without deviations.
+        const double quarter = 0.25 * gap_;
+        const long deviated = static_cast<long>(spec_.rack_centre.size());
+        blend_midpoints_.resize(deviated == 0 ? 1 : static_cast<size_t>(deviated + slots_));
+        for (size_t i = 0; i < blend_midpoints_.size(); ++i) {
+            const long n = spec_.rack_centre_first + static_cast<long>(i);
+            double mid, other, unused1, unused2;
+            raw_clearance(n, -2.0 * quarter, &mid, &unused1, &unused2);
+            raw_clearance(n - slots_, length_ + 2.0 * quarter, &other, &unused1, &unused2);
+            blend_midpoints_[i] = 0.5 * (mid + other);
         }
     }
 
@@ -618,10 +631,21 @@ double GearMesh::centre_deviation(long n) const {
     return spec_.rack_centre[std::clamp(n - spec_.rack_centre_first, 0L, size - 1)];
 }
 
+double GearMesh::entry_phase(double deviation) const {
+    return deviation / (spec_.base_radius_pinion * std::sin(spec_.pressure_angle));
+}
+
+double GearMesh::pair_entry(long n) const { return entry_phase(centre_deviation(n)); }
+
+double GearMesh::blend_midpoint(long n) const {
+    const long last = static_cast<long>(blend_midpoints_.size()) - 1;
+    return blend_midpoints_[std::clamp(n - spec_.rack_centre_first, 0L, last)];
+}
+
 void GearMesh::raw_clearance(long n, double s, double* w, double* dw, double* ddw) const {
     const double rb = spec_.base_radius_pinion, sa = std::sin(spec_.pressure_angle);
     const double da = centre_deviation(n);
-    const double s0 = da / (rb * sa);
+    const double s0 = pair_entry(n);
     *w = sa * da;
     *dw = *ddw = 0.0;
     double d = 0.0, dd = 0.0, ddd = 0.0;
@@ -651,18 +675,14 @@ void GearMesh::clearance_at(long n, double s, double* w, double* dw, double* ddw
     // slot changes pair (where the relief keeps both far from contact).
     const double quarter = 0.25 * gap_;
     raw_clearance(n, s, w, dw, ddw);
-    double h, dh, ddh, mid, unused1, unused2, other;
+    double h, dh, ddh, mid;
     if (s < -quarter) {
-        raw_clearance(n, -2.0 * quarter, &mid, &unused1, &unused2);
-        raw_clearance(n - slots_, length_ + 2.0 * quarter, &other, &unused1, &unused2);
-        mid = 0.5 * (mid + other);
+        mid = blend_midpoint(n);  // with pair n - S, leaving the slot
         smoothstep((s + 2.0 * quarter) / quarter, &h, &dh, &ddh);
         dh /= quarter;
         ddh /= quarter * quarter;
     } else if (s > length_ + quarter) {
-        raw_clearance(n, length_ + 2.0 * quarter, &mid, &unused1, &unused2);
-        raw_clearance(n + slots_, -2.0 * quarter, &other, &unused1, &unused2);
-        mid = 0.5 * (mid + other);
+        mid = blend_midpoint(n + slots_);  // with pair n + S, entering the slot
         smoothstep((length_ + 2.0 * quarter - s) / quarter, &h, &dh, &ddh);
         dh = -dh / quarter;
         ddh /= quarter * quarter;
@@ -1132,10 +1152,7 @@ double GearMesh::mesh_stiffness(double phi) const {
         double k, dk;
         const double s = phi - static_cast<double>(n) * period_;
         // Geometric ends: only the pairs between their entry and the gear's tip.
-        if (spec_.geometric && (s < centre_deviation(n) / (spec_.base_radius_pinion *
-                                                           std::sin(spec_.pressure_angle)) ||
-                                s > length_))
-            continue;
+        if (spec_.geometric && (s < pair_entry(n) || s > length_)) continue;
         stiffness_at(s, false, n, 0, &k, &dk);
         double rho, drho;
         pair_factor(n, s, &rho, &drho);

@@ -257,6 +257,16 @@ private:
     void clearance_at(long n, double s, double* w, double* dw, double* ddw) const;
     void raw_clearance(long n, double s, double* w, double* dw, double* ddw) const;
     double centre_deviation(long n) const;
+    // Geometric mode: the local phase where a pair whose rack tooth deviates by `deviation`
+    // (m, + away from the gear) starts contact, s0 = deviation / (r_b sin(alpha)): a tooth
+    // set back enters late. pair_entry(n): pair n's (0 for a gear pair).
+    double entry_phase(double deviation) const;
+    double pair_entry(long n) const;
+    // Geometric mode: the half-clearance clearance_at blends to at the boundary between
+    // pair n - S leaving a slot and pair n entering it (the mean of the two raw values a
+    // quarter gap beyond it), fixed per pair; tabulated from pair rack_centre_first on,
+    // constant outside the table (the centre deviations are).
+    double blend_midpoint(long n) const;
     int code_of(int mode) const;
     int digit(int mode, int slot) const;
     // The offset in interval `interval` (continued beyond it) at phi: e, e', e'', b, b', b''.
@@ -270,7 +280,8 @@ private:
     GearMeshSpec spec_;
     double period_ = 0.0, length_ = 0.0, gap_ = 0.0;
     int slots_ = 0;
-    std::vector<Segment> segments_;  // bridged stiffness over [0 - bridges, L + bridges]
+    std::vector<double> blend_midpoints_;  // geometric mode; see blend_midpoint
+    std::vector<Segment> segments_;        // bridged stiffness over [0 - bridges, L + bridges]
     std::vector<double> seg_starts_;
     double k_mean_ = 0.0, k_pair_ = 0.0;
     std::vector<double> phase_points_;  // sorted in [0, p)
