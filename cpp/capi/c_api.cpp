@@ -298,13 +298,11 @@ int simulate_model(const char* function, const gearcore_model* model,
         gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
 
         m.check_complete();
-        // Refuse outputs beyond the budget before allocating them, counted per sample: t;
-        // 5 signals per DOF; force and mode per element.
+        // Refuse outputs beyond the budget before allocating them.
         const double samples =
             static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
-        const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
-                                         static_cast<double>(m.elements().size())) +
-                                  static_cast<double>(m.elements().size());
+        const double per_sample =
+            gearcore::output_bytes_per_sample(m.dofs().size(), m.elements().size());
         if (samples * per_sample > o.max_output_bytes)
             fail(GEARCORE_ERROR_INVALID_ARGUMENT,
                  "the output would need " + gearcore::format_value(samples * per_sample) +

@@ -22,6 +22,11 @@ void Solution::allocate(long samples, int dofs, int elements) {
     mode.assign(n * elements, 0);
 }
 
+double output_bytes_per_sample(std::size_t dofs, std::size_t elements) {
+    const auto d = static_cast<double>(dofs), e = static_cast<double>(elements);
+    return 8.0 * (1.0 + 5.0 * d + e) + e;
+}
+
 double exact_rms(const double* square_integral, const double* t, long n, long first, long last) {
     if (!(0 <= first && first < last && last < n))
         invalid("exact RMS: samples " + std::to_string(first) + ".." + std::to_string(last) +

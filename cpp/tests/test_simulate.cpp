@@ -101,3 +101,15 @@ TEST_CASE("a CVODE failure reports its flag name (and, under LeakSanitizer, free
     CHECK(sol.flag_name != "CV_TOO_MUCH_WORK");
     CHECK(sol.message.find("non-finite") != std::string::npos);
 }
+
+TEST_CASE("output_bytes_per_sample is what Solution::allocate takes per sample") {
+    gearcore::Solution s;
+    const long samples = 7;
+    s.allocate(samples, 3, 2);
+    const double doubles = static_cast<double>(
+        s.t.size() + s.position.size() + s.velocity.size() + s.acceleration.size() +
+        s.acceleration_square_integral.size() + s.reaction.size() + s.force.size());
+    const double bytes = 8.0 * doubles + static_cast<double>(s.mode.size());
+    CHECK(gearcore::output_bytes_per_sample(3, 2) * samples == bytes);
+    CHECK(gearcore::output_bytes_per_sample(0, 0) == 8.0);  // the time alone
+}

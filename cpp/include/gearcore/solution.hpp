@@ -1,6 +1,7 @@
 // What a simulation returns: signals on the uniform output grid, statistics, status.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -60,6 +61,12 @@ struct Solution {
     void allocate(long samples, int dofs, int elements);
     bool ok() const { return status == 0; }
 };
+
+// Bytes one output sample of a model with `dofs` DOFs and `elements` elements takes in a
+// Solution (allocate): the time; position, velocity, acceleration, the acceleration^2
+// integral and the reaction per DOF (float64 each); the force (float64) and the mode
+// (1 byte) per element. What an output budget is checked against before a run.
+double output_bytes_per_sample(std::size_t dofs, std::size_t elements);
 
 // The exact RMS acceleration of DOF `dof` over samples first..last (first < last < filled)
 // from the solver's quadrature of a^2: sqrt((I(last) - I(first)) / (t(last) - t(first))).
