@@ -9,10 +9,10 @@
 #include <utility>
 
 #include "gearcore/moments.hpp"
-#include "gearcore/parallel.hpp"
 #include "gearcore/rattle.hpp"
-#include "gearcore/validate.hpp"
 #include "gearcore/window.hpp"
+#include "parallel.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 
@@ -54,7 +54,7 @@ long find(const std::vector<std::string>& names, const std::string& name) {
 }
 
 // Contact onsets and free flight of element `e` between samples first..last, from the
-// solution's events (the rule gearcore.metrics.rattle applies to the same events).
+// solution's events (contact_summary, rattle.hpp: the one rule for every caller).
 ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, double threshold) {
     const std::size_t n = sol.events.size();
     std::vector<double> t(n), rate(n);
@@ -73,6 +73,12 @@ ContactSummary contacts(const Solution& sol, long e, const SampleRange& r, doubl
 }
 
 }  // namespace
+
+std::size_t pending_solutions_for_consumer(int threads, std::size_t variants) {
+    return 2 * static_cast<std::size_t>(
+                   resolve_threads(threads, static_cast<std::int64_t>(variants))) +
+           2;
+}
 
 SampleRange window_samples(const Solution& sol, const Reducer& reducer) {
     const long n = sol.filled;

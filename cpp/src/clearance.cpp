@@ -1,9 +1,9 @@
-#include "gearcore/clearance.hpp"
+#include "gearcore/elements/clearance.hpp"
 
 #include <algorithm>
 #include <utility>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 
@@ -28,16 +28,6 @@ LawOutput flank(double p, double rate, double k, double c, ContactLaw law) {
 }
 
 }  // namespace
-
-const char* contact_law_name(ContactLaw law) {
-    return law == ContactLaw::kelvin_voigt ? "kelvin_voigt" : "elastobacklash";
-}
-
-ContactLaw parse_contact_law(const std::string& name) {
-    if (name == "elastobacklash") return ContactLaw::elastobacklash;
-    if (name == "kelvin_voigt") return ContactLaw::kelvin_voigt;
-    invalid("law must be 'elastobacklash' or 'kelvin_voigt', got '" + name + "'");
-}
 
 Clearance::Clearance(std::string name, std::vector<Term> terms, double stiffness, double backlash,
                      double damping, ContactLaw law)

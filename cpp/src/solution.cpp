@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "gearcore/validate.hpp"
+#include "validate.hpp"
 
 namespace gearcore {
 
@@ -20,6 +20,11 @@ void Solution::allocate(long samples, int dofs, int elements) {
     reaction.assign(n * dofs, 0.0);
     force.assign(n * elements, 0.0);
     mode.assign(n * elements, 0);
+}
+
+double output_bytes_per_sample(std::size_t dofs, std::size_t elements) {
+    const auto d = static_cast<double>(dofs), e = static_cast<double>(elements);
+    return 8.0 * (1.0 + 5.0 * d + e) + e;
 }
 
 double exact_rms(const double* square_integral, const double* t, long n, long first, long last) {

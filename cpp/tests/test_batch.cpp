@@ -20,7 +20,8 @@ constexpr double kPi = 3.14159265358979323846;
 Model walls(double v0, double backlash, double k = 1e6, double mass = 1.0) {
     Model m;
     m.add_mass("x", mass);
-    m.add_clearance("gap", "x", "", k, backlash, 0.0, 1.0, 1.0, "elastobacklash");
+    m.add_clearance("gap", "x", "", k, backlash, 0.0, 1.0, 1.0,
+                    gearcore::ContactLaw::elastobacklash);
     m.set_initial("x", std::nullopt, v0);
     return m;
 }
@@ -240,4 +241,11 @@ TEST_CASE("kept solutions are handed over in completion order with back-pressure
     }
     batch.join();
     for (int s : seen) CHECK(s == 1);
+}
+
+TEST_CASE("a consumer's back-pressure: two kept solutions per worker the batch runs, plus two") {
+    CHECK(gearcore::pending_solutions_for_consumer(1, 10) == 4);
+    CHECK(gearcore::pending_solutions_for_consumer(3, 10) == 8);
+    CHECK(gearcore::pending_solutions_for_consumer(4, 2) == 6);  // never more workers than variants
+    CHECK(gearcore::pending_solutions_for_consumer(2, 0) == 4);  // at least one worker
 }

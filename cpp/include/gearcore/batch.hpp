@@ -44,8 +44,8 @@ enum class ReducerKind {
 struct Reducer {
     ReducerKind kind = ReducerKind::rms;
     std::string target;
-    // Window (t_from, t_to) in s; edges at the nearest output samples, the rule of the
-    // Python Solution.window. whole_run: every sample.
+    // Window (t_from, t_to) in s; edges at the nearest output samples (sample_window,
+    // window.hpp: the one window rule). whole_run: every sample.
     bool whole_run = true;
     double t_from = 0.0;
     double t_to = 0.0;
@@ -91,6 +91,11 @@ struct BatchOptions {
     // waits before starting a variant to keep beyond it. 0: unlimited.
     std::size_t max_pending_solutions = 0;
 };
+
+// max_pending_solutions for a consumer taking each kept solution as it comes, on one
+// thread (the Python sweep's callback): two per worker thread the batch will run, plus
+// two, so no worker waits while the consumer keeps up.
+std::size_t pending_solutions_for_consumer(int threads, std::size_t variants);
 
 // A batch run in the background. Typical use: start(); loop next_finished() until it
 // returns kAllReported, handling each finished variant; or cancel() to stop early.

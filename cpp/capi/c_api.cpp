@@ -16,13 +16,13 @@
 #include <utility>
 #include <vector>
 
-#include "gearcore/gear_mesh.hpp"
+#include "gearcore/elements/gear_mesh.hpp"
 #include "gearcore/gearcore_c.h"
 #include "gearcore/model.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
-#include "gearcore/validate.hpp"
 #include "gearcore/window.hpp"
+#include "validate.hpp"
 
 struct gearcore_model {
     gearcore::Model model;
@@ -298,13 +298,11 @@ int simulate_model(const char* function, const gearcore_model* model,
         gearcore::require_positive(o.max_output_bytes, "options.max_output_bytes", "simulate");
 
         m.check_complete();
-        // Refuse outputs beyond the budget before allocating them: the same count as
-        // gearcore.simulate (per sample: t; 5 signals per DOF; force and mode per element).
+        // Refuse outputs beyond the budget before allocating them.
         const double samples =
             static_cast<double>(gearcore::output_samples(opt.t0, opt.t_end, opt.dt));
-        const double per_sample = 8.0 * (1.0 + 5.0 * static_cast<double>(m.dofs().size()) +
-                                         static_cast<double>(m.elements().size())) +
-                                  static_cast<double>(m.elements().size());
+        const double per_sample =
+            gearcore::output_bytes_per_sample(m.dofs().size(), m.elements().size());
         if (samples * per_sample > o.max_output_bytes)
             fail(GEARCORE_ERROR_INVALID_ARGUMENT,
                  "the output would need " + gearcore::format_value(samples * per_sample) +
@@ -461,11 +459,9 @@ int gearcore_model_add_clearance(gearcore_model* model, const char* name_, const
                                  double arm_a, double arm_b, int law) {
     return guarded(__func__, [&] {
         gearcore::Model& m = model_of(model);
-        check_law(law);
-        const char* law_name =
-            law == GEARCORE_LAW_ELASTOBACKLASH ? "elastobacklash" : "kelvin_voigt";
+        const gearcore::ContactLaw contact = contact_law(law);
         m.add_clearance(name(name_, "name"), name(a, "a"), optional_name(b), stiffness, backlash,
-                        damping, arm_a, arm_b, law_name);
+                        damping, arm_a, arm_b, contact);
     });
 }
 
@@ -669,7 +665,7 @@ int gearcore_options_init(gearcore_options* options) {
         options->max_steps = d.max_steps;
         options->method = GEARCORE_METHOD_BDF;
         options->exact_rms = d.exact_rms ? 1 : 0;
-        options->max_output_bytes = 4e9;  // as gearcore.simulate's max_output_bytes
+        options->max_output_bytes = 4e9;  // 4 GB of signals
     });
 }
 
