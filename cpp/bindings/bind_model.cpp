@@ -439,7 +439,7 @@ void bind_model(py::module_& m) {
             py::arg("name"), py::arg("pair"), py::arg("s"))
         .def(
             // The offset's knots and cubics as the mesh holds them (its spec): a rack mesh's
-            // centre-distance pieces, compared bit for bit by tests/test_rack_mesh_core.py.
+            // centre-distance pieces, compared bit for bit by tests/gears/test_rack_mesh_core.py.
             "gear_mesh_offset_cubics",
             [](const Model& self, const std::string& name) {
                 const gearcore::MeshOffset& off = gear_mesh(self, name).spec().offset;

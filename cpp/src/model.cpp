@@ -173,16 +173,6 @@ void Model::add_clearance(const std::string& name, const std::string& a, const s
                                                     stiffness, backlash, damping, law));
 }
 
-void Model::add_clearance(const std::string& name, const std::string& a, const std::string& b,
-                          double stiffness, double backlash, double damping, double arm_a,
-                          double arm_b, const std::string& law) {
-    check_new_name(name, "element");  // first, as before ContactLaw
-    if (law != "elastobacklash" && law != "kelvin_voigt")
-        invalid("law must be 'elastobacklash' or 'kelvin_voigt', got '" + law + "'");
-    add_clearance(name, a, b, stiffness, backlash, damping, arm_a, arm_b,
-                  law == "kelvin_voigt" ? ContactLaw::kelvin_voigt : ContactLaw::elastobacklash);
-}
-
 void Model::add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,
                               const std::vector<ClutchStage>& drive,
                               const std::vector<ClutchStage>& coast, double end_stop_stiffness,

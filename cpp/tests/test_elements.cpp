@@ -59,21 +59,16 @@ TEST_CASE("invalid element parameters throw") {
     CHECK_THROWS_AS(Drag("d", {{0, 1.0}}, 0.0, 1.0, 0.0), std::invalid_argument);
 }
 
-TEST_CASE("Model::add_clearance takes the contact law as an enum; the name overload agrees") {
+TEST_CASE("Model::add_clearance takes the contact law as an enum") {
     gearcore::Model m;
     m.add_mass("x", 1.0);
     m.add_clearance("a", "x", "", 1e4, 1e-3, 10.0, 1.0, 1.0);
     m.add_clearance("b", "x", "", 1e4, 1e-3, 10.0, 1.0, 1.0, gearcore::ContactLaw::kelvin_voigt);
-    m.add_clearance("c", "x", "", 1e4, 1e-3, 10.0, 1.0, 1.0, std::string("kelvin_voigt"));
     auto law = [&](const char* name) {
         return dynamic_cast<const gearcore::Clearance&>(*m.elements()[m.element_index(name)]).law();
     };
     CHECK(law("a") == gearcore::ContactLaw::elastobacklash);  // the default
     CHECK(law("b") == gearcore::ContactLaw::kelvin_voigt);
-    CHECK(law("c") == gearcore::ContactLaw::kelvin_voigt);
-    CHECK_THROWS_WITH_AS(m.add_clearance("d", "x", "", 1e4, 1e-3, 10.0, 1.0, 1.0, "hertz"),
-                         "law must be 'elastobacklash' or 'kelvin_voigt', got 'hertz'",
-                         std::invalid_argument);
 }
 
 TEST_CASE("network Jacobian matches finite differences of the right-hand side") {

@@ -40,7 +40,7 @@ gearcore::Model rattle_benchmark(const std::string& which) {
     m.set_speed("loose", omega * r_input / r_loose);
     m.add_spring("clutch", "flywheel", "input", clutch * nm_per_deg, 0.05);
     m.add_clearance("mesh", "input", "loose", 2e8, r_loose * 0.18 * deg, 200.0, r_input, r_loose,
-                    "elastobacklash");
+                    gearcore::ContactLaw::elastobacklash);
     m.add_drag("drag", "loose", "", 1e-4, 0.05, 0.5);
     return m;
 }

@@ -190,7 +190,7 @@ class GearMeshSpec(metaclass=_pybind11_type):
     contact_start: float
 
 class RackMeshSpec(metaclass=_pybind11_type):
-    """A rack mesh, described physically (gearcore/rack_mesh.hpp; SI units): the gear,
+    """A rack mesh, described physically (gearcore/elements/rack_mesh.hpp; SI units): the gear,
     the rack, one pair's profile, the rack's errors and the DOFs of the deflection. Every
     field is keyword-settable; the core validates them in ``Model.add_rack_mesh``."""
 

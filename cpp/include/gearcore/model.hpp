@@ -107,12 +107,6 @@ public:
     void add_clearance(const std::string& name, const std::string& a, const std::string& b,
                        double stiffness, double backlash, double damping, double arm_a,
                        double arm_b, ContactLaw law = ContactLaw::elastobacklash);
-    // Deprecated: the law by name, "elastobacklash" or "kelvin_voigt" (std::invalid_argument
-    // for another), for code written before ContactLaw; it goes once examples/cpp uses
-    // the overload above.
-    void add_clearance(const std::string& name, const std::string& a, const std::string& b,
-                       double stiffness, double backlash, double damping, double arm_a,
-                       double arm_b, const std::string& law);
     // Multi-stage clutch damper on delta = arm_a*q_a - arm_b*q_b (see elements/clutch_damper.hpp):
     // drive stages for delta > 0, coast stages for delta < 0 (empty: mirror of drive),
     // end stop stiffness N m/rad, friction_speed rad/s (the tanh regularization speed).

@@ -294,7 +294,7 @@ def _add_gear_mesh(core: _core.Model, e: s.GearMesh) -> None:
 
 
 def _add_rack_mesh(core: _core.Model, e: s.RackMesh) -> None:
-    """The rack mesh, described physically: the core (gearcore/rack_mesh.hpp) derives
+    """The rack mesh, described physically: the core (gearcore/elements/rack_mesh.hpp) derives
     the per-pair errors and the centre-distance cubics from the rack's errors."""
     from gearcore import gears
 
