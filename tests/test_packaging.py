@@ -368,3 +368,27 @@ def test_readme_install_section_keeps_the_quick_start():
     for needed in ("environment.yml", "GEARCORE_STATIC_SUNDIALS", "libsundials-dev"):
         assert needed in install, needed
     assert "bash tools/dev.sh demo out/demo" in readme and "bash tools/dev.sh test " in readme
+
+
+def test_cmake_presets_configure_the_documented_builds():
+    # CMakePresets.json: dev, asan (what `tools/dev.sh sanitize` runs) and tidy; none of
+    # them may share build/dev, the Python build's directory (its cache would lose
+    # GEARCORE_PYTHON).
+    import json
+
+    presets = json.loads((ROOT / "CMakePresets.json").read_text(encoding="utf-8"))
+    configure = {p["name"]: p for p in presets["configurePresets"]}
+    assert {"dev", "asan", "tidy"} <= set(configure)
+    base = configure["base"]
+    for name in ("dev", "asan", "tidy"):
+        directory = configure[name].get("binaryDir", base["binaryDir"])
+        assert directory.replace("${presetName}", name) != "${sourceDir}/build/dev", name
+    assert "-fsanitize=address,undefined" in configure["asan"]["cacheVariables"]["CMAKE_CXX_FLAGS"]
+    assert "--preset asan" in (ROOT / "tools" / "dev.sh").read_text(encoding="utf-8")
+    # Debian's cmake (tools/dev.sh installs it) or the venv's.
+    cmake = shutil.which("cmake") or str(Path(sys.executable).with_name("cmake"))
+    listed = subprocess.run(
+        [cmake, "--list-presets"], cwd=ROOT, capture_output=True, text=True, check=True
+    ).stdout
+    for name in ("dev", "asan", "tidy"):
+        assert f'"{name}"' in listed

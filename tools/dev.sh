@@ -20,7 +20,7 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
 APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
               libsundials-dev doctest-dev)
-PY_BUILD=("scikit-build-core>=0.11" "pybind11>=2.11,<4" "cmake>=3.18" "ninja")
+PY_BUILD=("scikit-build-core>=0.11" "pybind11>=2.11,<4" "cmake>=3.21" "ninja")
 PY_RUNTIME=("numpy>=1.23.2" "scipy>=1.9.2" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
 # Pinned exactly: another formatter version formats differently and CI would flip; mypy
@@ -113,12 +113,10 @@ case "$cmd" in
   sanitize)
     ensure_apt
     ensure_venv  # for its cmake and ninja
-    log "C++ tests under ASan + UBSan (build dir build/asan)"
-    "$VENV/bin/cmake" -S . -B build/asan -G Ninja -DCMAKE_MAKE_PROGRAM="$PWD/$VENV/bin/ninja" \
-      -DCMAKE_BUILD_TYPE=Debug -DGEARCORE_PYTHON=OFF -DGEARCORE_TESTS=ON -DGEARCORE_WERROR=ON \
-      "-DCMAKE_CXX_FLAGS=-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer" \
-      >/dev/null
-    "$VENV/bin/cmake" --build build/asan --target gearcore_cpp_tests
+    log "C++ tests under ASan + UBSan (CMakePresets.json: asan, build dir build/asan)"
+    # The preset holds the flags; the venv's cmake and ninja (PATH) run it.
+    PATH="$PWD/$VENV/bin:$PATH" cmake --preset asan >/dev/null
+    PATH="$PWD/$VENV/bin:$PATH" cmake --build --preset asan
     ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
       build/asan/gearcore_cpp_tests
     ;;

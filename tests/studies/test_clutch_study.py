@@ -163,6 +163,8 @@ def test_study_writes_its_files_and_a_generated_report(quick_study):
     assert "4242" not in clutch_stiffness.headline(df)
     fp = df.attrs["first_principles"]
     assert fp.loc[1, "gearcore"] == pytest.approx(0.54, abs=0.005)
+    slip = fp[fp.quantity.str.contains("J2 = 0.047")].iloc[0]  # the paper's decimal slip
+    assert slip.gearcore == pytest.approx(20.15, abs=0.005)
     assert list(df.attrs["table3"]["metric"]) == list(clutch_stiffness.TABLE_III_METRICS)
     assert df.attrs["ensemble"]["replicates"] == QUICK["replicates"]
 

@@ -113,10 +113,17 @@ def test_quiet_limits_read_the_softest_run_of_quiet_cells():
 def test_the_map_writes_its_answer(quick_map):
     out, df = quick_map
     assert len(df) == 2 * 2 * 2 and (df.replicates == 2).all()
-    for name in ("clutch_map.csv", "clutch_map_limits.csv", "clutch_map.md", "clutch_map.png"):
+    for name in (
+        "clutch_map.csv",
+        "clutch_map_limits.csv",
+        "clutch_map_tolerance.csv",
+        "clutch_map.md",
+        "clutch_map.png",
+    ):
         assert (out / name).stat().st_size > 0
     headline = (out / "clutch_map_headline.md").read_text(encoding="utf-8")
     assert "| hysteresis as |" in headline and "friction floor" in headline
+    assert "Tolerance check" in headline
     # The gentle excitation is quiet by every criterion at both stiffnesses.
     gentle = df[df.acceleration_rad_s2 == 100.0]
     assert gentle.quiet_by_l_beta.all() and gentle.quiet_by_beta_peak.all()
@@ -134,3 +141,41 @@ def test_bad_grids_are_refused():
         rattle_map.run(None, readings=(("a", "friction"), ("a", "loop_height")), progress=False)
     with pytest.raises(ValueError, match="hysteresis_reading"):
         rattle_map.friction_floor("neither")
+
+
+def test_the_tolerance_check_reruns_the_limit_cells_with_the_same_replicates(quick_map):
+    _, df = quick_map
+    tol = df.attrs["tolerance"]
+    checked = rattle_map.boundary_cells(df)
+    assert sorted(set(tol.rtol)) == sorted(rattle_map.CHECK_RTOLS)
+    for rtol in rattle_map.CHECK_RTOLS:
+        assert list(tol[tol.rtol == rtol].index) == checked
+    # A periodic quiet cell is the same orbit at every tolerance: L_beta within 1e-4 dB.
+    quiet = [c for c in checked if df.loc[c, "impacts_per_s"] == 0 and df.loc[c, "quiet_by_l_beta"]]
+    assert quiet
+    for c in quiet:
+        again = tol.loc[[c], "l_beta_db"].to_numpy()
+        assert np.allclose(again, df.loc[c, "l_beta_db"], atol=1e-4)
+    # Each cell's verdict kept flag compares with the map's own verdict.
+    for verdict in rattle_map.VERDICTS:
+        expect = tol[verdict].to_numpy(bool) == df.loc[tol.index, verdict].to_numpy(bool)
+        assert (tol[f"{verdict}_kept"].to_numpy() == expect).all()
+    assert set(df.attrs["limits_changed"]) == set(rattle_map.CHECK_RTOLS)
+
+
+def test_boundary_cells_are_the_last_quiet_and_first_loud():
+    import pandas as pd
+
+    df = pd.DataFrame(
+        {
+            "reading": ["a"] * 4 + ["b"] * 2,
+            "acceleration_rad_s2": [1.0] * 4 + [2.0] * 2,
+            "k_t_nm_per_deg": [0.1, 0.3, 1.0, 3.0, 0.1, 0.3],
+            "quiet_by_l_beta": [True, True, False, False, True, True],
+            "quiet_by_beta_peak": [True, False, False, False, False, False],
+            "quiet_by_impacts": [True, True, True, True, True, True],
+        }
+    )
+    # row a: l_beta 1|2, beta_peak 0|1, impacts all quiet -> 3; row b: 5 (all quiet), 4.
+    assert rattle_map.boundary_cells(df) == [0, 1, 2, 3, 4, 5]
+    assert rattle_map.boundary_cells(df.iloc[4:]) == [4, 5]

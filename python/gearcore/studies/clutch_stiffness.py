@@ -172,6 +172,12 @@ def first_principles() -> pandas.DataFrame:
             "√(k(J1+J2)/(J1J2)) with k = 11.46 N m/rad; the paper's 20.15 does not follow",
         ),
         (
+            "free-free frequency at 0.2 N m/deg with J2 = 0.047 kg m² (rad/s)",
+            20.15,
+            driveline.free_free_frequency(k_pre, j1, 10 * j2),
+            "the paper's 20.15 follows from J2 ten times its stated 0.0047 kg m²",
+        ),
+        (
             "natural frequency, conventional 15.44 N m/deg (rad/s)",
             548.0,
             driveline.free_free_frequency(k_conv, j1, j2),
@@ -1086,7 +1092,8 @@ def report(df: pandas.DataFrame, window: tuple[float, float]) -> str:
     )
     lines.append(
         "* The paper's natural frequencies are not reproducible from its own data (its "
-        "20.15 rad/s for 0.2 N m/deg is √(k(J1+J2)/(J1J2)) = 51 rad/s); its r = 0.18 → "
+        "20.15 rad/s for 0.2 N m/deg is √(k(J1+J2)/(J1J2)) = 51 rad/s; 20.15 rad/s "
+        "follows with J2 = 0.047 kg m², ten times the stated 0.0047); its r = 0.18 → "
         "1.61 matches the free-free frequency at engine order 1 (0.19 → 1.64)."
     )
     lines.append("")

@@ -52,7 +52,9 @@ __all__ = [
     "IMPACT_RATE",
     "READINGS",
     "REPLICATES",
+    "RTOL",
     "STIFFNESSES",
+    "boundary_cells",
     "figure",
     "friction_floor",
     "headline",
@@ -80,6 +82,10 @@ INITIAL_VELOCITY = 1e-6
 #: Impacts per second above which a cell counts as rattling by impacts (a choice, not the
 #: paper's: it gives no impact criterion).
 IMPACT_RATE = 1.0
+#: The map's solver tolerance (gearcore.simulate's default) and the tolerances of the
+#: check: the cells at the answer's limits run again at each, with the same replicates.
+RTOL = 1e-8
+CHECK_RTOLS = (1e-6, 1e-10)
 #: Run length and output step, s; the criteria use the second half.
 T_END = 1.5
 DT = 1e-4
@@ -182,6 +188,7 @@ def run(
     t_end: float = T_END,
     dt: float = DT,
     seed: int = SEED,
+    check_rtols: Sequence[float] = CHECK_RTOLS,
     threads: int | None = None,
     progress: bool = True,
 ) -> pandas.DataFrame:
@@ -208,6 +215,10 @@ def run(
         Run length and output step, s; the criteria use the second half.
     seed : int
         Seed of the replicates' perturbations.
+    check_rtols : sequence of float
+        Tolerances at which the cells at the answer's limits (:func:`boundary_cells`) run
+        again, with the same replicates (default :data:`CHECK_RTOLS`; empty: no check).
+        The map itself runs at :data:`RTOL`.
     threads : int, optional
         Simulations run concurrently in C++ threads; default: CPUs.
     progress : bool, default True
@@ -223,7 +234,10 @@ def run(
         ``free_flight_fraction``; ``quiet_by_l_beta``, ``quiet_by_beta_peak``,
         ``quiet_by_impacts`` (the interval's upper end below 0 dB, below 1, below
         :data:`IMPACT_RATE`). ``attrs`` holds ``friction_floor`` (per reading),
-        ``resonances`` and ``limits`` (:func:`quiet_limits`).
+        ``resonances``, ``limits`` (:func:`quiet_limits`) and ``tolerance`` (the check:
+        one row per checked cell and tolerance, with its verdicts; written as
+        ``clutch_map_tolerance.csv``) with ``limits_changed`` (answer entries that differ
+        when the checked cells take each tolerance's verdicts).
 
     Raises
     ------
@@ -248,32 +262,56 @@ def run(
         columns=["reading", "hysteresis_reading", "k_t_nm_per_deg", "acceleration"],
     )
     window = (0.5 * t_end, t_end)
-    ens = ensemble(
-        _model,
-        replicates,
-        perturb=perturb.initial(velocity=INITIAL_VELOCITY),
-        parameters=designs,
-        t_end=t_end,
-        dt=dt,
-        metrics={
-            "rattle": sweeps.rattle(**MESH, window=window),
-            "peak": sweeps.peak("input", window=window),
-        },
-        seed=seed,
-        threads=threads,
-        progress=progress,
-    )
-    df = _table(ens.summary(), designs)
+
+    def cells(chosen: pandas.DataFrame, rtol: float) -> pandas.DataFrame:
+        ens = ensemble(
+            _model,
+            replicates,
+            perturb=perturb.initial(velocity=INITIAL_VELOCITY),
+            parameters=chosen.reset_index(drop=True),
+            t_end=t_end,
+            dt=dt,
+            metrics={
+                "rattle": sweeps.rattle(**MESH, window=window),
+                "peak": sweeps.peak("input", window=window),
+            },
+            seed=seed,
+            rtol=rtol,
+            threads=threads,
+            progress=progress,
+        )
+        return _table(ens.summary(), chosen.reset_index(drop=True)).set_index(chosen.index)
+
+    df = cells(designs, RTOL)
     df.attrs["friction_floor"] = {label: friction_floor(reading) for label, reading in readings}
     df.attrs["resonances"] = resonant_stiffnesses()
     df.attrs["window"] = window
     df.attrs["replicates"] = replicates
     limits = quiet_limits(df)
     df.attrs["limits"] = limits
+    checked = boundary_cells(df)
+    rows, changed = [], {}
+    for rtol in sorted({float(r) for r in check_rtols} - {RTOL}, reverse=True):
+        again = cells(designs.loc[checked], rtol)
+        again.insert(0, "rtol", rtol)
+        rows.append(again)
+        swapped = df.copy()
+        for verdict in VERDICTS:
+            swapped.loc[checked, verdict] = again[verdict].to_numpy()
+        changed[rtol] = _changed_entries(limits, quiet_limits(swapped))
+    tolerance = pd.concat(rows) if rows else df.iloc[:0].assign(rtol=[])
+    for verdict in VERDICTS:
+        tolerance[f"{verdict}_kept"] = tolerance[verdict].to_numpy(bool) == df.loc[
+            tolerance.index, verdict
+        ].to_numpy(bool)
+    df.attrs["tolerance"] = tolerance
+    df.attrs["limits_changed"] = changed
+    df.attrs["rtol"] = RTOL
     if out is not None:
         out = Path(out)
         df.to_csv(out / "clutch_map.csv", index=False)
         limits.to_csv(out / "clutch_map_limits.csv", index=False)
+        tolerance.to_csv(out / "clutch_map_tolerance.csv", index_label="cell")
         (out / "clutch_map.md").write_text(report(df), encoding="utf-8")
         (out / "clutch_map_headline.md").write_text(headline(df), encoding="utf-8")
         figure(df).savefig(out / "clutch_map.png", dpi=120)
@@ -297,6 +335,43 @@ def _table(summary: pandas.DataFrame, designs: pandas.DataFrame) -> pandas.DataF
     df["quiet_by_beta_peak"] = df["beta_peak_ci_high"] < 1.0
     df["quiet_by_impacts"] = df["impacts_per_s_ci_high"] < IMPACT_RATE
     return df
+
+
+VERDICTS = ("quiet_by_l_beta", "quiet_by_beta_peak", "quiet_by_impacts")
+
+
+def boundary_cells(df: pandas.DataFrame) -> list[Any]:
+    """The cells that decide the answer: in each row of the map (a reading and an
+    excitation, k_t increasing), for each criterion, the last cell of the quiet run from
+    the softest k_t and the first cell after it.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        The table :func:`run` returns.
+
+    Returns
+    -------
+    list
+        Index labels of ``df``, in order.
+    """
+    chosen: set[Any] = set()
+    for _, row in df.groupby(["reading", "acceleration_rad_s2"], sort=False):
+        row = row.sort_values("k_t_nm_per_deg")
+        for verdict in VERDICTS:
+            quiet = row[verdict].to_numpy(bool)
+            first_loud = int(np.argmin(quiet)) if not quiet.all() else len(quiet)
+            for i in (first_loud - 1, first_loud):
+                if 0 <= i < len(row):
+                    chosen.add(row.index[i])
+    return sorted(chosen)
+
+
+def _changed_entries(before: pandas.DataFrame, after: pandas.DataFrame) -> int:
+    """Entries of two answer tables that differ (NaN equal to NaN)."""
+    columns = [c for c in before.columns if c.startswith("quiet_up_to_")]
+    a, b = before[columns].to_numpy(float), after[columns].to_numpy(float)
+    return int(np.sum(~((a == b) | (np.isnan(a) & np.isnan(b)))))
 
 
 def quiet_limits(df: pandas.DataFrame) -> pandas.DataFrame:
@@ -454,7 +529,29 @@ def headline(df: pandas.DataFrame) -> str:
         f"wave keeps L_beta above its friction floor ({floors}) with no impact at all.",
         "",
     ]
+    text = _tolerance_text(df)
+    if text:
+        lines += [text, ""]
     return "\n".join(lines)
+
+
+def _tolerance_text(df: pandas.DataFrame) -> str | None:
+    """The check's sentence: verdicts kept at the other tolerances, answer entries moved."""
+    tol = df.attrs.get("tolerance")
+    if tol is None or not len(tol):
+        return None
+    parts = []
+    for rtol, group in tol.groupby("rtol", sort=False):
+        kept = int(group[[f"{v}_kept" for v in VERDICTS]].all(axis=1).sum())
+        parts.append(
+            f"at rtol {rtol:.0e} {kept} of {len(group)} keep all three verdicts and "
+            f"{df.attrs['limits_changed'][rtol]} of the answer's "
+            f"{3 * len(df.attrs['limits'])} entries change"
+        )
+    return (
+        f"Tolerance check (the map at rtol {df.attrs['rtol']:.0e}; the cells at the answer's "
+        "limits again, same replicates): " + "; ".join(parts) + "."
+    )
 
 
 def report(df: pandas.DataFrame) -> str:
@@ -499,6 +596,9 @@ def report(df: pandas.DataFrame) -> str:
             f"{IMPACT_RATE:g} impact per second (L_beta reads rattle, nothing hits): "
             f"{len(slipping_quiet)} of {len(sub)}."
         )
+    text = _tolerance_text(df)
+    if text:
+        lines += ["", "## Tolerance", "", text + " Table: `clutch_map_tolerance.csv`."]
     res = df.attrs["resonances"]
     lines += [
         "",
