@@ -85,6 +85,7 @@ MAP_FILES = (
     "clutch_map_limits.csv",
     "clutch_map_headline.md",
     "clutch_map.png",
+    "clutch_beta.png",
 )
 RACK_FILES = (
     "rack_defects.md",

@@ -179,3 +179,25 @@ def test_boundary_cells_are_the_last_quiet_and_first_loud():
     # row a: l_beta 1|2, beta_peak 0|1, impacts all quiet -> 3; row b: 5 (all quiet), 4.
     assert rattle_map.boundary_cells(df) == [0, 1, 2, 3, 4, 5]
     assert rattle_map.boundary_cells(df.iloc[4:]) == [4, 5]
+
+
+def test_beta_traces_are_the_rattle_metric_of_single_runs(quick_map):
+    out, _ = quick_map
+    assert (out / "clutch_beta.png").stat().st_size > 0
+    fig = rattle_map.beta_traces(cases=((15.44, "stiff"),), t_end=0.4)
+    (ax,) = fig.axes
+    t, beta = ax.lines[0].get_data()
+    m = gc.presets.neutral_rattle(
+        clutch_stiffness=15.44, dominant_order=1, acceleration=rattle_map.TRACE_ACCELERATION
+    )
+    sol = gc.simulate(m, t_end=0.4, dt=rattle_map.DT)
+    r = gc.metrics.rattle(
+        sol,
+        window=(0.2, 0.4),
+        driving_gear="input",
+        loose_gear="loose",
+        reference="flywheel",
+        mesh="mesh",
+    )
+    assert np.array_equal(t, r.t) and np.array_equal(beta, r.beta)
+    assert sorted(line.get_ydata()[0] for line in ax.lines[1:]) == [-1.0, 1.0]

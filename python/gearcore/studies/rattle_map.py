@@ -54,6 +54,8 @@ __all__ = [
     "REPLICATES",
     "RTOL",
     "STIFFNESSES",
+    "TRACE_CASES",
+    "beta_traces",
     "boundary_cells",
     "figure",
     "friction_floor",
@@ -82,6 +84,15 @@ INITIAL_VELOCITY = 1e-6
 #: Impacts per second above which a cell counts as rattling by impacts (a choice, not the
 #: paper's: it gives no impact criterion).
 IMPACT_RATE = 1.0
+#: The paper's Figs. 5-7 as beta(t) traces: (k_t in N m/deg, what the paper shows), at
+#: engine order 1 dominant (the paper's forcing) and :data:`TRACE_ACCELERATION`.
+TRACE_CASES = (
+    (0.54, "k_t 0.54 N m/deg, the order-1 resonance (the paper's Fig. 5: resonance)"),
+    (0.5, "k_t 0.5 N m/deg (the paper's Fig. 6: beating)"),
+    (15.44, "k_t 15.44 N m/deg, the conventional clutch (the paper's Fig. 7: rattle)"),
+)
+#: rad/s²: the preset's and the clutch study's excitation.
+TRACE_ACCELERATION = 300.0
 #: The map's solver tolerance (gearcore.simulate's default) and the tolerances of the
 #: check: the cells at the answer's limits run again at each, with the same replicates.
 RTOL = 1e-8
@@ -200,7 +211,8 @@ def run(
     out : str or pathlib.Path, optional
         Folder for ``clutch_map.csv`` (the returned table), ``clutch_map_limits.csv``
         (:func:`quiet_limits`), ``clutch_map.md`` (the report), ``clutch_map_headline.md``
-        (:func:`headline`) and ``clutch_map.png``;
+        (:func:`headline`), ``clutch_map.png`` and ``clutch_beta.png``
+        (:func:`beta_traces`);
         created if missing; None writes nothing.
     stiffnesses : sequence of float
         Idle-stage stiffnesses k_t, N m/deg (default :data:`STIFFNESSES`).
@@ -315,6 +327,7 @@ def run(
         (out / "clutch_map.md").write_text(report(df), encoding="utf-8")
         (out / "clutch_map_headline.md").write_text(headline(df), encoding="utf-8")
         figure(df).savefig(out / "clutch_map.png", dpi=120)
+        beta_traces(t_end=max(t_end, 1.0), dt=dt).savefig(out / "clutch_beta.png", dpi=120)
     return df
 
 
@@ -474,6 +487,57 @@ def figure(df: pandas.DataFrame):
         )
         ax.set_xlabel("idle-stage stiffness k_t [N m/deg]")
         ax.set_ylabel(f"order-{DOMINANT_ORDER} flywheel acceleration amplitude [rad/s²]")
+    return fig
+
+
+def beta_traces(
+    *,
+    cases: Sequence[tuple[float, str]] = TRACE_CASES,
+    acceleration: float = TRACE_ACCELERATION,
+    t_end: float = 2.0,
+    dt: float = DT,
+):
+    """The paper's Figs. 5-7 as beta(t) over the second half of one unperturbed run each,
+    engine order 1 dominant, with the rattle threshold beta = ±1. Returns the Figure.
+
+    Parameters
+    ----------
+    cases : sequence of (float, str)
+        ``(k_t in N m/deg, title)`` per panel (default :data:`TRACE_CASES`).
+    acceleration : float
+        Flywheel acceleration amplitude of engine order 1, rad/s².
+    t_end, dt : float
+        Run length and output step, s.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per case: beta (dimensionless) against time (s).
+    """
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    from gearcore.results.metrics import rattle
+    from gearcore.simulation.run import simulate
+
+    fig, axes = plt.subplots(
+        len(cases), 1, figsize=(8.0, 2.4 * len(cases)), layout="constrained", sharex=True
+    )
+    for ax, (k_t, title) in zip(np.atleast_1d(axes), cases):
+        m = presets.neutral_rattle(
+            clutch_stiffness=float(k_t), dominant_order=1, acceleration=float(acceleration)
+        )
+        sol = simulate(m, t_end=t_end, dt=dt)
+        r = rattle(sol, window=(0.5 * t_end, t_end), **MESH)
+        ax.plot(r.t, r.beta, lw=0.6)
+        for level in (-1.0, 1.0):
+            ax.axhline(level, color="grey", ls="--", lw=0.8)
+        ax.set_ylabel("beta [-]")
+        ax.set_title(f"{title}; L_beta {r.l_beta:+.1f} dB", fontsize="small")
+        ax.grid(True, lw=0.4, alpha=0.6)
+    np.atleast_1d(axes)[-1].set_xlabel("time [s]")
     return fig
 
 
