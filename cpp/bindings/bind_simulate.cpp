@@ -4,7 +4,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "enums.hpp"
+#include <cstddef>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
 #include "gearcore/simulate.hpp"
 
 namespace py = pybind11;
@@ -32,6 +36,80 @@ py::array time_view(const Solution& sol, py::handle owner) {
     return out;
 }
 
+// gearcore::SimulationOptions as a class with named, settable fields and a keyword-only
+// constructor. The interrupt callback is not exposed: simulate() installs its own.
+void bind_options(py::module_& m) {
+    using gearcore::Method;
+    using gearcore::SimulationOptions;
+    py::enum_<Method>(m, "Method").value("bdf", Method::bdf).value("adams", Method::adams);
+
+    const SimulationOptions defaults;
+    py::class_<SimulationOptions>(m, "SimulationOptions")
+        .def(py::init([](double t0, double t_end, double dt, double rtol, std::vector<double> atol,
+                         Method method, double max_step, long max_steps,
+                         std::vector<double> initial_state, long max_window_events,
+                         double event_window, bool exact_rms) {
+                 SimulationOptions o;
+                 o.t0 = t0;
+                 o.t_end = t_end;
+                 o.dt = dt;
+                 o.rtol = rtol;
+                 o.atol = std::move(atol);
+                 o.method = method;
+                 o.max_step = max_step;
+                 o.max_steps = max_steps;
+                 o.initial_state = std::move(initial_state);
+                 o.max_window_events = max_window_events;
+                 o.event_window = event_window;
+                 o.exact_rms = exact_rms;
+                 return o;
+             }),
+             py::kw_only(), py::arg("t0") = defaults.t0, py::arg("t_end") = defaults.t_end,
+             py::arg("dt") = defaults.dt, py::arg("rtol") = defaults.rtol,
+             py::arg("atol") = defaults.atol, py::arg("method") = defaults.method,
+             py::arg("max_step") = defaults.max_step, py::arg("max_steps") = defaults.max_steps,
+             py::arg("initial_state") = defaults.initial_state,
+             py::arg("max_window_events") = defaults.max_window_events,
+             py::arg("event_window") = defaults.event_window,
+             py::arg("exact_rms") = defaults.exact_rms)
+        .def_readwrite("t0", &SimulationOptions::t0)
+        .def_readwrite("t_end", &SimulationOptions::t_end)
+        .def_readwrite("dt", &SimulationOptions::dt)
+        .def_readwrite("rtol", &SimulationOptions::rtol)
+        .def_readwrite("atol", &SimulationOptions::atol)
+        .def_readwrite("method", &SimulationOptions::method)
+        .def_readwrite("max_step", &SimulationOptions::max_step)
+        .def_readwrite("max_steps", &SimulationOptions::max_steps)
+        .def_readwrite("initial_state", &SimulationOptions::initial_state)
+        .def_readwrite("max_window_events", &SimulationOptions::max_window_events)
+        .def_readwrite("event_window", &SimulationOptions::event_window)
+        .def_readwrite("exact_rms", &SimulationOptions::exact_rms)
+        // Pickled with its fields, so a sweep's options travel to executor processes.
+        .def(py::pickle(
+            [](const SimulationOptions& o) {
+                return py::make_tuple(
+                    o.t0, o.t_end, o.dt, o.rtol, o.atol, static_cast<int>(o.method), o.max_step,
+                    o.max_steps, o.initial_state, o.max_window_events, o.event_window, o.exact_rms);
+            },
+            [](const py::tuple& t) {
+                if (t.size() != 12) throw std::runtime_error("SimulationOptions: bad pickle state");
+                SimulationOptions o;
+                o.t0 = t[0].cast<double>();
+                o.t_end = t[1].cast<double>();
+                o.dt = t[2].cast<double>();
+                o.rtol = t[3].cast<double>();
+                o.atol = t[4].cast<std::vector<double>>();
+                o.method = static_cast<Method>(t[5].cast<int>());
+                o.max_step = t[6].cast<double>();
+                o.max_steps = t[7].cast<long>();
+                o.initial_state = t[8].cast<std::vector<double>>();
+                o.max_window_events = t[9].cast<long>();
+                o.event_window = t[10].cast<double>();
+                o.exact_rms = t[11].cast<bool>();
+                return o;
+            }));
+}
+
 }  // namespace
 
 void bind_simulate(py::module_& m) {
@@ -48,6 +126,8 @@ void bind_simulate(py::module_& m) {
             d["reinitializations"] = s.reinitializations;
             return d;
         });
+
+    bind_options(m);
 
     py::class_<gearcore::Event>(m, "Event")
         .def_readonly("t", &gearcore::Event::t)
@@ -142,23 +222,8 @@ void bind_simulate(py::module_& m) {
 
     m.def(
         "simulate",
-        [](const gearcore::Model& model, double t0, double t_end, double dt, double rtol,
-           std::vector<double> atol, const std::string& method, double max_step, long max_steps,
-           std::vector<double> initial_state, long max_window_events, double event_window,
-           bool exact_rms) {
-            gearcore::SimulationOptions opt;
-            opt.t0 = t0;
-            opt.t_end = t_end;
-            opt.dt = dt;
-            opt.rtol = rtol;
-            opt.atol = std::move(atol);
-            opt.method = gearcore::bindings::parse_method(method, "simulate");
-            opt.max_step = max_step;
-            opt.max_steps = max_steps;
-            opt.initial_state = std::move(initial_state);
-            opt.max_window_events = max_window_events;
-            opt.event_window = event_window;
-            opt.exact_rms = exact_rms;
+        [](const gearcore::Model& model, const gearcore::SimulationOptions& options) {
+            gearcore::SimulationOptions opt = options;
             // Ctrl-C: poll Python's signal handlers now and then, holding the GIL briefly.
             opt.interrupted = [](double /*t*/) {
                 py::gil_scoped_acquire gil;
@@ -179,8 +244,5 @@ void bind_simulate(py::module_& m) {
             }
             return sol;
         },
-        py::arg("model"), py::arg("t0"), py::arg("t_end"), py::arg("dt"), py::arg("rtol"),
-        py::arg("atol"), py::arg("method"), py::arg("max_step"), py::arg("max_steps"),
-        py::arg("initial_state"), py::arg("max_window_events"), py::arg("event_window"),
-        py::arg("exact_rms"));
+        py::arg("model"), py::arg("options"));
 }

@@ -59,38 +59,20 @@ void bind_sweep(py::module_& m) {
     // order), when given; kept solutions are handed to it and then released here.
     m.def(
         "run_batch",
-        [](std::vector<gearcore::Model> models, double t0, double t_end, double dt, double rtol,
-           const std::vector<std::vector<double>>& atol, const std::string& method, double max_step,
-           long max_steps, const std::vector<std::vector<double>>& initial_state,
-           long max_window_events, double event_window, bool exact_rms,
-           const std::vector<Reducer>& reducers, py::object scales, int threads,
-           std::vector<bool> keep, py::object on_done, double poll_interval) {
+        [](std::vector<gearcore::Model> models, const gearcore::SimulationOptions& options,
+           const std::vector<Reducer>& reducers, const std::vector<std::vector<double>>& atol,
+           py::object scales, int threads, std::vector<bool> keep, py::object on_done,
+           double poll_interval) {
             const std::size_t n = models.size();
-            if (!(atol.size() <= 1 || atol.size() == n) ||
-                !(initial_state.size() <= 1 || initial_state.size() == n))
-                throw std::invalid_argument(
-                    "run_batch: atol and initial_state need 0, 1 or n lists");
+            if (!(atol.size() <= 1 || atol.size() == n))
+                throw std::invalid_argument("run_batch: atol needs 0, 1 or n lists");
             // `models` was copied from the Python objects under the GIL: the workers own
             // their data, so nothing the caller does meanwhile can race with them.
-            const gearcore::Method method_enum =
-                gearcore::bindings::parse_method(method, "run_batch");
-            std::vector<gearcore::SimulationOptions> options(
-                atol.size() > 1 || initial_state.size() > 1 ? n : 1);
-            for (std::size_t i = 0; i < options.size(); ++i) {
-                auto& o = options[i];
-                o.t0 = t0;
-                o.t_end = t_end;
-                o.dt = dt;
-                o.rtol = rtol;
-                o.atol = pick(atol, i);
-                o.method = method_enum;
-                o.max_step = max_step;
-                o.max_steps = max_steps;
-                o.initial_state = pick(initial_state, i);
-                o.max_window_events = max_window_events;
-                o.event_window = event_window;
-                o.exact_rms = exact_rms;
-            }
+            // Per-variant absolute tolerances replace options.atol variant by variant.
+            std::vector<gearcore::SimulationOptions> per_options(atol.size() > 1 ? n : 1, options);
+            if (!atol.empty())
+                for (std::size_t i = 0; i < per_options.size(); ++i)
+                    per_options[i].atol = pick(atol, i);
             std::vector<std::vector<Reducer>> per_variant{reducers};
             if (!scales.is_none()) {
                 // Per-variant scales of the scaled reducers (the rattle gain depends on
@@ -117,7 +99,7 @@ void bind_sweep(py::module_& m) {
             // Kept solutions wait for this thread's callback: a few per worker at most.
             if (callback)
                 bo.max_pending_solutions = gearcore::pending_solutions_for_consumer(threads, n);
-            Batch batch(std::move(models), std::move(options), std::move(per_variant),
+            Batch batch(std::move(models), std::move(per_options), std::move(per_variant),
                         std::move(bo));
 
             bool interrupted = false;
@@ -209,11 +191,10 @@ void bind_sweep(py::module_& m) {
             out["interrupted"] = interrupted;
             return out;
         },
-        py::arg("models"), py::arg("t0"), py::arg("t_end"), py::arg("dt"), py::arg("rtol"),
-        py::arg("atol"), py::arg("method"), py::arg("max_step"), py::arg("max_steps"),
-        py::arg("initial_state"), py::arg("max_window_events"), py::arg("event_window"),
-        py::arg("exact_rms"), py::arg("reducers"), py::arg("scales"), py::arg("threads"),
-        py::arg("keep"), py::arg("on_done"), py::arg("poll_interval") = 0.05);
+        py::arg("models"), py::arg("options"), py::arg("reducers"), py::kw_only(),
+        py::arg("atol") = std::vector<std::vector<double>>{}, py::arg("scales") = py::none(),
+        py::arg("threads") = 0, py::arg("keep") = std::vector<bool>{},
+        py::arg("on_done") = py::none(), py::arg("poll_interval") = 0.05);
 
     m.attr("STATS_FIELDS") = py::make_tuple("steps", "rhs_evals", "jac_evals", "root_evals",
                                             "events", "error_test_failures",

@@ -10,18 +10,12 @@
 #include "gearcore/batch.hpp"
 #include "gearcore/elements/clearance.hpp"
 #include "gearcore/moments.hpp"
-#include "gearcore/simulate.hpp"
 
 namespace gearcore::bindings {
 
 inline constexpr std::pair<const char*, ContactLaw> kContactLaws[] = {
     {"elastobacklash", ContactLaw::elastobacklash},
     {"kelvin_voigt", ContactLaw::kelvin_voigt},
-};
-
-inline constexpr std::pair<const char*, Method> kMethods[] = {
-    {"bdf", Method::bdf},
-    {"adams", Method::adams},
 };
 
 inline constexpr std::pair<const char*, ReducerKind> kReducerKinds[] = {
@@ -70,13 +64,6 @@ inline ContactLaw parse_contact_law(const std::string& law) {
 }
 
 inline const char* contact_law_name(ContactLaw law) { return name_of(kContactLaws, law); }
-
-// `where`: the Python-facing function the method was given to ("simulate", "run_batch").
-inline Method parse_method(const std::string& method, const char* where) {
-    if (const Method* found = find_named(kMethods, method)) return *found;
-    throw std::invalid_argument(std::string(where) + ": method must be 'bdf' or 'adams', got '" +
-                                method + "'");
-}
 
 inline signal::Statistic parse_statistic(const std::string& name) {
     if (const signal::Statistic* found = find_named(kStatistics, name)) return *found;

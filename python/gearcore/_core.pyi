@@ -369,6 +369,56 @@ class Model(metaclass=_pybind11_type):
     @property
     def load_names(self) -> list[str]: ...
 
+class Method(metaclass=_pybind11_type):
+    bdf: Method
+    adams: Method
+    __members__: dict[str, Method]
+    def __init__(self, value: _Int) -> None: ...
+    def __eq__(self, other: object) -> bool: ...
+    def __hash__(self) -> int: ...
+    def __index__(self) -> int: ...
+    def __int__(self) -> int: ...
+    def __ne__(self, other: object) -> bool: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def value(self) -> int: ...
+
+class SimulationOptions(metaclass=_pybind11_type):
+    """gearcore::SimulationOptions: times s, tolerances, step controls (0: the core's
+    default), the deviation state at t0 (empty: the model's initial conditions)."""
+
+    t0: float
+    t_end: float
+    dt: float
+    rtol: float
+    atol: list[float]  # per state, positions then velocities; empty: the defaults
+    method: Method
+    max_step: float
+    max_steps: int
+    initial_state: list[float]
+    max_window_events: int
+    event_window: float
+    exact_rms: bool
+    def __init__(
+        self,
+        *,
+        t0: _Float = 0.0,
+        t_end: _Float = 1.0,
+        dt: _Float = 0.0001,
+        rtol: _Float = 1e-08,
+        atol: Sequence[_Float] = [],
+        method: Method = ...,
+        max_step: _Float = 0.0,
+        max_steps: _Int = 0,
+        initial_state: Sequence[_Float] = [],
+        max_window_events: _Int = 200,
+        event_window: _Float = 1e-05,
+        exact_rms: bool = True,
+    ) -> None: ...
+    def __getstate__(self) -> tuple[object, ...]: ...
+    def __setstate__(self, state: tuple[object, ...]) -> None: ...
+
 class SolverStats(metaclass=_pybind11_type):
     def as_dict(self) -> _StatsDict: ...
 
@@ -450,40 +500,17 @@ INTERRUPTED: int
 VARIANT_ERROR: int
 STATS_FIELDS: tuple[str, str, str, str, str, str, str, str]
 
-def simulate(
-    model: Model,
-    t0: _Float,
-    t_end: _Float,
-    dt: _Float,
-    rtol: _Float,
-    atol: Sequence[_Float],
-    method: str,
-    max_step: _Float,
-    max_steps: _Int,
-    initial_state: Sequence[_Float],
-    max_window_events: _Int,
-    event_window: _Float,
-    exact_rms: bool,
-) -> Solution: ...
+def simulate(model: Model, options: SimulationOptions) -> Solution: ...
 def run_batch(
     models: Sequence[Model],
-    t0: _Float,
-    t_end: _Float,
-    dt: _Float,
-    rtol: _Float,
-    atol: Sequence[Sequence[_Float]],
-    method: str,
-    max_step: _Float,
-    max_steps: _Int,
-    initial_state: Sequence[Sequence[_Float]],
-    max_window_events: _Int,
-    event_window: _Float,
-    exact_rms: bool,
+    options: SimulationOptions,
     reducers: Sequence[Reducer],
-    scales: npt.ArrayLike | None,
-    threads: _Int,
-    keep: Sequence[bool],
-    on_done: Callable[[int, Solution | None], object] | None,
+    *,
+    atol: Sequence[Sequence[_Float]] = [],  # per variant (0, 1 or n lists): options.atol's
+    scales: npt.ArrayLike | None = None,
+    threads: _Int = 0,
+    keep: Sequence[bool] = [],
+    on_done: Callable[[int, Solution | None], object] | None = None,
     poll_interval: _Float = 0.05,
 ) -> _BatchResult: ...
 def linearize_at_rest(model: Model) -> _LinearMatrices: ...

@@ -125,34 +125,18 @@ def simulate(
         event_window=event_window,
         exact_rms=exact_rms,
     )
-    rtol_f, t_end_f, dt_f, t0_f = opt["rtol"], opt["t_end"], opt["dt"], opt["t0"]
-    max_step_f = opt["max_step"]
-    window = opt["event_window"]
     if (
         isinstance(oversample, bool)
         or not isinstance(oversample, (int, np.integer))
         or not 1 <= oversample <= 64
     ):
         raise ValueError(f"oversample must be an integer in 1..64, got {oversample!r}")
-    _check_output_size(model, t0_f, t_end_f, dt_f, int(oversample), max_output_bytes)
-    atol_v = _absolute_tolerances(model, atol, rtol_f)
-    state = [] if initial_state is None else _state(initial_state)
+    _check_output_size(model, opt.t0, opt.t_end, opt.dt, int(oversample), max_output_bytes)
+    opt.atol = _absolute_tolerances(model, atol, opt.rtol)
+    opt.initial_state = [] if initial_state is None else _state(initial_state)
+    opt.dt = opt.dt / int(oversample)  # the solver's grid, decimated to dt by Solution
 
-    raw = _core.simulate(
-        model._core,
-        t0_f,
-        t_end_f,
-        dt_f / int(oversample),
-        rtol_f,
-        atol_v,
-        opt["method"],
-        max_step_f,
-        opt["max_steps"],
-        state,
-        opt["max_window_events"],
-        window,
-        opt["exact_rms"],
-    )
+    raw = _core.simulate(model._core, opt)
     solution = Solution(raw, model, int(oversample))
     if raw.status != 0:
         stats = solution.stats
@@ -165,6 +149,9 @@ def simulate(
         )
     return solution
 
+
+# The integration methods by the names the public API takes.
+_METHODS = {"bdf": _core.Method.bdf, "adams": _core.Method.adams}
 
 # The largest step budget and event-window count the core's C long takes on every
 # platform it builds for (32-bit long on Windows).
@@ -206,10 +193,10 @@ def checked_options(
     max_window_events: object,
     event_window: object,
     exact_rms: object,
-) -> dict:
+) -> _core.SimulationOptions:
     """The solver options of :func:`simulate` (and of every variant of a sweep), validated
     once, in the form the core takes: floats, ``max_step`` 0 and ``max_steps`` 0 for the
-    defaults.
+    defaults. The one place Python builds the core's options.
 
     Parameters
     ----------
@@ -218,9 +205,9 @@ def checked_options(
 
     Returns
     -------
-    dict
-        The options by name: floats for the times and tolerances, ints for the counts,
-        a bool for ``exact_rms``.
+    gearcore._core.SimulationOptions
+        The options, with no absolute tolerances (the core's defaults) and no initial
+        state (the model's initial conditions); the caller sets those per model.
 
     Raises
     ------
@@ -229,18 +216,18 @@ def checked_options(
     """
     if method not in ("bdf", "adams"):
         raise ValueError(f"method must be 'bdf' or 'adams', got {method!r}")
-    return {
-        "t0": _checks.real(t0, "t0"),
-        "t_end": _checks.real(t_end, "t_end"),
-        "dt": _checks.real(dt, "dt"),
-        "rtol": _checks.positive(rtol, "rtol"),
-        "method": method,
-        "max_step": 0.0 if max_step is None else _checks.positive(max_step, "max_step"),
-        "max_steps": _count(max_steps, "max_steps", none_ok=True),
-        "max_window_events": _count(max_window_events, "max_window_events"),
-        "event_window": _checks.positive(event_window, "event_window"),
-        "exact_rms": _flag(exact_rms, "exact_rms"),
-    }
+    return _core.SimulationOptions(
+        t0=_checks.real(t0, "t0"),
+        t_end=_checks.real(t_end, "t_end"),
+        dt=_checks.real(dt, "dt"),
+        rtol=_checks.positive(rtol, "rtol"),
+        method=_METHODS[method],
+        max_step=0.0 if max_step is None else _checks.positive(max_step, "max_step"),
+        max_steps=_count(max_steps, "max_steps", none_ok=True),
+        max_window_events=_count(max_window_events, "max_window_events"),
+        event_window=_checks.positive(event_window, "event_window"),
+        exact_rms=_flag(exact_rms, "exact_rms"),
+    )
 
 
 def output_bytes_per_sample(model: Model) -> int:

@@ -723,7 +723,12 @@ class _Job:
     """Everything a worker needs to run variants (picklable when its parts are)."""
 
     def __init__(
-        self, model: Any, names: list[str], metrics: list[_Metric], options: dict, atol: Any
+        self,
+        model: Any,
+        names: list[str],
+        metrics: list[_Metric],
+        options: _core.SimulationOptions | None,
+        atol: Any,
     ):
         self.model: Model | None  # exactly one of model and factory is set
         self.factory: Callable[..., Any] | None
@@ -826,7 +831,7 @@ def variant_records(model: Model | Callable[..., Model], names: list[str]) -> _J
     ValueError
         If a name is unknown, two name one value, or the names do not fit the factory.
     """
-    return _Job(model, names, [], {}, None)
+    return _Job(model, names, [], None, None)
 
 
 def _blank_row(status: str, flag: str, message: str) -> dict:
@@ -853,6 +858,8 @@ def _run_variants(
     scales: list[list[float]] = []
     contexts: list[list[Any]] = []
     atols: list[list[float]] = []
+    options = job.options
+    assert options is not None  # a sweep's job (variant_records' jobs run nothing)
     specs = [mt.spec for mt in job.metrics if isinstance(mt.spec, _Spec)]
     for pos, (i, vals, seed) in enumerate(zip(indices, values, seeds)):
         try:
@@ -863,9 +870,7 @@ def _run_variants(
                 spec_scales, c = spec.prepare(m)
                 sc.extend(spec_scales)
                 ctx.append(c)
-            atol = (
-                None if job.atol is None else _absolute_tolerances(m, job.atol, job.options["rtol"])
-            )
+            atol = None if job.atol is None else _absolute_tolerances(m, job.atol, options.rtol)
         except Exception as e:  # an invalid value for this variant: a row, not an error
             rows[i] = _blank_row("invalid", "INVALID", f"{type(e).__name__}: {e}")
             if progress is not None:
@@ -899,26 +904,17 @@ def _run_variants(
             progress(1)
 
     need_callback = bool(callables) or bool(keep) or progress is not None
-    o = job.options
     out = _core.run_batch(
         [m._core for m in models],
-        o["t0"],
-        o["t_end"],
-        o["dt"],
-        o["rtol"],
-        atols,
-        o["method"],
-        o["max_step"],
-        o["max_steps"],
-        o["initial_state"],
-        o["max_window_events"],
-        o["event_window"],
-        o["exact_rms"],
+        options,
         reducers,
-        np.array(scales, dtype=float).reshape(len(models), len(reducers)) if reducers else None,
-        0 if threads is None else int(threads),
-        keep_flags,
-        on_done if need_callback else None,
+        atol=atols,
+        scales=np.array(scales, dtype=float).reshape(len(models), len(reducers))
+        if reducers
+        else None,
+        threads=0 if threads is None else int(threads),
+        keep=keep_flags,
+        on_done=on_done if need_callback else None,
     )
     # Plain Python numbers, converted once (numpy scalars per item cost microseconds).
     done, status_out = out["done"].tolist(), out["status"].tolist()
@@ -1023,7 +1019,7 @@ _SIMULATE_OPTIONS = (
 )
 
 
-def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
+def _options(t_end: Any, dt: Any, kw: dict) -> tuple[_core.SimulationOptions, Any, int]:
     unknown = sorted(set(kw) - set(_SIMULATE_OPTIONS))
     if unknown:
         raise TypeError(
@@ -1048,13 +1044,12 @@ def _options(t_end: Any, dt: Any, kw: dict) -> tuple[dict, Any]:
         event_window=kw.get("event_window", 1e-5),
         exact_rms=kw.get("exact_rms", True),
     )
-    options["dt"] = _checks.positive(dt, "dt")
+    options.dt = _checks.positive(dt, "dt")
     initial = kw.get("initial_state")
-    options["initial_state"] = [] if initial is None else [_state(initial)]
+    options.initial_state = [] if initial is None else _state(initial)
     # The output grid must exist (checked once here, not per variant).
-    _core_samples = _core_output_samples(options["t0"], options["t_end"], options["dt"])
-    options["samples"] = _core_samples
-    return options, kw.get("atol")
+    samples = _core_output_samples(options.t0, options.t_end, options.dt)
+    return options, kw.get("atol"), samples
 
 
 def _core_output_samples(t0: float, t_end: float, dt: float) -> int:
@@ -1067,11 +1062,11 @@ def _core_output_samples(t0: float, t_end: float, dt: float) -> int:
     return int(k) + 1
 
 
-def _check_windows(metrics: list[_Metric], options: dict) -> None:
+def _check_windows(metrics: list[_Metric], options: _core.SimulationOptions, samples: int) -> None:
     """Every window inside the output grid with at least two samples (Solution.window)."""
-    n = options["samples"]
-    t0, dt = options["t0"], options["dt"]
-    t_last = options["t_end"]
+    n = samples
+    t0, dt = options.t0, options.dt
+    t_last = options.t_end
     for metric in metrics:
         if not isinstance(metric.spec, _Spec):
             continue
@@ -1252,7 +1247,7 @@ def sweep(
     :meth:`gearcore.Solution.rms` and :func:`gearcore.results.metrics.rattle` on that solution
     bit for bit.
     """
-    options, atol = _options(t_end, dt, simulate_kwargs)
+    options, atol, samples = _options(t_end, dt, simulate_kwargs)
     if threads is not None:
         if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
             raise ValueError(f"threads must be a positive integer or None, got {threads!r}")
@@ -1276,7 +1271,7 @@ def sweep(
         )
     budget = _checks.positive(max_output_bytes, "max_output_bytes")
     metric_list = _metrics(metrics)
-    _check_windows(metric_list, options)
+    _check_windows(metric_list, options, samples)
     names, table, random = _variant_table(parameters, grid, budget)
     n = len(table)
     kept = _keep(keep, n)
@@ -1313,7 +1308,7 @@ def sweep(
                 m.spec.check(probe)
     n_columns = len(names) + len(metric_columns)
     workers = (threads or os.cpu_count() or 1) if executor is None else 1
-    _check_budget(n, n_columns, probe, options["samples"], workers, len(kept), budget)
+    _check_budget(n, n_columns, probe, samples, workers, len(kept), budget)
 
     bar = _Progress(n, progress)
     rows: dict[int, dict] = {}
