@@ -36,6 +36,14 @@ py::array time_view(const Solution& sol, py::handle owner) {
     return out;
 }
 
+// STATS_FIELDS: the names of kSolverStatsFields, in order.
+py::tuple stats_fields() {
+    py::tuple names(gearcore::kNumSolverStatsFields);
+    for (std::size_t i = 0; i < gearcore::kNumSolverStatsFields; ++i)
+        names[i] = gearcore::kSolverStatsFields[i].name;
+    return names;
+}
+
 // gearcore::SimulationOptions as a class with named, settable fields and a keyword-only
 // constructor. The interrupt callback is not exposed: simulate() installs its own.
 void bind_options(py::module_& m) {
@@ -116,16 +124,10 @@ void bind_simulate(py::module_& m) {
     py::class_<gearcore::SolverStats>(m, "SolverStats")
         .def("as_dict", [](const gearcore::SolverStats& s) {
             py::dict d;
-            d["steps"] = s.steps;
-            d["rhs_evals"] = s.rhs_evals;
-            d["jac_evals"] = s.jac_evals;
-            d["root_evals"] = s.root_evals;
-            d["events"] = s.events;
-            d["error_test_failures"] = s.error_test_failures;
-            d["nonlinear_convergence_failures"] = s.nonlinear_convergence_failures;
-            d["reinitializations"] = s.reinitializations;
+            for (const auto& field : gearcore::kSolverStatsFields) d[field.name] = s.*field.member;
             return d;
         });
+    m.attr("STATS_FIELDS") = stats_fields();
 
     bind_options(m);
 

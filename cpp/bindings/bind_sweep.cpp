@@ -148,7 +148,8 @@ void bind_sweep(py::module_& m) {
             const auto rows = static_cast<py::ssize_t>(n);
             py::array_t<double> values(std::vector<py::ssize_t>{rows, static_cast<py::ssize_t>(r)});
             py::array_t<double> t_reached(rows), seconds(rows);
-            py::array_t<long long> stats(std::vector<py::ssize_t>{rows, 8});
+            py::array_t<long long> stats(std::vector<py::ssize_t>{
+                rows, static_cast<py::ssize_t>(gearcore::kNumSolverStatsFields)});
             py::array_t<int> status(rows);
             py::array_t<bool> done(rows);
             py::list flags, messages;
@@ -169,15 +170,8 @@ void bind_sweep(py::module_& m) {
                 for (std::size_t j = 0; j < r; ++j)
                     vv(ii, static_cast<py::ssize_t>(j)) = res.values[j];
                 const gearcore::SolverStats& s = res.stats;
-                const long row[8] = {s.steps,
-                                     s.rhs_evals,
-                                     s.jac_evals,
-                                     s.root_evals,
-                                     s.events,
-                                     s.error_test_failures,
-                                     s.nonlinear_convergence_failures,
-                                     s.reinitializations};
-                for (py::ssize_t j = 0; j < 8; ++j) sv(ii, j) = row[j];
+                for (std::size_t j = 0; j < gearcore::kNumSolverStatsFields; ++j)
+                    sv(ii, static_cast<py::ssize_t>(j)) = s.*gearcore::kSolverStatsFields[j].member;
             }
             py::dict out;
             out["done"] = done;
@@ -195,8 +189,4 @@ void bind_sweep(py::module_& m) {
         py::arg("atol") = std::vector<std::vector<double>>{}, py::arg("scales") = py::none(),
         py::arg("threads") = 0, py::arg("keep") = std::vector<bool>{},
         py::arg("on_done") = py::none(), py::arg("poll_interval") = 0.05);
-
-    m.attr("STATS_FIELDS") = py::make_tuple("steps", "rhs_evals", "jac_evals", "root_evals",
-                                            "events", "error_test_failures",
-                                            "nonlinear_convergence_failures", "reinitializations");
 }

@@ -2,7 +2,10 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "gearcore/simulate.hpp"
 
@@ -112,4 +115,15 @@ TEST_CASE("output_bytes_per_sample is what Solution::allocate takes per sample")
     const double bytes = 8.0 * doubles + static_cast<double>(s.mode.size());
     CHECK(gearcore::output_bytes_per_sample(3, 2) * samples == bytes);
     CHECK(gearcore::output_bytes_per_sample(0, 0) == 8.0);  // the time alone
+}
+
+TEST_CASE("kSolverStatsFields names every SolverStats field, in order") {
+    gearcore::SolverStats s;
+    long value = 1;
+    for (const auto& field : gearcore::kSolverStatsFields) s.*field.member = value++;
+    CHECK(s.steps == 1);
+    CHECK(s.rhs_evals == 2);
+    CHECK(s.reinitializations == 8);
+    CHECK(std::string(gearcore::kSolverStatsFields[0].name) == "steps");
+    CHECK(std::string(gearcore::kSolverStatsFields[7].name) == "reinitializations");
 }

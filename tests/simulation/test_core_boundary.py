@@ -1,4 +1,5 @@
-"""The typed boundary to the core: the simulation options as one bound struct."""
+"""The typed boundary to the core: the simulation options as one bound struct, the solver
+statistics' field list once."""
 
 import pickle
 
@@ -93,8 +94,15 @@ def test_run_batch_takes_the_struct_and_keyword_arguments():
     m = sdof()
     o = options()
     out = _core.run_batch([m._core, m._core], o, [_core.Reducer("rms", "x")], threads=1)
-    assert out["done"].all() and out["stats"].shape == (2, 8)
+    assert out["done"].all() and out["stats"].shape == (2, len(_core.STATS_FIELDS))
     alone = _core.simulate(m._core, o)
     assert out["stats"][0].tolist() == list(alone.stats.as_dict().values())
     with pytest.raises(ValueError, match="atol needs 0, 1 or n lists"):
         _core.run_batch([m._core] * 3, o, [], atol=[[1e-9, 1e-6]] * 2)
+
+
+def test_the_stats_field_list_is_the_dict_and_the_table_columns():
+    m = sdof()
+    assert tuple(gc.simulate(m, 0.1, 1e-3).stats) == _core.STATS_FIELDS
+    table = gc.sweep(m, {"x.mass": [2.0]}, t_end=0.1, dt=1e-3, progress=False)
+    assert set(_core.STATS_FIELDS) <= set(table.columns)

@@ -18,6 +18,27 @@ struct SolverStats {
     long reinitializations = 0;
 };
 
+// The fields of SolverStats by name, in declaration order: the one list every consumer
+// (the Python dict and the sweep's table columns) reads them from.
+struct SolverStatsField {
+    const char* name;
+    long SolverStats::* member;
+};
+inline constexpr SolverStatsField kSolverStatsFields[] = {
+    {"steps", &SolverStats::steps},
+    {"rhs_evals", &SolverStats::rhs_evals},
+    {"jac_evals", &SolverStats::jac_evals},
+    {"root_evals", &SolverStats::root_evals},
+    {"events", &SolverStats::events},
+    {"error_test_failures", &SolverStats::error_test_failures},
+    {"nonlinear_convergence_failures", &SolverStats::nonlinear_convergence_failures},
+    {"reinitializations", &SolverStats::reinitializations},
+};
+inline constexpr std::size_t kNumSolverStatsFields =
+    sizeof(kSolverStatsFields) / sizeof(kSolverStatsFields[0]);
+static_assert(sizeof(SolverStats) == kNumSolverStatsFields * sizeof(long),
+              "kSolverStatsFields must list every field of SolverStats");
+
 // A change of an element's mode (contact side, stage) located by the root finder.
 struct Event {
     double t = 0.0;
