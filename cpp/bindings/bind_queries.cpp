@@ -1,12 +1,16 @@
-// The solution queries every caller shares, each computed once in the core: the samples
-// a time window covers, the exact RMS, the rattle arithmetic.
+// The solution and model queries every caller shares, each computed once in the core: the
+// samples a time window covers, the exact RMS, the rattle arithmetic, the drag at the
+// nominal speeds, deviation states, the output's size.
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
 
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <vector>
 
+#include "gearcore/model.hpp"
 #include "gearcore/rattle.hpp"
 #include "gearcore/solution.hpp"
 #include "gearcore/window.hpp"
@@ -94,4 +98,43 @@ void bind_queries(py::module_& m) {
             return gearcore::nominal_drag_torque(model, model.dof_index(dof));
         },
         py::arg("model"), py::arg("dof"));
+    m.def("nominal_drag_power", &gearcore::nominal_drag_power, py::arg("model"));
+    m.def(
+        "output_bytes_per_sample",
+        [](const gearcore::Model& model) {
+            return gearcore::output_bytes_per_sample(model.dofs().size(), model.elements().size());
+        },
+        py::arg("model"));
+    m.def("initial_deviation_state", &gearcore::initial_deviation_state, py::arg("model"),
+          py::arg("t0"));
+    m.def(
+        "deviation_states",
+        [](const gearcore::Model& model, py::array_t<double, py::array::forcecast> t,
+           py::array_t<double, py::array::forcecast> position,
+           py::array_t<double, py::array::forcecast> velocity) {
+            // position, velocity: (free DOFs, samples), absolute; out: (samples, 2 free),
+            // each row a deviation state.
+            const auto n = static_cast<py::ssize_t>(model.num_free());
+            if (t.ndim() != 1 || position.ndim() != 2 || velocity.ndim() != 2 ||
+                position.shape(0) != n || velocity.shape(0) != n ||
+                position.shape(1) != t.shape(0) || velocity.shape(1) != t.shape(0))
+                throw std::invalid_argument(
+                    "deviation_states: position and velocity must have shape (free DOFs, "
+                    "samples) and t (samples,)");
+            const auto tt = t.unchecked<1>();
+            const auto p = position.unchecked<2>();
+            const auto v = velocity.unchecked<2>();
+            const py::ssize_t samples = tt.shape(0);
+            py::array_t<double> out(std::vector<py::ssize_t>{samples, 2 * n});
+            auto o = out.mutable_unchecked<2>();
+            for (py::ssize_t k = 0; k < samples; ++k) {
+                for (py::ssize_t i = 0; i < n; ++i) {
+                    o(k, i) = p(i, k);
+                    o(k, n + i) = v(i, k);
+                }
+                gearcore::subtract_nominal_motion(model, tt(k), o.mutable_data(k, 0));
+            }
+            return out;
+        },
+        py::arg("model"), py::arg("t"), py::arg("position"), py::arg("velocity"));
 }

@@ -313,6 +313,31 @@ void Model::check_complete() const {
     if (num_free() == 0) invalid("model has no free DOF: every DOF is prescribed");
 }
 
+std::vector<double> initial_deviation_state(const Model& model, double t0) {
+    const int n = model.num_free();
+    std::vector<double> y(2 * static_cast<size_t>(n), 0.0);
+    size_t s = 0;
+    for (const Dof& d : model.dofs()) {
+        if (d.prescribed) continue;
+        if (d.initial_position) y[s] = *d.initial_position - d.nominal.at(t0);
+        if (d.initial_velocity)
+            y[static_cast<size_t>(n) + s] = *d.initial_velocity - d.nominal.rate(t0);
+        ++s;
+    }
+    return y;
+}
+
+void subtract_nominal_motion(const Model& model, double t, double* state) {
+    const auto n = static_cast<size_t>(model.num_free());
+    size_t s = 0;
+    for (const Dof& d : model.dofs()) {
+        if (d.prescribed) continue;
+        state[s] -= d.nominal.at(t);
+        state[n + s] -= d.nominal.rate(t);
+        ++s;
+    }
+}
+
 std::vector<double> forcing_frequencies(const Model& model) {
     std::vector<double> out;
     auto add = [&out](double w) {

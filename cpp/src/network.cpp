@@ -73,16 +73,7 @@ Network::Network(const Model& model) : model_(model) {
 }
 
 std::vector<double> Network::initial_state(double t0) const {
-    std::vector<double> y(2 * num_free_, 0.0);
-    const auto& dofs = model_.dofs();
-    for (size_t i = 0; i < dofs.size(); ++i) {
-        const int s = dofs_[i].state;
-        if (s < 0) continue;
-        if (dofs[i].initial_position) y[s] = *dofs[i].initial_position - dofs[i].nominal.at(t0);
-        if (dofs[i].initial_velocity)
-            y[num_free_ + s] = *dofs[i].initial_velocity - dofs[i].nominal.rate(t0);
-    }
-    return y;
+    return initial_deviation_state(model_, t0);
 }
 
 void Network::fill_kinematics(double t, const double* y) {

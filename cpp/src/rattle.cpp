@@ -65,4 +65,18 @@ double nominal_drag_torque(const Model& model, int dof) {
     return total;
 }
 
+double nominal_drag_power(const Model& model) {
+    double total = 0.0;
+    for (const ElementPtr& e : model.elements()) {
+        const auto* drag = dynamic_cast<const Drag*>(e.get());
+        if (drag == nullptr) continue;
+        // The plain sum over the terms (as nominal_drag_torque), not Network's snapped one.
+        LawInput in;
+        for (const Term& term : drag->terms())
+            in.rate += term.coef * model.dofs()[static_cast<size_t>(term.dof)].nominal.speed;
+        total += drag->evaluate(in).force * in.rate;
+    }
+    return total;
+}
+
 }  // namespace gearcore

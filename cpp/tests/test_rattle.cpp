@@ -1,4 +1,4 @@
-// The shared rattle arithmetic and the drag torque at the nominal speeds.
+// The shared rattle arithmetic and the drag torque and power at the nominal speeds.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -36,6 +36,26 @@ TEST_CASE("nominal drag torque: viscous + tanh Coulomb at the nominal relative s
     CHECK_THROWS_WITH_AS(nominal_drag_torque(m, m.dof_index("idler")),
                          doctest::Contains("no drag element acts on 'idler'"),
                          std::invalid_argument);
+}
+
+TEST_CASE("nominal drag power: the sum of f(v) v over the drag elements at nominal speeds") {
+    Model m;
+    m.add_inertia("shaft", 1.0);
+    m.add_inertia("gear", 1e-3);
+    m.set_speed("shaft", 100.0);
+    m.set_speed("gear", 60.0);
+    CHECK(nominal_drag_power(m) == 0.0);                      // no drag element
+    m.add_spring("shaft_spring", "shaft", "gear", 1e3, 0.0);  // not a drag: no power
+    m.add_drag("to_ground", "gear", "", 1e-4, 0.05, 0.5);
+    m.add_drag("relative", "gear", "shaft", 2e-4, 0.0, 1.0, 2.0, 1.0);  // delta' = 2*60 - 100
+    const double f_ground = 1e-4 * 60.0 + 0.05 * std::tanh(60.0 / 0.5);
+    const double f_relative = 2e-4 * 20.0;
+    CHECK(nominal_drag_power(m) == f_ground * 60.0 + f_relative * 20.0);
+    // A DOF at rest dissipates nothing.
+    Model still;
+    still.add_inertia("gear", 1e-3);
+    still.add_drag("to_ground", "gear", "", 1e-4, 0.05, 0.5);
+    CHECK(nominal_drag_power(still) == 0.0);
 }
 
 TEST_CASE("contact summary: impacts above the threshold, free time exact between events") {

@@ -127,3 +127,43 @@ TEST_CASE("kSolverStatsFields names every SolverStats field, in order") {
     CHECK(std::string(gearcore::kSolverStatsFields[0].name) == "steps");
     CHECK(std::string(gearcore::kSolverStatsFields[7].name) == "reinitializations");
 }
+
+TEST_CASE("deviation states: the initial conditions and the output minus the nominal motion") {
+    // A free DOF on a nominal motion with acceleration, one prescribed, one free at rest.
+    gearcore::Model m;
+    m.add_inertia("crank", 1.0);
+    m.add_inertia("input", 0.1);
+    m.add_inertia("gear", 0.01);
+    m.prescribe("crank", 0.5, 80.0, {});
+    m.set_speed("input", 80.0, 2.0, 0.25);
+    m.set_initial("input", 0.26, 79.0);
+    m.set_initial("gear", std::nullopt, 0.5);
+    m.add_spring("shaft", "crank", "input", 1e3, 1.0);
+    m.add_spring("mount", "gear", "", 1e2, 0.1);
+    const double t0 = 0.3;
+    const std::vector<double> y0 = gearcore::initial_deviation_state(m, t0);
+    REQUIRE(y0.size() == 4);  // input, gear positions; then their velocities
+    const double nominal_position = 0.25 + t0 * (80.0 + 0.5 * 2.0 * t0);
+    CHECK(y0[0] == 0.26 - nominal_position);
+    CHECK(y0[1] == 0.0);  // no initial position: on the nominal motion
+    CHECK(y0[2] == 79.0 - (80.0 + 2.0 * t0));
+    CHECK(y0[3] == 0.5);
+
+    gearcore::SimulationOptions opt;
+    opt.t0 = t0;
+    opt.t_end = t0 + 0.1;
+    opt.dt = 0.01;
+    const gearcore::Solution sol = gearcore::simulate(m, opt);
+    REQUIRE(sol.status == 0);
+    // The last sample's absolute signals back to deviations: the solver's final state.
+    const long k = sol.filled - 1;
+    const auto at = [&](const std::vector<double>& channel, int dof) {
+        return channel[static_cast<size_t>(dof) * static_cast<size_t>(sol.capacity) +
+                       static_cast<size_t>(k)];
+    };
+    std::vector<double> y = {at(sol.position, 1), at(sol.position, 2), at(sol.velocity, 1),
+                             at(sol.velocity, 2)};
+    gearcore::subtract_nominal_motion(m, sol.t[static_cast<size_t>(k)], y.data());
+    for (size_t i = 0; i < y.size(); ++i)
+        CHECK(y[i] == doctest::Approx(sol.final_state[i]).epsilon(1e-12).scale(1e-9));
+}

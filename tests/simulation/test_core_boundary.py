@@ -1,5 +1,5 @@
 """The typed boundary to the core: the simulation options as one bound struct, the solver
-statistics' field list once."""
+statistics' field list once, the output's size from the core."""
 
 import pickle
 
@@ -106,3 +106,11 @@ def test_the_stats_field_list_is_the_dict_and_the_table_columns():
     assert tuple(gc.simulate(m, 0.1, 1e-3).stats) == _core.STATS_FIELDS
     table = gc.sweep(m, {"x.mass": [2.0]}, t_end=0.1, dt=1e-3, progress=False)
     assert set(_core.STATS_FIELDS) <= set(table.columns)
+
+
+def test_output_bytes_per_sample_comes_from_the_core():
+    m = sdof()
+    m.add_mass("y", 1.0)
+    m.add_drag("d", "y", viscous=1.0, coulomb=0.0, coulomb_speed=1.0)
+    # t; five float64 channels per DOF; force (float64) and mode (1 byte) per element.
+    assert run.output_bytes_per_sample(m) == 8 * (1 + 5 * 2 + 2) + 2

@@ -168,4 +168,16 @@ private:
 // errors along its length, a nominal acceleration) is not listed.
 std::vector<double> forcing_frequencies(const Model& model);
 
+// The solver's state layout (deviation coordinates): the free DOFs' positions in model
+// order, then their velocities, each the absolute value minus the DOF's nominal motion.
+
+// The deviation state at t0 from the model's initial conditions: each set initial
+// position (velocity) minus the nominal motion's at t0, 0 where none is set.
+std::vector<double> initial_deviation_state(const Model& model, double t0);
+
+// Absolute positions and velocities of the free DOFs at time t in the state layout
+// (size 2 * num_free), turned in place into deviations: the nominal motion at t, as the
+// solver adds it back to its output, subtracted.
+void subtract_nominal_motion(const Model& model, double t, double* state);
+
 }  // namespace gearcore

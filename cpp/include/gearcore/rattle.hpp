@@ -38,4 +38,10 @@ ContactSummary contact_summary(const double* t, const int* element, const int* t
 // std::invalid_argument naming the DOF when no drag element acts on it.
 double nominal_drag_torque(const Model& model, int dof);
 
+// Power (W) the drag elements dissipate when every DOF moves at its nominal speed: the
+// sum over the drag elements, in model order, of f(v) * v, v the nominal rate of the
+// element's deflection (the sum of coef * speed over its terms, as nominal_drag_torque)
+// and f its drag law. What a torque-driven driveline's mean torque must supply.
+double nominal_drag_power(const Model& model);
+
 }  // namespace gearcore

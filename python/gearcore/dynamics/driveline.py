@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from gearcore import _checks
+from gearcore import _checks, _core
 
 if TYPE_CHECKING:  # pragma: no cover
     from gearcore.model import Model
@@ -236,17 +236,7 @@ def nominal_losses(model: Model) -> float:
     float
         Dissipated power, W (0 without drag elements).
     """
-    total = 0.0
-    for name in model.elements:
-        if model.element_kind(name) != "drag":
-            continue
-        a, b = model.element_dofs(name)
-        p = model.parameters(name)
-        arm_a, arm_b = p["arms"]
-        rate = arm_a * model.nominal_speed(a) - (arm_b * model.nominal_speed(b) if b else 0.0)
-        force = p["viscous"] * rate + p["coulomb"] * math.tanh(rate / p["coulomb_speed"])
-        total += force * rate
-    return total
+    return _core.nominal_drag_power(model._core)
 
 
 def mean_torque_for_balance(model: Model, dof: str) -> float:

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from gearcore import _checks
+from gearcore import _checks, _core
 from gearcore.errors import IntegrationError
 from gearcore.model import Model, specs
 from gearcore.model.paths import Parameters
@@ -150,26 +150,17 @@ def _forcing_omegas(model: Model) -> set[float]:
     return out
 
 
-def _nominal(model: Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Nominal position, speed and acceleration of each free DOF at t = 0."""
-    free = model.free_dofs
-    p0, v0, a0 = (np.zeros(len(free)) for _ in range(3))
-    for i, dof in enumerate(free):
-        record = model.spec(dof)
-        assert isinstance(record, specs.Dof)
-        v0[i], a0[i], p0[i] = record.speed, record.acceleration, record.position
-    return p0, v0, a0
-
-
 def _deviations(sol: Solution, model: Model) -> np.ndarray:
     """Deviation states (positions then velocities of the free DOFs) at every sample,
-    shape (samples, 2 n_free): the absolute signals minus the nominal motion."""
-    p0, v0, a0 = _nominal(model)
-    t = sol.t[:, None]
+    shape (samples, 2 n_free): the absolute signals minus the nominal motion (the core's
+    own, as the solver adds it to its output)."""
     free = model.free_dofs
-    pos = np.column_stack([sol.position(d) for d in free]) - (p0 + v0 * t + 0.5 * a0 * t * t)
-    vel = np.column_stack([sol.velocity(d) for d in free]) - (v0 + a0 * t)
-    return np.hstack([pos, vel])
+    return _core.deviation_states(
+        model._core,
+        sol.t,
+        np.array([sol.position(d) for d in free]),
+        np.array([sol.velocity(d) for d in free]),
+    )
 
 
 def _period_of(strobes: np.ndarray, scale: np.ndarray, tol: float, max_period: int) -> int:
@@ -769,17 +760,7 @@ def _output_contact(
 def _initial_state(model: Model) -> np.ndarray:
     """The model's initial deviation state: set_initial's absolute values minus the
     nominal motion at t = 0 (on the nominal motion where not set)."""
-    free = model.free_dofs
-    p0, v0, _ = _nominal(model)
-    x = np.zeros(2 * len(free))
-    for i, dof in enumerate(free):
-        record = model.spec(dof)
-        assert isinstance(record, specs.Dof)
-        if record.initial_position is not None:
-            x[i] = record.initial_position - p0[i]
-        if record.initial_velocity is not None:
-            x[len(free) + i] = record.initial_velocity - v0[i]
-    return x
+    return np.array(_core.initial_deviation_state(model._core, 0.0))
 
 
 def _count(value: Any, name: str, least: int) -> int:

@@ -244,10 +244,7 @@ def output_bytes_per_sample(model: Model) -> int:
         ``8 (1 + 5 n_dofs + n_elements) + n_elements`` bytes: time, five float64
         channels per DOF, the force (float64) and mode (one byte) per element.
     """
-    n_dofs, n_elements = len(model.dofs), len(model.elements)
-    # t; position, velocity, acceleration, acceleration^2 integral and reaction per DOF;
-    # force (8 bytes) and mode (1 byte) per element.
-    return 8 * (1 + 5 * n_dofs + n_elements) + n_elements
+    return int(_core.output_bytes_per_sample(model._core))
 
 
 def _check_output_size(
