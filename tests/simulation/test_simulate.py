@@ -222,7 +222,7 @@ def test_bad_simulate_arguments(kwargs, message):
     ],
 )
 def test_sweep_validates_the_simulate_options_the_same_way(kwargs, message):
-    # One validator (simulate.checked_options) for simulate and every sweep.
+    # One validator (simulation.run.checked_options) for simulate and every sweep.
     with pytest.raises(ValueError, match=message):
         gc.sweep(sdof(), {"x.mass": [1.0]}, t_end=0.1, dt=1e-2, progress=False, **kwargs)
 
