@@ -7,7 +7,7 @@ everywhere; :mod:`gearcore.units` converts at the edge.
 
 The package is laid out by role: :mod:`~gearcore.model` (the model as data),
 :mod:`~gearcore.gears` (geometry, stiffness, errors, defects), :mod:`~gearcore.simulation`
-(simulate, sweep, ensemble), :mod:`~gearcore.results` (Solution, Recording, metrics),
+(simulate, sweep, ensemble, calibrate), :mod:`~gearcore.results` (Solution, Recording, metrics),
 :mod:`~gearcore.analysis` (statistics, spectra, TSA, indicators, severity),
 :mod:`~gearcore.dynamics` (linear, modal, frequency response, periodic orbits),
 :mod:`~gearcore.io` (one module per file format), :mod:`~gearcore.plotting`,
@@ -47,11 +47,13 @@ from gearcore.results import metrics
 from gearcore.results.recording import Recording, read_recording
 from gearcore.results.solution import Solution, load_solution
 from gearcore.simulation import perturb
+from gearcore.simulation.calibration import Calibration, calibrate
 from gearcore.simulation.ensembles import Ensemble, ensemble, tolerance_check
 from gearcore.simulation.run import simulate
 from gearcore.simulation.sweeps import sweep
 
 __all__ = [
+    "Calibration",
     "Ensemble",
     "FrequencyResponse",
     "IntegrationError",
@@ -63,6 +65,7 @@ __all__ = [
     "SweepInterrupted",
     "__version__",
     "analysis",
+    "calibrate",
     "chaos",
     "driveline",
     "dynamics",

@@ -1,0 +1,126 @@
+"""The calibration of the pre-damper paper's unknowns: its closed forms, its pattern
+search and a small end-to-end run (the main job runs the full budget)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from gearcore import presets, units
+from gearcore.studies import clutch_calibration as cc
+
+# Four of Table I's stiffnesses (one more than the unknowns), 0.2 s runs: the pipeline,
+# not the physics.
+QUICK_KS = (0.1, 0.4, 0.5, 15.44)
+QUICK = {
+    "orders": (1,),
+    "stiffnesses": QUICK_KS,
+    "grid": 2,
+    "max_evaluations": 1,
+    "t_end": 0.2,
+    "progress": False,
+}
+
+
+@pytest.fixture(scope="module")
+def quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("calibration")
+    return out, cc.run(out, **QUICK)
+
+
+@pytest.mark.parametrize("order", [1, 2])
+@pytest.mark.parametrize("k", [0.1, 0.4, 0.5, 3.0, 15.44])
+def test_linear_transmissibility_is_the_two_inertia_response(order, k):
+    """Independent: solve (K - ω² M) x = T e1 for the torque-driven flywheel and the input;
+    the input's acceleration over the rigid one's, T / (J1 + J2)."""
+    j1, j2 = presets.PAPER_J1, presets.PAPER_J2
+    kk = k * units.nm_per_deg
+    w = order * presets.PAPER_IDLE_SPEED
+    stiffness = np.array([[kk, -kk], [-kk, kk]])
+    x = np.linalg.solve(stiffness - w**2 * np.diag([j1, j2]), [1.0, 0.0])
+    expected = abs(w**2 * x[1]) / (1.0 / (j1 + j2))
+    assert cc.linear_transmissibility(k, order) == pytest.approx(expected, rel=1e-10)
+
+
+def test_a_rigid_clutch_transmits_everything():
+    assert cc.linear_transmissibility(1e9, 1) == pytest.approx(1.0, rel=1e-6)
+
+
+def test_the_model_takes_the_unknowns():
+    m = cc._model(1, 0.2, 0.1, 200.0, 0.6)
+    assert m.parameters("drag")["coulomb"] == 0.1
+    assert m.parameters("clutch")["hysteresis"] == 0.6
+    assert m.parameters("clutch")["hysteresis_reading"] == "loop_height"
+    amp = m.spec("engine").harmonics[0][1]
+    assert amp == pytest.approx((presets.PAPER_J1 + presets.PAPER_J2) * 200.0, rel=1e-12)
+
+
+def _predictions(means):
+    ks = list(cc.STIFFNESSES)
+    return pd.DataFrame(
+        {
+            "point": 0,
+            "drag_coulomb": 0.1,
+            "acceleration": 300.0,
+            "hysteresis": 1.2,
+            "clutch_stiffness": ks,
+            "target": list(cc.TARGETS),
+            "mean": means,
+        }
+    )
+
+
+def test_the_pattern_of_table_i_itself_holds():
+    p = cc.pattern(_predictions(list(cc.TARGETS)))
+    assert p["holds"].all() and (p["violations"] == 0).all()
+
+
+def test_the_pattern_counts_each_broken_stiffness():
+    means = list(cc.TARGETS)
+    means[cc.STIFFNESSES.index(0.4)] = 1.0  # the quiet side broken once
+    means[cc.STIFFNESSES.index(15.44)] = -1.0  # the loud side broken once
+    means[cc.STIFFNESSES.index(0.1)] += 2 * cc.PLATEAU_DB  # the plateau missed
+    row = cc.pattern(_predictions(means)).iloc[0]
+    assert row["violations"] == 2
+    assert not row["loud_ok"] and not row["quiet_ok"] and not row["plateau_ok"]
+    assert not row["holds"]
+
+
+def test_the_verdict_is_computed_from_the_differences():
+    t = {o: {k: cc.linear_transmissibility(k, o) for k in (0.4, 0.5, 15.44)} for o in (1, 2)}
+    text = cc._verdict(t)
+    drop1 = 20 * math.log10(t[1][0.4] / t[1][0.5])
+    assert f"order 1 gives {drop1:+.1f} dB" in text
+    assert "Neither order has both" in text
+    # A driveline with Table I's differences at order 1 would be reported as having them.
+    paper = {0.4: 10 ** (-14.9 / 20), 0.5: 1.0, 15.44: 10 ** (-0.4 / 20)}
+    assert "can have both" in cc._verdict({1: paper, 2: t[2]})
+
+
+def test_the_study_writes_its_fit_and_report(quick):
+    out, fits = quick
+    assert set(fits) == {1}
+    cal = fits[1]
+    assert len(cal.evaluations) >= 8  # the 2 x 2 x 2 grid at least
+    assert list(cal.fit["clutch_stiffness"]) == list(QUICK_KS)
+    assert (cal.fit["n"] == cc.REPLICATES).all()
+    for name in ("clutch_calibration.csv", "clutch_calibration_unknowns.csv"):
+        assert (out / name).stat().st_size > 0
+    table = pd.read_csv(out / "clutch_calibration.csv")
+    assert set(table["point"]) == set(cal.evaluations["point"])
+    assert (out / "clutch_calibration.png").read_bytes()[:4] == b"\x89PNG"
+    md = (out / "clutch_calibration.md").read_text(encoding="utf-8")
+    assert "**calibrated**" in md and "## Engine order 1 dominant" in md
+    assert f"{cal.rms_residual:.2f} dB" in md
+    for u in cc.BOUNDS:
+        assert f"| {u} | {cal.values[u]:.4g} |" in md
+
+
+def test_bad_orders_and_stiffnesses_are_refused():
+    with pytest.raises(ValueError, match="orders must be 1 or 2"):
+        cc.run(None, orders=(3,), progress=False)
+    with pytest.raises(ValueError, match="distinct values of Table I"):
+        cc.run(None, stiffnesses=(0.1, 0.25, 0.5, 1.5), progress=False)
