@@ -3,8 +3,9 @@
 * ``gearcore demo --out DIR``: the main job — the idle-rattle benchmark cases, the
   clutch pre-damper study, the tooth defect study and the rack-defect study with
   figures, tables, sounds and reports;
-* ``gearcore study clutch|rattle|defect|rack|all --out DIR``: the reference studies: the
-  clutch pre-damper study (``rattle`` is its other name), the tooth defect study,
+* ``gearcore study clutch|rattle|map|calibrate|defect|rack|all --out DIR``: the reference
+  studies: the clutch pre-damper study with its rattle map and calibration (``rattle`` is
+  its other name; ``map`` and ``calibrate`` run those parts alone), the tooth defect study,
   the rack-defect study; ``all`` writes each into its
   subfolder ``clutch/``, ``defect/``, ``rack/``;
 * ``gearcore run MODEL.toml --out DIR``: simulate a model file; signals (CSV), figures
@@ -129,6 +130,10 @@ def _demo(args) -> int:
     print(
         f"wrote {args.out}/clutch/clutch_map.md, its table and figure ({_map_runs(result['map'])})"
     )
+    print(
+        f"wrote {args.out}/clutch/clutch_calibration.md, its tables and figure "
+        f"({_calibration_runs(result['calibration'])})"
+    )
     held = sum(v["holds"] for v in result["defect"].attrs["verdicts"][:4])
     print(
         f"wrote {args.out}/defect/defect_severity.md and its table and figures "
@@ -149,18 +154,20 @@ def _study(args) -> int:
         return _rack_study(args)
     if args.name == "map":
         return _map_study(args.out)
+    if args.name == "calibrate":
+        return _calibration_study(args.out)
     if args.name == "all":  # each study in its own subfolder, as in the main job
         return _all_studies(args)
     return _clutch_study(args.out)
 
 
 def _clutch_study(out: str | Path) -> int:
-    """The clutch study and its rattle map, both into ``out``."""
+    """The clutch study, its rattle map and its calibration, all into ``out``."""
     from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
 
     df = clutch_stiffness_sweep(out)
     print(f"wrote {out}/clutch_sweep.md and its tables, figures and sounds ({_clutch_runs(df)})")
-    return _map_study(out)
+    return _map_study(out) or _calibration_study(out)
 
 
 def _map_study(out: str | Path) -> int:
@@ -172,6 +179,22 @@ def _map_study(out: str | Path) -> int:
         f"clutch_map_headline.md and clutch_map.png ({_map_runs(df)})"
     )
     return 0
+
+
+def _calibration_study(out: str | Path) -> int:
+    from gearcore.studies import clutch_calibration
+
+    fits = clutch_calibration.run(out)
+    print(
+        f"wrote {out}/clutch_calibration.md, clutch_calibration.csv, "
+        f"clutch_calibration_unknowns.csv and clutch_calibration.png ({_calibration_runs(fits)})"
+    )
+    return 0
+
+
+def _calibration_runs(fits) -> str:
+    """What the calibration evaluated: points per order."""
+    return ", ".join(f"order {o}: {len(f.calibration.evaluations)} points" for o, f in fits.items())
 
 
 def _map_runs(df) -> str:
@@ -631,9 +654,10 @@ def main(argv: list[str] | None = None) -> int:
     study = sub.add_parser("study", help="run a reference study; write PNG, CSV, Markdown, WAV")
     study.add_argument(
         "name",
-        choices=["clutch", "rattle", "map", "defect", "rack", "all"],
-        help="clutch (or rattle): pre-damper vs neutral rattle, with the rattle map; "
-        "map: the rattle map alone (idle-stage stiffness x excitation); defect: tooth "
+        choices=["clutch", "rattle", "map", "calibrate", "defect", "rack", "all"],
+        help="clutch (or rattle): pre-damper vs neutral rattle, with the rattle map and "
+        "the calibration; map: the rattle map alone (idle-stage stiffness x excitation); "
+        "calibrate: the paper's unknowns fitted to its Table I alone; defect: tooth "
         "defect size vs condition indicators; rack: rack errors vs "
         "vibration severity, rigid vs floating idler; all: every study, "
         "each in its subfolder",

@@ -219,3 +219,11 @@ def test_too_few_targets_for_an_unknown_sigma():
             dt=1e-3,
             progress=False,
         )
+
+
+def test_the_estimate_is_its_evaluated_point(exact):
+    row = exact.evaluations.set_index("point").loc[exact.best_point]
+    for name, value in exact.values.items():
+        assert row[name] == value
+    assert row["objective"] == exact.objective
+    assert exact.fit["point"].eq(exact.best_point).all()

@@ -21,6 +21,8 @@ QUICK = {
     "grid": 2,
     "max_evaluations": 1,
     "t_end": 0.2,
+    "check_rtols": (1e-6,),
+    "check_replicates": 3,
     "progress": False,
 }
 
@@ -103,11 +105,16 @@ def test_the_verdict_is_computed_from_the_differences():
 def test_the_study_writes_its_fit_and_report(quick):
     out, fits = quick
     assert set(fits) == {1}
-    cal = fits[1]
+    cal = fits[1].calibration
     assert len(cal.evaluations) >= 8  # the 2 x 2 x 2 grid at least
     assert list(cal.fit["clutch_stiffness"]) == list(QUICK_KS)
     assert (cal.fit["n"] == cc.REPLICATES).all()
-    for name in ("clutch_calibration.csv", "clutch_calibration_unknowns.csv"):
+    for name in (
+        "clutch_calibration.csv",
+        "clutch_calibration_unknowns.csv",
+        "clutch_calibration_headline.md",
+        "clutch_calibration_check.csv",
+    ):
         assert (out / name).stat().st_size > 0
     table = pd.read_csv(out / "clutch_calibration.csv")
     assert set(table["point"]) == set(cal.evaluations["point"])
@@ -117,6 +124,10 @@ def test_the_study_writes_its_fit_and_report(quick):
     assert f"{cal.rms_residual:.2f} dB" in md
     for u in cc.BOUNDS:
         assert f"| {u} | {cal.values[u]:.4g} |" in md
+    head = (out / "clutch_calibration_headline.md").read_text(encoding="utf-8")
+    assert head == cc.headline(fits)
+    holds = int(cc.pattern(cal.predictions)["holds"].sum())
+    assert f"holds at {holds} of {len(cal.evaluations)} evaluated points" in head
 
 
 def test_bad_orders_and_stiffnesses_are_refused():
@@ -124,3 +135,42 @@ def test_bad_orders_and_stiffnesses_are_refused():
         cc.run(None, orders=(3,), progress=False)
     with pytest.raises(ValueError, match="distinct values of Table I"):
         cc.run(None, stiffnesses=(0.1, 0.25, 0.5, 1.5), progress=False)
+
+
+def test_the_check_reruns_the_estimate_with_the_fits_replicates_among_more(quick):
+    out, fits = quick
+    fit = fits[1]
+    table = fit.check
+    roles = cc.checked_points(fit.calibration)
+    assert set(table["role"]) == set(roles) and roles["estimate"] == fit.calibration.best_point
+    assert set(table["rtol"]) == {1e-6}
+    assert (table["n"] == 3).all()
+    assert list(table[table["role"] == "estimate"]["clutch_stiffness"]) == list(QUICK_KS)
+    # Replicates 0 and 1 are the fit's (same seed): at another tolerance their mean moves,
+    # but the estimate's row carries the fit's unknowns exactly.
+    est = table[table["role"] == "estimate"].iloc[0]
+    for u in cc.BOUNDS:
+        assert est[u] == fit.calibration.values[u]
+    assert "Checked with 3 replicates" in (out / "clutch_calibration.md").read_text("utf-8")
+
+
+def test_the_check_at_the_fits_tolerance_reproduces_its_replicates():
+    """With the fit's tolerance and replicates, the check is the fit's own runs."""
+    fits = cc.run(
+        None,
+        **{**QUICK, "grid": 2, "check_rtols": (cc.RTOL,), "check_replicates": cc.REPLICATES},
+    )
+    fit = fits[1]
+    est = fit.check[fit.check["role"] == "estimate"].set_index("clutch_stiffness")["mean"]
+    mine = fit.calibration.fit.set_index("clutch_stiffness")["mean"]
+    np.testing.assert_array_equal(est.loc[list(QUICK_KS)], mine.loc[list(QUICK_KS)])
+
+
+def test_pattern_by_intervals_needs_the_whole_interval_on_its_side():
+    p = _predictions(list(cc.TARGETS))
+    p["ci_low"], p["ci_high"] = p["mean"] - 1.0, p["mean"] + 1.0
+    assert cc.pattern(p, intervals=True)["holds"].all()
+    p.loc[p["clutch_stiffness"] == 0.4, "ci_high"] = 0.5  # the quiet side's interval crosses 0
+    row = cc.pattern(p, intervals=True).iloc[0]
+    assert not row["quiet_ok"] and row["violations"] == 1
+    assert cc.pattern(p)["holds"].all()  # the means still hold

@@ -42,6 +42,7 @@ def _quick_studies(monkeypatch):
     )
     rack = gearcore.studies.rack_defects.run
     rattle_map = gearcore.studies.rattle_map.run
+    calibration = gearcore.studies.clutch_calibration.run
     face = GEAR_PAIR_6DOF["face_width"]
     monkeypatch.setattr(
         gearcore.studies.clutch_stiffness,
@@ -77,6 +78,20 @@ def _quick_studies(monkeypatch):
             progress=False,
         ),
     )
+    monkeypatch.setattr(
+        gearcore.studies.clutch_calibration,
+        "run",
+        lambda out, **kw: calibration(
+            out,
+            orders=(1,),
+            stiffnesses=(0.1, 0.4, 0.5, 15.44),
+            grid=2,
+            max_evaluations=1,
+            t_end=0.2,
+            check_rtols=(),
+            progress=False,
+        ),
+    )
 
 
 MAP_FILES = (
@@ -86,6 +101,10 @@ MAP_FILES = (
     "clutch_map_headline.md",
     "clutch_map.png",
     "clutch_beta.png",
+    "clutch_calibration.md",
+    "clutch_calibration.csv",
+    "clutch_calibration_unknowns.csv",
+    "clutch_calibration.png",
 )
 RACK_FILES = (
     "rack_defects.md",
@@ -114,7 +133,7 @@ def test_cli_study_all_writes_each_study_in_its_folder(tmp_path, capsys, monkeyp
         assert (tmp_path / "rack" / name).stat().st_size > 0
     out = capsys.readouterr().out
     assert "clutch/clutch_sweep.md" in out and "defect/defect_severity.md" in out
-    assert "clutch/clutch_map.md" in out
+    assert "clutch/clutch_map.md" in out and "clutch_calibration.md" in out
     assert "rack/rack_defects.md" in out
 
 
@@ -129,3 +148,13 @@ def test_main_job_includes_the_defect_and_rack_studies(tmp_path, monkeypatch):
     assert (tmp_path / "rack" / "rack_defects.md").stat().st_size > 0
     assert set(result["rack"].variant) == {"rigid", "floating"}
     assert len(result["map"]) == 4 and (tmp_path / "clutch" / "clutch_map.png").stat().st_size > 0
+    assert set(result["calibration"]) == {1}
+    assert (tmp_path / "clutch" / "clutch_calibration.md").stat().st_size > 0
+
+
+def test_cli_study_calibrate_runs_the_calibration_alone(tmp_path, capsys, monkeypatch):
+    _quick_studies(monkeypatch)
+    assert main(["study", "calibrate", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "clutch_calibration.md").stat().st_size > 0
+    assert not (tmp_path / "clutch_sweep.md").exists()
+    assert "order 1:" in capsys.readouterr().out

@@ -80,6 +80,10 @@ class Calibration:
     ----------
     values : dict
         The estimate: unknown name -> value.
+    best_point : int
+        The ``point`` of the estimate in :attr:`evaluations`: the lowest objective
+        before the final Jacobian (whose finite-difference points may land lower; they
+        are kept, inside the region, but the covariance is the estimate's).
     unknowns : pandas.DataFrame
         One row per unknown: ``unknown``, ``value``, ``low``/``high`` (the bounds),
         ``scale`` (``"log"`` or ``"linear"``), ``standard_error`` (linearized),
@@ -115,6 +119,7 @@ class Calibration:
     """
 
     values: dict[str, float]
+    best_point: int
     unknowns: pandas.DataFrame
     evaluations: pandas.DataFrame
     predictions: pandas.DataFrame
@@ -126,11 +131,6 @@ class Calibration:
     degrees_of_freedom: int
     metric: str
     condition_names: list[str]
-
-    @property
-    def best_point(self) -> int:
-        """The ``point`` index of the estimate in :attr:`evaluations`."""
-        return int(self.evaluations.loc[self.evaluations["objective"].idxmin(), "point"])
 
     @property
     def region(self) -> pandas.DataFrame:
@@ -632,6 +632,7 @@ def calibrate(
         )
     return Calibration(
         values={u.name: float(evaluations.loc[i_best, u.name]) for u in us},
+        best_point=int(evaluations.loc[i_best, "point"]),
         unknowns=pd.DataFrame(rows),
         evaluations=evaluations,
         predictions=predictions,

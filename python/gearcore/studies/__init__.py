@@ -5,6 +5,8 @@ figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report.
   :func:`~gearcore.studies.clutch_stiffness.clutch_stiffness_sweep`;
 - :mod:`~gearcore.studies.rattle_map` (the pre-damper paper's question as a map):
   :func:`~gearcore.studies.rattle_map.run`;
+- :mod:`~gearcore.studies.clutch_calibration` (the pre-damper paper's unknowns fitted to
+  its Table I): :func:`~gearcore.studies.clutch_calibration.run`;
 - :mod:`~gearcore.studies.tooth_defect_severity` (Abd-elhalim et al.):
   :func:`~gearcore.studies.tooth_defect_severity.run`;
 - :mod:`~gearcore.studies.rack_defects` (Han et al. 2025, doi:10.59400/sv3284):
@@ -13,6 +15,7 @@ figures (PNG), tables (CSV, Markdown), sounds (WAV) and a generated report.
 """
 
 from gearcore.studies import (
+    clutch_calibration,
     clutch_stiffness,
     demo,
     rack_defects,
@@ -22,6 +25,7 @@ from gearcore.studies import (
 from gearcore.studies.clutch_stiffness import clutch_stiffness_sweep
 
 __all__ = [
+    "clutch_calibration",
     "clutch_stiffness",
     "clutch_stiffness_sweep",
     "demo",

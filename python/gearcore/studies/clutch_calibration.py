@@ -29,6 +29,7 @@ replicates, with their interval, the replicates' perturbations the same at every
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Sequence
@@ -41,6 +42,7 @@ from gearcore import presets, units
 from gearcore.dynamics import driveline
 from gearcore.simulation import perturb, sweeps
 from gearcore.simulation.calibration import Calibration, calibrate
+from gearcore.simulation.ensembles import ensemble
 from gearcore.studies.clutch_stiffness import MESH, PAPER_TABLE_I_RESULTS
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -48,12 +50,18 @@ if TYPE_CHECKING:  # pragma: no cover
 
 __all__ = [
     "BOUNDS",
+    "CHECK_REPLICATES",
+    "CHECK_RTOLS",
     "GRID",
+    "OrderFit",
     "MAX_EVALUATIONS",
     "ORDERS",
     "PLATEAU_DB",
     "REPLICATES",
+    "check",
+    "checked_points",
     "figure",
+    "headline",
     "linear_transmissibility",
     "pattern",
     "report",
@@ -75,9 +83,15 @@ MAX_EVALUATIONS = 4
 REPLICATES = 2
 SEED = 2026
 INITIAL_VELOCITY = 1e-6
+#: The fit's solver tolerance (gearcore.simulate's default).
+RTOL = 1e-8
 #: Run length and output step, s; L_beta over the second half.
 T_END = 1.0
 DT = 1e-4
+#: The check: the estimate and the best point where the pattern holds run again with
+#: :data:`CHECK_REPLICATES` replicates (the fit's among them) at each tolerance.
+CHECK_RTOLS = (1e-6, 1e-8, 1e-10)
+CHECK_REPLICATES = 4
 #: The soft plateau's tolerance, dB (a choice: a third of the paper's 15 dB drop would be
 #: 5 dB; 1.5 dB is what the paper's three softest values spread).
 PLATEAU_DB = 1.5
@@ -85,6 +99,25 @@ PLATEAU_DB = 1.5
 STIFFNESSES = tuple(sorted(PAPER_TABLE_I_RESULTS))
 TARGETS = tuple(PAPER_TABLE_I_RESULTS[k][2] for k in STIFFNESSES)
 METRIC = "rattle.l_beta"
+
+
+@dataclasses.dataclass(frozen=True)
+class OrderFit:
+    """One dominant order's calibration and its check.
+
+    Attributes
+    ----------
+    order : int
+        The dominant engine order.
+    calibration : gearcore.Calibration
+        The fit.
+    check : pandas.DataFrame
+        :func:`check`'s table.
+    """
+
+    order: int
+    calibration: Calibration
+    check: pandas.DataFrame
 
 
 def _model(
@@ -124,13 +157,18 @@ def linear_transmissibility(k_t_nm_per_deg: float, order: int) -> float:
     return math.inf if r2 == 1.0 else 1.0 / abs(1.0 - r2)
 
 
-def pattern(predictions: pandas.DataFrame) -> pandas.DataFrame:
+def pattern(predictions: pandas.DataFrame, *, intervals: bool = False) -> pandas.DataFrame:
     """Which evaluated points reproduce Table I's pattern, and by how much each misses.
 
     Parameters
     ----------
     predictions : pandas.DataFrame
-        :attr:`gearcore.Calibration.predictions` of this study's fit.
+        :attr:`gearcore.Calibration.predictions` of this study's fit (or rows with the
+        same columns: ``point``, the unknowns, ``clutch_stiffness``, ``target``,
+        ``mean``, and with ``intervals`` ``ci_low``/``ci_high``).
+    intervals : bool
+        Judge the signs by the 95 % intervals (loud: ``ci_low > 0``; quiet:
+        ``ci_high < 0``) instead of the means.
 
     Returns
     -------
@@ -148,8 +186,10 @@ def pattern(predictions: pandas.DataFrame) -> pandas.DataFrame:
         mean = g["mean"].to_numpy(float)
         target = g["target"].to_numpy(float)
         loud, quiet, soft = k >= 0.5, k <= 0.4, k <= 0.2
-        loud_bad = int(np.sum(~(mean[loud] > 0)))
-        quiet_bad = int(np.sum(~(mean[quiet] < 0)))
+        low = g["ci_low"].to_numpy(float) if intervals else mean
+        high = g["ci_high"].to_numpy(float) if intervals else mean
+        loud_bad = int(np.sum(~(low[loud] > 0)))
+        quiet_bad = int(np.sum(~(high[quiet] < 0)))
         plateau = bool(np.all(np.abs(mean[soft] - target[soft]) <= PLATEAU_DB))
         first = g.iloc[0]
         rows.append(
@@ -176,19 +216,23 @@ def run(
     replicates: int = REPLICATES,
     t_end: float = T_END,
     dt: float = DT,
+    check_rtols: Sequence[float] = CHECK_RTOLS,
+    check_replicates: int = CHECK_REPLICATES,
     threads: int | None = None,
     progress: bool = True,
-) -> dict[int, Calibration]:
-    """Fit the unknowns to Table I's L_beta per dominant order; write the tables, the
-    figure and the report into ``out``.
+) -> dict[int, OrderFit]:
+    """Fit the unknowns to Table I's L_beta per dominant order, check the points that
+    matter at other tolerances with more replicates; write the tables, the figure and the
+    report into ``out``.
 
     Parameters
     ----------
     out : str or pathlib.Path, optional
         Folder for ``clutch_calibration.csv`` (every point's predictions),
         ``clutch_calibration_unknowns.csv`` (the estimates, per order),
-        ``clutch_calibration.md`` (:func:`report`) and ``clutch_calibration.png``
-        (:func:`figure`); created if missing; None writes nothing.
+        ``clutch_calibration.md`` (:func:`report`), ``clutch_calibration_headline.md``
+        (:func:`headline`) and ``clutch_calibration.png`` (:func:`figure`); created if
+        missing; None writes nothing.
     orders : sequence of int
         Dominant engine orders, each fitted on its own (default :data:`ORDERS`).
     stiffnesses : sequence of float
@@ -201,6 +245,10 @@ def run(
         Runs per point and stiffness, at least 2 (default :data:`REPLICATES`).
     t_end, dt : float
         Run length and output step, s; L_beta over the second half.
+    check_rtols : sequence of float
+        Tolerances of the check (default :data:`CHECK_RTOLS`; empty: no check).
+    check_replicates : int
+        Replicates of the check, at least 2 (default :data:`CHECK_REPLICATES`).
     threads : int, optional
         C++ threads; default: CPUs.
     progress : bool
@@ -209,7 +257,8 @@ def run(
     Returns
     -------
     dict
-        Order -> :class:`gearcore.Calibration`.
+        Order -> :class:`OrderFit` (the :class:`gearcore.Calibration` and :func:`check`'s
+        table, written as ``clutch_calibration_check.csv``).
 
     Raises
     ------
@@ -226,12 +275,12 @@ def run(
             f"stiffnesses must be distinct values of Table I {list(STIFFNESSES)}, got {ks!r}"
         )
     targets = [PAPER_TABLE_I_RESULTS[k][2] for k in ks]
-    fits: dict[int, Calibration] = {}
+    fits: dict[int, OrderFit] = {}
     for order in orders:
         if order not in (1, 2):
             raise ValueError(f"orders must be 1 or 2, got {order!r}")
         window = (0.5 * t_end, t_end)
-        fits[int(order)] = calibrate(
+        cal = calibrate(
             functools.partial(_model, int(order)),
             BOUNDS,
             {"clutch_stiffness": ks},
@@ -246,30 +295,210 @@ def run(
             replicates=replicates,
             perturb=perturb.initial(velocity=INITIAL_VELOCITY),
             seed=SEED,
+            rtol=RTOL,
             threads=threads,
             progress=progress,
+        )
+        fits[int(order)] = OrderFit(
+            int(order),
+            cal,
+            check(
+                cal,
+                int(order),
+                rtols=check_rtols,
+                replicates=check_replicates,
+                t_end=t_end,
+                dt=dt,
+                threads=threads,
+                progress=progress,
+            ),
         )
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         pd.concat(
-            [c.predictions.assign(order=o) for o, c in fits.items()], ignore_index=True
+            [f.calibration.predictions.assign(order=o) for o, f in fits.items()],
+            ignore_index=True,
         ).to_csv(out / "clutch_calibration.csv", index=False)
-        pd.concat([c.unknowns.assign(order=o) for o, c in fits.items()], ignore_index=True).to_csv(
-            out / "clutch_calibration_unknowns.csv", index=False
-        )
+        pd.concat(
+            [f.calibration.unknowns.assign(order=o) for o, f in fits.items()],
+            ignore_index=True,
+        ).to_csv(out / "clutch_calibration_unknowns.csv", index=False)
+        pd.concat(
+            [f.check.assign(order=o) for o, f in fits.items()],
+            ignore_index=True,
+        ).to_csv(out / "clutch_calibration_check.csv", index=False)
         (out / "clutch_calibration.md").write_text(report(fits), encoding="utf-8")
+        (out / "clutch_calibration_headline.md").write_text(headline(fits), encoding="utf-8")
         figure(fits).savefig(out / "clutch_calibration.png", dpi=120)
     return fits
 
 
-def figure(fits: dict[int, Calibration]) -> Any:
+def checked_points(cal: Calibration) -> dict[str, int]:
+    """The points the check runs again: the estimate, and the pattern's best point (the
+    lowest objective among those where it holds), if any.
+
+    Parameters
+    ----------
+    cal : gearcore.Calibration
+        One order's fit.
+
+    Returns
+    -------
+    dict
+        Role (``"estimate"``, ``"pattern"``) -> point.
+    """
+    roles = {"estimate": cal.best_point}
+    pat = pattern(cal.predictions)
+    holds = cal.evaluations[cal.evaluations["point"].isin(pat.loc[pat["holds"], "point"])]
+    if len(holds):
+        roles["pattern"] = int(holds.loc[holds["objective"].idxmin(), "point"])
+    return roles
+
+
+def check(
+    cal: Calibration,
+    order: int,
+    *,
+    rtols: Sequence[float] = CHECK_RTOLS,
+    replicates: int = CHECK_REPLICATES,
+    t_end: float = T_END,
+    dt: float = DT,
+    threads: int | None = None,
+    progress: bool = True,
+) -> pandas.DataFrame:
+    """Run the checked points (:func:`checked_points`) again at each tolerance with
+    ``replicates`` replicates, the same seed (the fit's replicates among them).
+
+    Parameters
+    ----------
+    cal : gearcore.Calibration
+        One order's fit.
+    order : int
+        Its dominant engine order.
+    rtols : sequence of float
+        Tolerances.
+    replicates : int
+        Replicates per point and stiffness, at least 2.
+    t_end, dt : float
+        Run length and output step, s (the fit's).
+    threads : int, optional
+        C++ threads; default: CPUs.
+    progress : bool
+        Progress bars on a terminal's stderr.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per role, tolerance and stiffness: ``role``, ``point``, the unknowns,
+        ``rtol``, ``clutch_stiffness``, ``target``, ``mean``, ``ci_low``, ``ci_high``,
+        ``n``.
+    """
+    import pandas as pd
+
+    ks = list(cal.fit["clutch_stiffness"])
+    targets = dict(zip(ks, cal.fit["target"]))
+    roles = checked_points(cal)
+    ev = cal.evaluations.set_index("point")
+    designs = pd.DataFrame(
+        [
+            {**{u: float(ev.loc[point, u]) for u in BOUNDS}, "clutch_stiffness": k}
+            for point in roles.values()
+            for k in ks
+        ]
+    )
+    window = (0.5 * t_end, t_end)
+    frames = []
+    for rtol in rtols:
+        if not len(designs):
+            break
+        ens = ensemble(
+            functools.partial(_model, int(order)),
+            replicates,
+            perturb=perturb.initial(velocity=INITIAL_VELOCITY),
+            parameters=designs,
+            grid=False,
+            t_end=t_end,
+            dt=dt,
+            metrics={"rattle": sweeps.rattle(**MESH, window=window)},
+            seed=SEED,
+            rtol=float(rtol),
+            threads=threads,
+            progress=progress,
+        )
+        s = ens.summary()
+        s = s[s["metric"] == METRIC].reset_index(drop=True)
+        frame = designs.copy()
+        frame.insert(0, "point", [p for p in roles.values() for _ in ks])
+        frame.insert(0, "role", [r for r in roles for _ in ks])
+        frame.insert(len(BOUNDS) + 2, "rtol", float(rtol))
+        frame["target"] = [targets[k] for k in frame["clutch_stiffness"]]
+        for col in ("mean", "ci_low", "ci_high", "n"):
+            frame[col] = s[col].to_numpy(float)
+        frames.append(frame)
+    if not frames:
+        return pd.DataFrame(
+            columns=["role", "point", *BOUNDS, "rtol", "clutch_stiffness", "target", "mean"]
+        )
+    return pd.concat(frames, ignore_index=True)
+
+
+def _check_summary(table: pandas.DataFrame) -> str:
+    """The check of the pattern's point in a clause: at how many tolerances it holds."""
+    g = table[table["role"] == "pattern"] if len(table) else table
+    if not len(g):
+        return ""
+    by_mean = by_ci = 0
+    rtols = list(dict.fromkeys(g["rtol"]))
+    for rtol in rtols:
+        rows = g[g["rtol"] == rtol].assign(point=0)
+        by_mean += bool(pattern(rows).iloc[0]["holds"])
+        by_ci += bool(pattern(rows, intervals=True).iloc[0]["holds"])
+    return (
+        f"; the pattern's best point, rerun with {int(g['n'].max())} replicates at rtol "
+        + ", ".join(f"{r:g}" for r in rtols)
+        + f", holds by the means at {by_mean} and by the 95 % intervals at {by_ci} of "
+        f"{len(rtols)} tolerances"
+    )
+
+
+def _check_lines(table: pandas.DataFrame) -> list[str]:
+    """The check as Markdown: per role and tolerance, the pattern by means and intervals."""
+    if not len(table):
+        return []
+    lines = [
+        "| point | rtol | pattern by means | by 95 % intervals | L_beta at 0.4 (dB) | "
+        "at 0.5 (dB) | replicates |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for (role, rtol), g in table.groupby(["role", "rtol"], sort=False):
+        # One "point" per (role, rtol) so that pattern() judges each run on its own.
+        by_mean = pattern(g.assign(point=0)).iloc[0]
+        by_ci = pattern(g.assign(point=0), intervals=True).iloc[0]
+        at = g.set_index("clutch_stiffness")
+
+        def cell(k: float, at: pandas.DataFrame = at) -> str:
+            if k not in at.index:
+                return "—"
+            r = at.loc[k]
+            return f"{r['mean']:.2f} [{r['ci_low']:.2f}, {r['ci_high']:.2f}]"
+
+        lines.append(
+            f"| {role} ({', '.join(f'{u} {g.iloc[0][u]:.3g}' for u in BOUNDS)}) | {rtol:g} | "
+            f"{'holds' if by_mean['holds'] else f'{by_mean.violations} sign breaks'} | "
+            f"{'holds' if by_ci['holds'] else f'{by_ci.violations} sign breaks'} | "
+            f"{cell(0.4)} | {cell(0.5)} | {int(g['n'].min())} |"
+        )
+    return lines
+
+
+def figure(fits: dict[int, OrderFit]) -> Any:
     """Table I against each order's calibrated model, L_beta over k_t.
 
     Parameters
     ----------
     fits : dict
-        :func:`run`'s result.
+        :func:`run`'s result (order -> :class:`OrderFit`).
 
     Returns
     -------
@@ -281,7 +510,8 @@ def figure(fits: dict[int, Calibration]) -> Any:
     fig, axes = plt.subplots(
         1, len(fits), figsize=(5.5 * len(fits), 4.2), layout="constrained", squeeze=False
     )
-    for ax, (order, cal) in zip(axes[0], fits.items()):
+    for ax, (order, fit) in zip(axes[0], fits.items()):
+        cal = fit.calibration
         cal.plot_fit(ax=ax)
         ax.set_xscale("log")
         ax.axhline(0.0, color="0.4", lw=0.8)
@@ -290,6 +520,42 @@ def figure(fits: dict[int, Calibration]) -> Any:
         est = ", ".join(f"{k} {v:.3g}" for k, v in cal.values.items())
         ax.set_title(f"order {order} dominant, calibrated: {est}", fontsize="small")
     return fig
+
+
+def headline(fits: dict[int, OrderFit]) -> str:
+    """One paragraph: per order, the calibrated unknowns, the misfit, and whether any
+    evaluated point reproduces Table I's pattern.
+
+    Parameters
+    ----------
+    fits : dict
+        :func:`run`'s result (order -> :class:`OrderFit`).
+
+    Returns
+    -------
+    str
+        The paragraph (Markdown), ending in a newline.
+    """
+    parts = []
+    for order, fit in fits.items():
+        cal = fit.calibration
+        pat = pattern(cal.predictions)
+        est = ", ".join(f"{u} {cal.values[u]:.3g}" for u in BOUNDS)
+        parts.append(
+            f"order {order} dominant: calibrated {est} (N m, rad/s², N m), RMS residual "
+            f"{cal.rms_residual:.2f} dB over {len(cal.fit)} stiffnesses; Table I's pattern "
+            f"holds at {int(pat['holds'].sum())} of {len(pat)} evaluated points "
+            f"(fewest sign breaks: {int(pat['violations'].min())})" + _check_summary(fit.check)
+        )
+    t = {o: {k: linear_transmissibility(k, o) for k in (0.4, 0.5, 15.44)} for o in (1, 2)}
+    return (
+        f"Calibration against Table I's L_beta ({REPLICATES} replicates per point; "
+        "drag, excitation level and loop height unknown): "
+        + "; ".join(parts)
+        + ". "
+        + _verdict(t)
+        + "\n"
+    )
 
 
 def _fit_table(cal: Calibration, order: int) -> list[str]:
@@ -308,14 +574,14 @@ def _fit_table(cal: Calibration, order: int) -> list[str]:
     return lines
 
 
-def report(fits: dict[int, Calibration]) -> str:
+def report(fits: dict[int, OrderFit]) -> str:
     """The Markdown report: per order, the calibrated unknowns, the fit against Table I,
     the pattern search, and what the linear driveline says about it.
 
     Parameters
     ----------
     fits : dict
-        :func:`run`'s result.
+        :func:`run`'s result (order -> :class:`OrderFit`).
 
     Returns
     -------
@@ -326,7 +592,7 @@ def report(fits: dict[int, Calibration]) -> str:
         "# Calibrating the pre-damper paper's unknowns against its Table I",
         "",
         "Least squares (`gearcore.calibrate`) of Table I's L_beta at "
-        f"{len(next(iter(fits.values())).fit)} stiffnesses over the three "
+        f"{len(next(iter(fits.values())).calibration.fit)} stiffnesses over the three "
         "values the paper does not give: the loose gear's drag torque `drag_coulomb` (N m), "
         "the dominant order's flywheel acceleration amplitude `acceleration` (rad/s²) and the "
         "pre-damper's loop height `hysteresis` (N m; friction ±H/2), each on a log scale "
@@ -338,7 +604,8 @@ def report(fits: dict[int, Calibration]) -> str:
         "then `scipy.optimize.least_squares`; σ unknown, estimated from the residuals).",
         "",
     ]
-    for order, cal in fits.items():
+    for order, fit in fits.items():
+        cal = fit.calibration
         pat = pattern(cal.predictions)
         holds = pat[pat["holds"]]
         lines += [
@@ -370,6 +637,14 @@ def report(fits: dict[int, Calibration]) -> str:
                 f"{'kept' if best['plateau_ok'] else 'missed'})."
             )
         lines.append("")
+        if len(fit.check):
+            lines += [
+                f"Checked with {int(fit.check['n'].max())} replicates (the fit's among them) "
+                "at each tolerance:",
+                "",
+                *_check_lines(fit.check),
+                "",
+            ]
     lines += _physics()
     return "\n".join(lines) + "\n"
 

@@ -101,9 +101,9 @@ def run_demo(out: str | Path, *, t_end: float = 1.0, dt: float = 1e-4) -> dict:
 
 
 def run_main_job(out: str | Path, *, progress: bool = True) -> dict:
-    """The README's main job: the benchmark cases, the clutch pre-damper study and the
-    idle-rattle map (into ``out/clutch``), the tooth defect study (into ``out/defect``)
-    and the rack-defect study (into ``out/rack``).
+    """The README's main job: the benchmark cases, the clutch pre-damper study, the
+    idle-rattle map and the calibration against Table I (into ``out/clutch``), the tooth
+    defect study (into ``out/defect``) and the rack-defect study (into ``out/rack``).
 
     Parameters
     ----------
@@ -116,19 +116,28 @@ def run_main_job(out: str | Path, *, progress: bool = True) -> dict:
     -------
     dict
         ``"benchmark"``: the rows of :func:`run_demo`; ``"clutch"``, ``"map"``,
-        ``"defect"``, ``"rack"``: the studies' DataFrames.
+        ``"defect"``, ``"rack"``: the studies' DataFrames; ``"calibration"``: order ->
+        :class:`gearcore.studies.clutch_calibration.OrderFit`.
     """
-    from gearcore.studies import clutch_stiffness, rack_defects, rattle_map, tooth_defect_severity
+    from gearcore.studies import (
+        clutch_calibration,
+        clutch_stiffness,
+        rack_defects,
+        rattle_map,
+        tooth_defect_severity,
+    )
 
     rows = run_demo(out)
     clutch = clutch_stiffness.clutch_stiffness_sweep(Path(out) / "clutch", progress=progress)
     rattle = rattle_map.run(Path(out) / "clutch", progress=progress)
+    calibration = clutch_calibration.run(Path(out) / "clutch", progress=progress)
     defect = tooth_defect_severity.run(Path(out) / "defect", progress=progress)
     rack = rack_defects.run(Path(out) / "rack", progress=progress)
     return {
         "benchmark": rows,
         "clutch": clutch,
         "map": rattle,
+        "calibration": calibration,
         "defect": defect,
         "rack": rack,
     }
