@@ -4,6 +4,7 @@ import re
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import pytest
 
 README = Path(__file__).resolve().parent.parent / "README.md"
 
@@ -65,4 +66,21 @@ def test_readme_ensemble_block_runs():
     ens = scope["ens"]
     assert ens.replicates == 20 and len(ens.table) == 40
     assert set(ens.summary().regime) == {"chaotic"}  # R2 rattles at both stiffnesses
+    plt.close("all")
+
+
+def test_readme_calibrate_block_runs():
+    import numpy as np
+
+    import gearcore as gc
+
+    scope: dict = {"gc": gc, "np": np}
+    exec(compile(_block("gc.calibrate("), "README.md", "exec"), scope)
+    cal = scope["cal"]
+    # The targets are the closed-form two-inertia response at k = 28.6 N m/rad,
+    # c = 0.05 N m s/rad rounded to 0.1 rad/s²; the block's comment quotes the estimate.
+    assert cal.values["clutch.stiffness"] == pytest.approx(28.6, rel=5e-3)
+    assert cal.values["clutch.damping"] == pytest.approx(0.05, rel=2e-2)
+    table = cal.unknowns.set_index("unknown")
+    assert table.loc["clutch.stiffness", "ci_low"] < 28.6 < table.loc["clutch.stiffness", "ci_high"]
     plt.close("all")

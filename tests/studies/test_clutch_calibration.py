@@ -174,3 +174,26 @@ def test_pattern_by_intervals_needs_the_whole_interval_on_its_side():
     row = cc.pattern(p, intervals=True).iloc[0]
     assert not row["quiet_ok"] and row["violations"] == 1
     assert cc.pattern(p)["holds"].all()  # the means still hold
+
+
+def _fit_with(order, hysteresis, means=None):
+    import types
+
+    p = _predictions(list(cc.TARGETS) if means is None else means)
+    p["hysteresis"], p["acceleration"] = hysteresis, 326.0
+    return cc.OrderFit(order, types.SimpleNamespace(predictions=p), pd.DataFrame())
+
+
+def test_plausibility_holds_the_pattern_against_the_papers_values():
+    text = cc.plausibility(_fit_with(2, 0.665))
+    # 326 rad/s² at order 2 and 800 rpm: 2 * 326 / (2 * 83.776 rad/s) = 3.891 rad/s pp.
+    assert f"{2 * 326.0 / (2 * presets.PAPER_IDLE_SPEED) / units.rpm:.3g} rpm" in text
+    assert "37.2 rpm peak-to-peak at order 2" in text
+    assert "matching neither reading" in text and "fires at order 1" in text
+    assert "not the paper's stated engine and hysteresis" in text
+    text = cc.plausibility(_fit_with(1, 1.2))
+    assert "read as loop height" in text and "consistent with what the paper states" in text
+    assert "read as friction torque" in cc.plausibility(_fit_with(1, 2.2))
+    loud_quiet = list(cc.TARGETS)
+    loud_quiet[cc.STIFFNESSES.index(15.44)] = -3.0
+    assert "no such region exists" in cc.plausibility(_fit_with(1, 1.2, loud_quiet))

@@ -400,7 +400,7 @@ def calibrate(
     grid: int = 5,
     refine: bool = True,
     max_evaluations: int = 12,
-    replicates: int = 2,
+    replicates: int = 1,
     perturb: Any = None,
     seed: int = 0,
     confidence: float = 0.95,
@@ -443,8 +443,9 @@ def calibrate(
     max_evaluations : int
         The refinement's budget of objective evaluations (each one ensemble).
     replicates : int
-        Runs per point and condition (1: one deterministic run; at least 2 for a chaotic
-        model, whose metric is then the replicates' mean).
+        Runs per point and condition (default 1: one deterministic run, for a model
+        that settles; a chaotic one, a rattling driveline, needs at least 2, and its
+        metric is then the replicates' mean).
     perturb : perturbation or list of perturbations, optional
         How replicates differ (:mod:`gearcore.simulation.perturb`); required with
         ``replicates >= 2``.

@@ -64,6 +64,7 @@ __all__ = [
     "headline",
     "linear_transmissibility",
     "pattern",
+    "plausibility",
     "report",
     "run",
 ]
@@ -443,6 +444,82 @@ def check(
     return pd.concat(frames, ignore_index=True)
 
 
+#: The paper's stated values the pattern's parameters are held against: its hysteresis
+#: (N m) and the firing order of its two-cylinder four-stroke engine (83.8 rad/s forcing
+#: at 800 rpm).
+PAPER_HYSTERESIS = 1.2
+PAPER_FIRING_ORDER = 1
+#: How far (relative) a fitted hysteresis may lie from a reading of the paper's and still
+#: count as that reading.
+HYSTERESIS_MATCH = 0.25
+
+
+def plausibility(fit: OrderFit) -> str:
+    """Where the pattern holds, what its parameters mean physically, generated from them:
+    the drag, the excitation as a speed fluctuation (rpm peak-to-peak at the order), the
+    loop height against both readings of the paper's hysteresis, and the order against
+    the paper's engine.
+
+    Parameters
+    ----------
+    fit : OrderFit
+        One order's fit.
+
+    Returns
+    -------
+    str
+        A paragraph (Markdown); says so when the pattern holds nowhere.
+    """
+    cal = fit.calibration
+    pat = pattern(cal.predictions)
+    holds = pat[pat["holds"]]
+    if not len(holds):
+        return (
+            f"No evaluated parameter set reproduces Table I's pattern at order {fit.order}: "
+            "within these bounds no such region exists."
+        )
+
+    def span(name: str, scale: float = 1.0) -> str:
+        lo, hi = scale * holds[name].min(), scale * holds[name].max()
+        return f"{lo:.3g}" if math.isclose(lo, hi) else f"{lo:.3g}–{hi:.3g}"
+
+    w = fit.order * presets.PAPER_IDLE_SPEED
+    rpm_pp = 2.0 / w / units.rpm  # rad/s² of amplitude -> rpm peak-to-peak
+    h = holds["hysteresis"]
+    readings = {"loop height": PAPER_HYSTERESIS, "friction torque": 2 * PAPER_HYSTERESIS}
+    matching = [
+        name for name, value in readings.items() if (abs(h / value - 1.0) <= HYSTERESIS_MATCH).any()
+    ]
+    same_order = fit.order == PAPER_FIRING_ORDER
+    consistent = same_order and bool(matching)
+    hyst = (
+        f"consistent with the paper's 1.2 N m read as {' or '.join(matching)}"
+        if matching
+        else f"{h.min() / PAPER_HYSTERESIS:.2g}–{h.max() / PAPER_HYSTERESIS:.2g} × the paper's "
+        "1.2 N m read as loop height, matching neither reading (within "
+        f"{100 * HYSTERESIS_MATCH:g} %)"
+    )
+    order_text = (
+        "the paper's own firing order"
+        if same_order
+        else f"while the paper's engine, a two-cylinder four-stroke, fires at order "
+        f"{PAPER_FIRING_ORDER} (its stated 83.8 rad/s forcing)"
+    )
+    return (
+        f"Where the pattern holds at order {fit.order} ({len(holds)} of {len(pat)} points): "
+        f"drag {span('drag_coulomb')} N m; excitation {span('acceleration')} rad/s², "
+        f"{span('acceleration', rpm_pp)} rpm peak-to-peak at order {fit.order} and 800 rpm; "
+        f"loop height {span('hysteresis')} N m, {hyst}; order {fit.order} dominant, "
+        f"{order_text}. "
+        + (
+            "The set is physically plausible and consistent with what the paper states."
+            if consistent
+            else "A driveline can have these values, but they are not the paper's stated "
+            "engine and hysteresis: Table I is reproduced only by departing from them."
+        )
+    )
+
+
 def _check_summary(table: pandas.DataFrame) -> str:
     """The check of the pattern's point in a clause: at how many tolerances it holds."""
     g = table[table["role"] == "pattern"] if len(table) else table
@@ -553,6 +630,8 @@ def headline(fits: dict[int, OrderFit]) -> str:
         "drag, excitation level and loop height unknown): "
         + "; ".join(parts)
         + ". "
+        + " ".join(plausibility(fit) for fit in fits.values())
+        + " "
         + _verdict(t)
         + "\n"
     )
@@ -637,6 +716,7 @@ def report(fits: dict[int, OrderFit]) -> str:
                 f"{'kept' if best['plateau_ok'] else 'missed'})."
             )
         lines.append("")
+        lines += [plausibility(fit), ""]
         if len(fit.check):
             lines += [
                 f"Checked with {int(fit.check['n'].max())} replicates (the fit's among them) "
