@@ -88,10 +88,17 @@ void bind_queries(py::module_& m) {
             const gearcore::ContactSummary c =
                 gearcore::contact_summary(t.data(), element.data(), to_mode.data(), rate.data(), n,
                                           which, mode_at_start, t_from, t_to, threshold);
-            return std::make_tuple(c.impacts, c.free_time, c.span);
+            return std::make_tuple(c.impacts, c.free_time, c.span, c.approach_speed_sum,
+                                   c.approach_speed_square_sum);
         },
         py::arg("t"), py::arg("element"), py::arg("to_mode"), py::arg("rate"), py::arg("which"),
         py::arg("mode_at_start"), py::arg("t_from"), py::arg("t_to"), py::arg("threshold"));
+    m.def(
+        "contact_effective_mass",
+        [](const gearcore::Model& model, const std::string& element) {
+            return gearcore::contact_effective_mass(model, model.element_index(element));
+        },
+        py::arg("model"), py::arg("element"));
     m.def(
         "nominal_drag_torque",
         [](const gearcore::Model& model, const std::string& dof) {

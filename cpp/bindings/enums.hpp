@@ -26,6 +26,8 @@ inline constexpr std::pair<const char*, ReducerKind> kReducerKinds[] = {
     {"kurtosis", ReducerKind::kurtosis},
     {"impacts", ReducerKind::impacts},
     {"impact_rate", ReducerKind::impact_rate},
+    {"impact_energy_rate", ReducerKind::impact_energy_rate},
+    {"impact_impulse_rate", ReducerKind::impact_impulse_rate},
     {"free_flight_fraction", ReducerKind::free_flight_fraction},
 };
 

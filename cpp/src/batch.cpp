@@ -41,6 +41,10 @@ const char* kind_name(ReducerKind k) {
             return "impacts";
         case ReducerKind::impact_rate:
             return "impact_rate";
+        case ReducerKind::impact_energy_rate:
+            return "impact_energy_rate";
+        case ReducerKind::impact_impulse_rate:
+            return "impact_impulse_rate";
         case ReducerKind::free_flight_fraction:
             return "free_flight_fraction";
     }
@@ -138,6 +142,10 @@ double reduce(const Solution& sol, const Reducer& reducer) {
             return static_cast<double>(c.impacts);
         case ReducerKind::impact_rate:
             return static_cast<double>(c.impacts) / c.span;
+        case ReducerKind::impact_energy_rate:
+            return reducer.scale * c.approach_speed_square_sum / c.span;
+        case ReducerKind::impact_impulse_rate:
+            return reducer.scale * c.approach_speed_sum / c.span;
         default:
             return c.free_time / c.span;
     }

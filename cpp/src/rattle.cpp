@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 
 #include "gearcore/elements/drag.hpp"
 #include "validate.hpp"
@@ -32,7 +33,11 @@ ContactSummary contact_summary(const double* t, const int* element, const int* t
     double last = t_from;
     for (long i = 0; i < n; ++i) {
         if (element[i] != which || t[i] < t_from || t[i] > t_to) continue;
-        if (to_mode[i] != 0 && std::fabs(rate[i]) > threshold) ++out.impacts;
+        if (to_mode[i] != 0 && std::fabs(rate[i]) > threshold) {
+            ++out.impacts;
+            out.approach_speed_sum += std::fabs(rate[i]);
+            out.approach_speed_square_sum += rate[i] * rate[i];
+        }
         if (state == 0) out.free_time += t[i] - last;
         state = to_mode[i];
         last = t[i];
@@ -40,6 +45,18 @@ ContactSummary contact_summary(const double* t, const int* element, const int* t
     if (state == 0) out.free_time += t_to - last;
     out.span = t_to - t_from;
     return out;
+}
+
+double contact_effective_mass(const Model& model, int element) {
+    const ElementPtr& e = model.elements().at(static_cast<std::size_t>(element));
+    std::map<int, double> coef;  // per DOF: an element may name a DOF in several terms
+    for (const Term& term : e->terms()) coef[term.dof] += term.coef;
+    double compliance = 0.0;
+    for (const auto& [dof, c] : coef) {
+        const Dof& d = model.dofs()[static_cast<std::size_t>(dof)];
+        if (!d.prescribed) compliance += c * c / d.inertia;
+    }
+    return compliance > 0.0 ? 1.0 / compliance : std::numeric_limits<double>::infinity();
 }
 
 double nominal_drag_torque(const Model& model, int dof) {

@@ -69,8 +69,35 @@ TEST_CASE("contact summary: impacts above the threshold, free time exact between
     CHECK(c.impacts == 1);
     CHECK(c.free_time == doctest::Approx(0.2 + 0.2 + 0.1));
     CHECK(c.span == 1.0);
+    // The sums run over the counted impact alone (2 m/s), not the slow touch.
+    CHECK(c.approach_speed_sum == 2.0);
+    CHECK(c.approach_speed_square_sum == 4.0);
     // Inside a window that starts in contact: only what follows counts.
     const ContactSummary d = contact_summary(t, element, to_mode, rate, 5, 1, 1, 0.3, 0.8, 1e-3);
     CHECK(d.impacts == 0);
     CHECK(d.free_time == doctest::Approx(0.2));
+}
+
+TEST_CASE("contact effective mass: 1 / sum of arm^2 / inertia over the free DOFs") {
+    Model m;
+    m.add_inertia("input", 4.7e-3);
+    m.add_inertia("loose", 5e-4);
+    m.add_clearance("mesh", "input", "loose", 2e8, 3e-4, 200.0, 0.03, 0.045);
+    const double expected = 1.0 / (0.03 * 0.03 / 4.7e-3 + 0.045 * 0.045 / 5e-4);
+    CHECK(contact_effective_mass(m, m.element_index("mesh")) ==
+          doctest::Approx(expected).epsilon(1e-15));
+    // A prescribed DOF is infinitely heavy: only the loose gear's term is left.
+    Model p;
+    p.add_inertia("input", 4.7e-3);
+    p.add_inertia("loose", 5e-4);
+    p.prescribe("input", 0.0, 80.0, {});
+    p.add_clearance("mesh", "input", "loose", 2e8, 3e-4, 200.0, 0.03, 0.045);
+    CHECK(contact_effective_mass(p, p.element_index("mesh")) ==
+          doctest::Approx(5e-4 / (0.045 * 0.045)).epsilon(1e-15));
+    Model g;  // a clearance to ground on a prescribed DOF stops nothing finite
+    g.add_inertia("shaft", 1.0);
+    g.prescribe("shaft", 0.0, 1.0, {});
+    g.add_clearance("stop", "shaft", "", 1e6, 1e-3, 0.0, 1.0, 1.0);
+    CHECK(std::isinf(contact_effective_mass(g, g.element_index("stop"))));
+    CHECK_THROWS_AS(contact_effective_mass(g, 5), std::out_of_range);
 }

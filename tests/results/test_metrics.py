@@ -143,6 +143,52 @@ def test_rattle_above_and_below_threshold():
     assert rl.free_flight_fraction == pytest.approx(sampled, abs=0.01)
     assert 0 < rl.free_flight_fraction < 1
     assert rl.rattle_index > rq.rattle_index
+    assert rq.impact_energy_per_s == 0.0 and rq.impact_impulse_per_s == 0.0
+
+
+def test_impact_energy_and_impulse_from_the_located_events():
+    """Independent: the impacts in the events table (onsets faster than the impact speed,
+    inside the window) times the closed-form effective mass; the driving gear is
+    prescribed, so m_eff = I4 / R4² (kg on the line of action)."""
+    m, _, _ = _threshold_model(3.0)
+    loud = gc.simulate(m, t_end=0.4, dt=1e-4)
+    window = (0.1, 0.4)
+    r = metrics.rattle(
+        loud,
+        driving_gear="input",
+        loose_gear="loose",
+        reference="input",
+        mesh="mesh",
+        window=window,
+    )
+    m_eff = 5e-4 / 0.045**2
+    assert m.contact_effective_mass("mesh") == pytest.approx(m_eff, rel=1e-15)
+    ev = loud.events
+    t = loud.t[loud.window(window)]
+    hits = ev[
+        (ev.element == "mesh")
+        & (ev.kind == "impact")
+        & (ev.approach_speed > metrics.DEFAULT_IMPACT_SPEED)
+        & (ev.time >= t[0])
+        & (ev.time <= t[-1])
+    ]
+    span = t[-1] - t[0]
+    assert len(hits) == r.impacts > 10
+    assert r.impact_energy_per_s == pytest.approx(
+        0.5 * m_eff * float((hits.approach_speed**2).sum()) / span, rel=1e-12
+    )
+    assert r.impact_impulse_per_s == pytest.approx(
+        m_eff * float(hits.approach_speed.sum()) / span, rel=1e-12
+    )
+
+
+def test_contact_effective_mass_of_two_free_gears():
+    m = gc.presets.neutral_rattle()
+    r3, r4 = gc.presets.R_INPUT, gc.presets.R_LOOSE
+    expected = 1 / (r3**2 / m.inertia("input") + r4**2 / m.inertia("loose"))
+    assert m.contact_effective_mass("mesh") == pytest.approx(expected, rel=1e-15)
+    with pytest.raises(ValueError, match="unknown element 'nope'"):
+        m.contact_effective_mass("nope")
 
 
 def test_isolation_matches_base_excitation_transmissibility():

@@ -142,13 +142,14 @@ def test_the_check_reruns_the_estimate_with_the_fits_replicates_among_more(quick
     fit = fits[1]
     table = fit.check
     roles = cc.checked_points(fit.calibration)
-    assert set(table["role"]) == set(roles) and roles["estimate"] == fit.calibration.best_point
+    estimate = next(r for r in roles if r.startswith("estimate"))
+    assert set(table["role"]) == set(roles) and roles[estimate] == fit.calibration.best_point
     assert set(table["rtol"]) == {1e-6}
     assert (table["n"] == 3).all()
-    assert list(table[table["role"] == "estimate"]["clutch_stiffness"]) == list(QUICK_KS)
+    assert list(table[table["role"] == estimate]["clutch_stiffness"]) == list(QUICK_KS)
     # Replicates 0 and 1 are the fit's (same seed): at another tolerance their mean moves,
     # but the estimate's row carries the fit's unknowns exactly.
-    est = table[table["role"] == "estimate"].iloc[0]
+    est = table[table["role"] == estimate].iloc[0]
     for u in cc.BOUNDS:
         assert est[u] == fit.calibration.values[u]
     assert "Checked with 3 replicates" in (out / "clutch_calibration.md").read_text("utf-8")
@@ -161,7 +162,8 @@ def test_the_check_at_the_fits_tolerance_reproduces_its_replicates():
         **{**QUICK, "grid": 2, "check_rtols": (cc.RTOL,), "check_replicates": cc.REPLICATES},
     )
     fit = fits[1]
-    est = fit.check[fit.check["role"] == "estimate"].set_index("clutch_stiffness")["mean"]
+    rows = fit.check[fit.check["role"].str.startswith("estimate")]
+    est = rows.set_index("clutch_stiffness")["mean"]
     mine = fit.calibration.fit.set_index("clutch_stiffness")["mean"]
     np.testing.assert_array_equal(est.loc[list(QUICK_KS)], mine.loc[list(QUICK_KS)])
 
@@ -197,3 +199,15 @@ def test_plausibility_holds_the_pattern_against_the_papers_values():
     loud_quiet = list(cc.TARGETS)
     loud_quiet[cc.STIFFNESSES.index(15.44)] = -3.0
     assert "no such region exists" in cc.plausibility(_fit_with(1, 1.2, loud_quiet))
+
+
+def test_an_estimate_that_is_the_patterns_best_point_runs_once():
+    import types
+
+    p = _predictions(list(cc.TARGETS))
+    cal = types.SimpleNamespace(
+        predictions=p,
+        best_point=0,
+        evaluations=pd.DataFrame({"point": [0], "objective": [1.0]}),
+    )
+    assert cc.checked_points(cal) == {"estimate and pattern": 0}

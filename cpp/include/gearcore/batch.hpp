@@ -25,22 +25,27 @@
 namespace gearcore {
 
 enum class ReducerKind {
-    rms,           // exact RMS of a DOF's acceleration over the window (the quadrature of
-                   // Solution::acceleration_square_integral; the samples' RMS without it)
-    scaled_rms,    // rms * scale (e.g. beta_rms = I4 R3/(T_d4 R4) * rms of the driving gear)
-    peak,          // max |acceleration| over the window's samples
-    crest_factor,  // peak / RMS of the window's samples
-    kurtosis,      // Pearson kurtosis of the window's samples (NaN for a constant signal)
-    impacts,       // contact onsets (to_mode != 0) of an element inside the window with
-                   // approach speed |delta'| > threshold
-    impact_rate,   // impacts per second of window
+    rms,                  // exact RMS of a DOF's acceleration over the window (the quadrature of
+                          // Solution::acceleration_square_integral; the samples' RMS without it)
+    scaled_rms,           // rms * scale (e.g. beta_rms = I4 R3/(T_d4 R4) * rms of the driving gear)
+    peak,                 // max |acceleration| over the window's samples
+    crest_factor,         // peak / RMS of the window's samples
+    kurtosis,             // Pearson kurtosis of the window's samples (NaN for a constant signal)
+    impacts,              // contact onsets (to_mode != 0) of an element inside the window with
+                          // approach speed |delta'| > threshold
+    impact_rate,          // impacts per second of window
+    impact_energy_rate,   // scale * sum of the impacts' approach speed squared, per
+                          // second (scale = m_eff / 2: approach kinetic energy, W)
+    impact_impulse_rate,  // scale * sum of the impacts' approach speeds, per second
+                          // (scale = m_eff: approach momentum per second, N or N m)
     free_flight_fraction,  // share of the window the element spends in mode 0, integrated
                            // exactly between its located events
 };
 
 // One number computed from a variant's Solution. `target` is a DOF name (rms, scaled_rms,
 // peak, crest_factor, kurtosis) or an element name (impacts, impact_rate,
-// free_flight_fraction), resolved in each variant's model.
+// impact_energy_rate, impact_impulse_rate, free_flight_fraction), resolved in each
+// variant's model.
 struct Reducer {
     ReducerKind kind = ReducerKind::rms;
     std::string target;
@@ -49,8 +54,8 @@ struct Reducer {
     bool whole_run = true;
     double t_from = 0.0;
     double t_to = 0.0;
-    double threshold = 0.0;  // impacts, impact_rate: minimum approach speed
-    double scale = 1.0;      // scaled_rms
+    double threshold = 0.0;  // impacts and their rates: minimum approach speed
+    double scale = 1.0;      // scaled_rms, impact_energy_rate, impact_impulse_rate
 };
 
 // First and last sample of a reducer's window in `sol`; throws std::invalid_argument for

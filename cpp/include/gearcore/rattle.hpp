@@ -23,15 +23,27 @@ double rattle_index(double loose_rms, double reference_rms);
 // Contact onsets and free flight of one element over [t_from, t_to] from its located
 // events (arrays of n events: time, element, mode entered, delta' there): impacts are
 // entries into contact faster than `threshold`; free time integrates mode 0 exactly
-// between events, starting from `mode_at_start` (the element's mode at t_from).
+// between events, starting from `mode_at_start` (the element's mode at t_from). Over the
+// impacts counted, the sums of the approach speed |delta'| and of its square: times the
+// contact's effective mass (contact_effective_mass) they are the approach momentum and
+// twice the approach kinetic energy.
 struct ContactSummary {
     long impacts = 0;
     double free_time = 0.0;
     double span = 0.0;
+    double approach_speed_sum = 0.0;
+    double approach_speed_square_sum = 0.0;
 };
 ContactSummary contact_summary(const double* t, const int* element, const int* to_mode,
                                const double* rate, long n, int which, int mode_at_start,
                                double t_from, double t_to, double threshold);
+
+// The mass (kg, or kg m^2 for unit arms) that an impact of element `element` stops along
+// its deflection delta = sum coef_i q_i: 1 / sum over its free DOFs of c_d^2 / m_d, with
+// c_d the sum of the element's coefficients on DOF d and m_d its inertia (a prescribed
+// DOF is infinitely heavy). Infinite if every DOF is prescribed. Throws
+// std::out_of_range for an element index outside the model.
+double contact_effective_mass(const Model& model, int element);
 
 // The drag torque (N m or N) on DOF `dof` at the nominal speeds: the sum over the drag
 // elements acting on it of |c f(delta'_nominal)|, c its coefficient. Throws

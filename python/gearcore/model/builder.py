@@ -1153,6 +1153,32 @@ class Model:
         """
         return float(_core.nominal_drag_torque(self._core, dof))
 
+    def contact_effective_mass(self, element: str) -> float:
+        """The mass an impact of ``element`` stops along its deflection
+        ``delta = sum(arm_i q_i)``: ``1 / sum(arm_d² / m_d)`` over its free DOFs (a
+        prescribed DOF is infinitely heavy). ``½ m_eff v²`` is an impact's approach
+        kinetic energy, ``m_eff v`` its approach momentum.
+
+        Parameters
+        ----------
+        element : str
+            An element name (a clearance or mesh).
+
+        Returns
+        -------
+        float
+            kg with arms in metres (a gear mesh: the line of action), kg m² with unit
+            arms; ``inf`` if every DOF of the element is prescribed.
+
+        Raises
+        ------
+        ValueError
+            If ``element`` is unknown.
+        """
+        if element not in self.elements:
+            raise ValueError(f"unknown element {element!r} (known: {self.elements})")
+        return float(_core.contact_effective_mass(self._core, element))
+
     def inertia(self, dof: str) -> float:
         """Inertia (kg m²) or mass (kg) of ``dof``.
 

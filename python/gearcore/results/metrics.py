@@ -56,6 +56,15 @@ class RattleMetrics:
         ``impacts`` over the window length, 1/s.
     free_flight_fraction : float
         Share of the window with the mesh out of contact, 0 to 1.
+    impact_energy_per_s : float
+        Approach kinetic energy ``½ m_eff v²`` of the impacts counted, summed per second
+        of window, W (:meth:`gearcore.Model.contact_effective_mass`; v the approach
+        speed on the line of action). What a restitution ``e`` dissipates is
+        ``(1 - e²)`` of it.
+    impact_impulse_per_s : float
+        Approach momentum ``m_eff v`` of the impacts counted, summed per second, N (N m
+        with unit arms): the mean force of the impacts were they plastic; an elastic
+        impact's impulse is twice it.
     drag_torque : float
         T_d4 used, N m.
     threshold_acceleration : float
@@ -74,6 +83,8 @@ class RattleMetrics:
     impacts: int  #: contact onsets faster than impact_speed in the window
     impacts_per_s: float
     free_flight_fraction: float  #: share of the window with the mesh out of contact
+    impact_energy_per_s: float  #: approach kinetic energy of the impacts per second, W
+    impact_impulse_per_s: float  #: approach momentum of the impacts per second, N
     drag_torque: float  #: T_d4 used, N m
     threshold_acceleration: float  #: driving-gear acceleration at beta = 1, rad/s²
     window: tuple[float, float]  #: (t_from, t_to) actually used, s
@@ -172,17 +183,18 @@ def rattle(
     ref_rms = sol.rms(reference, window=(t_from, t_to))
     rattle_index = _core.rattle_index(sol.rms(loose_gear, window=(t_from, t_to)), ref_rms)
 
-    impacts, free, span = sol.contact_summary(
-        mesh, window=(t_from, t_to), impact_speed=impact_speed
-    )
+    c = sol.contact_summary(mesh, window=(t_from, t_to), impact_speed=impact_speed)
+    m_eff = model.contact_effective_mass(mesh)
     l_beta = _core.rattle_level(beta_rms)
     return RattleMetrics(
         beta_rms=beta_rms,
         l_beta=l_beta,
         rattle_index=rattle_index,
-        impacts=impacts,
-        impacts_per_s=impacts / span,
-        free_flight_fraction=float(free / span),
+        impacts=c.impacts,
+        impacts_per_s=c.impacts / c.span,
+        free_flight_fraction=float(c.free_time / c.span),
+        impact_energy_per_s=0.5 * m_eff * c.approach_speed_square_sum / c.span,
+        impact_impulse_per_s=m_eff * c.approach_speed_sum / c.span,
         drag_torque=td,
         threshold_acceleration=1.0 / gain,
         window=(t_from, t_to),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -25,6 +25,17 @@ _UNITS = {
     },
     "translational": {"position": "m", "velocity": "m/s", "acceleration": "m/s²", "reaction": "N"},
 }
+
+
+class ContactSummary(NamedTuple):
+    """Impacts and free flight of a contact element over a window
+    (:meth:`Solution.contact_summary`)."""
+
+    impacts: int  #: contact onsets faster than the impact speed
+    free_time: float  #: time out of contact, s
+    span: float  #: the window's length, s
+    approach_speed_sum: float  #: sum of the impacts' |δ'| (m/s or rad/s)
+    approach_speed_square_sum: float  #: sum of the impacts' δ'²
 
 
 class Solution:
@@ -326,9 +337,10 @@ class Solution:
 
     def contact_summary(
         self, element: str, *, window: Sequence[float] | None = None, impact_speed: float = 0.0
-    ) -> tuple[int, float, float]:
+    ) -> ContactSummary:
         """Impacts and free flight of a contact element over ``window``, from its located
-        events (the rule the sweep's ``impacts`` and ``free_flight`` reducers apply).
+        events (the rule the sweep's ``impacts``, ``impact_rate``, ``impact_energy_rate``,
+        ``impact_impulse_rate`` and ``free_flight`` reducers apply).
 
         Parameters
         ----------
@@ -341,9 +353,10 @@ class Solution:
 
         Returns
         -------
-        tuple of (int, float, float)
-            The impacts, the time spent free (mode 0, integrated exactly between the
-            events, s) and the window's span (s).
+        ContactSummary
+            ``impacts``, ``free_time`` (mode 0, integrated exactly between the events, s),
+            ``span`` (the window's, s), and over the impacts counted
+            ``approach_speed_sum`` (of ``|δ'|``) and ``approach_speed_square_sum``.
 
         Raises
         ------
@@ -354,7 +367,7 @@ class Solution:
         t = self.t[s]
         first = int(self.mode(element)[s][0])
         ev = self._raw.event_table
-        impacts, free, span = _core.contact_summary(
+        impacts, free, span, speeds, squares = _core.contact_summary(
             ev["t"],
             ev["element"],
             ev["to_mode"],
@@ -365,7 +378,7 @@ class Solution:
             float(t[-1]),
             float(impact_speed),
         )
-        return int(impacts), float(free), float(span)
+        return ContactSummary(int(impacts), float(free), float(span), float(speeds), float(squares))
 
     def contact(self, element: str) -> np.ndarray:
         """Contact state per sample: +1 positive flank, -1 negative flank, 0 free.

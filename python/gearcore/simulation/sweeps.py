@@ -216,6 +216,8 @@ class _Rattle(_Spec):
             ("impacts", self.mesh, w, v),
             ("impact_rate", self.mesh, w, v),
             ("free_flight_fraction", self.mesh, w, 0.0),
+            ("impact_energy_rate", self.mesh, w, v),
+            ("impact_impulse_rate", self.mesh, w, v),
         ]
 
     def columns(self):
@@ -228,6 +230,8 @@ class _Rattle(_Spec):
             "free_flight_fraction",
             "drag_torque",
             "threshold_acceleration",
+            "impact_energy_per_s",
+            "impact_impulse_per_s",
         )
 
     def default_prefix(self):
@@ -265,18 +269,20 @@ class _Rattle(_Spec):
 
     def prepare(self, model):
         gain, td = self.gain(model)
-        return [gain] + [math.nan] * 5, (gain, td)
+        m_eff = model.contact_effective_mass(self.mesh)
+        return [gain] + [math.nan] * 5 + [0.5 * m_eff, m_eff], (gain, td)
 
     def finish(self, values, context):
         # The arithmetic of gearcore.results.metrics.rattle, on the same numbers.
-        beta_rms, loose, ref, n, rate, free = values
+        beta_rms, loose, ref, n, rate, free, energy, impulse = values
         gain, td = context
         if not math.isfinite(beta_rms):
             l_beta = ri = math.nan
         else:
             l_beta = _core.rattle_level(beta_rms)
             ri = _core.rattle_index(loose, ref)
-        return [beta_rms, l_beta, ri, int(n) if math.isfinite(n) else n, rate, free, td, 1.0 / gain]
+        count = int(n) if math.isfinite(n) else n
+        return [beta_rms, l_beta, ri, count, rate, free, td, 1.0 / gain, energy, impulse]
 
 
 def _window(window: Window, what: str) -> Window:
@@ -479,7 +485,8 @@ def rattle(
     """The rattle criteria of :func:`gearcore.results.metrics.rattle` (same arguments), per
     variant: columns ``beta_rms``, ``l_beta``, ``rattle_index``, ``impacts``,
     ``impacts_per_s``, ``free_flight_fraction``, ``drag_torque``,
-    ``threshold_acceleration`` (prefixed ``<key>.`` when given in a dict). The gain
+    ``threshold_acceleration``, ``impact_energy_per_s``, ``impact_impulse_per_s``
+    (prefixed ``<key>.`` when given in a dict). The gain
     ``I4 R3/(T_d4 R4)`` comes from each variant's own model, so sweeping the drag, the
     radii or the inertia moves it too.
 

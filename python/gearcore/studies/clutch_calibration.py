@@ -347,13 +347,17 @@ def checked_points(cal: Calibration) -> dict[str, int]:
     Returns
     -------
     dict
-        Role (``"estimate"``, ``"pattern"``) -> point.
+        Role (``"estimate"``, ``"pattern"``, or ``"estimate and pattern"`` when they are
+        one point) -> point.
     """
     roles = {"estimate": cal.best_point}
     pat = pattern(cal.predictions)
     holds = cal.evaluations[cal.evaluations["point"].isin(pat.loc[pat["holds"], "point"])]
     if len(holds):
-        roles["pattern"] = int(holds.loc[holds["objective"].idxmin(), "point"])
+        best = int(holds.loc[holds["objective"].idxmin(), "point"])
+        if best == cal.best_point:  # one point, run once
+            return {"estimate and pattern": best}
+        roles["pattern"] = best
     return roles
 
 
@@ -522,7 +526,7 @@ def plausibility(fit: OrderFit) -> str:
 
 def _check_summary(table: pandas.DataFrame) -> str:
     """The check of the pattern's point in a clause: at how many tolerances it holds."""
-    g = table[table["role"] == "pattern"] if len(table) else table
+    g = table[table["role"].str.contains("pattern")] if len(table) else table
     if not len(g):
         return ""
     by_mean = by_ci = 0

@@ -18,7 +18,9 @@ over :data:`REPLICATES` perturbed replicates (a rattling driveline is chaotic):
   gear never decelerates faster than drag decelerates the loose gear, so the loose gear
   cannot leave its flank, whatever the waveform. A sufficient condition for quiet.
 * impacts per second faster than 1 mm/s on the line of action, and the share of the time
-  in free flight: what rattles, counted.
+  in free flight: what rattles, counted; and the impacts' approach kinetic energy
+  ``½ m_eff v²`` and momentum ``m_eff v`` per second (``m_eff`` the mesh's effective mass
+  on the line of action): how hard it rattles.
 
 The map's lines: ``L_beta = 0``; the *friction floor*, the L_beta of the friction square
 wave alone, ``beta_f = T_f / (J2e a_th)`` (``T_f`` the pre-damper's friction torque,
@@ -107,6 +109,8 @@ CRITERIA = {
     "input_peak_acceleration": "peak",
     "impacts_per_s": "rattle.impacts_per_s",
     "free_flight_fraction": "rattle.free_flight_fraction",
+    "impact_energy_per_s": "rattle.impact_energy_per_s",
+    "impact_impulse_per_s": "rattle.impact_impulse_per_s",
 }
 
 
@@ -242,8 +246,10 @@ def run(
         One row per (reading, k_t, acceleration): ``reading``, ``hysteresis_reading``,
         ``k_t_nm_per_deg``, ``acceleration_rad_s2``, ``replicates`` (runs that
         succeeded), and the mean with ``_ci_low``/``_ci_high`` (95 %) of ``l_beta_db``
-        (dB), ``beta_rms``, ``beta_peak`` (dimensionless), ``impacts_per_s`` (1/s) and
-        ``free_flight_fraction``; ``quiet_by_l_beta``, ``quiet_by_beta_peak``,
+        (dB), ``beta_rms``, ``beta_peak`` (dimensionless), ``impacts_per_s`` (1/s),
+        ``free_flight_fraction``, ``impact_energy_per_s`` (W: the impacts' approach
+        kinetic energy per second) and ``impact_impulse_per_s`` (N: their approach
+        momentum per second, on the line of action); ``quiet_by_l_beta``, ``quiet_by_beta_peak``,
         ``quiet_by_impacts`` (the interval's upper end below 0 dB, below 1, below
         :data:`IMPACT_RATE`). ``attrs`` holds ``friction_floor`` (per reading),
         ``resonances``, ``limits`` (:func:`quiet_limits`) and ``tolerance`` (the check:
