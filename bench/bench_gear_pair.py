@@ -68,12 +68,8 @@ def scipy_rhs(model):
     cc = mesh["damping"] / wave.mean
     half = 0.5 * mesh["backlash"]
     slope = par("motor_slip")["viscous"]
-    t_motor = next(
-        kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "motor_torque"
-    )
-    t_load = next(
-        kw["mean"] for mth, a, kw in model._calls if mth == "add_load" and a[0] == "load_torque"
-    )
+    t_motor = model.spec("motor_torque").mean
+    t_load = model.spec("load_torque").mean
 
     def rhs(t, y):
         dm, dp, dg, dl, yp, yg, vm, vp, vg, vl, vyp, vyg = y
@@ -111,14 +107,8 @@ def scipy_rhs(model):
 
 
 def initial_deviation(model):
-    pos = {
-        method_args[0]: kw.get("position")
-        for method, method_args, kw in model._calls
-        if method == "set_initial"
-    }
-    return [
-        pos.get(n) or 0.0 for n in ("motor", "pinion", "gear", "load", "pinion_y", "gear_y")
-    ] + [0.0] * 6
+    """The deviation state gearcore starts from (the static equilibrium under the load)."""
+    return list(gc._core.initial_deviation_state(model._core, 0.0))
 
 
 def test_gear_pair_work_precision_against_solve_ivp():

@@ -23,6 +23,9 @@ APT_PACKAGES=(g++ make cmake ninja-build python3-dev python3-venv libeigen3-dev
 PY_BUILD=("scikit-build-core>=0.11" "pybind11>=2.11,<4" "cmake>=3.21" "ninja")
 PY_RUNTIME=("numpy>=1.23.2" "scipy>=1.9.2" "pandas>=1.5" "matplotlib>=3.6" "tqdm>=4.60")
 PY_TEST=("pytest>=7" "hypothesis>=6.80" "pytest-benchmark>=4" "dask[distributed]")
+# The benchmarks' performance anchor (bench/peer_numba.py), for `bench` only: not a runtime
+# or test dependency. numbalsoda ships an sdist only (built here with the g++ above).
+PY_BENCH=("numba>=0.59" "numbalsoda>=0.3.4")
 # Pinned exactly: another formatter version formats differently and CI would flip; mypy
 # also serves tests/test_typing.py (stubtest).
 PY_LINT=("ruff==0.17.8" "clang-format==23.1.5" "codespell==2.4.3" "mypy==2.5.0" "pre-commit>=3")
@@ -96,6 +99,9 @@ case "$cmd" in
     ;;
   bench)
     build
+    "$VENV/bin/python" -c "import numba, numbalsoda" 2>/dev/null \
+      || { log "installing the bench dependencies: ${PY_BENCH[*]}"
+           "$VENV/bin/python" -m pip install -q "${PY_BENCH[@]}"; }
     MPLBACKEND=Agg "$VENV/bin/python" -m pytest bench -q "$@"
     ;;
   lint)
