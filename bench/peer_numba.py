@@ -152,12 +152,10 @@ def rattle_summary(raw: np.ndarray) -> np.ndarray:
     )
     gain = gc._core.rattle_gain(5e-4, presets.R_INPUT, drag, presets.R_LOOSE)
     level = gc._core.rattle_level(gain * raw[2])
-    return np.array(
-        [raw[0], raw[1], raw[2], gc._core.rattle_index(raw[2], raw[3]), level, raw[4]]
-    )
+    return np.array([raw[0], raw[1], raw[2], gc._core.rattle_index(raw[2], raw[3]), level, raw[4]])
 
 
-@njit(cache=True, parallel=True)
+@njit(parallel=True)  # no cache: it holds the cfunc's address
 def rattle_sweep_prange(solver, params, t_eval, rtol, atol, t_from):
     """Every row of ``params`` (a variant) integrated by numbalsoda inside numba's
     ``prange`` (threads, numba.set_num_threads), statistics per variant.
@@ -201,7 +199,7 @@ def gear_pair_params(model) -> np.ndarray:
     assert not mesh["defects"], "the peer writes out the healthy mesh only"
     wave = mesh["stiffness"]
     p = np.empty(N_GEAR)
-    p[JM:MG + 1] = [model.inertia(n) for n in GEAR_DOFS]
+    p[JM : MG + 1] = [model.inertia(n) for n in GEAR_DOFS]
     p[WM], p[WP] = model.nominal_speed("motor"), model.nominal_speed("pinion")
     p[K1], p[C1] = par("shaft_1")["stiffness"], par("shaft_1")["damping"]
     p[K2], p[C2] = par("shaft_2")["stiffness"], par("shaft_2")["damping"]
@@ -253,14 +251,14 @@ GEAR_PTR = gear_pair_rhs.address
 SOLVERS = ("LSODA", "DOP853", "DOP853 capped")
 
 
-def integrate(ptr, y0, t_eval, params, solver, rtol, atol, max_step=0.0):
+def integrate(ptr, y0, t_eval, params, solver, rtol, atol, max_step=0.0, mxstep=100_000_000):
     """numbalsoda on [t_eval[0], t_eval[-1]], output at t_eval: (y (n, neq), success).
     "DOP853 capped" is numbalsoda's solve_ivp (DOP853 with max_step)."""
     y0 = np.ascontiguousarray(y0, dtype=float)
     if solver == "LSODA":
-        return lsoda(ptr, y0, t_eval, params, rtol, atol, 100_000_000)
+        return lsoda(ptr, y0, t_eval, params, rtol, atol, mxstep)
     if solver == "DOP853":
-        return dop853(ptr, y0, t_eval, params, rtol, atol, 100_000_000)
+        return dop853(ptr, y0, t_eval, params, rtol, atol, mxstep)
     if solver == "DOP853 capped":
         span = np.array([t_eval[0], t_eval[-1]])
         r = nb_solve_ivp(
