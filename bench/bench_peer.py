@@ -292,7 +292,7 @@ def plot_work_precision(curves, title, path):
     fig, ax = plt.subplots(figsize=(7, 5))
     styles = {"gearcore": "o-", "peer": "s--", "scipy": "^:"}
     for name, c in curves.items():
-        pts = sorted(c, key=lambda q: q[1])
+        pts = sorted(c, key=lambda q: -q[2])  # in rtol order, loosest first
         if not pts:
             continue
         ax.loglog([q[1] for q in pts], [q[0] for q in pts], styles[name.split()[0]], label=name)
@@ -342,7 +342,7 @@ def test_r2_statistics_per_simulated_second():
     alt, alt_se = block_stats(t_eval, tight, p)
 
     contenders = {}
-    for rtol in (1e-5, 1e-6, 1e-7, 1e-8):
+    for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8):
         for method in ("bdf", "adams"):
             contenders[(f"gearcore {method}", rtol)] = lambda r=rtol, m=method: gc.simulate(
                 model, t_end=T_R2, dt=DT, rtol=r, method=m, exact_rms=False
@@ -352,7 +352,7 @@ def test_r2_statistics_per_simulated_second():
         model, t_end=T_R2, dt=DT, rtol=1e-8
     )
     for solver in ("LSODA", "DOP853"):
-        for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+        for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
 
             def run(s=solver, r=rtol):
                 y, ok = peer.integrate(
@@ -562,10 +562,14 @@ def test_sweep_of_r2_variants_on_2_cores():
         jobs = [(solver, q, t_eval, rtol_peer, rtol_peer * ATOL_RATIO, WINDOW[0]) for q in params]
         return np.array(pool.map(peer.rattle_variant, jobs, chunksize=4))
 
-    def prange_run(solver):
-        stats, ok = peer.rattle_sweep_prange(
-            solver, params, t_eval, rtol_peer, rtol_peer * ATOL_RATIO, WINDOW[0]
-        )
+    def prange_run(solver, threads=2):
+        peer.set_threads(threads)
+        try:
+            stats, ok = peer.rattle_sweep_prange(
+                solver, params, t_eval, rtol_peer, rtol_peer * ATOL_RATIO, WINDOW[0]
+            )
+        finally:
+            peer.set_threads(2)
         assert ok.all()
         return stats
 
@@ -583,6 +587,7 @@ def test_sweep_of_r2_variants_on_2_cores():
         f"peer DOP853 rtol {rtol_peer:.0e}, 2-process pool": lambda: pool_run("DOP853"),
         f"peer LSODA rtol {rtol_peer:.0e}, prange 2 threads": lambda: prange_run(0),
         f"peer DOP853 rtol {rtol_peer:.0e}, prange 2 threads": lambda: prange_run(1),
+        f"peer DOP853 rtol {rtol_peer:.0e}, prange 1 thread": lambda: prange_run(1, 1),
     }
     try:
         med, out = race(contenders, max(3, REPEATS - 2))
@@ -601,7 +606,7 @@ def test_sweep_of_r2_variants_on_2_cores():
     assert abs(free_gc - free_peer) < 0.05, (free_gc, free_peer)
 
     per = {k: v / VARIANTS for k, v in med.items()}
-    peer_keys = [k for k in per if k.startswith("peer")]
+    peer_keys = [k for k in per if k.startswith("peer") and "1 thread" not in k]
     best_peer = min(peer_keys, key=lambda k: per[k])
     lines = [
         f"## Sweep of R2 variants on 2 cores ({VARIANTS} variants, mesh damping 180–220 N s/m, "
@@ -609,7 +614,10 @@ def test_sweep_of_r2_variants_on_2_cores():
         "",
         f"The peer at rtol {rtol_peer:.0e} (its loosest with equal statistics on R2, both "
         "methods), statistics from its samples; gearcore computes its metrics itself (exact "
-        f"RMS). Mean free-flight fraction: gearcore {free_gc:.3f}, peer {free_peer:.3f}.",
+        f"RMS). Mean free-flight fraction: gearcore {free_gc:.3f}, peer {free_peer:.3f}. "
+        f"Load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores: where it is above "
+        "the core count, 2 threads cannot gain over 1 and the 2-core comparison is a "
+        "1-core one; the ratios between the rows still hold.",
         "",
         "| run | ms per variant | variants/s | time / best peer |",
         "|---|---|---|---|",
