@@ -679,10 +679,21 @@ def write_report():
         *[f"| {c} | {g} | {p} | {h} | **{r:.1f}** |" for c, g, p, h, r in SUMMARY],
         "",
         "For R1 and the gear pair the row is gearcore's most favourable point of its "
-        "curve; every point is in the tables below. DESIGN.md §5's target is ≤ 0.67 "
+        "curve; every point is in the tables of bench/results/peer.md. DESIGN.md §5's "
+        "target is ≤ 0.67 "
         "(gearcore 1.5× faster).",
         "",
+    ]
+    # The summary alone, which the README quotes (tools/quoted.py, "repo:" passages).
+    start = lines.index("## Summary: gearcore time / peer time (> 1: gearcore slower)")
+    summary = [
+        f"gearcore time / numba + numbalsoda time (> 1: gearcore slower), "
+        f"{time.strftime('%Y-%m-%d', time.gmtime())}, commit {commit}, load average "
+        f"{LOAD[0][0]:.1f}–{LOAD[-1][0]:.1f} on {os.cpu_count()} cores "
+        "(bench/results/peer.md has every point):",
+        *lines[start + 1 :],
     ]
     lines += [REPORT[k] + "\n" for k in sorted(REPORT)]
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / "peer.md").write_text("\n".join(lines))
+    (RESULTS / "peer_summary.md").write_text("\n".join(summary))

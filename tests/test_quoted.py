@@ -55,3 +55,17 @@ def test_check_fails_on_a_drifted_passage_and_update_repairs_it(tmp_path, capsys
     assert quoted.main(["update", *args]) == 0
     assert "19.8 %" in readme.read_text() and "20.0" not in readme.read_text()
     assert quoted.main(["check", *args]) == 0
+
+
+def test_repo_passages_quote_the_committed_benchmark_summary():
+    """`repo:` passages read the repository's file: the peer benchmark's summary, which
+    bench/bench_peer.py writes; the README must match it as committed."""
+    quoted = _tool()
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    found = dict(quoted.passages(readme))
+    name = "repo:bench/results/peer_summary.md"
+    assert name in found
+    text = (ROOT / "bench" / "results" / "peer_summary.md").read_text(encoding="utf-8")
+    assert found[name] == (text if text.endswith("\n") else text + "\n")
+    assert quoted.source(ROOT / "out", name) == ROOT / "bench" / "results" / "peer_summary.md"
+    assert quoted.source(ROOT / "out", "rack/x.md") == ROOT / "out" / "rack" / "x.md"

@@ -7,6 +7,9 @@ relative to the main job's output folder:
     ...the file's text, verbatim...
     <!-- /quoted -->
 
+A name starting ``repo:`` is a file in the repository instead (``repo:bench/results/
+peer_summary.md``: what a benchmark wrote and was committed with), read from there.
+
     python tools/quoted.py check OUT [README.md]    fail if a passage differs from OUT/<file>
     python tools/quoted.py update OUT [README.md]   rewrite the passages from OUT
 
@@ -29,11 +32,16 @@ def passages(readme: str) -> list[tuple[str, str]]:
     return [(m["file"], m["text"]) for m in PATTERN.finditer(readme)]
 
 
+def source(out: Path, name: str) -> Path:
+    """The file a passage quotes: ``repo:<path>`` in the repository, else in ``out``."""
+    return ROOT / name[len("repo:") :] if name.startswith("repo:") else out / name
+
+
 def updated(readme: str, out: Path) -> str:
     """The README with every passage replaced by its file's current text."""
 
     def fill(m: re.Match) -> str:
-        text = (out / m["file"]).read_text(encoding="utf-8")
+        text = source(out, m["file"]).read_text(encoding="utf-8")
         if not text.endswith("\n"):
             text += "\n"
         return f"<!-- quoted: {m['file']} -->\n{text}<!-- /quoted -->"
