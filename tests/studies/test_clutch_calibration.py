@@ -211,3 +211,20 @@ def test_an_estimate_that_is_the_patterns_best_point_runs_once():
         evaluations=pd.DataFrame({"point": [0], "objective": [1.0]}),
     )
     assert cc.checked_points(cal) == {"estimate and pattern": 0}
+
+
+def test_table_i_arithmetic():
+    t = cc.table_i_arithmetic().set_index("k_t_nm_per_deg")
+    assert list(t.index) == sorted(cc.PAPER_TABLE_I_RESULTS)
+    assert t.loc[15.44, "beta_over_ri"] == pytest.approx(2.16 / 18.22, rel=1e-15)
+    assert t.loc[0.2, "l_beta_from_beta_db"] == pytest.approx(
+        20 * math.log10(math.sqrt(2) * 0.34), rel=1e-15
+    )
+    # The L_beta printed at 0.3 N m/deg implies beta_rms 0.370, not the 0.36 printed.
+    assert t.loc[0.3, "beta_from_l_beta"] == pytest.approx(
+        10 ** (-5.63 / 20) / math.sqrt(2), rel=1e-15
+    )
+    assert round(t.loc[0.3, "beta_from_l_beta"], 3) == 0.370
+    text = "\n".join(cc._arithmetic_lines())
+    assert "0.105–0.122" in text and "5.6×" in text
+    assert "largest at 0.3 N m/deg" in text

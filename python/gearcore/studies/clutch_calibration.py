@@ -67,6 +67,7 @@ __all__ = [
     "plausibility",
     "report",
     "run",
+    "table_i_arithmetic",
 ]
 
 #: The unknowns' bounds (all searched on a log scale).
@@ -524,6 +525,78 @@ def plausibility(fit: OrderFit) -> str:
     )
 
 
+def table_i_arithmetic() -> pandas.DataFrame:
+    """Table I read arithmetically: per row, ``beta_rms / RI`` and the L_beta its
+    ``beta_rms`` gives, ``20 log10(√2 beta_rms)``, against the paper's L_beta; and the
+    ``beta_rms`` the paper's L_beta implies.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per k_t (N m/deg, ascending): ``ri``, ``beta_rms``, ``l_beta_db`` (the
+        paper's), ``beta_over_ri``, ``l_beta_from_beta_db``, ``l_beta_difference_db``
+        (paper − from beta) and ``beta_from_l_beta``.
+    """
+    import pandas as pd
+
+    rows = []
+    for k in STIFFNESSES:
+        ri, beta, l_beta = PAPER_TABLE_I_RESULTS[k]
+        from_beta = 20 * math.log10(math.sqrt(2) * beta)
+        rows.append(
+            {
+                "k_t_nm_per_deg": k,
+                "ri": ri,
+                "beta_rms": beta,
+                "l_beta_db": l_beta,
+                "beta_over_ri": beta / ri,
+                "l_beta_from_beta_db": from_beta,
+                "l_beta_difference_db": l_beta - from_beta,
+                "beta_from_l_beta": 10 ** (l_beta / 20) / math.sqrt(2),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def _arithmetic_lines() -> list[str]:
+    """Table I's internal arithmetic as a report section, every number computed."""
+    t = table_i_arithmetic()
+    ratio = t["beta_over_ri"]
+    loud, quiet = t[t["k_t_nm_per_deg"] >= 0.5], t[t["k_t_nm_per_deg"] <= 0.4]
+    spread = (ratio.max() - ratio.min()) / ratio.mean()
+    worst = t.loc[t["l_beta_difference_db"].abs().idxmax()]
+    lines = [
+        "## Table I, read arithmetically",
+        "",
+        "| k_t (N m/deg) | RI | β_rms | L_beta (dB) | β_rms / RI | 20 log10(√2 β_rms) (dB) | "
+        "difference (dB) |",
+        "|---|---|---|---|---|---|---|",
+        *(
+            f"| {r.k_t_nm_per_deg:g} | {r.ri:g} | {r.beta_rms:g} | {r.l_beta_db:g} | "
+            f"{r.beta_over_ri:.4f} | {r.l_beta_from_beta_db:.2f} | "
+            f"{r.l_beta_difference_db:+.2f} |"
+            for r in t.itertuples()
+        ),
+        "",
+        f"β_rms / RI stays within {ratio.min():.3f}–{ratio.max():.3f} (±{50 * spread:.0f} % "
+        f"about {ratio.mean():.3f}) over all ten rows, while RI changes "
+        f"{loud['ri'].mean() / quiet['ri'].mean():.1f}× between the rattling rows (k_t ≥ 0.5) "
+        "and the quiet ones (k_t ≤ 0.4). β_rms is the input gear's acceleration over the "
+        "threshold; the loose gear's acceleration, dominated by impacts when it rattles "
+        "and by the drag when it does not, would not keep a fixed ratio to it. The paper's "
+        "RI therefore reads as the input gear's acceleration over a reference that does "
+        "not change with k_t, although the paper defines it as the unloaded (loose) gear's "
+        "over the flywheel's, which is what this study and gearcore compute.",
+        "",
+        f"L_beta = 20 log10(√2 β_rms) reproduces the paper's L_beta to within "
+        f"{abs(worst.l_beta_difference_db):.2f} dB (largest at {worst.k_t_nm_per_deg:g} "
+        f"N m/deg: its {worst.l_beta_db:g} dB implies β_rms {worst.beta_from_l_beta:.3f}, "
+        f"against the {worst.beta_rms:g} printed).",
+        "",
+    ]
+    return lines
+
+
 def _check_summary(table: pandas.DataFrame) -> str:
     """The check of the pattern's point in a clause: at how many tolerances it holds."""
     g = table[table["role"].str.contains("pattern")] if len(table) else table
@@ -730,6 +803,7 @@ def report(fits: dict[int, OrderFit]) -> str:
                 "",
             ]
     lines += _physics()
+    lines += _arithmetic_lines()
     return "\n".join(lines) + "\n"
 
 
