@@ -167,3 +167,32 @@ def test_band_pass_envelope_rejects_an_interferer():
 def test_bad_input_names_the_argument(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+def test_band_rms_picks_the_tones_in_the_band_exactly():
+    """Tones on bin centres (1 s at 1 kHz: 1 Hz bins): the band's RMS is the RMS of the
+    tones inside it, A/sqrt(2) each; the whole axis gives the signal's RMS (Parseval)."""
+    from gearcore.analysis.spectrum import band_rms
+
+    fs, n = 1000.0, 1000
+    t = np.arange(n) / fs
+    x = 3.0 * np.cos(2 * np.pi * 50 * t) + 2.0 * np.sin(2 * np.pi * 120 * t + 0.3) + 0.5
+    assert band_rms(x, fs, (100.0, 200.0)) == pytest.approx(2.0 / np.sqrt(2), rel=1e-12)
+    assert band_rms(x, fs, (40.0, 130.0)) == pytest.approx(np.sqrt(4.5 + 2.0), rel=1e-12)
+    assert band_rms(x, fs, (0.0, fs / 2)) == pytest.approx(np.sqrt(np.mean(x**2)), rel=1e-12)
+    assert band_rms(x, fs, (200.0, 400.0)) == pytest.approx(0.0, abs=1e-12)
+    # Nyquist bin of an even length: its own mirror, weight 1.
+    alt = np.cos(np.pi * np.arange(n))
+    assert band_rms(alt, fs, (499.0, 500.0)) == pytest.approx(1.0, rel=1e-12)
+    two = band_rms(np.vstack([x, 2 * x]), fs, (100.0, 200.0))
+    np.testing.assert_allclose(two, [np.sqrt(2.0), 2 * np.sqrt(2.0)], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "band, match", [((300.0, 600.0), "fs/2"), ((200.0, 100.0), "f_lo < f_hi"), (3.0, "pair")]
+)
+def test_band_rms_refuses_a_band_outside_the_axis(band, match):
+    from gearcore.analysis.spectrum import band_rms
+
+    with pytest.raises(ValueError, match=match):
+        band_rms(np.ones(100), 1000.0, band)

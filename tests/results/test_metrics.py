@@ -302,3 +302,25 @@ def test_oversampled_signals_keep_their_ends():
         over.acceleration("shaft"), plain.acceleration("shaft"), rtol=0, atol=3e-3
     )
     assert np.all(np.diff(over.position("shaft")) > 0)  # the angle never runs back
+
+
+def test_band_level_of_a_prescribed_tone():
+    """A prescribed gear oscillating at 1 kHz, 1e-7 rad: tangential acceleration amplitude
+    r w² A, its level in a band holding 1 kHz is 20 log10(r w² A / sqrt 2 / 1e-6) dB; a
+    band without it reads -inf or far below."""
+    w, amp, r = 2 * math.pi * 1000.0, 1e-7, 0.045
+    m = gc.Model()
+    m.add_inertia("gear", 1e-3)
+    m.prescribe("gear", speed=10.0, harmonics=[(w, amp, 0.0)])
+    m.add_inertia("free", 1.0)
+    sol = gc.simulate(m, t_end=0.1, dt=1e-4)
+    whole = (0.0, 0.0999)  # 1000 samples: 100 whole periods, the tone on a bin centre
+    level = metrics.band_level(sol, "gear", band=(500.0, 4000.0), window=whole, radius=r)
+    expected = 20 * math.log10(r * w**2 * amp / math.sqrt(2) / 1e-6)
+    assert level == pytest.approx(expected, abs=1e-6)
+    below = metrics.band_level(sol, "gear", band=(1500.0, 4000.0), window=whole, radius=r)
+    assert below < expected - 100
+    with pytest.raises(ValueError, match="radius"):
+        metrics.band_level(sol, "gear", band=(500.0, 4000.0), radius=0.0)
+    with pytest.raises(ValueError, match="fs/2"):
+        metrics.band_level(sol, "gear", band=(500.0, 6000.0))

@@ -89,6 +89,13 @@ def test_cells_equal_a_direct_simulation(quick_map):
     s = sol.window(window)
     peak = np.max(np.abs(sol.acceleration("input")[s])) / r.threshold_acceleration
     assert cell.beta_peak == pytest.approx(peak, rel=1e-6)
+    assert cell.impact_energy_per_s == pytest.approx(r.impact_energy_per_s, abs=1e-9)
+    noise = gc.metrics.band_level(
+        sol, "loose", band=rattle_map.NOISE_BAND, window=window, radius=gc.presets.R_LOOSE
+    )
+    # The replicates' 1e-6 rad/s perturbation moves the loose gear's band level by ~2e-4 dB
+    # (measured), more than it moves the input's L_beta.
+    assert cell.noise_db == pytest.approx(noise, abs=2e-3)
 
 
 def test_quiet_limits_read_the_softest_run_of_quiet_cells():

@@ -27,7 +27,7 @@ import numpy as np
 # scipy is imported inside the functions: scipy.fft/interpolate/signal take ~1.8 s to
 # import, which `import gearcore` should not pay for a simulation-only script.
 
-__all__ = ["amplitude_spectrum", "envelope", "envelope_spectrum", "order_spectrum"]
+__all__ = ["amplitude_spectrum", "band_rms", "envelope", "envelope_spectrum", "order_spectrum"]
 
 _SCALINGS = ("amplitude", "rms")
 
@@ -67,6 +67,70 @@ def _rate(fs: Any, name: str = "fs") -> float:
     if not (math.isfinite(rate) and rate > 0.0):
         raise ValueError(f"{name} must be a positive sample rate, got {fs!r}")
     return rate
+
+
+def band_rms(x: Any, fs: float, band: tuple[float, float], *, axis: int = -1) -> Any:
+    """RMS of the part of ``x`` whose frequencies lie in ``band``, by Parseval on the
+    rectangular-window DFT: ``sqrt(sum over the bins f_lo <= f <= f_hi of |X_k|² c_k) / n``
+    with ``c_k = 2`` for the one-sided bins and 1 at DC and Nyquist.
+
+    Over the whole axis ``(0, fs/2)`` it is the RMS of ``x`` exactly. A tone on a bin
+    centre falls entirely in its bin; off a centre it leaks (rectangular window), so a
+    band edge should not cut through a tone. Samples are taken as they are: content above
+    ``fs/2`` in the sampled process has already folded into the band.
+
+    Parameters
+    ----------
+    x : array_like
+        Uniformly sampled signal(s), any unit.
+    fs : float
+        Sample rate, Hz.
+    band : (float, float)
+        ``(f_lo, f_hi)``, Hz, ``0 <= f_lo < f_hi <= fs/2``.
+    axis : int
+        The time axis (default -1).
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The band's RMS in the unit of ``x`` (an array for a multi-dimensional ``x``).
+
+    Raises
+    ------
+    ValueError
+        If ``x`` has fewer than 2 samples along ``axis`` or is not finite, ``fs`` is not a
+        positive rate, or ``band`` is not an increasing pair inside ``[0, fs/2]``.
+    """
+    from scipy import fft
+
+    arr = _array(x)
+    ax = _axis(axis, arr.ndim)
+    n = arr.shape[ax]
+    if n < 2:
+        raise ValueError(f"x needs at least 2 samples along axis {axis}, got {n}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError("x must be finite (no NaN or inf)")
+    rate = _rate(fs)
+    try:
+        f_lo, f_hi = (float(v) for v in band)
+    except (TypeError, ValueError):
+        raise ValueError(f"band must be a pair (f_lo, f_hi) in Hz, got {band!r}") from None
+    if not (0.0 <= f_lo < f_hi <= rate / 2):
+        raise ValueError(
+            f"band must satisfy 0 <= f_lo < f_hi <= fs/2 = {rate / 2:g} Hz, got {band!r}"
+        )
+    spectrum = fft.rfft(arr, axis=ax)
+    freqs = fft.rfftfreq(n, 1.0 / rate)
+    weight = np.full(freqs.shape, 2.0)
+    weight[0] = 1.0
+    if n % 2 == 0:
+        weight[-1] = 1.0  # the Nyquist bin is its own mirror
+    weight[(freqs < f_lo) | (freqs > f_hi)] = 0.0
+    shape = [1] * arr.ndim
+    shape[ax] = len(freqs)
+    power = np.sum(np.abs(spectrum) ** 2 * weight.reshape(shape), axis=ax)
+    out = np.sqrt(power) / n
+    return float(out) if np.ndim(out) == 0 else out
 
 
 def _window(window: Any, n: int) -> np.ndarray:

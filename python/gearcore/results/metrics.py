@@ -23,12 +23,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from gearcore import _core
+from gearcore import _checks, _core
 
 if TYPE_CHECKING:  # pragma: no cover
     from gearcore.results.solution import Solution
 
-__all__ = ["RattleMetrics", "harmonic_amplitude", "isolation", "rattle"]
+__all__ = ["RattleMetrics", "band_level", "harmonic_amplitude", "isolation", "rattle"]
 
 #: Contact onsets slower than this (m/s on the line of action for arms in metres, rad/s
 #: for unit arms) are grazing touches, not impacts. 1 mm/s carries ~1e-6 of the kinetic
@@ -201,6 +201,67 @@ def rattle(
         t=t,
         beta=gain * sol.acceleration(driving_gear)[s],
     )
+
+
+def band_level(
+    sol: Solution,
+    dof: str,
+    *,
+    band: Sequence[float],
+    window: Sequence[float] | None = None,
+    radius: float = 1.0,
+    reference: float = 1e-6,
+) -> float:
+    """Band-limited acceleration level of ``dof``, dB: ``20 log10(a_band / reference)``
+    with ``a_band`` the RMS of ``radius · q''`` in ``band``
+    (:func:`gearcore.spectrum.band_rms` of the output samples). A radiated-noise proxy
+    for rattle: with the gear's radius, its tangential acceleration over the band the
+    ear and the housing care about.
+
+    The output samples are exact values of the solution, not a filtered measurement:
+    content above half the sample rate folds into the band. Use it to compare runs
+    sampled alike, not as a sound pressure level.
+
+    Parameters
+    ----------
+    sol : Solution
+        A simulation with uniform output samples.
+    dof : str
+        The DOF whose acceleration is taken.
+    band : (float, float)
+        ``(f_lo, f_hi)``, Hz, within half the sample rate.
+    window : (t_from, t_to), optional
+        In s; default the whole run.
+    radius : float
+        Multiplies the acceleration (m, for a gear's tangential acceleration in m/s²;
+        default 1).
+    reference : float
+        The level's reference in the unit of ``radius · q''`` (default 1e-6: dB re
+        1 µm/s² with a radius in metres).
+
+    Returns
+    -------
+    float
+        The level, dB (``-inf`` for a signal without content in the band).
+
+    Raises
+    ------
+    ValueError
+        If ``dof`` is unknown, the samples are not uniform, ``band`` is outside
+        ``[0, fs/2]``, or ``radius`` or ``reference`` is not positive.
+    """
+    from gearcore.analysis import spectrum
+
+    radius = _checks.positive(radius, "radius")
+    reference = _checks.positive(reference, "reference")
+    s = sol.window(window)
+    t = sol.t[s]
+    steps = np.diff(t)
+    if len(t) < 2 or not np.allclose(steps, steps[0], rtol=1e-9, atol=0.0):
+        raise ValueError("band_level needs uniform output samples in the window")
+    a = radius * sol.acceleration(dof)[s]
+    value = spectrum.band_rms(a, 1.0 / float(steps[0]), (float(band[0]), float(band[1])))
+    return 20 * math.log10(value / reference) if value > 0 else -math.inf
 
 
 def harmonic_amplitude(t: Any, x: Any, frequency: float) -> float:

@@ -20,7 +20,10 @@ over :data:`REPLICATES` perturbed replicates (a rattling driveline is chaotic):
 * impacts per second faster than 1 mm/s on the line of action, and the share of the time
   in free flight: what rattles, counted; and the impacts' approach kinetic energy
   ``½ m_eff v²`` and momentum ``m_eff v`` per second (``m_eff`` the mesh's effective mass
-  on the line of action): how hard it rattles.
+  on the line of action): how hard it rattles;
+* a radiated-noise proxy, ``noise_db``: the loose gear's tangential acceleration level in
+  :data:`NOISE_BAND` (dB re 1 µm/s², :func:`gearcore.metrics.band_level`) — for
+  comparing cells sampled alike, not a sound pressure level.
 
 The map's lines: ``L_beta = 0``; the *friction floor*, the L_beta of the friction square
 wave alone, ``beta_f = T_f / (J2e a_th)`` (``T_f`` the pre-damper's friction torque,
@@ -32,6 +35,7 @@ soft the spring; ``beta_peak = 1``; and the idle-stage stiffnesses at which engi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
@@ -41,6 +45,7 @@ import numpy as np
 
 from gearcore import presets, units
 from gearcore.dynamics import driveline
+from gearcore.results import metrics
 from gearcore.simulation import perturb, sweeps
 from gearcore.simulation.ensembles import ensemble
 from gearcore.studies.clutch_stiffness import MESH
@@ -111,7 +116,30 @@ CRITERIA = {
     "free_flight_fraction": "rattle.free_flight_fraction",
     "impact_energy_per_s": "rattle.impact_energy_per_s",
     "impact_impulse_per_s": "rattle.impact_impulse_per_s",
+    "noise_db": "noise",
 }
+#: The radiated-noise proxy: the loose gear's tangential acceleration level in this band,
+#: Hz (rattle is heard between about 500 Hz and 5 kHz; the top edge stays at 0.4 of the
+#: 10 kHz output rate), dB re NOISE_REFERENCE m/s².
+NOISE_BAND = (500.0, 4000.0)
+NOISE_REFERENCE = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class _NoiseLevel:
+    """The map's noise proxy for one run (module level: it pickles)."""
+
+    window: tuple[float, float]
+
+    def __call__(self, sol: Any) -> float:
+        return metrics.band_level(
+            sol,
+            "loose",
+            band=NOISE_BAND,
+            window=self.window,
+            radius=presets.R_LOOSE,
+            reference=NOISE_REFERENCE,
+        )
 
 
 def _model(reading: str, hysteresis_reading: str, k_t_nm_per_deg: float, acceleration: float):
@@ -248,8 +276,9 @@ def run(
         succeeded), and the mean with ``_ci_low``/``_ci_high`` (95 %) of ``l_beta_db``
         (dB), ``beta_rms``, ``beta_peak`` (dimensionless), ``impacts_per_s`` (1/s),
         ``free_flight_fraction``, ``impact_energy_per_s`` (W: the impacts' approach
-        kinetic energy per second) and ``impact_impulse_per_s`` (N: their approach
-        momentum per second, on the line of action); ``quiet_by_l_beta``, ``quiet_by_beta_peak``,
+        kinetic energy per second), ``impact_impulse_per_s`` (N: their approach
+        momentum per second, on the line of action) and ``noise_db`` (dB, the noise
+        proxy); ``quiet_by_l_beta``, ``quiet_by_beta_peak``,
         ``quiet_by_impacts`` (the interval's upper end below 0 dB, below 1, below
         :data:`IMPACT_RATE`). ``attrs`` holds ``friction_floor`` (per reading),
         ``resonances``, ``limits`` (:func:`quiet_limits`) and ``tolerance`` (the check:
@@ -292,6 +321,7 @@ def run(
             metrics={
                 "rattle": sweeps.rattle(**MESH, window=window),
                 "peak": sweeps.peak("input", window=window),
+                "noise": _NoiseLevel(window),
             },
             seed=seed,
             rtol=rtol,
