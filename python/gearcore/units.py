@@ -6,6 +6,7 @@ quote degrees, rpm and N m/deg; these constants make the conversion visible::
     k = 0.2 * gc.units.nm_per_deg      # N m/rad
     omega = 800 * gc.units.rpm         # rad/s
     backlash = 0.18 * gc.units.deg     # rad
+    p = 65 * gc.units.bar              # Pa
 """
 
 from __future__ import annotations
@@ -29,6 +30,9 @@ mm: float = 1e-3
 
 um: float = 1e-6
 """One micrometre in metres."""
+
+bar: float = 1e5
+"""One bar in pascals."""
 
 
 def to_deg(rad: float) -> float:
