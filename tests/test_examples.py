@@ -26,6 +26,9 @@ def test_example_runs(script, tmp_path):
     if script == "idle_rattle.py":
         assert (tmp_path / "idle_rattle.png").stat().st_size > 0
         assert "L_beta" in run.stdout
+    if script == "engine_excitation.py":
+        assert (tmp_path / "engine_torque.png").stat().st_size > 0
+        assert "converged True" in run.stdout
     if script == "gear_condition.py":
         fm4 = [float(line.split("FM4")[1].split(",")[0]) for line in run.stdout.splitlines()]
         assert fm4 == sorted(fm4) and fm4[0] < 3.5 < fm4[-1]

@@ -193,6 +193,21 @@ def test_add_to_drives_the_flywheel_with_the_computed_torque():
     np.testing.assert_allclose(30.0 * sol.acceleration("flywheel"), rebuilt, atol=1e-9 * 400)
 
 
+def test_replace_in_swaps_a_presets_engine_orders_and_keeps_its_mean():
+    preset = gc.presets.neutral_rattle(crank_angle=True)
+    torque = engine_torque(Engine(CRANK, 2), _fired(), SPEED)
+    model = torque.replace_in(preset, max_order=4, min_amplitude=1e-9)
+    record, before = model.spec("engine"), preset.spec("engine")
+    assert record.mean == before.mean and record.reference == before.reference
+    assert list(record.orders) == torque.orders(4, min_amplitude=1e-9)
+    assert [r[0] for r in record.orders] == [1.0, 2.0, 3.0, 4.0]  # a twin: whole orders
+    assert preset.spec("engine").orders == before.orders  # the preset is not changed
+    with pytest.raises(ValueError, match="load 'engine' must be a crank-angle load"):
+        torque.replace_in(gc.presets.neutral_rattle())
+    with pytest.raises(ValueError, match="load 'motor' is not a load of the model"):
+        torque.replace_in(preset, "motor")
+
+
 def test_plot_torque_returns_the_figure():
     import matplotlib
 

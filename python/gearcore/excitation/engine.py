@@ -21,7 +21,6 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,9 +28,7 @@ from gearcore import _checks
 from gearcore.excitation.crank import SliderCrank
 from gearcore.excitation.harmonics import CYCLE, CrankHarmonics, crank_harmonics, cycle_angles
 from gearcore.excitation.pressure import PressureTrace
-
-if TYPE_CHECKING:  # pragma: no cover
-    from gearcore.model import Model
+from gearcore.model import Model, specs
 
 __all__ = ["Engine", "EngineTorque", "engine_torque"]
 
@@ -248,6 +245,55 @@ class EngineTorque:
             mean=value,
             orders=self.orders(max_order, min_amplitude=min_amplitude),
         )
+
+    def replace_in(
+        self,
+        model: Model,
+        load: str = "engine",
+        *,
+        max_order: float = 12.0,
+        min_amplitude: float = 0.0,
+        mean: float | None = None,
+    ) -> Model:
+        """A copy of ``model`` whose crank-angle load ``load`` carries this torque's orders
+        (a preset's engine load replaced by the engine model's).
+
+        Parameters
+        ----------
+        model : gearcore.Model
+            The model (not changed).
+        load : str, default "engine"
+            Its crank-angle load (:meth:`gearcore.Model.add_angle_load`).
+        max_order, min_amplitude : float
+            As :meth:`orders`.
+        mean : float, optional
+            Mean torque, N m. Default: the load's own mean (a preset's balances its
+            losses at the nominal speed); give :attr:`mean` for the indicated torque.
+
+        Returns
+        -------
+        gearcore.Model
+            The new model, the load's reference DOF unchanged.
+
+        Raises
+        ------
+        ValueError
+            If ``load`` is not a crank-angle load of ``model``, or as :meth:`orders`.
+        """
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be a gearcore.Model, got {type(model).__name__}")
+        if load not in model.loads:
+            raise ValueError(f"load {load!r} is not a load of the model (loads: {model.loads})")
+        record = model.spec(load)
+        if not isinstance(record, specs.AngleLoad):
+            raise ValueError(
+                f"load {load!r} must be a crank-angle load (Model.add_angle_load), got a "
+                f"{type(record).__name__}"
+            )
+        value = record.mean if mean is None else _checks.real(mean, "mean")
+        rows = tuple(self.orders(max_order, min_amplitude=min_amplitude))
+        new = dataclasses.replace(record, mean=value, orders=rows)
+        return Model.from_specs(new if r.name == load else r for r in model.specs)
 
     def plot_torque(self, *, max_order: float = 12.0, ax=None):
         """Torque over the 720° cycle (gas, inertia, total) beside its harmonic amplitudes.
