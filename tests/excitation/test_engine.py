@@ -212,12 +212,19 @@ def test_plot_torque_returns_the_figure():
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig = engine_torque(Engine(CRANK, 4), _fired(), SPEED).plot_torque(max_order=6)
     assert len(fig.axes) == 2
     assert fig.axes[0].get_xlabel().startswith("crank angle")
-    import matplotlib.pyplot as plt
-
     plt.close(fig)
+    fig = _fired().plot(CRANK)
+    assert len(fig.axes) == 2 and fig.axes[1].get_xscale() == "log"
+    plt.close(fig)
+    assert len(_fired().plot().axes) == 1
+    plt.close("all")
+    with pytest.raises(ValueError, match="crank must be a SliderCrank with a compression_ratio"):
+        _fired().plot(SliderCrank(0.08, 0.09, 0.15))
 
 
 @pytest.mark.parametrize(

@@ -51,6 +51,29 @@ def test_the_linear_estimate_of_a_free_flywheel_is_the_closed_form():
     np.testing.assert_allclose(amps, expected, rtol=1e-12)
 
 
+def test_the_linear_estimate_of_a_two_inertia_driveline_is_the_closed_form():
+    # J1 -(k, c)- J2, torque on J1, s = i q Omega: v1 / T = (J2 s² + k + c s) /
+    # (s (J1 J2 s² + (J1 + J2)(k + c s))) and v2 = v1 (k + c s) / (J2 s² + k + c s).
+    # One order below and one above the resonance (31 Hz here); rounding only, 1e-10.
+    j1, j2, k, c, omega = 0.1, 0.01, 300.0, 0.2, 800 * RPM
+    m = gc.Model()
+    m.add_inertia("flywheel", j1)
+    m.add_inertia("input", j2)
+    m.set_speed("flywheel", omega)
+    m.set_speed("input", omega)
+    m.add_spring("shaft", "flywheel", "input", stiffness=k, damping=c)
+    m.add_angle_load("engine", "flywheel", orders=[(1.0, 5.0, 0.0)])
+    target = {1: 10 * RPM, 4: 2 * RPM}
+    for dof in ("flywheel", "input"):
+        expected = []
+        for q, pp in sorted(target.items()):
+            s_ = 1j * q * omega
+            h1 = (j2 * s_**2 + k + c * s_) / (s_ * (j1 * j2 * s_**2 + (j1 + j2) * (k + c * s_)))
+            h = h1 if dof == "flywheel" else h1 * (k + c * s_) / (j2 * s_**2 + k + c * s_)
+            expected.append(pp / (2 * abs(h)))
+        np.testing.assert_allclose(linear_amplitudes(m, target, dof=dof), expected, rtol=1e-10)
+
+
 def test_the_fit_reaches_its_target_on_the_neutral_rattle_preset():
     # The nonlinear driveline (slipping pre-damper, rattling loose gear): the fit's own
     # measurement is within its rtol (2e-3) of the target, and an independent order
@@ -158,6 +181,8 @@ def test_plot_convergence_returns_the_figure():
         ({"dof": "loose2"}, "dof 'loose2' must be a free DOF"),
         ({"rtol": 0.0}, "rtol must be a positive finite number, got 0.0"),
         ({"max_iterations": 0}, "max_iterations must be an integer >= 1, got 0"),
+        ({"window": (0.5, 2.0)}, r"window \(0.5, 2\) s must be increasing and inside the run"),
+        ({"clearances": "shut"}, "clearances must be 'contact' or 'open', got 'shut'"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, message):

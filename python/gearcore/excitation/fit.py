@@ -429,6 +429,12 @@ def fit_speed_fluctuations(
         )
     t_stop = _checks.positive(t_end, "t_end")
     span = (0.5 * t_stop, t_stop) if window is None else _checks.window(window)
+    t_start = _checks.real(simulate_kwargs.get("t0", 0.0), "t0")
+    if not (t_start <= span[0] < span[1] <= t_stop):
+        raise ValueError(
+            f"window ({span[0]:g}, {span[1]:g}) s must be increasing and inside the run "
+            f"[{t_start:g}, {t_stop:g}] s"
+        )
     if "solver_rtol" in simulate_kwargs:
         simulate_kwargs["rtol"] = simulate_kwargs.pop("solver_rtol")
 

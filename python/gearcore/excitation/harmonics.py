@@ -161,8 +161,20 @@ class CrankHarmonics:
         numpy.ndarray
             ``mean + sum A cos(q theta + phi)`` over the kept orders, the shape of
             ``theta``.
+
+        Raises
+        ------
+        ValueError
+            If ``theta`` is not finite or ``max_order`` is not positive.
         """
-        th = np.asarray(theta, dtype=np.float64)
+        try:
+            th = np.asarray(theta, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"theta must be crank angles in rad, got {_checks.brief(theta)}"
+            ) from None
+        if not np.all(np.isfinite(th)):
+            raise ValueError(f"theta must be finite, got {_checks.brief(theta)}")
         out = np.full(th.shape, self.mean)
         for q, a, p in self.rows(max_order):
             out = out + a * np.cos(q * th + p)

@@ -125,6 +125,37 @@ class PressureTrace:
         v = crank.piston_area * crank.piston_position(th)
         return float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(v)))
 
+    def plot(self, crank: SliderCrank | None = None, *, ax=None):
+        """The pressure over the 720° cycle, and with ``crank`` its log p - log V diagram
+        beside (polytropes are straight lines there).
+
+        Parameters
+        ----------
+        crank : SliderCrank, optional
+            The cylinder, with a ``compression_ratio``, for the p-V diagram.
+        ax : matplotlib.axes.Axes or sequence of two, optional
+            Axes to draw on (two with ``crank``); default: a new figure.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure: pressure (bar) over crank angle (deg) [and over volume (cm³)].
+
+        Raises
+        ------
+        ValueError
+            If ``crank`` is not a SliderCrank with a compression ratio.
+        """
+        from gearcore.plotting import excitation
+
+        if crank is not None and (
+            not isinstance(crank, SliderCrank) or crank.compression_ratio is None
+        ):
+            raise ValueError(
+                f"crank must be a SliderCrank with a compression_ratio, got {_checks.brief(crank)}"
+            )
+        return excitation.plot_pressure(self, crank, ax=ax)
+
 
 def _array(value: Any, name: str) -> np.ndarray:
     try:
@@ -165,6 +196,12 @@ def wiebe_burned_fraction(
     -------
     numpy.ndarray
         ``x_b`` in [0, 1), 0 before ``start``, the shape of ``theta``.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a non-finite angle or start, a duration or ``a`` not
+        positive, ``m`` not above -1.
     """
     start = _checks.real(start, "start")
     if not math.isfinite(start):
@@ -174,7 +211,13 @@ def wiebe_burned_fraction(
     m = _checks.real(m, "m")
     if not (math.isfinite(m) and m > -1.0):
         raise ValueError(f"m must be finite and > -1, got {m!r}")
-    u = np.clip((np.asarray(theta, dtype=np.float64) - start) / dur, 0.0, None)
+    try:
+        th = np.asarray(theta, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"theta must be crank angles in rad, got {_checks.brief(theta)}") from None
+    if not np.all(np.isfinite(th)):
+        raise ValueError(f"theta must be finite, got {_checks.brief(theta)}")
+    u = np.clip((th - start) / dur, 0.0, None)
     return -np.expm1(-a * u ** (m + 1.0))
 
 

@@ -11,10 +11,12 @@ from gearcore import units
 from gearcore.plotting import finish
 
 if TYPE_CHECKING:  # pragma: no cover
+    from gearcore.excitation.crank import SliderCrank
     from gearcore.excitation.engine import EngineTorque
     from gearcore.excitation.fit import SpeedFit
+    from gearcore.excitation.pressure import PressureTrace
 
-__all__ = ["plot_engine_torque", "plot_speed_fit"]
+__all__ = ["plot_engine_torque", "plot_pressure", "plot_speed_fit"]
 
 
 def plot_engine_torque(torque: EngineTorque, *, max_order: float = 12.0, ax: Any = None):
@@ -34,9 +36,17 @@ def plot_engine_torque(torque: EngineTorque, *, max_order: float = 12.0, ax: Any
     -------
     matplotlib.figure.Figure
         The figure holding the two axes.
+
+    Raises
+    ------
+    ValueError
+        If ``max_order`` is not positive.
     """
     import matplotlib.pyplot as plt
 
+    from gearcore import _checks
+
+    max_order = _checks.positive(max_order, "max_order")
     if ax is None:
         fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.0), layout="constrained")
     else:
@@ -93,4 +103,53 @@ def plot_speed_fit(fit: SpeedFit, *, ax: Any = None):
     ax.set_xticks(runs)
     ax.legend(loc="best", fontsize="small")
     finish(ax)
+    return fig
+
+
+def plot_pressure(trace: PressureTrace, crank: SliderCrank | None = None, *, ax: Any = None):
+    """Cylinder pressure over crank angle, and over volume on log axes when ``crank`` is
+    given.
+
+    Parameters
+    ----------
+    trace : gearcore.excitation.PressureTrace
+        The pressure.
+    crank : gearcore.excitation.SliderCrank, optional
+        The cylinder (with a compression ratio) for the log p - log V diagram.
+    ax : matplotlib.axes.Axes or sequence of two, optional
+        Axes to draw on (two with ``crank``); default: a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure: pressure (bar) over crank angle (deg) [and over volume (cm³)].
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        if crank is None:
+            fig, left = plt.subplots(figsize=(7.0, 4.0), layout="constrained")
+            right = None
+        else:
+            fig, (left, right) = plt.subplots(1, 2, figsize=(11.0, 4.0), layout="constrained")
+    elif crank is None:
+        left, right = ax, None
+        fig = left.figure
+    else:
+        left, right = ax
+        fig = left.figure
+    left.plot(trace.theta / units.deg, trace.pressure / units.bar, lw=1.0)
+    left.set_xlabel("crank angle from firing TDC [deg]")
+    left.set_ylabel("cylinder pressure [bar]")
+    left.set_title(
+        trace.source if len(trace.source) <= 60 else trace.source[:57] + "...", fontsize="small"
+    )
+    finish(left)
+    if right is not None and crank is not None:
+        theta = np.append(trace.theta, trace.theta[0] + 4.0 * np.pi)
+        p = np.append(trace.pressure, trace.pressure[0])
+        right.loglog(crank.volume(theta) * 1e6, p / units.bar, lw=1.0)
+        right.set_xlabel("cylinder volume [cm³]")
+        right.set_ylabel("cylinder pressure [bar]")
+        finish(right)
     return fig
