@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import gearcore as gc
 from gearcore.excitation import (
@@ -129,6 +131,33 @@ def test_equal_firing_keeps_only_multiples_of_half_the_cylinders(cylinders):
     )
     kept = many.orders[multiple][:3]
     np.testing.assert_allclose(kept, cylinders / 2 * np.arange(1, 4))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    cylinders=st.integers(1, 8),
+    offset=st.integers(0, 839),
+    weights=st.lists(st.floats(-1.0, 1.0), min_size=6, max_size=6),
+)
+def test_any_trace_on_equal_firing_keeps_only_the_multiples(cylinders, offset, weights):
+    # For an arbitrary smooth pressure trace (random harmonics around a base pressure)
+    # and any rotation of the whole firing pattern, the equal-firing sum holds only the
+    # orders that are multiples of N/2, at N times one cylinder's amplitude. 840 samples
+    # (divisible by 1..8) keep every firing angle on the trace's grid: no interpolation.
+    theta = cycle_angles(840)
+    p = 20e5 + sum(w * 10e5 * np.cos((k + 1) * theta / 2 + k) for k, w in enumerate(weights))
+    trace = PressureTrace(theta, np.abs(p))
+    equal = (np.arange(cylinders) * 840 // cylinders + offset) * 4 * math.pi / 840
+    many = engine_torque(Engine(CRANK, cylinders, firing_angles=equal), trace, SPEED, samples=840)
+    one = engine_torque(Engine(CRANK, 1), trace, SPEED, samples=840).harmonics()
+    h = many.harmonics()
+    scale = max(one.amplitudes.max(), 1.0)
+    k = np.round(2 * h.orders).astype(int)
+    multiple = k % cylinders == 0
+    assert np.abs(h.amplitudes[~multiple]).max(initial=0.0) < 1e-9 * scale
+    np.testing.assert_allclose(
+        h.amplitudes[multiple], cylinders * one.amplitudes[multiple], atol=1e-9 * scale
+    )
 
 
 def test_parseval_between_the_trace_and_its_harmonics():

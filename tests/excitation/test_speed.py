@@ -72,6 +72,23 @@ def test_a_flywheel_under_an_order_torque_has_the_closed_form_fluctuation():
     assert found.source == "simulation" and found.channel == "flywheel"
 
 
+def test_a_tacho_reference_reads_what_the_encoder_reads():
+    # The same run through a synthetic 60-pulse tacho (the angle a cubic spline through
+    # the pulses, as on a bench) and through the exact encoder angle. Bound 1e-3: the
+    # spline's error between pulses over a 6° pitch at this speed fluctuation.
+    m = gc.Model()
+    m.add_inertia("flywheel", 0.2)
+    m.set_speed("flywheel", OMEGA)
+    m.add_angle_load("engine", "flywheel", orders=[(0.5, 8.0, 0.0), (1.0, 20.0, 1.0)])
+    sol = gc.simulate(m, t_end=0.8, dt=1e-4)
+    encoder = speed_fluctuation(sol, "flywheel", [0.5, 1.0], window=(0.1, 0.8))
+    rec = gc.Recording.from_solution(
+        sol, ["flywheel"], "velocity", tacho="flywheel", pulses_per_rev=60, window=(0.1, 0.8)
+    )
+    tacho = speed_fluctuation(rec, "flywheel", [0.5, 1.0])
+    np.testing.assert_allclose(tacho.peak_to_peak, encoder.peak_to_peak, rtol=1e-3)
+
+
 def test_bad_input_names_the_argument():
     ts, th, w = _trace(duration=0.3)
     rec = gc.Recording({"speed": w}, 5000.0)

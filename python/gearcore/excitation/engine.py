@@ -333,7 +333,8 @@ def engine_torque(
         Absolute cylinder pressure from firing TDC over 720°: one trace for every
         cylinder, or one per cylinder in cylinder order (1 .. N; a cylinder-to-cylinder
         spread). Measured (:class:`PressureTrace`) or parametric
-        (:func:`~gearcore.excitation.pressure.wiebe_cycle`).
+        (:func:`~gearcore.excitation.pressure.wiebe_cycle`). Each is interpolated
+        linearly at the cylinder's local angles: sample it at 1° or finer.
     speed : float
         Crank speed for the inertia torque, rad/s (> 0; ``800 * gc.units.rpm``).
     crankcase_pressure : float, default 1e5
