@@ -199,3 +199,5 @@ def test_a_time_based_load_is_refused():
         fit_speed_recording(_rattle(), None, "flywheel", [1])
     with pytest.raises(ValueError, match="models and targets must be non-empty and of equal"):
         fit_speed_fluctuations([_rattle()], [])
+    with pytest.raises(ValueError, match="models and targets must be sequences"):
+        fit_speed_fluctuations(5, [{1: 1.0}])

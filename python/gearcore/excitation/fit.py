@@ -411,8 +411,14 @@ def fit_speed_fluctuations(
     """
     from gearcore.simulation.sweeps import sweep
 
-    models = list(models) if not isinstance(models, Model) else [models]
-    targets = list(targets) if not isinstance(targets, Mapping) else [targets]
+    try:
+        models = [models] if isinstance(models, Model) else list(models)
+        targets = [targets] if isinstance(targets, Mapping) else list(targets)
+    except TypeError:
+        raise ValueError(
+            "models and targets must be sequences (of gearcore.Model, of {order: Δn_pp}), "
+            f"got {type(models).__name__} and {type(targets).__name__}"
+        ) from None
     if not models or len(models) != len(targets):
         raise ValueError(
             f"models and targets must be non-empty and of equal length, got {len(models)} "
