@@ -148,7 +148,10 @@ def plot_pressure(trace: PressureTrace, crank: SliderCrank | None = None, *, ax:
     if right is not None and crank is not None:
         theta = np.append(trace.theta, trace.theta[0] + 4.0 * np.pi)
         p = np.append(trace.pressure, trace.pressure[0])
+        from matplotlib.ticker import NullFormatter
+
         right.loglog(crank.volume(theta) * 1e6, p / units.bar, lw=1.0)
+        right.xaxis.set_minor_formatter(NullFormatter())  # minor labels overlap
         right.set_xlabel("cylinder volume [cm³]")
         right.set_ylabel("cylinder pressure [bar]")
         finish(right)
