@@ -520,7 +520,8 @@ def plausibility(fit: OrderFit) -> str:
             "The set is physically plausible and consistent with what the paper states."
             if consistent
             else "A driveline can have these values, but they are not the paper's stated "
-            "engine and hysteresis: Table I is reproduced only by departing from them."
+            "engine and hysteresis: Table I's pattern, not its values, is reproduced only by "
+            "departing from them."
         )
     )
 
