@@ -2,7 +2,7 @@
 # gearcore developer entry point. Works as root on a fresh Debian 12 machine:
 #   bash tools/dev.sh demo [OUT]   simulate the demo driveline, write PNG + CSV into OUT
 #   bash tools/dev.sh test         build, run the C++ tests (ctest) and the Python tests
-#   bash tools/dev.sh bench        run the benchmarks in bench/
+#   bash tools/dev.sh bench        run the benchmarks in bench/ (JSON into bench/results/)
 #   bash tools/dev.sh sanitize     the C++ tests under AddressSanitizer (with leak
 #                                  checks) + UndefinedBehaviorSanitizer, in build/asan
 #   bash tools/dev.sh lint         ruff (lint + format), clang-format, codespell, mypy:
@@ -102,7 +102,10 @@ case "$cmd" in
     "$VENV/bin/python" -c "import numba, numbalsoda" 2>/dev/null \
       || { log "installing the bench dependencies: ${PY_BENCH[*]}"
            "$VENV/bin/python" -m pip install -q "${PY_BENCH[@]}"; }
-    MPLBACKEND=Agg "$VENV/bin/python" -m pytest bench -q "$@"
+    # bench/conftest.py writes bench/results/measurements.json (every figure with its
+    # baseline); pytest-benchmark its own tables (bench_overhead).
+    MPLBACKEND=Agg "$VENV/bin/python" -m pytest bench -q \
+      --benchmark-json=bench/results/pytest-benchmark.json "$@"
     ;;
   lint)
     ensure_venv
