@@ -14,10 +14,8 @@ the others to ~1e-6).
 
 from __future__ import annotations
 
-import statistics
-import time
-
 import gearcore as gc
+from timing import race
 
 CASES = {
     "rattle_benchmark R1": (lambda: gc.presets.rattle_benchmark("R1"), 1.0, 1e-4, "loose"),
@@ -39,7 +37,7 @@ CASES = {
 }
 
 
-def test_bdf_against_adams_on_the_presets():
+def test_bdf_against_adams_on_the_presets(record):
     print(
         f"\n  {'preset':22s} {'BDF s':>8s} {'steps':>7s} {'Adams s':>8s} {'steps':>7s} "
         f"{'speed-up':>8s}  RMS BDF / Adams"
@@ -47,14 +45,13 @@ def test_bdf_against_adams_on_the_presets():
     for name, (build, t_end, dt, dof) in CASES.items():
         model = build()
         dof = dof or model.dofs[-1]
-        times = {"bdf": [], "adams": []}
-        sols = {}
-        for _ in range(3):
-            for method in times:
-                t = time.perf_counter()
-                sols[method] = gc.simulate(model, t_end, dt, method=method)
-                times[method].append(time.perf_counter() - t)
-        med = {k: statistics.median(v) for k, v in times.items()}
+        med, sols = race(
+            {
+                method: lambda m=method: gc.simulate(model, t_end, dt, method=m)
+                for method in ("bdf", "adams")
+            },
+            3,
+        )
         rms = {k: s.rms(dof, window=(0.5 * t_end, t_end)) for k, s in sols.items()}
         print(
             f"  {name:22s} {med['bdf']:8.3f} {sols['bdf'].stats['steps']:7d} "
@@ -62,3 +59,16 @@ def test_bdf_against_adams_on_the_presets():
             f"{med['bdf'] / med['adams']:7.2f}x  {rms['bdf']:.6g} / {rms['adams']:.6g} ({dof})"
         )
         assert abs(rms["adams"] / rms["bdf"] - 1) < 0.1  # statistics, for the chaotic cases
+        record(
+            f"methods: {name}",
+            "gearcore adams",
+            med["adams"],
+            baseline="gearcore bdf (the default)",
+            baseline_value=med["bdf"],
+            t_end=t_end,
+            dt=dt,
+            rtol=1e-8,
+            steps={k: s.stats["steps"] for k, s in sols.items()},
+            rms={k: float(v) for k, v in rms.items()},
+            dof=dof,
+        )

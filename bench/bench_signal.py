@@ -14,28 +14,18 @@
 from __future__ import annotations
 
 import os
-import statistics
 import subprocess
 import sys
 import textwrap
-import time
 
 import numpy as np
 import pytest
 import scipy.stats
 
 import gearcore as gc
+from timing import median_time
 
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "7"))
-
-
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def numpy_two_pass(x):
@@ -45,13 +35,13 @@ def numpy_two_pass(x):
 
 
 @pytest.mark.parametrize("n", [10**3, 10**5, 10**7])
-def test_kurtosis_against_scipy_and_numpy(n):
+def test_kurtosis_against_scipy_and_numpy(n, record):
     x = np.random.default_rng(0).standard_normal(n)
     inner = max(1, 20_000 // n)  # time small arrays in loops of calls
     reps = max(REPEATS, 3)
 
     def per_call(fn):
-        return median_time(lambda: [fn() for _ in range(inner)], reps) / inner
+        return median_time(lambda: [fn() for _ in range(inner)], reps)[0] / inner
 
     rows = {
         "gearcore.kurtosis, 1 thread": per_call(lambda: gc.signal.kurtosis(x, threads=1)),
@@ -66,6 +56,35 @@ def test_kurtosis_against_scipy_and_numpy(n):
     print(f"\nn = {n:.0e}: time per call, ratio to numpy.sum, speed-up over scipy")
     for name, t in rows.items():
         print(f"  {name:30s} {t * 1e6:10.1f} us  {t / floor:6.2f}x sum  {sp / t:7.1f}x scipy")
+    info = dict(n=n, calls_per_sample=inner, repeats=reps)
+    size = f"n=1e{round(np.log10(n))}"
+    for name, t in rows.items():
+        if name.startswith("gearcore"):
+            record(
+                f"signal: kurtosis {size}",
+                name,
+                t,
+                baseline="scipy.stats.kurtosis",
+                baseline_value=sp,
+                **info,
+            )
+        if name.startswith("gearcore.kurtosis"):
+            record(
+                f"signal: kurtosis {size} vs the memory floor",
+                name,
+                t,
+                baseline="numpy.sum",
+                baseline_value=floor,
+                **info,
+            )
+    record(
+        f"signal: kurtosis {size}",
+        "numpy two-pass",
+        rows["numpy two-pass"],
+        baseline="scipy.stats.kurtosis",
+        baseline_value=sp,
+        **info,
+    )
 
 
 _WORKER = textwrap.dedent("""
@@ -79,10 +98,10 @@ _WORKER = textwrap.dedent("""
 """)
 
 
-def test_batch_threads_against_two_processes():
+def test_batch_threads_against_two_processes(record):
     x = np.random.default_rng(1).standard_normal((1000, 10_000))
-    one = median_time(lambda: gc.signal.kurtosis(x, threads=1), REPEATS)
-    two = median_time(lambda: gc.signal.kurtosis(x, threads=2), REPEATS)
+    one = median_time(lambda: gc.signal.kurtosis(x, threads=1), REPEATS)[0]
+    two = median_time(lambda: gc.signal.kurtosis(x, threads=2), REPEATS)[0]
     np.testing.assert_array_equal(
         gc.signal.kurtosis(x, threads=1), gc.signal.kurtosis(x, threads=2)
     )
@@ -106,4 +125,13 @@ def test_batch_threads_against_two_processes():
         f"\nbatch 1000 x 1e4: 1 thread {one * 1e3:.1f} ms, 2 threads {two * 1e3:.1f} ms, "
         f"speed-up {one / two:.2f}x; two processes give {capacity:.2f}x "
         f"(threads reach {one / two / capacity:.0%} of it)"
+    )
+    record(
+        "signal: kurtosis batch 1000 x 1e4",
+        "gearcore.kurtosis, 2 threads",
+        two,
+        baseline="gearcore.kurtosis, 1 thread",
+        baseline_value=one,
+        two_processes_capacity=capacity,
+        repeats=REPEATS,
     )
