@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import os
 import statistics
-import time
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
+from timing import repeat_times, timed
 
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "3"))
 ZETA, FM, FA = 0.05, 0.1, 0.02
@@ -126,15 +126,12 @@ def run_scipy(rtol):
 
 
 def median_time(fn, repeats=REPEATS):
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
+    """(median seconds, the seconds of each run, the last result)."""
+    times, out = repeat_times(fn, repeats)
     return statistics.median(times), times, out
 
 
-def test_frequency_response_sweep_against_scipy():
+def test_frequency_response_sweep_against_scipy(record):
     steps = np.array(list(VALUES) + list(VALUES[::-1]))
     exact = FA / np.abs(1 - steps**2 + 2j * ZETA * steps)
     results = {}
@@ -154,9 +151,7 @@ def test_frequency_response_sweep_against_scipy():
     # the first repeat).
     chosen = None
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10):
-        t0 = time.perf_counter()
-        h_sp = run_scipy(rtol)
-        first = time.perf_counter() - t0
+        first, h_sp = timed(lambda: run_scipy(rtol))
         if error(h_sp) <= target:
             chosen = rtol
             break
@@ -195,9 +190,23 @@ def test_frequency_response_sweep_against_scipy():
     )
     for method, (t, _, _) in results.items():
         print(f"  ratio scipy / gearcore {method}: {t_sp / t:.1f}x")
+    for method, (t, runs, h) in results.items():
+        record(
+            "frequency-response: 200-step up/down sweep",
+            f"gc.frequency_response {method}, rtol 1e-8",
+            t,
+            baseline=f"scipy continuation script (solve_ivp DOP853 + events), rtol {chosen:g}",
+            baseline_value=t_sp,
+            error=error(h),
+            baseline_error=error(h_sp),
+            runs=runs,
+            baseline_runs=runs_sp,
+            repeats=REPEATS,
+            steps=len(steps),
+        )
 
 
-def test_a_family_of_sweeps_in_threads():
+def test_a_family_of_sweeps_in_threads(record):
     """Four forcing amplitudes (F_a = 0.01 … 0.04), each a 60-step up sweep through the
     jump region: ``gc.frequency_responses(threads=2)`` against the four sweeps one after
     the other in the same run. Medians of REPEATS."""
@@ -222,4 +231,14 @@ def test_a_family_of_sweeps_in_threads():
     print(
         f"\nfamily of 4 sweeps x 60 steps: 1 thread {t1:.2f} s, 2 threads {t2:.2f} s, "
         f"speed-up {t1 / t2:.2f}x"
+    )
+    record(
+        "frequency-response: a family of 4 sweeps",
+        "gc.frequency_responses, 2 threads",
+        t2,
+        baseline="gc.frequency_responses, 1 thread",
+        baseline_value=t1,
+        sweeps=4,
+        steps=len(values),
+        repeats=REPEATS,
     )

@@ -25,7 +25,6 @@ from __future__ import annotations
 import os
 import statistics
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +32,7 @@ from scipy.integrate import solve_ivp
 
 import gearcore as gc
 from gearcore.testing import rattle_rhs  # shared with the tests
+from timing import timed
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -51,12 +51,6 @@ def metrics():
     ]
 
 
-def timed(fn):
-    t = time.perf_counter()
-    out = fn()
-    return time.perf_counter() - t, out
-
-
 def floor_processes(count, repeats, max_step):
     """Median time per R2 run of `count` floor processes started together."""
     assert FLOOR.exists(), f"{FLOOR} missing: run 'bash tools/dev.sh test' (or bench) first"
@@ -67,7 +61,7 @@ def floor_processes(count, repeats, max_step):
     return statistics.mean(medians)
 
 
-def test_sweep_throughput_against_the_floor_and_solve_ivp():
+def test_sweep_throughput_against_the_floor_and_solve_ivp(record):
     """The variants run in five blocks; in each block every contender runs once, in
     turn, so they share the machine's noise. Medians over the blocks."""
     model = gc.presets.rattle_benchmark("R2")
@@ -178,6 +172,51 @@ def test_sweep_throughput_against_the_floor_and_solve_ivp():
         f"{med['lsoda'] / med['adams2']:.1f}x; free flight gearcore {free_gc:.3f} "
         f"(Adams {free_adams:.3f}), LSODA {free_scipy:.3f}"
     )
+    info = dict(variants=VARIANTS, blocks=blocks, t_end=T_END, dt=DT, model="R2")
+    floor_scaling = med["floor1"] / med["floor2"]
+    record(
+        "sweep: R2, 2 threads vs 1",
+        "gearcore sweep, defaults, 2 threads",
+        med["sweep2"],
+        "s/variant",
+        baseline="gearcore sweep, defaults, 1 thread",
+        baseline_value=med["sweep1"],
+        floor_2_processes_vs_1=floor_scaling,
+        block_ratios=ratio,
+        **info,
+    )
+    record(
+        "sweep: R2 like for like, 2 threads vs 1",
+        "gearcore sweep, like for like (no RMS quadrature, fixed cap), 2 threads",
+        med["like2"],
+        "s/variant",
+        baseline="gearcore sweep, like for like, 1 thread",
+        baseline_value=med["like1"],
+        floor_2_processes_vs_1=floor_scaling,
+        **dict(info, variants=VARIANTS // 5),
+    )
+    for key, label in (("like1", "1 thread vs 1 process"), ("like2", "2 threads vs 2 processes")):
+        record(
+            f"sweep: R2 like for like vs the floor, {label}",
+            f"gearcore sweep, like for like, {label.split(' vs ')[0]}",
+            med[key],
+            "s/variant",
+            baseline=f"bare CVODE floor, {label.split(' vs ')[1]}",
+            baseline_value=med["floor" + key[-1]],
+            floor_repeats=repeats,
+            **dict(info, variants=VARIANTS // 5),
+        )
+    for key, label in (("sweep2", "defaults"), ("adams2", "method='adams'")):
+        record(
+            f"sweep: R2 vs a solve_ivp loop, {label}",
+            f"gearcore sweep, {label}, 2 threads",
+            med[key],
+            "s/variant",
+            baseline="solve_ivp LSODA loop (rtol 1e-8), 1 process",
+            baseline_value=med["lsoda"],
+            free_flight={"gearcore": free_gc, "adams": free_adams, "LSODA": free_scipy},
+            **dict(info, variants=VARIANTS if key == "sweep2" else VARIANTS // 5),
+        )
 
 
 def tiny_model():
@@ -188,7 +227,7 @@ def tiny_model():
     return m
 
 
-def test_sweep_overhead_per_variant_of_a_tiny_model():
+def test_sweep_overhead_per_variant_of_a_tiny_model(record):
     m = tiny_model()
     n = 2000
     params = {"s.stiffness": np.linspace(0.9e4, 1.1e4, n)}
@@ -214,3 +253,14 @@ def test_sweep_overhead_per_variant_of_a_tiny_model():
     for label, per in times.items():
         print(f"  sweep, {label:22s} {per * 1e6:8.1f} us/variant")
     print(f"  gc.simulate loop             {per_call * 1e6:8.1f} us/call")
+    for label, per in times.items():
+        record(
+            "sweep-overhead: tiny model",
+            f"gearcore sweep, {label}",
+            per,
+            "s/variant",
+            baseline="gc.simulate loop (s/call)",
+            baseline_value=per_call,
+            variants=n,
+            repeats=3,
+        )
