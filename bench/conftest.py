@@ -12,8 +12,9 @@ holds what the figure depends on (rtol, error, steps, variants, ...).
 At the end of the session every record goes to ``bench/results/measurements.json``
 (``GEARCORE_BENCH_JSON`` overrides the path) with the run's context: date (UTC), git
 commit, gearcore version, Python, CPU count, load average at start and end, pytest's exit
-status and the ``GEARCORE_BENCH_*`` settings (reduced sizes). Nothing is written when no
-record was made. ``tools/dev.sh bench`` also writes pytest-benchmark's own JSON
+status and the ``GEARCORE_BENCH_*`` settings (reduced sizes); each record carries its
+test's id and outcome (a record made before a failing assertion is marked "failed").
+Nothing is written when no record was made. ``tools/dev.sh bench`` also writes pytest-benchmark's own JSON
 (bench_overhead) to ``bench/results/pytest-benchmark.json``.
 """
 
@@ -35,6 +36,7 @@ DEFAULT_JSON = ROOT / "bench" / "results" / "measurements.json"
 SCHEMA = 1
 
 _RECORDS: list[dict[str, Any]] = []
+_OUTCOMES: dict[str, str] = {}  # test id -> passed / failed / skipped
 _LOAD: dict[str, list[float] | None] = {}
 
 
@@ -85,8 +87,7 @@ def add_record(
     if baseline is not None:
         b = _number(baseline_value, "baseline_value")
         rec.update(baseline=baseline, baseline_value=b, speedup=b / v if v else None)
-    rec["test"] = test
-    rec["info"] = info
+    rec.update(test=test, outcome=None, info=info)  # outcome: filled in at the end
     _RECORDS.append(rec)
     return rec
 
@@ -152,6 +153,14 @@ def pytest_sessionstart(session):
     _LOAD["start"] = _load()
 
 
+def pytest_runtest_logreport(report):
+    # The call's outcome, or a failure in setup or teardown: a record made before a
+    # failing assertion stays in the file, marked.
+    if report.when == "call" or report.failed:
+        if _OUTCOMES.get(report.nodeid) != "failed":
+            _OUTCOMES[report.nodeid] = report.outcome
+
+
 def pytest_sessionfinish(session, exitstatus):
     if not _RECORDS:
         return
@@ -168,7 +177,7 @@ def pytest_sessionfinish(session, exitstatus):
         "load_average": {"start": _LOAD.get("start"), "end": _load()},
         "exit_status": int(exitstatus),
         "settings": {k: v for k, v in sorted(os.environ.items()) if k.startswith("GEARCORE_BENCH")},
-        "records": _RECORDS,
+        "records": [dict(r, outcome=_OUTCOMES.get(r["test"], r["outcome"])) for r in _RECORDS],
     }
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
