@@ -14,7 +14,6 @@ timed. Target: >= 10x.
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,7 @@ import gearcore as gc
 from gearcore import presets
 from gearcore.results import metrics
 from gearcore.testing import neutral_rattle_rhs
+from timing import timed
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -68,12 +68,11 @@ def gearcore_l_beta(k_t: float, rtol: float) -> float:
 
 
 def timed_sweep(fn, rtol):
-    t0 = time.perf_counter()
-    values = [fn(k, rtol) for k in presets.PAPER_TABLE_I]
-    return time.perf_counter() - t0, np.array(values)
+    t, values = timed(lambda: [fn(k, rtol) for k in presets.PAPER_TABLE_I])
+    return t, np.array(values)
 
 
-def test_clutch_study_against_solve_ivp():
+def test_clutch_study_against_solve_ivp(record):
     """Each tool at the loosest tolerance whose ten L_beta values agree with its own
     tightest run within 0.3 dB on average (chaotic runs: statistics, not trajectories)."""
     gearcore_l_beta(0.2, 1e-7)  # warm-up: imports (pandas for the event table)
@@ -101,4 +100,25 @@ def test_clutch_study_against_solve_ivp():
     print(
         f"  converged: gearcore at {r_gc:.0e} {t_gc:.2f} s, LSODA at {r_sp:.0e} {t_sp:.2f} s: "
         f"{t_sp / t_gc:.1f}x; at the same rtol 1e-7: {sp_runs[1e-7][0] / gc_runs[1e-7][0]:.1f}x"
+    )
+    info = dict(runs=len(presets.PAPER_TABLE_I), t_end=T_END, window=WINDOW, dt=DT, threads=1)
+    record(
+        "clutch-study: Table I, converged L_beta",
+        f"gearcore simulate + rattle metrics, rtol {r_gc:.0e}",
+        t_gc,
+        baseline=f"solve_ivp LSODA, rtol {r_sp:.0e}",
+        baseline_value=t_sp,
+        rtol=r_gc,
+        baseline_rtol=r_sp,
+        l_beta={"gearcore": gc_runs[r_gc][1], "LSODA": sp_runs[r_sp][1]},
+        **info,
+    )
+    record(
+        "clutch-study: Table I, rtol 1e-7",
+        "gearcore simulate + rattle metrics, rtol 1e-07",
+        gc_runs[1e-7][0],
+        baseline="solve_ivp LSODA, rtol 1e-07",
+        baseline_value=sp_runs[1e-7][0],
+        rtol=1e-7,
+        **info,
     )

@@ -40,7 +40,6 @@ import math
 import multiprocessing
 import os
 import platform
-import statistics
 import subprocess
 import time
 from pathlib import Path
@@ -56,6 +55,7 @@ import bench_gear_pair  # noqa: E402  (bench/ is on sys.path under pytest)
 import gearcore as gc  # noqa: E402
 import peer_numba as peer  # noqa: E402
 from gearcore.testing import rattle_rhs  # noqa: E402
+from timing import race  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "bench" / "results"
@@ -74,18 +74,6 @@ def report():
     LOAD.append(os.getloadavg())
     if REPORT:
         write_report()
-
-
-def race(contenders, repeats=REPEATS):
-    """Median wall time of each contender, round-robin over the repeats; last outputs."""
-    times = {k: [] for k in contenders}
-    out = {}
-    for _ in range(repeats):
-        for k, fn in contenders.items():
-            t = time.perf_counter()
-            out[k] = fn()
-            times[k].append(time.perf_counter() - t)
-    return {k: statistics.median(v) for k, v in times.items()}, out
 
 
 def time_at(curve, target, by_rtol=False):
@@ -119,11 +107,12 @@ def fmt_curve(curve):
     return "  ".join(f"({e:.1e}, {t:.4f})" for e, t, _ in curve)
 
 
-def equal_error_table(curves, case, scipy=None):
+def equal_error_table(curves, case, record, scipy=None):
     """Table rows (one per gearcore run) and the summary entries: gearcore's time over
-    the best peer's at gearcore's error, on the peer's front and by rtol."""
+    the best peer's at gearcore's error, on the peer's front and by rtol. The summary
+    entries are recorded (bench/conftest.py) under the group "peer: <case>"."""
     peer_curves = {n: c for n, c in curves.items() if n.startswith("peer")}
-    rows, found_any = [], {}
+    rows, found_any, measured = [], {}, {}
     for name in ("gearcore bdf", "gearcore adams"):
         for e_gc, t_gc, rtol in curves[name]:
             front = [(time_at(c, e_gc), n) for n, c in peer_curves.items()]
@@ -149,7 +138,17 @@ def equal_error_table(curves, case, scipy=None):
             old = found_any.get(name)
             if old is None or t_gc / best < old[4]:
                 found_any[name] = (case, name, pname[5:], f"error {e_gc:.1e}", t_gc / best)
+                measured[name] = dict(
+                    value=t_gc,
+                    baseline=f"numba + numbalsoda {pname[5:]} at equal error (interpolated)",
+                    baseline_value=best,
+                    error=e_gc,
+                    rtol=rtol,
+                    peer_by_rtol=min(safe) if safe else None,
+                )
     SUMMARY.extend(found_any.values())
+    for name, m in measured.items():
+        record(f"peer: {case}", name, m.pop("value"), error_unit="rad/s", repeats=REPEATS, **m)
     head = (
         "| gearcore | rtol | error | gearcore ms | best peer ms at that error | "
         "gearcore / peer | gearcore / peer, peer by rtol |"
@@ -182,7 +181,7 @@ T_R1, DT = 1.0, 1e-4
 ATOL_RATIO = 1e-6
 
 
-def test_r1_work_precision():
+def test_r1_work_precision(record):
     model = gc.presets.rattle_benchmark("R1")
     cap = gc._core.default_max_step(model._core)
     t_eval = np.linspace(0.0, T_R1, int(round(T_R1 / DT)) + 1)
@@ -224,7 +223,7 @@ def test_r1_work_precision():
             contenders[(f"peer {solver}", rtol)] = run
     for fn in contenders.values():  # warm-up: numba's dispatch, the caches
         fn()
-    med, out = race(contenders)
+    med, out = race(contenders, REPEATS)
     curves: dict[str, list[tuple[float, float, float]]] = {}
     for (name, rtol), t in med.items():
         curves.setdefault(name, []).append((err(out[(name, rtol)]), t, rtol))
@@ -249,7 +248,7 @@ def test_r1_work_precision():
         assert s[0].success
         curves["scipy LSODA"].append((err(s[0].y[3] + w4n), t_s[0], rtol))
 
-    table = equal_error_table(curves, "R1, equal error", scipy="scipy LSODA")
+    table = equal_error_table(curves, "R1, equal error", record, scipy="scipy LSODA")
     plot_work_precision(
         curves, "R1, 1 s: max |loose-gear speed - reference|", RESULTS / "peer_r1.png"
     )
@@ -331,7 +330,7 @@ def block_stats(t, y, p):
     return whole, se
 
 
-def test_r2_statistics_per_simulated_second():
+def test_r2_statistics_per_simulated_second(record):
     model = gc.presets.rattle_benchmark("R2")
     p = peer.rattle_params("R2")
     t_eval = np.linspace(0.0, T_R2, int(round(T_R2 / DT)) + 1)
@@ -364,7 +363,7 @@ def test_r2_statistics_per_simulated_second():
             contenders[(f"peer {solver}", rtol)] = run
     for fn in contenders.values():
         fn()
-    med, out = race(contenders)
+    med, out = race(contenders, REPEATS)
     rows = []
     best: dict[str, tuple[float, str, float]] = {}
     for (name, rtol), t in med.items():
@@ -436,13 +435,29 @@ def test_r2_statistics_per_simulated_second():
     # Correctness: two independent converged runs agree statistically.
     assert np.all(np.abs(alt - ref) / np.hypot(alt_se, ref_se) < 4.0)
     assert "gearcore" in best and "peer" in best
+    g, pr = best["gearcore"], best["peer"]
+    record(
+        "peer: R2, equal statistics, per simulated s",
+        f"{g[1]} rtol {g[2]:.0e}",
+        g[0],
+        "s per simulated s",
+        baseline=f"numba + numbalsoda {pr[1][5:]} rtol {pr[2]:.0e}",
+        baseline_value=pr[0],
+        rtol=g[2],
+        baseline_rtol=pr[2],
+        t_end=T_R2,
+        t_start=T_START,
+        repeats=REPEATS,
+        statistics=list(peer.STAT_NAMES),
+        reference=ref,
+    )
 
 
 # -- the 6-DOF gear pair ------------------------------------------------------------------
 T_GP, DT_GP, REF_GP = 0.2, 5e-5, 1e-11
 
 
-def test_gear_pair_work_precision():
+def test_gear_pair_work_precision(record):
     model = gc.presets.gear_pair_6dof(speed=bench_gear_pair.SPEED)
     cap = gc._core.default_max_step(model._core)
     p = peer.gear_pair_params(model)
@@ -501,7 +516,7 @@ def test_gear_pair_work_precision():
     curves: dict[str, list[tuple[float, float, float]]] = {}
     for (name, rtol), t in med.items():
         curves.setdefault(name, []).append((err(out[(name, rtol)]), t, rtol))
-    table = equal_error_table(curves, "gear pair, equal error")
+    table = equal_error_table(curves, "gear pair, equal error", record)
     plot_work_precision(
         curves,
         f"6-DOF gear pair, {T_GP:g} s at 3000 rpm: max |gear speed - reference|",
@@ -537,7 +552,7 @@ T_SW, WINDOW = 0.5, (0.2, 0.5)
 RATTLE = dict(driving_gear="input", loose_gear="loose", reference="flywheel", mesh="mesh")
 
 
-def test_sweep_of_r2_variants_on_2_cores():
+def test_sweep_of_r2_variants_on_2_cores(record):
     model = gc.presets.rattle_benchmark("R2")
     damping = np.linspace(180.0, 220.0, VARIANTS)
     rtol_peer = STATE.get("peer rtol", 1e-8)
@@ -629,6 +644,19 @@ def test_sweep_of_r2_variants_on_2_cores():
     REPORT["4 sweep"] = "\n".join(lines)
     print("\n" + "\n".join(lines))
     for k in list(per)[:2]:
+        record(
+            "peer: sweep of R2, 2 cores",
+            k,
+            per[k],
+            "s/variant",
+            baseline=f"numba + numbalsoda {best_peer[5:]}",
+            baseline_value=per[best_peer],
+            variants=VARIANTS,
+            t_end=T_SW,
+            repeats=max(3, REPEATS - 2),
+            free_flight={"gearcore": free_gc, "peer": free_peer},
+            all_runs_s_per_variant=per,
+        )
         SUMMARY.append(
             (
                 "sweep of R2, 2 cores",
