@@ -20,7 +20,6 @@ shafts' slow torsional transient, 2 % damped, biases a 0.4 s mean by ~1 %).
 from __future__ import annotations
 
 import statistics
-import time
 
 import numpy as np
 
@@ -28,6 +27,7 @@ import gearcore as gc
 from gearcore import gears
 from gearcore.analysis.severity import vibration_severity
 from gearcore.studies import rack_defects
+from timing import interleaved
 
 ROUNDS = 5
 
@@ -42,18 +42,18 @@ def _model(contact: str, step: float):
     )
 
 
-def test_geometric_rack_mesh_against_the_lumped_one():
+def test_geometric_rack_mesh_against_the_lumped_one(record):
     t_end = rack_defects._run_time(False)
     cases = [(c, s) for s in (0.0, 0.1e-3) for c in ("lumped", "geometric")]
     models = {case: _model(*case) for case in cases}
-    times: dict[tuple[str, float], list[float]] = {case: [] for case in cases}
-    runs = {}
-    for _ in range(ROUNDS):
-        for case in cases:
-            t = time.perf_counter()
-            sol = gc.simulate(models[case], t_end=t_end, dt=rack_defects.DT)
-            times[case].append((time.perf_counter() - t) / t_end)
-            runs[case] = sol
+    seconds, runs = interleaved(
+        {
+            case: lambda c=case: gc.simulate(models[c], t_end=t_end, dt=rack_defects.DT)
+            for case in cases
+        },
+        ROUNDS,
+    )
+    times = {case: [t / t_end for t in v] for case, v in seconds.items()}
     severity = {
         case: vibration_severity(runs[case], ("housing_x", "housing_y"))["V_s"] for case in cases
     }
@@ -72,9 +72,26 @@ def test_geometric_rack_mesh_against_the_lumped_one():
             f"{statistics.median(times[case]):.3f} | {ratio:.2f} | {stats['steps']} | "
             f"{len(runs[case].events)} | {severity[case]:.3f} |"
         )
+        if contact == "geometric":
+            lumped_case = ("lumped", step)
+            record(
+                f"tooth-contact: dual-idler rack, {'+0.1 mm step' if step else 'perfect'}",
+                "geometric tooth ends",
+                statistics.median(times[case]),
+                "s per simulated s",
+                baseline="lumped meshes",
+                baseline_value=statistics.median(lumped),
+                round_ratio_median=ratio,
+                steps=stats["steps"],
+                baseline_steps=runs[lumped_case].stats["steps"],
+                events=len(runs[case].events),
+                V_s={"geometric": severity[case], "lumped": severity[lumped_case]},
+                rounds=ROUNDS,
+                t_end=t_end,
+            )
 
 
-def test_geometric_gear_pair_against_the_lumped_one():
+def test_geometric_gear_pair_against_the_lumped_one(record):
     t_end, dt = 0.5, 5e-5
     pit = gears.ToothDefect("pinion", 3, 2e-3, depth=20e-6, extent=(0.4, 0.6))
     cases = [(g, d) for d in ("healthy", "pit") for g in (False, True)]
@@ -84,13 +101,11 @@ def test_geometric_gear_pair_against_the_lumped_one():
         )
         for case in cases
     }
-    times: dict[tuple[bool, str], list[float]] = {case: [] for case in cases}
-    runs = {}
-    for _ in range(ROUNDS):
-        for case in cases:
-            t = time.perf_counter()
-            runs[case] = gc.simulate(models[case], t_end=t_end, dt=dt)
-            times[case].append((time.perf_counter() - t) / t_end)
+    seconds, runs = interleaved(
+        {case: lambda c=case: gc.simulate(models[c], t_end=t_end, dt=dt) for case in cases},
+        ROUNDS,
+    )
+    times = {case: [t / t_end for t in v] for case, v in seconds.items()}
     load = gc.presets.gear_pair.GEAR_PAIR_6DOF["load_torque"]
     print(f"\n6-DOF gear pair, 1500 rpm, {t_end} s per run, {ROUNDS} rounds (medians)")
     print("| tooth | mesh | s per simulated s | geometric / lumped | steps | mean force / load |")
@@ -110,3 +125,18 @@ def test_geometric_gear_pair_against_the_lumped_one():
             f"{statistics.median(times[case]):.3f} | {ratio:.2f} | {sol.stats['steps']} | "
             f"{ratio_load:.4f} |"
         )
+        if geometric:
+            record(
+                f"tooth-contact: 6-DOF gear pair, {defect}",
+                "geometric mesh",
+                statistics.median(times[case]),
+                "s per simulated s",
+                baseline="lumped mesh",
+                baseline_value=statistics.median(lumped),
+                round_ratio_median=ratio,
+                steps=sol.stats["steps"],
+                baseline_steps=runs[(False, defect)].stats["steps"],
+                mean_force_over_load=ratio_load,
+                rounds=ROUNDS,
+                t_end=t_end,
+            )
