@@ -7,7 +7,8 @@ R1 and R2, 1 s simulated at rtol 1e-8, output every 1e-4 s:
 * the defaults (exact RMS quadrature, adaptive step cap).
 The engine's count covers gearcore::simulate only (callgrind's toggle), the floor's its
 whole program (its setup is a few thousand instructions). Needs valgrind
-(``apt-get install valgrind``); ~2 minutes.
+(``apt-get install valgrind``) and gearcore::simulate's symbol in the installed _core
+module (not stripped: the test fails when callgrind counts nothing); ~2 minutes.
 
     .venv/bin/python -m pytest bench/bench_instructions.py -s
 """
@@ -45,7 +46,7 @@ def callgrind(args: list[str], toggle: str | None, out: Path) -> tuple[int, list
     return int(refs.group(1).replace(",", "")), run.stdout.split()
 
 
-def test_instructions_engine_against_the_floor(tmp_path):
+def test_instructions_engine_against_the_floor(tmp_path, record):
     assert shutil.which("valgrind"), "valgrind missing: apt-get install valgrind"
     assert FLOOR.exists(), f"{FLOOR} missing: run 'bash tools/dev.sh test' first"
     script = tmp_path / "run.py"
@@ -70,4 +71,30 @@ def test_instructions_engine_against_the_floor(tmp_path):
             f"{like / 1e6:.0f} M ({like_steps}) = {like / floor:.2f}x; defaults "
             f"{default / 1e6:.0f} M ({default_steps}) = {default / floor:.2f}x"
         )
+        # callgrind's toggle needs gearcore::simulate's symbol: in a stripped _core module
+        # (scikit-build-core strips on install by default) it counts nothing at all.
+        assert like > 0 and default > 0, (
+            "callgrind counted no instruction in gearcore::simulate*: is the installed "
+            "gearcore/_core*.so stripped? (build with -C install.strip=false)"
+        )
         assert like < 1.3 * floor  # a regression guard with room; the target is 1.2x
+        for mode, count, steps in (
+            ("like for like", like, like_steps),
+            ("defaults", default, default_steps),
+        ):
+            record(
+                f"instructions: {case} {mode}",
+                "gearcore simulate",
+                count,
+                "instructions",
+                baseline="bare CVODE floor",
+                baseline_value=floor,
+                steps=int(steps),
+                floor_steps=int(floor_steps),
+                rtol=1e-8,
+                t_end=1.0,
+                dt=1e-4,
+                options="exact_rms=False, max_step=default_max_step (the floor's fixed cap)"
+                if mode == "like for like"
+                else "defaults (exact RMS, adaptive cap)",
+            )
