@@ -14,8 +14,8 @@ At the end of the session every record goes to ``bench/results/measurements.json
 commit, gearcore version, Python, CPU count, load average at start and end, pytest's exit
 status and the ``GEARCORE_BENCH_*`` settings (reduced sizes); each record carries its
 test's id and outcome (a record made before a failing assertion is marked "failed").
-Nothing is written when no record was made. ``tools/dev.sh bench`` also writes pytest-benchmark's own JSON
-(bench_overhead) to ``bench/results/pytest-benchmark.json``.
+Nothing is written when no record was made. ``tools/dev.sh bench`` also writes
+pytest-benchmark's own JSON (bench_overhead) to ``bench/results/pytest-benchmark.json``.
 """
 
 from __future__ import annotations
