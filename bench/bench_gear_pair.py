@@ -28,27 +28,17 @@ from __future__ import annotations
 
 import math
 import os
-import statistics
-import time
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
 import gearcore as gc
+from timing import median_time, timed
 
 REPEATS = int(os.environ.get("GEARCORE_BENCH_REPEATS", "3"))
 SPEED = 3000 * gc.units.rpm
 T_END, DT = 1.0, 5e-5
-
-
-def median_time(fn, repeats=REPEATS):
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times), out
 
 
 def scipy_rhs(model):
@@ -111,7 +101,7 @@ def initial_deviation(model):
     return list(gc._core.initial_deviation_state(model._core, 0.0))
 
 
-def test_gear_pair_work_precision_against_solve_ivp():
+def test_gear_pair_work_precision_against_solve_ivp(record):
     model = gc.presets.gear_pair_6dof(speed=SPEED)
     assert model.nominal_speed("pinion") * 20 / (2 * math.pi) == pytest.approx(1000.0)
     max_step = gc._core.default_max_step(model._core)
@@ -130,6 +120,7 @@ def test_gear_pair_work_precision_against_solve_ivp():
         return float(np.max(np.abs(speed - ref)))
 
     curves = {"gearcore": [], "gc adams": []}
+    gc_rtols = {name: [] for name in curves}
     for rtol in (1e-5, 1e-6, 1e-7, 1e-8):
         for name, method in (("gearcore", "bdf"), ("gc adams", "adams")):
             t, sol = median_time(
@@ -141,11 +132,13 @@ def test_gear_pair_work_precision_against_solve_ivp():
                     method=method,
                     exact_rms=False,
                     max_steps=budget,
-                )
+                ),
+                REPEATS,
             )
             curves[name].append((err(sol.velocity("gear")), t))
+            gc_rtols[name].append(rtol)
     t_default, default = median_time(
-        lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-8, max_steps=budget)
+        lambda: gc.simulate(model, t_end=T_END, dt=DT, rtol=1e-8, max_steps=budget), REPEATS
     )
 
     rhs = scipy_rhs(model)
@@ -161,18 +154,18 @@ def test_gear_pair_work_precision_against_solve_ivp():
     for method, rtols in scipy_rtols.items():
         curves[method] = []
         for rtol in rtols:
-            t0 = time.perf_counter()
-            s = solve_ivp(
-                rhs,
-                (0, T_END),
-                y0,
-                method=method,
-                rtol=rtol,
-                atol=rtol * 1e-6,
-                max_step=max_step,
-                t_eval=t_eval,
+            elapsed, s = timed(
+                lambda: solve_ivp(
+                    rhs,
+                    (0, T_END),
+                    y0,
+                    method=method,
+                    rtol=rtol,
+                    atol=rtol * 1e-6,
+                    max_step=max_step,
+                    t_eval=t_eval,
+                )
             )
-            elapsed = time.perf_counter() - t0
             if s.success:
                 curves[method].append((err(s.y[8] + w_g), elapsed))
 
@@ -204,8 +197,9 @@ def test_gear_pair_work_precision_against_solve_ivp():
         "time (method), speed-up"
     )
     scipy_curves = {n: c for n, c in curves.items() if not n.startswith("g")}
+    found_at = []
     for label in ("gearcore", "gc adams"):
-        for e_gc, t_gc in curves[label]:
+        for (e_gc, t_gc), rtol in zip(curves[label], gc_rtols[label]):
             found = [(time_at(c, e_gc), n) for n, c in scipy_curves.items()]
             found = [(t, n) for t, n in found if t is not None]
             if found:
@@ -214,9 +208,34 @@ def test_gear_pair_work_precision_against_solve_ivp():
                     f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s vs {best:.3f} s ({name}) -> "
                     f"{best / t_gc:.1f}x"
                 )
+                found_at.append((label, e_gc, t_gc, rtol, best, name))
             else:
                 print(f"  {label}, err {e_gc:.1e}: {t_gc:.3f} s; no scipy run reached it")
     # Correctness inside the benchmark: the engine converges to its reference and the
     # scipy runs to the same solution.
     assert curves["gearcore"][-1][0] < 1e-6 and curves["gc adams"][-1][0] < 1e-6
     assert min(e for c in scipy_curves.values() for e, _ in c) < 1e-6
+    method = {"gearcore": "bdf", "gc adams": "adams"}
+    for label, e_gc, t_gc, rtol, best, name in found_at:
+        record(
+            f"gear-pair: work-precision {method[label]} rtol {rtol:.0e}",
+            f"gearcore simulate {method[label]} (exact_rms=False)",
+            t_gc,
+            baseline=f"best solve_ivp at equal error ({name}, interpolated)",
+            baseline_value=best,
+            error=e_gc,
+            error_unit="rad/s",
+            rtol=rtol,
+            repeats=REPEATS,
+            t_end=T_END,
+            dt=DT,
+            curves=curves,
+        )
+    record(
+        "gear-pair: defaults rtol 1e-8",
+        "gearcore simulate (defaults: exact RMS, adaptive cap)",
+        t_default,
+        rtol=1e-8,
+        steps=default.stats["steps"],
+        repeats=REPEATS,
+    )

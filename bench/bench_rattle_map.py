@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 import os
 import statistics
-import time
 
 import numpy as np
 import pandas as pd
@@ -29,6 +28,7 @@ from scipy.integrate import solve_ivp
 import gearcore as gc
 from gearcore.studies import rattle_map
 from gearcore.testing import neutral_rattle_rhs  # shared with the tests
+from timing import timed
 
 IVP_VARIANTS = int(os.environ.get("GEARCORE_BENCH_MAP_IVP", "4"))
 STIFFNESSES = np.geomspace(0.1, 15.44, 20)
@@ -47,21 +47,21 @@ def _model(k_t: float, acceleration: float) -> gc.Model:
 
 
 def run_sweep(grid: pd.DataFrame) -> tuple[float, pd.DataFrame]:
-    t = time.perf_counter()
-    table = gc.sweep(
-        _model,
-        parameters=grid,
-        t_end=T_END,
-        dt=DT,
-        rtol=RTOL,
-        metrics={
-            "rattle": gc.sweep.rattle(**rattle_map.MESH, window=WINDOW),
-            "peak": gc.sweep.peak("input", window=WINDOW),
-        },
-        threads=2,
-        progress=False,
+    return timed(
+        lambda: gc.sweep(
+            _model,
+            parameters=grid,
+            t_end=T_END,
+            dt=DT,
+            rtol=RTOL,
+            metrics={
+                "rattle": gc.sweep.rattle(**rattle_map.MESH, window=WINDOW),
+                "peak": gc.sweep.peak("input", window=WINDOW),
+            },
+            threads=2,
+            progress=False,
+        )
     )
-    return time.perf_counter() - t, table
 
 
 def ivp_l_beta(k_t: float, acceleration: float, max_step: float) -> float:
@@ -86,7 +86,7 @@ def ivp_l_beta(k_t: float, acceleration: float, max_step: float) -> float:
     return 20 * math.log10(gain * math.sqrt(np.mean(acc**2)) * math.sqrt(2))
 
 
-def test_rattle_map_grid_against_a_solve_ivp_loop():
+def test_rattle_map_grid_against_a_solve_ivp_loop(record):
     grid = pd.DataFrame(
         [(k, a) for k in STIFFNESSES for a in ACCELERATIONS], columns=["k_t", "acceleration"]
     )
@@ -96,9 +96,8 @@ def test_rattle_map_grid_against_a_solve_ivp_loop():
     for _ in range(3):
         t_sweep, table = run_sweep(grid)
         sweep_times.append(t_sweep / len(grid))
-        t = time.perf_counter()
-        ivp = [ivp_l_beta(r.k_t, r.acceleration, cap) for r in picks.itertuples()]
-        ivp_times.append((time.perf_counter() - t) / len(picks))
+        t, ivp = timed(lambda: [ivp_l_beta(r.k_t, r.acceleration, cap) for r in picks.itertuples()])
+        ivp_times.append(t / len(picks))
     assert (table.status == "ok").all()
     per_sweep, per_ivp = statistics.median(sweep_times), statistics.median(ivp_times)
     ours = table.loc[picks.index, "rattle.l_beta"].to_numpy()
@@ -111,3 +110,16 @@ def test_rattle_map_grid_against_a_solve_ivp_loop():
     for (k, a), x, y in zip(picks[["k_t", "acceleration"]].to_numpy(), ours, ivp):
         print(f"    k_t {k:6.3g} N m/deg, {a:5.0f} rad/s²: {x:7.2f} / {y:7.2f}")
     assert per_ivp > per_sweep
+    record(
+        "rattle-map: grid 20 x 10",
+        "gc.sweep, 2 threads",
+        per_sweep,
+        "s/variant",
+        baseline=f"solve_ivp LSODA loop ({len(picks)} variants per block)",
+        baseline_value=per_ivp,
+        variants=len(grid),
+        blocks=3,
+        t_end=T_END,
+        rtol=RTOL,
+        l_beta={"gearcore": ours, "solve_ivp": ivp},
+    )
