@@ -50,6 +50,7 @@ add_library(gearcore_core STATIC
   cpp/src/rattle.cpp
   cpp/src/solution.cpp
   cpp/src/spring_damper.cpp
+  cpp/src/stick_slip.cpp
 )
 add_library(gearcore::core ALIAS gearcore_core)
 # Installed as libgearcore.a, imported by consumers as gearcore::core.
@@ -184,6 +185,7 @@ if(GEARCORE_TESTS)
     cpp/tests/test_rattle.cpp
     cpp/tests/test_simulate.cpp
     cpp/tests/test_start_on_surface.cpp
+    cpp/tests/test_stick_slip.cpp
     cpp/tests/test_window.cpp
   )
   # The tests also reach the core's internal headers (the Network, the argument checks).

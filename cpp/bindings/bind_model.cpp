@@ -360,11 +360,13 @@ void bind_model(py::module_& m) {
             "add_drag",
             [](Model& self, const std::string& name, const std::string& a,
                const std::optional<std::string>& b, double viscous, double coulomb,
-               double coulomb_speed, double arm_a, double arm_b) {
-                self.add_drag(name, a, or_ground(b), viscous, coulomb, coulomb_speed, arm_a, arm_b);
+               double coulomb_speed, double arm_a, double arm_b, const std::string& friction_law) {
+                self.add_drag(name, a, or_ground(b), viscous, coulomb, coulomb_speed, arm_a, arm_b,
+                              gearcore::bindings::parse_friction_law(friction_law));
             },
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("viscous"), py::arg("coulomb"),
-            py::arg("coulomb_speed"), py::arg("arm_a"), py::arg("arm_b"))
+            py::arg("coulomb_speed"), py::arg("arm_a"), py::arg("arm_b"),
+            py::arg("friction_law") = "tanh")
         .def(
             "add_clearance",
             [](Model& self, const std::string& name, const std::string& a,
@@ -380,13 +382,14 @@ void bind_model(py::module_& m) {
             [](Model& self, const std::string& name, const std::string& a,
                const std::optional<std::string>& b, const std::vector<std::array<double, 4>>& drive,
                const std::vector<std::array<double, 4>>& coast, double end_stop_stiffness,
-               double friction_speed, double arm_a, double arm_b) {
+               double friction_speed, double arm_a, double arm_b, const std::string& friction_law) {
                 self.add_clutch_damper(name, a, or_ground(b), to_stages(drive), to_stages(coast),
-                                       end_stop_stiffness, friction_speed, arm_a, arm_b);
+                                       end_stop_stiffness, friction_speed, arm_a, arm_b,
+                                       gearcore::bindings::parse_friction_law(friction_law));
             },
             py::arg("name"), py::arg("a"), py::arg("b"), py::arg("drive"), py::arg("coast"),
             py::arg("end_stop_stiffness"), py::arg("friction_speed"), py::arg("arm_a"),
-            py::arg("arm_b"))
+            py::arg("arm_b"), py::arg("friction_law") = "tanh")
         .def("add_gear_mesh", &Model::add_gear_mesh, py::arg("name"), py::arg("pinion"),
              py::arg("gear"), py::arg("spec"), py::arg("lateral_pinion") = std::string(),
              py::arg("lateral_gear") = std::string())

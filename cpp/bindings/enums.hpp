@@ -10,12 +10,18 @@
 #include "gearcore/batch.hpp"
 #include "gearcore/elements/clearance.hpp"
 #include "gearcore/moments.hpp"
+#include "gearcore/stick_slip.hpp"
 
 namespace gearcore::bindings {
 
 inline constexpr std::pair<const char*, ContactLaw> kContactLaws[] = {
     {"elastobacklash", ContactLaw::elastobacklash},
     {"kelvin_voigt", ContactLaw::kelvin_voigt},
+};
+
+inline constexpr std::pair<const char*, FrictionLaw> kFrictionLaws[] = {
+    {"tanh", FrictionLaw::tanh},
+    {"stick_slip", FrictionLaw::stick_slip},
 };
 
 inline constexpr std::pair<const char*, ReducerKind> kReducerKinds[] = {
@@ -66,6 +72,11 @@ inline ContactLaw parse_contact_law(const std::string& law) {
 }
 
 inline const char* contact_law_name(ContactLaw law) { return name_of(kContactLaws, law); }
+
+inline FrictionLaw parse_friction_law(const std::string& law) {
+    if (const FrictionLaw* found = find_named(kFrictionLaws, law)) return *found;
+    throw std::invalid_argument("friction_law must be 'tanh' or 'stick_slip', got '" + law + "'");
+}
 
 inline signal::Statistic parse_statistic(const std::string& name) {
     if (const signal::Statistic* found = find_named(kStatistics, name)) return *found;

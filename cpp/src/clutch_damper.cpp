@@ -36,14 +36,22 @@ void check_side(const std::vector<ClutchStage>& stages, const char* side,
 
 ClutchDamper::ClutchDamper(std::string name, std::vector<Term> terms,
                            std::vector<ClutchStage> drive, std::vector<ClutchStage> coast,
-                           double end_stop_stiffness, double friction_speed)
+                           double end_stop_stiffness, double friction_speed,
+                           FrictionLaw friction_law)
     : Element(std::move(name), std::move(terms)), drive_(std::move(drive)),
       coast_(std::move(coast)), end_stop_stiffness_(end_stop_stiffness),
-      friction_speed_(friction_speed) {
+      friction_speed_(friction_speed), friction_law_(friction_law) {
     const std::string where = "clutch_damper '" + this->name() + "'";
     check_side(drive_, "drive_stages", where);
     if (coast_.empty()) coast_ = drive_;
     check_side(coast_, "coast_stages", where);
+    if (friction_law_ == FrictionLaw::stick_slip)
+        for (const auto* side : {&drive_, &coast_})
+            if (side->size() > static_cast<size_t>(kMaxStickSlipStages))
+                invalid(where + ": friction_law 'stick_slip' allows at most " +
+                        std::to_string(kMaxStickSlipStages) +
+                        " stages per side (the mode packs stage and slip state), got " +
+                        std::to_string(side->size()));
     require_positive(end_stop_stiffness, "end_stop_stiffness", where);
     require_positive(friction_speed, "friction_speed", where);
 
@@ -91,6 +99,13 @@ const ClutchDamper::Region& ClutchDamper::region(int mode) const {
 }
 
 LawOutput ClutchDamper::evaluate(const LawInput& in) const {
+    if (friction_law_ == FrictionLaw::stick_slip) {
+        // Sliding: +-T_f, constant in the rate; stuck (slip 0): the network's constraint.
+        const Region& r = region(friction_base(in.mode));
+        const double spring = r.torque + r.stiffness * (in.delta - r.anchor);
+        return {spring + r.damping * in.rate + r.friction * friction_slip(in.mode), r.stiffness,
+                r.damping};
+    }
     const Region& r = region(in.mode);
     const double th = std::tanh(in.rate / friction_speed_);
     const double spring = r.torque + r.stiffness * (in.delta - r.anchor);
@@ -127,7 +142,7 @@ void ClutchDamper::surface_rates(const LawInput& in, double accel, double /*phas
 
 double ClutchDamper::time_to_surface(const LawInput& in, double accel) const {
     const int last = static_cast<int>(regions_.size()) - 1;
-    const int region = std::clamp(in.mode + idle_, 0, last);
+    const int region = std::clamp(stage_of(in.mode) + idle_, 0, last);
     double distance = std::numeric_limits<double>::infinity();
     if (region > 0) distance = std::min(distance, in.delta - boundaries_[region - 1]);
     if (region < last) distance = std::min(distance, boundaries_[region] - in.delta);
@@ -140,7 +155,7 @@ int ClutchDamper::mode_for(const LawInput& in, const int* crossing) const {
     // value is zero to rounding, so CVODE's crossing direction decides; exactly on a
     // boundary with no crossing reported, the current mode stands if it borders it.
     const int last = static_cast<int>(regions_.size()) - 1;
-    const int current = std::clamp(in.mode + idle_, 0, last);
+    const int current = std::clamp(stage_of(in.mode) + idle_, 0, last);
     int j = 0;
     for (size_t s = 0; s < boundaries_.size(); ++s) {
         const int below = static_cast<int>(s);  // region s lies below boundary s
@@ -159,7 +174,15 @@ int ClutchDamper::mode_for(const LawInput& in, const int* crossing) const {
         }
         j += above ? 1 : 0;
     }
+    // The slip state is the network's (stick_slip.cpp): kept as it is.
+    if (friction_law_ == FrictionLaw::stick_slip)
+        return friction_mode(j - idle_, friction_slip(in.mode));
     return j - idle_;
+}
+
+double ClutchDamper::friction_limit(const LawInput& in) const {
+    if (friction_law_ != FrictionLaw::stick_slip) return -1.0;
+    return region(friction_base(in.mode)).friction;
 }
 
 double ClutchDamper::spring_torque(double delta) const {

@@ -462,6 +462,7 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
     // Surfaces zero at the last (re)start with no departure decided yet (at rest).
     std::vector<int> undecided;
     network.start_modes(opt.t0, y0.data(), crossing.data(), nullptr, &undecided);
+    network.project_stuck(opt.t0, y0.data());  // an element stuck from the start: rate 0
     network.record(opt.t0, y0.data(), sol, 0);
     sol.filled = 1;
     sol.t_reached = opt.t0;
@@ -645,6 +646,9 @@ Solution simulate(const Model& model, const SimulationOptions& opt) {
             // whose other crossing fell inside a step): left alone, CVODE's restart check
             // stops with "root found at and very near t" when the surface sits at exactly
             // zero with zero slope; a fresh start deactivates such a root instead.
+            // A stuck friction's rate exactly zero again (the root leaves it at the
+            // tolerance): the constraint holds the acceleration only.
+            network.project_stuck(t_ret, y);
             sunrealtype last_step = 0.0;
             CVodeGetLastStep(h.memory, &last_step);
             accumulate_stats(h.memory, done);

@@ -159,10 +159,10 @@ void Model::add_spring(const std::string& name, const std::string& a, const std:
 
 void Model::add_drag(const std::string& name, const std::string& a, const std::string& b,
                      double viscous, double coulomb, double coulomb_speed, double arm_a,
-                     double arm_b) {
+                     double arm_b, FrictionLaw friction_law) {
     check_new_name(name, "element");
     elements_.push_back(std::make_unique<Drag>(name, two_point_terms(name, a, b, arm_a, arm_b),
-                                               viscous, coulomb, coulomb_speed));
+                                               viscous, coulomb, coulomb_speed, friction_law));
 }
 
 void Model::add_clearance(const std::string& name, const std::string& a, const std::string& b,
@@ -176,11 +176,12 @@ void Model::add_clearance(const std::string& name, const std::string& a, const s
 void Model::add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,
                               const std::vector<ClutchStage>& drive,
                               const std::vector<ClutchStage>& coast, double end_stop_stiffness,
-                              double friction_speed, double arm_a, double arm_b) {
+                              double friction_speed, double arm_a, double arm_b,
+                              FrictionLaw friction_law) {
     check_new_name(name, "element");
     elements_.push_back(
         std::make_unique<ClutchDamper>(name, two_point_terms(name, a, b, arm_a, arm_b), drive,
-                                       coast, end_stop_stiffness, friction_speed));
+                                       coast, end_stop_stiffness, friction_speed, friction_law));
 }
 
 void Model::add_gear_mesh(const std::string& name, const std::string& pinion,

@@ -58,7 +58,9 @@ Network::Network(const Model& model) : model_(model) {
     // prescribed DOF (or follows one's phase); otherwise their evaluation, at every step
     // end and inside root finding, skips the prescribed harmonics.
     for (const ElementSlot& slot : elements_) {
-        if (slot.law->num_surfaces() == 0) continue;
+        // Exact friction's surfaces read the element's rate (and, stuck, every force).
+        if (slot.law->num_surfaces() == 0 && !(slot.law->friction_limit(LawInput{}) >= 0.0))
+            continue;
         for (int state : slot.state)
             surfaces_read_prescribed_ = surfaces_read_prescribed_ || state < 0;
         if (slot.phase_dof >= 0 && slot.phase_state < 0) surfaces_read_prescribed_ = true;
@@ -70,6 +72,7 @@ Network::Network(const Model& model) : model_(model) {
     gen_force_.assign(n, 0.0);
     law_out_.assign(elements_.size(), LawOutput{});
     modes_.assign(elements_.size(), 0);
+    init_friction();
 }
 
 std::vector<double> Network::initial_state(double t0) const {
@@ -149,6 +152,7 @@ void Network::evaluate_elements(double t) {
 bool Network::derivatives(double t, const double* y, double* ydot) {
     fill_kinematics(t, y);
     evaluate_elements(t);
+    apply_constraints();
     bool finite = true;
     for (int s = 0; s < num_free_; ++s) {
         const DofSlot& d = dofs_[free_dofs_[s]];
@@ -215,6 +219,7 @@ void Network::jacobian(double t, const double* y, double* jac, int ld) {
         const double slope = evaluate_orders(l.orders, absolute_position(l.reference, t)).slope;
         jac[col * ld + n + row] += slope * dofs_[l.dof].inv_inertia;
     }
+    project_jacobian(jac, ld);
 }
 
 void Network::surfaces(double t, const double* y, double* g) {
@@ -223,6 +228,7 @@ void Network::surfaces(double t, const double* y, double* g) {
     for (size_t e = 0; e < elements_.size(); ++e)
         if (elements_[e].law->num_surfaces() > 0)
             elements_[e].law->surfaces(law_input(e, t), g + elements_[e].surface_offset);
+    if (!friction_.empty()) friction_surfaces(t, y, g);
 }
 
 int Network::update_modes(double t, const double* y, const int* crossing,
@@ -247,6 +253,8 @@ int Network::update_modes(double t, const double* y, const int* crossing,
             ++changed;
         }
     }
+    // The slip states last: the constraint forces they test read the stages just set.
+    if (!friction_.empty()) changed += resolve_friction(t, crossing, changes);
     return changed;
 }
 
@@ -341,6 +349,12 @@ void Network::surfaces_and_slopes(double t, const double* y, double* g, double* 
         s.law->surface_rates(in, 0.0, 0.0, dg + s.surface_offset,
                              start_d2g_.data() + s.surface_offset);
     }
+    if (!friction_.empty()) {
+        // No slopes for the friction surfaces (they need the accelerations): the graze
+        // check passes them by.
+        friction_surfaces(t, y, g);
+        std::fill(dg + element_surfaces_, dg + num_surfaces_, 0.0);
+    }
 }
 
 double Network::switching_horizon(double t, const double* y, const double* ydot) {
@@ -354,6 +368,7 @@ double Network::switching_horizon(double t, const double* y, const double* ydot)
         horizon = std::min(horizon, s.law->time_to_surface(law_input(e, t), accel));
         if (horizon == 0.0) break;
     }
+    if (!friction_.empty() && horizon > 0.0) horizon = std::min(horizon, friction_horizon(t, ydot));
     return horizon;
 }
 
@@ -375,6 +390,7 @@ double Network::prescribed_accel_square_integral(int dof, double t0, double t1) 
 void Network::record(double t, const double* y, Solution& out, long k) {
     fill_kinematics(t, y);
     evaluate_elements(t);
+    apply_constraints();
     const long cap = out.capacity;
     out.t[k] = t;
     for (size_t i = 0; i < dofs_.size(); ++i) {

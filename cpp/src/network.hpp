@@ -9,6 +9,7 @@
 // sees the absolute angle, never a state or a tolerance.
 #pragma once
 
+#include <Eigen/Dense>
 #include <vector>
 
 #include "gearcore/model.hpp"
@@ -88,6 +89,16 @@ public:
     std::vector<int>& modes() { return modes_; }
     const std::vector<int>& modes() const { return modes_; }
 
+    // Exact stick–slip friction (gearcore/stick_slip.hpp; the methods in stick_slip.cpp).
+    // The velocities of y moved, with the least kinetic energy, so that every stuck
+    // element's relative rate is exactly zero (the root finder leaves it at the
+    // tolerance, and the constraint only holds the acceleration at zero): the solver
+    // applies it at every (re)start. Returns true if y changed.
+    bool project_stuck(double t, double* y);
+    // The constraint force of friction slot `slot` (its order among the elements with
+    // exact friction) after the last evaluation, 0 unless it is stuck.
+    double stuck_force(int slot) const { return lambda_[static_cast<size_t>(slot)]; }
+
 private:
     struct ElementSlot {
         const Element* law;
@@ -117,6 +128,27 @@ private:
     double absolute_acceleration(int dof, const double* ydot) const;
     LawInput law_input(size_t e, double t) const;
 
+    // Exact friction (stick_slip.cpp). Called from the constructor.
+    void init_friction();
+    // The stuck set from the modes; refactors the constraint when it changed.
+    void refresh_stuck();
+    // After evaluate_elements: every stuck element's constraint force lambda into
+    // gen_force_ and its law_out_ force. Nothing without exact friction.
+    void apply_constraints();
+    // delta'' of element e from gen_force_ (no stuck constraint force in it yet).
+    double relative_acceleration(size_t e) const;
+    // gen_force_ from scratch in the current modes (kinematics filled).
+    void evaluate_forces(double t);
+    // The two friction surfaces of every friction slot into g (sliding: the rate and
+    // an inactive 1; stuck: T_f - lambda, T_f + lambda).
+    void friction_surfaces(double t, const double* y, double* g);
+    // The slip states after a root (or at a start), Karnopp's rule; kinematics filled.
+    int resolve_friction(double t, const int* crossing, std::vector<Event>* changes);
+    // Rows of the velocity derivatives of jac projected onto the stuck constraints.
+    void project_jacobian(double* jac, int ld);
+    // Horizon of the friction surfaces: 0 while stuck, |rate / rate'| while sliding.
+    double friction_horizon(double t, const double* ydot);
+
     Model model_;  // owned copy: a Network outlives the caller's edits
     std::vector<DofSlot> dofs_;
     std::vector<ElementSlot> elements_;
@@ -131,6 +163,23 @@ private:
     std::vector<int> modes_;
     std::vector<double> start_g_, start_dg_, start_d2g_, start_ydot_;
     std::vector<int> start_dir_;
+
+    // Exact friction: one slot per element with friction_limit() >= 0.
+    struct FrictionSlot {
+        int element;
+        int surface;         // global index of its first surface (after the elements')
+        bool constrainable;  // acts on a free DOF: a constraint force can hold it
+    };
+    std::vector<FrictionSlot> friction_;
+    int element_surfaces_ = 0;       // surfaces of the elements; the friction's follow
+    bool friction_started_ = false;  // slip states set from the motion yet (first start)
+    std::vector<int> stuck_;         // friction slots stuck, as last factorized
+    std::vector<int> stuck_now_;     // scratch
+    std::vector<double> lambda_;     // per friction slot
+    Eigen::MatrixXd stuck_arms_;     // B: free states x stuck slots
+    Eigen::MatrixXd stuck_gain_;     // W = M^-1 B (B^T M^-1 B)^-1
+    Eigen::LDLT<Eigen::MatrixXd> stuck_matrix_;  // B^T M^-1 B
+    Eigen::VectorXd stuck_rhs_, stuck_lambda_;
 };
 
 }  // namespace gearcore

@@ -59,6 +59,17 @@ double contact_effective_mass(const Model& model, int element) {
     return compliance > 0.0 ? 1.0 / compliance : std::numeric_limits<double>::infinity();
 }
 
+namespace {
+
+// The mode a drag slides in at a steady relative rate: an exact Coulomb part acts by its
+// slip state (0 at rest: no Coulomb force, as its tanh form gives there).
+int sliding_mode(const Drag& drag, double rate) {
+    if (drag.friction_law() != FrictionLaw::stick_slip) return 0;
+    return rate > 0.0 ? 1 : rate < 0.0 ? -1 : 0;
+}
+
+}  // namespace
+
 double nominal_drag_torque(const Model& model, int dof) {
     double total = 0.0;
     bool found = false;
@@ -73,6 +84,7 @@ double nominal_drag_torque(const Model& model, int dof) {
         if (coef == 0.0) continue;
         LawInput in;
         in.rate = rate;
+        in.mode = sliding_mode(*drag, rate);
         total += std::abs(coef * drag->evaluate(in).force);
         found = true;
     }
@@ -91,6 +103,7 @@ double nominal_drag_power(const Model& model) {
         LawInput in;
         for (const Term& term : drag->terms())
             in.rate += term.coef * model.dofs()[static_cast<size_t>(term.dof)].nominal.speed;
+        in.mode = sliding_mode(*drag, in.rate);
         total += drag->evaluate(in).force * in.rate;
     }
     return total;

@@ -100,6 +100,14 @@ public:
     // interval and every tooth pair's flank) reports a summary, e.g. the contact side.
     virtual int reported_mode(const LawInput& in) const { return in.mode; }
 
+    // Exact Coulomb friction (FrictionLaw::stick_slip, gearcore/stick_slip.hpp): the
+    // friction limit T_f >= 0 in mode in.mode, for an element whose friction is exact;
+    // negative (the default) for every other. The network then owns the element's slip
+    // state (the packed mode's slip part) and its friction surfaces: evaluate() applies
+    // +-T_f while sliding and no friction while stuck, where the network adds the
+    // constraint force. The element's own surfaces and mode_for keep the slip part.
+    virtual double friction_limit(const LawInput& /*in*/) const { return -1.0; }
+
     const std::string& name() const { return name_; }
     const std::vector<Term>& terms() const { return terms_; }
 

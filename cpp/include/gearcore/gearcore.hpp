@@ -23,4 +23,5 @@
 #include "gearcore/rattle.hpp"
 #include "gearcore/simulate.hpp"
 #include "gearcore/solution.hpp"
+#include "gearcore/stick_slip.hpp"
 #include "gearcore/window.hpp"

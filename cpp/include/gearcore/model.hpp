@@ -99,9 +99,11 @@ public:
     // b empty: the element acts between a and ground. delta = arm_a*q_a - arm_b*q_b.
     void add_spring(const std::string& name, const std::string& a, const std::string& b,
                     double stiffness, double damping, double arm_a = 1.0, double arm_b = 1.0);
+    // friction_law: the Coulomb part's, tanh (coulomb_speed its regularization speed) or
+    // exact stick_slip (see gearcore/stick_slip.hpp).
     void add_drag(const std::string& name, const std::string& a, const std::string& b,
                   double viscous, double coulomb, double coulomb_speed, double arm_a = 1.0,
-                  double arm_b = 1.0);
+                  double arm_b = 1.0, FrictionLaw friction_law = FrictionLaw::tanh);
     // Backlash: total free play `backlash` in units of delta = arm_a*q_a - arm_b*q_b,
     // with the contact law `law` (see elements/clearance.hpp).
     void add_clearance(const std::string& name, const std::string& a, const std::string& b,
@@ -109,11 +111,13 @@ public:
                        double arm_b, ContactLaw law = ContactLaw::elastobacklash);
     // Multi-stage clutch damper on delta = arm_a*q_a - arm_b*q_b (see elements/clutch_damper.hpp):
     // drive stages for delta > 0, coast stages for delta < 0 (empty: mirror of drive),
-    // end stop stiffness N m/rad, friction_speed rad/s (the tanh regularization speed).
+    // end stop stiffness N m/rad, friction_speed rad/s (the tanh regularization speed),
+    // friction_law tanh or exact stick_slip (see gearcore/stick_slip.hpp).
     void add_clutch_damper(const std::string& name, const std::string& a, const std::string& b,
                            const std::vector<ClutchStage>& drive,
                            const std::vector<ClutchStage>& coast, double end_stop_stiffness,
-                           double friction_speed, double arm_a = 1.0, double arm_b = 1.0);
+                           double friction_speed, double arm_a = 1.0, double arm_b = 1.0,
+                           FrictionLaw friction_law = FrictionLaw::tanh);
     // Gear mesh between the rotational DOFs `pinion` and `gear` (see elements/gear_mesh.hpp):
     // delta = r_b1 theta_p - r_b2 theta_g + y_p - y_g, with y_p, y_g the translational
     // DOFs lateral_pinion, lateral_gear (empty: none) displaced along the drive line of

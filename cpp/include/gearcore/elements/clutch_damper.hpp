@@ -26,11 +26,18 @@
 // (coast stage i is -(i+1), the coast end stop -(n_c+1)). Inside a mode the law is that
 // region's line continued across its boundaries, so the right-hand side is smooth
 // between events, as for the clearance.
+//
+// Exact stick–slip (FrictionLaw::stick_slip, gearcore/stick_slip.hpp): the friction is
+// +-T_f,i while sliding and the network's constraint force while stuck; friction_speed is
+// unused. The mode packs the stage above with the slip state: mode = 3*stage + slip
+// (slip -1 / 0 stuck / +1), so at most kMaxStickSlipStages stages per side fit the
+// reported signed char.
 #pragma once
 
 #include <vector>
 
 #include "gearcore/element.hpp"
+#include "gearcore/stick_slip.hpp"
 
 namespace gearcore {
 
@@ -45,13 +52,16 @@ class ClutchDamper final : public Element {
 public:
     // Stages at most kMaxStages per side (the mode is stored as a signed char).
     static constexpr int kMaxStages = 100;
+    // With stick_slip: 3 * (stages + 2) + 1 <= 127 (a split idle stage shifts one side).
+    static constexpr int kMaxStickSlipStages = 39;
 
     // drive: stages for delta > 0; coast: stages for delta < 0 (end angles as positive
     // magnitudes), empty for the mirror image of drive. end_stop_stiffness in N m/rad,
     // friction_speed (v_reg) in rad/s of delta'. Throws std::invalid_argument naming the
     // argument and its value.
     ClutchDamper(std::string name, std::vector<Term> terms, std::vector<ClutchStage> drive,
-                 std::vector<ClutchStage> coast, double end_stop_stiffness, double friction_speed);
+                 std::vector<ClutchStage> coast, double end_stop_stiffness, double friction_speed,
+                 FrictionLaw friction_law = FrictionLaw::tanh);
 
     std::unique_ptr<Element> clone() const override;
     const char* kind() const override { return "clutch_damper"; }
@@ -75,6 +85,8 @@ public:
                        double* d2g) const override;
     // The time to reach the nearer boundary of the current stage.
     double time_to_surface(const LawInput& in, double accel) const override;
+    // The stage's T_f with stick_slip, else -1.
+    double friction_limit(const LawInput& in) const override;
 
     // The spring torque of the curve at delta (friction and damping excluded).
     double spring_torque(double delta) const;
@@ -92,6 +104,11 @@ public:
     const std::vector<ClutchStage>& coast() const { return coast_; }
     double end_stop_stiffness() const { return end_stop_stiffness_; }
     double friction_speed() const { return friction_speed_; }
+    FrictionLaw friction_law() const { return friction_law_; }
+    // The stage of a mode (the mode itself with tanh, its base with stick_slip).
+    int stage_of(int mode) const {
+        return friction_law_ == FrictionLaw::stick_slip ? friction_base(mode) : mode;
+    }
 
 private:
     // One line of the curve: f = torque + stiffness*(delta - anchor) + damping*rate
@@ -104,6 +121,7 @@ private:
     std::vector<ClutchStage> drive_, coast_;
     double end_stop_stiffness_;
     double friction_speed_;
+    FrictionLaw friction_law_;
     std::vector<Region> regions_;     // ascending in delta
     std::vector<double> boundaries_;  // boundaries_[s] lies between regions s and s+1
     int idle_ = 0;                    // index of the region of mode 0
