@@ -48,13 +48,26 @@ double default_max_step(const Model& model) {
     // Without switching surfaces there is nothing a long step could skip: CVODE's error
     // test alone controls the step.
     bool switching = false;
-    for (const ElementPtr& e : model.elements()) switching = switching || e->num_surfaces() > 0;
+    // An exact friction (its rate surface) on a prescribed DOF follows the imposed
+    // motion, which no free state's error test resolves: an eighth of its fastest
+    // harmonic's period, so the rate cannot cross zero and back inside one step.
+    double imposed = std::numeric_limits<double>::infinity();
+    for (const ElementPtr& e : model.elements()) {
+        switching = switching || e->num_surfaces() > 0;
+        if (!(e->friction_limit(LawInput{}) >= 0.0)) continue;
+        switching = true;
+        for (const Term& t : e->terms()) {
+            const Dof& d = model.dofs()[static_cast<size_t>(t.dof)];
+            if (!d.prescribed) continue;
+            for (const Harmonic& h : d.harmonics)
+                if (h.omega > 0.0) imposed = std::min(imposed, 2.0 * M_PI / h.omega / 8.0);
+        }
+    }
     if (!switching) return std::numeric_limits<double>::infinity();
     const Eigen::VectorXd omega = natural_frequencies(model);
-    if (omega.size() == 0 || omega.maxCoeff() <= 0.0)
-        return std::numeric_limits<double>::infinity();
+    if (omega.size() == 0 || omega.maxCoeff() <= 0.0) return imposed;
     const double period = 2.0 * M_PI / omega.maxCoeff();
-    return period / 8.0;
+    return std::min(imposed, period / 8.0);
 }
 
 long output_samples(double t0, double t_end, double dt) {

@@ -358,6 +358,9 @@ void Network::surfaces_and_slopes(double t, const double* y, double* g, double* 
 }
 
 double Network::switching_horizon(double t, const double* y, const double* ydot) {
+    // An exact friction's rate surface has no distance to bound the time to it: the
+    // fixed step cap throughout (the one place the tanh law is cheaper).
+    if (!friction_.empty()) return 0.0;
     fill_surface_kinematics(t, y);  // with the prescribed accelerations where surfaces need them
     double horizon = std::numeric_limits<double>::infinity();
     for (size_t e = 0; e < elements_.size(); ++e) {
@@ -368,7 +371,6 @@ double Network::switching_horizon(double t, const double* y, const double* ydot)
         horizon = std::min(horizon, s.law->time_to_surface(law_input(e, t), accel));
         if (horizon == 0.0) break;
     }
-    if (!friction_.empty() && horizon > 0.0) horizon = std::min(horizon, friction_horizon(t, ydot));
     return horizon;
 }
 

@@ -146,8 +146,6 @@ private:
     int resolve_friction(double t, const int* crossing, std::vector<Event>* changes);
     // Rows of the velocity derivatives of jac projected onto the stuck constraints.
     void project_jacobian(double* jac, int ld);
-    // Horizon of the friction surfaces: 0 while stuck, |rate / rate'| while sliding.
-    double friction_horizon(double t, const double* ydot);
 
     Model model_;  // owned copy: a Network outlives the caller's edits
     std::vector<DofSlot> dofs_;

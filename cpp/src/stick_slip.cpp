@@ -260,19 +260,4 @@ void Network::project_jacobian(double* jac, int ld) {
     rows.noalias() -= stuck_gain_ * along;
 }
 
-double Network::friction_horizon(double t, const double* ydot) {
-    double horizon = std::numeric_limits<double>::infinity();
-    for (const FrictionSlot& f : friction_) {
-        const size_t e = static_cast<size_t>(f.element);
-        if (friction_slip(modes_[e]) == 0) return 0.0;
-        double accel = 0.0;
-        for (const Term& term : elements_[e].terms)
-            accel += term.coef * absolute_acceleration(term.dof, ydot);
-        // The rate reaches zero no sooner than at its present rate of change (a guide,
-        // not a bound: the fixed cap is the floor anyway).
-        horizon = std::min(horizon, time_to_cover(std::abs(law_input(e, t).rate), accel, 0.0));
-    }
-    return horizon;
-}
-
 }  // namespace gearcore

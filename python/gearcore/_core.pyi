@@ -294,6 +294,7 @@ class Model(metaclass=_pybind11_type):
         coulomb_speed: _Float,
         arm_a: _Float,
         arm_b: _Float,
+        friction_law: str = ...,
     ) -> None: ...
     def add_clearance(
         self,
@@ -318,6 +319,7 @@ class Model(metaclass=_pybind11_type):
         friction_speed: _Float,
         arm_a: _Float,
         arm_b: _Float,
+        friction_law: str = ...,
     ) -> None: ...
     def add_gear_mesh(
         self,

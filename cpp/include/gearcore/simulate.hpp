@@ -59,7 +59,9 @@ std::vector<double> default_absolute_tolerances(const Model& model, double rtol)
 // Default step cap for a model with switching surfaces (contacts, stages): one eighth of
 // the period of the fastest undamped mode of the linearization at rest (contacts
 // closed), so a contact, which lasts about half that period, spans several steps.
-// Infinity (no cap) for a model without switching surfaces or without stiffness.
+// Infinity (no cap) for a model without switching surfaces or without stiffness. An
+// element with exact friction (FrictionLaw::stick_slip) counts as switching, and on a
+// prescribed DOF caps the step at an eighth of that DOF's fastest harmonic's period.
 double default_max_step(const Model& model);
 
 // Default step budget: 5e6 steps per simulated second, at least 5e5. It scales with the

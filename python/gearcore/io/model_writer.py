@@ -51,6 +51,7 @@ _UNITS = {
     "orders": "(order, amplitude N m, phase rad)",
     "hysteresis": "N m",
     "friction_speed": "rad/s",
+    "friction_law": '"tanh" or "stick_slip"',
     "end_stop_stiffness": "N m/rad",
     "drive_stages": "(end angle rad, stiffness N m/rad)",
     "coast_stages": "(end angle rad, stiffness N m/rad)",

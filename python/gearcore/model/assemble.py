@@ -191,7 +191,17 @@ def _add_spring(core: _core.Model, e: s.Spring) -> None:
 
 
 def _add_drag(core: _core.Model, e: s.Drag) -> None:
-    core.add_drag(e.name, e.a, e.b, e.viscous, e.coulomb, e.coulomb_speed, e.arms[0], e.arms[1])
+    core.add_drag(
+        e.name,
+        e.a,
+        e.b,
+        e.viscous,
+        e.coulomb,
+        e.coulomb_speed,
+        e.arms[0],
+        e.arms[1],
+        e.friction_law,
+    )
 
 
 def _add_clearance(core: _core.Model, e: s.Clearance) -> None:
@@ -203,7 +213,16 @@ def _add_clearance(core: _core.Model, e: s.Clearance) -> None:
 def _add_clutch_damper(core: _core.Model, e: s.ClutchDamper) -> None:
     drive, coast = e.stage_rows()
     core.add_clutch_damper(
-        e.name, e.a, e.b, drive, coast, e.end_stop_stiffness, e.friction_speed, e.arms[0], e.arms[1]
+        e.name,
+        e.a,
+        e.b,
+        drive,
+        coast,
+        e.end_stop_stiffness,
+        e.friction_speed,
+        e.arms[0],
+        e.arms[1],
+        e.friction_law,
     )
 
 

@@ -310,12 +310,16 @@ class Model:
         coulomb: float = 0.0,
         coulomb_speed: float = 0.1,
         arms: Sequence[float] = (1.0, 1.0),
+        friction_law: str = "tanh",
     ) -> None:
         """Drag ``f = viscous*delta' + coulomb*tanh(delta'/coulomb_speed)``.
 
         viscous in N m s/rad (N s/m), coulomb in N m (N), coulomb_speed in rad/s (m/s):
         the relative speed over which the Coulomb part is smoothed. Acts on the absolute
         relative speed, so a drag to ground on a DOF spinning at its nominal speed brakes it.
+        With ``friction_law="stick_slip"`` the Coulomb part is exact instead: ``±coulomb``
+        while sliding, and while stuck whatever force within ``±coulomb`` holds
+        ``delta'`` at zero (see ``add_clutch_damper``'s Notes for the modes).
 
         Parameters
         ----------
@@ -331,12 +335,18 @@ class Model:
             Smoothing speed of the Coulomb part, rad/s or m/s (default 0.1; positive).
         arms : (float, float)
             ``delta = arms[0]*q_a - arms[1]*q_b``; m (base radii) or 1 (default (1, 1)).
+        friction_law : {"tanh", "stick_slip"}
+            ``"tanh"`` (default): the smoothed Coulomb part above. ``"stick_slip"``:
+            exact Coulomb friction (``coulomb_speed`` unused); the element's mode
+            (``Solution.mode``) is then -1 sliding with ``delta' < 0``, 0 stuck, +1
+            sliding with ``delta' > 0``.
 
         Raises
         ------
         ValueError
-            If a name is unknown, taken or holds control characters, or a value is
-            negative, not finite, or (``coulomb_speed``) not positive.
+            If a name is unknown, taken or holds control characters, a value is
+            negative, not finite, or (``coulomb_speed``) not positive, or
+            ``friction_law`` is neither value.
         """
         self.add(
             s.Drag(
@@ -347,6 +357,7 @@ class Model:
                 coulomb=coulomb,
                 coulomb_speed=coulomb_speed,
                 arms=arms,
+                friction_law=friction_law,
             )
         )
 
@@ -430,6 +441,7 @@ class Model:
         friction_speed: float = CLUTCH_FRICTION_SPEED,
         damping: PerStage = 0.0,
         arms: Sequence[float] = (1.0, 1.0),
+        friction_law: str = "tanh",
     ) -> None:
         """Multi-stage clutch torsional damper: piecewise-linear spring with hysteresis.
 
@@ -492,6 +504,14 @@ class Model:
             Viscous damping ``c_i`` in N m s/rad, in the same forms as ``hysteresis``.
         arms : (float, float)
             ``delta = arms[0]*theta_a - arms[1]*theta_b``.
+        friction_law : {"tanh", "stick_slip"}
+            ``"tanh"`` (default): the friction ``T_f,i*tanh(delta'/friction_speed)``
+            above. ``"stick_slip"``: exact Coulomb friction with a Karnopp stick
+            condition, ``friction_speed`` unused: ``±T_f,i`` while the damper slides;
+            stuck, the friction is the torque that keeps ``delta''`` at zero, computed
+            from every other force of the model, and the damper stays stuck while that
+            torque is within ``±T_f,i`` (static = kinetic friction). Both switches are
+            located as events. At most 39 stages per side.
 
         Notes
         -----
@@ -506,6 +526,14 @@ class Model:
         one. The linearization at rest (:func:`gearcore.linearize`) uses the idle
         stage's stiffness and viscous damping; friction is left out (stuck at rest, its
         regularized slope ``T_f/v_reg`` is an artefact of ``v_reg``).
+
+        With ``friction_law="stick_slip"`` the mode packs the stage with the slip state:
+        ``mode = 3*stage + slip``, ``slip`` -1 sliding with ``delta' < 0``, 0 stuck, +1
+        sliding with ``delta' > 0`` (``stage = round(mode/3)``). So the idle stage reads
+        -1 / 0 / +1, drive stage 1 reads 2 / 3 / 4, coast stage 1 -4 / -3 / -2. Every
+        stick and break-away is an event. The loop of a sinusoidal twist of amplitude
+        ``A`` inside one stage encloses exactly ``4*T_f*A``; a stuck damper couples its
+        two sides rigidly.
 
         Raises
         ------
@@ -541,6 +569,7 @@ class Model:
                 friction_speed=friction_speed,
                 damping=damping,
                 arms=arms,
+                friction_law=friction_law,
             )
         )
 

@@ -26,6 +26,11 @@ CLUTCH_FRICTION_SPEED = 1e-3
 """Default ``friction_speed`` of :class:`ClutchDamper`, rad/s (see
 :meth:`gearcore.Model.add_clutch_damper`)."""
 
+FRICTION_LAWS = ("tanh", "stick_slip")
+"""The ``friction_law`` values of :class:`ClutchDamper` and :class:`Drag`: ``"tanh"``
+(regularized Coulomb friction, the default) and ``"stick_slip"`` (exact, with stuck and
+sliding modes located as events)."""
+
 CLUTCH_END_STOP_STIFFNESS = 1e5
 """Default ``end_stop_stiffness`` of :class:`ClutchDamper`, N m/rad."""
 
@@ -58,6 +63,12 @@ def _flag(value: Any, what: str) -> bool:
     if not isinstance(value, bool):
         raise ValueError(f"{what} must be True or False, got {value!r}")
     return value
+
+
+def _friction_law(value: Any) -> str:
+    if value not in FRICTION_LAWS:
+        raise ValueError(f"friction_law must be 'tanh' or 'stick_slip', got {value!r}")
+    return str(value)
 
 
 def _law(value: Any) -> str:
@@ -184,17 +195,19 @@ class Spring(TwoPoint):
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
 class Drag(TwoPoint):
-    """Viscous and smoothed Coulomb drag (:meth:`gearcore.Model.add_drag`)."""
+    """Viscous and Coulomb drag, smoothed or exact (:meth:`gearcore.Model.add_drag`)."""
 
     viscous: float = 0.0
     coulomb: float = 0.0
     coulomb_speed: float = 0.1
+    friction_law: str = "tanh"
     method: ClassVar[str] = "add_drag"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         for f in ("viscous", "coulomb", "coulomb_speed"):
             _set(self, f, _checks.real(getattr(self, f), f))
+        _set(self, "friction_law", _friction_law(self.friction_law))
 
 
 @dataclasses.dataclass(frozen=True, kw_only=True)
@@ -230,6 +243,7 @@ class ClutchDamper(TwoPoint):
     friction: PerStage | None = None
     friction_speed: float = CLUTCH_FRICTION_SPEED
     damping: PerStage = 0.0
+    friction_law: str = "tanh"
     method: ClassVar[str] = "add_clutch_damper"
 
     def __post_init__(self) -> None:
@@ -259,6 +273,7 @@ class ClutchDamper(TwoPoint):
             _set(self, "friction", _plain(self.friction))
         _set(self, "friction_speed", _checks.real(self.friction_speed, "friction_speed"))
         _set(self, "damping", _plain(self.damping))
+        _set(self, "friction_law", _friction_law(self.friction_law))
 
     def stage_rows(
         self,

@@ -67,6 +67,13 @@ class Solution:
         self._dof_index = {d: i for i, d in enumerate(self._dofs)}
         self._element_index = {e: i for i, e in enumerate(self._elements)}
         self._element_kinds = list(model._core.element_kinds)
+        # Elements with exact friction pack their slip state into the mode (3*stage + slip).
+        exact = {
+            spec.name
+            for spec in model.specs
+            if getattr(spec, "friction_law", "tanh") == "stick_slip"
+        }
+        self._stick_slip = [e in exact for e in self._elements]
         self._prescribed = dict(zip(self._dofs, raw.prescribed))
         self._model_specs = model.specs
         self._model_snapshot: Model | None = None
@@ -316,6 +323,11 @@ class Solution:
         clearance, stage for a clutch damper (0 idle stage, +i drive stage i, -i coast
         stage i; the end stops beyond the last stage), 0 for elements without modes.
 
+        With ``friction_law="stick_slip"`` the mode packs the slip state: ``3*stage +
+        slip`` for a clutch damper, ``slip`` for a drag, with ``slip`` -1 sliding
+        backwards (``delta' < 0``), 0 stuck, +1 sliding forwards. Decode with
+        ``stage = np.round(mode / 3)``, ``slip = mode - 3*stage``.
+
         Parameters
         ----------
         element : str
@@ -410,6 +422,9 @@ class Solution:
 
         kind is ``impact`` / ``separation`` for a clearance (flank +1 / -1 the side),
         ``stage`` for a clutch damper changing stage (flank: +1 drive side, -1 coast).
+        An element with ``friction_law="stick_slip"`` also reports ``stick`` (sliding to
+        stuck), ``slip`` (break-away, flank the sliding direction) and ``reversal``
+        (sliding on with the opposite sign); its modes are packed as :meth:`mode` says.
         """
         import pandas as pd
 
@@ -419,12 +434,30 @@ class Solution:
         index = np.asarray(raw["element"], dtype=int)
         is_stage = np.array([self._element_kinds[i] == "clutch_damper" for i in index], dtype=bool)
         contact_kind = np.where(to_mode != 0, "impact", "separation")
+        exact = np.array([self._stick_slip[i] for i in index], dtype=bool)
+        if exact.any():
+            # Unpack 3*stage + slip: a stage change stays "stage", else the slip change.
+            from_stage, to_stage = np.round(from_mode / 3), np.round(to_mode / 3)
+            from_slip, to_slip = from_mode - 3 * from_stage, to_mode - 3 * to_stage
+            friction_kind = np.where(
+                to_slip == 0, "stick", np.where(from_slip == 0, "slip", "reversal")
+            )
+            friction_kind = np.where(from_stage != to_stage, "stage", friction_kind)
+            is_stage = is_stage & ~exact
+            contact_kind = np.where(exact, friction_kind, contact_kind)
+            # The flank: the side of the stage for a stage change, else the slip's.
+            stage_change = from_stage != to_stage
+            to_side = np.where(exact, np.where(stage_change, to_stage, to_slip), to_mode)
+            from_side = np.where(exact, np.where(stage_change, from_stage, from_slip), from_mode)
+            to_side, from_side = to_side.astype(to_mode.dtype), from_side.astype(from_mode.dtype)
+        else:
+            to_side, from_side = to_mode, from_mode
         return pd.DataFrame(
             {
                 "time": raw["t"],
                 "element": names[index] if len(from_mode) else [],
                 "kind": np.where(is_stage, "stage", contact_kind) if len(from_mode) else [],
-                "flank": np.sign(np.where(to_mode != 0, to_mode, from_mode)),
+                "flank": np.sign(np.where(to_side != 0, to_side, from_side)),
                 "from_mode": from_mode,
                 "to_mode": to_mode,
                 "approach_speed": np.abs(raw["rate"]),
