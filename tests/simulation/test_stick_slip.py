@@ -116,6 +116,29 @@ def test_break_away_at_the_friction_torque():
     assert np.all(np.abs(sol.force("clutch")[before]) <= friction)
 
 
+def test_drag_slides_to_rest_and_holds():
+    # J w' = L - T_c while sliding: the gear stops at t* = J v0 / (T_c - L), after
+    # v0 t* / 2, and then sticks for good (the drag holds L < T_c). The tanh drag creeps
+    # on at L v_c / T_c instead.
+    inertia, v0, coulomb, load = 0.01, 2.0, 0.5, 0.2
+    m = gc.Model()
+    m.add_inertia("gear", inertia)
+    m.set_initial("gear", velocity=v0)
+    m.add_drag("drag", "gear", coulomb=coulomb, friction_law="stick_slip")
+    m.add_load("push", "gear", mean=load)
+    sol = gc.simulate(m, t_end=0.5, dt=1e-4, rtol=1e-10)
+    t_star = inertia * v0 / (coulomb - load)
+    ev = sol.events
+    assert list(ev["kind"]) == ["stick"]
+    assert ev["time"].iloc[0] == pytest.approx(t_star, rel=1e-9)
+    after = sol.t > t_star + 1e-3
+    np.testing.assert_allclose(sol.position("gear")[after], v0 * t_star / 2, rtol=1e-9)
+    assert np.max(np.abs(sol.velocity("gear")[after])) < 1e-14
+    np.testing.assert_allclose(sol.force("drag")[after], load, rtol=1e-12)
+    assert np.all(sol.mode("drag")[after] == 0)
+    assert np.all(sol.mode("drag")[sol.t < t_star - 1e-3] == 1)
+
+
 # -- scipy: the same piecewise equations, written independently ---------------------------
 W0 = 83.78  # rad/s, 800 rpm: the flywheel's nominal speed
 AMP, OMEGA = 0.03, 2 * math.pi * 13.3  # prescribed flywheel fluctuation, rad, rad/s
