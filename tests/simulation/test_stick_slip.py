@@ -137,6 +137,8 @@ def test_drag_slides_to_rest_and_holds():
     np.testing.assert_allclose(sol.force("drag")[after], load, rtol=1e-12)
     assert np.all(sol.mode("drag")[after] == 0)
     assert np.all(sol.mode("drag")[sol.t < t_star - 1e-3] == 1)
+    fig = sol.plot_contact("drag")
+    assert "stuck" in fig.axes[-1].get_ylabel()
 
 
 # -- scipy: the same piecewise equations, written independently ---------------------------
@@ -231,21 +233,24 @@ def scipy_reference(t_end, grid):
     return theta, modes, events
 
 
-def test_agrees_with_solve_ivp_on_the_piecewise_equations():
+@pytest.mark.parametrize("rtol", [1e-6, 1e-8, 1e-10])
+def test_agrees_with_solve_ivp_on_the_piecewise_equations(rtol):
+    # The reference at rtol 1e-12. Measured: event times agree to 0.16, 0.25, 0.26 rtol
+    # (s), the twist to 1.1, 1.2, 0.9 rtol (rad) at rtol 1e-6, 1e-8, 1e-10.
     t_end, dt = 0.3, 1e-4
-    sol = gc.simulate(prescribed_model(), t_end=t_end, dt=dt, rtol=1e-10)
+    sol = gc.simulate(prescribed_model(), t_end=t_end, dt=dt, rtol=rtol)
     theta, modes, events = scipy_reference(t_end, sol.t)
     ev = sol.events
     clutch = ev[ev["element"] == "clutch"]
     # Both alternate stuck and sliding phases: the same events at the same times.
     assert len(clutch) == len(events) >= 8
-    np.testing.assert_allclose(clutch["time"], [e[0] for e in events], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(clutch["time"], [e[0] for e in events], rtol=0, atol=2 * rtol)
     assert list(clutch["to_mode"]) == [e[1] for e in events]
     assert {"stick", "slip"} <= set(clutch["kind"])
-    # The twist, 1e-9 rad of 0.03 rad (measured 9e-11; the event times agree to 3e-11 s).
+    # The twist (of a 0.03 rad swing).
     twist = sol.position("fly") - sol.position("input")
     twist_ref = np.array([fly(t)[0] for t in sol.t]) - theta
-    np.testing.assert_allclose(twist, twist_ref, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(twist, twist_ref, rtol=0, atol=5 * rtol)
     # The mode channel, away from the switching instants.
     near = np.min(np.abs(sol.t[:, None] - np.array([e[0] for e in events])[None, :]), axis=1)
     far = near > 2 * dt

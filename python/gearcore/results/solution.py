@@ -835,11 +835,14 @@ class Solution:
 
         mask = self._mask(t_range)
         unit = "N m" if self._element_kind(element) == "rotational" else "N"
-        label = (
-            "stage"
-            if self._element_kinds[self._element_index[element]] == "clutch_damper"
-            else "contact flank (−1 / 0 free / +1)"
-        )
+        index = self._element_index[element]
+        if self._stick_slip[index]:
+            kind = self._element_kinds[index]
+            label = "3·stage + slip" if kind == "clutch_damper" else "slip (−1 / 0 stuck / +1)"
+        elif self._element_kinds[index] == "clutch_damper":
+            label = "stage"
+        else:
+            label = "contact flank (−1 / 0 free / +1)"
         return plot_force_and_mode(
             self.t[mask],
             self.force(element)[mask],
