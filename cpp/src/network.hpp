@@ -95,9 +95,6 @@ public:
     // tolerance, and the constraint only holds the acceleration at zero): the solver
     // applies it at every (re)start. Returns true if y changed.
     bool project_stuck(double t, double* y);
-    // The constraint force of friction slot `slot` (its order among the elements with
-    // exact friction) after the last evaluation, 0 unless it is stuck.
-    double stuck_force(int slot) const { return lambda_[static_cast<size_t>(slot)]; }
 
 private:
     struct ElementSlot {
